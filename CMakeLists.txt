@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.25)
+project(hexo VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Planar human-exoskeleton gait dynamics: inverse dynamics and forward verification")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HEXO_BUILD_TESTS "Build the test suite" ON)
+option(HEXO_BUILD_APPS "Build the hexo command-line tool" ON)
+option(HEXO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)   # no version: urdfdom ships no config-version file
+
+set(HEXO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(HEXO_WARNINGS_AS_ERRORS)
+  list(APPEND HEXO_WARNINGS -Werror)
+endif()
+
+add_library(hexo SHARED
+  src/model.cpp
+)
+add_library(hexo::hexo ALIAS hexo)
+target_include_directories(hexo PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hexo PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model)
+target_compile_options(hexo PRIVATE ${HEXO_WARNINGS})
+target_compile_definitions(hexo PRIVATE HEXO_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
+set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME hexo)
+
+# Where the shipped model is found at run time: the install prefix, then the source tree.
+target_compile_definitions(hexo PRIVATE
+  HEXO_INSTALL_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hexo/models")
+
+if(HEXO_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+  add_executable(hexo_cli apps/hexo.cpp)
+  set_target_properties(hexo_cli PROPERTIES OUTPUT_NAME hexo)
+  target_link_libraries(hexo_cli PRIVATE hexo CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(hexo_cli PRIVATE ${HEXO_WARNINGS})
+  install(TARGETS hexo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+# ---- install / package ----
+install(TARGETS hexo EXPORT hexoTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/hexo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hexo/models FILES_MATCHING PATTERN "*.urdf")
+install(EXPORT hexoTargets NAMESPACE hexo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hexo)
+configure_package_config_file(cmake/hexoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/hexoConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hexo)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hexoConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hexoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hexoConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hexo)
+
+if(HEXO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

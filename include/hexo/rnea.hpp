@@ -1,0 +1,215 @@
+// Recursive Newton-Euler inverse dynamics on a planar tree, templated on the scalar.
+//
+// The recursion is the textbook one (Featherstone 2008, Table 5.1; Zhang et al. 2019,
+// eqs. 2-15, which is the same recursion written out for a 7-link chain):
+//
+//   forward, root to leaves:
+//     X_i   = X_parent_joint_i Rz(s_i q_i)                         joint transform
+//     v_i   = X_i v_parent + S_i qd_i                              (1)
+//     a_i   = X_i a_parent + S_i qdd_i + v_i x S_i qd_i            (2)
+//   backward, leaves to root:
+//     f_i   = I_i (a_i - a_g,i) + v_i x* I_i v_i - f_ext,i + sum_children X_c^T f_c   (3)
+//     tau_i = S_i^T f_i                                            (4)
+//
+// with a_g,i = [0; R_Wi^T g] the gravitational acceleration in body coordinates
+// (the paper's "-m g" on every link, eq. 4), S_i = [s_i; 0; 0] and f_i the force that
+// the parent exerts on body i through joint i. The paper's eq. (15) writes the lever
+// arm of F_{8,9} as r_{10,c10}; the correct arm (used here through X_i^T) is r_{9,c9}.
+//
+// Nothing here allocates: every buffer lives in the Workspace, sized once from the Model.
+#pragma once
+
+#include <hexo/model.hpp>
+
+#include <vector>
+
+namespace hexo {
+
+template <class S> struct Workspace {
+  explicit Workspace(const Model& model)
+      : X_parent(static_cast<size_t>(model.nb())),
+        X_W(static_cast<size_t>(model.nb())),
+        v(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
+        a(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
+        f_ext(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
+        f(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
+        tau(VecX<S>::Zero(model.nv())) {}
+
+  // ---- kinematics, filled by forwardKinematics() ----
+  std::vector<Transform2<S>> X_parent;  // (nb) X_parent_i(q)
+  std::vector<Transform2<S>> X_W;       // (nb) X_W_i(q), pose of body i in the world
+  std::vector<Vec3<S>> v;               // (nb) spatial velocity of body i, body coordinates
+  std::vector<Vec3<S>> a;               // (nb) spatial acceleration of body i, body coordinates (gravity not included)
+  // ---- dynamics ----
+  std::vector<Vec3<S>> f_ext;  // (nb) external force on body i, body coordinates; set by addWorldForce()
+  std::vector<Vec3<S>> f;      // (nb) force of the parent on body i through joint i, body coordinates; backwardPass()
+  VecX<S> tau;                 // (nv) generalized forces; backwardPass()
+};
+
+namespace detail {
+template <class S> inline Transform2<S> jointTransform(const Body& b, const S& q) {
+  return b.X_parent_joint.template cast<S>() * Transform2<S>::fromAngle(S(b.axis) * q);
+}
+}  // namespace detail
+
+/// Poses, velocities and accelerations of every body (eqs. 1-2).
+template <class S>
+void forwardKinematics(const Model& model, Workspace<S>& ws, const Eigen::Ref<const VecX<S>>& q,
+                       const Eigen::Ref<const VecX<S>>& qd, const Eigen::Ref<const VecX<S>>& qdd) {
+  HEXO_ASSERT(q.size() == model.nq() && qd.size() == model.nv() && qdd.size() == model.nv(), "state size");
+  for (int i = 0; i < model.nb(); ++i) {
+    const Body& b = model.body(i);
+    const auto k = static_cast<size_t>(i);
+    const int j = b.idx_v;
+    if (b.parent < 0) {
+      switch (b.joint) {
+        case JointType::Planar: {
+          // X_W_0 = Trans(x, y) Rz(theta);  v_0 = [thd; R^T pd];  a_0 = [thdd; R^T (pdd - thd x pd)]
+          ws.X_parent[k] = Transform2<S>::fromAngle(q[j + 2], Vec2<S>(q[j], q[j + 1]));
+          const Vec2<S> pd(qd[j], qd[j + 1]);
+          const Vec2<S> pdd(qdd[j], qdd[j + 1]);
+          const Vec2<S> u = ws.X_parent[k].rotateInv(pd);
+          const Vec2<S> ud = ws.X_parent[k].rotateInv(pdd - wcross(qd[j + 2], pd));
+          ws.v[k] = Vec3<S>(qd[j + 2], u.x(), u.y());
+          ws.a[k] = Vec3<S>(qdd[j + 2], ud.x(), ud.y());
+          break;
+        }
+        case JointType::Revolute:
+          ws.X_parent[k] = detail::jointTransform(b, q[j]);
+          ws.v[k] = Vec3<S>(S(b.axis) * qd[j], S(0), S(0));
+          ws.a[k] = Vec3<S>(S(b.axis) * qdd[j], S(0), S(0));
+          break;
+        case JointType::Fixed:
+          ws.X_parent[k] = b.X_parent_joint.template cast<S>();
+          ws.v[k].setZero();
+          ws.a[k].setZero();
+          break;
+      }
+      ws.X_W[k] = ws.X_parent[k];
+      continue;
+    }
+    const auto p = static_cast<size_t>(b.parent);
+    if (b.joint == JointType::Revolute) {
+      const Vec3<S> Sqd(S(b.axis) * qd[j], S(0), S(0));
+      ws.X_parent[k] = detail::jointTransform(b, q[j]);
+      // (1) v_i = X_i v_parent + S qd
+      ws.v[k] = ws.X_parent[k].motionToChild(ws.v[p]) + Sqd;
+      // (2) a_i = X_i a_parent + S qdd + v_i x S qd
+      ws.a[k] = ws.X_parent[k].motionToChild(ws.a[p]) + Vec3<S>(S(b.axis) * qdd[j], S(0), S(0)) +
+                crossMotion(ws.v[k], Sqd);
+    } else {
+      ws.X_parent[k] = b.X_parent_joint.template cast<S>();
+      ws.v[k] = ws.X_parent[k].motionToChild(ws.v[p]);
+      ws.a[k] = ws.X_parent[k].motionToChild(ws.a[p]);
+    }
+    ws.X_W[k] = ws.X_W[p] * ws.X_parent[k];
+  }
+}
+
+/// Removes every external force from the workspace.
+template <class S> void clearExternalForces(Workspace<S>& ws) {
+  for (auto& f : ws.f_ext) f.setZero();
+}
+
+/// Adds a force F_W (world frame) acting at the world point p_W on body `i`, plus a
+/// free moment Mz. Call after forwardKinematics() (it needs the body pose).
+template <class S>
+void addWorldForce(Workspace<S>& ws, int i, const Vec2<S>& F_W, const Vec2<S>& p_W, const S& Mz = S(0)) {
+  const auto k = static_cast<size_t>(i);
+  const Transform2<S>& X = ws.X_W[k];
+  // f_B = R_WB^T F_W;  n_B = (p_W - o_B) x F_W + Mz   (the 2-D cross product is frame-invariant)
+  const Vec2<S> f_B = X.rotateInv(F_W);
+  ws.f_ext[k] += Vec3<S>(cross2(Vec2<S>(p_W - X.p), F_W) + Mz, f_B.x(), f_B.y());
+}
+
+/// Backward pass (eqs. 3-4) with the kinematics and external forces already in `ws`.
+/// For a planar root, tau[0..2] is the wrench [Fx_W, Fy_W, Mz about the root origin]
+/// that the world would have to apply to the root: the part of the dynamics that the
+/// external forces leave unbalanced.
+template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>& ws) {
+  const Vec2<S> g = model.gravity().template cast<S>();
+  for (int i = 0; i < model.nb(); ++i) {
+    const auto k = static_cast<size_t>(i);
+    const Inertia2& I = model.body(i).inertia;
+    const Vec2<S> g_B = ws.X_W[k].rotateInv(g);
+    // (3) f_i = I (a_i - a_g) + v_i x* I v_i - f_ext
+    ws.f[k] = I.apply(Vec3<S>(ws.a[k] - Vec3<S>(S(0), g_B.x(), g_B.y()))) + crossForce(ws.v[k], I.apply(ws.v[k])) -
+              ws.f_ext[k];
+  }
+  for (int i = model.nb() - 1; i >= 0; --i) {
+    const Body& b = model.body(i);
+    const auto k = static_cast<size_t>(i);
+    if (b.joint == JointType::Revolute) {
+      // (4) tau_i = S^T f_i
+      ws.tau[b.idx_v] = S(b.axis) * ws.f[k][0];
+    } else if (b.joint == JointType::Planar) {
+      const Vec2<S> F_W = ws.X_W[k].rotate(Vec2<S>(ws.f[k][1], ws.f[k][2]));
+      ws.tau[b.idx_v] = F_W.x();
+      ws.tau[b.idx_v + 1] = F_W.y();
+      ws.tau[b.idx_v + 2] = ws.f[k][0];
+    }
+    if (b.parent >= 0) ws.f[static_cast<size_t>(b.parent)] += ws.X_parent[k].forceToParent(ws.f[k]);
+  }
+  return ws.tau;
+}
+
+/// tau = RNEA(q, qd, qdd) with no external force other than gravity.
+template <class S>
+const VecX<S>& rnea(const Model& model, Workspace<S>& ws, const Eigen::Ref<const VecX<S>>& q,
+                    const Eigen::Ref<const VecX<S>>& qd, const Eigen::Ref<const VecX<S>>& qdd) {
+  forwardKinematics(model, ws, q, qd, qdd);
+  clearExternalForces(ws);
+  return backwardPass(model, ws);
+}
+
+// ---------------------------------------------------------------------------------
+// Point kinematics in the world frame (after forwardKinematics()).
+
+template <class S> Vec2<S> pointPosition(const Workspace<S>& ws, int i, const Vec2<S>& p_B) {
+  return ws.X_W[static_cast<size_t>(i)].apply(p_B);
+}
+/// Velocity of a body-fixed point: R (u + w x p_B).
+template <class S> Vec2<S> pointVelocity(const Workspace<S>& ws, int i, const Vec2<S>& p_B) {
+  const auto k = static_cast<size_t>(i);
+  const Vec3<S>& v = ws.v[k];
+  return ws.X_W[k].rotate(Vec2<S>(v[1], v[2]) + wcross(v[0], p_B));
+}
+/// Classical acceleration of a body-fixed point: R (ud + wd x p + w x (u + w x p)).
+template <class S> Vec2<S> pointAcceleration(const Workspace<S>& ws, int i, const Vec2<S>& p_B) {
+  const auto k = static_cast<size_t>(i);
+  const Vec3<S>& v = ws.v[k];
+  const Vec3<S>& a = ws.a[k];
+  const Vec2<S> vp = Vec2<S>(v[1], v[2]) + wcross(v[0], p_B);
+  return ws.X_W[k].rotate(Vec2<S>(a[1], a[2]) + wcross(a[0], p_B) + wcross(v[0], vp));
+}
+
+/// Kinetic energy 1/2 sum v_i^T I_i v_i.
+template <class S> S kineticEnergy(const Model& model, const Workspace<S>& ws) {
+  S T(0);
+  for (int i = 0; i < model.nb(); ++i) {
+    const auto k = static_cast<size_t>(i);
+    T += S(0.5) * ws.v[k].dot(model.body(i).inertia.apply(ws.v[k]));
+  }
+  return T;
+}
+/// Gravitational potential energy -sum m_i g . c_i (zero at y = 0).
+template <class S> S potentialEnergy(const Model& model, const Workspace<S>& ws) {
+  S V(0);
+  const Vec2<S> g = model.gravity().template cast<S>();
+  for (int i = 0; i < model.nb(); ++i) {
+    const Inertia2& I = model.body(i).inertia;
+    V -= S(I.mass) * g.dot(pointPosition(ws, i, Vec2<S>(I.com.cast<S>())));
+  }
+  return V;
+}
+/// Whole-model centre of mass in the world.
+template <class S> Vec2<S> centerOfMass(const Model& model, const Workspace<S>& ws) {
+  Vec2<S> c = Vec2<S>::Zero();
+  for (int i = 0; i < model.nb(); ++i) {
+    const Inertia2& I = model.body(i).inertia;
+    c += S(I.mass) * pointPosition(ws, i, Vec2<S>(I.com.cast<S>()));
+  }
+  return c / S(model.totalMass());
+}
+
+}  // namespace hexo

@@ -1,0 +1,12 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_executable(hexo_tests
+  test_rnea.cpp
+)
+target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
+target_compile_options(hexo_tests PRIVATE ${HEXO_WARNINGS})
+target_compile_definitions(hexo_tests PRIVATE
+  HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"
+  HEXO_TEST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+catch_discover_tests(hexo_tests)

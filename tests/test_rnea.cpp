@@ -1,0 +1,192 @@
+// Newton-Euler against closed forms, the composite-rigid-body mass matrix, energy and
+// momentum balance, autodiff vs finite differences, and a long-double cross-check.
+#include "fixtures.hpp"
+
+#include <hexo/crba.hpp>
+#include <hexo/rnea.hpp>
+
+#include <catch2/catch.hpp>
+#include <unsupported/Eigen/AutoDiff>
+
+#include <cmath>
+
+using namespace hexo;
+using hexo::test::randomVector;
+
+namespace {
+constexpr double g0 = 9.81;
+}
+
+TEST_CASE("single pendulum: tau = (I + m lc^2) qdd + m g lc cos q", "[rnea][closed-form]") {
+  const double m = 2.3, lc = 0.41, I = 0.07;
+  const Model model = test::makeSinglePendulum(m, lc, I);
+  Workspace<double> ws(model);
+  std::mt19937 rng(1);
+  for (int k = 0; k < 20; ++k) {
+    const VecX<double> q = randomVector(1, rng, 3.0), qd = randomVector(1, rng, 5.0), qdd = randomVector(1, rng, 20.0);
+    const double expected = (I + m * lc * lc) * qdd[0] + m * g0 * lc * std::cos(q[0]);
+    CHECK(rnea<double>(model, ws, q, qd, qdd)[0] == Approx(expected).epsilon(1e-12).margin(1e-12));
+  }
+}
+
+TEST_CASE("double pendulum: closed-form Lagrangian torques", "[rnea][closed-form]") {
+  const double m1 = 1.7, l1 = 0.55, lc1 = 0.23, I1 = 0.04, m2 = 0.9, lc2 = 0.31, I2 = 0.02;
+  const Model model = test::makeDoublePendulum(m1, l1, lc1, I1, m2, lc2, I2);
+  Workspace<double> ws(model);
+  std::mt19937 rng(2);
+  for (int k = 0; k < 20; ++k) {
+    const VecX<double> q = randomVector(2, rng, 3.0), qd = randomVector(2, rng, 5.0), qdd = randomVector(2, rng, 20.0);
+    const double c2 = std::cos(q[1]), s2 = std::sin(q[1]);
+    const double M11 = I1 + I2 + m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2 * l1 * lc2 * c2);
+    const double M12 = I2 + m2 * (lc2 * lc2 + l1 * lc2 * c2);
+    const double M22 = I2 + m2 * lc2 * lc2;
+    const double h = m2 * l1 * lc2 * s2;
+    const double g1 = (m1 * lc1 + m2 * l1) * g0 * std::cos(q[0]) + m2 * lc2 * g0 * std::cos(q[0] + q[1]);
+    const double g2 = m2 * lc2 * g0 * std::cos(q[0] + q[1]);
+    const double tau1 = M11 * qdd[0] + M12 * qdd[1] - h * (2 * qd[0] * qd[1] + qd[1] * qd[1]) + g1;
+    const double tau2 = M12 * qdd[0] + M22 * qdd[1] + h * qd[0] * qd[0] + g2;
+    const VecX<double>& tau = rnea<double>(model, ws, q, qd, qdd);
+    CHECK(tau[0] == Approx(tau1).epsilon(1e-12).margin(1e-12));
+    CHECK(tau[1] == Approx(tau2).epsilon(1e-12).margin(1e-12));
+  }
+}
+
+TEST_CASE("rnea(q, qd, qdd) = M(q) qdd + rnea(q, qd, 0), M from CRBA", "[rnea][crba]") {
+  for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed}) {
+    const Model model = test::makeRandomTree(7, root);
+    Workspace<double> ws(model);
+    std::mt19937 rng(3);
+    for (int k = 0; k < 10; ++k) {
+      const int n = model.nv();
+      const VecX<double> q = randomVector(n, rng, 2.0), qd = randomVector(n, rng, 3.0), qdd = randomVector(n, rng, 10.0);
+      const Eigen::MatrixXd M = crba(model, ws, q);
+      const VecX<double> h = rnea<double>(model, ws, q, qd, VecX<double>::Zero(n));
+      const VecX<double> tau = rnea<double>(model, ws, q, qd, qdd);
+      CHECK((tau - (M * qdd + h)).cwiseAbs().maxCoeff() < 1e-10 * (1 + tau.cwiseAbs().maxCoeff()));
+      CHECK((M - M.transpose()).cwiseAbs().maxCoeff() < 1e-12);
+      CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff() > 0);
+    }
+  }
+}
+
+TEST_CASE("power balance: tau . qd = d/dt (kinetic + potential energy)", "[rnea][energy]") {
+  const Model model = test::makeRandomTree(11, JointType::Planar);
+  const int n = model.nv();
+  std::mt19937 rng(5);
+  const VecX<double> A = randomVector(n, rng, 0.8), w = randomVector(n, rng, 4.0), ph = randomVector(n, rng, 3.0);
+  // q(t) = A sin(w t + ph): analytic qd, qdd
+  auto state = [&](double t, VecX<double>& q, VecX<double>& qd, VecX<double>& qdd) {
+    q.resize(n), qd.resize(n), qdd.resize(n);
+    for (int i = 0; i < n; ++i) {
+      q[i] = A[i] * std::sin(w[i] * t + ph[i]);
+      qd[i] = A[i] * w[i] * std::cos(w[i] * t + ph[i]);
+      qdd[i] = -A[i] * w[i] * w[i] * std::sin(w[i] * t + ph[i]);
+    }
+  };
+  Workspace<double> ws(model);
+  auto energy = [&](double t) {
+    VecX<double> q, qd, qdd;
+    state(t, q, qd, qdd);
+    forwardKinematics<double>(model, ws, q, qd, qdd);
+    return kineticEnergy(model, ws) + potentialEnergy(model, ws);
+  };
+  for (double t : {0.1, 0.37, 0.9, 1.4}) {
+    VecX<double> q, qd, qdd;
+    state(t, q, qd, qdd);
+    const double power = rnea<double>(model, ws, q, qd, qdd).dot(qd);
+    const double dt = 1e-5;
+    const double dEdt = (energy(t + dt) - energy(t - dt)) / (2 * dt);
+    CHECK(power == Approx(dEdt).epsilon(1e-6).margin(1e-6));
+  }
+}
+
+TEST_CASE("floating base: base force = total mass x (COM acceleration - g)", "[rnea][momentum]") {
+  const Model model = test::makeRandomTree(13, JointType::Planar);
+  const int n = model.nv();
+  std::mt19937 rng(6);
+  Workspace<double> ws(model);
+  for (int k = 0; k < 5; ++k) {
+    const VecX<double> q0 = randomVector(n, rng, 1.0), v0 = randomVector(n, rng, 2.0), a0 = randomVector(n, rng, 5.0);
+    auto com = [&](double t) {
+      const VecX<double> q = q0 + v0 * t + 0.5 * a0 * t * t;
+      forwardKinematics<double>(model, ws, q, v0 + a0 * t, a0);
+      return centerOfMass(model, ws);
+    };
+    const double dt = 1e-4;
+    const Vec2<double> acom = (com(dt) - 2 * com(0) + com(-dt)) / (dt * dt);
+    const VecX<double> tau = rnea<double>(model, ws, q0, v0, a0);
+    const Vec2<double> expected = model.totalMass() * (acom - model.gravity());
+    CHECK(tau[0] == Approx(expected.x()).epsilon(1e-5).margin(1e-5));
+    CHECK(tau[1] == Approx(expected.y()).epsilon(1e-5).margin(1e-5));
+  }
+}
+
+TEST_CASE("external force: a point force on a leaf shows up as J^T F", "[rnea][external]") {
+  const Model model = test::makeRandomTree(17, JointType::Planar);
+  const int n = model.nv();
+  std::mt19937 rng(8);
+  Workspace<double> ws(model);
+  const VecX<double> q = randomVector(n, rng, 1.0), qd = randomVector(n, rng, 2.0), qdd = randomVector(n, rng, 5.0);
+  const int foot = model.find("foot_l");
+  const Vec2<double> p_B(0.05, -0.03), F(30.0, 250.0);
+  // Jacobian of the point by central differences of its position
+  Eigen::MatrixXd J(2, n);
+  for (int i = 0; i < n; ++i) {
+    VecX<double> dq = VecX<double>::Zero(n);
+    dq[i] = 1e-6;
+    forwardKinematics<double>(model, ws, q + dq, qd, qdd);
+    const Vec2<double> pp = pointPosition(ws, foot, p_B);
+    forwardKinematics<double>(model, ws, q - dq, qd, qdd);
+    const Vec2<double> pm = pointPosition(ws, foot, p_B);
+    J.col(i) = (pp - pm) / 2e-6;
+  }
+  const VecX<double> tau0 = rnea<double>(model, ws, q, qd, qdd);
+  forwardKinematics<double>(model, ws, q, qd, qdd);
+  clearExternalForces(ws);
+  addWorldForce<double>(ws, foot, F, pointPosition(ws, foot, p_B));
+  const VecX<double> tau1 = backwardPass(model, ws);
+  CHECK(((tau0 - tau1) - J.transpose() * F).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("autodiff d(tau)/dq matches central finite differences", "[rnea][autodiff]") {
+  using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
+  const Model model = test::makeRandomTree(19, JointType::Planar);
+  const int n = model.nv();
+  std::mt19937 rng(9);
+  const VecX<double> q = randomVector(n, rng, 1.0), qd = randomVector(n, rng, 2.0), qdd = randomVector(n, rng, 5.0);
+  VecX<AD> qa(n), qda(n), qdda(n);
+  for (int i = 0; i < n; ++i) {
+    qa[i] = AD(q[i], n, i);
+    qda[i] = AD(qd[i], Eigen::VectorXd::Zero(n));
+    qdda[i] = AD(qdd[i], Eigen::VectorXd::Zero(n));
+  }
+  Workspace<AD> wsa(model);
+  const VecX<AD> taua = rnea<AD>(model, wsa, qa, qda, qdda);
+  Workspace<double> ws(model);
+  const double h = 1e-6;
+  for (int i = 0; i < n; ++i) {
+    VecX<double> dq = VecX<double>::Zero(n);
+    dq[i] = h;
+    const VecX<double> tp = rnea<double>(model, ws, q + dq, qd, qdd);
+    const VecX<double> tm = rnea<double>(model, ws, q - dq, qd, qdd);
+    const VecX<double> fd = (tp - tm) / (2 * h);
+    for (int r = 0; r < n; ++r) {
+      CHECK(taua[r].value() == Approx(rnea<double>(model, ws, q, qd, qdd)[r]).epsilon(1e-12));
+      // central differences are accurate to O(h^2) plus roundoff ~1e-16/h: ~1e-8 relative
+      CHECK(taua[r].derivatives()[i] == Approx(fd[r]).epsilon(1e-6).margin(1e-6));
+    }
+  }
+}
+
+TEST_CASE("long double and double recursions agree", "[rnea][scalar]") {
+  const Model model = test::makeRandomTree(23, JointType::Planar);
+  const int n = model.nv();
+  std::mt19937 rng(10);
+  const VecX<double> q = randomVector(n, rng, 1.0), qd = randomVector(n, rng, 2.0), qdd = randomVector(n, rng, 5.0);
+  Workspace<double> ws(model);
+  Workspace<long double> wsl(model);
+  const VecX<double> t = rnea<double>(model, ws, q, qd, qdd);
+  const VecX<long double> tl = rnea<long double>(model, wsl, q.cast<long double>(), qd.cast<long double>(),
+                                                  qdd.cast<long double>());
+  for (int i = 0; i < n; ++i) CHECK(std::abs(static_cast<double>(tl[i]) - t[i]) < 1e-12 * (1 + std::abs(t[i])));
+}
