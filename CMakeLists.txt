@@ -26,6 +26,7 @@ endif()
 
 add_library(hexo SHARED
   src/model.cpp
+  src/urdf_loader.cpp
 )
 add_library(hexo::hexo ALIAS hexo)
 target_include_directories(hexo PUBLIC

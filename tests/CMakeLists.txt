@@ -3,6 +3,7 @@ include(Catch)
 
 add_executable(hexo_tests
   test_rnea.cpp
+  test_model.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
 target_compile_options(hexo_tests PRIVATE ${HEXO_WARNINGS})

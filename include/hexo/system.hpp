@@ -1,0 +1,66 @@
+// The coupled human-exoskeleton system: two planar Models (each a 7-link tree rooted
+// at its upper body by a planar floating joint) and the straps between them.
+#pragma once
+
+#include <hexo/model.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hexo {
+
+/// The seven segments of a 7-link gait model, as body indices into its Model.
+/// (Zhang et al. 2019 number them 1-7 for the human and 8-14 for the exo, starting at the right foot.)
+struct Segments {
+  int upper_body = -1, thigh_r = -1, shank_r = -1, foot_r = -1, thigh_l = -1, shank_l = -1, foot_l = -1;
+  int foot(int side) const { return side == 0 ? foot_r : foot_l; }
+};
+
+/// Generalized-coordinate layout shared by both models: [x, y, pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l].
+/// Angles follow OpenSim: hip + = flexion, knee + = extension, ankle + = dorsiflexion, pitch + = leaning back.
+enum Coord : int { kBaseX = 0, kBaseY, kPitch, kHipR, kKneeR, kAnkleR, kHipL, kKneeL, kAnkleL, kNumCoords };
+inline constexpr std::array<const char*, 6> kJointNames = {"hip_r", "knee_r", "ankle_r", "hip_l", "knee_l", "ankle_l"};
+
+/// A strap (cuff) between a human segment and an exo segment, modelled as a linear
+/// spring-damper between two attachment points (Zhang et al. 2019, eqs. 16-26):
+///   Delta   = p_E - p_H - R_WH r0_H              (stretch from the standing rest offset)
+///   F_E     = -k Delta - c dDelta/dt              (force on the exo; the human gets -F_E)
+/// Both forces act at the midpoint of the two attachment points, so the pair is free of
+/// any net moment. The paper writes F' = k Delta with Delta = c_exo - c_human, which pushes the
+/// two apart; a strap pulls them together, hence the minus sign here.
+struct Strap {
+  std::string name;
+  int human_body = -1, exo_body = -1;
+  Vec2<double> p_H = Vec2<double>::Zero();   // attachment on the human segment (its body frame)
+  Vec2<double> p_E = Vec2<double>::Zero();   // attachment on the exo segment (its body frame)
+  Vec2<double> r0_H = Vec2<double>::Zero();  // rest offset p_E - p_H in the standing pose, human body frame
+  double stiffness = 0;                      // k, N/m
+  double damping = 0;                        // c, N s/m
+};
+
+struct System {
+  Model human, exo;
+  Segments human_seg, exo_seg;
+  std::vector<Strap> straps;
+  std::string source;  // where it was loaded from
+
+  /// A copy with every strap's stiffness (and damping, if >= 0) replaced.
+  System withStraps(double stiffness, double damping = -1) const;
+};
+
+/// Loads the system from a URDF with hexo extension elements (docs/model.md):
+///   <hexo:system name="human|exo" upper_body=".." thigh_r=".." shank_r=".." foot_r=".." thigh_l=".." shank_l=".." foot_l=".."/>
+///   <hexo:strap name=".." human_link=".." exo_link=".." stiffness="N/m" damping="N s/m" [human_point="x y"] [exo_point="x y"]/>
+/// Throws InputError naming the file and the element on any problem.
+System loadSystem(const std::string& urdf_path);
+System loadSystemFromString(const std::string& urdf_xml, const std::string& source_name);
+
+/// Path of the shipped models/human_exo.urdf (installed copy first, then the source tree).
+std::string defaultModelPath();
+
+/// Joint angles (OpenSim convention, rad) -> the 9 generalized coordinates of a 7-link model.
+/// Models built by loadSystem() order their coordinates exactly so; this checks it.
+void checkCoordinateLayout(const Model& model, const Segments& seg);
+
+}  // namespace hexo

@@ -1,0 +1,150 @@
+#!/usr/bin/env python3
+"""Writes models/human_exo.urdf from the numbers below (docs/model.md explains each).
+
+Run from the repository root:  python3 models/make_human_exo.py > models/human_exo.urdf
+
+Frames: x forward, y up, z to the subject's right (OpenSim's ground frame); every
+joint turns about +z; all joint angles zero is upright standing with the feet flat.
+"""
+import math
+
+# ---- human: Zhang et al. 2019, Table 2 (mm, kg, kg*mm^2) converted to SI ----------
+TABLE2 = {  # segment: (length l, mass m, centroid c, I about centroid)
+    "head": (0.3237, 5.9, 0.1278, 32866.1e-6),
+    "trunk": (0.6231, 30.0, 0.2804, 447026.8e-6),
+    "arm": (0.7963, 3.5, 0.4107, 16403.8e-6),
+    "thigh": (0.3605, 9.8, 0.2670, 163719.1e-6),
+    "shank": (0.3854, 3.1, 0.2247, 25751.1e-6),
+    "foot": (0.2572, 0.9, 0.0390, 3934.3e-6),
+}
+
+# Foot geometry (not in the paper): the foot length 257.2 mm is heel to toe; the ankle
+# axis sits 50 mm in front of the heel and 70 mm above the sole.
+HEEL_BACK, ANKLE_HEIGHT = 0.050, 0.070
+CONTACT_RADIUS = 0.005
+
+
+def upper_body():
+    """Head, trunk and both arms lumped into one rigid upper body, frame at the hip axis.
+
+    c is read from the lower end for the trunk (280.4 mm above the hip axis), from the
+    vertex for the head and from the shoulder for the arms (hanging along the trunk)."""
+    lt, mt, ct, It = TABLE2["trunk"]
+    lh, mh, ch, Ih = TABLE2["head"]
+    la, ma, ca, Ia = TABLE2["arm"]
+    parts = [(mt, ct, It), (mh, lt + lh - ch, Ih), (2 * ma, lt - ca, 2 * Ia)]
+    m = sum(p[0] for p in parts)
+    y = sum(p[0] * p[1] for p in parts) / m
+    I = sum(p[2] + p[0] * (p[1] - y) ** 2 for p in parts)
+    return m, (0.0, y), I, lt + lh
+
+
+def human_segments():
+    m, c, I, length = upper_body()
+    lth, mth, cth, Ith = TABLE2["thigh"]
+    lsh, msh, csh, Ish = TABLE2["shank"]
+    lf, mf, cf, If = TABLE2["foot"]
+    toe = (lf - HEEL_BACK, -ANKLE_HEIGHT)
+    heel = (-HEEL_BACK, -ANKLE_HEIGHT)
+    u = (toe[0] / math.hypot(*toe), toe[1] / math.hypot(*toe))
+    return {
+        "upper_body": dict(mass=m, com=c, I=I, length=length),
+        # thigh and shank: c measured from the distal joint (knee, ankle), see docs/model.md
+        "thigh": dict(mass=mth, com=(0.0, -(lth - cth)), I=Ith, length=lth, joint=(0.0, -lth)),
+        "shank": dict(mass=msh, com=(0.0, -(lsh - csh)), I=Ish, length=lsh, joint=(0.0, -lsh)),
+        # foot: c measured from the ankle along the ankle-toe line (the paper's foot link)
+        "foot": dict(mass=mf, com=(cf * u[0], cf * u[1]), I=If, length=lf, heel=heel, toe=toe),
+    }
+
+
+# ---- exoskeleton: about 12 kg in all (suitX Phoenix), same segment lengths --------
+def exo_segments(h):
+    lth, lsh = h["thigh"]["length"], h["shank"]["length"]
+    lf = h["foot"]["length"]
+    rod = lambda m, l: m * l * l / 12.0
+    return {
+        # hip frame, backpack with battery and two hip actuators
+        "upper_body": dict(mass=5.2, com=(-0.08, 0.10), I=0.12, length=0.45),
+        # thigh tube with the knee module at its lower end
+        "thigh": dict(mass=2.1, com=(0.0, -0.55 * lth), I=rod(2.1, lth), length=lth, joint=(0.0, -lth)),
+        "shank": dict(mass=0.9, com=(0.0, -0.40 * lsh), I=rod(0.9, lsh), length=lsh, joint=(0.0, -lsh)),
+        # foot plate under the shoe
+        "foot": dict(mass=0.4, com=(0.05, -0.065), I=rod(0.4, lf), length=lf,
+                     heel=h["foot"]["heel"], toe=h["foot"]["toe"]),
+    }
+
+
+STRAP_K = 3000.0  # N/m, Schiebl et al. 2025 (Sensors 25:4605): 2.1-4.5 N/mm translational pHEI stiffness
+STRAP_C = 50.0    # N*s/m, a choice: damping ratio about 0.5 for the exo shank on one strap
+
+
+def f(x):
+    return f"{x:.7g}"
+
+
+def inertial(seg, shape):
+    I = seg["I"]
+    # ixx/iyy are not used by the planar engine; chosen physical for the segment's shape
+    ixx, iyy = {"long_y": (I, 0.2 * I), "long_x": (0.25 * I, I), "body": (I, 0.3 * I)}[shape]
+    cx, cy = seg["com"]
+    return (f'    <inertial>\n      <origin xyz="{f(cx)} {f(cy)} 0" rpy="0 0 0"/>\n'
+            f'      <mass value="{f(seg["mass"])}"/>\n'
+            f'      <inertia ixx="{f(ixx)}" ixy="0" ixz="0" iyy="{f(iyy)}" iyz="0" izz="{f(I)}"/>\n'
+            f'    </inertial>\n')
+
+
+def visual(seg, p0, p1, radius):
+    (x0, y0), (x1, y1) = p0, p1
+    L = math.hypot(x1 - x0, y1 - y0)
+    ang = math.atan2(y1 - y0, x1 - x0)
+    # a cylinder along the segment (URDF cylinders lie along z: rotate z onto the segment)
+    return (f'    <visual>\n      <origin xyz="{f((x0 + x1) / 2)} {f((y0 + y1) / 2)} 0" rpy="{f(-math.pi / 2)} 0 {f(ang - math.pi / 2)}"/>\n'
+            f'      <geometry><cylinder radius="{f(radius)}" length="{f(L)}"/></geometry>\n    </visual>\n')
+
+
+def write(prefix, segs, lateral_hip, out, radius):
+    P = prefix
+    out.append(f'  <link name="{P}_upper_body">\n' + inertial(segs["upper_body"], "body") +
+               visual(segs["upper_body"], (0, 0), (0, segs["upper_body"]["length"]), radius * 2.5) + '  </link>\n')
+    out.append(f'  <joint name="{P}_base" type="planar">\n    <parent link="ground"/>\n'
+               f'    <child link="{P}_upper_body"/>\n    <axis xyz="0 0 1"/>\n  </joint>\n')
+    for side, z in (("r", lateral_hip), ("l", -lateral_hip)):
+        th, sh, ft = segs["thigh"], segs["shank"], segs["foot"]
+        out.append(f'  <link name="{P}_thigh_{side}">\n' + inertial(th, "long_y") + visual(th, (0, 0), th["joint"], radius) + '  </link>\n')
+        out.append(f'  <link name="{P}_shank_{side}">\n' + inertial(sh, "long_y") + visual(sh, (0, 0), sh["joint"], radius * 0.8) + '  </link>\n')
+        coll = ""
+        for name, pt in (("heel", ft["heel"]), ("toe", ft["toe"])):
+            coll += (f'    <collision name="{P}_{name}_{side}">\n      <origin xyz="{f(pt[0])} {f(pt[1] + CONTACT_RADIUS)} 0"/>\n'
+                     f'      <geometry><sphere radius="{f(CONTACT_RADIUS)}"/></geometry>\n    </collision>\n')
+        out.append(f'  <link name="{P}_foot_{side}">\n' + inertial(ft, "long_x") + visual(ft, ft["heel"], ft["toe"], radius * 0.6) + coll + '  </link>\n')
+        for jn, parent, child, xyz in (("hip", "upper_body", "thigh", (0, 0, z)), ("knee", "thigh", "shank", (*th["joint"], 0)),
+                                       ("ankle", "shank", "foot", (*sh["joint"], 0))):
+            out.append(f'  <joint name="{P}_{jn}_{side}" type="revolute">\n    <parent link="{P}_{parent}_{side if parent != "upper_body" else ""}"/>\n'
+                       .replace("_upper_body_\"", "_upper_body\"") +
+                       f'    <child link="{P}_{child}_{side}"/>\n    <origin xyz="{f(xyz[0])} {f(xyz[1])} {f(xyz[2])}" rpy="0 0 0"/>\n'
+                       f'    <axis xyz="0 0 1"/>\n    <limit lower="-2.5" upper="2.5" effort="1000" velocity="30"/>\n  </joint>\n')
+
+
+def main():
+    h = human_segments()
+    e = exo_segments(h)
+    out = ['<?xml version="1.0"?>\n',
+           '<!-- Generated by models/make_human_exo.py; docs/model.md explains every number. -->\n',
+           '<!-- Frames: x forward, y up, z to the right; joints turn about +z; SI units. -->\n',
+           '<robot name="human_exo" xmlns:hexo="urn:hexo:urdf-extensions">\n',
+           '  <link name="ground"/>\n']
+    write("H", h, 0.09, out, 0.05)
+    write("E", e, 0.16, out, 0.02)
+    for P, name in (("H", "human"), ("E", "exo")):
+        out.append(f'  <hexo:system name="{name}" upper_body="{P}_upper_body" thigh_r="{P}_thigh_r" shank_r="{P}_shank_r" '
+                   f'foot_r="{P}_foot_r" thigh_l="{P}_thigh_l" shank_l="{P}_shank_l" foot_l="{P}_foot_l"/>\n')
+    # The paper's four straps (eqs. 16-26), attached at both segments' centroids.
+    for seg, side in (("shank", "l"), ("thigh", "l"), ("thigh", "r"), ("shank", "r")):
+        out.append(f'  <hexo:strap name="strap_{seg}_{side}" human_link="H_{seg}_{side}" exo_link="E_{seg}_{side}" '
+                   f'stiffness="{f(STRAP_K)}" damping="{f(STRAP_C)}"/>\n')
+    out.append('</robot>\n')
+    print("".join(out), end="")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,292 @@
+// URDF -> System: urdfdom for the standard elements, TinyXML for hexo's extension
+// elements (<hexo:system>, <hexo:strap>), which urdfdom ignores. Every check that urdfdom
+// does not make (it accepts negative masses, links without names, inertials without
+// inertia, ...) is made here, once, so the recursions need no checks.
+#include <hexo/rnea.hpp>
+#include <hexo/system.hpp>
+
+#include <console_bridge/console.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace hexo {
+
+namespace {
+
+struct Ctx {
+  std::string file;
+  [[noreturn]] void fail(const std::string& element, const std::string& what) const {
+    throw InputError(file + ": " + element + ": " + what);
+  }
+};
+
+std::string num(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+/// Rotation of a URDF pose, required to be about z only; returns the angle.
+double planarYaw(const urdf::Pose& pose, const Ctx& ctx, const std::string& element) {
+  double r, p, y;
+  pose.rotation.getRPY(r, p, y);
+  if (std::abs(r) > 1e-9 || std::abs(p) > 1e-9)
+    ctx.fail(element, "origin rpy=\"" + num(r) + " " + num(p) + " " + num(y) +
+                          "\" turns out of the sagittal plane; expected roll = pitch = 0");
+  return y;
+}
+
+Inertia2 readInertial(const urdf::Link& link, const Ctx& ctx) {
+  const std::string el = "link '" + link.name + "' <inertial>";
+  if (!link.inertial) ctx.fail("link '" + link.name + "'", "no <inertial>: every segment needs mass, centre of mass and inertia");
+  const urdf::Inertial& in = *link.inertial;
+  if (!(std::isfinite(in.mass) && in.mass > 0)) ctx.fail(el, "mass " + num(in.mass) + " kg; expected a finite mass > 0");
+  planarYaw(in.origin, ctx, el);
+  Eigen::Matrix3d I;
+  I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (!I.allFinite()) ctx.fail(el, "inertia has a non-finite entry");
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+  if (ev.minCoeff() <= 0)
+    ctx.fail(el, "inertia is not positive definite (smallest principal moment " + num(ev.minCoeff()) +
+                     " kg m^2); expected ixx, iyy, izz > 0 and a positive-definite tensor");
+  const double tol = 1e-9 * ev.sum();
+  if (ev[0] + ev[1] < ev[2] - tol)
+    ctx.fail(el, "principal moments " + num(ev[0]) + ", " + num(ev[1]) + ", " + num(ev[2]) +
+                     " violate the triangle inequality (each must be <= the sum of the other two)");
+  Inertia2 out;
+  out.mass = in.mass;
+  out.com = Vec2<double>(in.origin.position.x, in.origin.position.y);
+  // izz about the centre of mass; a rotation of the inertial frame about z leaves it unchanged
+  out.I_com = in.izz;
+  return out;
+}
+
+Vec2<double> parsePoint(const std::string& text, const Ctx& ctx, const std::string& element, const std::string& attr) {
+  std::istringstream is(text);
+  double x, y;
+  if (!(is >> x >> y) || !std::isfinite(x) || !std::isfinite(y) || (is >> std::ws, !is.eof()))
+    ctx.fail(element, attr + "=\"" + text + "\"; expected two numbers \"x y\" in metres (body frame)");
+  return {x, y};
+}
+
+double parseNonNegative(const TiXmlElement* e, const char* attr, const Ctx& ctx, const std::string& element, bool required,
+                        double fallback) {
+  const char* t = e->Attribute(attr);
+  if (!t) {
+    if (required) ctx.fail(element, std::string("missing attribute '") + attr + "'");
+    return fallback;
+  }
+  char* end = nullptr;
+  const double v = std::strtod(t, &end);
+  if (end == t || *end != '\0' || !std::isfinite(v) || v < 0)
+    ctx.fail(element, std::string(attr) + "=\"" + t + "\"; expected a finite number >= 0");
+  return v;
+}
+
+const char* kSegmentAttrs[7] = {"upper_body", "thigh_r", "shank_r", "foot_r", "thigh_l", "shank_l", "foot_l"};
+
+struct BuiltModel {
+  Model model;
+  Segments seg;
+};
+
+/// Builds one 7-link Model from the links named in a <hexo:system> element.
+BuiltModel buildModel(const urdf::ModelInterface& urdf, const TiXmlElement* sys, const Ctx& ctx) {
+  const std::string sys_name = sys->Attribute("name") ? sys->Attribute("name") : "";
+  const std::string el = "<hexo:system name=\"" + sys_name + "\">";
+  std::string names[7];
+  for (int i = 0; i < 7; ++i) {
+    const char* v = sys->Attribute(kSegmentAttrs[i]);
+    if (!v) ctx.fail(el, std::string("missing attribute '") + kSegmentAttrs[i] + "' (the link of that segment)");
+    names[i] = v;
+    if (!urdf.getLink(names[i])) ctx.fail(el, std::string(kSegmentAttrs[i]) + "=\"" + names[i] + "\": no such link");
+  }
+  // expected tree: upper_body -> thigh -> shank -> foot on each side
+  const int parent_of[7] = {-1, 0, 1, 2, 0, 4, 5};
+  std::vector<Body> bodies;
+  for (int i = 0; i < 7; ++i) {
+    const auto link = urdf.getLink(names[i]);
+    Body b;
+    b.name = names[i];
+    b.inertia = readInertial(*link, ctx);
+    const urdf::JointSharedPtr& j = link->parent_joint;
+    if (!j) ctx.fail("link '" + names[i] + "'", "has no parent joint; expected one (the URDF root is a massless 'ground' link)");
+    b.joint_name = j->name;
+    const std::string jel = "joint '" + j->name + "'";
+    if (i == 0) {
+      if (j->type != urdf::Joint::PLANAR)
+        ctx.fail(jel, "the upper body '" + names[0] + "' must hang from the ground by a type=\"planar\" joint (the floating base)");
+      b.parent = -1;
+      b.joint = JointType::Planar;
+      if (urdf.getLink(j->parent_link_name)->inertial)
+        ctx.fail("link '" + j->parent_link_name + "'", "the ground link must be massless (no <inertial>)");
+    } else {
+      const std::string& expected_parent = names[parent_of[i]];
+      if (j->parent_link_name != expected_parent)
+        ctx.fail(jel, "connects '" + j->parent_link_name + "' to '" + names[i] + "'; expected the " + kSegmentAttrs[i] +
+                          " to hang from '" + expected_parent + "' (a 7-link model: upper body, then thigh, shank, foot per side)");
+      if (j->type != urdf::Joint::REVOLUTE && j->type != urdf::Joint::CONTINUOUS)
+        ctx.fail(jel, "type must be revolute or continuous");
+      b.parent = parent_of[i];
+      b.joint = JointType::Revolute;
+      const double yaw = planarYaw(j->parent_to_joint_origin_transform, ctx, jel);
+      const auto& p = j->parent_to_joint_origin_transform.position;
+      b.X_parent_joint = Transform2<double>::fromAngle(yaw, {p.x, p.y});
+      b.lateral = p.z;
+    }
+    const urdf::Vector3& ax = j->axis;
+    const double n = std::sqrt(ax.x * ax.x + ax.y * ax.y + ax.z * ax.z);
+    if (!(n > 0) || std::abs(ax.x) > 1e-9 * n || std::abs(ax.y) > 1e-9 * n)
+      ctx.fail(jel, "axis xyz=\"" + num(ax.x) + " " + num(ax.y) + " " + num(ax.z) +
+                        "\" is not perpendicular to the sagittal plane; expected \"0 0 1\" or \"0 0 -1\"");
+    b.axis = ax.z > 0 ? 1.0 : -1.0;
+    if (i == 0) b.axis = 1.0;
+    // every child of the segment must be the next segment: nothing else may hang from the model
+    for (const auto& cj : link->child_joints) {
+      bool known = false;
+      for (int k = 0; k < 7; ++k) known = known || (parent_of[k] == i && cj->child_link_name == names[k]);
+      if (!known)
+        ctx.fail("joint '" + cj->name + "'", "hangs link '" + cj->child_link_name + "' from '" + names[i] +
+                                               "', which is not one of the 7 segments of system '" + sys_name + "'");
+    }
+    for (const auto& c : link->collision_array) {
+      if (!c || !c->geometry) continue;
+      if (c->geometry->type != urdf::Geometry::SPHERE)
+        ctx.fail("link '" + names[i] + "' <collision name=\"" + c->name + "\">",
+                 "only <sphere> collisions are supported (they are the foot contact points)");
+      ContactPoint cp;
+      cp.name = c->name.empty() ? names[i] + "_contact" + std::to_string(b.contacts.size()) : c->name;
+      cp.p_B = Vec2<double>(c->origin.position.x, c->origin.position.y);
+      cp.radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
+      b.contacts.push_back(cp);
+    }
+    bodies.push_back(std::move(b));
+  }
+  for (int side : {3, 6})
+    if (bodies[static_cast<size_t>(side)].contacts.size() < 2)
+      ctx.fail("link '" + names[side] + "'", "a foot needs at least two contact points (heel and toe) as <collision><sphere>");
+  // segment lengths for the record: distance to the child joint
+  for (int i = 1; i < 7; ++i) {
+    const int child = (i == 3 || i == 6) ? -1 : i + 1;
+    if (child > 0) bodies[static_cast<size_t>(i)].length = bodies[static_cast<size_t>(child)].X_parent_joint.p.norm();
+  }
+  BuiltModel out{Model(std::move(bodies), sys_name), {}};
+  out.seg = Segments{0, 1, 2, 3, 4, 5, 6};
+  return out;
+}
+
+}  // namespace
+
+void checkCoordinateLayout(const Model& model, const Segments& seg) {
+  const int order[6] = {seg.thigh_r, seg.shank_r, seg.foot_r, seg.thigh_l, seg.shank_l, seg.foot_l};
+  if (model.nv() != kNumCoords || model.body(seg.upper_body).joint != JointType::Planar ||
+      model.body(seg.upper_body).idx_v != kBaseX)
+    throw InputError("model '" + model.name() + "': expected a planar upper-body root and 6 leg joints");
+  for (int k = 0; k < 6; ++k)
+    if (model.body(order[k]).idx_v != kHipR + k)
+      throw InputError("model '" + model.name() + "': joint '" + kJointNames[static_cast<size_t>(k)] + "' out of order");
+}
+
+System loadSystemFromString(const std::string& xml, const std::string& source) {
+  const Ctx ctx{source};
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    ctx.fail("line " + std::to_string(doc.ErrorRow()) + ", column " + std::to_string(doc.ErrorCol()),
+             std::string("not well-formed XML: ") + doc.ErrorDesc());
+  const TiXmlElement* robot = doc.RootElement();
+  if (!robot || std::string(robot->Value()) != "robot") ctx.fail("root element", "expected <robot>");
+
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
+  if (!urdf)
+    ctx.fail("<robot>", "urdfdom rejected the file (common causes: a joint naming a missing link, a revolute joint "
+                        "without <limit>, duplicate link names, several root links)");
+  for (const auto& [name, link] : urdf->links_)
+    if (name.empty()) ctx.fail("<link>", "a link has no name");
+
+  std::map<std::string, const TiXmlElement*> systems;
+  for (const TiXmlElement* e = robot->FirstChildElement("hexo:system"); e; e = e->NextSiblingElement("hexo:system")) {
+    const char* n = e->Attribute("name");
+    if (!n || (std::string(n) != "human" && std::string(n) != "exo"))
+      ctx.fail("<hexo:system>", "name must be \"human\" or \"exo\"");
+    if (!systems.emplace(n, e).second) ctx.fail("<hexo:system name=\"" + std::string(n) + "\">", "appears twice");
+  }
+  for (const char* n : {"human", "exo"})
+    if (!systems.count(n)) ctx.fail("<robot>", std::string("missing <hexo:system name=\"") + n + "\"> (see docs/model.md)");
+
+  BuiltModel human = buildModel(*urdf, systems["human"], ctx);
+  BuiltModel exo = buildModel(*urdf, systems["exo"], ctx);
+  System sys{std::move(human.model), std::move(exo.model), human.seg, exo.seg, {}, source};
+
+  // Reference standing pose: every coordinate zero for both models.
+  Workspace<double> wh(sys.human), we(sys.exo);
+  const VecX<double> zh = VecX<double>::Zero(sys.human.nv()), ze = VecX<double>::Zero(sys.exo.nv());
+  forwardKinematics<double>(sys.human, wh, zh, zh, zh);
+  forwardKinematics<double>(sys.exo, we, ze, ze, ze);
+
+  for (const TiXmlElement* e = robot->FirstChildElement("hexo:strap"); e; e = e->NextSiblingElement("hexo:strap")) {
+    Strap s;
+    s.name = e->Attribute("name") ? e->Attribute("name") : "";
+    const std::string el = "<hexo:strap name=\"" + s.name + "\">";
+    if (s.name.empty()) ctx.fail("<hexo:strap>", "missing attribute 'name'");
+    for (const Strap& o : sys.straps)
+      if (o.name == s.name) ctx.fail(el, "strap name used twice");
+    const char* hl = e->Attribute("human_link");
+    const char* xl = e->Attribute("exo_link");
+    if (!hl || !xl) ctx.fail(el, "needs both human_link and exo_link");
+    s.human_body = sys.human.find(hl);
+    s.exo_body = sys.exo.find(xl);
+    if (s.human_body < 0) ctx.fail(el, std::string("human_link=\"") + hl + "\" is not a segment of the human system");
+    if (s.exo_body < 0) ctx.fail(el, std::string("exo_link=\"") + xl + "\" is not a segment of the exo system");
+    s.stiffness = parseNonNegative(e, "stiffness", ctx, el, true, 0);
+    s.damping = parseNonNegative(e, "damping", ctx, el, false, 0);
+    s.p_H = e->Attribute("human_point") ? parsePoint(e->Attribute("human_point"), ctx, el, "human_point")
+                                        : sys.human.body(s.human_body).inertia.com;
+    s.p_E = e->Attribute("exo_point") ? parsePoint(e->Attribute("exo_point"), ctx, el, "exo_point")
+                                      : sys.exo.body(s.exo_body).inertia.com;
+    // rest offset: the attachment points' displacement in the standing pose, in the human frame
+    const Vec2<double> d_W = pointPosition(we, s.exo_body, s.p_E) - pointPosition(wh, s.human_body, s.p_H);
+    s.r0_H = wh.X_W[static_cast<size_t>(s.human_body)].rotateInv(d_W);
+    sys.straps.push_back(s);
+  }
+  return sys;
+}
+
+System loadSystem(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the model file (no such file, or not readable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return loadSystemFromString(ss.str(), path);
+}
+
+System System::withStraps(double stiffness, double damping) const {
+  if (!(std::isfinite(stiffness) && stiffness >= 0))
+    throw InputError("strap stiffness " + num(stiffness) + " N/m; expected a finite value >= 0");
+  System s = *this;
+  for (Strap& st : s.straps) {
+    st.stiffness = stiffness;
+    if (damping >= 0) st.damping = damping;
+  }
+  return s;
+}
+
+std::string defaultModelPath() {
+  namespace fs = std::filesystem;
+  for (const char* dir : {HEXO_INSTALL_MODEL_DIR, HEXO_SOURCE_MODEL_DIR}) {
+    const fs::path p = fs::path(dir) / "human_exo.urdf";
+    if (fs::exists(p)) return p.string();
+  }
+  return (fs::path(HEXO_SOURCE_MODEL_DIR) / "human_exo.urdf").string();
+}
+
+}  // namespace hexo

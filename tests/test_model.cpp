@@ -1,0 +1,118 @@
+// The shipped URDF: loading, the numbers of docs/model.md, straps at rest, and bad input.
+#include <hexo/rnea.hpp>
+#include <hexo/system.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+using namespace hexo;
+
+namespace {
+std::string readFile(const std::string& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+TEST_CASE("shipped model: two 7-link systems with the documented masses", "[model]") {
+  const System sys = loadSystem(HEXO_TEST_MODEL);
+  CHECK(sys.human.nb() == 7);
+  CHECK(sys.exo.nb() == 7);
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  // Table 2: head 5.9 + trunk 30.0 + 2 arms 3.5 + 2 x (thigh 9.8 + shank 3.1 + foot 0.9)
+  CHECK(sys.human.totalMass() == Approx(5.9 + 30.0 + 2 * 3.5 + 2 * (9.8 + 3.1 + 0.9)).epsilon(1e-9));
+  // suitX Phoenix: about 12 kg
+  CHECK(sys.exo.totalMass() == Approx(12.0).epsilon(1e-9));
+  CHECK(sys.human.body(sys.human_seg.thigh_r).inertia.mass == Approx(9.8));
+  CHECK(sys.human.body(sys.human_seg.thigh_r).inertia.I_com == Approx(163719.1e-6));
+  // thigh centroid 267.0 mm above the knee (docs/model.md): 360.5 - 267.0 = 93.5 mm below the hip
+  CHECK(sys.human.body(sys.human_seg.thigh_l).inertia.com.y() == Approx(-0.0935));
+  CHECK(sys.human.body(sys.human_seg.shank_r).length == Approx(0.3854));
+  for (const Model* m : {&sys.human, &sys.exo})
+    for (int i = 0; i < m->nb(); ++i)
+      if (i == 3 || i == 6) CHECK(m->body(i).contacts.size() == 2);
+  REQUIRE(sys.straps.size() == 4);
+  for (const Strap& s : sys.straps) {
+    CHECK(s.stiffness == Approx(3000));
+    CHECK(s.damping == Approx(50));
+  }
+}
+
+TEST_CASE("straps: attached at both centroids, no stretch in the standing pose", "[model][straps]") {
+  const System sys = loadSystem(HEXO_TEST_MODEL);
+  for (const Strap& s : sys.straps) {
+    CHECK(s.p_H == sys.human.body(s.human_body).inertia.com);
+    CHECK(s.p_E == sys.exo.body(s.exo_body).inertia.com);
+    // the rest offset is the centroid difference along the segment in the standing pose
+    const Vec2<double> d = s.p_E - s.p_H;  // both frames are aligned when every angle is zero
+    CHECK((s.r0_H - d).norm() < 1e-12);
+  }
+}
+
+namespace {
+/// The shipped URDF with one regex substitution applied.
+std::string mutated(const std::string& pattern, const std::string& replacement) {
+  const std::string xml = readFile(HEXO_TEST_MODEL);
+  const std::string out = std::regex_replace(xml, std::regex(pattern), replacement, std::regex_constants::format_first_only);
+  REQUIRE(out != xml);
+  return out;
+}
+void requireRejected(const std::string& xml, const std::string& message_part) {
+  try {
+    loadSystemFromString(xml, "bad.urdf");
+    FAIL("accepted a bad model; expected an error containing: " << message_part);
+  } catch (const InputError& e) {
+    INFO("message: " << e.what());
+    CHECK(std::string(e.what()).find(message_part) != std::string::npos);
+    CHECK(std::string(e.what()).find("bad.urdf") != std::string::npos);
+  }
+}
+}  // namespace
+
+TEST_CASE("bad models are rejected with a message naming the element", "[model][errors]") {
+  SECTION("not XML") { requireRejected("<robot><link", "not well-formed XML"); }
+  SECTION("no such file") { CHECK_THROWS_WITH(loadSystem("/nonexistent/x.urdf"), Catch::Contains("cannot open")); }
+  SECTION("negative mass") {
+    requireRejected(mutated(R"(<mass value="9.8"/>)", R"(<mass value="-9.8"/>)"), "mass -9.8 kg");
+  }
+  SECTION("missing inertial") {
+    requireRejected(mutated(R"(<link name="H_shank_r">\s*<inertial>[\s\S]*?</inertial>)", R"(<link name="H_shank_r">)"),
+                    "link 'H_shank_r': no <inertial>");
+  }
+  SECTION("inertia not positive definite") {
+    requireRejected(mutated(R"(izz="0.1637191")", R"(izz="-0.1637191")"), "not positive definite");
+  }
+  SECTION("triangle inequality") {
+    requireRejected(mutated(R"(iyy="0.03274382" iyz="0" izz="0.1637191")", R"(iyy="0.03274382" iyz="0" izz="0.9")"),
+                    "triangle inequality");
+  }
+  SECTION("axis out of plane") {
+    requireRejected(mutated(R"(<axis xyz="0 0 1"/>\s*<limit)", R"(<axis xyz="0 1 0"/><limit)"), "not perpendicular");
+  }
+  SECTION("joint origin turned out of plane") {
+    requireRejected(mutated(R"(<origin xyz="0 -0.3605 0" rpy="0 0 0"/>)", R"(<origin xyz="0 -0.3605 0" rpy="0.3 0 0"/>)"),
+                    "out of the sagittal plane");
+  }
+  SECTION("strap names a missing link") {
+    requireRejected(mutated(R"(human_link="H_shank_l")", R"(human_link="H_calf_l")"), "H_calf_l");
+  }
+  SECTION("negative strap stiffness") {
+    requireRejected(mutated(R"(stiffness="3000")", R"(stiffness="-5")"), "stiffness=\"-5\"");
+  }
+  SECTION("foot without contact points") {
+    requireRejected(mutated(R"(<collision name="H_heel_l">[\s\S]*?</collision>\s*<collision name="H_toe_l">[\s\S]*?</collision>)", ""),
+                    "contact points");
+  }
+  SECTION("a chain that is not 7 links") {
+    requireRejected(mutated(R"(<parent link="H_shank_l"/>)", R"(<parent link="H_thigh_l"/>)"), "not one of the 7 segments");
+  }
+  SECTION("missing system element") {
+    requireRejected(mutated(R"(<hexo:system name="exo"[^>]*/>)", ""), "missing <hexo:system name=\"exo\">");
+  }
+}
