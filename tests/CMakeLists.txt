@@ -4,6 +4,7 @@ include(Catch)
 add_executable(hexo_tests
   test_rnea.cpp
   test_model.cpp
+  test_dh.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
 target_compile_options(hexo_tests PRIVATE ${HEXO_WARNINGS})
