@@ -27,6 +27,10 @@ endif()
 add_library(hexo SHARED
   src/model.cpp
   src/urdf_loader.cpp
+  src/signal.cpp
+  src/gait.cpp
+  src/inverse_dynamics.cpp
+  src/io.cpp
 )
 add_library(hexo::hexo ALIAS hexo)
 target_include_directories(hexo PUBLIC

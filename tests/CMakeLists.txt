@@ -5,6 +5,9 @@ add_executable(hexo_tests
   test_rnea.cpp
   test_model.cpp
   test_dh.cpp
+  test_inverse_dynamics.cpp
+  test_signal.cpp
+  alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
 target_compile_options(hexo_tests PRIVATE ${HEXO_WARNINGS})

@@ -1,0 +1,94 @@
+// Gait input: joint-angle trajectories, their smooth derivatives, gait events, and the
+// reconstruction of where the body is in space (docs/inverse_dynamics.md).
+#pragma once
+
+#include <hexo/signal.hpp>
+#include <hexo/system.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hexo {
+
+/// The seven angle channels of a 7-link gait, in this order, in radians, OpenSim's signs:
+/// upper-body pitch (+ = leaning back), hip_r (+ = flexion), knee_r (+ = extension),
+/// ankle_r (+ = dorsiflexion), hip_l, knee_l, ankle_l.
+inline constexpr int kNumAngles = 7;
+inline constexpr std::array<const char*, kNumAngles> kAngleNames = {"pitch", "hip_r", "knee_r", "ankle_r",
+                                                                   "hip_l", "knee_l", "ankle_l"};
+
+/// Foot contact intervals as phase fractions of the cycle (periodic gaits) or times (s).
+struct GaitEvents {
+  double hs_r = 0, to_r = 0, hs_l = 0, to_l = 0;
+};
+
+/// Sampled joint angles of the human.
+struct Gait {
+  std::string name;
+  std::vector<double> t;            // (n) sample times, s, strictly increasing
+  Eigen::MatrixXd angles;           // (n x 7) rad, columns as kAngleNames
+  bool periodic = false;            // angles at t[n-1] + dt equal those at t[0] (one full cycle, last sample excluded)
+  double period = 0;                // s, for periodic gaits
+  bool has_events = false;          // events known (phase fractions when periodic); otherwise detected from kinematics
+  GaitEvents events;
+};
+
+/// The shipped default gait: one real cycle of OpenSim's subject01 (right heel strike to right
+/// heel strike, T = 1.235 s) as 6-harmonic Fourier series (angles in degrees), the left leg
+/// half a cycle later, pitch = pelvis tilt about its mean. Events from the force plates (20 N):
+/// right toe-off 64 %, left heel strike 50 %, left toe-off 14 %.
+struct DefaultGaitSeries {
+  static constexpr double period = 1.235;
+  static const Fourier6& hip();
+  static const Fourier6& knee();
+  static const Fourier6& ankle();
+  static const Fourier6& pelvisTilt();
+};
+Gait defaultGait(int samples_per_cycle = 1000);
+
+/// Reads a gait CSV: a header row with `time` (s) and the seven angle columns named as in
+/// kAngleNames, with a unit suffix `_deg` or `_rad` (e.g. `hip_r_deg`); extra columns are ignored.
+/// Throws InputError naming the file, the row and the column on bad input.
+Gait readGaitCsv(const std::string& path);
+
+/// Contact state of one sample.
+struct SupportState {
+  std::array<bool, 2> contact{true, false};  // [right, left] foot loaded
+  int trailing = -1;       // in double support: the foot that lifts off next (0 right, 1 left)
+  double ds_fraction = 0;  // in double support: (t - heel strike) / double-support duration, in [0, 1)
+  bool doubleSupport() const { return contact[0] && contact[1]; }
+};
+
+/// Support state of every sample from per-sample contact flags [right, left]: double support,
+/// the trailing foot (the one off the ground once double support ends) and the fraction of
+/// double support elapsed. `period` > 0 wraps a periodic gait.
+std::vector<SupportState> supportStates(const std::vector<double>& t, const std::vector<std::array<bool, 2>>& contact,
+                                        double period);
+
+/// Smooth trajectories of both models' 9 generalized coordinates (x, y, pitch, 6 joints) with
+/// velocities and accelerations at the samples, and each foot's contact state.
+struct GaitOptions {
+  double exo_delay = 0.010;         // s: the exo's joint angles are the human's this long ago
+  double contact_height = 0.010;    // m: a foot is loaded when its lowest point is this close to the ground (detected events)
+  double base_cutoff = 6.0;         // Hz: low-pass of the reconstructed base path (non-periodic gaits)
+  double rolling_blend = 0.005;     // m: height scale of the smooth hand-over between contact points
+};
+
+struct GaitKinematics {
+  std::vector<double> t;                    // (n)
+  Eigen::MatrixXd q_h, qd_h, qdd_h;         // (n x 9) human coordinates
+  Eigen::MatrixXd q_e, qd_e, qdd_e;         // (n x 9) exo coordinates
+  std::vector<SupportState> support;        // (n) foot contacts, double-support hand-over
+  double speed = 0;                         // m/s, mean forward speed of the base
+  double period = 0;                        // s, 0 if not periodic
+};
+
+/// Splines the angles (periodic cubic splines for a periodic gait, not-a-knot otherwise),
+/// reconstructs the base path from the stance foot rolling on the ground, applies the exo
+/// delay, and marks foot contacts (from the events, or from the feet's heights).
+GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOptions& opt = {});
+
+}  // namespace hexo

@@ -1,0 +1,103 @@
+// Inverse dynamics of the coupled human-exo system over a gait cycle
+// (Zhang et al. 2019, sec. 2; docs/inverse_dynamics.md).
+//
+// Per sample, for each of the two models (human H, exo E):
+//   1. forward kinematics of both models (poses, velocities, accelerations);
+//   2. strap forces F_E = -k Delta - c dDelta/dt on E and -F_E on H (eqs. 16-26, sign corrected);
+//   3. a first backward pass gives the base wrench W that gravity, inertia and the straps leave
+//      unbalanced: the ground must supply exactly W through the feet;
+//   4. W is split between the feet: all on the stance foot in single support; by the smooth
+//      transition assumption (Ren, Jones & Howard 2008) in double support (eq. 27's F_N);
+//   5. a second backward pass with the ground reactions gives the joint torques, and a base
+//      residual that is zero up to round-off (reported as a check).
+// Every buffer is allocated at construction: compute() allocates nothing.
+#pragma once
+
+#include <hexo/gait.hpp>
+#include <hexo/rnea.hpp>
+#include <hexo/system.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hexo {
+
+enum class SplitMethod {
+  Ren,    // Ren et al. 2008: trailing share exp(-(2t/Tds)^3) vertical, k1 exp(-(2(t-Tds/3)/Tds)^2) - 2 k2 t/Tds anterior
+  Linear  // trailing share 1 - t/Tds for both components
+};
+enum class LoadShare {
+  None,   // default: the exo carries the wearer only through the straps
+  Paper   // eqs. 20-22: the exo thighs also carry the wearer's upper-body mass, split by dL/dR
+};
+
+struct IdOptions {
+  SplitMethod split = SplitMethod::Ren;
+  LoadShare load_share = LoadShare::None;
+  bool straps = true;          // false leaves the strap forces out (a deliberately wrong variant)
+  double cop_blend = 0.01;     // m: height scale that blends heel and toe into each foot's rolling point
+};
+
+struct FootReaction {
+  Vec2<double> F = Vec2<double>::Zero();  // ground on foot, world frame, N
+  double cop_x = 0;                        // centre of pressure on the ground (y = 0), m
+  double free_moment = 0;                  // N m (non-zero only when the foot is unloaded vertically)
+  bool loaded = false;
+};
+
+struct StrapReaction {
+  Vec2<double> F_E = Vec2<double>::Zero();      // strap force on the exo segment (the human gets -F_E), world, N
+  Vec2<double> stretch = Vec2<double>::Zero();  // Delta, world, m
+};
+
+/// Results of one sample. Torques are OpenSim-style net joint moments, positive in the
+/// positive direction of the coordinate (hip + = flexor, knee + = extensor, ankle + = dorsiflexor).
+struct IdSample {
+  std::array<double, 6> tau_h{}, tau_e{};  // hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l, N m
+  Vec3<double> residual_h = Vec3<double>::Zero(), residual_e = Vec3<double>::Zero();  // [Fx, Fy, Mz] left on the base after the ground reactions
+  Vec3<double> base_load_h = Vec3<double>::Zero(), base_load_e = Vec3<double>::Zero();  // W before the ground reactions
+  std::array<FootReaction, 2> grf_h, grf_e;  // [right, left]
+  std::vector<StrapReaction> straps;         // one per System::straps
+};
+
+class InverseDynamics {
+ public:
+  InverseDynamics(const System& sys, IdOptions opt = {});
+  IdSample makeSample() const;
+  /// One sample. q/qd/qdd are the 9 coordinates of each model. Allocation-free.
+  void compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
+               const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
+               const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
+               const SupportState& support, IdSample& out);
+  const Workspace<double>& humanWorkspace() const { return wh_; }
+  const Workspace<double>& exoWorkspace() const { return we_; }
+
+ private:
+  void applyStraps(IdSample& out);
+  void applyLoadShare();
+  void distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
+                  std::array<FootReaction, 2>& grf) const;
+  double rollingPointX(const Model& m, const Segments& seg, const Workspace<double>& ws, int side) const;
+
+  const System& sys_;
+  IdOptions opt_;
+  Workspace<double> wh_, we_;
+};
+
+/// Ren et al. (2008) trailing-foot share of the vertical and anterior force at fraction u in [0, 1].
+double renVerticalShare(double u);
+double renAnteriorShare(double u);
+
+struct IdResult {
+  std::vector<double> t;
+  std::vector<IdSample> samples;
+  double max_residual_force = 0, max_residual_moment = 0;  // over both models and all samples
+};
+
+IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {});
+
+/// The per-sample CSV of `hexo id` (one header row, units in the column names).
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r);
+
+}  // namespace hexo

@@ -1,0 +1,58 @@
+// Signals: cubic splines (values and two derivatives), zero-lag Butterworth low-pass,
+// and truncated Fourier series.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hexo {
+
+/// Interpolating cubic spline through (x_i, y_i), C2 everywhere, in the second-derivative
+/// form (de Boor, "A Practical Guide to Splines", ch. IV):
+///   S(x) = M_i (x_{i+1}-x)^3/(6h) + M_{i+1} (x-x_i)^3/(6h) + (y_i/h - M_i h/6)(x_{i+1}-x) + (y_{i+1}/h - M_{i+1} h/6)(x-x_i)
+/// End conditions: natural (S'' = 0), not-a-knot (S''' continuous at x_1 and x_{n-2}; ADAMS's
+/// CUBSPL-like default for data) or periodic (y_0 = y_{n-1}, S' and S'' match across the ends).
+/// Outside [x_0, x_{n-1}] a periodic spline wraps; the others extend their end cubic.
+/// Evaluation allocates nothing.
+class CubicSpline {
+ public:
+  enum class End { Natural, NotAKnot, Periodic };
+  CubicSpline() = default;
+  /// Throws InputError (naming `what`) for fewer than 4 points, x not strictly increasing,
+  /// non-finite values, or a periodic spline whose ends differ.
+  CubicSpline(std::vector<double> x, std::vector<double> y, End end = End::NotAKnot, const std::string& what = "spline");
+
+  double value(double x) const { return eval(x, 0); }
+  double d1(double x) const { return eval(x, 1); }
+  double d2(double x) const { return eval(x, 2); }
+  /// Value and derivatives at once.
+  void eval3(double x, double& y, double& yd, double& ydd) const;
+  double xmin() const { return x_.front(); }
+  double xmax() const { return x_.back(); }
+  bool empty() const { return x_.empty(); }
+
+ private:
+  double eval(double x, int order) const;
+  size_t interval(double& x) const;
+  std::vector<double> x_, y_, M_;
+  End end_ = End::NotAKnot;
+};
+
+/// Zero-lag low-pass: an order-N Butterworth IIR run forward then backward, after padding both
+/// ends with an odd reflection of `pad` samples (the data length if pad < 0, as OpenSim pads
+/// half the signal on each side). Cut-off `fc` Hz at sampling rate `fs` Hz; N in 1..8.
+std::vector<double> lowpassFiltFilt(const std::vector<double>& x, double fs, double fc, int order, int pad = -1);
+
+/// q(phi) = a0 + sum_{k=1..6} a_k cos(2 pi k phi) + b_k sin(2 pi k phi); derivatives are per unit phase.
+struct Fourier6 {
+  double a0 = 0;
+  std::array<double, 6> a{}, b{};
+  double value(double phi) const;
+  double d1(double phi) const;
+  double d2(double phi) const;
+  /// Least-squares projection of uniformly spaced samples over one period (y_k at phi = k/n, k < n).
+  static Fourier6 fit(const std::vector<double>& y);
+};
+
+}  // namespace hexo

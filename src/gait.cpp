@@ -1,0 +1,349 @@
+#include <hexo/gait.hpp>
+#include <hexo/io.hpp>
+#include <hexo/rnea.hpp>
+
+#include <cmath>
+#include <numbers>
+
+namespace hexo {
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Fourier6 series(double a0, std::array<double, 12> ab) {
+  Fourier6 f;
+  f.a0 = a0;
+  for (int k = 0; k < 6; ++k) f.a[k] = ab[2 * k], f.b[k] = ab[2 * k + 1];
+  return f;
+}
+
+/// true if phase p lies in the cyclic interval [a, b)
+bool inCyclic(double p, double a, double b) {
+  auto wrap = [](double x) { return x - std::floor(x); };
+  p = wrap(p), a = wrap(a), b = wrap(b);
+  return a <= b ? (p >= a && p < b) : (p >= a || p < b);
+}
+}  // namespace
+
+// Coefficients in degrees, from the core issue's table (OpenSim subject01, right cycle).
+const Fourier6& DefaultGaitSeries::hip() {
+  static const Fourier6 f = series(-0.2886, {22.7790, -1.5818, -6.5529, -2.4049, -1.3356, 2.5579, -0.5199, -0.4092, -0.1904,
+                                             0.5311, 0.2018, 0.4163});
+  return f;
+}
+const Fourier6& DefaultGaitSeries::knee() {
+  static const Fourier6 f = series(-22.6660, {-1.1741, 21.2619, 21.3337, -6.0425, 2.5064, -7.3508, 1.7486, -0.8909, 0.6158,
+                                              -1.5438, -0.2966, -0.5980});
+  return f;
+}
+const Fourier6& DefaultGaitSeries::ankle() {
+  static const Fourier6 f = series(3.6385, {-4.5015, 3.0480, 1.2440, -2.8288, -3.1923, -1.0068, 1.0602, 1.3337, 0.9777,
+                                            -1.0882, -0.5168, 0.1699});
+  return f;
+}
+const Fourier6& DefaultGaitSeries::pelvisTilt() {
+  static const Fourier6 f = series(7.7815, {-0.8548, -0.4631, 0.6480, 0.9164, 0.2826, 0.1414, -0.0175, 0.4345, -0.0833,
+                                            -0.0578, -0.0236, -0.1933});
+  return f;
+}
+
+Gait defaultGait(int n) {
+  if (n < 13) throw InputError("default gait: at least 13 samples per cycle, got " + std::to_string(n));
+  Gait g;
+  g.name = "default (OpenSim subject01 right cycle, 6-harmonic Fourier fit)";
+  g.periodic = true;
+  g.period = DefaultGaitSeries::period;
+  g.t.resize(static_cast<size_t>(n));
+  g.angles.resize(n, kNumAngles);
+  const Fourier6 &H = DefaultGaitSeries::hip(), &K = DefaultGaitSeries::knee(), &A = DefaultGaitSeries::ankle(),
+                 &P = DefaultGaitSeries::pelvisTilt();
+  // The upper body's frame is OpenSim's pelvis frame turned by the mean pelvis tilt: its pitch is the
+  // tilt about its mean (+ = leaning back), and its hip angle is OpenSim's hip flexion plus the mean
+  // tilt, so every leg segment has exactly OpenSim's orientation in space (the feet are flat in
+  // mid-stance). Torques do not depend on that constant offset.
+  for (int k = 0; k < n; ++k) {
+    const double phi = static_cast<double>(k) / n, phl = phi + 0.5;
+    g.t[static_cast<size_t>(k)] = phi * g.period;
+    g.angles.row(k) << (P.value(phi) - P.a0) * kDeg, (H.value(phi) + P.a0) * kDeg, K.value(phi) * kDeg, A.value(phi) * kDeg,
+        (H.value(phl) + P.a0) * kDeg, K.value(phl) * kDeg, A.value(phl) * kDeg;
+  }
+  g.has_events = true;
+  g.events = {0.0, 0.64, 0.50, 0.14};
+  return g;
+}
+
+Gait readGaitCsv(const std::string& path) {
+  const CsvTable t = readCsv(path);
+  Gait g;
+  g.name = path;
+  const int ct = t.column("time");
+  if (ct < 0) throw InputError(path + ": no 'time' column (seconds); header has " + std::to_string(t.header.size()) + " columns");
+  const int n = static_cast<int>(t.rows.size());
+  if (n < 4) throw InputError(path + ": " + std::to_string(n) + " samples; a cubic spline needs at least 4");
+  g.t.resize(static_cast<size_t>(n));
+  g.angles.resize(n, kNumAngles);
+  for (int c = 0; c < kNumAngles; ++c) {
+    const std::string base = kAngleNames[static_cast<size_t>(c)];
+    const int cd = t.column(base + "_deg"), cr = t.column(base + "_rad");
+    if (cd < 0 && cr < 0) throw InputError(path + ": missing column '" + base + "_deg' (or '" + base + "_rad')");
+    if (cd >= 0 && cr >= 0) throw InputError(path + ": both '" + base + "_deg' and '" + base + "_rad' given; keep one");
+    const int col = cd >= 0 ? cd : cr;
+    const double scale = cd >= 0 ? kDeg : 1.0;
+    for (int k = 0; k < n; ++k) {
+      const double v = t.rows[static_cast<size_t>(k)][static_cast<size_t>(col)];
+      // a joint angle beyond +-180 deg cannot be a sagittal joint angle: a unit mix-up
+      if (std::abs(v * scale) > std::numbers::pi)
+        throw InputError(path + ": row " + std::to_string(k + 1) + ", column '" + t.header[static_cast<size_t>(col)] + "': " +
+                         fmt(v) + (cd >= 0 ? " deg" : " rad") + " is beyond 180 deg; is the unit right?");
+      g.angles(k, c) = v * scale;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    g.t[static_cast<size_t>(k)] = t.rows[static_cast<size_t>(k)][static_cast<size_t>(ct)];
+    if (k > 0 && !(g.t[static_cast<size_t>(k)] > g.t[static_cast<size_t>(k - 1)]))
+      throw InputError(path + ": row " + std::to_string(k + 1) + ", column 'time': " + fmt(g.t[static_cast<size_t>(k)]) +
+                       " s does not follow " + fmt(g.t[static_cast<size_t>(k - 1)]) + " s; time must increase strictly");
+  }
+  return g;
+}
+
+namespace {
+
+/// Lowest point (bottom of a contact sphere) of each foot, relative to the base origin.
+struct FootPoints {
+  std::vector<Vec2<double>> points[2];  // every contact point's bottom
+  Vec2<double> lowest[2];
+  int which[2];
+};
+
+void footPoints(const System& sys, Workspace<double>& ws, FootPoints& fp) {
+  for (int side = 0; side < 2; ++side) {
+    const int foot = sys.human_seg.foot(side);
+    const Body& b = sys.human.body(foot);
+    double best = 1e300;
+    fp.points[side].resize(b.contacts.size());
+    for (size_t j = 0; j < b.contacts.size(); ++j) {
+      const Vec2<double> p = pointPosition(ws, foot, b.contacts[j].p_B) - Vec2<double>(0, b.contacts[j].radius);
+      fp.points[side][j] = p;
+      if (p.y() < best) best = p.y(), fp.lowest[side] = p, fp.which[side] = static_cast<int>(j);
+    }
+  }
+}
+
+void fillJoint(Eigen::MatrixXd& q, Eigen::MatrixXd& qd, Eigen::MatrixXd& qdd, int k, int col, double y, double yd,
+               double ydd) {
+  q(k, col) = y, qd(k, col) = yd, qdd(k, col) = ydd;
+}
+
+}  // namespace
+
+GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOptions& opt) {
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  const int n = static_cast<int>(gait.t.size());
+  if (n < 4) throw InputError(gait.name + ": at least 4 samples needed");
+  if (gait.angles.rows() != n || gait.angles.cols() != kNumAngles) throw InputError(gait.name + ": angle table has the wrong shape");
+  if (!(opt.exo_delay >= 0 && std::isfinite(opt.exo_delay))) throw InputError("exo delay must be >= 0 s");
+  GaitKinematics out;
+  out.t = gait.t;
+  out.period = gait.periodic ? gait.period : 0;
+  for (Eigen::MatrixXd* m : {&out.q_h, &out.qd_h, &out.qdd_h, &out.q_e, &out.qd_e, &out.qdd_e}) m->setZero(n, kNumCoords);
+
+  // 1. Angle splines. A periodic gait closes the loop with the first sample one period later.
+  std::vector<CubicSpline> splines;
+  for (int c = 0; c < kNumAngles; ++c) {
+    std::vector<double> x(gait.t.begin(), gait.t.end()), y(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = gait.angles(k, c);
+    if (gait.periodic) {
+      if (!(gait.period > gait.t.back() - gait.t.front()))
+        throw InputError(gait.name + ": period must exceed the sampled time span");
+      x.push_back(gait.t.front() + gait.period);
+      y.push_back(y.front());
+    }
+    splines.emplace_back(std::move(x), std::move(y), gait.periodic ? CubicSpline::End::Periodic : CubicSpline::End::NotAKnot,
+                         gait.name + " column " + kAngleNames[static_cast<size_t>(c)]);
+  }
+  for (int k = 0; k < n; ++k) {
+    const double t = gait.t[static_cast<size_t>(k)];
+    // the exo lags: its joint angles are the human's at t - delay (clamped at the start of a recording)
+    const double te = gait.periodic ? t - opt.exo_delay : std::max(gait.t.front(), t - opt.exo_delay);
+    for (int c = 0; c < kNumAngles; ++c) {
+      double y, yd, ydd;
+      splines[static_cast<size_t>(c)].eval3(t, y, yd, ydd);
+      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kPitch + c, y, yd, ydd);
+      // the exo's upper body is belted to the wearer's: same pitch, no delay
+      if (c > 0) splines[static_cast<size_t>(c)].eval3(te, y, yd, ydd);
+      fillJoint(out.q_e, out.qd_e, out.qdd_e, k, kPitch + c, y, yd, ydd);
+    }
+  }
+
+  auto smoothBase = [&](const std::vector<double>& bx, const std::vector<double>& by) {
+  if (gait.periodic) {
+    const double T = gait.period;
+    out.speed = (bx[static_cast<size_t>(n)] - bx[0]) / T;
+    std::vector<double> xs(static_cast<size_t>(n)), ys(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      xs[static_cast<size_t>(k)] = bx[static_cast<size_t>(k)] - out.speed * (gait.t[static_cast<size_t>(k)] - gait.t[0]);
+      ys[static_cast<size_t>(k)] = by[static_cast<size_t>(k)];
+    }
+    if (std::abs(gait.t[1] - gait.t[0] - T / n) > 1e-9 * T)
+      throw InputError(gait.name + ": a periodic gait must be uniformly sampled over one period");
+    // the same 6 harmonics as the joint angles
+    const Fourier6 fx = Fourier6::fit(xs), fy = Fourier6::fit(ys);
+    for (int k = 0; k < n; ++k) {
+      const double tk = gait.t[static_cast<size_t>(k)] - gait.t[0], phi = tk / T;
+      out.q_h(k, kBaseX) = out.speed * tk + fx.value(phi);
+      out.qd_h(k, kBaseX) = out.speed + fx.d1(phi) / T;
+      out.qdd_h(k, kBaseX) = fx.d2(phi) / (T * T);
+      out.q_h(k, kBaseY) = fy.value(phi);
+      out.qd_h(k, kBaseY) = fy.d1(phi) / T;
+      out.qdd_h(k, kBaseY) = fy.d2(phi) / (T * T);
+    }
+  } else {
+    const double fs = (n - 1) / (gait.t.back() - gait.t.front());
+    const std::vector<double> fx = lowpassFiltFilt(bx, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
+    const std::vector<double> fy = lowpassFiltFilt(by, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
+    const CubicSpline sx(gait.t, fx, CubicSpline::End::NotAKnot, gait.name + " base x");
+    const CubicSpline sy(gait.t, fy, CubicSpline::End::NotAKnot, gait.name + " base y");
+    for (int k = 0; k < n; ++k) {
+      const double t = gait.t[static_cast<size_t>(k)];
+      double y, yd, ydd;
+      sx.eval3(t, y, yd, ydd);
+      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, y, yd, ydd);
+      sy.eval3(t, y, yd, ydd);
+      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, y, yd, ydd);
+    }
+    out.speed = (fx.back() - fx.front()) / (gait.t.back() - gait.t.front());
+  }
+  };
+  // 2. Base path (docs/inverse_dynamics.md): the loaded feet roll on the ground without slipping.
+  //    Within a foot, its contact points share the load by w_j = exp(-(h_j - h_min)/eps) (h_j the
+  //    point's height), so the foot rolls smoothly from heel to toe; between feet, the share moves
+  //    from the trailing to the leading foot over double support by a smoothstep. Then
+  //      y_base = -sum_f W_f softmin_f,   softmin_f = h_min - eps log sum_j w_j   (relative to the base)
+  //      dx_base = -sum_f W_f (sum_j w_j dx_j / sum_j w_j)                          (no slip)
+  //    and a low-pass keeps the joint angles' bandwidth. Without events, a first pass with both
+  //    feet always eligible finds the contacts from the feet's heights, then the second pass runs.
+  Workspace<double> ws(sys.human);
+  const VecX<double> z = VecX<double>::Zero(kNumCoords);
+  const double eps = opt.rolling_blend;
+  std::vector<std::array<bool, 2>> contact(static_cast<size_t>(n), std::array<bool, 2>{true, true});
+  if (gait.has_events) {
+    const GaitEvents& e = gait.events;
+    for (int k = 0; k < n; ++k) {
+      const double t = gait.t[static_cast<size_t>(k)];
+      const double phi = gait.periodic ? (t - gait.t[0]) / gait.period : 0;
+      contact[static_cast<size_t>(k)] = gait.periodic ? std::array<bool, 2>{inCyclic(phi, e.hs_r, e.to_r), inCyclic(phi, e.hs_l, e.to_l)}
+                                                      : std::array<bool, 2>{t >= e.hs_r && t < e.to_r, t >= e.hs_l && t < e.to_l};
+    }
+  }
+  auto basePath = [&](const std::vector<SupportState>* support) {
+    const int m = gait.periodic ? n + 1 : n;  // a periodic gait is followed to the start of the next cycle
+    std::vector<double> bx(static_cast<size_t>(m)), by(static_cast<size_t>(m));
+    FootPoints prev{}, cur{};
+    for (int k = 0; k < m; ++k) {
+      VecX<double> q = out.q_h.row(k % n).transpose();
+      q[kBaseX] = q[kBaseY] = 0;
+      forwardKinematics<double>(sys.human, ws, q, z, z);
+      footPoints(sys, ws, cur);
+      double W[2] = {0.5, 0.5};
+      if (support) {
+        const SupportState& s = (*support)[static_cast<size_t>(k % n)];
+        if (s.doubleSupport()) {
+          const double u = s.ds_fraction, lead = u * u * (3 - 2 * u);
+          W[s.trailing] = 1 - lead, W[1 - s.trailing] = lead;
+        } else {
+          W[0] = s.contact[0] ? 1 : 0, W[1] = 1 - W[0];
+        }
+      }
+      double y = 0, dx = 0;
+      const double hall = std::min(cur.lowest[0].y(), cur.lowest[1].y());
+      for (int side = 0; side < 2; ++side) {
+        // without events both feet are pooled, so that the lower one carries the body
+        const double hmin = support ? cur.lowest[side].y() : hall;
+        double sw = 0, sdx = 0;
+        for (size_t j = 0; j < cur.points[side].size(); ++j) {
+          const double w = std::exp(-(cur.points[side][j].y() - hmin) / eps);
+          sw += w;
+          if (k > 0) sdx += w * (cur.points[side][j].x() - prev.points[side][j].x());
+        }
+        if (support) {
+          y -= W[side] * (hmin - eps * std::log(sw));
+          dx -= W[side] * sdx / sw;
+        } else {
+          y += sw, dx -= sdx;  // pooled: accumulate, normalize below
+        }
+      }
+      if (!support) {
+        dx /= y;
+        y = -(hall - eps * std::log(y));
+      }
+      by[static_cast<size_t>(k)] = y;
+      bx[static_cast<size_t>(k)] = k == 0 ? 0.0 : bx[static_cast<size_t>(k - 1)] + dx;
+      prev = cur;
+    }
+    smoothBase(bx, by);
+  };
+  if (!gait.has_events) {
+    // first pass: find the contacts from the feet's heights above the ground
+    basePath(nullptr);
+    FootPoints fp{};
+    for (int k = 0; k < n; ++k) {
+      forwardKinematics<double>(sys.human, ws, out.q_h.row(k).transpose(), z, z);
+      footPoints(sys, ws, fp);
+      auto& c = contact[static_cast<size_t>(k)];
+      c = {fp.lowest[0].y() < opt.contact_height, fp.lowest[1].y() < opt.contact_height};
+      if (!c[0] && !c[1]) c[fp.lowest[0].y() <= fp.lowest[1].y() ? 0 : 1] = true;  // never airborne in walking
+    }
+  }
+  out.support = supportStates(gait.t, contact, out.period);
+  basePath(&out.support);
+  // the exo's pelvis is belted to the wearer's: same base position
+  for (int c : {kBaseX, kBaseY}) {
+    out.q_e.col(c) = out.q_h.col(c);
+    out.qd_e.col(c) = out.qd_h.col(c);
+    out.qdd_e.col(c) = out.qdd_h.col(c);
+  }
+
+  return out;
+}
+
+std::vector<SupportState> supportStates(const std::vector<double>& tt, const std::vector<std::array<bool, 2>>& contact,
+                                        double period) {
+  const int n = static_cast<int>(tt.size());
+  const bool periodic = period > 0;
+  std::vector<SupportState> out(static_cast<size_t>(n));
+  auto both = [&](int k) {
+    const auto& c = contact[static_cast<size_t>(((k % n) + n) % n)];
+    return c[0] && c[1];
+  };
+  // time of sample k, unwrapped across cycle boundaries for a periodic gait
+  auto time = [&](int k) {
+    const int w = ((k % n) + n) % n;
+    return tt[static_cast<size_t>(w)] + (periodic ? period * std::floor(static_cast<double>(k) / n) : 0.0);
+  };
+  for (int k = 0; k < n; ++k) {
+    SupportState& s = out[static_cast<size_t>(k)];
+    s.contact = contact[static_cast<size_t>(k)];
+    if (!s.doubleSupport()) continue;
+    int k0 = k, k1 = k + 1;
+    const int lo = periodic ? k - n : 0, hi = periodic ? k + n : n;
+    while (k0 - 1 >= lo && both(k0 - 1)) --k0;
+    while (k1 < hi && both(k1)) ++k1;
+    // the trailing foot is the one that is off the ground once double support ends
+    int trailing = 1;
+    if (k1 < hi || periodic) {
+      const auto& after = contact[static_cast<size_t>(((k1 % n) + n) % n)];
+      trailing = after[0] ? 1 : 0;
+    } else if (k0 - 1 >= lo) {  // recording ends in double support: the foot loaded before is trailing
+      const auto& before = contact[static_cast<size_t>(k0 - 1)];
+      trailing = before[0] ? 0 : 1;
+    }
+    s.trailing = trailing;
+    const double t0 = time(k0), t1 = (k1 < hi || periodic) ? time(k1) : time(k1 - 1) + (time(k1 - 1) - time(k1 - 2));
+    s.ds_fraction = std::clamp((time(k) - t0) / (t1 - t0), 0.0, 1.0);
+  }
+  return out;
+}
+
+}  // namespace hexo

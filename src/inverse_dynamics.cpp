@@ -1,0 +1,206 @@
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/io.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace hexo {
+
+double renVerticalShare(double u) { return std::exp(-std::pow(2 * u, 3)); }
+double renAnteriorShare(double u) {
+  const double k1 = std::exp(4.0 / 9.0), k2 = k1 * std::exp(-16.0 / 9.0) / 2;
+  return k1 * std::exp(-std::pow(2 * (u - 1.0 / 3.0), 2)) - 2 * k2 * u;
+}
+
+InverseDynamics::InverseDynamics(const System& sys, IdOptions opt) : sys_(sys), opt_(opt), wh_(sys.human), we_(sys.exo) {
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  if (!(opt_.cop_blend > 0)) throw InputError("COP blend height must be > 0");
+}
+
+IdSample InverseDynamics::makeSample() const {
+  IdSample s;
+  s.straps.resize(sys_.straps.size());
+  return s;
+}
+
+void InverseDynamics::applyStraps(IdSample& out) {
+  for (size_t i = 0; i < sys_.straps.size(); ++i) {
+    const Strap& s = sys_.straps[i];
+    const Vec2<double> pH = pointPosition(wh_, s.human_body, s.p_H), pE = pointPosition(we_, s.exo_body, s.p_E);
+    const Vec2<double> vH = pointVelocity(wh_, s.human_body, s.p_H), vE = pointVelocity(we_, s.exo_body, s.p_E);
+    // rest offset turns with the human segment: r0_W = R_WH r0_H, d/dt r0_W = w_H x r0_W
+    const Vec2<double> r0_W = wh_.X_W[static_cast<size_t>(s.human_body)].rotate(s.r0_H);
+    const Vec2<double> dr0_W = wcross(wh_.v[static_cast<size_t>(s.human_body)][0], r0_W);
+    // eqs. 16-26: Delta = p_E - p_H - r0_W;  F_E = -k Delta - c dDelta/dt
+    const Vec2<double> stretch = pE - pH - r0_W;
+    const Vec2<double> F_E = -s.stiffness * stretch - s.damping * (vE - vH - dr0_W);
+    out.straps[i].stretch = stretch;
+    out.straps[i].F_E = opt_.straps ? F_E : Vec2<double>::Zero();
+    if (!opt_.straps) continue;
+    const Vec2<double> mid = 0.5 * (pE + pH);  // action and reaction on one line: no net moment
+    addWorldForce<double>(we_, s.exo_body, F_E, mid);
+    addWorldForce<double>(wh_, s.human_body, -F_E, mid);
+  }
+}
+
+void InverseDynamics::applyLoadShare() {
+  // eqs. 20-22: m4L / m4R = dL / dR, m4L + m4R = m4; the extra mass rides on each exo thigh centroid
+  // (eqs. 8, 12 with m'12 = m12 + m4L, m'10 = m10 + m4R). Its load on the thigh, m4X (g - a_c), is
+  // taken off the wearer's upper body, so the straps are not the only load path any more.
+  const Body& ub = sys_.human.body(sys_.human_seg.upper_body);
+  const Vec2<double> c4 = pointPosition(wh_, sys_.human_seg.upper_body, ub.inertia.com);
+  const int thighs[2] = {sys_.exo_seg.thigh_l, sys_.exo_seg.thigh_r};
+  double d[2];
+  Vec2<double> c[2];
+  for (int k = 0; k < 2; ++k) {
+    c[k] = pointPosition(we_, thighs[k], sys_.exo.body(thighs[k]).inertia.com);
+    d[k] = (c[k] - c4).norm();  // eqs. 20, 21
+  }
+  const Vec2<double> g = sys_.exo.gravity();
+  for (int k = 0; k < 2; ++k) {
+    const double m = ub.inertia.mass * d[k] / (d[0] + d[1]);
+    const Vec2<double> load = m * (g - pointAcceleration(we_, thighs[k], sys_.exo.body(thighs[k]).inertia.com));
+    addWorldForce<double>(we_, thighs[k], load, c[k]);
+    addWorldForce<double>(wh_, sys_.human_seg.upper_body, Vec2<double>(-load), c4);
+  }
+}
+
+double InverseDynamics::rollingPointX(const Model& m, const Segments& seg, const Workspace<double>& ws, int side) const {
+  // the contact points blended by their heights above the ground: the point the foot rolls on
+  const int foot = seg.foot(side);
+  const Body& b = m.body(foot);
+  double hmin = 1e300;
+  for (const ContactPoint& c : b.contacts) hmin = std::min(hmin, pointPosition(ws, foot, c.p_B).y() - c.radius);
+  double sw = 0, sx = 0;
+  for (const ContactPoint& c : b.contacts) {
+    const Vec2<double> p = pointPosition(ws, foot, c.p_B);
+    const double w = std::exp(-(p.y() - c.radius - hmin) / opt_.cop_blend);
+    sw += w, sx += w * p.x();
+  }
+  return sx / sw;
+}
+
+void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
+                                 std::array<FootReaction, 2>& grf) const {
+  // W: the wrench the ground must supply, [F; M about the world origin]
+  const Vec2<double> F(ws.tau[kBaseX], ws.tau[kBaseY]);
+  const double M_O = ws.tau[kPitch] + cross2(ws.X_W[static_cast<size_t>(seg.upper_body)].p, F);
+  const double Fy_min = 1e-6 * m.totalMass() * std::abs(m.gravity().y());
+  for (int side = 0; side < 2; ++side) grf[side] = FootReaction{};
+  double x_roll[2] = {0, 0};
+  for (int side = 0; side < 2; ++side)
+    if (s.contact[side]) x_roll[side] = rollingPointX(m, seg, ws, side);
+  if (s.doubleSupport()) {
+    // eq. 27 in double support: F = F_trail + F_lead, trailing share by the split method
+    const int t = s.trailing, l = 1 - t;
+    const double u = s.ds_fraction;
+    const double fv = opt_.split == SplitMethod::Ren ? renVerticalShare(u) : 1 - u;
+    const double fa = opt_.split == SplitMethod::Ren ? renAnteriorShare(u) : 1 - u;
+    grf[t].F = Vec2<double>(fa * F.x(), fv * F.y());
+    grf[l].F = F - grf[t].F;
+    // both centres of pressure sit at the same offset from their feet's rolling points, the offset
+    // that balances the moment:  sum_i (x_roll_i + s) F_iy = M_O  (force-weighted least squares)
+    const double shift = std::abs(F.y()) > Fy_min ? (M_O - x_roll[t] * grf[t].F.y() - x_roll[l] * grf[l].F.y()) / F.y() : 0;
+    for (int side : {t, l}) {
+      grf[side].cop_x = x_roll[side] + shift;
+      grf[side].loaded = true;
+    }
+    if (std::abs(F.y()) <= Fy_min) grf[l].free_moment = M_O - x_roll[t] * grf[t].F.y() - x_roll[l] * grf[l].F.y();
+  } else {
+    const int st = s.contact[0] ? 0 : 1;
+    grf[st].F = F;
+    grf[st].loaded = true;
+    // single support: the COP is where the moment balances, x F_y = M_O
+    if (std::abs(F.y()) > Fy_min) {
+      grf[st].cop_x = M_O / F.y();
+    } else {
+      grf[st].cop_x = x_roll[st];
+      grf[st].free_moment = M_O - x_roll[st] * F.y();
+    }
+  }
+  for (int side = 0; side < 2; ++side)
+    if (grf[side].loaded)
+      addWorldForce<double>(ws, seg.foot(side), grf[side].F, Vec2<double>(grf[side].cop_x, 0.0), grf[side].free_moment);
+}
+
+void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
+                              const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
+                              const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
+                              const SupportState& support, IdSample& out) {
+  forwardKinematics<double>(sys_.human, wh_, q_h, qd_h, qdd_h);
+  forwardKinematics<double>(sys_.exo, we_, q_e, qd_e, qdd_e);
+  clearExternalForces(wh_);
+  clearExternalForces(we_);
+  applyStraps(out);
+  if (opt_.load_share == LoadShare::Paper) applyLoadShare();
+  // pass 1: what the ground must carry
+  backwardPass(sys_.human, wh_);
+  backwardPass(sys_.exo, we_);
+  out.base_load_h = wh_.tau.head<3>();
+  out.base_load_e = we_.tau.head<3>();
+  distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h);
+  distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e);
+  // pass 2: joint torques with the ground reactions
+  backwardPass(sys_.human, wh_);
+  backwardPass(sys_.exo, we_);
+  for (int j = 0; j < 6; ++j) {
+    out.tau_h[static_cast<size_t>(j)] = wh_.tau[kHipR + j];
+    out.tau_e[static_cast<size_t>(j)] = we_.tau[kHipR + j];
+  }
+  out.residual_h = wh_.tau.head<3>();
+  out.residual_e = we_.tau.head<3>();
+}
+
+IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt) {
+  IdResult r;
+  r.t = kin.t;
+  InverseDynamics id(sys, opt);
+  const int n = static_cast<int>(kin.t.size());
+  r.samples.reserve(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    IdSample s = id.makeSample();
+    id.compute(kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose(), kin.q_e.row(k).transpose(),
+               kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), kin.support[static_cast<size_t>(k)], s);
+    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
+      r.max_residual_force = std::max(r.max_residual_force, res->head<2>().norm());
+      r.max_residual_moment = std::max(r.max_residual_moment, std::abs((*res)[2]));
+    }
+    r.samples.push_back(std::move(s));
+  }
+  return r;
+}
+
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r) {
+  constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+  std::ostringstream os;
+  os << "time_s,support";
+  for (const char* who : {"human", "exo"})
+    for (const char* j : kJointNames) os << "," << who << "_" << j << "_deg";
+  for (const char* who : {"human", "exo"})
+    for (const char* j : kJointNames) os << "," << who << "_" << j << "_torque_Nm";
+  for (const Strap& s : sys.straps) os << "," << s.name << "_Fx_N," << s.name << "_Fy_N," << s.name << "_stretch_mm";
+  for (const char* who : {"human", "exo"})
+    for (const char* side : {"r", "l"})
+      os << ",grf_" << who << "_" << side << "_Fx_N,grf_" << who << "_" << side << "_Fy_N,grf_" << who << "_" << side << "_cop_x_m";
+  os << ",base_x_m,base_y_m,pitch_deg,human_residual_N,exo_residual_N\n";
+  for (size_t k = 0; k < r.samples.size(); ++k) {
+    const IdSample& s = r.samples[k];
+    const SupportState& st = kin.support[k];
+    os << fmt(r.t[k]) << "," << (st.doubleSupport() ? "double" : (st.contact[0] ? "right" : "left"));
+    for (const Eigen::MatrixXd* q : {&kin.q_h, &kin.q_e})
+      for (int j = 0; j < 6; ++j) os << "," << fmt((*q)(static_cast<int>(k), kHipR + j) * kRad2Deg);
+    for (const auto* tau : {&s.tau_h, &s.tau_e})
+      for (double v : *tau) os << "," << fmt(v);
+    for (const StrapReaction& sr : s.straps) os << "," << fmt(sr.F_E.x()) << "," << fmt(sr.F_E.y()) << "," << fmt(1000 * sr.stretch.norm());
+    for (const auto* grf : {&s.grf_h, &s.grf_e})
+      for (const FootReaction& f : *grf) os << "," << fmt(f.F.x()) << "," << fmt(f.F.y()) << "," << (f.loaded ? fmt(f.cop_x) : "");
+    os << "," << fmt(kin.q_h(static_cast<int>(k), kBaseX)) << "," << fmt(kin.q_h(static_cast<int>(k), kBaseY)) << ","
+       << fmt(kin.q_h(static_cast<int>(k), kPitch) * kRad2Deg) << "," << fmt(s.residual_h.head<2>().norm()) << ","
+       << fmt(s.residual_e.head<2>().norm()) << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace hexo

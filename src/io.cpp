@@ -1,0 +1,119 @@
+#include <hexo/errors.hpp>
+#include <hexo/io.hpp>
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace hexo {
+
+namespace fs = std::filesystem;
+
+int CsvTable::column(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r\n");
+  if (a == std::string::npos) return "";
+  const auto b = s.find_last_not_of(" \t\r\n");
+  return s.substr(a, b - a + 1);
+}
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream is(line);
+  while (std::getline(is, cell, ',')) out.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+}  // namespace
+
+CsvTable readCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open (no such file, or not readable)");
+  CsvTable t;
+  t.source = path;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string s = trim(line);
+    if (s.empty() || s[0] == '#') continue;
+    if (t.header.empty()) {
+      t.header = split(s);
+      for (size_t c = 0; c < t.header.size(); ++c)
+        if (t.header[c].empty()) throw InputError(path + ": line " + std::to_string(lineno) + ": column " + std::to_string(c + 1) + " has no name");
+      continue;
+    }
+    const auto cells = split(s);
+    if (cells.size() != t.header.size())
+      throw InputError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " fields, expected " +
+                       std::to_string(t.header.size()) + " (one per header column)");
+    std::vector<double> row(cells.size());
+    for (size_t c = 0; c < cells.size(); ++c) {
+      const std::string& f = cells[c];
+      double v = 0;
+      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+      if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(v))
+        throw InputError(path + ": line " + std::to_string(lineno) + ", column '" + t.header[c] + "': \"" + f +
+                         "\" is not a finite number");
+      row[c] = v;
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (t.header.empty()) throw InputError(path + ": empty file, expected a header row");
+  return t;
+}
+
+void writeFileAtomic(const fs::path& path, const std::string& content) {
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+    out << content;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error(path.string() + ": write failed");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": cannot rename the temporary file into place");
+  }
+}
+
+void prepareOutputDir(const fs::path& dir, bool overwrite) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw InputError("--out " + dir.string() + ": cannot create the output folder (" + ec.message() + ")");
+  if (!overwrite)
+    for (const char* f : {"id.csv", "summary.json"})
+      if (fs::exists(dir / f))
+        throw InputError("--out " + dir.string() + ": already holds results (" + f + "); pass --force to replace them");
+  const fs::path probe = dir / (".hexo_write_test" + std::to_string(::getpid()));
+  {
+    std::ofstream p(probe);
+    if (!p) throw InputError("--out " + dir.string() + ": folder is not writable");
+  }
+  fs::remove(probe, ec);
+}
+
+std::string fmt(double x) {
+  char buf[32];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
+}
+
+}  // namespace hexo

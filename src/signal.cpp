@@ -1,0 +1,182 @@
+#include <hexo/errors.hpp>
+#include <hexo/signal.hpp>
+
+#include <Eigen/SparseLU>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace hexo {
+
+namespace {
+constexpr double kTwoPi = 2 * std::numbers::pi;
+}
+
+CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, End end, const std::string& what)
+    : x_(std::move(x)), y_(std::move(y)), end_(end) {
+  const size_t n = x_.size();
+  if (y_.size() != n) throw InputError(what + ": " + std::to_string(n) + " x values but " + std::to_string(y_.size()) + " y values");
+  if (n < 4) throw InputError(what + ": a cubic spline needs at least 4 samples, got " + std::to_string(n));
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(x_[i]) || !std::isfinite(y_[i]))
+      throw InputError(what + ": sample " + std::to_string(i) + " is not a finite number");
+    if (i > 0 && !(x_[i] > x_[i - 1]))
+      throw InputError(what + ": x must be strictly increasing, but x[" + std::to_string(i) + "] = " + std::to_string(x_[i]) +
+                       " follows " + std::to_string(x_[i - 1]));
+  }
+  if (end == End::Periodic && std::abs(y_[n - 1] - y_[0]) > 1e-9 * (1 + std::abs(y_[0])))
+    throw InputError(what + ": a periodic spline needs y[last] = y[0]");
+  // Unknowns M_0..M_{n-1}; row i for interior knots:
+  //   h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 [(y_{i+1}-y_i)/h_i - (y_i-y_{i-1})/h_{i-1}]
+  const int N = static_cast<int>(n);
+  auto h = [&](int i) { return x_[static_cast<size_t>(i + 1)] - x_[static_cast<size_t>(i)]; };
+  auto slope = [&](int i) { return (y_[static_cast<size_t>(i + 1)] - y_[static_cast<size_t>(i)]) / h(i); };
+  std::vector<Eigen::Triplet<double>> T;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(N);
+  for (int i = 1; i < N - 1; ++i) {
+    T.emplace_back(i, i - 1, h(i - 1));
+    T.emplace_back(i, i, 2 * (h(i - 1) + h(i)));
+    T.emplace_back(i, i + 1, h(i));
+    rhs[i] = 6 * (slope(i) - slope(i - 1));
+  }
+  switch (end) {
+    case End::Natural:
+      T.emplace_back(0, 0, 1.0);
+      T.emplace_back(N - 1, N - 1, 1.0);
+      break;
+    case End::NotAKnot:
+      // (M_1 - M_0)/h_0 = (M_2 - M_1)/h_1, and the same at the other end
+      T.emplace_back(0, 0, h(1));
+      T.emplace_back(0, 1, -(h(0) + h(1)));
+      T.emplace_back(0, 2, h(0));
+      T.emplace_back(N - 1, N - 3, h(N - 2));
+      T.emplace_back(N - 1, N - 2, -(h(N - 3) + h(N - 2)));
+      T.emplace_back(N - 1, N - 1, h(N - 3));
+      break;
+    case End::Periodic:
+      // M_0 = M_{n-1}; the interior equation at knot 0 wraps through knot n-2
+      T.emplace_back(0, N - 2, h(N - 2));
+      T.emplace_back(0, 0, 2 * (h(N - 2) + h(0)));
+      T.emplace_back(0, 1, h(0));
+      rhs[0] = 6 * (slope(0) - slope(N - 2));
+      T.emplace_back(N - 1, N - 1, 1.0);
+      T.emplace_back(N - 1, 0, -1.0);
+      break;
+  }
+  Eigen::SparseMatrix<double> A(N, N);
+  A.setFromTriplets(T.begin(), T.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  lu.compute(A);
+  if (lu.info() != Eigen::Success) throw InputError(what + ": spline system is singular");
+  const Eigen::VectorXd M = lu.solve(rhs);
+  M_.assign(M.data(), M.data() + N);
+}
+
+size_t CubicSpline::interval(double& x) const {
+  if (end_ == End::Periodic) {
+    const double P = x_.back() - x_.front();
+    x = x_.front() + std::fmod(std::fmod(x - x_.front(), P) + P, P);
+  }
+  const auto it = std::upper_bound(x_.begin(), x_.end(), x);
+  size_t i = it == x_.begin() ? 0 : static_cast<size_t>(it - x_.begin()) - 1;
+  return std::min(i, x_.size() - 2);
+}
+
+void CubicSpline::eval3(double x, double& y, double& yd, double& ydd) const {
+  const size_t i = interval(x);
+  const double h = x_[i + 1] - x_[i], A = x_[i + 1] - x, B = x - x_[i];
+  const double Mi = M_[i], Mj = M_[i + 1];
+  const double ci = y_[i] / h - Mi * h / 6, cj = y_[i + 1] / h - Mj * h / 6;
+  y = Mi * A * A * A / (6 * h) + Mj * B * B * B / (6 * h) + ci * A + cj * B;
+  yd = -Mi * A * A / (2 * h) + Mj * B * B / (2 * h) - ci + cj;
+  ydd = (Mi * A + Mj * B) / h;
+}
+
+double CubicSpline::eval(double x, int order) const {
+  double y, yd, ydd;
+  eval3(x, y, yd, ydd);
+  return order == 0 ? y : (order == 1 ? yd : ydd);
+}
+
+std::vector<double> lowpassFiltFilt(const std::vector<double>& x, double fs, double fc, int order, int pad) {
+  if (!(fs > 0 && fc > 0 && fc < fs / 2)) throw InputError("low-pass filter: cut-off must be in (0, fs/2)");
+  if (order < 1 || order > 8) throw InputError("low-pass filter: order must be 1..8");
+  const int n = static_cast<int>(x.size());
+  if (n < 2) return x;
+  const int p = std::min(pad < 0 ? n : pad, n - 1);
+  // odd reflection about each end keeps value and slope continuous
+  std::vector<double> s;
+  s.reserve(static_cast<size_t>(n + 2 * p));
+  for (int i = p; i >= 1; --i) s.push_back(2 * x.front() - x[static_cast<size_t>(i)]);
+  s.insert(s.end(), x.begin(), x.end());
+  for (int i = 1; i <= p; ++i) s.push_back(2 * x.back() - x[static_cast<size_t>(n - 1 - i)]);
+
+  // Butterworth sections by the bilinear transform with pre-warping, K = tan(pi fc / fs):
+  //   pair k: damping d = 2 sin((2k-1) pi / 2N),  H = K^2 (1 + 2z^-1 + z^-2) / ((1 + dK + K^2) + 2(K^2-1) z^-1 + (1 - dK + K^2) z^-2)
+  //   odd N adds H = K (1 + z^-1) / ((1 + K) + (K - 1) z^-1)
+  const double K = std::tan(std::numbers::pi * fc / fs);
+  auto run = [&](std::vector<double>& v) {
+    for (int k = 1; k <= order / 2; ++k) {
+      const double d = 2 * std::sin((2 * k - 1) * std::numbers::pi / (2 * order));
+      const double a0 = 1 + d * K + K * K, b0 = K * K / a0, a1 = 2 * (K * K - 1) / a0, a2 = (1 - d * K + K * K) / a0;
+      double x1 = v[0], x2 = v[0], y1 = v[0], y2 = v[0];  // start at rest on the first value
+      for (double& xi : v) {
+        const double yi = b0 * (xi + 2 * x1 + x2) - a1 * y1 - a2 * y2;
+        x2 = x1, x1 = xi, y2 = y1, y1 = yi;
+        xi = yi;
+      }
+    }
+    if (order % 2) {
+      const double b0 = K / (1 + K), a1 = (K - 1) / (K + 1);
+      double x1 = v[0], y1 = v[0];
+      for (double& xi : v) {
+        const double yi = b0 * (xi + x1) - a1 * y1;
+        x1 = xi, y1 = yi;
+        xi = yi;
+      }
+    }
+  };
+  run(s);
+  std::reverse(s.begin(), s.end());
+  run(s);
+  std::reverse(s.begin(), s.end());
+  return std::vector<double>(s.begin() + p, s.begin() + p + n);
+}
+
+double Fourier6::value(double phi) const {
+  double y = a0;
+  for (int k = 1; k <= 6; ++k) y += a[k - 1] * std::cos(kTwoPi * k * phi) + b[k - 1] * std::sin(kTwoPi * k * phi);
+  return y;
+}
+double Fourier6::d1(double phi) const {
+  double y = 0;
+  for (int k = 1; k <= 6; ++k) {
+    const double w = kTwoPi * k;
+    y += w * (-a[k - 1] * std::sin(w * phi) + b[k - 1] * std::cos(w * phi));
+  }
+  return y;
+}
+double Fourier6::d2(double phi) const {
+  double y = 0;
+  for (int k = 1; k <= 6; ++k) {
+    const double w = kTwoPi * k;
+    y -= w * w * (a[k - 1] * std::cos(w * phi) + b[k - 1] * std::sin(w * phi));
+  }
+  return y;
+}
+Fourier6 Fourier6::fit(const std::vector<double>& y) {
+  const size_t n = y.size();
+  if (n < 13) throw InputError("Fourier fit: needs at least 13 samples per period, got " + std::to_string(n));
+  Fourier6 f;
+  for (size_t i = 0; i < n; ++i) f.a0 += y[i] / static_cast<double>(n);
+  for (int k = 1; k <= 6; ++k)
+    for (size_t i = 0; i < n; ++i) {
+      const double ph = kTwoPi * k * static_cast<double>(i) / static_cast<double>(n);
+      f.a[k - 1] += 2 * y[i] * std::cos(ph) / static_cast<double>(n);
+      f.b[k - 1] += 2 * y[i] * std::sin(ph) / static_cast<double>(n);
+    }
+  return f;
+}
+
+}  // namespace hexo

@@ -1,0 +1,17 @@
+// Counts heap allocations made through operator new while a guard is alive (the test binary
+// replaces the global operator new; see alloc_counter.cpp).
+#pragma once
+
+#include <cstddef>
+
+namespace hexo::test {
+std::size_t allocationCount();
+void setCountingAllocations(bool on);
+
+struct CountAllocations {
+  CountAllocations() : start(allocationCount()) { setCountingAllocations(true); }
+  ~CountAllocations() { setCountingAllocations(false); }
+  std::size_t count() const { return allocationCount() - start; }
+  std::size_t start;
+};
+}  // namespace hexo::test

@@ -1,0 +1,245 @@
+// Inverse dynamics over a gait: momentum balance, straps, the paper's fixed base (D-H chain at
+// the toe) against the floating base with ground reactions, the double-support split, and no
+// heap allocation in the recursion or a whole sample.
+#include "alloc_counter.hpp"
+
+#include <hexo/dh.hpp>
+#include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/rnea.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <numbers>
+#include <random>
+
+using namespace hexo;
+constexpr double kPi = std::numbers::pi;
+
+namespace {
+const System& shipped() {
+  static const System sys = loadSystem(HEXO_TEST_MODEL);
+  return sys;
+}
+/// Linear and angular momentum (about the world origin) of a model.
+Vec3<double> momentum(const Model& m, const Workspace<double>& ws) {
+  Vec3<double> h = Vec3<double>::Zero();
+  for (int i = 0; i < m.nb(); ++i) {
+    const Inertia2& I = m.body(i).inertia;
+    const Vec2<double> c = pointPosition(ws, i, I.com), v = pointVelocity(ws, i, I.com);
+    h[0] += I.I_com * ws.v[static_cast<size_t>(i)][0] + I.mass * cross2(c, v);
+    h.tail<2>() += I.mass * v;
+  }
+  return h;
+}
+}  // namespace
+
+TEST_CASE("whole-body momentum balance: ground + straps + gravity = rate of momentum", "[id][momentum]") {
+  const System& sys = shipped();
+  const Gait gait = defaultGait(2000);
+  const GaitKinematics kin = gaitKinematics(sys, gait);
+  const IdResult r = inverseDynamics(sys, kin);
+  Workspace<double> ws_h(sys.human), ws_e(sys.exo);
+  const double dt = gait.period / 2000;
+  auto mom = [&](const Model& m, Workspace<double>& ws, const Eigen::MatrixXd& q, const Eigen::MatrixXd& qd, int k) {
+    const int w = (k + 2000) % 2000;
+    VecX<double> qk = q.row(w).transpose();
+    if (k >= 2000) qk[kBaseX] += kin.speed * gait.period;  // the base advances by one stride per cycle
+    if (k < 0) qk[kBaseX] -= kin.speed * gait.period;
+    forwardKinematics<double>(m, ws, qk, qd.row(w).transpose(), VecX<double>::Zero(kNumCoords));
+    return momentum(m, ws);
+  };
+  int checked_single = 0;
+  for (int k = 0; k < 2000; k += 37) {
+    const IdSample& s = r.samples[static_cast<size_t>(k)];
+    for (int who = 0; who < 2; ++who) {
+      const Model& m = who == 0 ? sys.human : sys.exo;
+      Workspace<double>& ws = who == 0 ? ws_h : ws_e;
+      const Eigen::MatrixXd& q = who == 0 ? kin.q_h : kin.q_e;
+      const Eigen::MatrixXd& qd = who == 0 ? kin.qd_h : kin.qd_e;
+      // central difference of the momentum between neighbouring samples: an oracle independent of the recursion
+      const Vec3<double> dh = (mom(m, ws, q, qd, k + 1) - mom(m, ws, q, qd, k - 1)) / (2 * dt);
+      // external wrench about the world origin: ground reactions, straps (at their midpoints), gravity
+      Vec3<double> W = Vec3<double>::Zero();
+      for (const FootReaction& f : (who == 0 ? s.grf_h : s.grf_e))
+        if (f.loaded) W += Vec3<double>(f.cop_x * f.F.y() + f.free_moment, f.F.x(), f.F.y());
+      forwardKinematics<double>(sys.human, ws_h, kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose());
+      forwardKinematics<double>(sys.exo, ws_e, kin.q_e.row(k).transpose(), kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose());
+      for (size_t j = 0; j < sys.straps.size(); ++j) {
+        const Strap& st = sys.straps[j];
+        const Vec2<double> mid = 0.5 * (pointPosition(ws_h, st.human_body, st.p_H) + pointPosition(ws_e, st.exo_body, st.p_E));
+        const Vec2<double> F = who == 0 ? Vec2<double>(-s.straps[j].F_E) : s.straps[j].F_E;
+        W += Vec3<double>(cross2(mid, F), F.x(), F.y());
+      }
+      const Vec2<double> c = centerOfMass(m, ws), G = m.totalMass() * m.gravity();
+      W += Vec3<double>(cross2(c, G), G.x(), G.y());
+      INFO("sample " << k << (who == 0 ? " human" : " exo"));
+      const double scale = m.totalMass() * 9.81;
+      CHECK((W.tail<2>() - dh.tail<2>()).norm() < 1e-3 * scale);  // O(dt^2) differencing error
+      CHECK(std::abs(W[0] - dh[0]) < 1e-3 * scale);
+      if (!kin.support[static_cast<size_t>(k)].doubleSupport()) ++checked_single;
+    }
+  }
+  CHECK(checked_single > 40);
+  CHECK(r.max_residual_force < 1e-9);
+  CHECK(r.max_residual_moment < 1e-9);
+}
+
+TEST_CASE("straps: no force in the standing pose, equal and opposite, no net moment", "[id][straps]") {
+  const System& sys = shipped();
+  InverseDynamics id(sys);
+  IdSample s = id.makeSample();
+  const VecX<double> z = VecX<double>::Zero(kNumCoords);
+  SupportState both;
+  both.contact = {true, true};
+  both.trailing = 0;
+  both.ds_fraction = 0.5;
+  id.compute(z, z, z, z, z, z, both, s);
+  for (const StrapReaction& sr : s.straps) CHECK(sr.F_E.norm() < 1e-12);
+
+  // a displaced exo: the strap pair changes each model's base load by equal and opposite wrenches
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  VecX<double> qh(kNumCoords), qe(kNumCoords), vh(kNumCoords), ve(kNumCoords);
+  for (int i = 0; i < kNumCoords; ++i) qh[i] = u(rng), qe[i] = qh[i] + 0.1 * u(rng), vh[i] = u(rng), ve[i] = u(rng);
+  qe.head<3>() = qh.head<3>();
+  IdOptions no;
+  no.straps = false;
+  InverseDynamics id0(sys, no);
+  IdSample s0 = id0.makeSample();
+  id.compute(qh, vh, z, qe, ve, z, both, s);
+  id0.compute(qh, vh, z, qe, ve, z, both, s0);
+  double Fmax = 0;
+  for (const StrapReaction& sr : s.straps) Fmax = std::max(Fmax, sr.F_E.norm());
+  REQUIRE(Fmax > 1.0);
+  // base loads: [Fx, Fy, Mz about the base origin]; both bases share one pose, so the moments compare directly
+  const Vec3<double> dh = s.base_load_h - s0.base_load_h, de = s.base_load_e - s0.base_load_e;
+  CHECK((dh + de).norm() < 1e-9 * Fmax);
+  // F = -k Delta - c dDelta/dt on the exo: the spring part points against the stretch
+  IdOptions stiff_only;
+  System k_only = sys.withStraps(3000, 0);
+  InverseDynamics idk(k_only);
+  IdSample sk = idk.makeSample();
+  idk.compute(qh, vh, z, qe, ve, z, both, sk);
+  for (const StrapReaction& sr : sk.straps) CHECK((sr.F_E + 3000 * sr.stretch).norm() < 1e-9);
+}
+
+TEST_CASE("the paper's fixed base at the stance toe = floating base with the ground reaction at the foot", "[id][dh]") {
+  // D-H chain rooted at the right toe (corrected Table 1, lengths and centroids of Table 2 as the
+  // model reads them): its joint torques are those of a body pinned at the toe. The floating-base
+  // model in right single support, its base moved so that the toe stays put, must give the same.
+  const System& sys = shipped();
+  const Model& H = sys.human;
+  const Body& foot = H.body(sys.human_seg.foot_r);
+  const Vec2<double> toe_B = foot.contacts[1].p_B - Vec2<double>(0, foot.contacts[1].radius);
+  const double lf = toe_B.norm(), beta = std::atan2(-toe_B.y(), toe_B.x()), lth = 0.3605, lsh = 0.3854;
+  auto I2 = [](double m, double cx, double cy, double I) {
+    Inertia2 in;
+    in.mass = m, in.com = {cx, cy}, in.I_com = I;
+    return in;
+  };
+  const Inertia2& ub = H.body(sys.human_seg.upper_body).inertia;
+  const Model D = modelFromDH({{"foot_r", kPi - beta, 1, 0, lf, 0, I2(0.9, lf - 0.039, 0, 3934.3e-6)},
+                               {"ankle_r", -(kPi / 2 - beta), -1, 0, lsh, 0, I2(3.1, 0.2247, 0, 25751.1e-6)},
+                               {"knee_r", 0, -1, 0, lth, 0, I2(9.8, 0.2670, 0, 163719.1e-6)},
+                               {"hip_r", kPi / 2, -1, 0, 0, kPi, I2(ub.mass, ub.com.x(), -ub.com.y(), ub.I_com)},
+                               {"hip_l", -kPi / 2, -1, 0, lth, kPi, I2(9.8, lth - 0.2670, 0, 163719.1e-6)},
+                               {"knee_l", 0, 1, 0, lsh, 0, I2(3.1, lsh - 0.2247, 0, 25751.1e-6)},
+                               {"ankle_l", kPi / 2 - beta, 1, 0, lf, 0, I2(0.9, 0.039, 0, 3934.3e-6)}});
+  IdOptions opt;
+  opt.straps = false;
+  InverseDynamics id(sys, opt);
+  IdSample s = id.makeSample();
+  SupportState right;
+  right.contact = {true, false};
+  Workspace<double> wh(H), wd(D);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (int trial = 0; trial < 20; ++trial) {
+    VecX<double> q = VecX<double>::Zero(kNumCoords), v = q, a = q;
+    for (int i = kPitch; i < kNumCoords; ++i) q[i] = u(rng), v[i] = 4 * u(rng), a[i] = 20 * u(rng);
+    // base motion that keeps the right toe fixed at the world origin
+    forwardKinematics<double>(H, wh, q, v, a);
+    const Vec2<double> p = pointPosition(wh, sys.human_seg.foot_r, toe_B);
+    const Vec2<double> pv = pointVelocity(wh, sys.human_seg.foot_r, toe_B);
+    q.head<2>() -= p, v.head<2>() -= pv;
+    forwardKinematics<double>(H, wh, q, v, a);
+    a.head<2>() -= pointAcceleration(wh, sys.human_seg.foot_r, toe_B);
+    forwardKinematics<double>(H, wh, q, v, a);
+    REQUIRE(pointAcceleration(wh, sys.human_seg.foot_r, toe_B).norm() < 1e-9);
+    id.compute(q, v, a, q, v, a, right, s);
+
+    auto toD = [](const VecX<double>& x) {
+      VecX<double> d(7);
+      d << x[kPitch] + x[kHipR] + x[kKneeR] + x[kAnkleR], x[kAnkleR], x[kKneeR], x[kHipR], x[kHipL], x[kKneeL], x[kAnkleL];
+      return d;
+    };
+    const VecX<double> tauD = rnea<double>(D, wd, toD(q), toD(v), toD(a));
+    const double tol = 1e-6 * (1 + tauD.cwiseAbs().maxCoeff());  // the URDF stores 7 significant digits
+    CHECK(tauD[1] == Approx(s.tau_h[2]).margin(tol));  // ankle_r
+    CHECK(tauD[2] == Approx(s.tau_h[1]).margin(tol));  // knee_r
+    CHECK(tauD[3] == Approx(s.tau_h[0]).margin(tol));  // hip_r
+    CHECK(tauD[4] == Approx(s.tau_h[3]).margin(tol));  // hip_l
+    CHECK(tauD[5] == Approx(s.tau_h[4]).margin(tol));  // knee_l
+    CHECK(tauD[6] == Approx(s.tau_h[5]).margin(tol));  // ankle_l
+    // the pin at the toe carries the ground's moment about the toe (the paper's base torque)
+    CHECK(tauD[0] == Approx(s.grf_h[0].cop_x * s.grf_h[0].F.y() + s.grf_h[0].free_moment).margin(tol));
+  }
+}
+
+TEST_CASE("double-support split: Ren et al. shares, continuity, totals", "[id][support]") {
+  CHECK(renVerticalShare(0) == Approx(1));
+  CHECK(renAnteriorShare(0) == Approx(1));
+  CHECK(renVerticalShare(1) < 4e-4);                   // exp(-8)
+  CHECK(renAnteriorShare(1) == Approx(0).margin(1e-12));
+  CHECK(renVerticalShare(0.5) == Approx(std::exp(-1.0)));
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  const IdResult r = inverseDynamics(sys, kin);
+  int ds = 0;
+  for (size_t k = 0; k < r.samples.size(); ++k) {
+    const SupportState& st = kin.support[k];
+    const IdSample& s = r.samples[k];
+    const Vec2<double> total = s.grf_h[0].F + s.grf_h[1].F;
+    CHECK((total - s.base_load_h.head<2>()).norm() < 1e-9);
+    if (st.doubleSupport()) {
+      ++ds;
+      const int t = st.trailing;
+      CHECK(s.grf_h[t].F.y() == Approx(renVerticalShare(st.ds_fraction) * total.y()).margin(1e-9));
+      CHECK(s.grf_h[t].F.x() == Approx(renAnteriorShare(st.ds_fraction) * total.x()).margin(1e-9));
+    } else {
+      CHECK(!s.grf_h[st.contact[0] ? 1 : 0].loaded);
+    }
+  }
+  // default events: double support 0-14 % and 50-64 % of the cycle
+  CHECK(ds == Approx(280).margin(2));
+  // heel strike of the right foot: left trails at the start of the cycle
+  CHECK(kin.support[0].trailing == 1);
+  CHECK(kin.support[550].trailing == 0);
+}
+
+TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][alloc]") {
+  const System& sys = shipped();
+  Workspace<double> ws(sys.human);
+  InverseDynamics id(sys);
+  IdSample s = id.makeSample();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(200));
+  const VecX<double> q = kin.q_h.row(50).transpose(), v = kin.qd_h.row(50).transpose(), a = kin.qdd_h.row(50).transpose();
+  const VecX<double> qe = kin.q_e.row(50).transpose(), ve = kin.qd_e.row(50).transpose(), ae = kin.qdd_e.row(50).transpose();
+  {
+    test::CountAllocations guard;
+    for (int k = 0; k < 10; ++k) {
+      rnea<double>(sys.human, ws, q, v, a);
+      id.compute(q, v, a, qe, ve, ae, kin.support[50], s);
+      id.compute(q, v, a, qe, ve, ae, kin.support[5], s);  // double support
+    }
+    CHECK(guard.count() == 0);
+  }
+  // the counter does count: a vector allocates
+  {
+    test::CountAllocations guard;
+    std::vector<double> x(100);
+    x[1] = 1;
+    CHECK(guard.count() >= 1);
+  }
+}

@@ -1,0 +1,90 @@
+// Splines against analytic derivatives, the zero-lag filter's gain, the Fourier default gait.
+#include <hexo/gait.hpp>
+#include <hexo/signal.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+using namespace hexo;
+constexpr double kPi = std::numbers::pi;
+
+TEST_CASE("periodic cubic spline of the default gait matches the Fourier series and its derivatives", "[signal][spline]") {
+  const Fourier6& knee = DefaultGaitSeries::knee();
+  const double T = DefaultGaitSeries::period;
+  const int n = 1000;
+  std::vector<double> x, y;
+  for (int k = 0; k <= n; ++k) x.push_back(T * k / n), y.push_back(knee.value(static_cast<double>(k % n) / n));
+  const CubicSpline s(x, y, CubicSpline::End::Periodic);
+  double max_e0 = 0, max_e1 = 0, max_e2 = 0, peak2 = 0;
+  for (int k = 0; k < 3 * n; ++k) {
+    const double t = T * (k + 0.37) / (3 * n), phi = t / T;
+    max_e0 = std::max(max_e0, std::abs(s.value(t) - knee.value(phi)));
+    max_e1 = std::max(max_e1, std::abs(s.d1(t) - knee.d1(phi) / T));
+    max_e2 = std::max(max_e2, std::abs(s.d2(t) - knee.d2(phi) / (T * T)));
+    peak2 = std::max(peak2, std::abs(knee.d2(phi) / (T * T)));
+  }
+  // cubic-spline error orders: value h^4, slope h^3, curvature h^2 (h = 1.2 ms)
+  CHECK(max_e0 < 1e-7);
+  CHECK(max_e1 < 1e-4);
+  CHECK(max_e2 < 1e-3 * peak2);
+  // periodic: wraps outside one period
+  CHECK(s.value(T + 0.1) == Approx(s.value(0.1)).epsilon(1e-12));
+}
+
+TEST_CASE("not-a-knot spline reproduces a cubic exactly; natural spline has zero end curvature", "[signal][spline]") {
+  std::vector<double> x{0, 0.3, 0.5, 1.1, 1.6, 2.0}, y;
+  auto f = [](double t) { return 1 - 2 * t + 0.5 * t * t - 0.7 * t * t * t; };
+  for (double t : x) y.push_back(f(t));
+  const CubicSpline s(x, y, CubicSpline::End::NotAKnot);
+  for (double t : {0.1, 0.77, 1.3, 1.95}) {
+    CHECK(s.value(t) == Approx(f(t)).epsilon(1e-12));
+    CHECK(s.d1(t) == Approx(-2 + t - 2.1 * t * t).epsilon(1e-10));
+    CHECK(s.d2(t) == Approx(1 - 4.2 * t).epsilon(1e-10).margin(1e-10));
+  }
+  const CubicSpline nat(x, y, CubicSpline::End::Natural);
+  CHECK(nat.d2(0.0) == Approx(0).margin(1e-12));
+  CHECK(nat.d2(2.0) == Approx(0).margin(1e-12));
+}
+
+TEST_CASE("bad spline input is rejected", "[signal][errors]") {
+  CHECK_THROWS_WITH(CubicSpline({0, 1, 2}, {0, 1, 2}), Catch::Contains("at least 4"));
+  CHECK_THROWS_WITH(CubicSpline({0, 1, 1, 2}, {0, 1, 2, 3}), Catch::Contains("strictly increasing"));
+  CHECK_THROWS_WITH(CubicSpline({0, 1, 2, 3}, {0, NAN, 2, 3}), Catch::Contains("not a finite number"));
+}
+
+TEST_CASE("zero-lag Butterworth: passes slow signals without lag, removes fast ones", "[signal][filter]") {
+  const double fs = 100, fc = 6;
+  std::vector<double> slow, fast;
+  for (int k = 0; k < 400; ++k) {
+    slow.push_back(std::sin(2 * kPi * 1.0 * k / fs));
+    fast.push_back(std::sin(2 * kPi * 30.0 * k / fs));
+  }
+  for (int order : {2, 3, 4}) {
+    const auto a = lowpassFiltFilt(slow, fs, fc, order), b = lowpassFiltFilt(fast, fs, fc, order);
+    double e = 0, m = 0;
+    for (int k = 50; k < 350; ++k) e = std::max(e, std::abs(a[static_cast<size_t>(k)] - slow[static_cast<size_t>(k)])), m = std::max(m, std::abs(b[static_cast<size_t>(k)]));
+    // |H(1 Hz)|^2 of a 6 Hz Butterworth is 1 - O((1/6)^(2N)); forward-backward has no phase lag
+    CHECK(e < 2e-3);
+    CHECK(m < 0.02);  // 30 Hz: |H|^2 = 1 / (1 + 5^(2N)) < 1.6e-3
+  }
+}
+
+TEST_CASE("default gait: samples follow the published Fourier table, left = right half a cycle later", "[gait]") {
+  const Gait g = defaultGait(100);
+  REQUIRE(g.angles.rows() == 100);
+  const double d = kPi / 180;
+  // the table's a0 is the mean over the cycle
+  CHECK(g.angles.col(2).mean() == Approx(-22.6660 * d).epsilon(1e-9));
+  // pitch is the pelvis tilt about its mean: zero mean
+  CHECK(g.angles.col(0).mean() == Approx(0).margin(1e-12));
+  // hip angle = hip flexion + mean pelvis tilt (docs/inverse_dynamics.md): mean -0.2886 + 7.7815 deg
+  CHECK(g.angles.col(1).mean() == Approx((-0.2886 + 7.7815) * d).epsilon(1e-9));
+  for (int k = 0; k < 50; ++k)
+    for (int c : {1, 2, 3}) CHECK(g.angles(k + 50, c + 3) == Approx(g.angles(k, c)).margin(1e-12));
+  // right knee at heel strike: a0 + sum a_k
+  double knee0 = -22.6660;
+  for (double a : {-1.1741, 21.3337, 2.5064, 1.7486, 0.6158, -0.2966}) knee0 += a;
+  CHECK(g.angles(0, 2) == Approx(knee0 * d).epsilon(1e-12));
+}
