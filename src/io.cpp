@@ -74,7 +74,12 @@ CsvTable readCsv(const std::string& path) {
 }
 
 void writeFileAtomic(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  // (built by appending: GCC 12 warns falsely, -Wrestrict, on a chain of string '+')
+  std::string name = ".";
+  name += path.filename().string();
+  name += ".tmp";
+  name += std::to_string(::getpid());
+  const fs::path tmp = path.parent_path() / name;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(tmp.string() + ": cannot write");

@@ -12,6 +12,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -282,6 +283,7 @@ System System::withStraps(double stiffness, double damping) const {
 
 std::string defaultModelPath() {
   namespace fs = std::filesystem;
+  if (const char* env = std::getenv("HEXO_MODEL_DIR"); env && *env) return (fs::path(env) / "human_exo.urdf").string();
   for (const char* dir : {HEXO_INSTALL_MODEL_DIR, HEXO_SOURCE_MODEL_DIR}) {
     const fs::path p = fs::path(dir) / "human_exo.urdf";
     if (fs::exists(p)) return p.string();

@@ -15,3 +15,9 @@ target_compile_definitions(hexo_tests PRIVATE
   HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"
   HEXO_TEST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 catch_discover_tests(hexo_tests)
+
+# The installed package works for a downstream CMake project.
+add_test(NAME install_and_consume
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)

@@ -56,7 +56,7 @@ struct System {
 System loadSystem(const std::string& urdf_path);
 System loadSystemFromString(const std::string& urdf_xml, const std::string& source_name);
 
-/// Path of the shipped models/human_exo.urdf (installed copy first, then the source tree).
+/// Path of the shipped human_exo.urdf: $HEXO_MODEL_DIR if set, else the installed copy, else the source tree.
 std::string defaultModelPath();
 
 /// Joint angles (OpenSim convention, rad) -> the 9 generalized coordinates of a 7-link model.
