@@ -1,0 +1,339 @@
+// The absolute-coordinate DAE of dae.hpp on SUNDIALS IDA (6.4).
+#include <hexo/dae.hpp>
+#include <hexo/errors.hpp>
+
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace hexo {
+
+namespace {
+
+struct Rot {
+  double c = 1, s = 0;
+  Vec2<double> operator*(const Vec2<double>& p) const { return {c * p.x() - s * p.y(), s * p.x() + c * p.y()}; }
+};
+
+/// Everything the residual needs, sized once before IDAInit: the residual allocates nothing.
+class Dae {
+ public:
+  explicit Dae(const DaeModel& m, double alpha) : m_(m), alpha_(alpha) {
+    const size_t nb = m.bodies.size();
+    R_.resize(nb), F_.resize(nb), M_.resize(nb);
+    int k = 6 * static_cast<int>(nb);
+    for (const DaeJoint& j : m.joints) {
+      if (j.child < 0 || j.child >= static_cast<int>(nb) || j.parent >= static_cast<int>(nb) || j.parent == j.child)
+        throw InputError("DAE joint '" + j.name + "': body index out of range");
+      if ((j.drive == Drive::Motion && j.reference.empty()) || (j.drive == Drive::Torque && j.torque.empty()))
+        throw InputError("DAE joint '" + j.name + "': drive without its spline");
+      lam_.push_back(k);
+      k += 2;
+      mu_.push_back(j.drive == Drive::Motion ? k++ : -1);
+    }
+    for (const DaeAngleDrive& d : m.angle_drives) {
+      if (d.body < 0 || d.body >= static_cast<int>(nb)) throw InputError("DAE angle drive: body index out of range");
+      if ((d.drive == Drive::Motion && d.reference.empty()) || (d.drive == Drive::Torque && d.moment.empty()))
+        throw InputError("DAE angle drive: drive without its spline");
+      amu_.push_back(d.drive == Drive::Motion ? k++ : -1);
+    }
+    for (const DaeSpring& s : m.springs)
+      if (s.a < 0 || s.b < 0 || s.a >= static_cast<int>(nb) || s.b >= static_cast<int>(nb))
+        throw InputError("DAE spring '" + s.name + "': body index out of range");
+    n_ = k;
+  }
+  int size() const { return n_; }
+  int nbodies() const { return static_cast<int>(m_.bodies.size()); }
+
+  /// Residual r(t, y, yp); returns false if a value is not finite.
+  bool residual(double t, const double* y, const double* yp, double* r) {
+    const int nb = nbodies();
+    for (int b = 0; b < nb; ++b) {
+      const double* s = y + 6 * b;
+      R_[static_cast<size_t>(b)] = Rot{std::cos(s[2]), std::sin(s[2])};
+      F_[static_cast<size_t>(b)] = m_.bodies[static_cast<size_t>(b)].mass * m_.gravity;
+      M_[static_cast<size_t>(b)] = 0;
+    }
+    applyForces(t, y, nullptr);
+    // joints
+    for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
+      const DaeJoint& j = m_.joints[ji];
+      const Vec2<double> lam(y[lam_[ji]], y[lam_[ji] + 1]);
+      // kinematics of the joint point on each side
+      Vec2<double> qP = j.a_P, vP = Vec2<double>::Zero(), aP = Vec2<double>::Zero();
+      double thP = 0, wP = 0, wdP = 0;
+      if (j.parent >= 0) {
+        const double* s = y + 6 * j.parent;
+        const double* sd = yp + 6 * j.parent;
+        const Vec2<double> ra = R_[static_cast<size_t>(j.parent)] * j.a_P;
+        qP = Vec2<double>(s[0], s[1]) + ra;
+        vP = Vec2<double>(s[3], s[4]) + wcross(s[5], ra);
+        aP = Vec2<double>(sd[3], sd[4]) + wcross(sd[5], ra) - s[5] * s[5] * ra;
+        thP = s[2], wP = s[5], wdP = sd[5];
+        F_[static_cast<size_t>(j.parent)] += lam;
+        M_[static_cast<size_t>(j.parent)] += cross2(ra, lam);
+      }
+      const double* s = y + 6 * j.child;
+      const double* sd = yp + 6 * j.child;
+      const Vec2<double> rc = R_[static_cast<size_t>(j.child)] * j.a_C;
+      const Vec2<double> qC = Vec2<double>(s[0], s[1]) + rc;
+      const Vec2<double> vC = Vec2<double>(s[3], s[4]) + wcross(s[5], rc);
+      const Vec2<double> aC = Vec2<double>(sd[3], sd[4]) + wcross(sd[5], rc) - s[5] * s[5] * rc;
+      F_[static_cast<size_t>(j.child)] -= lam;
+      M_[static_cast<size_t>(j.child)] -= cross2(rc, lam);
+      // g'' + 2 alpha g' + alpha^2 g = 0
+      const Vec2<double> cg = (aP - aC) + 2 * alpha_ * (vP - vC) + alpha_ * alpha_ * (qP - qC);
+      r[lam_[ji]] = cg.x();
+      r[lam_[ji] + 1] = cg.y();
+      if (j.drive == Drive::Motion) {
+        const double mu = y[mu_[ji]];
+        M_[static_cast<size_t>(j.child)] += mu;
+        if (j.parent >= 0) M_[static_cast<size_t>(j.parent)] -= mu;
+        double q, qd, qdd;
+        j.reference.eval3(t, q, qd, qdd);
+        const double h = s[2] - thP - j.theta0 - j.axis * q, hd = s[5] - wP - j.axis * qd, hdd = sd[5] - wdP - j.axis * qdd;
+        r[mu_[ji]] = hdd + 2 * alpha_ * hd + alpha_ * alpha_ * h;
+      }
+    }
+    for (size_t di = 0; di < m_.angle_drives.size(); ++di) {
+      const DaeAngleDrive& d = m_.angle_drives[di];
+      if (d.drive != Drive::Motion) continue;
+      const double mu = y[amu_[di]];
+      M_[static_cast<size_t>(d.body)] += mu;
+      double q, qd, qdd;
+      d.reference.eval3(t, q, qd, qdd);
+      const double* s = y + 6 * d.body;
+      const double* sd = yp + 6 * d.body;
+      r[amu_[di]] = (sd[5] - qdd) + 2 * alpha_ * (s[5] - qd) + alpha_ * alpha_ * (s[2] - d.theta0 - q);
+    }
+    // kinematics and Newton-Euler about the centre of mass
+    bool finite = true;
+    for (int b = 0; b < nb; ++b) {
+      const double* s = y + 6 * b;
+      const double* sd = yp + 6 * b;
+      const DaeBody& body = m_.bodies[static_cast<size_t>(b)];
+      double* rb = r + 6 * b;
+      rb[0] = sd[0] - s[3];
+      rb[1] = sd[1] - s[4];
+      rb[2] = sd[2] - s[5];
+      rb[3] = body.mass * sd[3] - F_[static_cast<size_t>(b)].x();
+      rb[4] = body.mass * sd[4] - F_[static_cast<size_t>(b)].y();
+      rb[5] = body.inertia * sd[5] - M_[static_cast<size_t>(b)];
+      for (int i = 0; i < 6; ++i) finite = finite && std::isfinite(rb[i]);
+    }
+    return finite;
+  }
+
+  /// External forces (contact, drives, springs); with `frame`, also records them.
+  void applyForces(double t, const double* y, SimFrame* frame) {
+    size_t ci = 0;
+    for (int b = 0; b < nbodies(); ++b) {
+      const double* s = y + 6 * b;
+      const Vec2<double> c(s[0], s[1]), v(s[3], s[4]);
+      for (const DaeContact& k : m_.bodies[static_cast<size_t>(b)].contacts) {
+        const Vec2<double> rp = R_[static_cast<size_t>(b)] * k.p;
+        const Vec2<double> vc = v + wcross(s[5], rp);
+        const Vec2<double> bottom = c + rp - Vec2<double>(0, k.radius);
+        // the material point at the sphere's bottom slips at vc.x + w r
+        const Vec2<double> Fg = contactForce(m_.contact, bottom.y(), vc.y(), vc.x() + s[5] * k.radius);
+        F_[static_cast<size_t>(b)] += Fg;
+        M_[static_cast<size_t>(b)] += cross2(Vec2<double>(bottom - c), Fg);
+        if (frame) frame->contact_force[ci] = Fg, frame->contact_point[ci] = bottom;
+        ++ci;
+      }
+    }
+    for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
+      const DaeJoint& j = m_.joints[ji];
+      if (j.drive != Drive::Torque) continue;
+      const double m = j.axis * j.torque.value(t);
+      M_[static_cast<size_t>(j.child)] += m;
+      if (j.parent >= 0) M_[static_cast<size_t>(j.parent)] -= m;
+    }
+    for (const DaeAngleDrive& d : m_.angle_drives)
+      if (d.drive == Drive::Torque) M_[static_cast<size_t>(d.body)] += d.moment.value(t);
+    for (size_t si = 0; si < m_.springs.size(); ++si) {
+      const DaeSpring& sp = m_.springs[si];
+      const double* sa = y + 6 * sp.a;
+      const double* sb = y + 6 * sp.b;
+      const Rot& Ra = R_[static_cast<size_t>(sp.a)];
+      const Rot& Rb = R_[static_cast<size_t>(sp.b)];
+      const Vec2<double> ra = Ra * sp.p_a, rb = Rb * sp.p_b, r0 = Ra * sp.r0_a;
+      const Vec2<double> pa = Vec2<double>(sa[0], sa[1]) + ra, pb = Vec2<double>(sb[0], sb[1]) + rb;
+      const Vec2<double> va = Vec2<double>(sa[3], sa[4]) + wcross(sa[5], ra), vb = Vec2<double>(sb[3], sb[4]) + wcross(sb[5], rb);
+      const Vec2<double> Fb = -sp.stiffness * (pb - pa - r0) - sp.damping * (vb - va - wcross(sa[5], r0));
+      const Vec2<double> mid = 0.5 * (pa + pb);
+      F_[static_cast<size_t>(sp.b)] += Fb;
+      M_[static_cast<size_t>(sp.b)] += cross2(Vec2<double>(mid - Vec2<double>(sb[0], sb[1])), Fb);
+      F_[static_cast<size_t>(sp.a)] -= Fb;
+      M_[static_cast<size_t>(sp.a)] -= cross2(Vec2<double>(mid - Vec2<double>(sa[0], sa[1])), Fb);
+      if (frame) frame->spring_force[si] = Fb;
+    }
+  }
+
+  void record(double t, const double* y, const double* yp, SimFrame& f) {
+    const int nb = nbodies();
+    f.t = t;
+    f.bodies.resize(static_cast<size_t>(nb));
+    size_t ncontacts = 0;
+    for (const DaeBody& b : m_.bodies) ncontacts += b.contacts.size();
+    f.contact_force.resize(ncontacts), f.contact_point.resize(ncontacts), f.spring_force.resize(m_.springs.size());
+    for (int b = 0; b < nb; ++b) {
+      const double* s = y + 6 * b;
+      const double* sd = yp + 6 * b;
+      BodyState& bs = f.bodies[static_cast<size_t>(b)];
+      bs.c = {s[0], s[1]}, bs.th = s[2], bs.v = {s[3], s[4]}, bs.w = s[5], bs.a = {sd[3], sd[4]}, bs.wd = sd[5];
+      R_[static_cast<size_t>(b)] = Rot{std::cos(s[2]), std::sin(s[2])};
+      F_[static_cast<size_t>(b)].setZero();
+      M_[static_cast<size_t>(b)] = 0;
+    }
+    applyForces(t, y, &f);
+    f.joint_force.resize(m_.joints.size()), f.joint_torque.resize(m_.joints.size());
+    for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
+      const DaeJoint& j = m_.joints[ji];
+      f.joint_force[ji] = {y[lam_[ji]], y[lam_[ji] + 1]};
+      f.joint_torque[ji] = j.drive == Drive::Motion ? j.axis * y[mu_[ji]] : (j.drive == Drive::Torque ? j.torque.value(t) : 0.0);
+    }
+    f.angle_moment.resize(m_.angle_drives.size());
+    for (size_t di = 0; di < m_.angle_drives.size(); ++di) {
+      const DaeAngleDrive& d = m_.angle_drives[di];
+      f.angle_moment[di] = d.drive == Drive::Motion ? y[amu_[di]] : (d.drive == Drive::Torque ? d.moment.value(t) : 0.0);
+    }
+  }
+
+  std::string error;  // a message caught inside the residual
+
+ private:
+  const DaeModel& m_;
+  double alpha_;
+  int n_ = 0;
+  std::vector<int> lam_, mu_, amu_;
+  std::vector<Rot> R_;
+  std::vector<Vec2<double>> F_;
+  std::vector<double> M_;
+};
+
+int residualTrampoline(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
+  // no C++ exception may cross into IDA
+  Dae* dae = static_cast<Dae*>(user);
+  try {
+    return dae->residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r)) ? 0 : 1;
+  } catch (const std::exception& e) {
+    dae->error = e.what();
+    return -1;
+  } catch (...) {
+    dae->error = "unknown exception in the residual";
+    return -1;
+  }
+}
+
+struct IdaHandles {
+  SUNContext ctx = nullptr;
+  N_Vector y = nullptr, yp = nullptr, id = nullptr, atol = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  void* mem = nullptr;
+  ~IdaHandles() {
+    if (mem) IDAFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    for (N_Vector v : {y, yp, id, atol})
+      if (v) N_VDestroy(v);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+}  // namespace
+
+SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial, const std::vector<double>& t_out,
+                   const SimOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  SimResult res;
+  if (initial.size() != model.bodies.size()) throw InputError("simulate: one initial state per body expected");
+  if (t_out.size() < 2) throw InputError("simulate: at least two output times expected");
+  for (size_t k = 1; k < t_out.size(); ++k)
+    if (!(t_out[k] > t_out[k - 1])) throw InputError("simulate: output times must increase");
+  Dae dae(model, opt.baumgarte);
+  const int n = dae.size(), nb = dae.nbodies();
+  IdaHandles h;
+  auto fail = [&](const std::string& what, double t) {
+    res.ok = false;
+    res.failed_at = t;
+    res.message = what + (dae.error.empty() ? "" : ": " + dae.error);
+  };
+  if (SUNContext_Create(nullptr, &h.ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  h.y = N_VNew_Serial(n, h.ctx), h.yp = N_VNew_Serial(n, h.ctx), h.id = N_VNew_Serial(n, h.ctx), h.atol = N_VNew_Serial(n, h.ctx);
+  double* y = N_VGetArrayPointer(h.y);
+  double* yp = N_VGetArrayPointer(h.yp);
+  double* id = N_VGetArrayPointer(h.id);
+  double* at = N_VGetArrayPointer(h.atol);
+  for (int i = 0; i < n; ++i) y[i] = yp[i] = 0, id[i] = i < 6 * nb ? 1.0 : 0.0, at[i] = opt.atol;
+  for (int b = 0; b < nb; ++b) {
+    const BodyState& s = initial[static_cast<size_t>(b)];
+    double* yb = y + 6 * b;
+    yb[0] = s.c.x(), yb[1] = s.c.y(), yb[2] = s.th, yb[3] = s.v.x(), yb[4] = s.v.y(), yb[5] = s.w;
+    double* ypb = yp + 6 * b;
+    ypb[0] = s.v.x(), ypb[1] = s.v.y(), ypb[2] = s.w;
+    for (int i = 3; i < 6; ++i) at[6 * b + i] = 100 * opt.atol;
+  }
+  h.mem = IDACreate(h.ctx);
+  int flag = IDAInit(h.mem, residualTrampoline, t_out[0], h.y, h.yp);
+  flag = flag ? flag : IDASetUserData(h.mem, &dae);
+  flag = flag ? flag : IDASVtolerances(h.mem, opt.rtol, h.atol);
+  h.A = SUNDenseMatrix(n, n, h.ctx);
+  h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
+  flag = flag ? flag : IDASetLinearSolver(h.mem, h.LS, h.A);
+  flag = flag ? flag : IDASetId(h.mem, h.id);
+  flag = flag ? flag : IDASetSuppressAlg(h.mem, SUNTRUE);
+  flag = flag ? flag : IDASetMaxStep(h.mem, opt.max_step);
+  flag = flag ? flag : IDASetMaxNumSteps(h.mem, opt.max_steps);
+  flag = flag ? flag : IDASetStopTime(h.mem, t_out.back());
+  if (flag) throw std::runtime_error(std::string("IDA setup failed: ") + IDAGetReturnFlagName(flag));
+  // consistent multipliers and accelerations for the given positions and velocities
+  flag = IDACalcIC(h.mem, IDA_YA_YDP_INIT, t_out[0] + 1e-6 * (t_out[1] - t_out[0]));
+  if (flag < 0) {
+    fail(std::string("consistent initial conditions not found (") + IDAGetReturnFlagName(flag) + ")", t_out[0]);
+  } else {
+    IDAGetConsistentIC(h.mem, h.y, h.yp);
+    SimFrame f;
+    dae.record(t_out[0], y, yp, f);
+    res.frames.push_back(std::move(f));
+    for (size_t k = 1; k < t_out.size(); ++k) {
+      double t = 0;
+      flag = IDASolve(h.mem, t_out[k], &t, h.y, h.yp, IDA_NORMAL);
+      if (flag < 0) {
+        double tc = t;
+        IDAGetCurrentTime(h.mem, &tc);
+        fail(std::string("IDA failed (") + IDAGetReturnFlagName(flag) + ")", tc);
+        break;
+      }
+      bool finite = true;
+      for (int i = 0; i < n; ++i) finite = finite && std::isfinite(y[i]);
+      if (!finite) {
+        fail("the state is not finite", t);
+        break;
+      }
+      SimFrame fr;
+      dae.record(t, y, yp, fr);
+      res.frames.push_back(std::move(fr));
+    }
+  }
+  long v = 0;
+  IDAGetNumSteps(h.mem, &v), res.stats.steps = v;
+  IDAGetNumResEvals(h.mem, &v), res.stats.residual_evals = v;
+  IDAGetNumJacEvals(h.mem, &v), res.stats.jacobian_evals = v;
+  IDAGetNumNonlinSolvIters(h.mem, &v), res.stats.nonlinear_iters = v;
+  IDAGetNumErrTestFails(h.mem, &v), res.stats.error_test_fails = v;
+  long lsres = 0;
+  IDAGetNumLinResEvals(h.mem, &lsres);
+  res.stats.residual_evals += lsres;
+  res.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+}  // namespace hexo
