@@ -33,6 +33,7 @@ add_library(hexo SHARED
   src/inverse_dynamics.cpp
   src/io.cpp
   src/dae.cpp
+  src/verify.cpp
 )
 add_library(hexo::hexo ALIAS hexo)
 target_include_directories(hexo PUBLIC

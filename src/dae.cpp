@@ -43,6 +43,10 @@ class Dae {
         throw InputError("DAE angle drive: drive without its spline");
       amu_.push_back(d.drive == Drive::Motion ? k++ : -1);
     }
+    for (const DaeSupport& s : m.supports)
+      if (s.body < 0 || s.body >= static_cast<int>(nb) || (s.drive == Drive::Motion && (s.x_ref.empty() || s.y_ref.empty())) ||
+          (s.drive == Drive::Torque && (s.fx.empty() || s.fy.empty())))
+        throw InputError("DAE support: body index out of range or drive without its splines");
     for (const DaeSpring& s : m.springs)
       if (s.a < 0 || s.b < 0 || s.a >= static_cast<int>(nb) || s.b >= static_cast<int>(nb))
         throw InputError("DAE spring '" + s.name + "': body index out of range");
@@ -174,6 +178,26 @@ class Dae {
       M_[static_cast<size_t>(sp.a)] -= cross2(Vec2<double>(mid - Vec2<double>(sa[0], sa[1])), Fb);
       if (frame) frame->spring_force[si] = Fb;
     }
+    for (size_t k = 0; k < m_.supports.size(); ++k) {
+      const DaeSupport& sp = m_.supports[k];
+      if (sp.drive == Drive::Free) continue;
+      const double* s = y + 6 * sp.body;
+      const Vec2<double> r = R_[static_cast<size_t>(sp.body)] * sp.p;
+      const Vec2<double> p = Vec2<double>(s[0], s[1]) + r;
+      Vec2<double> F;
+      if (sp.drive == Drive::Motion) {
+        const Vec2<double> v = Vec2<double>(s[3], s[4]) + wcross(s[5], r);
+        double x, xd, xdd, yy, yd, ydd;
+        sp.x_ref.eval3(t, x, xd, xdd);
+        sp.y_ref.eval3(t, yy, yd, ydd);
+        F = sp.stiffness * (Vec2<double>(x, yy) - p) + sp.damping * (Vec2<double>(xd, yd) - v);
+      } else {
+        F = Vec2<double>(sp.fx.value(t), sp.fy.value(t));
+      }
+      F_[static_cast<size_t>(sp.body)] += F;
+      M_[static_cast<size_t>(sp.body)] += cross2(r, F);
+      if (frame) frame->support_force[k] = F, frame->support_point[k] = p;
+    }
   }
 
   void record(double t, const double* y, const double* yp, SimFrame& f) {
@@ -183,6 +207,7 @@ class Dae {
     size_t ncontacts = 0;
     for (const DaeBody& b : m_.bodies) ncontacts += b.contacts.size();
     f.contact_force.resize(ncontacts), f.contact_point.resize(ncontacts), f.spring_force.resize(m_.springs.size());
+    f.support_force.assign(m_.supports.size(), Vec2<double>::Zero()), f.support_point.assign(m_.supports.size(), Vec2<double>::Zero());
     for (int b = 0; b < nb; ++b) {
       const double* s = y + 6 * b;
       const double* sd = yp + 6 * b;
@@ -292,7 +317,6 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   flag = flag ? flag : IDASetSuppressAlg(h.mem, SUNTRUE);
   flag = flag ? flag : IDASetMaxStep(h.mem, opt.max_step);
   flag = flag ? flag : IDASetMaxNumSteps(h.mem, opt.max_steps);
-  flag = flag ? flag : IDASetStopTime(h.mem, t_out.back());
   if (flag) throw std::runtime_error(std::string("IDA setup failed: ") + IDAGetReturnFlagName(flag));
   // consistent multipliers and accelerations for the given positions and velocities
   flag = IDACalcIC(h.mem, IDA_YA_YDP_INIT, t_out[0] + 1e-6 * (t_out[1] - t_out[0]));
@@ -303,24 +327,35 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
     SimFrame f;
     dae.record(t_out[0], y, yp, f);
     res.frames.push_back(std::move(f));
-    for (size_t k = 1; k < t_out.size(); ++k) {
-      double t = 0;
-      flag = IDASolve(h.mem, t_out[k], &t, h.y, h.yp, IDA_NORMAL);
-      if (flag < 0) {
-        double tc = t;
-        IDAGetCurrentTime(h.mem, &tc);
-        fail(std::string("IDA failed (") + IDAGetReturnFlagName(flag) + ")", tc);
-        break;
+    bool stop = false;
+    for (size_t k = 1; k < t_out.size() && !stop; ++k) {
+      // land exactly on the output time, so that (y, yp) solve the residual there (an interpolated
+      // yp would not, and the Newton-Euler check on the reference uses yp)
+      IDASetStopTime(h.mem, t_out[k]);
+      for (;;) {
+        double t = 0;
+        flag = IDASolve(h.mem, t_out[k], &t, h.y, h.yp, opt.record_steps ? IDA_ONE_STEP : IDA_NORMAL);
+        if (flag < 0) {
+          double tc = t;
+          IDAGetCurrentTime(h.mem, &tc);
+          fail(std::string("IDA failed (") + IDAGetReturnFlagName(flag) + ")", tc);
+          stop = true;
+          break;
+        }
+        bool finite = true;
+        for (int i = 0; i < n; ++i) finite = finite && std::isfinite(y[i]);
+        if (!finite) {
+          fail("the state is not finite", t);
+          stop = true;
+          break;
+        }
+        const bool at_output = flag == IDA_TSTOP_RETURN || t >= t_out[k];
+        SimFrame fr;
+        dae.record(at_output ? t_out[k] : t, y, yp, fr);
+        fr.is_output = at_output;
+        res.frames.push_back(std::move(fr));
+        if (at_output) break;
       }
-      bool finite = true;
-      for (int i = 0; i < n; ++i) finite = finite && std::isfinite(y[i]);
-      if (!finite) {
-        fail("the state is not finite", t);
-        break;
-      }
-      SimFrame fr;
-      dae.record(t, y, yp, fr);
-      res.frames.push_back(std::move(fr));
     }
   }
   long v = 0;

@@ -21,7 +21,7 @@ struct ContactParams {
   double damping = 1000.0;                           // c_max: 1 N s/mm = 1000 N s/m
   double depth = 1e-4;                               // d: 0.1 mm (the paper's 0 is not allowed by ADAMS)
   double mu_static = 0.3, mu_dynamic = 0.3;          // Table 3 gives one mu
-  double v_stiction = 0.01, v_friction = 0.02;       // m/s: transition velocities (not in the paper)
+  double v_stiction = 0.1, v_friction = 1.0;         // m/s: transition velocities, ADAMS CONTACT defaults (not in the paper)
 };
 
 /// ADAMS STEP: cubic from (x0, h0) to (x1, h1), constant outside.

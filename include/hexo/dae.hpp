@@ -57,6 +57,18 @@ struct DaeAngleDrive {
   CubicSpline reference, moment;
 };
 
+/// A non-physical support on a body point p (COM frame), like OpenSim's pelvis residual forces.
+/// Motion: a spring-damper to a moving target, F = K (target - p_W) + C (dtarget/dt - v_p);
+/// Torque: the applied force F(t) = [fx(t), fy(t)]. Its force is recorded in every frame.
+struct DaeSupport {
+  int body = 0;
+  Vec2<double> p = Vec2<double>::Zero();
+  Drive drive = Drive::Free;
+  double stiffness = 0, damping = 0;
+  CubicSpline x_ref, y_ref;  // Motion: target, world, m
+  CubicSpline fx, fy;        // Torque: applied force, world, N
+};
+
 /// Linear spring-damper between points of bodies a and b (a strap): F_b = -k Delta - c dDelta/dt,
 /// Delta = p_b - p_a - R_a r0_a; both forces at the midpoint.
 struct DaeSpring {
@@ -71,6 +83,7 @@ struct DaeModel {
   std::vector<DaeJoint> joints;
   std::vector<DaeAngleDrive> angle_drives;
   std::vector<DaeSpring> springs;
+  std::vector<DaeSupport> supports;
   ContactParams contact;
   Vec2<double> gravity{0, -9.81};
 };
@@ -86,10 +99,12 @@ struct SimOptions {
   double max_step = 2e-3;     // s
   double baumgarte = 20.0;    // 1/s
   long max_steps = 200000;
+  bool record_steps = false;  // also record a frame at every internal solver step (dense, adaptive)
 };
 
 struct SimFrame {
   double t = 0;
+  bool is_output = true;                   // false for an internal step recorded with record_steps
   std::vector<BodyState> bodies;
   std::vector<Vec2<double>> joint_force;   // per joint: lambda (force of child on parent), N
   std::vector<double> joint_torque;        // per joint: torque in the coordinate's sign (Motion: needed; Torque: applied), N m
@@ -97,6 +112,8 @@ struct SimFrame {
   std::vector<Vec2<double>> contact_force; // per contact point (bodies in order): ground force [Ft, Fn], N
   std::vector<Vec2<double>> contact_point; // where it acts (sphere bottom), world
   std::vector<Vec2<double>> spring_force;  // per spring: force on body b, N
+  std::vector<Vec2<double>> support_force; // per support: force on the body, N
+  std::vector<Vec2<double>> support_point; // where it acts, world
 };
 
 struct SimStats {
@@ -105,7 +122,8 @@ struct SimStats {
 };
 
 struct SimResult {
-  std::vector<SimFrame> frames;  // at the requested output times (up to the failure, if any)
+  std::vector<SimFrame> frames;  // at the requested output times (up to the failure, if any), plus every
+                                 // internal step with record_steps (is_output false)
   SimStats stats;
   bool ok = true;
   double failed_at = 0;

@@ -1,0 +1,79 @@
+// The forward verifier (docs/verifier.md): the paper's ADAMS check, on SUNDIALS IDA.
+//
+//  1. reference: the DAE of human + exo with every joint and both upper-body pitches
+//     motion-driven by the gait; the bases' positions and the contact forces come out of the
+//     contact model; the pitch constraints' moments are the residual support (like OpenSim's
+//     pelvis residuals);
+//  2. Newton-Euler (rnea) on the reference motion with the DAE's contact, strap and support
+//     forces; its joint torques must equal the torques the DAE's motion constraints needed;
+//  3. replay: hips and knees of both driven by the Newton-Euler torques through cubic splines,
+//     ankles by their reference angles, the residual support moment applied as recorded, no
+//     feedback anywhere; the hip and knee angles are compared with the reference.
+#pragma once
+
+#include <hexo/dae.hpp>
+#include <hexo/gait.hpp>
+#include <hexo/system.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hexo {
+
+struct VerifyOptions {
+  ContactParams contact;
+  SimOptions sim;
+  // residual support of the reference's bases (docs/verifier.md): a spring-damper from each upper
+  // body's origin to the kinematic base path, with natural frequency support_omega (rad/s) and
+  // damping ratio support_zeta for that model's total mass; 0 turns it off
+  double support_omega = 10.0, support_zeta = 1.0;
+  // deliberate errors, to show that the check can fail
+  double torque_scale = 1.0;          // replayed torques = scale x Newton-Euler torques
+  bool id_straps = true;              // false: the Newton-Euler torques leave the strap forces out
+  std::string id_mass_link;           // a link whose mass (and inertia) the Newton-Euler model gets wrong
+  double id_mass_factor = 1.0;
+  // which hip/knee joints the replay drives by torque ([human, exo] x [hip_r, knee_r, hip_l, knee_l]);
+  // the others keep following their reference angle
+  std::array<std::array<bool, 4>, 2> replay_torque{{{true, true, true, true}, {true, true, true, true}}};
+};
+
+/// The paper's bands (Zhang et al. 2019, fig. 7), degrees.
+inline constexpr double kPaperHipBand[2] = {-0.5, 1.5};
+inline constexpr double kPaperKneeBand[2] = {-2.5, 2.5};
+
+struct AngleError {
+  double min = 0, max = 0, rms = 0;  // deg, replay - reference
+};
+
+/// Joints compared: hip_r, knee_r, hip_l, knee_l of [human, exo].
+inline constexpr std::array<const char*, 4> kVerifiedJoints = {"hip_r", "knee_r", "hip_l", "knee_l"};
+inline constexpr std::array<int, 4> kVerifiedCoords = {kHipR, kKneeR, kHipL, kKneeL};
+
+struct VerifyResult {
+  std::vector<double> t;
+  // reference (motion-driven DAE)
+  SimResult reference;
+  Eigen::MatrixXd ref_q_h, ref_q_e;            // (n x 9) coordinates of the reference motion
+  Eigen::MatrixXd tau_dae_h, tau_dae_e;        // (n x 6) torques the motion constraints needed, N m
+  Eigen::MatrixXd tau_ne_h, tau_ne_e;          // (n x 6) Newton-Euler torques on the reference, N m
+  Eigen::MatrixXd support_moment;              // (n x 2) residual pitch support [human, exo], N m
+  Eigen::MatrixXd support_force;               // (n x 4) residual base support [human Fx, Fy, exo Fx, Fy], N
+  double ne_vs_dae_max_abs_diff = 0;           // N m, over all samples and joints
+  double ne_base_residual_max = 0;             // N / N m: what the DAE's forces leave unbalanced in rnea
+  // replay (torque-driven DAE)
+  SimResult replay;
+  Eigen::MatrixXd sim_q_h, sim_q_e;            // (m x 9), m <= n (fewer when the replay failed)
+  std::array<std::array<AngleError, 4>, 2> error;  // [human, exo][hip_r, knee_r, hip_l, knee_l]
+  bool within_paper_bands = false;
+  double max_abs_error_deg = 0;
+  bool ok() const { return reference.ok && replay.ok; }
+};
+
+/// Builds the DAE of a System: human bodies 0..6, exo bodies 7..13, joints in the models' order
+/// (human 6, then exo 6), angle drives on the two upper bodies, one spring per strap.
+DaeModel daeModel(const System& sys, const ContactParams& contact);
+
+VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt = {});
+
+}  // namespace hexo

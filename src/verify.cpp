@@ -1,0 +1,328 @@
+#include <hexo/rnea.hpp>
+#include <hexo/verify.hpp>
+
+#include <cmath>
+#include <numbers>
+
+namespace hexo {
+
+namespace {
+
+constexpr int kBodiesPerModel = 7;
+constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+
+const Model& model(const System& sys, int s) { return s == 0 ? sys.human : sys.exo; }
+
+/// The DAE's body states of one model at coordinates (q, qd, qdd).
+void toBodyStates(const Model& m, Workspace<double>& ws, const VecX<double>& q, const VecX<double>& qd,
+                  const VecX<double>& qdd, BodyState* out) {
+  forwardKinematics<double>(m, ws, q, qd, qdd);
+  for (int i = 0; i < m.nb(); ++i) {
+    const Vec2<double>& com = m.body(i).inertia.com;
+    BodyState& b = out[i];
+    b.c = pointPosition(ws, i, com);
+    b.v = pointVelocity(ws, i, com);
+    b.a = pointAcceleration(ws, i, com);
+    b.th = ws.X_W[static_cast<size_t>(i)].angle();
+    b.w = ws.v[static_cast<size_t>(i)][0];
+    b.wd = ws.a[static_cast<size_t>(i)][0];
+  }
+}
+
+/// Coordinates, rates and accelerations of one model from the DAE's body states.
+void fromBodyStates(const Model& m, const BodyState* b, VecX<double>& q, VecX<double>& qd, VecX<double>& qdd) {
+  q.setZero(m.nv()), qd.setZero(m.nv()), qdd.setZero(m.nv());
+  // root: frame origin o = c - R com;  do/dt = v - w x (R com);  d2o/dt2 = a - wd x (R com) + w^2 R com
+  const BodyState& r = b[0];
+  const Vec2<double> rc = Transform2<double>::fromAngle(r.th).rotate(m.body(0).inertia.com);
+  const Vec2<double> o = r.c - rc, od = r.v - wcross(r.w, rc), odd = r.a - wcross(r.wd, rc) + r.w * r.w * rc;
+  q.head<3>() << o.x(), o.y(), r.th;
+  qd.head<3>() << od.x(), od.y(), r.w;
+  qdd.head<3>() << odd.x(), odd.y(), r.wd;
+  for (int i = 1; i < m.nb(); ++i) {
+    const Body& body = m.body(i);
+    const BodyState &c = b[i], &p = b[body.parent];
+    const int j = body.idx_v;
+    q[j] = std::remainder(c.th - p.th - body.X_parent_joint.angle(), 2 * std::numbers::pi) / body.axis;
+    qd[j] = (c.w - p.w) / body.axis;
+    qdd[j] = (c.wd - p.wd) / body.axis;
+  }
+}
+
+CubicSpline channel(const std::vector<double>& t, const Eigen::MatrixXd& q, int col, double period, const std::string& what) {
+  std::vector<double> x(t), y(t.size());
+  for (size_t k = 0; k < t.size(); ++k) y[k] = q(static_cast<int>(k), col);
+  if (period > 0) {
+    x.push_back(t.front() + period);
+    y.push_back(y.front());
+    return CubicSpline(std::move(x), std::move(y), CubicSpline::End::Periodic, what);
+  }
+  return CubicSpline(std::move(x), std::move(y), CubicSpline::End::NotAKnot, what);
+}
+
+/// Newton-Euler torques on one frame of the DAE, with its contact, strap and support forces.
+void newtonEuler(const System& sys, const System& id_sys, const SimFrame& f, const DaeModel& dm, bool straps,
+                 Workspace<double>& wh, Workspace<double>& we, VecX<double>* tau_out[2], double& residual) {
+  Workspace<double>* ws[2] = {&wh, &we};
+  for (int s = 0; s < 2; ++s) {
+    const Model& m = model(id_sys, s);
+    VecX<double> q, qd, qdd;
+    fromBodyStates(m, &f.bodies[static_cast<size_t>(s * kBodiesPerModel)], q, qd, qdd);
+    forwardKinematics<double>(m, *ws[s], q, qd, qdd);
+    clearExternalForces(*ws[s]);
+  }
+  // ground: every contact point, at the sphere's bottom
+  size_t ci = 0;
+  for (size_t b = 0; b < dm.bodies.size(); ++b)
+    for (size_t k = 0; k < dm.bodies[b].contacts.size(); ++k, ++ci) {
+      const int s = static_cast<int>(b) / kBodiesPerModel, i = static_cast<int>(b) % kBodiesPerModel;
+      addWorldForce<double>(*ws[s], i, f.contact_force[ci], f.contact_point[ci]);
+    }
+  // straps: the exo gets F at the midpoint, the wearer -F
+  if (straps)
+    for (size_t j = 0; j < dm.springs.size(); ++j) {
+      const DaeSpring& sp = dm.springs[j];
+      const Vec2<double> mid = 0.5 * (bodyPoint(f.bodies[static_cast<size_t>(sp.a)], sp.p_a) + bodyPoint(f.bodies[static_cast<size_t>(sp.b)], sp.p_b));
+      addWorldForce<double>(wh, sys.straps[j].human_body, Vec2<double>(-f.spring_force[j]), mid);
+      addWorldForce<double>(we, sys.straps[j].exo_body, f.spring_force[j], mid);
+    }
+  // residual support on each upper body: pitch moment and base force
+  for (int s = 0; s < 2; ++s) {
+    addWorldForce<double>(*ws[s], 0, Vec2<double>::Zero(), ws[s]->X_W[0].p, f.angle_moment[static_cast<size_t>(s)]);
+    addWorldForce<double>(*ws[s], 0, f.support_force[static_cast<size_t>(s)], f.support_point[static_cast<size_t>(s)]);
+  }
+  residual = 0;
+  for (int s = 0; s < 2; ++s) {
+    const VecX<double>& tau = backwardPass(model(id_sys, s), *ws[s]);
+    *tau_out[s] = tau.segment<6>(kHipR);
+    residual = std::max(residual, tau.head<3>().cwiseAbs().maxCoeff());
+  }
+  (void)sys;
+}
+
+}  // namespace
+
+DaeModel daeModel(const System& sys, const ContactParams& contact) {
+  DaeModel d;
+  d.contact = contact;
+  d.gravity = sys.human.gravity();
+  for (int s = 0; s < 2; ++s) {
+    const Model& m = model(sys, s);
+    if (m.nb() != kBodiesPerModel) throw InputError("verifier: each model must have 7 bodies");
+    const int off = s * kBodiesPerModel;
+    for (int i = 0; i < m.nb(); ++i) {
+      const Body& b = m.body(i);
+      DaeBody db{b.name, b.inertia.mass, b.inertia.I_com, {}};
+      for (const ContactPoint& c : b.contacts) db.contacts.push_back({c.p_B - b.inertia.com, c.radius});
+      d.bodies.push_back(std::move(db));
+    }
+    for (int i = 1; i < m.nb(); ++i) {
+      const Body& b = m.body(i);
+      DaeJoint j;
+      j.name = b.joint_name;
+      j.parent = off + b.parent;
+      j.child = off + i;
+      j.a_P = b.X_parent_joint.p - m.body(b.parent).inertia.com;
+      j.a_C = -b.inertia.com;
+      j.theta0 = b.X_parent_joint.angle();
+      j.axis = b.axis;
+      d.joints.push_back(std::move(j));
+    }
+    DaeAngleDrive ad;
+    ad.body = off;
+    d.angle_drives.push_back(std::move(ad));
+    DaeSupport sup;  // at the upper body's frame origin (the base)
+    sup.body = off;
+    sup.p = -m.body(0).inertia.com;
+    d.supports.push_back(std::move(sup));
+  }
+  for (const Strap& st : sys.straps) {
+    DaeSpring sp;
+    sp.name = st.name;
+    sp.a = st.human_body;
+    sp.b = kBodiesPerModel + st.exo_body;
+    sp.p_a = st.p_H - sys.human.body(st.human_body).inertia.com;
+    sp.p_b = st.p_E - sys.exo.body(st.exo_body).inertia.com;
+    sp.r0_a = st.r0_H;
+    sp.stiffness = st.stiffness;
+    sp.damping = st.damping;
+    d.springs.push_back(std::move(sp));
+  }
+  return d;
+}
+
+VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt) {
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  const int n = static_cast<int>(kin.t.size());
+  const bool periodic = kin.period > 0;
+  VerifyResult R;
+  std::vector<double> t_out = kin.t;
+  if (periodic) t_out.push_back(kin.t.front() + kin.period);
+  const int m = static_cast<int>(t_out.size());
+
+  // ---- 1. reference: everything motion-driven ----
+  DaeModel ref = daeModel(sys, opt.contact);
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::MatrixXd& q = s == 0 ? kin.q_h : kin.q_e;
+    for (int j = 0; j < 6; ++j) {
+      DaeJoint& dj = ref.joints[static_cast<size_t>(6 * s + j)];
+      dj.drive = Drive::Motion;
+      dj.reference = channel(kin.t, q, kHipR + j, kin.period, dj.name + " reference");
+    }
+    DaeAngleDrive& ad = ref.angle_drives[static_cast<size_t>(s)];
+    ad.drive = Drive::Motion;
+    ad.reference = channel(kin.t, q, kPitch, kin.period, "pitch reference");
+    if (opt.support_omega > 0) {
+      DaeSupport& sp = ref.supports[static_cast<size_t>(s)];
+      const double mass = model(sys, s).totalMass();
+      sp.drive = Drive::Motion;
+      sp.stiffness = mass * opt.support_omega * opt.support_omega;
+      sp.damping = 2 * opt.support_zeta * mass * opt.support_omega;
+      // the kinematic base path; it advances by one stride per cycle
+      std::vector<double> tx(kin.t), x(kin.t.size()), y(kin.t.size());
+      for (size_t k = 0; k < kin.t.size(); ++k) x[k] = q(static_cast<int>(k), kBaseX), y[k] = q(static_cast<int>(k), kBaseY);
+      if (periodic) {
+        tx.push_back(kin.t.front() + kin.period);
+        x.push_back(x.front() + kin.speed * kin.period);
+        y.push_back(y.front());
+      }
+      sp.x_ref = CubicSpline(tx, x, CubicSpline::End::NotAKnot, "base x reference");
+      sp.y_ref = CubicSpline(tx, y, periodic ? CubicSpline::End::Periodic : CubicSpline::End::NotAKnot, "base y reference");
+    }
+  }
+  // start from the gait's first sample, lowered so that the stance foot carries the weight
+  std::vector<BodyState> init(ref.bodies.size());
+  {
+    Workspace<double> wh(sys.human), we(sys.exo);
+    VecX<double> qh = kin.q_h.row(0).transpose(), qe = kin.q_e.row(0).transpose();
+    forwardKinematics<double>(sys.human, wh, qh, qh * 0, qh * 0);
+    double hmin = 1e300;
+    for (int i = 0; i < sys.human.nb(); ++i)
+      for (const ContactPoint& c : sys.human.body(i).contacts) hmin = std::min(hmin, pointPosition(wh, i, c.p_B).y() - c.radius);
+    const double delta = std::pow(sys.human.totalMass() * std::abs(sys.human.gravity().y()) / opt.contact.stiffness, 1 / opt.contact.exponent);
+    qh[kBaseY] -= hmin + delta;
+    qe[kBaseY] -= hmin + delta;
+    toBodyStates(sys.human, wh, qh, kin.qd_h.row(0).transpose(), kin.qdd_h.row(0).transpose(), &init[0]);
+    toBodyStates(sys.exo, we, qe, kin.qd_e.row(0).transpose(), kin.qdd_e.row(0).transpose(), &init[kBodiesPerModel]);
+  }
+  // The reference is recorded at every solver step too: its torques feed the replay's splines, and
+  // the steps follow the fast contact transients that a fixed sample grid would alias.
+  SimOptions ref_opt = opt.sim;
+  ref_opt.record_steps = true;
+  R.reference = simulate(ref, init, t_out, ref_opt);
+  int nr = 0;
+  for (const SimFrame& f : R.reference.frames) nr += f.is_output ? 1 : 0;
+  R.ref_q_h.resize(nr, kNumCoords), R.ref_q_e.resize(nr, kNumCoords);
+  R.tau_dae_h.resize(nr, 6), R.tau_dae_e.resize(nr, 6), R.tau_ne_h.resize(nr, 6), R.tau_ne_e.resize(nr, 6);
+  R.support_moment.resize(nr, 2);
+  R.support_force.resize(nr, 4);
+
+  // ---- 2. Newton-Euler on the reference ----
+  System id_sys = sys;
+  if (!opt.id_mass_link.empty()) {
+    const bool human = sys.human.find(opt.id_mass_link) >= 0;
+    if (!human && sys.exo.find(opt.id_mass_link) < 0) throw InputError("verifier: no link named '" + opt.id_mass_link + "'");
+    (human ? id_sys.human : id_sys.exo) = (human ? sys.human : sys.exo).withMassScaled(opt.id_mass_link, opt.id_mass_factor);
+  }
+  Workspace<double> wh(id_sys.human), we(id_sys.exo);
+  // every frame: torque samples for the replay (time, 8 torques, 2 support moments)
+  std::vector<double> ts;
+  std::vector<std::array<double, 14>> drive;
+  int row = 0;
+  for (const SimFrame& f : R.reference.frames) {
+    VecX<double> th(6), te(6);
+    VecX<double>* out[2] = {&th, &te};
+    double res = 0;
+    newtonEuler(sys, id_sys, f, ref, opt.id_straps, wh, we, out, res);
+    R.ne_base_residual_max = std::max(R.ne_base_residual_max, res);
+    for (int j = 0; j < 6; ++j)
+      R.ne_vs_dae_max_abs_diff = std::max({R.ne_vs_dae_max_abs_diff, std::abs(th[j] - f.joint_torque[static_cast<size_t>(j)]),
+                                           std::abs(te[j] - f.joint_torque[static_cast<size_t>(6 + j)])});
+    if (ts.empty() || f.t > ts.back()) {
+      ts.push_back(f.t);
+      drive.push_back({th[0], th[1], th[3], th[4], te[0], te[1], te[3], te[4], f.angle_moment[0], f.angle_moment[1],
+                       f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y()});
+    }
+    if (!f.is_output) continue;
+    R.t.push_back(f.t);
+    VecX<double> q, qd, qdd;
+    fromBodyStates(sys.human, &f.bodies[0], q, qd, qdd);
+    R.ref_q_h.row(row) = q.transpose();
+    fromBodyStates(sys.exo, &f.bodies[kBodiesPerModel], q, qd, qdd);
+    R.ref_q_e.row(row) = q.transpose();
+    for (int j = 0; j < 6; ++j) {
+      R.tau_dae_h(row, j) = f.joint_torque[static_cast<size_t>(j)];
+      R.tau_dae_e(row, j) = f.joint_torque[static_cast<size_t>(6 + j)];
+    }
+    R.support_moment.row(row) << f.angle_moment[0], f.angle_moment[1];
+    R.support_force.row(row) << f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y();
+    R.tau_ne_h.row(row) = th.transpose();
+    R.tau_ne_e.row(row) = te.transpose();
+    ++row;
+  }
+  if (!R.reference.ok || nr < 4) return R;
+  auto driveSpline = [&](int c, double scale, const std::string& what) {
+    std::vector<double> y(ts.size());
+    for (size_t k = 0; k < ts.size(); ++k) y[k] = scale * drive[k][static_cast<size_t>(c)];
+    return CubicSpline(ts, y, CubicSpline::End::NotAKnot, what);  // the paper's CUBSPL
+  };
+
+  // ---- 3. replay: hips and knees torque-driven, ankles motion-driven, support as recorded ----
+  DaeModel rep = ref;
+  const int torque_joints[4] = {0, 1, 3, 4};  // hip_r, knee_r, hip_l, knee_l within a model
+  for (int s = 0; s < 2; ++s) {
+    for (int jj = 0; jj < 4; ++jj) {
+      if (!opt.replay_torque[static_cast<size_t>(s)][static_cast<size_t>(jj)]) continue;
+      DaeJoint& dj = rep.joints[static_cast<size_t>(6 * s + torque_joints[jj])];
+      dj.drive = Drive::Torque;
+      dj.torque = driveSpline(4 * s + jj, opt.torque_scale, dj.name + " torque");
+    }
+    DaeAngleDrive& ad = rep.angle_drives[static_cast<size_t>(s)];
+    ad.drive = Drive::Torque;
+    ad.moment = driveSpline(8 + s, 1.0, "support moment");
+    DaeSupport& sp = rep.supports[static_cast<size_t>(s)];
+    sp.drive = Drive::Torque;
+    sp.fx = driveSpline(10 + 2 * s, 1.0, "support force x");
+    sp.fy = driveSpline(11 + 2 * s, 1.0, "support force y");
+  }
+  R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, opt.sim);
+  const int ns = static_cast<int>(R.replay.frames.size());
+  R.sim_q_h.resize(ns, kNumCoords), R.sim_q_e.resize(ns, kNumCoords);
+  std::array<std::array<double, 4>, 2> sum2{};
+  for (auto& e : R.error)
+    for (AngleError& a : e) a = {1e300, -1e300, 0};
+  for (int k = 0; k < ns; ++k) {
+    const SimFrame& f = R.replay.frames[static_cast<size_t>(k)];
+    VecX<double> q, qd, qdd;
+    fromBodyStates(sys.human, &f.bodies[0], q, qd, qdd);
+    R.sim_q_h.row(k) = q.transpose();
+    fromBodyStates(sys.exo, &f.bodies[kBodiesPerModel], q, qd, qdd);
+    R.sim_q_e.row(k) = q.transpose();
+    for (int s = 0; s < 2; ++s)
+      for (int j = 0; j < 4; ++j) {
+        const int c = kVerifiedCoords[static_cast<size_t>(j)];
+        const double e = kRad2Deg * (s == 0 ? R.sim_q_h(k, c) - R.ref_q_h(k, c) : R.sim_q_e(k, c) - R.ref_q_e(k, c));
+        AngleError& a = R.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
+        a.min = std::min(a.min, e), a.max = std::max(a.max, e);
+        sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] += e * e;
+      }
+  }
+  R.within_paper_bands = R.replay.ok && ns == nr;
+  R.max_abs_error_deg = 0;
+  for (int s = 0; s < 2; ++s)
+    for (int j = 0; j < 4; ++j) {
+      AngleError& a = R.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
+      a.rms = ns > 0 ? std::sqrt(sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] / ns) : 0;
+      if (ns == 0) a.min = a.max = 0;
+      const bool hip = j % 2 == 0;
+      const double* band = hip ? kPaperHipBand : kPaperKneeBand;
+      R.within_paper_bands = R.within_paper_bands && a.min >= band[0] && a.max <= band[1];
+      R.max_abs_error_deg = std::max({R.max_abs_error_deg, std::abs(a.min), std::abs(a.max)});
+    }
+  (void)n;
+  (void)m;
+  return R;
+}
+
+}  // namespace hexo
