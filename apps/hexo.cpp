@@ -1,10 +1,13 @@
 // hexo: command-line front end.
 //   hexo id      inverse dynamics of human and exo over a gait, written as CSV
-// Exit codes: 0 success, 2 bad input (file, option), 3 computation failed.
+//   hexo verify  forward verification of those torques on a SUNDIALS IDA model (docs/verifier.md)
+// Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
+// error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
 #include <hexo/system.hpp>
+#include <hexo/verify.hpp>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -14,6 +17,8 @@
 #include <cmath>
 #include <iostream>
 #include <map>
+#include <numbers>
+#include <sstream>
 
 namespace {
 
@@ -155,6 +160,179 @@ int runId(const CommonOptions& o) {
   return 0;
 }
 
+
+struct VerifyCli {
+  double rtol = 1e-8;
+  std::string replay = "both";
+  double torque_scale = 1.0;
+  std::string wrong_mass_link;
+  double wrong_mass_factor = 1.1;
+  bool id_no_straps = false;
+  double support_omega = 10.0;
+};
+
+void addVerify(CLI::App& app, VerifyCli& v) {
+  app.add_option("--rtol", v.rtol, "IDA relative tolerance")->check(CLI::Range(1e-12, 1e-3))->capture_default_str();
+  app.add_option("--replay", v.replay, "Whose hips and knees the replay drives by torque: both, human or exo (the other follows its reference)")
+      ->check(CLI::IsMember({"both", "human", "exo"}))
+      ->capture_default_str();
+  app.add_option("--support-omega", v.support_omega,
+                 "Natural frequency of the reference's residual base support (rad/s; 0 = none)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  auto* wrong = app.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");
+  wrong->add_option("--torque-scale", v.torque_scale, "Replay the torques times this factor")->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  wrong->add_option("--wrong-mass-link", v.wrong_mass_link, "Give the Newton-Euler model a wrong mass for this link");
+  wrong->add_option("--wrong-mass-factor", v.wrong_mass_factor, "Factor for --wrong-mass-link")->check(CLI::Range(0.01, 100.0))->capture_default_str();
+  wrong->add_flag("--id-no-straps", v.id_no_straps, "Leave the strap forces out of the Newton-Euler torques");
+}
+
+std::string verifyCsv(const VerifyResult& r) {
+  constexpr double d = 180.0 / std::numbers::pi;
+  std::ostringstream os;
+  os << "time_s";
+  for (const char* who : {"human", "exo"})
+    for (const char* j : kVerifiedJoints) os << "," << who << "_" << j << "_ref_deg," << who << "_" << j << "_sim_deg," << who << "_" << j << "_err_deg";
+  for (const char* who : {"human", "exo"})
+    for (const char* j : kJointNames) os << "," << who << "_" << j << "_torque_ne_Nm," << who << "_" << j << "_torque_dae_Nm";
+  os << ",human_support_moment_Nm,exo_support_moment_Nm,human_support_Fx_N,human_support_Fy_N,exo_support_Fx_N,exo_support_Fy_N";
+  os << ",human_base_x_m,human_base_y_m,exo_base_x_m,exo_base_y_m,grf_human_Fy_N,grf_exo_Fy_N\n";
+  const int n = static_cast<int>(r.t.size());
+  for (int k = 0; k < n; ++k) {
+    const bool sim = k < r.sim_q_h.rows();
+    os << fmt(r.t[static_cast<size_t>(k)]);
+    for (int s = 0; s < 2; ++s)
+      for (int c : kVerifiedCoords) {
+        const double ref = (s == 0 ? r.ref_q_h : r.ref_q_e)(k, c) * d;
+        os << "," << fmt(ref);
+        if (sim) {
+          const double v = (s == 0 ? r.sim_q_h : r.sim_q_e)(k, c) * d;
+          os << "," << fmt(v) << "," << fmt(v - ref);
+        } else {
+          os << ",,";
+        }
+      }
+    for (int s = 0; s < 2; ++s)
+      for (int j = 0; j < 6; ++j) os << "," << fmt((s == 0 ? r.tau_ne_h : r.tau_ne_e)(k, j)) << "," << fmt((s == 0 ? r.tau_dae_h : r.tau_dae_e)(k, j));
+    os << "," << fmt(r.support_moment(k, 0)) << "," << fmt(r.support_moment(k, 1));
+    for (int c = 0; c < 4; ++c) os << "," << fmt(r.support_force(k, c));
+    os << "," << fmt(r.ref_q_h(k, kBaseX)) << "," << fmt(r.ref_q_h(k, kBaseY)) << "," << fmt(r.ref_q_e(k, kBaseX)) << "," << fmt(r.ref_q_e(k, kBaseY));
+    // total vertical ground force on each model in the reference
+    double fy[2] = {0, 0};
+    size_t ci = 0;
+    size_t frame = 0;
+    for (size_t f = 0, out = 0; f < r.reference.frames.size(); ++f)
+      if (r.reference.frames[f].is_output && out++ == static_cast<size_t>(k)) frame = f;
+    const SimFrame& fr = r.reference.frames[frame];
+    for (int b = 0; b < 14; ++b) {
+      const Model* unused = nullptr;
+      (void)unused;
+      const size_t npts = b % 7 == 3 || b % 7 == 6 ? 2 : 0;
+      for (size_t p = 0; p < npts && ci < fr.contact_force.size(); ++p, ++ci) fy[b / 7] += fr.contact_force[ci].y();
+    }
+    os << "," << fmt(fy[0]) << "," << fmt(fy[1]) << "\n";
+  }
+  return os.str();
+}
+
+int runVerify(const CommonOptions& o, const VerifyCli& v) {
+  const auto t0 = std::chrono::steady_clock::now();
+  prepareOutputDir(o.out, o.force);
+  Prepared p = prepare(o);
+  VerifyOptions vo;
+  vo.sim.rtol = v.rtol;
+  vo.torque_scale = v.torque_scale;
+  vo.id_straps = !(v.id_no_straps || o.no_straps);
+  vo.id_mass_link = v.wrong_mass_link;
+  vo.id_mass_factor = v.wrong_mass_factor;
+  vo.support_omega = v.support_omega;
+  for (int j = 0; j < 4; ++j) {
+    vo.replay_torque[0][static_cast<size_t>(j)] = v.replay != "exo";
+    vo.replay_torque[1][static_cast<size_t>(j)] = v.replay != "human";
+  }
+  std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples\n  reference (all joints motion-driven) ..." << std::flush;
+  const VerifyResult r = verify(p.sys, p.kin, vo);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << (r.reference.ok ? " done" : " FAILED") << "\n";
+
+  json errors, support;
+  for (int s = 0; s < 2; ++s)
+    for (int j = 0; j < 4; ++j) {
+      const AngleError& e = r.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
+      errors[s == 0 ? "human" : "exo"][kVerifiedJoints[static_cast<size_t>(j)]] = {{"min", e.min}, {"max", e.max}, {"rms", e.rms}};
+    }
+  for (int s = 0; s < 2; ++s) {
+    double mmax = 0, fmax = 0, mrms = 0;
+    for (int k = 0; k < r.support_moment.rows(); ++k) {
+      mmax = std::max(mmax, std::abs(r.support_moment(k, s)));
+      mrms += r.support_moment(k, s) * r.support_moment(k, s);
+      fmax = std::max(fmax, Vec2<double>(r.support_force(k, 2 * s), r.support_force(k, 2 * s + 1)).norm());
+    }
+    mrms = r.support_moment.rows() ? std::sqrt(mrms / static_cast<double>(r.support_moment.rows())) : 0;
+    support[s == 0 ? "human" : "exo"] = {{"pitch_moment_max_abs_Nm", mmax}, {"pitch_moment_rms_Nm", mrms}, {"base_force_max_N", fmax}};
+  }
+  auto stats = [](const SimResult& s) {
+    return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
+                {"jacobian_evals", s.stats.jacobian_evals}, {"nonlinear_iters", s.stats.nonlinear_iters},
+                {"error_test_fails", s.stats.error_test_fails}, {"wall_time_s", s.stats.wall_time_s},
+                {"failed_at_s", s.ok ? json(nullptr) : json(s.failed_at)}, {"message", s.message}};
+  };
+  json params = parameters(o, p);
+  params["rtol"] = v.rtol;
+  params["replay_torque_driven"] = v.replay;
+  params["support_omega_rad_per_s"] = v.support_omega;
+  params["torque_scale"] = v.torque_scale;
+  params["wrong_mass_link"] = v.wrong_mass_link;
+  params["wrong_mass_factor"] = v.wrong_mass_factor;
+  const ContactParams& c = vo.contact;
+  params["contact"] = {{"stiffness_N_per_m_1_5", c.stiffness}, {"exponent", c.exponent}, {"damping_Ns_per_m", c.damping},
+                       {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
+                       {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
+  const bool partial = !r.ok();
+  const json summary = {{"command", "verify"},
+                        {"gait", p.gait.name},
+                        {"partial", partial},
+                        {"angle_error_deg", errors},
+                        {"max_abs_angle_error_deg", r.max_abs_error_deg},
+                        {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
+                        {"within_paper_bands", r.within_paper_bands},
+                        {"ne_vs_dae_torque_max_abs_diff_Nm", r.ne_vs_dae_max_abs_diff},
+                        {"ne_base_residual_max", r.ne_base_residual_max},
+                        {"residual_support", support},
+                        {"reference", stats(r.reference)},
+                        {"replay", stats(r.replay)},
+                        {"wall_time_s", wall},
+                        {"parameters", params}};
+  const std::filesystem::path dir(o.out);
+  if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(r));
+  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+
+  std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
+  std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
+              support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
+              support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
+  std::printf("  replay (hips and knees torque-driven: %s)\n", v.replay.c_str());
+  std::printf("    %-6s %-7s %9s %9s %9s   paper band\n", "", "joint", "min deg", "max deg", "rms deg");
+  for (int s = 0; s < 2; ++s)
+    for (int j = 0; j < 4; ++j) {
+      const AngleError& e = r.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
+      const double* band = j % 2 == 0 ? kPaperHipBand : kPaperKneeBand;
+      std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
+                  e.max, e.rms, band[0], band[1]);
+    }
+  for (const auto* s : {&r.reference, &r.replay})
+    std::printf("  IDA %s: %ld steps, %ld residual and %ld Jacobian evaluations, %.2f s%s%s\n", s == &r.reference ? "reference" : "replay   ",
+                s->stats.steps, s->stats.residual_evals, s->stats.jacobian_evals, s->stats.wall_time_s, s->ok ? "" : ", FAILED: ",
+                s->ok ? "" : s->message.c_str());
+  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", r.within_paper_bands ? "yes" : "NO", wall, dir.string().c_str());
+  if (partial) {
+    std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
+              << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";
+    return 3;
+  }
+  return r.within_paper_bands ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -163,6 +341,12 @@ int main(int argc, char** argv) {
   CommonOptions id_opt;
   CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
   addCommon(*id, id_opt);
+  CommonOptions ver_opt;
+  ver_opt.samples = 250;
+  VerifyCli ver_cli;
+  CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
+  addCommon(*ver, ver_opt);
+  addVerify(*ver, ver_cli);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -175,6 +359,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*id) return runId(id_opt);
+    if (*ver) return runVerify(ver_opt, ver_cli);
   } catch (const InputError& e) {
     std::cerr << "hexo: error: " << e.what() << "\n";
     return 2;

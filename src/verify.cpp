@@ -196,13 +196,20 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
   {
     Workspace<double> wh(sys.human), we(sys.exo);
     VecX<double> qh = kin.q_h.row(0).transpose(), qe = kin.q_e.row(0).transpose();
-    forwardKinematics<double>(sys.human, wh, qh, qh * 0, qh * 0);
-    double hmin = 1e300;
-    for (int i = 0; i < sys.human.nb(); ++i)
-      for (const ContactPoint& c : sys.human.body(i).contacts) hmin = std::min(hmin, pointPosition(wh, i, c.p_B).y() - c.radius);
-    const double delta = std::pow(sys.human.totalMass() * std::abs(sys.human.gravity().y()) / opt.contact.stiffness, 1 / opt.contact.exponent);
-    qh[kBaseY] -= hmin + delta;
-    qe[kBaseY] -= hmin + delta;
+    // each model on its own feet: its lowest contact point pressed in by the static penetration
+    // that carries its weight on one point, k delta^e = m g
+    for (int s = 0; s < 2; ++s) {
+      const Model& mdl = model(sys, s);
+      Workspace<double>& w = s == 0 ? wh : we;
+      VecX<double>& q = s == 0 ? qh : qe;
+      const VecX<double> z = VecX<double>::Zero(mdl.nv());
+      forwardKinematics<double>(mdl, w, q, z, z);
+      double hmin = 1e300;
+      for (int i = 0; i < mdl.nb(); ++i)
+        for (const ContactPoint& c : mdl.body(i).contacts) hmin = std::min(hmin, pointPosition(w, i, c.p_B).y() - c.radius);
+      const double delta = std::pow(mdl.totalMass() * std::abs(mdl.gravity().y()) / opt.contact.stiffness, 1 / opt.contact.exponent);
+      q[kBaseY] -= hmin + delta;
+    }
     toBodyStates(sys.human, wh, qh, kin.qd_h.row(0).transpose(), kin.qdd_h.row(0).transpose(), &init[0]);
     toBodyStates(sys.exo, we, qe, kin.qd_e.row(0).transpose(), kin.qdd_e.row(0).transpose(), &init[kBodiesPerModel]);
   }

@@ -1,0 +1,67 @@
+// The forward verifier on the shipped model and default gait: the Newton-Euler torques on the
+// DAE reference equal the torques its motion constraints needed; the exo replay (wearer
+// following the reference) reproduces the exo's hip and knee angles; wrong torques fail.
+#include <hexo/gait.hpp>
+#include <hexo/verify.hpp>
+
+#include <catch2/catch.hpp>
+
+using namespace hexo;
+
+namespace {
+const System& shipped() {
+  static const System sys = loadSystem(HEXO_TEST_MODEL);
+  return sys;
+}
+const GaitKinematics& kinematics() {
+  static const GaitKinematics kin = gaitKinematics(shipped(), defaultGait(100));
+  return kin;
+}
+VerifyOptions exoReplay() {
+  VerifyOptions o;
+  for (auto& j : o.replay_torque[0]) j = false;  // the wearer follows the reference
+  return o;
+}
+double maxExoError(const VerifyResult& r) {
+  double e = 0;
+  for (const AngleError& a : r.error[1]) e = std::max({e, std::abs(a.min), std::abs(a.max)});
+  return e;
+}
+}  // namespace
+
+TEST_CASE("verifier: Newton-Euler and DAE torques agree on the reference; the exo replay tracks it", "[verify]") {
+  const VerifyResult r = verify(shipped(), kinematics(), exoReplay());
+  REQUIRE(r.ok());
+  CHECK(r.ne_vs_dae_max_abs_diff < 1e-3);  // N m, at every reference step
+  CHECK(maxExoError(r) < 0.1);            // deg: the project's goal
+  CHECK(r.within_paper_bands);
+  // motion-driven in both runs: they differ only by each run's integration error (rtol 1e-8)
+  for (const AngleError& a : r.error[0]) CHECK(std::abs(a.max) + std::abs(a.min) < 1e-4);
+  REQUIRE(r.t.size() == 101);  // one cycle of 100 samples plus its end
+  CHECK(r.replay.stats.steps > 0);
+}
+
+TEST_CASE("verifier fails deliberately wrong torques", "[verify]") {
+  SECTION("torques scaled by 1.05") {
+    VerifyOptions o = exoReplay();
+    o.torque_scale = 1.05;
+    const VerifyResult r = verify(shipped(), kinematics(), o);
+    CHECK(!r.within_paper_bands);
+    CHECK(maxExoError(r) > 2.5);
+  }
+  SECTION("a link's mass off by 10 %") {
+    VerifyOptions o = exoReplay();
+    o.id_mass_link = "E_thigh_r";
+    o.id_mass_factor = 1.1;
+    const VerifyResult r = verify(shipped(), kinematics(), o);
+    CHECK(r.ne_vs_dae_max_abs_diff > 0.1);
+    CHECK(!r.within_paper_bands);
+  }
+  SECTION("strap forces left out of the inverse dynamics") {
+    VerifyOptions o = exoReplay();
+    o.id_straps = false;
+    const VerifyResult r = verify(shipped(), kinematics(), o);
+    CHECK(r.ne_vs_dae_max_abs_diff > 1.0);
+    CHECK(!r.within_paper_bands);
+  }
+}
