@@ -8,6 +8,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <Eigen/LU>
+
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -155,9 +157,11 @@ class Dae {
     for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
       const DaeJoint& j = m_.joints[ji];
       if (j.drive != Drive::Torque) continue;
-      const double m = j.axis * j.torque.value(t);
+      const double tau = j.torque.value(t);
+      const double m = j.axis * tau;
       M_[static_cast<size_t>(j.child)] += m;
       if (j.parent >= 0) M_[static_cast<size_t>(j.parent)] -= m;
+      if (frame) frame->joint_torque[ji] = tau;
     }
     for (const DaeAngleDrive& d : m_.angle_drives)
       if (d.drive == Drive::Torque) M_[static_cast<size_t>(d.body)] += d.moment.value(t);
@@ -217,18 +221,54 @@ class Dae {
       F_[static_cast<size_t>(b)].setZero();
       M_[static_cast<size_t>(b)] = 0;
     }
+    f.joint_force.resize(m_.joints.size()), f.joint_torque.assign(m_.joints.size(), 0.0);
     applyForces(t, y, &f);
-    f.joint_force.resize(m_.joints.size()), f.joint_torque.resize(m_.joints.size());
     for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
       const DaeJoint& j = m_.joints[ji];
       f.joint_force[ji] = {y[lam_[ji]], y[lam_[ji] + 1]};
-      f.joint_torque[ji] = j.drive == Drive::Motion ? j.axis * y[mu_[ji]] : (j.drive == Drive::Torque ? j.torque.value(t) : 0.0);
+      if (j.drive == Drive::Motion) f.joint_torque[ji] = j.axis * y[mu_[ji]];
     }
     f.angle_moment.resize(m_.angle_drives.size());
     for (size_t di = 0; di < m_.angle_drives.size(); ++di) {
       const DaeAngleDrive& d = m_.angle_drives[di];
       f.angle_moment[di] = d.drive == Drive::Motion ? y[amu_[di]] : (d.drive == Drive::Torque ? d.moment.value(t) : 0.0);
     }
+  }
+
+  /// Given positions and velocities in y, makes the accelerations (in yp) and the multipliers (in
+  /// y) consistent: the residual is affine in them, so one linear solve does it exactly.
+  /// Returns the largest residual left.
+  double makeConsistent(double t, double* y, double* yp) {
+    const int nb = nbodies(), n = size();
+    std::vector<double*> u;  // the unknowns
+    std::vector<int> rows;   // the equations that involve them
+    for (int b = 0; b < nb; ++b) {
+      for (int i = 0; i < 3; ++i) yp[6 * b + i] = y[6 * b + 3 + i];
+      for (int i = 3; i < 6; ++i) u.push_back(yp + 6 * b + i), rows.push_back(6 * b + i);
+    }
+    for (int i = 6 * nb; i < n; ++i) u.push_back(y + i), rows.push_back(i);
+    const int nu = static_cast<int>(u.size());
+    std::vector<double> r0(static_cast<size_t>(n)), r1(static_cast<size_t>(n));
+    residual(t, y, yp, r0.data());
+    Eigen::MatrixXd J(nu, nu);
+    Eigen::VectorXd b(nu);
+    for (int k = 0; k < nu; ++k) b[k] = -r0[static_cast<size_t>(rows[static_cast<size_t>(k)])];
+    for (int c = 0; c < nu; ++c) {
+      const double keep = *u[static_cast<size_t>(c)];
+      *u[static_cast<size_t>(c)] = keep + 1.0;  // affine: a unit step gives the exact column
+      residual(t, y, yp, r1.data());
+      *u[static_cast<size_t>(c)] = keep;
+      for (int k = 0; k < nu; ++k) {
+        const auto rk = static_cast<size_t>(rows[static_cast<size_t>(k)]);
+        J(k, c) = r1[rk] - r0[rk];
+      }
+    }
+    const Eigen::VectorXd x = J.partialPivLu().solve(b);
+    for (int c = 0; c < nu; ++c) *u[static_cast<size_t>(c)] += x[c];
+    residual(t, y, yp, r0.data());
+    double worst = 0;
+    for (double v : r0) worst = std::max(worst, std::abs(v));
+    return std::isfinite(worst) ? worst : 1e300;
   }
 
   std::string error;  // a message caught inside the residual
@@ -318,12 +358,13 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   flag = flag ? flag : IDASetMaxStep(h.mem, opt.max_step);
   flag = flag ? flag : IDASetMaxNumSteps(h.mem, opt.max_steps);
   if (flag) throw std::runtime_error(std::string("IDA setup failed: ") + IDAGetReturnFlagName(flag));
-  // consistent multipliers and accelerations for the given positions and velocities
-  flag = IDACalcIC(h.mem, IDA_YA_YDP_INIT, t_out[0] + 1e-6 * (t_out[1] - t_out[0]));
-  if (flag < 0) {
-    fail(std::string("consistent initial conditions not found (") + IDAGetReturnFlagName(flag) + ")", t_out[0]);
+  // consistent multipliers and accelerations for the given positions and velocities: solved
+  // directly (the index-1 system is linear in them), then handed to IDA
+  const double ic_residual = dae.makeConsistent(t_out[0], y, yp);
+  flag = IDAReInit(h.mem, t_out[0], h.y, h.yp);
+  if (ic_residual > 1e-6 || flag < 0) {
+    fail("consistent initial conditions not found (residual " + std::to_string(ic_residual) + ")", t_out[0]);
   } else {
-    IDAGetConsistentIC(h.mem, h.y, h.yp);
     SimFrame f;
     dae.record(t_out[0], y, yp, f);
     res.frames.push_back(std::move(f));

@@ -2,6 +2,7 @@
 #include <hexo/verify.hpp>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace hexo {
@@ -246,7 +247,10 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     for (int j = 0; j < 6; ++j)
       R.ne_vs_dae_max_abs_diff = std::max({R.ne_vs_dae_max_abs_diff, std::abs(th[j] - f.joint_torque[static_cast<size_t>(j)]),
                                            std::abs(te[j] - f.joint_torque[static_cast<size_t>(6 + j)])});
-    if (ts.empty() || f.t > ts.back()) {
+    // drive samples at least 0.1 ms apart: IDA's first steps are far shorter, and a spline through
+    // samples that close turns round-off into wild derivatives
+    const bool last = &f == &R.reference.frames.back();
+    if (ts.empty() || f.t >= ts.back() + 1e-4 || (last && f.t > ts.back())) {
       ts.push_back(f.t);
       drive.push_back({th[0], th[1], th[3], th[4], te[0], te[1], te[3], te[4], f.angle_moment[0], f.angle_moment[1],
                        f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y()});
@@ -268,7 +272,13 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     R.tau_ne_e.row(row) = te.transpose();
     ++row;
   }
-  if (!R.reference.ok || nr < 4) return R;
+  if (!R.reference.ok || nr < 4) {
+    R.replay.ok = false;
+    R.replay.message = "not run: the reference failed";
+    for (auto& e : R.error)
+      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+    return R;
+  }
   auto driveSpline = [&](int c, double scale, const std::string& what) {
     std::vector<double> y(ts.size());
     for (size_t k = 0; k < ts.size(); ++k) y[k] = scale * drive[k][static_cast<size_t>(c)];
@@ -321,7 +331,7 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     for (int j = 0; j < 4; ++j) {
       AngleError& a = R.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
       a.rms = ns > 0 ? std::sqrt(sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] / ns) : 0;
-      if (ns == 0) a.min = a.max = 0;
+      if (ns == 0) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
       const bool hip = j % 2 == 0;
       const double* band = hip ? kPaperHipBand : kPaperKneeBand;
       R.within_paper_bands = R.within_paper_bands && a.min >= band[0] && a.max <= band[1];

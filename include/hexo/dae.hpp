@@ -35,6 +35,7 @@ struct DaeBody {
   std::vector<DaeContact> contacts;
 };
 
+/// Free: no drive. Torque: a torque from a spline. Motion: a rheonomic constraint to a reference angle.
 enum class Drive { Free, Torque, Motion };
 
 struct DaeJoint {
