@@ -247,10 +247,10 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     for (int j = 0; j < 6; ++j)
       R.ne_vs_dae_max_abs_diff = std::max({R.ne_vs_dae_max_abs_diff, std::abs(th[j] - f.joint_torque[static_cast<size_t>(j)]),
                                            std::abs(te[j] - f.joint_torque[static_cast<size_t>(6 + j)])});
-    // drive samples at least 0.1 ms apart: IDA's first steps are far shorter, and a spline through
-    // samples that close turns round-off into wild derivatives
+    // drive samples at least 10 us apart: IDA's first steps are far shorter, and a spline through
+    // samples that close turns round-off into wild oscillations
     const bool last = &f == &R.reference.frames.back();
-    if (ts.empty() || f.t >= ts.back() + 1e-4 || (last && f.t > ts.back())) {
+    if (ts.empty() || f.t >= ts.back() + 1e-5 || (last && f.t > ts.back())) {
       ts.push_back(f.t);
       drive.push_back({th[0], th[1], th[3], th[4], te[0], te[1], te[3], te[4], f.angle_moment[0], f.angle_moment[1],
                        f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y()});
