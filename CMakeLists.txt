@@ -11,6 +11,7 @@ endif()
 
 option(HEXO_BUILD_TESTS "Build the test suite" ON)
 option(HEXO_BUILD_APPS "Build the hexo command-line tool" ON)
+option(HEXO_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
 option(HEXO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
 include(GNUInstallDirs)
@@ -71,6 +72,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hexoConfigVersion.c
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hexoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hexoConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hexo)
+
+if(HEXO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(HEXO_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,106 @@
+// Timings of the hot paths (Google Benchmark; never part of ctest). Run:
+//   ./build/bench/hexo_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/rnea.hpp>
+#include <hexo/verify.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+namespace {
+using namespace hexo;
+
+const System& shipped() {
+  static const System sys = loadSystem(defaultModelPath());
+  return sys;
+}
+
+/// Random states, made before timing.
+struct States {
+  std::vector<VecX<double>> q, v, a;
+  explicit States(int nv, int n = 64) {
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int k = 0; k < n; ++k) {
+      VecX<double> x(nv), y(nv), z(nv);
+      for (int i = 0; i < nv; ++i) x[i] = 0.5 * u(rng), y[i] = 2 * u(rng), z[i] = 10 * u(rng);
+      q.push_back(x), v.push_back(y), a.push_back(z);
+    }
+  }
+};
+
+// One Newton-Euler call on one 7-link model (the wearer), floating base.
+void BM_RneaHuman(benchmark::State& st) {
+  const Model& m = shipped().human;
+  Workspace<double> ws(m);
+  const States s(m.nv());
+  size_t k = 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(rnea<double>(m, ws, s.q[k], s.v[k], s.a[k]).data());
+    k = (k + 1) % s.q.size();
+  }
+}
+BENCHMARK(BM_RneaHuman);
+
+// Both models: the full human-exo Newton-Euler (two recursions).
+void BM_RneaHumanExo(benchmark::State& st) {
+  const System& sys = shipped();
+  Workspace<double> wh(sys.human), we(sys.exo);
+  const States s(kNumCoords);
+  size_t k = 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(rnea<double>(sys.human, wh, s.q[k], s.v[k], s.a[k]).data());
+    benchmark::DoNotOptimize(rnea<double>(sys.exo, we, s.q[k], s.v[k], s.a[k]).data());
+    k = (k + 1) % s.q.size();
+  }
+}
+BENCHMARK(BM_RneaHumanExo);
+
+
+// One inverse-dynamics sample: kinematics of both, straps, ground-reaction split, two backward passes each.
+void BM_IdSample(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  InverseDynamics id(sys);
+  IdSample out = id.makeSample();
+  int k = 0;
+  for (auto _ : st) {
+    id.compute(kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose(), kin.q_e.row(k).transpose(),
+               kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), kin.support[static_cast<size_t>(k)], out);
+    benchmark::DoNotOptimize(out.tau_h.data());
+    k = (k + 1) % 1000;
+  }
+}
+BENCHMARK(BM_IdSample);
+
+// Inverse dynamics over one cycle of N samples, derivatives (splines, base path) included.
+void BM_IdCycle(benchmark::State& st) {
+  const System& sys = shipped();
+  const Gait gait = defaultGait(static_cast<int>(st.range(0)));
+  for (auto _ : st) {
+    const GaitKinematics kin = gaitKinematics(sys, gait);
+    const IdResult r = inverseDynamics(sys, kin);
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+  st.SetComplexityN(st.range(0));
+}
+BENCHMARK(BM_IdCycle)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->Complexity();
+
+// One whole verification (reference, Newton-Euler, replay of the exo) of one cycle.
+void BM_VerifyExo(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(static_cast<int>(st.range(0))));
+  VerifyOptions o;
+  for (auto& j : o.replay_torque[0]) j = false;
+  for (auto _ : st) {
+    const VerifyResult r = verify(sys, kin, o);
+    benchmark::DoNotOptimize(r.max_abs_error_deg);
+  }
+}
+BENCHMARK(BM_VerifyExo)->Arg(250)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
