@@ -135,6 +135,139 @@ void fillJoint(Eigen::MatrixXd& q, Eigen::MatrixXd& qd, Eigen::MatrixXd& qdd, in
   q(k, col) = y, qd(k, col) = yd, qdd(k, col) = ydd;
 }
 
+/// Foot contact flags [right, left] per sample from the gait's events.
+std::vector<std::array<bool, 2>> contactsFromEvents(const Gait& gait) {
+  const GaitEvents& e = gait.events;
+  std::vector<std::array<bool, 2>> c(gait.t.size());
+  for (size_t k = 0; k < gait.t.size(); ++k) {
+    const double t = gait.t[k];
+    if (gait.periodic) {
+      const double phi = (t - gait.t[0]) / gait.period;
+      c[k] = {inCyclic(phi, e.hs_r, e.to_r), inCyclic(phi, e.hs_l, e.to_l)};
+    } else {
+      c[k] = {t >= e.hs_r && t < e.to_r, t >= e.hs_l && t < e.to_l};
+    }
+  }
+  return c;
+}
+
+/// Foot contact flags from the feet's heights above the ground (q_h with its base path).
+std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const Eigen::MatrixXd& q_h, double height) {
+  Workspace<double> ws(sys.human);
+  const VecX<double> z = VecX<double>::Zero(kNumCoords);
+  std::vector<std::array<bool, 2>> c(static_cast<size_t>(q_h.rows()));
+  FootPoints fp{};
+  for (int k = 0; k < q_h.rows(); ++k) {
+    forwardKinematics<double>(sys.human, ws, q_h.row(k).transpose(), z, z);
+    footPoints(sys, ws, fp);
+    auto& ck = c[static_cast<size_t>(k)];
+    ck = {fp.lowest[0].y() < height, fp.lowest[1].y() < height};
+    if (!ck[0] && !ck[1]) ck[fp.lowest[0].y() <= fp.lowest[1].y() ? 0 : 1] = true;  // never airborne in walking
+  }
+  return c;
+}
+
+struct RawBasePath {
+  std::vector<double> x, y;  // per sample (a periodic gait: one more, the next cycle's start)
+};
+
+/// The base path of feet rolling on the ground without slipping. Within a foot, its contact points
+/// share the support by w_j = exp(-(h_j - h_min)/eps), so the foot rolls smoothly from heel to toe:
+///   y_base = -softmin_j h_j,  softmin = h_min - eps log sum_j w_j      (heights relative to the base)
+///   dx_base = -sum_j w_j dx_j / sum_j w_j                               (no slip)
+/// With support states, each loaded foot has its own soft minimum and the feet are weighted W_f: 1 in
+/// single support, moving from the trailing to the leading foot by a smoothstep over double support.
+/// Without (support == nullptr), both feet's points are pooled, so the lower foot carries the body.
+RawBasePath rollingBasePath(const System& sys, const Gait& gait, const Eigen::MatrixXd& q_h,
+                            const std::vector<SupportState>* support, double eps) {
+  const int n = static_cast<int>(gait.t.size());
+  const int m = gait.periodic ? n + 1 : n;
+  RawBasePath out{std::vector<double>(static_cast<size_t>(m)), std::vector<double>(static_cast<size_t>(m))};
+  Workspace<double> ws(sys.human);
+  const VecX<double> z = VecX<double>::Zero(kNumCoords);
+  FootPoints prev{}, cur{};
+  for (int k = 0; k < m; ++k) {
+    VecX<double> q = q_h.row(k % n).transpose();
+    q[kBaseX] = q[kBaseY] = 0;
+    forwardKinematics<double>(sys.human, ws, q, z, z);
+    footPoints(sys, ws, cur);
+    // soft minimum and weighted no-slip motion of a set of points, relative to the base
+    auto roll = [&](const std::vector<int>& sides, double& height, double& dx) {
+      double hmin = 1e300;
+      for (int side : sides) hmin = std::min(hmin, cur.lowest[side].y());
+      double sw = 0, sdx = 0;
+      for (int side : sides)
+        for (size_t j = 0; j < cur.points[side].size(); ++j) {
+          const double w = std::exp(-(cur.points[side][j].y() - hmin) / eps);
+          sw += w;
+          if (k > 0) sdx += w * (cur.points[side][j].x() - prev.points[side][j].x());
+        }
+      height = hmin - eps * std::log(sw);
+      dx = sdx / sw;
+    };
+    double h = 0, dx = 0;
+    if (!support) {
+      roll({0, 1}, h, dx);
+    } else {
+      const SupportState& s = (*support)[static_cast<size_t>(k % n)];
+      double W[2] = {s.contact[0] ? 1.0 : 0.0, s.contact[1] ? 1.0 : 0.0};
+      if (s.doubleSupport()) {
+        const double u = s.ds_fraction, lead = u * u * (3 - 2 * u);
+        W[s.trailing] = 1 - lead, W[1 - s.trailing] = lead;
+      }
+      for (int side = 0; side < 2; ++side) {
+        if (W[side] == 0) continue;
+        double hs, dxs;
+        roll({side}, hs, dxs);
+        h += W[side] * hs, dx += W[side] * dxs;
+      }
+    }
+    out.y[static_cast<size_t>(k)] = -h;
+    out.x[static_cast<size_t>(k)] = k == 0 ? 0.0 : out.x[static_cast<size_t>(k - 1)] - dx;
+    prev = cur;
+  }
+  return out;
+}
+
+/// Low-pass of the base path with its derivatives, into out.q_h/qd_h/qdd_h columns x and y:
+/// a periodic gait keeps the joint angles' 6 harmonics (about the mean speed), others a 4th-order
+/// zero-lag Butterworth at opt.base_cutoff.
+void smoothBasePath(const Gait& gait, const RawBasePath& raw, const GaitOptions& opt, GaitKinematics& out) {
+  const int n = static_cast<int>(gait.t.size());
+  if (gait.periodic) {
+    const double T = gait.period;
+    if (std::abs(gait.t[1] - gait.t[0] - T / n) > 1e-9 * T)
+      throw InputError(gait.name + ": a periodic gait must be uniformly sampled over one period");
+    out.speed = (raw.x[static_cast<size_t>(n)] - raw.x[0]) / T;
+    std::vector<double> xs(static_cast<size_t>(n)), ys(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      xs[static_cast<size_t>(k)] = raw.x[static_cast<size_t>(k)] - out.speed * (gait.t[static_cast<size_t>(k)] - gait.t[0]);
+      ys[static_cast<size_t>(k)] = raw.y[static_cast<size_t>(k)];
+    }
+    const Fourier6 fx = Fourier6::fit(xs), fy = Fourier6::fit(ys);
+    for (int k = 0; k < n; ++k) {
+      const double tk = gait.t[static_cast<size_t>(k)] - gait.t[0], phi = tk / T;
+      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, out.speed * tk + fx.value(phi), out.speed + fx.d1(phi) / T,
+                fx.d2(phi) / (T * T));
+      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, fy.value(phi), fy.d1(phi) / T, fy.d2(phi) / (T * T));
+    }
+    return;
+  }
+  const double fs = (n - 1) / (gait.t.back() - gait.t.front());
+  const std::vector<double> fx = lowpassFiltFilt(raw.x, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
+  const std::vector<double> fy = lowpassFiltFilt(raw.y, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
+  const CubicSpline sx(gait.t, fx, CubicSpline::End::NotAKnot, gait.name + " base x");
+  const CubicSpline sy(gait.t, fy, CubicSpline::End::NotAKnot, gait.name + " base y");
+  for (int k = 0; k < n; ++k) {
+    double y, yd, ydd;
+    sx.eval3(gait.t[static_cast<size_t>(k)], y, yd, ydd);
+    fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, y, yd, ydd);
+    sy.eval3(gait.t[static_cast<size_t>(k)], y, yd, ydd);
+    fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, y, yd, ydd);
+  }
+  out.speed = (fx.back() - fx.front()) / (gait.t.back() - gait.t.front());
+}
+
 }  // namespace
 
 GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOptions& opt) {
@@ -177,127 +310,17 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     }
   }
 
-  auto smoothBase = [&](const std::vector<double>& bx, const std::vector<double>& by) {
-  if (gait.periodic) {
-    const double T = gait.period;
-    out.speed = (bx[static_cast<size_t>(n)] - bx[0]) / T;
-    std::vector<double> xs(static_cast<size_t>(n)), ys(static_cast<size_t>(n));
-    for (int k = 0; k < n; ++k) {
-      xs[static_cast<size_t>(k)] = bx[static_cast<size_t>(k)] - out.speed * (gait.t[static_cast<size_t>(k)] - gait.t[0]);
-      ys[static_cast<size_t>(k)] = by[static_cast<size_t>(k)];
-    }
-    if (std::abs(gait.t[1] - gait.t[0] - T / n) > 1e-9 * T)
-      throw InputError(gait.name + ": a periodic gait must be uniformly sampled over one period");
-    // the same 6 harmonics as the joint angles
-    const Fourier6 fx = Fourier6::fit(xs), fy = Fourier6::fit(ys);
-    for (int k = 0; k < n; ++k) {
-      const double tk = gait.t[static_cast<size_t>(k)] - gait.t[0], phi = tk / T;
-      out.q_h(k, kBaseX) = out.speed * tk + fx.value(phi);
-      out.qd_h(k, kBaseX) = out.speed + fx.d1(phi) / T;
-      out.qdd_h(k, kBaseX) = fx.d2(phi) / (T * T);
-      out.q_h(k, kBaseY) = fy.value(phi);
-      out.qd_h(k, kBaseY) = fy.d1(phi) / T;
-      out.qdd_h(k, kBaseY) = fy.d2(phi) / (T * T);
-    }
-  } else {
-    const double fs = (n - 1) / (gait.t.back() - gait.t.front());
-    const std::vector<double> fx = lowpassFiltFilt(bx, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
-    const std::vector<double> fy = lowpassFiltFilt(by, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
-    const CubicSpline sx(gait.t, fx, CubicSpline::End::NotAKnot, gait.name + " base x");
-    const CubicSpline sy(gait.t, fy, CubicSpline::End::NotAKnot, gait.name + " base y");
-    for (int k = 0; k < n; ++k) {
-      const double t = gait.t[static_cast<size_t>(k)];
-      double y, yd, ydd;
-      sx.eval3(t, y, yd, ydd);
-      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, y, yd, ydd);
-      sy.eval3(t, y, yd, ydd);
-      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, y, yd, ydd);
-    }
-    out.speed = (fx.back() - fx.front()) / (gait.t.back() - gait.t.front());
-  }
-  };
-  // 2. Base path (docs/inverse_dynamics.md): the loaded feet roll on the ground without slipping.
-  //    Within a foot, its contact points share the load by w_j = exp(-(h_j - h_min)/eps) (h_j the
-  //    point's height), so the foot rolls smoothly from heel to toe; between feet, the share moves
-  //    from the trailing to the leading foot over double support by a smoothstep. Then
-  //      y_base = -sum_f W_f softmin_f,   softmin_f = h_min - eps log sum_j w_j   (relative to the base)
-  //      dx_base = -sum_f W_f (sum_j w_j dx_j / sum_j w_j)                          (no slip)
-  //    and a low-pass keeps the joint angles' bandwidth. Without events, a first pass with both
-  //    feet always eligible finds the contacts from the feet's heights, then the second pass runs.
-  Workspace<double> ws(sys.human);
-  const VecX<double> z = VecX<double>::Zero(kNumCoords);
-  const double eps = opt.rolling_blend;
-  std::vector<std::array<bool, 2>> contact(static_cast<size_t>(n), std::array<bool, 2>{true, true});
+  // 2. Contacts, then the base path (docs/inverse_dynamics.md). Without events, a first pass with
+  //    both feet always eligible finds the contacts from the feet's heights.
+  std::vector<std::array<bool, 2>> contact;
   if (gait.has_events) {
-    const GaitEvents& e = gait.events;
-    for (int k = 0; k < n; ++k) {
-      const double t = gait.t[static_cast<size_t>(k)];
-      const double phi = gait.periodic ? (t - gait.t[0]) / gait.period : 0;
-      contact[static_cast<size_t>(k)] = gait.periodic ? std::array<bool, 2>{inCyclic(phi, e.hs_r, e.to_r), inCyclic(phi, e.hs_l, e.to_l)}
-                                                      : std::array<bool, 2>{t >= e.hs_r && t < e.to_r, t >= e.hs_l && t < e.to_l};
-    }
-  }
-  auto basePath = [&](const std::vector<SupportState>* support) {
-    const int m = gait.periodic ? n + 1 : n;  // a periodic gait is followed to the start of the next cycle
-    std::vector<double> bx(static_cast<size_t>(m)), by(static_cast<size_t>(m));
-    FootPoints prev{}, cur{};
-    for (int k = 0; k < m; ++k) {
-      VecX<double> q = out.q_h.row(k % n).transpose();
-      q[kBaseX] = q[kBaseY] = 0;
-      forwardKinematics<double>(sys.human, ws, q, z, z);
-      footPoints(sys, ws, cur);
-      double W[2] = {0.5, 0.5};
-      if (support) {
-        const SupportState& s = (*support)[static_cast<size_t>(k % n)];
-        if (s.doubleSupport()) {
-          const double u = s.ds_fraction, lead = u * u * (3 - 2 * u);
-          W[s.trailing] = 1 - lead, W[1 - s.trailing] = lead;
-        } else {
-          W[0] = s.contact[0] ? 1 : 0, W[1] = 1 - W[0];
-        }
-      }
-      double y = 0, dx = 0;
-      const double hall = std::min(cur.lowest[0].y(), cur.lowest[1].y());
-      for (int side = 0; side < 2; ++side) {
-        // without events both feet are pooled, so that the lower one carries the body
-        const double hmin = support ? cur.lowest[side].y() : hall;
-        double sw = 0, sdx = 0;
-        for (size_t j = 0; j < cur.points[side].size(); ++j) {
-          const double w = std::exp(-(cur.points[side][j].y() - hmin) / eps);
-          sw += w;
-          if (k > 0) sdx += w * (cur.points[side][j].x() - prev.points[side][j].x());
-        }
-        if (support) {
-          y -= W[side] * (hmin - eps * std::log(sw));
-          dx -= W[side] * sdx / sw;
-        } else {
-          y += sw, dx -= sdx;  // pooled: accumulate, normalize below
-        }
-      }
-      if (!support) {
-        dx /= y;
-        y = -(hall - eps * std::log(y));
-      }
-      by[static_cast<size_t>(k)] = y;
-      bx[static_cast<size_t>(k)] = k == 0 ? 0.0 : bx[static_cast<size_t>(k - 1)] + dx;
-      prev = cur;
-    }
-    smoothBase(bx, by);
-  };
-  if (!gait.has_events) {
-    // first pass: find the contacts from the feet's heights above the ground
-    basePath(nullptr);
-    FootPoints fp{};
-    for (int k = 0; k < n; ++k) {
-      forwardKinematics<double>(sys.human, ws, out.q_h.row(k).transpose(), z, z);
-      footPoints(sys, ws, fp);
-      auto& c = contact[static_cast<size_t>(k)];
-      c = {fp.lowest[0].y() < opt.contact_height, fp.lowest[1].y() < opt.contact_height};
-      if (!c[0] && !c[1]) c[fp.lowest[0].y() <= fp.lowest[1].y() ? 0 : 1] = true;  // never airborne in walking
-    }
+    contact = contactsFromEvents(gait);
+  } else {
+    smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, nullptr, opt.rolling_blend), opt, out);
+    contact = contactsFromHeights(sys, out.q_h, opt.contact_height);
   }
   out.support = supportStates(gait.t, contact, out.period);
-  basePath(&out.support);
+  smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, &out.support, opt.rolling_blend), opt, out);
   // the exo's pelvis is belted to the wearer's: same base position
   for (int c : {kBaseX, kBaseY}) {
     out.q_e.col(c) = out.q_h.col(c);
