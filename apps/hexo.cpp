@@ -187,7 +187,7 @@ void addVerify(CLI::App& app, VerifyCli& v) {
   wrong->add_flag("--id-no-straps", v.id_no_straps, "Leave the strap forces out of the Newton-Euler torques");
 }
 
-std::string verifyCsv(const VerifyResult& r) {
+std::string verifyCsv(const System& sys, const VerifyResult& r) {
   constexpr double d = 180.0 / std::numbers::pi;
   std::ostringstream os;
   os << "time_s";
@@ -197,6 +197,9 @@ std::string verifyCsv(const VerifyResult& r) {
     for (const char* j : kJointNames) os << "," << who << "_" << j << "_torque_ne_Nm," << who << "_" << j << "_torque_dae_Nm";
   os << ",human_support_moment_Nm,exo_support_moment_Nm,human_support_Fx_N,human_support_Fy_N,exo_support_Fx_N,exo_support_Fy_N";
   os << ",human_base_x_m,human_base_y_m,exo_base_x_m,exo_base_y_m,grf_human_Fy_N,grf_exo_Fy_N\n";
+  std::vector<size_t> output_frame;  // index of each output time among the reference's frames
+  for (size_t f = 0; f < r.reference.frames.size(); ++f)
+    if (r.reference.frames[f].is_output) output_frame.push_back(f);
   const int n = static_cast<int>(r.t.size());
   for (int k = 0; k < n; ++k) {
     const bool sim = k < r.sim_q_h.rows();
@@ -217,18 +220,14 @@ std::string verifyCsv(const VerifyResult& r) {
     os << "," << fmt(r.support_moment(k, 0)) << "," << fmt(r.support_moment(k, 1));
     for (int c = 0; c < 4; ++c) os << "," << fmt(r.support_force(k, c));
     os << "," << fmt(r.ref_q_h(k, kBaseX)) << "," << fmt(r.ref_q_h(k, kBaseY)) << "," << fmt(r.ref_q_e(k, kBaseX)) << "," << fmt(r.ref_q_e(k, kBaseY));
-    // total vertical ground force on each model in the reference
+    // total vertical ground force on each model in the reference (contact points in body order)
+    const SimFrame& fr = r.reference.frames[output_frame[static_cast<size_t>(k)]];
     double fy[2] = {0, 0};
     size_t ci = 0;
-    size_t frame = 0;
-    for (size_t f = 0, out = 0; f < r.reference.frames.size(); ++f)
-      if (r.reference.frames[f].is_output && out++ == static_cast<size_t>(k)) frame = f;
-    const SimFrame& fr = r.reference.frames[frame];
-    for (int b = 0; b < 14; ++b) {
-      const Model* unused = nullptr;
-      (void)unused;
-      const size_t npts = b % 7 == 3 || b % 7 == 6 ? 2 : 0;
-      for (size_t p = 0; p < npts && ci < fr.contact_force.size(); ++p, ++ci) fy[b / 7] += fr.contact_force[ci].y();
+    for (int s = 0; s < 2; ++s) {
+      const Model& m = s == 0 ? sys.human : sys.exo;
+      for (int b = 0; b < m.nb(); ++b)
+        for (size_t p = 0; p < m.body(b).contacts.size(); ++p) fy[s] += fr.contact_force[ci++].y();
     }
     os << "," << fmt(fy[0]) << "," << fmt(fy[1]) << "\n";
   }
@@ -304,7 +303,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                         {"wall_time_s", wall},
                         {"parameters", params}};
   const std::filesystem::path dir(o.out);
-  if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(r));
+  if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(p.sys, r));
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 
   std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);

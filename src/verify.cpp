@@ -98,7 +98,6 @@ void newtonEuler(const System& sys, const System& id_sys, const SimFrame& f, con
     *tau_out[s] = tau.segment<6>(kHipR);
     residual = std::max(residual, tau.head<3>().cwiseAbs().maxCoeff());
   }
-  (void)sys;
 }
 
 }  // namespace
@@ -155,12 +154,10 @@ DaeModel daeModel(const System& sys, const ContactParams& contact) {
 VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt) {
   checkCoordinateLayout(sys.human, sys.human_seg);
   checkCoordinateLayout(sys.exo, sys.exo_seg);
-  const int n = static_cast<int>(kin.t.size());
   const bool periodic = kin.period > 0;
   VerifyResult R;
   std::vector<double> t_out = kin.t;
   if (periodic) t_out.push_back(kin.t.front() + kin.period);
-  const int m = static_cast<int>(t_out.size());
 
   // ---- 1. reference: everything motion-driven ----
   DaeModel ref = daeModel(sys, opt.contact);
@@ -337,8 +334,6 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
       R.within_paper_bands = R.within_paper_bands && a.min >= band[0] && a.max <= band[1];
       R.max_abs_error_deg = std::max({R.max_abs_error_deg, std::abs(a.min), std::abs(a.max)});
     }
-  (void)n;
-  (void)m;
   return R;
 }
 

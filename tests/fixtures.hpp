@@ -1,7 +1,11 @@
 // Small analytic models for the tests (closed-form pendulums, a random planar tree).
 #pragma once
 
+#include <hexo/dh.hpp>
 #include <hexo/model.hpp>
+#include <hexo/system.hpp>
+
+#include <numbers>
 
 #include <random>
 
@@ -59,6 +63,34 @@ inline VecX<double> randomVector(int n, std::mt19937& rng, double scale = 1.0) {
   VecX<double> x(n);
   for (int i = 0; i < n; ++i) x[i] = u(rng);
   return x;
+}
+
+/// The shipped model's chain rooted at the right toe, as corrected D-H rows (Table 1 with row 12's
+/// sign fixed), in the generalized coordinates [foot_r pitch, ankle_r, knee_r, hip_r, hip_l,
+/// knee_l, ankle_l] with OpenSim's signs. The centroids are Table 2's, read as docs/model.md says;
+/// each body frame has x along its link, from the joint its row turns about.
+inline std::vector<DHRow> shippedToeChain(const System& sys) {
+  constexpr double pi = std::numbers::pi;
+  const Model& H = sys.human;
+  const Body& foot = H.body(sys.human_seg.foot_r);
+  const Vec2<double> toe = foot.contacts[1].p_B + Vec2<double>(0, -foot.contacts[1].radius);
+  const double lf = toe.norm(), beta = std::atan2(-toe.y(), toe.x());  // the ankle-toe line below the sole
+  const double lth = 0.3605, lsh = 0.3854;
+  auto link = [](double m, double cx, double cy, double I) {
+    Inertia2 in;
+    in.mass = m, in.com = {cx, cy}, in.I_com = I;
+    return in;
+  };
+  const Inertia2& ub = H.body(sys.human_seg.upper_body).inertia;
+  return {
+      {"foot_r", pi - beta, 1, 0, lf, 0, link(0.9, lf - 0.039, 0, 3934.3e-6)},             // toe -> ankle; c 39 mm from the ankle
+      {"ankle_r", -(pi / 2 - beta), -1, 0, lsh, 0, link(3.1, 0.2247, 0, 25751.1e-6)},      // ankle -> knee; c 224.7 mm above the ankle
+      {"knee_r", 0, -1, 0, lth, 0, link(9.8, 0.2670, 0, 163719.1e-6)},                     // knee -> hip; c 267 mm above the knee
+      {"hip_r", pi / 2, -1, 0, 0, pi, link(ub.mass, ub.com.x(), -ub.com.y(), ub.I_com)},   // x points back, y down
+      {"hip_l", -pi / 2, -1, 0, lth, pi, link(9.8, lth - 0.2670, 0, 163719.1e-6)},         // hip -> knee (corrected row 12)
+      {"knee_l", 0, 1, 0, lsh, 0, link(3.1, lsh - 0.2247, 0, 25751.1e-6)},                 // knee -> ankle
+      {"ankle_l", pi / 2 - beta, 1, 0, lf, 0, link(0.9, 0.039, 0, 3934.3e-6)},             // ankle -> toe
+  };
 }
 
 }  // namespace hexo::test

@@ -1,5 +1,7 @@
 // D-H oracles: the paper's Table 1 against its own closed-form centroids (section 2.2), the
 // typos found on the way, and a D-H chain of the shipped model against the URDF-loaded one.
+#include "fixtures.hpp"
+
 #include <hexo/dh.hpp>
 #include <hexo/rnea.hpp>
 #include <hexo/system.hpp>
@@ -95,50 +97,11 @@ TEST_CASE("paper typo: Table 1 and the left-leg closed forms put the left knee a
   CHECK(origin(F[7]).y() == Approx(origin(F[1]).y()).margin(1e-12));  // left ankle level with the right ankle
 }
 
-namespace {
-
-/// The shipped model's right-toe-rooted chain in the corrected D-H form, with the
-/// generalized coordinates [foot_r pitch, ankle_r, knee_r, hip_r, hip_l, knee_l, ankle_l]
-/// in OpenSim's signs. Centroids from Table 2 read as docs/model.md says.
-struct ToeChain {
-  std::vector<DHRow> rows;
-  double beta;  // angle of the ankle-toe line below the sole
-};
-
-ToeChain shippedToeChain(const System& sys) {
-  const Model& H = sys.human;
-  const Body& foot = H.body(sys.human_seg.foot_r);
-  const Vec2<double> toe = foot.contacts[1].p_B + Vec2<double>(0, -foot.contacts[1].radius);
-  const double lf = toe.norm(), beta = std::atan2(-toe.y(), toe.x());
-  const double lth = 0.3605, lsh = 0.3854;
-  auto link = [](double m, double cx, double cy, double I) {
-    Inertia2 in;
-    in.mass = m, in.com = {cx, cy}, in.I_com = I;
-    return in;
-  };
-  const Inertia2& ub = H.body(sys.human_seg.upper_body).inertia;
-  ToeChain c;
-  c.beta = beta;
-  // body frames: x along the link, from the joint the row turns about
-  c.rows = {
-      {"foot_r", kPi - beta, 1, 0, lf, 0, link(0.9, lf - 0.039, 0, 3934.3e-6)},                 // toe -> ankle; c 39 mm from the ankle
-      {"ankle_r", -(kPi / 2 - beta), -1, 0, lsh, 0, link(3.1, 0.2247, 0, 25751.1e-6)},          // ankle -> knee; c 224.7 mm above the ankle
-      {"knee_r", 0, -1, 0, lth, 0, link(9.8, 0.2670, 0, 163719.1e-6)},                          // knee -> hip; c 267 mm above the knee
-      {"hip_r", kPi / 2, -1, 0, 0, kPi, link(ub.mass, ub.com.x(), -ub.com.y(), ub.I_com)},      // x points back, y down
-      {"hip_l", -kPi / 2, -1, 0, lth, kPi, link(9.8, lth - 0.2670, 0, 163719.1e-6)},            // hip -> knee (corrected row 12)
-      {"knee_l", 0, 1, 0, lsh, 0, link(3.1, lsh - 0.2247, 0, 25751.1e-6)},                      // knee -> ankle
-      {"ankle_l", kPi / 2 - beta, 1, 0, lf, 0, link(0.9, 0.039, 0, 3934.3e-6)},                 // ankle -> toe
-  };
-  return c;
-}
-
-}  // namespace
-
 TEST_CASE("D-H-built toe-rooted chain and the URDF-loaded model give the same frames and centroids", "[dh][urdf]") {
   const System sys = loadSystem(HEXO_TEST_MODEL);
   const Model& H = sys.human;
-  const ToeChain chain = shippedToeChain(sys);
-  const Model D = modelFromDH(chain.rows, {}, "toe_chain");
+  const std::vector<DHRow> rows = test::shippedToeChain(sys);
+  const Model D = modelFromDH(rows, {}, "toe_chain");
   REQUIRE(D.nb() == 7);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> ang(-0.6, 0.6);

@@ -2,6 +2,7 @@
 // the toe) against the floating base with ground reactions, the double-support split, and no
 // heap allocation in the recursion or a whole sample.
 #include "alloc_counter.hpp"
+#include "fixtures.hpp"
 
 #include <hexo/dh.hpp>
 #include <hexo/gait.hpp>
@@ -132,20 +133,7 @@ TEST_CASE("the paper's fixed base at the stance toe = floating base with the gro
   const Model& H = sys.human;
   const Body& foot = H.body(sys.human_seg.foot_r);
   const Vec2<double> toe_B = foot.contacts[1].p_B - Vec2<double>(0, foot.contacts[1].radius);
-  const double lf = toe_B.norm(), beta = std::atan2(-toe_B.y(), toe_B.x()), lth = 0.3605, lsh = 0.3854;
-  auto I2 = [](double m, double cx, double cy, double I) {
-    Inertia2 in;
-    in.mass = m, in.com = {cx, cy}, in.I_com = I;
-    return in;
-  };
-  const Inertia2& ub = H.body(sys.human_seg.upper_body).inertia;
-  const Model D = modelFromDH({{"foot_r", kPi - beta, 1, 0, lf, 0, I2(0.9, lf - 0.039, 0, 3934.3e-6)},
-                               {"ankle_r", -(kPi / 2 - beta), -1, 0, lsh, 0, I2(3.1, 0.2247, 0, 25751.1e-6)},
-                               {"knee_r", 0, -1, 0, lth, 0, I2(9.8, 0.2670, 0, 163719.1e-6)},
-                               {"hip_r", kPi / 2, -1, 0, 0, kPi, I2(ub.mass, ub.com.x(), -ub.com.y(), ub.I_com)},
-                               {"hip_l", -kPi / 2, -1, 0, lth, kPi, I2(9.8, lth - 0.2670, 0, 163719.1e-6)},
-                               {"knee_l", 0, 1, 0, lsh, 0, I2(3.1, lsh - 0.2247, 0, 25751.1e-6)},
-                               {"ankle_l", kPi / 2 - beta, 1, 0, lf, 0, I2(0.9, 0.039, 0, 3934.3e-6)}});
+  const Model D = modelFromDH(test::shippedToeChain(sys));
   IdOptions opt;
   opt.straps = false;
   InverseDynamics id(sys, opt);
