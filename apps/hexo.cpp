@@ -113,8 +113,8 @@ json parameters(const CommonOptions& o, const Prepared& p) {
 
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  Prepared p = prepare(o);  // all input is checked before anything is written
   prepareOutputDir(o.out, o.force);
-  Prepared p = prepare(o);
   const IdResult r = inverseDynamics(p.sys, p.kin, p.id);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -236,8 +236,8 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
 
 int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
+  Prepared p = prepare(o);  // all input is checked before anything is written
   prepareOutputDir(o.out, o.force);
-  Prepared p = prepare(o);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
   vo.torque_scale = v.torque_scale;

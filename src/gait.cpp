@@ -79,22 +79,29 @@ Gait readGaitCsv(const std::string& path) {
   const int ct = t.column("time");
   if (ct < 0) throw InputError(path + ": no 'time' column (seconds); header has " + std::to_string(t.header.size()) + " columns");
   const int n = static_cast<int>(t.rows.size());
-  if (n < 4) throw InputError(path + ": " + std::to_string(n) + " samples; a cubic spline needs at least 4");
-  g.t.resize(static_cast<size_t>(n));
-  g.angles.resize(n, kNumAngles);
+  int cols[kNumAngles];
+  double scales[kNumAngles];
   for (int c = 0; c < kNumAngles; ++c) {
     const std::string base = kAngleNames[static_cast<size_t>(c)];
     const int cd = t.column(base + "_deg"), cr = t.column(base + "_rad");
     if (cd < 0 && cr < 0) throw InputError(path + ": missing column '" + base + "_deg' (or '" + base + "_rad')");
     if (cd >= 0 && cr >= 0) throw InputError(path + ": both '" + base + "_deg' and '" + base + "_rad' given; keep one");
-    const int col = cd >= 0 ? cd : cr;
-    const double scale = cd >= 0 ? kDeg : 1.0;
+    cols[c] = cd >= 0 ? cd : cr;
+    scales[c] = cd >= 0 ? kDeg : 1.0;
+  }
+  if (n < 4) throw InputError(path + ": " + std::to_string(n) + " samples; a cubic spline needs at least 4");
+  g.t.resize(static_cast<size_t>(n));
+  g.angles.resize(n, kNumAngles);
+  for (int c = 0; c < kNumAngles; ++c) {
+    const int col = cols[c];
+    const double scale = scales[c];
+    const bool deg = scale != 1.0;
     for (int k = 0; k < n; ++k) {
       const double v = t.rows[static_cast<size_t>(k)][static_cast<size_t>(col)];
       // a joint angle beyond +-180 deg cannot be a sagittal joint angle: a unit mix-up
       if (std::abs(v * scale) > std::numbers::pi)
         throw InputError(path + ": row " + std::to_string(k + 1) + ", column '" + t.header[static_cast<size_t>(col)] + "': " +
-                         fmt(v) + (cd >= 0 ? " deg" : " rad") + " is beyond 180 deg; is the unit right?");
+                         fmt(v) + (deg ? " deg" : " rad") + " is beyond 180 deg; is the unit right?");
       g.angles(k, c) = v * scale;
     }
   }
