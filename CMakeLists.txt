@@ -19,7 +19,7 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)   # no version: urdfdom ships no config-version file
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ida)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ida sunlinsolklu sunmatrixsparse)
 
 set(HEXO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(HEXO_WARNINGS_AS_ERRORS)
@@ -40,7 +40,7 @@ add_library(hexo::hexo ALIAS hexo)
 target_include_directories(hexo PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hexo PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model SUNDIALS::ida)
+target_link_libraries(hexo PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model SUNDIALS::ida SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
 target_compile_options(hexo PRIVATE ${HEXO_WARNINGS})
 target_compile_definitions(hexo PRIVATE HEXO_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME hexo)

@@ -7,9 +7,12 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_sparse.h>
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -53,6 +56,58 @@ class Dae {
       if (s.a < 0 || s.b < 0 || s.a >= static_cast<int>(nb) || s.b >= static_cast<int>(nb))
         throw InputError("DAE spring '" + s.name + "': body index out of range");
     n_ = k;
+    buildColumnGroups();
+  }
+
+  /// Jacobian dF/dy + cj dF/dyp by difference quotients, several columns at a time: columns that
+  /// touch disjoint sets of equations share one residual evaluation (a greedy colouring of the
+  /// structural sparsity: a body's state touches its own equations, its joints' constraints and
+  /// the bodies it is tied to by joints or springs).
+  /// Dense (column-major, leading dimension ldJ) or, with J == nullptr, into the CSC matrix S.
+  void jacobian(double t, double cj, const double* y, const double* yp, const double* r0, double* J, int ldJ, SUNMatrix S = nullptr) {
+    std::copy(y, y + n_, yw_.begin());
+    std::copy(yp, yp + n_, ypw_.begin());
+    sunindextype* colptr = nullptr;
+    sunindextype* rowval = nullptr;
+    double* data = nullptr;
+    if (S) {
+      colptr = SUNSparseMatrix_IndexPointers(S), rowval = SUNSparseMatrix_IndexValues(S), data = SUNSparseMatrix_Data(S);
+      sunindextype k = 0;
+      for (int c = 0; c < n_; ++c) {
+        colptr[c] = k;
+        for (int row : rows_[static_cast<size_t>(c)]) rowval[k++] = row;
+      }
+      colptr[n_] = k;
+    } else {
+      for (int k = 0; k < n_ * ldJ; ++k) J[k] = 0;
+    }
+    for (const std::vector<int>& group : groups_) {
+      for (int c : group) {
+        const double d = 1.5e-8 * std::max(std::abs(y[c]), 0.01);
+        delta_[static_cast<size_t>(c)] = d;
+        yw_[static_cast<size_t>(c)] += d;
+        ypw_[static_cast<size_t>(c)] += cj * d;
+      }
+      residual(t, yw_.data(), ypw_.data(), rw_.data());
+      for (int c : group) {
+        sunindextype k = S ? colptr[c] : 0;
+        for (int row : rows_[static_cast<size_t>(c)]) {
+          const double v = (rw_[static_cast<size_t>(row)] - r0[row]) / delta_[static_cast<size_t>(c)];
+          if (S)
+            data[k++] = v;
+          else
+            J[static_cast<size_t>(c) * static_cast<size_t>(ldJ) + static_cast<size_t>(row)] = v;
+        }
+        yw_[static_cast<size_t>(c)] = y[c];
+        ypw_[static_cast<size_t>(c)] = yp[c];
+      }
+    }
+  }
+  size_t jacobianGroups() const { return groups_.size(); }
+  long nonZeros() const {
+    long k = 0;
+    for (const auto& r : rows_) k += static_cast<long>(r.size());
+    return k;
   }
   int size() const { return n_; }
   int nbodies() const { return static_cast<int>(m_.bodies.size()); }
@@ -278,6 +333,72 @@ class Dae {
   double alpha_;
   int n_ = 0;
   std::vector<int> lam_, mu_, amu_;
+  std::vector<std::vector<int>> rows_;    // per column: the equations it can touch
+  std::vector<std::vector<int>> groups_;  // columns evaluated together
+  std::vector<double> yw_, ypw_, rw_, delta_;
+
+  void buildColumnGroups() {
+    const int nb = nbodies();
+    // equations of each body: its 6 rows, plus the constraint rows of its joints and angle drive
+    std::vector<std::vector<int>> body_rows(static_cast<size_t>(nb));
+    for (int b = 0; b < nb; ++b)
+      for (int i = 0; i < 6; ++i) body_rows[static_cast<size_t>(b)].push_back(6 * b + i);
+    std::vector<std::vector<int>> coupled(static_cast<size_t>(nb));  // bodies whose equations a body's state enters
+    for (int b = 0; b < nb; ++b) coupled[static_cast<size_t>(b)].push_back(b);
+    for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
+      const DaeJoint& j = m_.joints[ji];
+      std::vector<int> crow{lam_[ji], lam_[ji] + 1};
+      if (mu_[ji] >= 0) crow.push_back(mu_[ji]);
+      for (int b : {j.parent, j.child})
+        if (b >= 0) body_rows[static_cast<size_t>(b)].insert(body_rows[static_cast<size_t>(b)].end(), crow.begin(), crow.end());
+    }
+    for (size_t di = 0; di < m_.angle_drives.size(); ++di)
+      if (amu_[di] >= 0) body_rows[static_cast<size_t>(m_.angle_drives[di].body)].push_back(amu_[di]);
+    for (const DaeSpring& sp : m_.springs) {
+      coupled[static_cast<size_t>(sp.a)].push_back(sp.b);
+      coupled[static_cast<size_t>(sp.b)].push_back(sp.a);
+    }
+    rows_.assign(static_cast<size_t>(n_), {});
+    for (int b = 0; b < nb; ++b) {
+      std::vector<int> r;
+      for (int o : coupled[static_cast<size_t>(b)]) {
+        // the dynamics rows of every coupled body, and this body's constraint rows
+        for (int i = 3; i < 6; ++i) r.push_back(6 * o + i);
+      }
+      r.insert(r.end(), body_rows[static_cast<size_t>(b)].begin(), body_rows[static_cast<size_t>(b)].end());
+      std::sort(r.begin(), r.end());
+      r.erase(std::unique(r.begin(), r.end()), r.end());
+      for (int i = 0; i < 6; ++i) rows_[static_cast<size_t>(6 * b + i)] = r;
+    }
+    // a joint's multipliers act on the parent's and the child's dynamics rows
+    for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
+      const DaeJoint& j = m_.joints[ji];
+      std::vector<int> r;
+      for (int b : {j.parent, j.child})
+        if (b >= 0)
+          for (int i = 3; i < 6; ++i) r.push_back(6 * b + i);
+      std::sort(r.begin(), r.end());
+      rows_[static_cast<size_t>(lam_[ji])] = r;
+      rows_[static_cast<size_t>(lam_[ji] + 1)] = r;
+      if (mu_[ji] >= 0) rows_[static_cast<size_t>(mu_[ji])] = r;
+    }
+    for (size_t di = 0; di < m_.angle_drives.size(); ++di)
+      if (amu_[di] >= 0) rows_[static_cast<size_t>(amu_[di])] = {6 * m_.angle_drives[di].body + 5};
+    // greedy colouring: a column joins the first group whose equations it does not share
+    std::vector<std::vector<char>> used;
+    for (int c = 0; c < n_; ++c) {
+      size_t g = 0;
+      for (; g < groups_.size(); ++g) {
+        bool clash = false;
+        for (int row : rows_[static_cast<size_t>(c)]) clash = clash || used[g][static_cast<size_t>(row)];
+        if (!clash) break;
+      }
+      if (g == groups_.size()) groups_.emplace_back(), used.emplace_back(static_cast<size_t>(n_), 0);
+      groups_[g].push_back(c);
+      for (int row : rows_[static_cast<size_t>(c)]) used[g][static_cast<size_t>(row)] = 1;
+    }
+    yw_.assign(static_cast<size_t>(n_), 0), ypw_ = yw_, rw_ = yw_, delta_ = yw_;
+  }
   std::vector<Rot> R_;
   std::vector<Vec2<double>> F_;
   std::vector<double> M_;
@@ -293,6 +414,22 @@ int residualTrampoline(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void*
     return -1;
   } catch (...) {
     dae->error = "unknown exception in the residual";
+    return -1;
+  }
+}
+
+int jacobianTrampoline(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J, void* user, N_Vector,
+                       N_Vector, N_Vector) {
+  Dae* dae = static_cast<Dae*>(user);
+  try {
+    if (SUNMatGetID(J) == SUNMATRIX_SPARSE)
+      dae->jacobian(t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r), nullptr, 0, J);
+    else
+      dae->jacobian(t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r), SUNDenseMatrix_Data(J),
+                    static_cast<int>(SUNDenseMatrix_LData(J) / SUNDenseMatrix_Columns(J)));
+    return 0;
+  } catch (const std::exception& e) {
+    dae->error = e.what();
     return -1;
   }
 }
@@ -350,9 +487,16 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   int flag = IDAInit(h.mem, residualTrampoline, t_out[0], h.y, h.yp);
   flag = flag ? flag : IDASetUserData(h.mem, &dae);
   flag = flag ? flag : IDASVtolerances(h.mem, opt.rtol, h.atol);
-  h.A = SUNDenseMatrix(n, n, h.ctx);
-  h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
+  if (opt.sparse) {
+    // the Jacobian is sparse (each body couples with few others): KLU on its structural pattern
+    h.A = SUNSparseMatrix(n, n, dae.nonZeros(), CSC_MAT, h.ctx);
+    h.LS = SUNLinSol_KLU(h.y, h.A, h.ctx);
+  } else {
+    h.A = SUNDenseMatrix(n, n, h.ctx);
+    h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);
+  }
   flag = flag ? flag : IDASetLinearSolver(h.mem, h.LS, h.A);
+  flag = flag ? flag : IDASetJacFn(h.mem, jacobianTrampoline);
   flag = flag ? flag : IDASetId(h.mem, h.id);
   flag = flag ? flag : IDASetSuppressAlg(h.mem, SUNTRUE);
   flag = flag ? flag : IDASetMaxStep(h.mem, opt.max_step);
@@ -369,6 +513,7 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
     dae.record(t_out[0], y, yp, f);
     res.frames.push_back(std::move(f));
     bool stop = false;
+    std::vector<double> ys(static_cast<size_t>(n)), yps(static_cast<size_t>(n));
     for (size_t k = 1; k < t_out.size() && !stop; ++k) {
       // land exactly on the output time, so that (y, yp) solve the residual there (an interpolated
       // yp would not, and the Newton-Euler check on the reference uses yp)
@@ -392,7 +537,16 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
         }
         const bool at_output = flag == IDA_TSTOP_RETURN || t >= t_out[k];
         SimFrame fr;
-        dae.record(at_output ? t_out[k] : t, y, yp, fr);
+        if (at_output) {
+          // at an output time, the multipliers and accelerations of the recorded state are solved
+          // exactly (IDA's satisfy the equations only to its Newton tolerance); IDA's own state is untouched
+          std::copy(y, y + n, ys.begin());
+          std::copy(yp, yp + n, yps.begin());
+          dae.makeConsistent(t_out[k], ys.data(), yps.data());
+          dae.record(t_out[k], ys.data(), yps.data(), fr);
+        } else {
+          dae.record(t, y, yp, fr);
+        }
         fr.is_output = at_output;
         res.frames.push_back(std::move(fr));
         if (at_output) break;

@@ -240,10 +240,12 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     VecX<double>* out[2] = {&th, &te};
     double res = 0;
     newtonEuler(sys, id_sys, f, ref, opt.id_straps, wh, we, out, res);
-    R.ne_base_residual_max = std::max(R.ne_base_residual_max, res);
-    for (int j = 0; j < 6; ++j)
-      R.ne_vs_dae_max_abs_diff = std::max({R.ne_vs_dae_max_abs_diff, std::abs(th[j] - f.joint_torque[static_cast<size_t>(j)]),
-                                           std::abs(te[j] - f.joint_torque[static_cast<size_t>(6 + j)])});
+    if (f.is_output) {  // the output frames' multipliers are solved exactly (simulate())
+      R.ne_base_residual_max = std::max(R.ne_base_residual_max, res);
+      for (int j = 0; j < 6; ++j)
+        R.ne_vs_dae_max_abs_diff = std::max({R.ne_vs_dae_max_abs_diff, std::abs(th[j] - f.joint_torque[static_cast<size_t>(j)]),
+                                             std::abs(te[j] - f.joint_torque[static_cast<size_t>(6 + j)])});
+    }
     // drive samples at least 10 us apart: IDA's first steps are far shorter, and a spline through
     // samples that close turns round-off into wild oscillations
     const bool last = &f == &R.reference.frames.back();

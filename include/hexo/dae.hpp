@@ -101,6 +101,7 @@ struct SimOptions {
   double baumgarte = 20.0;    // 1/s
   long max_steps = 200000;
   bool record_steps = false;  // also record a frame at every internal solver step (dense, adaptive)
+  bool sparse = true;         // sparse direct solver (KLU) on the Jacobian's pattern; false: dense LU
 };
 
 struct SimFrame {
