@@ -73,6 +73,47 @@ CsvTable readCsv(const std::string& path) {
   return t;
 }
 
+StorageTable readStorage(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open (no such file, or not readable)");
+  StorageTable t;
+  t.source = path;
+  std::string line;
+  int lineno = 0;
+  bool header_done = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string s = trim(line);
+    if (!header_done) {
+      if (s.rfind("inDegrees", 0) == 0) t.in_degrees = s.find("yes") != std::string::npos;
+      if (s == "endheader") header_done = true;
+      continue;
+    }
+    if (s.empty()) continue;
+    std::istringstream is(s);
+    std::vector<std::string> cells;
+    for (std::string c; is >> c;) cells.push_back(c);
+    if (t.header.empty()) {
+      t.header = cells;
+      continue;
+    }
+    if (cells.size() != t.header.size())
+      throw InputError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " fields, expected " +
+                       std::to_string(t.header.size()));
+    std::vector<double> row(cells.size());
+    for (size_t c = 0; c < cells.size(); ++c) {
+      const std::string& f = cells[c];
+      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), row[c]);
+      if (ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(row[c]))
+        throw InputError(path + ": line " + std::to_string(lineno) + ", column '" + t.header[c] + "': \"" + f + "\" is not a finite number");
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (!header_done) throw InputError(path + ": no 'endheader' line: not an OpenSim .mot/.sto file");
+  if (t.header.empty()) throw InputError(path + ": no column names after 'endheader'");
+  return t;
+}
+
 void writeFileAtomic(const fs::path& path, const std::string& content) {
   // (built by appending: GCC 12 warns falsely, -Wrestrict, on a chain of string '+')
   std::string name = ".";

@@ -21,6 +21,14 @@ struct CsvTable {
 /// fields, NaN, or rows of the wrong length.
 CsvTable readCsv(const std::string& path);
 
+/// Reads an OpenSim motion or storage file (.mot, .sto): header lines up to `endheader` (with
+/// `inDegrees=yes|no`), then a row of column names and numbers separated by tabs or spaces.
+/// Throws InputError naming the file, the line and the column on bad input.
+struct StorageTable : CsvTable {
+  bool in_degrees = false;
+};
+StorageTable readStorage(const std::string& path);
+
 /// Writes `content` to `path` through a temporary file in the same folder and a rename, so
 /// that a reader never sees a half-written file. Throws std::runtime_error on I/O failure.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);

@@ -1,0 +1,167 @@
+// External oracle: OpenSim's inverse dynamics of a real subject (../shared/data, OpenSim example
+// subject01, planar Gait10dof18musc model). hexo's recursion, given OpenSim's kinematics
+// (filtered and differentiated as OpenSim does), its measured ground reactions and a planar model
+// with the scaled model's segment values (listed in the data's SOURCE.md), must reproduce OpenSim's
+// hip, knee and ankle moments. Skipped, with a message, when the data folder is absent.
+#include <hexo/io.hpp>
+#include <hexo/rnea.hpp>
+#include <hexo/signal.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+
+using namespace hexo;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path dataDir() {
+  if (const char* e = std::getenv("HEXO_SHARED_DATA"); e && *e) return fs::path(e) / "opensim_gait10dof_subject01_walk";
+  return fs::path(HEXO_TEST_SHARED_DATA) / "opensim_gait10dof_subject01_walk";
+}
+
+Body body(const std::string& name, int parent, Vec2<double> joint, double m, Vec2<double> com, double I) {
+  Body b;
+  b.name = name;
+  b.joint_name = name;
+  b.parent = parent;
+  b.joint = parent < 0 ? JointType::Planar : JointType::Revolute;
+  b.X_parent_joint = Transform2<double>::fromAngle(0, joint);
+  b.inertia.mass = m, b.inertia.com = com, b.inertia.I_com = I;
+  return b;
+}
+
+/// subject01.osim, scaled, in its own body frames (SOURCE.md, "Segment parameters"). The knee's
+/// moving centre is taken at its full-extension position (-0.0052, -0.4541); the torso keeps its
+/// own lumbar joint, so pelvis and torso need no lumping.
+Model subject01() {
+  const Vec2<double> knee(-0.0052, -0.4541), ankle(0, -0.4251), hip(-0.0724, -0.0677);
+  return Model({body("pelvis", -1, {0, 0}, 11.3752, {-0.0724, 0}, 0.05871),
+                body("torso", 0, {-0.1032, 0.0835}, 33.0685, {-0.0324, 0.3455}, 1.61178),
+                body("femur_r", 0, hip, 8.9840, {0, -0.1950}, 0.17950),
+                body("tibia_r", 2, knee, 3.5810, {0, -0.1846}, 0.04823),
+                body("foot_r", 3, ankle, 1.5131, {0.0614, -0.0186}, 0.00855),
+                body("femur_l", 0, hip, 8.9840, {0, -0.1950}, 0.17950),
+                body("tibia_l", 5, knee, 3.5810, {0, -0.1846}, 0.04823),
+                body("foot_l", 6, ankle, 1.5131, {0.0614, -0.0186}, 0.00855)},
+               "subject01");
+}
+
+const char* kIkColumns[] = {"pelvis_tx", "pelvis_ty", "pelvis_tilt", "lumbar_extension", "hip_flexion_r", "knee_angle_r",
+                            "ankle_angle_r", "hip_flexion_l", "knee_angle_l", "ankle_angle_l"};
+
+struct Comparison {
+  double rms = 0, corr = 0, peak = 0;
+};
+
+Comparison compare(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = static_cast<double>(a.size());
+  double ma = 0, mb = 0, se = 0, sab = 0, saa = 0, sbb = 0, peak = 0;
+  for (size_t k = 0; k < a.size(); ++k) ma += a[k] / n, mb += b[k] / n, peak = std::max(peak, std::abs(b[k]));
+  for (size_t k = 0; k < a.size(); ++k) {
+    se += (a[k] - b[k]) * (a[k] - b[k]);
+    sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma), sbb += (b[k] - mb) * (b[k] - mb);
+  }
+  return {std::sqrt(se / n), sab / std::sqrt(saa * sbb), peak};
+}
+
+}  // namespace
+
+TEST_CASE("real subject: hip, knee and ankle moments match OpenSim's inverse dynamics", "[opensim][external]") {
+  const fs::path dir = dataDir();
+  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
+    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
+    return;
+  }
+  const StorageTable ik = readStorage((dir / "IK" / "subject01_walk_IK.mot").string());
+  const StorageTable grf = readStorage((dir / "ExperimentalData" / "subject01_walk_grf.mot").string());
+  const StorageTable id = readStorage((dir / "ID" / "Results" / "subject01_walk_ID.sto").string());
+  REQUIRE(ik.in_degrees);
+
+  // Coordinates as OpenSim's ID tool treats them: padded, 3rd-order Butterworth at 6 Hz forward and
+  // backward, then splined (OpenSim: quintic GCV splines; here cubic not-a-knot) for derivatives.
+  const int n = static_cast<int>(ik.rows.size());
+  std::vector<double> t(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) t[static_cast<size_t>(k)] = ik.rows[static_cast<size_t>(k)][0];
+  const double fs = (n - 1) / (t.back() - t.front());
+  constexpr double d2r = std::numbers::pi / 180;
+  std::vector<CubicSpline> q;
+  for (const char* name : kIkColumns) {
+    const int c = ik.column(name);
+    REQUIRE(c >= 0);
+    std::vector<double> y(static_cast<size_t>(n));
+    const double scale = std::string(name).find("pelvis_t") == 0 && std::string(name) != "pelvis_tilt" ? 1.0 : d2r;
+    for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = scale * ik.rows[static_cast<size_t>(k)][static_cast<size_t>(c)];
+    q.emplace_back(t, lowpassFiltFilt(y, fs, 6.0, 3, n / 2), CubicSpline::End::NotAKnot, name);
+  }
+
+  const Model M = subject01();
+  Workspace<double> ws(M);
+  const char* grf_r[] = {"ground_force_vx", "ground_force_vy", "ground_force_px", "ground_force_py", "ground_torque_z"};
+  const char* grf_l[] = {"1_ground_force_vx", "1_ground_force_vy", "1_ground_force_px", "1_ground_force_py", "1_ground_torque_z"};
+  int gr[5], gl[5];
+  for (int i = 0; i < 5; ++i) {
+    gr[i] = grf.column(grf_r[i]);
+    gl[i] = grf.column(grf_l[i]);
+    REQUIRE(gr[i] >= 0);
+    REQUIRE(gl[i] >= 0);
+  }
+  const char* moments[] = {"hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment",
+                           "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment"};
+  const int tau_index[] = {4, 5, 6, 7, 8, 9};  // q layout: tx, ty, tilt, lumbar, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l
+  const double mass = M.totalMass();
+  CHECK(mass == Approx(72.6).epsilon(1e-4));
+
+  // one cycle per side: right 0.618-1.853 s, left 1.247-2.460 s (SOURCE.md, 20 N events)
+  for (int side = 0; side < 2; ++side) {
+    const double t0 = side == 0 ? 0.618 : 1.247, t1 = side == 0 ? 1.853 : 2.460;
+    std::vector<double> ours[3], theirs[3], res_ours[3], res_theirs[3];
+    for (size_t r = 0; r < id.rows.size(); ++r) {
+      const double tk = t[r];
+      if (tk < t0 || tk > t1) continue;
+      VecX<double> qq(10), qd(10), qdd(10);
+      for (int c = 0; c < 10; ++c) q[static_cast<size_t>(c)].eval3(tk, qq[c], qd[c], qdd[c]);
+      // our root is planar [x, y, theta]: OpenSim's pelvis [tx, ty, tilt] in that order
+      forwardKinematics<double>(M, ws, qq, qd, qdd);
+      clearExternalForces(ws);
+      const auto& g = grf.rows[static_cast<size_t>(std::lround(tk * 600.0))];  // 600 Hz, every 10th sample is an IK time
+      for (int f = 0; f < 2; ++f) {
+        const int* c = f == 0 ? gr : gl;
+        const int foot = f == 0 ? 4 : 7;
+        addWorldForce<double>(ws, foot, Vec2<double>(g[static_cast<size_t>(c[0])], g[static_cast<size_t>(c[1])]),
+                              Vec2<double>(g[static_cast<size_t>(c[2])], g[static_cast<size_t>(c[3])]), g[static_cast<size_t>(c[4])]);
+      }
+      const VecX<double>& tau = backwardPass(M, ws);
+      for (int j = 0; j < 3; ++j) {
+        ours[j].push_back(tau[tau_index[3 * side + j]]);
+        theirs[j].push_back(id.rows[r][static_cast<size_t>(id.column(moments[3 * side + j]))]);
+        // pelvis residuals: our root's [Fx, Fy, Mz about the pelvis origin] = OpenSim's tx, ty forces and tilt moment
+        const char* residual[] = {"pelvis_tx_force", "pelvis_ty_force", "pelvis_tilt_moment"};
+        res_ours[j].push_back(tau[j]);
+        res_theirs[j].push_back(id.rows[r][static_cast<size_t>(id.column(residual[j]))]);
+      }
+    }
+    REQUIRE(ours[0].size() > 70);
+    for (int j = 0; j < 3; ++j) {
+      const Comparison c = compare(ours[j], theirs[j]);
+      INFO(moments[3 * side + j] << ": RMS " << c.rms << " N m (" << c.rms / mass << " N m/kg), correlation " << c.corr
+                                 << ", OpenSim peak " << c.peak << " N m");
+      CHECK(c.rms / mass <= 0.08);  // the real-data issue's bound; aim 0.03
+      CHECK(c.corr > 0.95);
+      WARN(moments[3 * side + j] << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
+    }
+    for (int j = 0; j < 3; ++j) {
+      const char* residual[] = {"pelvis_tx_force (N)", "pelvis_ty_force (N)", "pelvis_tilt_moment (N m)"};
+      const Comparison c = compare(res_ours[j], res_theirs[j]);
+      WARN((side == 0 ? "right" : "left") << " cycle, " << residual[j] << ": RMS difference " << c.rms << ", OpenSim peak " << c.peak
+                                          << ", correlation " << c.corr);
+      // the residuals are the small differences between kinematics, ground reactions and model, so
+      // they are harder to reproduce than the moments: measured r = 0.93 to 0.99 (docs/validation.md)
+      CHECK(c.corr > 0.9);
+    }
+  }
+}
