@@ -292,16 +292,9 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   // 1. Angle splines. A periodic gait closes the loop with the first sample one period later.
   std::vector<CubicSpline> splines;
   for (int c = 0; c < kNumAngles; ++c) {
-    std::vector<double> x(gait.t.begin(), gait.t.end()), y(static_cast<size_t>(n));
+    std::vector<double> y(static_cast<size_t>(n));
     for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = gait.angles(k, c);
-    if (gait.periodic) {
-      if (!(gait.period > gait.t.back() - gait.t.front()))
-        throw InputError(gait.name + ": period must exceed the sampled time span");
-      x.push_back(gait.t.front() + gait.period);
-      y.push_back(y.front());
-    }
-    splines.emplace_back(std::move(x), std::move(y), gait.periodic ? CubicSpline::End::Periodic : CubicSpline::End::NotAKnot,
-                         gait.name + " column " + kAngleNames[static_cast<size_t>(c)]);
+    splines.push_back(sampledSpline(gait.t, std::move(y), out.period, gait.name + " column " + kAngleNames[static_cast<size_t>(c)]));
   }
   for (int k = 0; k < n; ++k) {
     const double t = gait.t[static_cast<size_t>(k)];

@@ -34,6 +34,14 @@ std::vector<std::string> split(const std::string& line) {
   if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
 }
+/// The field as a finite number, or InputError naming the file, the line and the column.
+double parseField(const std::string& f, const std::string& path, int lineno, const std::string& column) {
+  double v = 0;
+  const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
+  if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(v))
+    throw InputError(path + ": line " + std::to_string(lineno) + ", column '" + column + "': \"" + f + "\" is not a finite number");
+  return v;
+}
 }  // namespace
 
 CsvTable readCsv(const std::string& path) {
@@ -58,15 +66,7 @@ CsvTable readCsv(const std::string& path) {
       throw InputError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " fields, expected " +
                        std::to_string(t.header.size()) + " (one per header column)");
     std::vector<double> row(cells.size());
-    for (size_t c = 0; c < cells.size(); ++c) {
-      const std::string& f = cells[c];
-      double v = 0;
-      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), v);
-      if (f.empty() || ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(v))
-        throw InputError(path + ": line " + std::to_string(lineno) + ", column '" + t.header[c] + "': \"" + f +
-                         "\" is not a finite number");
-      row[c] = v;
-    }
+    for (size_t c = 0; c < cells.size(); ++c) row[c] = parseField(cells[c], path, lineno, t.header[c]);
     t.rows.push_back(std::move(row));
   }
   if (t.header.empty()) throw InputError(path + ": empty file, expected a header row");
@@ -101,12 +101,7 @@ StorageTable readStorage(const std::string& path) {
       throw InputError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " fields, expected " +
                        std::to_string(t.header.size()));
     std::vector<double> row(cells.size());
-    for (size_t c = 0; c < cells.size(); ++c) {
-      const std::string& f = cells[c];
-      const auto [ptr, ec] = std::from_chars(f.data(), f.data() + f.size(), row[c]);
-      if (ec != std::errc() || ptr != f.data() + f.size() || !std::isfinite(row[c]))
-        throw InputError(path + ": line " + std::to_string(lineno) + ", column '" + t.header[c] + "': \"" + f + "\" is not a finite number");
-    }
+    for (size_t c = 0; c < cells.size(); ++c) row[c] = parseField(cells[c], path, lineno, t.header[c]);
     t.rows.push_back(std::move(row));
   }
   if (!header_done) throw InputError(path + ": no 'endheader' line: not an OpenSim .mot/.sto file");

@@ -73,6 +73,16 @@ CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, End end, 
   M_.assign(M.data(), M.data() + N);
 }
 
+CubicSpline sampledSpline(std::vector<double> t, std::vector<double> y, double period, const std::string& what) {
+  if (period > 0) {
+    if (t.empty() || !(period > t.back() - t.front())) throw InputError(what + ": period must exceed the sampled time span");
+    t.push_back(t.front() + period);
+    y.push_back(y.front());
+    return CubicSpline(std::move(t), std::move(y), CubicSpline::End::Periodic, what);
+  }
+  return CubicSpline(std::move(t), std::move(y), CubicSpline::End::NotAKnot, what);
+}
+
 size_t CubicSpline::interval(double& x) const {
   if (end_ == End::Periodic) {
     const double P = x_.back() - x_.front();

@@ -51,14 +51,9 @@ void fromBodyStates(const Model& m, const BodyState* b, VecX<double>& q, VecX<do
 }
 
 CubicSpline channel(const std::vector<double>& t, const Eigen::MatrixXd& q, int col, double period, const std::string& what) {
-  std::vector<double> x(t), y(t.size());
+  std::vector<double> y(t.size());
   for (size_t k = 0; k < t.size(); ++k) y[k] = q(static_cast<int>(k), col);
-  if (period > 0) {
-    x.push_back(t.front() + period);
-    y.push_back(y.front());
-    return CubicSpline(std::move(x), std::move(y), CubicSpline::End::Periodic, what);
-  }
-  return CubicSpline(std::move(x), std::move(y), CubicSpline::End::NotAKnot, what);
+  return sampledSpline(t, std::move(y), period, what);
 }
 
 /// Newton-Euler torques on one frame of the DAE, with its contact, strap and support forces.

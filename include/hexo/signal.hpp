@@ -39,6 +39,10 @@ class CubicSpline {
   End end_ = End::NotAKnot;
 };
 
+/// A spline through samples y(t): periodic (closing the loop with y(t_0) at t_0 + period) when
+/// period > 0, not-a-knot otherwise.
+CubicSpline sampledSpline(std::vector<double> t, std::vector<double> y, double period, const std::string& what);
+
 /// Zero-lag low-pass: an order-N Butterworth IIR run forward then backward, after padding both
 /// ends with an odd reflection of `pad` samples (the data length if pad < 0, as OpenSim pads
 /// half the signal on each side). Cut-off `fc` Hz at sampling rate `fs` Hz; N in 1..8.
