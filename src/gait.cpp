@@ -105,6 +105,14 @@ Gait readGaitCsv(const std::string& path) {
       g.angles(k, c) = v * scale;
     }
   }
+  const int bx = t.column("base_x_m"), by = t.column("base_y_m");
+  if ((bx >= 0) != (by >= 0)) throw InputError(path + ": give both 'base_x_m' and 'base_y_m', or neither");
+  if (bx >= 0) {
+    g.has_base = true;
+    g.base.resize(n, 2);
+    for (int k = 0; k < n; ++k)
+      g.base.row(k) << t.rows[static_cast<size_t>(k)][static_cast<size_t>(bx)], t.rows[static_cast<size_t>(k)][static_cast<size_t>(by)];
+  }
   for (int k = 0; k < n; ++k) {
     g.t[static_cast<size_t>(k)] = t.rows[static_cast<size_t>(k)][static_cast<size_t>(ct)];
     if (k > 0 && !(g.t[static_cast<size_t>(k)] > g.t[static_cast<size_t>(k - 1)]))
@@ -289,12 +297,17 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   out.period = gait.periodic ? gait.period : 0;
   for (Eigen::MatrixXd* m : {&out.q_h, &out.qd_h, &out.qdd_h, &out.q_e, &out.qd_e, &out.qdd_e}) m->setZero(n, kNumCoords);
 
-  // 1. Angle splines. A periodic gait closes the loop with the first sample one period later.
+  // 1. Angle splines (after the optional low-pass of a recording). A periodic gait closes the loop
+  //    with the first sample one period later.
+  if (opt.input_cutoff < 0 || !std::isfinite(opt.input_cutoff)) throw InputError("input low-pass cut-off must be >= 0 Hz");
+  const bool filter = opt.input_cutoff > 0 && !gait.periodic;
+  const double fs = (n - 1) / (gait.t.back() - gait.t.front());
+  auto prepared = [&](std::vector<double> y) { return filter ? lowpassFiltFilt(y, fs, opt.input_cutoff, opt.input_order, n / 2) : y; };
   std::vector<CubicSpline> splines;
   for (int c = 0; c < kNumAngles; ++c) {
     std::vector<double> y(static_cast<size_t>(n));
     for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = gait.angles(k, c);
-    splines.push_back(sampledSpline(gait.t, std::move(y), out.period, gait.name + " column " + kAngleNames[static_cast<size_t>(c)]));
+    splines.push_back(sampledSpline(gait.t, prepared(std::move(y)), out.period, gait.name + " column " + kAngleNames[static_cast<size_t>(c)]));
   }
   for (int k = 0; k < n; ++k) {
     const double t = gait.t[static_cast<size_t>(k)];
@@ -310,17 +323,35 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     }
   }
 
-  // 2. Contacts, then the base path (docs/inverse_dynamics.md). Without events, a first pass with
-  //    both feet always eligible finds the contacts from the feet's heights.
+  // 2. Contacts, then the base path (docs/inverse_dynamics.md): a measured one as given, or the feet
+  //    rolling on the ground. Without events, a first pass with both feet always eligible finds the
+  //    contacts from the feet's heights.
   std::vector<std::array<bool, 2>> contact;
-  if (gait.has_events) {
-    contact = contactsFromEvents(gait);
+  if (gait.has_base) {
+    if (gait.base.rows() != n || gait.base.cols() != 2) throw InputError(gait.name + ": base path table has the wrong shape");
+    for (int c : {0, 1}) {
+      std::vector<double> y(static_cast<size_t>(n));
+      for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = gait.base(k, c);
+      const CubicSpline s = sampledSpline(gait.t, prepared(std::move(y)), out.period, gait.name + (c ? " base_y" : " base_x"));
+      for (int k = 0; k < n; ++k) {
+        double y0, y1, y2;
+        s.eval3(gait.t[static_cast<size_t>(k)], y0, y1, y2);
+        fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX + c, y0, y1, y2);
+      }
+    }
+    out.speed = (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (gait.t.back() - gait.t.front());
+    contact = gait.has_events ? contactsFromEvents(gait) : contactsFromHeights(sys, out.q_h, opt.contact_height);
+    out.support = supportStates(gait.t, contact, out.period);
   } else {
-    smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, nullptr, opt.rolling_blend), opt, out);
-    contact = contactsFromHeights(sys, out.q_h, opt.contact_height);
+    if (gait.has_events) {
+      contact = contactsFromEvents(gait);
+    } else {
+      smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, nullptr, opt.rolling_blend), opt, out);
+      contact = contactsFromHeights(sys, out.q_h, opt.contact_height);
+    }
+    out.support = supportStates(gait.t, contact, out.period);
+    smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, &out.support, opt.rolling_blend), opt, out);
   }
-  out.support = supportStates(gait.t, contact, out.period);
-  smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, &out.support, opt.rolling_blend), opt, out);
   // the exo's pelvis is belted to the wearer's: same base position
   for (int c : {kBaseX, kBaseY}) {
     out.q_e.col(c) = out.q_h.col(c);

@@ -3,6 +3,8 @@
 // (filtered and differentiated as OpenSim does), its measured ground reactions and a planar model
 // with the scaled model's segment values (listed in the data's SOURCE.md), must reproduce OpenSim's
 // hip, knee and ankle moments. Skipped, with a message, when the data folder is absent.
+#include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
 #include <hexo/rnea.hpp>
 #include <hexo/signal.hpp>
@@ -13,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
+#include <sstream>
 
 using namespace hexo;
 namespace fs = std::filesystem;
@@ -162,6 +165,123 @@ TEST_CASE("real subject: hip, knee and ankle moments match OpenSim's inverse dyn
       // the residuals are the small differences between kinematics, ground reactions and model, so
       // they are harder to reproduce than the moments: measured r = 0.93 to 0.99 (docs/validation.md)
       CHECK(c.corr > 0.9);
+    }
+  }
+}
+
+namespace {
+
+/// subject01 as hexo's 7-link wearer: the upper body lumps pelvis and torso at the trial's mean
+/// lumbar angle, in the pelvis frame, with its origin on the hip axis; the knee centre is fixed
+/// (full extension); heel and toe contact points on a sole 9.5 cm below the ankle.
+Model subject01SevenLink(double lumbar_rad) {
+  const Vec2<double> hip(-0.0724, -0.0677);
+  const Transform2<double> lumbar = Transform2<double>::fromAngle(lumbar_rad, Vec2<double>(-0.1032, 0.0835) - hip);
+  const Vec2<double> c_pelvis = Vec2<double>(-0.0724, 0) - hip, c_torso = lumbar.apply({-0.0324, 0.3455});
+  const double m_p = 11.3752, m_t = 33.0685, m = m_p + m_t;
+  const Vec2<double> c = (m_p * c_pelvis + m_t * c_torso) / m;
+  const double I = 0.05871 + m_p * (c_pelvis - c).squaredNorm() + 1.61178 + m_t * (c_torso - c).squaredNorm();
+  std::vector<Body> b{body("upper_body", -1, {0, 0}, m, c, I)};
+  for (int side = 0; side < 2; ++side) {
+    const int o = 1 + 3 * side;
+    b.push_back(body(side ? "thigh_l" : "thigh_r", 0, {0, 0}, 8.9840, {0, -0.1950}, 0.17950));
+    b.push_back(body(side ? "shank_l" : "shank_r", o, {-0.0052, -0.4541}, 3.5810, {0, -0.1846}, 0.04823));
+    b.push_back(body(side ? "foot_l" : "foot_r", o + 1, {0, -0.4251}, 1.5131, {0.0614, -0.0186}, 0.00855));
+    // the ankle rides 9.5 cm above the plate in mid-stance: sole 9.5 cm below the ankle
+    b.back().contacts = {{"heel", {-0.05, -0.09}, 0.005}, {"toe", {0.17, -0.09}, 0.005}};
+  }
+  return Model(std::move(b), "subject01_7link");
+}
+
+}  // namespace
+
+TEST_CASE("real subject, kinematics only: the measured motion implies the measured ground reaction", "[opensim][external]") {
+  const fs::path dir = dataDir();
+  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
+    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
+    return;
+  }
+  const StorageTable ik = readStorage((dir / "IK" / "subject01_walk_IK.mot").string());
+  const StorageTable id = readStorage((dir / "ID" / "Results" / "subject01_walk_ID.sto").string());
+  constexpr double d2r = std::numbers::pi / 180;
+  const int n = static_cast<int>(ik.rows.size());
+  auto col = [&](const char* name) {
+    const int c = ik.column(name);
+    REQUIRE(c >= 0);
+    return static_cast<size_t>(c);
+  };
+  double lumbar = 0;
+  for (const auto& r : ik.rows) lumbar += d2r * r[col("lumbar_extension")] / n;
+
+  // the wearer from the subject, the shipped exo left uncoupled (no straps): OpenSim has no exo
+  System sys = loadSystem(HEXO_TEST_MODEL);
+  sys.human = subject01SevenLink(lumbar);
+  sys.straps.clear();
+  // the recording as a gait: pitch = pelvis tilt, the joint angles as they are, and the measured
+  // base path (the hip axis: pelvis origin + R(tilt) hip offset)
+  Gait g;
+  g.name = "subject01_walk_IK.mot";
+  g.t.resize(static_cast<size_t>(n));
+  g.angles.resize(n, kNumAngles);
+  g.has_base = true;
+  g.base.resize(n, 2);
+  for (int k = 0; k < n; ++k) {
+    const auto& r = ik.rows[static_cast<size_t>(k)];
+    g.t[static_cast<size_t>(k)] = r[0];
+    const double tilt = d2r * r[col("pelvis_tilt")];
+    g.angles.row(k) << tilt, d2r * r[col("hip_flexion_r")], d2r * r[col("knee_angle_r")], d2r * r[col("ankle_angle_r")],
+        d2r * r[col("hip_flexion_l")], d2r * r[col("knee_angle_l")], d2r * r[col("ankle_angle_l")];
+    const Vec2<double> hip = Vec2<double>(r[col("pelvis_tx")], r[col("pelvis_ty")]) +
+                             Transform2<double>::fromAngle(tilt).rotate(Vec2<double>(-0.0724, -0.0677));
+    g.base.row(k) << hip.x(), hip.y();
+  }
+  GaitOptions go;
+  go.input_cutoff = 6.0;  // as OpenSim's ID tool
+  go.exo_delay = 0;
+  const GaitKinematics kin = gaitKinematics(sys, g, go);
+  IdOptions io;
+  io.straps = false;
+  const IdResult res = inverseDynamics(sys, kin, io);
+  const char* moments[] = {"hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment",
+                           "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment"};
+  const double mass = sys.human.totalMass();
+  const double weight = mass * 9.81;
+  // 1. the ground reaction that the measured motion implies (whole-body Newton-Euler) against the
+  //    force plates, both feet summed, over the recorded cycles (0.618-2.460 s)
+  const StorageTable grf = readStorage((dir / "ExperimentalData" / "subject01_walk_grf.mot").string());
+  const int gx[2] = {grf.column("ground_force_vx"), grf.column("1_ground_force_vx")};
+  const int gy[2] = {grf.column("ground_force_vy"), grf.column("1_ground_force_vy")};
+  std::vector<double> fx_est, fx_meas, fy_est, fy_meas;
+  for (size_t k = 0; k < res.samples.size(); ++k) {
+    if (kin.t[k] < 0.618 || kin.t[k] > 2.460) continue;
+    const auto& gr = grf.rows[static_cast<size_t>(std::lround(kin.t[k] * 600))];
+    const IdSample& s = res.samples[k];
+    fx_est.push_back(s.grf_h[0].F.x() + s.grf_h[1].F.x());
+    fy_est.push_back(s.grf_h[0].F.y() + s.grf_h[1].F.y());
+    fx_meas.push_back(gr[static_cast<size_t>(gx[0])] + gr[static_cast<size_t>(gx[1])]);
+    fy_meas.push_back(gr[static_cast<size_t>(gy[0])] + gr[static_cast<size_t>(gy[1])]);
+  }
+  const Comparison cx = compare(fx_est, fx_meas), cy = compare(fy_est, fy_meas);
+  WARN("kinematics only, total ground force: vertical RMS " << cy.rms << " N (" << 100 * cy.rms / weight << " % BW), r = " << cy.corr
+                                                             << "; anterior RMS " << cx.rms << " N, r = " << cx.corr);
+  // OpenSim's own pelvis residuals (the same inconsistency, seen from the other side) reach 56 N
+  CHECK(cy.rms < 0.05 * weight);
+  CHECK(cy.corr > 0.95);
+  CHECK(cx.rms < 0.1 * weight);
+  CHECK(cx.corr > 0.8);
+  // 2. the joint moments with that ground reaction split between the feet: reported, not yet at the
+  //    real-data issue's r >= 0.9 (docs/validation.md)
+  for (int side = 0; side < 2; ++side) {
+    const double t0 = side == 0 ? 0.618 : 1.247, t1 = side == 0 ? 1.853 : 2.460;
+    for (int j = 0; j < 3; ++j) {
+      std::vector<double> ours, theirs;
+      for (size_t k = 0; k < res.samples.size(); ++k) {
+        if (kin.t[k] < t0 || kin.t[k] > t1) continue;
+        ours.push_back(res.samples[k].tau_h[static_cast<size_t>(3 * side + j)]);
+        theirs.push_back(id.rows[k][static_cast<size_t>(id.column(moments[3 * side + j]))]);
+      }
+      const Comparison c = compare(ours, theirs);
+      WARN("kinematics only, " << moments[3 * side + j] << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
     }
   }
 }

@@ -34,6 +34,8 @@ struct Gait {
   double period = 0;                // s, for periodic gaits
   bool has_events = false;          // events known (phase fractions when periodic); otherwise detected from kinematics
   GaitEvents events;
+  bool has_base = false;            // measured base path: the upper body's frame origin (the hip axis), world
+  Eigen::MatrixXd base;             // (n x 2) x, y in m, when has_base; otherwise rebuilt from the feet rolling
 };
 
 /// The shipped default gait: one real cycle of OpenSim's subject01 (right heel strike to right
@@ -50,7 +52,8 @@ struct DefaultGaitSeries {
 Gait defaultGait(int samples_per_cycle = 1000);
 
 /// Reads a gait CSV: a header row with `time` (s) and the seven angle columns named as in
-/// kAngleNames, with a unit suffix `_deg` or `_rad` (e.g. `hip_r_deg`); extra columns are ignored.
+/// kAngleNames, with a unit suffix `_deg` or `_rad` (e.g. `hip_r_deg`), optionally `base_x_m` and
+/// `base_y_m` (a measured path of the hip axis); extra columns are ignored.
 /// Throws InputError naming the file, the row and the column on bad input.
 Gait readGaitCsv(const std::string& path);
 
@@ -75,6 +78,9 @@ struct GaitOptions {
   double contact_height = 0.010;    // m: a foot is loaded when its lowest point is this close to the ground (detected events)
   double base_cutoff = 6.0;         // Hz: low-pass of the reconstructed base path (non-periodic gaits)
   double rolling_blend = 0.005;     // m: height scale of the smooth hand-over between contact points
+  double input_cutoff = 0;          // Hz: zero-lag Butterworth low-pass of recorded angles and base path (0: none;
+                                    // OpenSim's ID uses 6 Hz, 3rd order, padded by half the signal)
+  int input_order = 3;
 };
 
 struct GaitKinematics {
