@@ -5,6 +5,14 @@
 #include <atomic>
 #include <cstddef>
 
+#if defined(__SANITIZE_ADDRESS__)
+// AddressSanitizer owns malloc: no interposition, and the counter reports itself unavailable
+namespace hexo::test {
+std::size_t allocationCount() { return 0; }
+void setCountingAllocations(bool) {}
+bool allocationCounterAvailable() { return false; }
+}  // namespace hexo::test
+#else
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -23,6 +31,7 @@ inline void tick() {
 namespace hexo::test {
 std::size_t allocationCount() { return g_count.load(); }
 void setCountingAllocations(bool on) { g_on.store(on); }
+bool allocationCounterAvailable() { return true; }
 }  // namespace hexo::test
 
 extern "C" {
@@ -48,3 +57,4 @@ int posix_memalign(void** out, std::size_t al, std::size_t n) {
   return *out ? 0 : 12;
 }
 }
+#endif

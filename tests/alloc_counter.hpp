@@ -7,6 +7,8 @@
 namespace hexo::test {
 std::size_t allocationCount();
 void setCountingAllocations(bool on);
+/// False in sanitizer builds, where malloc cannot be interposed (the Release build runs the check).
+bool allocationCounterAvailable();
 
 struct CountAllocations {
   CountAllocations() : start(allocationCount()) { setCountingAllocations(true); }

@@ -207,6 +207,10 @@ TEST_CASE("double-support split: Ren et al. shares, continuity, totals", "[id][s
 }
 
 TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][alloc]") {
+  if (!test::allocationCounterAvailable()) {
+    WARN("skipped: the allocation counter is not available in sanitizer builds");
+    return;
+  }
   const System& sys = shipped();
   Workspace<double> ws(sys.human);
   InverseDynamics id(sys);
