@@ -64,7 +64,8 @@ template <class S> struct Transform2 {
     Transform2 X_AC;
     X_AC.c = c * X_BC.c - s * X_BC.s;
     X_AC.s = s * X_BC.c + c * X_BC.s;
-    X_AC.p = apply(X_BC.p);
+    X_AC.p.x() = c * X_BC.p.x() - s * X_BC.p.y() + p.x();
+    X_AC.p.y() = s * X_BC.p.x() + c * X_BC.p.y() + p.y();
     return X_AC;
   }
   Transform2 inverse() const {
@@ -78,14 +79,15 @@ template <class S> struct Transform2 {
   /// Motion vector from A coordinates to B coordinates:
   ///   w_B = w_A,  v_B = R_AB^T (v_A + w x p_AB)
   Vec3<S> motionToChild(const Vec3<S>& m_A) const {
-    const Vec2<S> v = rotateInv(Vec2<S>(m_A[1], m_A[2]) + wcross(m_A[0], p));
-    return Vec3<S>(m_A[0], v.x(), v.y());
+    // scalar arithmetic: building 2-vectors here made the compiler spill and reload them
+    const S vx = m_A[1] - m_A[0] * p.y(), vy = m_A[2] + m_A[0] * p.x();
+    return Vec3<S>(m_A[0], c * vx + s * vy, -s * vx + c * vy);
   }
   /// Force vector from B coordinates to A coordinates:
   ///   f_A = R_AB f_B,  n_A = n_B + p_AB x f_A
   Vec3<S> forceToParent(const Vec3<S>& f_B) const {
-    const Vec2<S> f = rotate(Vec2<S>(f_B[1], f_B[2]));
-    return Vec3<S>(f_B[0] + cross2(p, f), f.x(), f.y());
+    const S fx = c * f_B[1] - s * f_B[2], fy = s * f_B[1] + c * f_B[2];
+    return Vec3<S>(f_B[0] + p.x() * fy - p.y() * fx, fx, fy);
   }
   /// 3x3 motion transform matrix (A -> B), for the matrix-based algorithms.
   Mat3<S> motionMatrix() const {
@@ -106,15 +108,12 @@ template <class S> struct Transform2 {
 
 /// Spatial motion cross product m1 x m2 = [0; w1 x v2 - w2 x v1].
 template <class S> inline Vec3<S> crossMotion(const Vec3<S>& m1, const Vec3<S>& m2) {
-  const Vec2<S> v = wcross(m1[0], Vec2<S>(m2[1], m2[2])) - wcross(m2[0], Vec2<S>(m1[1], m1[2]));
-  return Vec3<S>(S(0), v.x(), v.y());
+  return Vec3<S>(S(0), -m1[0] * m2[2] + m2[0] * m1[2], m1[0] * m2[1] - m2[0] * m1[1]);
 }
 
 /// Spatial force cross product m x* f = [v x f; w x f].
 template <class S> inline Vec3<S> crossForce(const Vec3<S>& m, const Vec3<S>& f) {
-  const Vec2<S> fl(f[1], f[2]);
-  const Vec2<S> wf = wcross(m[0], fl);
-  return Vec3<S>(cross2(Vec2<S>(m[1], m[2]), fl), wf.x(), wf.y());
+  return Vec3<S>(m[1] * f[2] - m[2] * f[1], -m[0] * f[2], m[0] * f[1]);
 }
 
 /// Planar rigid-body inertia about a frame origin O: mass m, centre of mass c
@@ -128,11 +127,8 @@ struct Inertia2 {
 
   /// h = I m:  n = I_O w + m c x v,  f = m (v + w x c)
   template <class S> Vec3<S> apply(const Vec3<S>& m) const {
-    const S M(mass);
-    const Vec2<S> c = com.cast<S>();
-    const Vec2<S> v(m[1], m[2]);
-    const Vec2<S> f = M * (v + wcross(m[0], c));
-    return Vec3<S>(S(I_origin()) * m[0] + M * cross2(c, v), f.x(), f.y());
+    const S M(mass), cx(com.x()), cy(com.y());
+    return Vec3<S>(S(I_origin()) * m[0] + M * (cx * m[2] - cy * m[1]), M * (m[1] - m[0] * cy), M * (m[2] + m[0] * cx));
   }
   Mat3<double> matrix() const {
     Mat3<double> I;
