@@ -1,6 +1,7 @@
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -128,7 +129,7 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
 void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
                               const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
                               const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
-                              const SupportState& support, IdSample& out) {
+                              const SupportState& support, IdSample& out, const std::array<FootReaction, 2>* measured_h) {
   forwardKinematics<double>(sys_.human, wh_, q_h, qd_h, qdd_h);
   forwardKinematics<double>(sys_.exo, we_, q_e, qd_e, qdd_e);
   clearExternalForces(wh_);
@@ -140,7 +141,15 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
   backwardPass(sys_.exo, we_);
   out.base_load_h = wh_.tau.head<3>();
   out.base_load_e = we_.tau.head<3>();
-  distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h);
+  if (measured_h) {
+    out.grf_h = *measured_h;
+    for (int side = 0; side < 2; ++side)
+      if (out.grf_h[side].loaded)
+        addWorldForce<double>(wh_, sys_.human_seg.foot(side), out.grf_h[side].F, Vec2<double>(out.grf_h[side].cop_x, 0.0),
+                              out.grf_h[side].free_moment);
+  } else {
+    distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h);
+  }
   distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e);
   // pass 2: joint torques with the ground reactions
   backwardPass(sys_.human, wh_);
@@ -153,7 +162,8 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
   out.residual_e = we_.tau.head<3>();
 }
 
-IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt) {
+IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {
+  if (measured) require_size(static_cast<long>(measured->size()), static_cast<long>(kin.t.size()), "measured ground reactions");
   IdResult r;
   r.t = kin.t;
   InverseDynamics id(sys, opt);
@@ -162,7 +172,8 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
   for (int k = 0; k < n; ++k) {
     IdSample s = id.makeSample();
     id.compute(kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose(), kin.q_e.row(k).transpose(),
-               kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), kin.support[static_cast<size_t>(k)], s);
+               kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), kin.support[static_cast<size_t>(k)], s,
+               measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
     for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
       r.max_residual_force = std::max(r.max_residual_force, res->head<2>().norm());
       r.max_residual_moment = std::max(r.max_residual_moment, std::abs((*res)[2]));
@@ -170,6 +181,53 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
     r.samples.push_back(std::move(s));
   }
   return r;
+}
+
+MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>& t, double unloaded_below) {
+  const StorageTable g = readStorage(path);
+  const char* names[5] = {"ground_force_vx", "ground_force_vy", "ground_force_px", "ground_force_py", "ground_torque_z"};
+  int col[2][5];
+  for (int side = 0; side < 2; ++side)
+    for (int i = 0; i < 5; ++i) {
+      const std::string n = (side ? "1_" : "") + std::string(names[i]);
+      col[side][i] = g.column(n);
+      if (col[side][i] < 0) throw InputError(path + ": missing column '" + n + "'");
+    }
+  const int ct = g.column("time");
+  if (ct < 0) throw InputError(path + ": missing column 'time'");
+  const size_t m = g.rows.size();
+  if (m < 2) throw InputError(path + ": fewer than 2 rows");
+  auto time = [&](size_t r) { return g.rows[r][static_cast<size_t>(ct)]; };
+  MeasuredReactions out(t.size());
+  size_t r = 0;
+  for (size_t k = 0; k < t.size(); ++k) {
+    if (t[k] < time(0) - 1e-9 || t[k] > time(m - 1) + 1e-9)
+      throw InputError(path + ": covers " + fmt(time(0)) + " to " + fmt(time(m - 1)) + " s, but the motion needs " + fmt(t[k]) + " s");
+    while (r + 2 < m && time(r + 1) <= t[k]) ++r;
+    const double span = time(r + 1) - time(r);
+    const double u = span > 0 ? std::clamp((t[k] - time(r)) / span, 0.0, 1.0) : 0.0;
+    for (int side = 0; side < 2; ++side) {
+      double v[5];
+      for (int i = 0; i < 5; ++i)
+        v[i] = (1 - u) * g.rows[r][static_cast<size_t>(col[side][i])] + u * g.rows[r + 1][static_cast<size_t>(col[side][i])];
+      FootReaction& f = out[k][static_cast<size_t>(side)];
+      f.loaded = v[1] >= unloaded_below;
+      if (!f.loaded) continue;
+      f.F = {v[0], v[1]};
+      // the force acts at (px, py); hexo's reactions sit on the ground line y = 0: move it along the
+      // force's line of action, which leaves its moment unchanged
+      f.cop_x = v[2] - v[3] * v[0] / v[1];
+      f.free_moment = v[4];
+    }
+  }
+  return out;
+}
+
+std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold) {
+  std::vector<std::array<bool, 2>> c(r.size());
+  for (size_t k = 0; k < r.size(); ++k)
+    for (int side = 0; side < 2; ++side) c[k][static_cast<size_t>(side)] = r[k][static_cast<size_t>(side)].loaded && r[k][static_cast<size_t>(side)].F.y() > threshold;
+  return c;
 }
 
 std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r) {

@@ -195,14 +195,18 @@ Model subject01SevenLink(double lumbar_rad) {
 
 }  // namespace
 
-TEST_CASE("real subject, kinematics only: the measured motion implies the measured ground reaction", "[opensim][external]") {
-  const fs::path dir = dataDir();
-  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
-    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
-    return;
-  }
+namespace {
+
+/// The subject as a hexo System (the wearer from subject01SevenLink, the shipped exo uncoupled:
+/// OpenSim has no exo) and the recording as hexo gait kinematics: pitch = pelvis tilt, the joint
+/// angles as they are, the measured path of the hip axis as the base, filtered as OpenSim's ID.
+struct Subject {
+  System sys;
+  GaitKinematics kin;
+};
+
+Subject subjectRecording(const fs::path& dir) {
   const StorageTable ik = readStorage((dir / "IK" / "subject01_walk_IK.mot").string());
-  const StorageTable id = readStorage((dir / "ID" / "Results" / "subject01_walk_ID.sto").string());
   constexpr double d2r = std::numbers::pi / 180;
   const int n = static_cast<int>(ik.rows.size());
   auto col = [&](const char* name) {
@@ -214,7 +218,8 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   for (const auto& r : ik.rows) lumbar += d2r * r[col("lumbar_extension")] / n;
 
   // the wearer from the subject, the shipped exo left uncoupled (no straps): OpenSim has no exo
-  System sys = loadSystem(HEXO_TEST_MODEL);
+  Subject S{loadSystem(HEXO_TEST_MODEL), {}};
+  System& sys = S.sys;
   sys.human = subject01SevenLink(lumbar);
   sys.straps.clear();
   // the recording as a gait: pitch = pelvis tilt, the joint angles as they are, and the measured
@@ -238,7 +243,22 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   GaitOptions go;
   go.input_cutoff = 6.0;  // as OpenSim's ID tool
   go.exo_delay = 0;
-  const GaitKinematics kin = gaitKinematics(sys, g, go);
+  S.kin = gaitKinematics(sys, g, go);
+  return S;
+}
+
+}  // namespace
+
+TEST_CASE("real subject, kinematics only: the measured motion implies the measured ground reaction", "[opensim][external]") {
+  const fs::path dir = dataDir();
+  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
+    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
+    return;
+  }
+  const Subject S = subjectRecording(dir);
+  const System& sys = S.sys;
+  const GaitKinematics& kin = S.kin;
+  const StorageTable id = readStorage((dir / "ID" / "Results" / "subject01_walk_ID.sto").string());
   IdOptions io;
   io.straps = false;
   const IdResult res = inverseDynamics(sys, kin, io);
@@ -284,4 +304,38 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
       WARN("kinematics only, " << moments[3 * side + j] << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
     }
   }
+}
+
+TEST_CASE("real subject through hexo's pipeline with the force plates: moments match OpenSim's", "[opensim][external]") {
+  const fs::path dir = dataDir();
+  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
+    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
+    return;
+  }
+  const Subject S = subjectRecording(dir);
+  const StorageTable id = readStorage((dir / "ID" / "Results" / "subject01_walk_ID.sto").string());
+  const MeasuredReactions grf = readGrfMot((dir / "ExperimentalData" / "subject01_walk_grf.mot").string(), S.kin.t);
+  IdOptions io;
+  io.straps = false;
+  const IdResult res = inverseDynamics(S.sys, S.kin, io, &grf);
+  const char* moments[] = {"hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment",
+                           "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment"};
+  const double mass = S.sys.human.totalMass();
+  for (int side = 0; side < 2; ++side) {
+    const double t0 = side == 0 ? 0.618 : 1.247, t1 = side == 0 ? 1.853 : 2.460;
+    for (int j = 0; j < 3; ++j) {
+      std::vector<double> ours, theirs;
+      for (size_t k = 0; k < res.samples.size(); ++k) {
+        if (S.kin.t[k] < t0 || S.kin.t[k] > t1) continue;
+        ours.push_back(res.samples[k].tau_h[static_cast<size_t>(3 * side + j)]);
+        theirs.push_back(id.rows[k][static_cast<size_t>(id.column(moments[3 * side + j]))]);
+      }
+      const Comparison c = compare(ours, theirs);
+      WARN("hexo id with force plates, " << moments[3 * side + j] << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
+      CHECK(c.rms / mass <= 0.08);  // the real-data issue's bound
+      CHECK(c.corr > 0.95);
+    }
+  }
+  // with measured reactions the base is no longer balanced: its residual is OpenSim's kind
+  CHECK(res.max_residual_force > 1.0);
 }

@@ -69,7 +69,7 @@ class InverseDynamics {
   void compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
                const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
                const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
-               const SupportState& support, IdSample& out);
+               const SupportState& support, IdSample& out, const std::array<FootReaction, 2>* measured_h = nullptr);
   const Workspace<double>& humanWorkspace() const { return wh_; }
   const Workspace<double>& exoWorkspace() const { return we_; }
 
@@ -95,7 +95,23 @@ struct IdResult {
   double max_residual_force = 0, max_residual_moment = 0;  // over both models and all samples
 };
 
-IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {});
+/// Measured ground reactions on the wearer's feet, one [right, left] pair per gait sample.
+using MeasuredReactions = std::vector<std::array<FootReaction, 2>>;
+
+/// With `measured`, the wearer's feet take the measured reactions instead of the split of the base
+/// load, and the base residual is what kinematics, model and force plates leave unbalanced (like
+/// OpenSim's pelvis residuals); the exo is still balanced by its own feet.
+IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {},
+                         const MeasuredReactions* measured = nullptr);
+
+/// Reads an OpenSim ground-reaction file (`_grf.mot`: ground_force_v{x,y}, ground_force_p{x,y},
+/// ground_torque_z for the right foot, the same with a `1_` prefix for the left) at the times t
+/// (linear interpolation). A foot whose vertical force is below `unloaded_below` N carries nothing.
+/// Throws InputError naming the file and column, or the time that the file does not cover.
+MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>& t, double unloaded_below = 20.0);
+
+/// Foot contacts from measured reactions: loaded when the vertical force exceeds `threshold` N.
+std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold = 20.0);
 
 /// The per-sample CSV of `hexo id` (one header row, units in the column names).
 std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r);
