@@ -37,6 +37,9 @@ struct CommonOptions {
   std::string load_share = "none";
   bool no_straps = false;
   double contact_height = 0.010;
+  std::string grf;
+  std::vector<double> pelvis_to_hip;
+  double input_cutoff = 0;
 };
 
 void addCommon(CLI::App& app, CommonOptions& o) {
@@ -63,6 +66,16 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->check(CLI::IsMember({"none", "paper"}))
       ->capture_default_str();
   app.add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
+  app.add_option("--grf", o.grf,
+                 "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
+                 "on the wearer's feet; contacts then come from their vertical force (20 N)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
+                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
+      ->expected(2);
+  app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
   app.add_option("--contact-height", o.contact_height,
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(CLI::Range(0.0, 0.2))
@@ -75,6 +88,7 @@ struct Prepared {
   GaitKinematics kin;
   IdOptions id;
   std::string model_path;
+  MeasuredReactions grf;  // empty: the base load is split between the feet
 };
 
 Prepared prepare(const CommonOptions& o) {
@@ -84,16 +98,25 @@ Prepared prepare(const CommonOptions& o) {
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
   }
-  Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGaitCsv(o.gait);
+  const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
+  if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
+    throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
+  Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset);
+  MeasuredReactions grf;
+  if (!o.grf.empty()) {
+    grf = readGrfMot(o.grf, gait.t);
+    gait.contact = contactsFromReactions(grf);
+  }
   GaitOptions go;
   go.exo_delay = o.exo_delay;
   go.contact_height = o.contact_height;
+  go.input_cutoff = o.input_cutoff;
   IdOptions id;
   id.split = o.split == "linear" ? SplitMethod::Linear : SplitMethod::Ren;
   id.load_share = o.load_share == "paper" ? LoadShare::Paper : LoadShare::None;
   id.straps = !o.no_straps;
   GaitKinematics kin = gaitKinematics(sys, gait, go);
-  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path};
+  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path, std::move(grf)};
 }
 
 json parameters(const CommonOptions& o, const Prepared& p) {
@@ -108,14 +131,16 @@ json parameters(const CommonOptions& o, const Prepared& p) {
           {"load_share", o.load_share},
           {"straps_in_inverse_dynamics", !o.no_straps},
           {"straps", straps},
-          {"contact_height_m", o.contact_height}};
+          {"contact_height_m", o.contact_height},
+          {"ground_reactions", o.grf.empty() ? json("split of the base load (Ren et al. 2008)") : json(o.grf)},
+          {"input_cutoff_Hz", o.input_cutoff}};
 }
 
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
   prepareOutputDir(o.out, o.force);
-  const IdResult r = inverseDynamics(p.sys, p.kin, p.id);
+  const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   json peaks;
@@ -155,7 +180,7 @@ int runId(const CommonOptions& o) {
                 h["max_Nm"].get<double>(), e["min_Nm"].get<double>(), e["max_Nm"].get<double>());
   }
   std::cout << "  base residual after the ground reactions: " << r.max_residual_force << " N, " << r.max_residual_moment
-            << " N m (round-off)\n"
+            << (p.grf.empty() ? " N m (round-off)\n" : " N m (measured reactions: kinematics, model and plates disagree by this)\n")
             << "  wrote " << (dir / "id.csv").string() << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
   return 0;
 }

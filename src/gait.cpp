@@ -3,6 +3,7 @@
 #include <hexo/rnea.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 namespace hexo {
@@ -120,6 +121,56 @@ Gait readGaitCsv(const std::string& path) {
                        " s does not follow " + fmt(g.t[static_cast<size_t>(k - 1)]) + " s; time must increase strictly");
   }
   return g;
+}
+
+Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip) {
+  const StorageTable t = readStorage(path);
+  const char* names[kNumAngles] = {"pelvis_tilt", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
+                                   "hip_flexion_l", "knee_angle_l", "ankle_angle_l"};
+  int col[kNumAngles];
+  for (int c = 0; c < kNumAngles; ++c)
+    if ((col[c] = t.column(names[c])) < 0) throw InputError(path + ": missing column '" + names[c] + "' (OpenSim Gait10dof names expected)");
+  const int ct = t.column("time");
+  if (ct < 0) throw InputError(path + ": missing column 'time'");
+  const int n = static_cast<int>(t.rows.size());
+  if (n < 4) throw InputError(path + ": " + std::to_string(n) + " samples; a cubic spline needs at least 4");
+  const double scale = t.in_degrees ? kDeg : 1.0;
+  Gait g;
+  g.name = path;
+  g.t.resize(static_cast<size_t>(n));
+  g.angles.resize(n, kNumAngles);
+  int ctx = -1, cty = -1;
+  if (pelvis_to_hip) {
+    ctx = t.column("pelvis_tx"), cty = t.column("pelvis_ty");
+    if (ctx < 0 || cty < 0) throw InputError(path + ": a measured base path needs columns 'pelvis_tx' and 'pelvis_ty'");
+    g.has_base = true;
+    g.base.resize(n, 2);
+  }
+  for (int k = 0; k < n; ++k) {
+    const auto& r = t.rows[static_cast<size_t>(k)];
+    g.t[static_cast<size_t>(k)] = r[static_cast<size_t>(ct)];
+    if (k > 0 && !(g.t[static_cast<size_t>(k)] > g.t[static_cast<size_t>(k - 1)]))
+      throw InputError(path + ": row " + std::to_string(k + 1) + ", column 'time': time must increase strictly");
+    for (int c = 0; c < kNumAngles; ++c) {
+      const double v = scale * r[static_cast<size_t>(col[c])];
+      if (std::abs(v) > std::numbers::pi)
+        throw InputError(path + ": row " + std::to_string(k + 1) + ", column '" + names[c] + "': beyond 180 deg; is inDegrees right?");
+      g.angles(k, c) = v;
+    }
+    if (pelvis_to_hip) {
+      const Vec2<double> hip = Vec2<double>(r[static_cast<size_t>(ctx)], r[static_cast<size_t>(cty)]) +
+                               Transform2<double>::fromAngle(g.angles(k, 0)).rotate(*pelvis_to_hip);
+      g.base.row(k) << hip.x(), hip.y();
+    }
+  }
+  return g;
+}
+
+Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".mot" || ext == ".sto") return readGaitMot(path, pelvis_to_hip);
+  if (pelvis_to_hip) throw InputError(path + ": a pelvis-to-hip offset applies to OpenSim motion files only");
+  return readGaitCsv(path);
 }
 
 namespace {
@@ -291,6 +342,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   const int n = static_cast<int>(gait.t.size());
   if (n < 4) throw InputError(gait.name + ": at least 4 samples needed");
   if (gait.angles.rows() != n || gait.angles.cols() != kNumAngles) throw InputError(gait.name + ": angle table has the wrong shape");
+  if (!gait.contact.empty() && static_cast<int>(gait.contact.size()) != n) throw InputError(gait.name + ": one contact pair per sample expected");
   if (!(opt.exo_delay >= 0 && std::isfinite(opt.exo_delay))) throw InputError("exo delay must be >= 0 s");
   GaitKinematics out;
   out.t = gait.t;
@@ -340,10 +392,14 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
       }
     }
     out.speed = (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (gait.t.back() - gait.t.front());
-    contact = gait.has_events ? contactsFromEvents(gait) : contactsFromHeights(sys, out.q_h, opt.contact_height);
+    contact = !gait.contact.empty() ? gait.contact
+              : gait.has_events   ? contactsFromEvents(gait)
+                                  : contactsFromHeights(sys, out.q_h, opt.contact_height);
     out.support = supportStates(gait.t, contact, out.period);
   } else {
-    if (gait.has_events) {
+    if (!gait.contact.empty()) {
+      contact = gait.contact;
+    } else if (gait.has_events) {
       contact = contactsFromEvents(gait);
     } else {
       smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, nullptr, opt.rolling_blend), opt, out);

@@ -27,6 +27,7 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
 
 # The command-line tool (exit codes, messages, output files).
 if(HEXO_BUILD_APPS)
-  add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_test)
+  add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_test
+                                ${PROJECT_SOURCE_DIR}/../shared/data)
   set_tests_properties(cli PROPERTIES TIMEOUT 300)
 endif()

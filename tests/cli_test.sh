@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The command-line tool: exit codes, messages that name the problem, no output left on bad input,
 # an existing results folder kept unless --force, a gait file round trip.
-# Usage: cli_test.sh HEXO_BINARY WORK_DIR
+# Usage: cli_test.sh HEXO_BINARY WORK_DIR [SHARED_DATA_DIR]
 set -u
 hexo="$1"
 work="$2"
+data="${3:-}"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 fails=0
 check() {  # check NAME EXPECTED_RC ACTUAL_RC
@@ -50,6 +51,21 @@ contains "names the row and the time column" err.txt "column 'time'"
 "$hexo" verify --replay exo --samples 60 --out verify > verify.txt; check "verify (exo replay) within the bands" 0 $?
 contains "summary says within the bands" verify/summary.json '"within_paper_bands": true'
 contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torque_max_abs_diff_Nm"
+
+# OpenSim files of a real recording, with force plates (skipped without the shared data)
+trial="$data/opensim_gait10dof_subject01_walk"
+if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
+      --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --out opensim > /dev/null; check "OpenSim motion and force files" 0 $?
+  rows=$(($(wc -l < opensim/id.csv) - 1))
+  [ "$rows" = 151 ]; check "one row per motion sample ($rows)" 0 $?
+  contains "summary names the force file" opensim/summary.json "subject01_walk_grf.mot"
+  head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
+  contains "says what the force file covers" err.txt "but the motion needs"
+else
+  echo "skipped: OpenSim files (no shared data at '$data')"
+fi
 
 echo "$fails failed"
 [ "$fails" = 0 ]

@@ -34,6 +34,7 @@ struct Gait {
   double period = 0;                // s, for periodic gaits
   bool has_events = false;          // events known (phase fractions when periodic); otherwise detected from kinematics
   GaitEvents events;
+  std::vector<std::array<bool, 2>> contact;  // per-sample [right, left] contacts (e.g. from force plates); empty: events or heights
   bool has_base = false;            // measured base path: the upper body's frame origin (the hip axis), world
   Eigen::MatrixXd base;             // (n x 2) x, y in m, when has_base; otherwise rebuilt from the feet rolling
 };
@@ -70,6 +71,15 @@ struct SupportState {
 /// double support elapsed. `period` > 0 wraps a periodic gait.
 std::vector<SupportState> supportStates(const std::vector<double>& t, const std::vector<std::array<bool, 2>>& contact,
                                         double period);
+
+/// Reads an OpenSim motion file (.mot/.sto) of a planar gait model (OpenSim's Gait10dof names:
+/// pelvis_tilt, hip_flexion_r, knee_angle_r, ankle_angle_r and the _l ones; degrees or radians per
+/// its inDegrees header). pitch = pelvis_tilt. With `pelvis_to_hip` (the hip axis in the pelvis
+/// frame, m), the base path is the measured one: hip = (pelvis_tx, pelvis_ty) + R(tilt) pelvis_to_hip.
+Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr);
+
+/// readGaitCsv or readGaitMot by the file's extension.
+Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr);
 
 /// Smooth trajectories of both models' 9 generalized coordinates (x, y, pitch, 6 joints) with
 /// velocities and accelerations at the samples, and each foot's contact state.
