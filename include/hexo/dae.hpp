@@ -133,7 +133,8 @@ struct SimResult {
 };
 
 /// Integrates from `initial` (positions and velocities; accelerations and multipliers are made
-/// consistent by IDACalcIC) through the output times (the first equal to the start time).
+/// consistent by one direct linear solve) through the output times (the first equal to the start
+/// time). At the output times the recorded multipliers and accelerations are solved exactly.
 /// Never throws for a solver failure: the result says where and why, with the frames before it.
 SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial, const std::vector<double>& t_out,
                    const SimOptions& opt = {});

@@ -2,13 +2,13 @@
 //
 //  1. reference: the DAE of human + exo with every joint and both upper-body pitches
 //     motion-driven by the gait; the bases' positions and the contact forces come out of the
-//     contact model; the pitch constraints' moments are the residual support (like OpenSim's
-//     pelvis residuals);
+//     contact model; the pitch constraints' moments, and a spring-damper pulling each base toward
+//     the kinematic base path, are the residual support (like OpenSim's pelvis residuals);
 //  2. Newton-Euler (rnea) on the reference motion with the DAE's contact, strap and support
 //     forces; its joint torques must equal the torques the DAE's motion constraints needed;
-//  3. replay: hips and knees of both driven by the Newton-Euler torques through cubic splines,
-//     ankles by their reference angles, the residual support moment applied as recorded, no
-//     feedback anywhere; the hip and knee angles are compared with the reference.
+//  3. replay: hips and knees driven by the Newton-Euler torques through cubic splines, ankles by
+//     their reference angles, the residual support applied as recorded (open loop), no feedback
+//     anywhere; the hip and knee angles are compared with the reference.
 #pragma once
 
 #include <hexo/dae.hpp>
@@ -59,8 +59,8 @@ struct VerifyResult {
   Eigen::MatrixXd tau_ne_h, tau_ne_e;          // (n x 6) Newton-Euler torques on the reference, N m
   Eigen::MatrixXd support_moment;              // (n x 2) residual pitch support [human, exo], N m
   Eigen::MatrixXd support_force;               // (n x 4) residual base support [human Fx, Fy, exo Fx, Fy], N
-  double ne_vs_dae_max_abs_diff = 0;           // N m, over all samples and joints
-  double ne_base_residual_max = 0;             // N / N m: what the DAE's forces leave unbalanced in rnea
+  double ne_vs_dae_max_abs_diff = 0;           // N m, over all output samples and joints
+  double ne_base_residual_max = 0;             // N / N m at the output samples: what the DAE's forces leave unbalanced in rnea
   // replay (torque-driven DAE)
   SimResult replay;
   Eigen::MatrixXd sim_q_h, sim_q_e;            // (m x 9), m <= n (fewer when the replay failed)
