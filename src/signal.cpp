@@ -1,7 +1,6 @@
 #include <hexo/errors.hpp>
 #include <hexo/signal.hpp>
 
-#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +10,38 @@ namespace hexo {
 
 namespace {
 constexpr double kTwoPi = 2 * std::numbers::pi;
+
+/// Thomas algorithm: lo[i] x[i-1] + di[i] x[i] + up[i] x[i+1] = r[i] (lo[0], up[n-1] unused).
+std::vector<double> solveTridiagonal(std::vector<double> lo, std::vector<double> di, std::vector<double> up, std::vector<double> r) {
+  const size_t n = di.size();
+  for (size_t i = 1; i < n; ++i) {
+    const double w = lo[i] / di[i - 1];
+    di[i] -= w * up[i - 1];
+    r[i] -= w * r[i - 1];
+  }
+  std::vector<double> x(n);
+  x[n - 1] = r[n - 1] / di[n - 1];
+  for (size_t i = n - 1; i-- > 0;) x[i] = (r[i] - up[i] * x[i + 1]) / di[i];
+  return x;
 }
+
+/// Cyclic tridiagonal: as above plus lo[0] x[n-1] and up[n-1] x[0] (Sherman-Morrison).
+std::vector<double> solveCyclicTridiagonal(const std::vector<double>& lo, std::vector<double> di, const std::vector<double>& up,
+                                           const std::vector<double>& r) {
+  const size_t n = di.size();
+  const double alpha = up[n - 1], beta = lo[0], gamma = -di[0];
+  di[0] -= gamma;
+  di[n - 1] -= alpha * beta / gamma;
+  const std::vector<double> x = solveTridiagonal(lo, di, up, r);
+  std::vector<double> u(n, 0.0);
+  u[0] = gamma, u[n - 1] = alpha;
+  const std::vector<double> z = solveTridiagonal(lo, di, up, u);
+  const double f = (x[0] + beta * x[n - 1] / gamma) / (1 + z[0] + beta * z[n - 1] / gamma);
+  std::vector<double> out(n);
+  for (size_t i = 0; i < n; ++i) out[i] = x[i] - f * z[i];
+  return out;
+}
+}  // namespace
 
 CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, End end, const std::string& what)
     : x_(std::move(x)), y_(std::move(y)), end_(end) {
@@ -29,48 +59,55 @@ CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, End end, 
     throw InputError(what + ": a periodic spline needs y[last] = y[0]");
   // Unknowns M_0..M_{n-1}; row i for interior knots:
   //   h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 [(y_{i+1}-y_i)/h_i - (y_i-y_{i-1})/h_{i-1}]
+  // solved as a tridiagonal system (Thomas), cyclic for a periodic spline (Sherman-Morrison).
   const int N = static_cast<int>(n);
   auto h = [&](int i) { return x_[static_cast<size_t>(i + 1)] - x_[static_cast<size_t>(i)]; };
   auto slope = [&](int i) { return (y_[static_cast<size_t>(i + 1)] - y_[static_cast<size_t>(i)]) / h(i); };
-  std::vector<Eigen::Triplet<double>> T;
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(N);
-  for (int i = 1; i < N - 1; ++i) {
-    T.emplace_back(i, i - 1, h(i - 1));
-    T.emplace_back(i, i, 2 * (h(i - 1) + h(i)));
-    T.emplace_back(i, i + 1, h(i));
-    rhs[i] = 6 * (slope(i) - slope(i - 1));
-  }
+  M_.assign(n, 0.0);
   switch (end) {
-    case End::Natural:
-      T.emplace_back(0, 0, 1.0);
-      T.emplace_back(N - 1, N - 1, 1.0);
+    case End::Natural: {
+      // M_0 = M_{n-1} = 0; interior rows 1..n-2
+      std::vector<double> lo, di, up, rhs;
+      for (int i = 1; i < N - 1; ++i)
+        lo.push_back(h(i - 1)), di.push_back(2 * (h(i - 1) + h(i))), up.push_back(h(i)), rhs.push_back(6 * (slope(i) - slope(i - 1)));
+      const std::vector<double> m = solveTridiagonal(lo, di, up, rhs);
+      std::copy(m.begin(), m.end(), M_.begin() + 1);
       break;
-    case End::NotAKnot:
-      // (M_1 - M_0)/h_0 = (M_2 - M_1)/h_1, and the same at the other end
-      T.emplace_back(0, 0, h(1));
-      T.emplace_back(0, 1, -(h(0) + h(1)));
-      T.emplace_back(0, 2, h(0));
-      T.emplace_back(N - 1, N - 3, h(N - 2));
-      T.emplace_back(N - 1, N - 2, -(h(N - 3) + h(N - 2)));
-      T.emplace_back(N - 1, N - 1, h(N - 3));
+    }
+    case End::NotAKnot: {
+      // third derivative continuous at x_1 and x_{n-2}:
+      //   M_0 = ((h0 + h1) M_1 - h0 M_2) / h1,  M_{n-1} = ((h_{n-3} + h_{n-2}) M_{n-2} - h_{n-2} M_{n-3}) / h_{n-3}
+      // substituted into rows 1 and n-2 leaves a tridiagonal system in M_1..M_{n-2}
+      std::vector<double> lo, di, up, rhs;
+      for (int i = 1; i < N - 1; ++i)
+        lo.push_back(h(i - 1)), di.push_back(2 * (h(i - 1) + h(i))), up.push_back(h(i)), rhs.push_back(6 * (slope(i) - slope(i - 1)));
+      const int m = N - 2;
+      const double h0 = h(0), h1 = h(1), ha = h(N - 3), hb = h(N - 2);
+      di[0] += h0 * (h0 + h1) / h1, up[0] -= h0 * h0 / h1;
+      di[static_cast<size_t>(m - 1)] += hb * (ha + hb) / ha, lo[static_cast<size_t>(m - 1)] -= hb * hb / ha;
+      const std::vector<double> inner = solveTridiagonal(lo, di, up, rhs);
+      std::copy(inner.begin(), inner.end(), M_.begin() + 1);
+      M_[0] = ((h0 + h1) * M_[1] - h0 * M_[2]) / h1;
+      M_[n - 1] = ((ha + hb) * M_[n - 2] - hb * M_[n - 3]) / ha;
       break;
-    case End::Periodic:
-      // M_0 = M_{n-1}; the interior equation at knot 0 wraps through knot n-2
-      T.emplace_back(0, N - 2, h(N - 2));
-      T.emplace_back(0, 0, 2 * (h(N - 2) + h(0)));
-      T.emplace_back(0, 1, h(0));
-      rhs[0] = 6 * (slope(0) - slope(N - 2));
-      T.emplace_back(N - 1, N - 1, 1.0);
-      T.emplace_back(N - 1, 0, -1.0);
+    }
+    case End::Periodic: {
+      // unknowns M_0..M_{n-2} (M_{n-1} = M_0); row 0 wraps through knot n-2: a cyclic tridiagonal system
+      const int m = N - 1;
+      std::vector<double> lo(static_cast<size_t>(m)), di(static_cast<size_t>(m)), up(static_cast<size_t>(m)), rhs(static_cast<size_t>(m));
+      for (int i = 0; i < m; ++i) {
+        const int ip = i == 0 ? m - 1 : i - 1;  // previous interval
+        lo[static_cast<size_t>(i)] = h(ip), di[static_cast<size_t>(i)] = 2 * (h(ip) + h(i)), up[static_cast<size_t>(i)] = h(i);
+        rhs[static_cast<size_t>(i)] = 6 * (slope(i) - slope(ip));
+      }
+      const std::vector<double> all = solveCyclicTridiagonal(lo, di, up, rhs);
+      std::copy(all.begin(), all.end(), M_.begin());
+      M_[n - 1] = M_[0];
       break;
+    }
   }
-  Eigen::SparseMatrix<double> A(N, N);
-  A.setFromTriplets(T.begin(), T.end());
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.compute(A);
-  if (lu.info() != Eigen::Success) throw InputError(what + ": spline system is singular");
-  const Eigen::VectorXd M = lu.solve(rhs);
-  M_.assign(M.data(), M.data() + N);
+  for (double v : M_)
+    if (!std::isfinite(v)) throw InputError(what + ": spline system is singular");
 }
 
 CubicSpline sampledSpline(std::vector<double> t, std::vector<double> y, double period, const std::string& what) {
