@@ -73,8 +73,10 @@ Gait defaultGait(int n) {
   return g;
 }
 
-Gait readGaitCsv(const std::string& path) {
-  const CsvTable t = readCsv(path);
+Gait readGaitCsv(const std::string& path) { return gaitFromCsv(readCsv(path)); }
+
+Gait gaitFromCsv(const CsvTable& t) {
+  const std::string& path = t.source;
   Gait g;
   g.name = path;
   const int ct = t.column("time");
@@ -123,8 +125,10 @@ Gait readGaitCsv(const std::string& path) {
   return g;
 }
 
-Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip) {
-  const StorageTable t = readStorage(path);
+Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip) { return gaitFromStorage(readStorage(path), pelvis_to_hip); }
+
+Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip) {
+  const std::string& path = t.source;
   const char* names[kNumAngles] = {"pelvis_tilt", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
                                    "hip_flexion_l", "knee_angle_l", "ankle_angle_l"};
   int col[kNumAngles];

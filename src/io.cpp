@@ -44,9 +44,21 @@ double parseField(const std::string& f, const std::string& path, int lineno, con
 }
 }  // namespace
 
-CsvTable readCsv(const std::string& path) {
-  std::ifstream in(path);
+namespace {
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open (no such file, or not readable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+CsvTable readCsv(const std::string& path) { return parseCsv(slurp(path), path); }
+StorageTable readStorage(const std::string& path) { return parseStorage(slurp(path), path); }
+
+CsvTable parseCsv(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   CsvTable t;
   t.source = path;
   std::string line;
@@ -73,9 +85,8 @@ CsvTable readCsv(const std::string& path) {
   return t;
 }
 
-StorageTable readStorage(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open (no such file, or not readable)");
+StorageTable parseStorage(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   StorageTable t;
   t.source = path;
   std::string line;

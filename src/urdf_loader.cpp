@@ -206,6 +206,31 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
   const TiXmlElement* robot = doc.RootElement();
   if (!robot || std::string(robot->Value()) != "robot") ctx.fail("root element", "expected <robot>");
 
+  // The joints must form a tree before urdfdom sees them: it leaks its model (shared_ptr cycles)
+  // on a joint that hangs a link from itself or on a loop.
+  {
+    std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child -> (parent, joint)
+    for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+      const char* jn = j->Attribute("name");
+      const TiXmlElement* p = j->FirstChildElement("parent");
+      const TiXmlElement* c = j->FirstChildElement("child");
+      const std::string name = jn ? jn : "";
+      if (!p || !c || !p->Attribute("link") || !c->Attribute("link"))
+        ctx.fail("joint '" + name + "'", "needs <parent link=\"..\"/> and <child link=\"..\"/>");
+      const std::string pl = p->Attribute("link"), cl = c->Attribute("link");
+      if (pl == cl) ctx.fail("joint '" + name + "'", "hangs link '" + cl + "' from itself");
+      if (!parent_of.emplace(cl, std::make_pair(pl, name)).second)
+        ctx.fail("joint '" + name + "'", "gives link '" + cl + "' a second parent (joint '" + parent_of[cl].second + "')");
+    }
+    for (const auto& [child, pj] : parent_of) {
+      std::string at = child;
+      for (size_t steps = 0; parent_of.count(at); ++steps) {
+        at = parent_of[at].first;
+        if (at == child || steps > parent_of.size())
+          ctx.fail("joint '" + pj.second + "'", "closes a loop through link '" + child + "'; the joints must form a tree");
+      }
+    }
+  }
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   if (!urdf)

@@ -112,6 +112,14 @@ TEST_CASE("bad models are rejected with a message naming the element", "[model][
   SECTION("a chain that is not 7 links") {
     requireRejected(mutated(R"(<parent link="H_shank_l"/>)", R"(<parent link="H_thigh_l"/>)"), "not one of the 7 segments");
   }
+  SECTION("a joint hanging a link from itself (found by fuzzing: urdfdom leaked on it)") {
+    requireRejected(mutated(R"(<child link="H_shank_r"/>)", R"(<child link="H_thigh_r"/>)"), "from itself");
+  }
+  SECTION("a loop of joints") {
+    requireRejected(mutated(R"(<parent link="H_upper_body"/>\s*<child link="H_thigh_r"/>)",
+                            R"(<parent link="H_foot_r"/><child link="H_thigh_r"/>)"),
+                    "loop");
+  }
   SECTION("missing system element") {
     requireRejected(mutated(R"(<hexo:system name="exo"[^>]*/>)", ""), "missing <hexo:system name=\"exo\">");
   }

@@ -57,6 +57,9 @@ Gait defaultGait(int samples_per_cycle = 1000);
 /// `base_y_m` (a measured path of the hip axis); extra columns are ignored.
 /// Throws InputError naming the file, the row and the column on bad input.
 Gait readGaitCsv(const std::string& path);
+struct CsvTable;
+struct StorageTable;
+Gait gaitFromCsv(const CsvTable& table);  // the same from a parsed table
 
 /// Contact state of one sample.
 struct SupportState {
@@ -77,6 +80,7 @@ std::vector<SupportState> supportStates(const std::vector<double>& t, const std:
 /// its inDegrees header). pitch = pelvis_tilt. With `pelvis_to_hip` (the hip axis in the pelvis
 /// frame, m), the base path is the measured one: hip = (pelvis_tx, pelvis_ty) + R(tilt) pelvis_to_hip.
 Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr);
+Gait gaitFromStorage(const StorageTable& table, const Vec2<double>* pelvis_to_hip = nullptr);
 
 /// readGaitCsv or readGaitMot by the file's extension.
 Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr);

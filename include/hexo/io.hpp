@@ -20,6 +20,8 @@ struct CsvTable {
 /// Throws InputError naming the file, the line and the column for empty or non-numeric
 /// fields, NaN, or rows of the wrong length.
 CsvTable readCsv(const std::string& path);
+/// The same, from text; `source` names it in messages.
+CsvTable parseCsv(const std::string& text, const std::string& source);
 
 /// Reads an OpenSim motion or storage file (.mot, .sto): header lines up to `endheader` (with
 /// `inDegrees=yes|no`), then a row of column names and numbers separated by tabs or spaces.
@@ -28,6 +30,7 @@ struct StorageTable : CsvTable {
   bool in_degrees = false;
 };
 StorageTable readStorage(const std::string& path);
+StorageTable parseStorage(const std::string& text, const std::string& source);
 
 /// Writes `content` to `path` through a temporary file in the same folder and a rename, so
 /// that a reader never sees a half-written file. Throws std::runtime_error on I/O failure.
