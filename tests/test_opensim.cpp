@@ -22,6 +22,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// True if the shared trial is there; otherwise says so (the test is then skipped).
+bool haveTrial(const fs::path& dir) {
+  if (fs::exists(dir / "IK" / "subject01_walk_IK.mot")) return true;
+  WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
+  return false;
+}
+
 fs::path dataDir() {
   if (const char* e = std::getenv("HEXO_SHARED_DATA"); e && *e) return fs::path(e) / "opensim_gait10dof_subject01_walk";
   return fs::path(HEXO_TEST_SHARED_DATA) / "opensim_gait10dof_subject01_walk";
@@ -76,10 +83,7 @@ Comparison compare(const std::vector<double>& a, const std::vector<double>& b) {
 
 TEST_CASE("real subject: hip, knee and ankle moments match OpenSim's inverse dynamics", "[opensim][external]") {
   const fs::path dir = dataDir();
-  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
-    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
-    return;
-  }
+  if (!haveTrial(dir)) return;
   const StorageTable ik = readStorage((dir / "IK" / "subject01_walk_IK.mot").string());
   const StorageTable grf = readStorage((dir / "ExperimentalData" / "subject01_walk_grf.mot").string());
   const StorageTable id = readStorage((dir / "ID" / "Results" / "subject01_walk_ID.sto").string());
@@ -247,14 +251,32 @@ Subject subjectRecording(const fs::path& dir) {
   return S;
 }
 
+/// hexo's wearer moments against OpenSim's over the right (0.618-1.853 s) and left (1.247-2.460 s)
+/// cycles: one comparison per joint, named by OpenSim's column.
+std::vector<std::pair<std::string, Comparison>> cycleMoments(const IdResult& res, const GaitKinematics& kin, const StorageTable& id) {
+  const char* moments[] = {"hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment",
+                           "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment"};
+  std::vector<std::pair<std::string, Comparison>> out;
+  for (int side = 0; side < 2; ++side) {
+    const double t0 = side == 0 ? 0.618 : 1.247, t1 = side == 0 ? 1.853 : 2.460;
+    for (int j = 0; j < 3; ++j) {
+      std::vector<double> ours, theirs;
+      for (size_t k = 0; k < res.samples.size(); ++k) {
+        if (kin.t[k] < t0 || kin.t[k] > t1) continue;
+        ours.push_back(res.samples[k].tau_h[static_cast<size_t>(3 * side + j)]);
+        theirs.push_back(id.rows[k][static_cast<size_t>(id.column(moments[3 * side + j]))]);
+      }
+      out.emplace_back(moments[3 * side + j], compare(ours, theirs));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("real subject, kinematics only: the measured motion implies the measured ground reaction", "[opensim][external]") {
   const fs::path dir = dataDir();
-  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
-    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
-    return;
-  }
+  if (!haveTrial(dir)) return;
   const Subject S = subjectRecording(dir);
   const System& sys = S.sys;
   const GaitKinematics& kin = S.kin;
@@ -262,8 +284,6 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   IdOptions io;
   io.straps = false;
   const IdResult res = inverseDynamics(sys, kin, io);
-  const char* moments[] = {"hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment",
-                           "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment"};
   const double mass = sys.human.totalMass();
   const double weight = mass * 9.81;
   // 1. the ground reaction that the measured motion implies (whole-body Newton-Euler) against the
@@ -291,50 +311,24 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   CHECK(cx.corr > 0.8);
   // 2. the joint moments with that ground reaction split between the feet: reported, not yet at the
   //    real-data issue's r >= 0.9 (docs/validation.md)
-  for (int side = 0; side < 2; ++side) {
-    const double t0 = side == 0 ? 0.618 : 1.247, t1 = side == 0 ? 1.853 : 2.460;
-    for (int j = 0; j < 3; ++j) {
-      std::vector<double> ours, theirs;
-      for (size_t k = 0; k < res.samples.size(); ++k) {
-        if (kin.t[k] < t0 || kin.t[k] > t1) continue;
-        ours.push_back(res.samples[k].tau_h[static_cast<size_t>(3 * side + j)]);
-        theirs.push_back(id.rows[k][static_cast<size_t>(id.column(moments[3 * side + j]))]);
-      }
-      const Comparison c = compare(ours, theirs);
-      WARN("kinematics only, " << moments[3 * side + j] << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
-    }
-  }
+  for (const auto& [name, c] : cycleMoments(res, kin, id))
+    WARN("kinematics only, " << name << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
 }
 
 TEST_CASE("real subject through hexo's pipeline with the force plates: moments match OpenSim's", "[opensim][external]") {
   const fs::path dir = dataDir();
-  if (!fs::exists(dir / "IK" / "subject01_walk_IK.mot")) {
-    WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
-    return;
-  }
+  if (!haveTrial(dir)) return;
   const Subject S = subjectRecording(dir);
   const StorageTable id = readStorage((dir / "ID" / "Results" / "subject01_walk_ID.sto").string());
   const MeasuredReactions grf = readGrfMot((dir / "ExperimentalData" / "subject01_walk_grf.mot").string(), S.kin.t);
   IdOptions io;
   io.straps = false;
   const IdResult res = inverseDynamics(S.sys, S.kin, io, &grf);
-  const char* moments[] = {"hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment",
-                           "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment"};
   const double mass = S.sys.human.totalMass();
-  for (int side = 0; side < 2; ++side) {
-    const double t0 = side == 0 ? 0.618 : 1.247, t1 = side == 0 ? 1.853 : 2.460;
-    for (int j = 0; j < 3; ++j) {
-      std::vector<double> ours, theirs;
-      for (size_t k = 0; k < res.samples.size(); ++k) {
-        if (S.kin.t[k] < t0 || S.kin.t[k] > t1) continue;
-        ours.push_back(res.samples[k].tau_h[static_cast<size_t>(3 * side + j)]);
-        theirs.push_back(id.rows[k][static_cast<size_t>(id.column(moments[3 * side + j]))]);
-      }
-      const Comparison c = compare(ours, theirs);
-      WARN("hexo id with force plates, " << moments[3 * side + j] << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
-      CHECK(c.rms / mass <= 0.08);  // the real-data issue's bound
-      CHECK(c.corr > 0.95);
-    }
+  for (const auto& [name, c] : cycleMoments(res, S.kin, id)) {
+    WARN("hexo id with force plates, " << name << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr);
+    CHECK(c.rms / mass <= 0.08);  // the real-data issue's bound
+    CHECK(c.corr > 0.95);
   }
   // with measured reactions the base is no longer balanced: its residual is OpenSim's kind
   CHECK(res.max_residual_force > 1.0);
