@@ -168,9 +168,9 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
   r.t = kin.t;
   InverseDynamics id(sys, opt);
   const int n = static_cast<int>(kin.t.size());
-  r.samples.reserve(static_cast<size_t>(n));
+  r.samples.assign(static_cast<size_t>(n), id.makeSample());
   for (int k = 0; k < n; ++k) {
-    IdSample s = id.makeSample();
+    IdSample& s = r.samples[static_cast<size_t>(k)];
     id.compute(kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose(), kin.q_e.row(k).transpose(),
                kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), kin.support[static_cast<size_t>(k)], s,
                measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
@@ -178,7 +178,6 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
       r.max_residual_force = std::max(r.max_residual_force, res->head<2>().norm());
       r.max_residual_moment = std::max(r.max_residual_moment, std::abs((*res)[2]));
     }
-    r.samples.push_back(std::move(s));
   }
   return r;
 }
