@@ -40,6 +40,7 @@ struct CommonOptions {
   std::string grf;
   std::vector<double> pelvis_to_hip;
   double input_cutoff = 0;
+  std::string cycle = "all";
 };
 
 void addCommon(CLI::App& app, CommonOptions& o) {
@@ -73,6 +74,10 @@ void addCommon(CLI::App& app, CommonOptions& o) {
   app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
                  "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
       ->expected(2);
+  app.add_option("--cycle", o.cycle,
+                 "Which samples to write: all, or one gait cycle of a recording from a heel strike of that foot to its next (right, left)")
+      ->check(CLI::IsMember({"all", "right", "left"}))
+      ->capture_default_str();
   app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
@@ -139,6 +144,8 @@ json parameters(const CommonOptions& o, const Prepared& p) {
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
+  SampleRange rows{0, p.kin.t.size() - 1};
+  if (o.cycle != "all") rows = gaitCycle(p.kin, o.cycle == "left" ? 1 : 0);
   prepareOutputDir(o.out, o.force);
   const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -147,7 +154,8 @@ int runId(const CommonOptions& o) {
   for (const char* who : {"human", "exo"}) {
     for (int j = 0; j < 6; ++j) {
       double lo = 1e300, hi = -1e300;
-      for (const IdSample& s : r.samples) {
+      for (size_t k = rows.first; k <= rows.last; ++k) {
+        const IdSample& s = r.samples[k];
         const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
         lo = std::min(lo, v), hi = std::max(hi, v);
       }
@@ -155,21 +163,24 @@ int runId(const CommonOptions& o) {
     }
   }
   double max_strap = 0;
-  for (const IdSample& s : r.samples)
-    for (const StrapReaction& sr : s.straps) max_strap = std::max(max_strap, sr.F_E.norm());
+  for (size_t k = rows.first; k <= rows.last; ++k)
+    for (const StrapReaction& sr : r.samples[k].straps) max_strap = std::max(max_strap, sr.F_E.norm());
   const json summary = {{"command", "id"},
                         {"parameters", parameters(o, p)},
                         {"mean_speed_m_per_s", p.kin.speed},
+                        {"cycle", o.cycle},
+                        {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
                         {"torque_range", peaks},
                         {"max_strap_force_N", max_strap},
                         {"max_base_residual_N", r.max_residual_force},
                         {"max_base_residual_Nm", r.max_residual_moment},
                         {"wall_time_s", wall}};
   const std::filesystem::path dir(o.out);
-  writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r));
+  writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 
   std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
+            << (o.cycle == "all" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n")
             << "  model " << p.model_path << "\n"
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
             << "  joint torque range (N m):        human             exo\n";

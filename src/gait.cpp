@@ -422,6 +422,18 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   return out;
 }
 
+SampleRange gaitCycle(const GaitKinematics& kin, int side) {
+  if (kin.period > 0) throw InputError("cycle selection: the gait is periodic, already one full cycle");
+  const auto s = static_cast<size_t>(side);
+  std::vector<size_t> strikes;
+  for (size_t k = 1; k < kin.support.size(); ++k)
+    if (kin.support[k].contact[s] && !kin.support[k - 1].contact[s]) strikes.push_back(k);
+  if (strikes.size() < 2)
+    throw InputError(std::string("no complete ") + (side ? "left" : "right") + " gait cycle in the recording (" +
+                     std::to_string(strikes.size()) + " heel strike(s) found; a cycle runs from one to the next)");
+  return {strikes[0], strikes[1]};
+}
+
 std::vector<SupportState> supportStates(const std::vector<double>& tt, const std::vector<std::array<bool, 2>>& contact,
                                         double period) {
   const int n = static_cast<int>(tt.size());

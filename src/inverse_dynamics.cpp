@@ -229,7 +229,7 @@ std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& 
   return c;
 }
 
-std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r) {
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
   constexpr double kRad2Deg = 180.0 / std::numbers::pi;
   std::ostringstream os;
   os << "time_s,support";
@@ -242,7 +242,7 @@ std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& 
     for (const char* side : {"r", "l"})
       os << ",grf_" << who << "_" << side << "_Fx_N,grf_" << who << "_" << side << "_Fy_N,grf_" << who << "_" << side << "_cop_x_m";
   os << ",base_x_m,base_y_m,pitch_deg,human_residual_N,exo_residual_N\n";
-  for (size_t k = 0; k < r.samples.size(); ++k) {
+  for (size_t k = first; k < r.samples.size() && k <= last; ++k) {
     const IdSample& s = r.samples[k];
     const SupportState& st = kin.support[k];
     os << fmt(r.t[k]) << "," << (st.doubleSupport() ? "double" : (st.contact[0] ? "right" : "left"));

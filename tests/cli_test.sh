@@ -60,12 +60,23 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   rows=$(($(wc -l < opensim/id.csv) - 1))
   [ "$rows" = 151 ]; check "one row per motion sample ($rows)" 0 $?
   contains "summary names the force file" opensim/summary.json "subject01_walk_grf.mot"
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
+      --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --cycle right --out right_cycle > /dev/null; check "one right cycle" 0 $?
+  rows=$(($(wc -l < right_cycle/id.csv) - 1))
+  # force-plate heel strikes (20 N) at 0.618 and 1.853 s: the 60 Hz samples 0.633 to 1.867 s
+  [ "$rows" = 75 ]; check "the right cycle's 75 samples ($rows)" 0 $?
+  contains "summary gives the cycle's time range" right_cycle/summary.json '"written_time_range_s"'
   head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
+  contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"
   contains "says what the force file covers" err.txt "but the motion needs"
 else
   echo "skipped: OpenSim files (no shared data at '$data')"
 fi
+
+# a periodic gait is one cycle already
+"$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
+contains "says it is periodic" err.txt "periodic"
 
 echo "$fails failed"
 [ "$fails" = 0 ]

@@ -106,6 +106,13 @@ struct GaitKinematics {
   double period = 0;                        // s, 0 if not periodic
 };
 
+/// The samples [first, last] of one gait cycle of a foot (0 right, 1 left): from its first heel
+/// strike (contact begins) to its next one. Throws InputError if the recording holds no complete cycle.
+struct SampleRange {
+  size_t first = 0, last = 0;
+};
+SampleRange gaitCycle(const GaitKinematics& kin, int side);
+
 /// Splines the angles (periodic cubic splines for a periodic gait, not-a-knot otherwise),
 /// reconstructs the base path from the stance foot rolling on the ground, applies the exo
 /// delay, and marks foot contacts (from the events, or from the feet's heights).

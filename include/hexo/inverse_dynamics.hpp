@@ -114,6 +114,7 @@ MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>&
 std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold = 20.0);
 
 /// The per-sample CSV of `hexo id` (one header row, units in the column names).
-std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r);
+/// Rows [first, last] only when given (a gait cycle), all rows otherwise.
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first = 0, size_t last = SIZE_MAX);
 
 }  // namespace hexo
