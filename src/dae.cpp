@@ -326,6 +326,18 @@ class Dae {
     return std::isfinite(worst) ? worst : 1e300;
   }
 
+  /// World positions of every contact sphere's bottom (bodies in order), for the state y.
+  const std::vector<Vec2<double>>& contactBottoms(const double* y) {
+    bottoms_.clear();
+    for (int b = 0; b < nbodies(); ++b) {
+      const double* s = y + 6 * b;
+      const Rot R{std::cos(s[2]), std::sin(s[2])};
+      for (const DaeContact& k : m_.bodies[static_cast<size_t>(b)].contacts)
+        bottoms_.push_back(Vec2<double>(s[0], s[1]) + R * k.p - Vec2<double>(0, k.radius));
+    }
+    return bottoms_;
+  }
+
   std::string error;  // a message caught inside the residual
 
  private:
@@ -336,6 +348,7 @@ class Dae {
   std::vector<std::vector<int>> rows_;    // per column: the equations it can touch
   std::vector<std::vector<int>> groups_;  // columns evaluated together
   std::vector<double> yw_, ypw_, rw_, delta_;
+  std::vector<Vec2<double>> bottoms_;
 
   void buildColumnGroups() {
     const int nb = nbodies();
@@ -460,6 +473,12 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   if (t_out.size() < 2) throw InputError("simulate: at least two output times expected");
   for (size_t k = 1; k < t_out.size(); ++k)
     if (!(t_out[k] > t_out[k - 1])) throw InputError("simulate: output times must increase");
+  const ContactParams& cp = model.contact;
+  for (double v : {cp.stiffness, cp.exponent, cp.damping, cp.depth, cp.mu_static, cp.mu_dynamic, cp.v_stiction, cp.v_friction})
+    if (!std::isfinite(v) || v < 0) throw InputError("contact parameters must be finite and >= 0");
+  if (!(cp.depth > 0 && cp.v_stiction > 0 && cp.v_friction > cp.v_stiction && cp.exponent >= 1))
+    throw InputError("contact: ramp depth and stiction velocity must be > 0, friction velocity > stiction velocity, exponent >= 1");
+  if (!(opt.rtol > 0 && opt.rtol < 1 && opt.atol > 0)) throw InputError("simulate: tolerances out of range");
   Dae dae(model, opt.baumgarte);
   const int n = dae.size(), nb = dae.nbodies();
   IdaHandles h;
@@ -532,6 +551,14 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
         for (int i = 0; i < n; ++i) finite = finite && std::isfinite(y[i]);
         if (!finite) {
           fail("the state is not finite", t);
+          stop = true;
+          break;
+        }
+        // a contact point far below the ground: the body fell through the floor
+        double deepest = 0;
+        for (const Vec2<double>& p : dae.contactBottoms(y)) deepest = std::min(deepest, p.y());
+        if (deepest < -opt.max_penetration) {
+          fail("a contact point is " + std::to_string(-deepest) + " m below the ground: the body fell through the floor", t);
           stop = true;
           break;
         }

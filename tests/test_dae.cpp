@@ -2,6 +2,7 @@
 // independently, energy), a motion-driven joint's torque, a block resting on and sliding over
 // the ground, and a strap spring's frequency.
 #include <hexo/dae.hpp>
+#include <hexo/errors.hpp>
 
 #include <Eigen/LU>
 
@@ -9,6 +10,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 
 using namespace hexo;
@@ -189,4 +191,33 @@ TEST_CASE("a strap spring between two free bodies oscillates at sqrt(k (m1 + m2)
     CHECK(stretch == Approx(0.01 * std::cos(w * f.t)).margin(1e-7));
     CHECK(f.spring_force[0].x() == Approx(-k * stretch).margin(1e-4));
   }
+}
+
+TEST_CASE("a simulation that fails mid-way says when and why and keeps the frames before", "[dae][errors]") {
+  // a block dropped from 0.2 m onto a ground a million times too soft and a thousand times too
+  // little damped: it sinks through, and the run stops once a contact point is 5 cm deep
+  // (touch-down at sqrt(2 h / g) = 0.20 s, then 5 cm more in about 0.025 s)
+  DaeModel M = block(10.0);
+  M.contact.stiffness = 1.0;
+  M.contact.damping = 1.0;
+  BodyState s;
+  s.c = {0, 0.03 + 0.2};
+  const SimResult r = simulate(M, {s}, times(0.6, 60));
+  CHECK_FALSE(r.ok);
+  CHECK(r.failed_at > 0.2);
+  CHECK(r.failed_at < 0.4);
+  CHECK_THAT(r.message, Catch::Contains("fell through the floor"));
+  REQUIRE(!r.frames.empty());
+  for (const SimFrame& f : r.frames) CHECK(f.t <= r.failed_at);
+  CHECK(r.frames.back().t > 0.15);  // the free fall before touch-down is kept
+}
+
+TEST_CASE("contact parameters that are not numbers are rejected before the run", "[dae][errors]") {
+  DaeModel M = block(10.0);
+  M.contact.stiffness = std::numeric_limits<double>::quiet_NaN();
+  BodyState s;
+  CHECK_THROWS_AS(simulate(M, {s}, times(0.1, 2)), InputError);
+  M = block(10.0);
+  M.contact.v_friction = 0.5 * M.contact.v_stiction;
+  CHECK_THROWS_WITH(simulate(M, {s}, times(0.1, 2)), Catch::Contains("friction velocity"));
 }

@@ -102,6 +102,7 @@ struct SimOptions {
   long max_steps = 200000;
   bool record_steps = false;  // also record a frame at every internal solver step (dense, adaptive)
   bool sparse = true;         // sparse direct solver (KLU) on the Jacobian's pattern; false: dense LU
+  double max_penetration = 0.05;  // m: a contact point deeper than this means the body fell through the floor (a failure)
 };
 
 struct SimFrame {
