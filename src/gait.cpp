@@ -92,6 +92,8 @@ Gait gaitFromCsv(const CsvTable& t) {
     cols[c] = cd >= 0 ? cd : cr;
     scales[c] = cd >= 0 ? kDeg : 1.0;
   }
+  const int bx = t.column("base_x_m"), by = t.column("base_y_m");
+  if ((bx >= 0) != (by >= 0)) throw InputError(path + ": give both 'base_x_m' and 'base_y_m', or neither");
   if (n < 4) throw InputError(path + ": " + std::to_string(n) + " samples; a cubic spline needs at least 4");
   g.t.resize(static_cast<size_t>(n));
   g.angles.resize(n, kNumAngles);
@@ -108,8 +110,6 @@ Gait gaitFromCsv(const CsvTable& t) {
       g.angles(k, c) = v * scale;
     }
   }
-  const int bx = t.column("base_x_m"), by = t.column("base_y_m");
-  if ((bx >= 0) != (by >= 0)) throw InputError(path + ": give both 'base_x_m' and 'base_y_m', or neither");
   if (bx >= 0) {
     g.has_base = true;
     g.base.resize(n, 2);

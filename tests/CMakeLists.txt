@@ -10,6 +10,7 @@ add_executable(hexo_tests
   test_dae.cpp
   test_verify.cpp
   test_opensim.cpp
+  test_inputs.cpp
   alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)

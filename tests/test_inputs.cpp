@@ -1,0 +1,100 @@
+// Bad gait and force-plate files, table-driven: each is rejected with InputError, and the message
+// names the file, the column or row, and what was expected.
+#include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/io.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace hexo;
+namespace fs = std::filesystem;
+
+namespace {
+const char* kHeader = "time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg\n";
+std::string goodRows() {
+  std::string s;
+  for (int k = 0; k < 6; ++k) s += std::to_string(0.1 * k) + ",0,10,-5,2,-10,-20,0\n";
+  return s;
+}
+std::string motHeader(const char* in_degrees = "yes") {
+  return std::string("Coordinates\nversion=1\ninDegrees=") + in_degrees +
+         "\nendheader\ntime\tpelvis_tilt\thip_flexion_r\tknee_angle_r\tankle_angle_r\thip_flexion_l\tknee_angle_l\tankle_angle_l\n";
+}
+fs::path writeTemp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("hexo_inputs_" + name);
+  std::ofstream(p) << text;
+  return p;
+}
+struct Case {
+  const char* what;
+  const char* file;  // name, with the extension that picks the reader
+  std::string text;
+  const char* message_part;
+};
+}  // namespace
+
+TEST_CASE("bad gait files are rejected with a message naming the problem", "[inputs][errors]") {
+  const std::vector<Case> cases = {
+      {"empty file", "empty.csv", "", "empty file"},
+      {"no time column", "notime.csv", "pitch_deg,hip_r_deg\n0,0\n", "no 'time' column"},
+      {"missing angle column", "missing.csv", "time,pitch_deg,hip_r_deg\n0,0,0\n", "knee_r_deg"},
+      {"both units for one angle", "bothunits.csv",
+       "time,pitch_deg,pitch_rad,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg\n0,0,0,0,0,0,0,0,0\n", "keep one"},
+      {"empty field", "emptyfield.csv", std::string(kHeader) + "0,0,10,,2,-10,-20,0\n" + goodRows(), "column 'knee_r_deg'"},
+      {"NaN field", "nan.csv", std::string(kHeader) + goodRows() + "0.7,0,nan,-5,2,-10,-20,0\n", "not a finite number"},
+      {"row too short", "short.csv", std::string(kHeader) + "0,0,10,-5\n", "4 fields, expected 8"},
+      {"time not increasing", "time.csv", std::string(kHeader) + "0,0,10,-5,2,-10,-20,0\n0,0,10,-5,2,-10,-20,0\n" + goodRows(),
+       "time must increase strictly"},
+      {"too few samples for a spline", "few.csv", std::string(kHeader) + "0,0,10,-5,2,-10,-20,0\n0.1,0,10,-5,2,-10,-20,0\n",
+       "at least 4"},
+      {"angle impossible in its unit", "unit.csv", std::string(kHeader) + goodRows() + "0.7,0,250,-5,2,-10,-20,0\n", "beyond 180 deg"},
+      {"only one base column", "base.csv",
+       "time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg,base_x_m\n0,0,10,-5,2,-10,-20,0,0\n",
+       "base_x_m"},
+      {"OpenSim file without endheader", "noheader.mot", "time\tpelvis_tilt\n0\t1\n", "endheader"},
+      {"OpenSim file missing a coordinate", "missing.mot", "x\nendheader\ntime\tpelvis_tilt\n0\t1\n", "hip_flexion_r"},
+      {"OpenSim angles in radians beyond pi", "rad.mot", motHeader("no") + "0\t0\t5\t0\t0\t0\t0\t0\n0.1\t0\t5\t0\t0\t0\t0\t0\n"
+                                                                          "0.2\t0\t5\t0\t0\t0\t0\t0\n0.3\t0\t5\t0\t0\t0\t0\t0\n",
+       "inDegrees"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what);
+    const fs::path p = writeTemp(c.file, c.text);
+    try {
+      readGait(p.string());
+      FAIL("accepted: " << c.what);
+    } catch (const InputError& e) {
+      INFO("message: " << e.what());
+      CHECK(std::string(e.what()).find(c.message_part) != std::string::npos);
+      CHECK(std::string(e.what()).find(p.string()) != std::string::npos);
+    }
+    fs::remove(p);
+  }
+  CHECK_THROWS_WITH(readGait("/nonexistent/gait.csv"), Catch::Contains("cannot open"));
+}
+
+TEST_CASE("force-plate files that do not fit the motion are rejected", "[inputs][errors]") {
+  const std::string cols =
+      "time\tground_force_vx\tground_force_vy\tground_force_px\tground_force_py\tground_torque_z\t"
+      "1_ground_force_vx\t1_ground_force_vy\t1_ground_force_px\t1_ground_force_py\t1_ground_torque_z\n";
+  std::string rows;
+  for (int k = 0; k <= 10; ++k) rows += std::to_string(0.1 * k) + "\t10\t700\t0.3\t0\t0\t0\t0\t0\t0\t0\n";
+  const fs::path good = writeTemp("grf.mot", "grf\nendheader\n" + cols + rows);
+  // covers 0..1 s: inside, fine; the unloaded left foot carries nothing; COP and force as given
+  const MeasuredReactions r = readGrfMot(good.string(), {0.05, 0.5, 0.95});
+  REQUIRE(r.size() == 3);
+  CHECK(r[1][0].loaded);
+  CHECK(r[1][0].F.y() == Approx(700));
+  CHECK(r[1][0].cop_x == Approx(0.3));
+  CHECK_FALSE(r[1][1].loaded);
+  // the motion runs past the end of the force file
+  CHECK_THROWS_WITH(readGrfMot(good.string(), {0.5, 1.2}), Catch::Contains("but the motion needs 1.2"));
+  // a column missing
+  const fs::path bad = writeTemp("bad_grf.mot", "grf\nendheader\ntime\tground_force_vx\n0\t1\n1\t1\n");
+  CHECK_THROWS_WITH(readGrfMot(bad.string(), {0.5}), Catch::Contains("missing column 'ground_force_vy'"));
+  fs::remove(good);
+  fs::remove(bad);
+}
