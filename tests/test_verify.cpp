@@ -2,6 +2,7 @@
 // DAE reference equal the torques its motion constraints needed; the exo replay (wearer
 // following the reference) reproduces the exo's hip and knee angles; wrong torques fail.
 #include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
 #include <hexo/verify.hpp>
 
 #include <catch2/catch.hpp>
@@ -63,5 +64,19 @@ TEST_CASE("verifier fails deliberately wrong torques", "[verify]") {
     const VerifyResult r = verify(shipped(), kinematics(), o);
     CHECK(r.ne_vs_dae_max_abs_diff > 1.0);
     CHECK(!r.within_paper_bands);
+  }
+}
+
+TEST_CASE("results are identical run to run", "[verify][determinism]") {
+  const GaitKinematics kin = gaitKinematics(shipped(), defaultGait(60));
+  const VerifyResult a = verify(shipped(), kin, exoReplay()), b = verify(shipped(), kin, exoReplay());
+  REQUIRE(a.ok());
+  CHECK(a.replay.stats.steps == b.replay.stats.steps);
+  CHECK(a.sim_q_e == b.sim_q_e);  // bit for bit
+  CHECK(a.tau_ne_h == b.tau_ne_h);
+  const IdResult x = inverseDynamics(shipped(), kin), y = inverseDynamics(shipped(), kin);
+  for (size_t k = 0; k < x.samples.size(); ++k) {
+    CHECK(x.samples[k].tau_h == y.samples[k].tau_h);
+    CHECK(x.samples[k].tau_e == y.samples[k].tau_e);
   }
 }
