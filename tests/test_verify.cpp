@@ -33,7 +33,7 @@ double maxExoError(const VerifyResult& r) {
 TEST_CASE("verifier: Newton-Euler and DAE torques agree on the reference; the exo replay tracks it", "[verify]") {
   const VerifyResult r = verify(shipped(), kinematics(), exoReplay());
   REQUIRE(r.ok());
-  CHECK(r.ne_vs_dae_max_abs_diff < 1e-4);  // N m at every output sample (the issue asks for 1e-3; 8.5e-6 measured)
+  CHECK(r.ne_vs_dae_max_abs_diff < 1e-4);  // N m at every output sample (the issue asks for 1e-3; about 6e-6 measured)
   CHECK(maxExoError(r) < 0.1);            // deg: the project's goal
   CHECK(r.within_paper_bands);
   // motion-driven in both runs: they differ only by each run's integration error (rtol 1e-8)
