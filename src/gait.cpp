@@ -448,14 +448,19 @@ std::vector<SupportState> supportStates(const std::vector<double>& tt, const std
     const int w = ((k % n) + n) % n;
     return tt[static_cast<size_t>(w)] + (periodic ? period * std::floor(static_cast<double>(k) / n) : 0.0);
   };
+  int run_k0 = 0, run_k1 = -1;  // the double-support run [k0, k1) found last: its samples share it
   for (int k = 0; k < n; ++k) {
     SupportState& s = out[static_cast<size_t>(k)];
     s.contact = contact[static_cast<size_t>(k)];
     if (!s.doubleSupport()) continue;
-    int k0 = k, k1 = k + 1;
+    int k0 = run_k0, k1 = run_k1;
     const int lo = periodic ? k - n : 0, hi = periodic ? k + n : n;
-    while (k0 - 1 >= lo && both(k0 - 1)) --k0;
-    while (k1 < hi && both(k1)) ++k1;
+    if (k >= run_k1) {
+      k0 = k, k1 = k + 1;
+      while (k0 - 1 >= lo && both(k0 - 1)) --k0;
+      while (k1 < hi && both(k1)) ++k1;
+      run_k0 = k0, run_k1 = k1;
+    }
     // the trailing foot is the one that is off the ground once double support ends
     int trailing = 1;
     if (k1 < hi || periodic) {
