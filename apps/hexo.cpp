@@ -272,6 +272,7 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
 
 int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (!o.grf.empty()) throw InputError("--grf: the verifier makes its own ground reactions from the contact model; leave it out");
   Prepared p = prepare(o);  // all input is checked before anything is written
   prepareOutputDir(o.out, o.force);
   VerifyOptions vo;
