@@ -103,7 +103,6 @@ class Dae {
       }
     }
   }
-  size_t jacobianGroups() const { return groups_.size(); }
   long nonZeros() const {
     long k = 0;
     for (const auto& r : rows_) k += static_cast<long>(r.size());

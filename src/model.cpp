@@ -66,12 +66,6 @@ int Model::require(const std::string& body_name, const std::string& context) con
   return i;
 }
 
-int Model::jointIndex(const std::string& body_name) const {
-  const int i = require(body_name, "joint index");
-  if (body(i).nv == 0) throw InputError("body '" + body_name + "' has no joint DOF");
-  return body(i).idx_v;
-}
-
 Model Model::withMassScaled(const std::string& body_name, double factor) const {
   std::vector<Body> b = bodies_;
   Body& x = b[static_cast<size_t>(require(body_name, "withMassScaled"))];

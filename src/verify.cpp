@@ -57,7 +57,7 @@ CubicSpline channel(const std::vector<double>& t, const Eigen::MatrixXd& q, int 
 }
 
 /// Newton-Euler torques on one frame of the DAE, with its contact, strap and support forces.
-void newtonEuler(const System& sys, const System& id_sys, const SimFrame& f, const DaeModel& dm, bool straps,
+void newtonEuler(const System& id_sys, const SimFrame& f, const DaeModel& dm, bool straps,
                  Workspace<double>& wh, Workspace<double>& we, VecX<double>* tau_out[2], double& residual) {
   Workspace<double>* ws[2] = {&wh, &we};
   for (int s = 0; s < 2; ++s) {
@@ -79,8 +79,8 @@ void newtonEuler(const System& sys, const System& id_sys, const SimFrame& f, con
     for (size_t j = 0; j < dm.springs.size(); ++j) {
       const DaeSpring& sp = dm.springs[j];
       const Vec2<double> mid = 0.5 * (bodyPoint(f.bodies[static_cast<size_t>(sp.a)], sp.p_a) + bodyPoint(f.bodies[static_cast<size_t>(sp.b)], sp.p_b));
-      addWorldForce<double>(wh, sys.straps[j].human_body, Vec2<double>(-f.spring_force[j]), mid);
-      addWorldForce<double>(we, sys.straps[j].exo_body, f.spring_force[j], mid);
+      addWorldForce<double>(wh, id_sys.straps[j].human_body, Vec2<double>(-f.spring_force[j]), mid);
+      addWorldForce<double>(we, id_sys.straps[j].exo_body, f.spring_force[j], mid);
     }
   // residual support on each upper body: pitch moment and base force
   for (int s = 0; s < 2; ++s) {
@@ -234,7 +234,7 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     VecX<double> th(6), te(6);
     VecX<double>* out[2] = {&th, &te};
     double res = 0;
-    newtonEuler(sys, id_sys, f, ref, opt.id_straps, wh, we, out, res);
+    newtonEuler(id_sys, f, ref, opt.id_straps, wh, we, out, res);
     if (f.is_output) {  // the output frames' multipliers are solved exactly (simulate())
       R.ne_base_residual_max = std::max(R.ne_base_residual_max, res);
       for (int j = 0; j < 6; ++j)

@@ -71,8 +71,6 @@ class Model {
   int find(const std::string& body_name) const;
   /// Like find(), but throws InputError naming `context` when absent.
   int require(const std::string& body_name, const std::string& context) const;
-  /// Index of the first velocity of the body's joint, throws if the joint has no DOF.
-  int jointIndex(const std::string& body_name) const;
   /// A copy with `body_name`'s centroidal inertia and mass scaled (for sensitivity tests).
   Model withMassScaled(const std::string& body_name, double factor) const;
 
