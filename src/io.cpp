@@ -52,6 +52,15 @@ std::string slurp(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
+/// Appends one data row: one finite number per header column.
+void addRow(CsvTable& t, const std::vector<std::string>& cells, const std::string& path, int lineno) {
+  if (cells.size() != t.header.size())
+    throw InputError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " fields, expected " +
+                     std::to_string(t.header.size()) + " (one per header column)");
+  std::vector<double> row(cells.size());
+  for (size_t c = 0; c < cells.size(); ++c) row[c] = parseField(cells[c], path, lineno, t.header[c]);
+  t.rows.push_back(std::move(row));
+}
 }  // namespace
 
 CsvTable readCsv(const std::string& path) { return parseCsv(slurp(path), path); }
@@ -73,13 +82,7 @@ CsvTable parseCsv(const std::string& text, const std::string& path) {
         if (t.header[c].empty()) throw InputError(path + ": line " + std::to_string(lineno) + ": column " + std::to_string(c + 1) + " has no name");
       continue;
     }
-    const auto cells = split(s);
-    if (cells.size() != t.header.size())
-      throw InputError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " fields, expected " +
-                       std::to_string(t.header.size()) + " (one per header column)");
-    std::vector<double> row(cells.size());
-    for (size_t c = 0; c < cells.size(); ++c) row[c] = parseField(cells[c], path, lineno, t.header[c]);
-    t.rows.push_back(std::move(row));
+    addRow(t, split(s), path, lineno);
   }
   if (t.header.empty()) throw InputError(path + ": empty file, expected a header row");
   return t;
@@ -108,12 +111,7 @@ StorageTable parseStorage(const std::string& text, const std::string& path) {
       t.header = cells;
       continue;
     }
-    if (cells.size() != t.header.size())
-      throw InputError(path + ": line " + std::to_string(lineno) + ": " + std::to_string(cells.size()) + " fields, expected " +
-                       std::to_string(t.header.size()));
-    std::vector<double> row(cells.size());
-    for (size_t c = 0; c < cells.size(); ++c) row[c] = parseField(cells[c], path, lineno, t.header[c]);
-    t.rows.push_back(std::move(row));
+    addRow(t, cells, path, lineno);
   }
   if (!header_done) throw InputError(path + ": no 'endheader' line: not an OpenSim .mot/.sto file");
   if (t.header.empty()) throw InputError(path + ": no column names after 'endheader'");
