@@ -3,13 +3,14 @@
 //   hexo verify  forward verification of those torques on a SUNDIALS IDA model (docs/verifier.md)
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
+#include "cli.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
 #include <hexo/system.hpp>
 #include <hexo/verify.hpp>
 
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -23,106 +24,8 @@
 namespace {
 
 using namespace hexo;
+using namespace hexo::cli;
 using json = nlohmann::json;
-
-struct CommonOptions {
-  std::string model;
-  std::string gait;
-  int samples = 1000;
-  std::string out = "hexo_out";
-  bool force = false;
-  double exo_delay = 0.010;
-  double strap_k = -1, strap_c = -1;
-  std::string split = "ren";
-  std::string load_share = "none";
-  bool no_straps = false;
-  double contact_height = 0.010;
-  std::string grf;
-  std::vector<double> pelvis_to_hip;
-  double input_cutoff = 0;
-  std::string cycle = "all";
-};
-
-void addCommon(CLI::App& app, CommonOptions& o) {
-  app.add_option("--model", o.model, "Model URDF with hexo extensions (default: the shipped models/human_exo.urdf)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--gait", o.gait,
-                 "Gait CSV: 'time' (s) and pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l with _deg or _rad "
-                 "(default: the shipped OpenSim subject01 cycle)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--samples", o.samples, "Samples per cycle of the default gait")->check(CLI::Range(13, 1000000))->capture_default_str();
-  app.add_option("--out", o.out, "Output folder")->capture_default_str();
-  app.add_flag("--force", o.force, "Replace results already in the output folder");
-  app.add_option("--exo-delay", o.exo_delay, "Delay of the exo's joint angles behind the wearer's (s)")
-      ->check(CLI::Range(0.0, 0.2))
-      ->capture_default_str();
-  app.add_option("--strap-stiffness", o.strap_k, "Stiffness of every strap (N/m; default: the model's, 3000)")
-      ->check(CLI::Range(0.0, 1e8));
-  app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(CLI::Range(0.0, 1e6));
-  app.add_option("--split", o.split, "Double-support split of the ground reaction: ren (Ren et al. 2008) or linear")
-      ->check(CLI::IsMember({"ren", "linear"}))
-      ->capture_default_str();
-  app.add_option("--load-share", o.load_share,
-                 "none, or paper: the exo thighs also carry the wearer's upper-body mass (Zhang et al. eqs. 20-22)")
-      ->check(CLI::IsMember({"none", "paper"}))
-      ->capture_default_str();
-  app.add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
-  app.add_option("--grf", o.grf,
-                 "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
-                 "on the wearer's feet; contacts then come from their vertical force (20 N)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
-                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
-      ->expected(2);
-  app.add_option("--cycle", o.cycle,
-                 "Which samples to write: all, or one gait cycle of a recording from a heel strike of that foot to its next (right, left)")
-      ->check(CLI::IsMember({"all", "right", "left"}))
-      ->capture_default_str();
-  app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
-      ->check(CLI::Range(0.0, 1000.0))
-      ->capture_default_str();
-  app.add_option("--contact-height", o.contact_height,
-                 "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
-      ->check(CLI::Range(0.0, 0.2))
-      ->capture_default_str();
-}
-
-struct Prepared {
-  System sys;
-  Gait gait;
-  GaitKinematics kin;
-  IdOptions id;
-  std::string model_path;
-  MeasuredReactions grf;  // empty: the base load is split between the feet
-};
-
-Prepared prepare(const CommonOptions& o) {
-  const std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
-  System sys = loadSystem(model_path);
-  if (o.strap_k >= 0 || o.strap_c >= 0) {
-    const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
-    sys = sys.withStraps(k, o.strap_c);
-  }
-  const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
-  if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
-    throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-  Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset);
-  MeasuredReactions grf;
-  if (!o.grf.empty()) {
-    grf = readGrfMot(o.grf, gait.t);
-    gait.contact = contactsFromReactions(grf);
-  }
-  GaitOptions go;
-  go.exo_delay = o.exo_delay;
-  go.contact_height = o.contact_height;
-  go.input_cutoff = o.input_cutoff;
-  IdOptions id;
-  id.split = o.split == "linear" ? SplitMethod::Linear : SplitMethod::Ren;
-  id.load_share = o.load_share == "paper" ? LoadShare::Paper : LoadShare::None;
-  id.straps = !o.no_straps;
-  GaitKinematics kin = gaitKinematics(sys, gait, go);
-  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path, std::move(grf)};
-}
 
 json parameters(const CommonOptions& o, const Prepared& p) {
   json straps = json::array();
@@ -197,32 +100,6 @@ int runId(const CommonOptions& o) {
 }
 
 
-struct VerifyCli {
-  double rtol = 1e-8;
-  std::string replay = "both";
-  double torque_scale = 1.0;
-  std::string wrong_mass_link;
-  double wrong_mass_factor = 1.1;
-  bool id_no_straps = false;
-  double support_omega = 10.0;
-};
-
-void addVerify(CLI::App& app, VerifyCli& v) {
-  app.add_option("--rtol", v.rtol, "IDA relative tolerance")->check(CLI::Range(1e-12, 1e-3))->capture_default_str();
-  app.add_option("--replay", v.replay, "Whose hips and knees the replay drives by torque: both, human or exo (the other follows its reference)")
-      ->check(CLI::IsMember({"both", "human", "exo"}))
-      ->capture_default_str();
-  app.add_option("--support-omega", v.support_omega,
-                 "Natural frequency of the reference's residual base support (rad/s; 0 = none)")
-      ->check(CLI::Range(0.0, 100.0))
-      ->capture_default_str();
-  auto* wrong = app.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");
-  wrong->add_option("--torque-scale", v.torque_scale, "Replay the torques times this factor")->check(CLI::Range(0.0, 10.0))->capture_default_str();
-  wrong->add_option("--wrong-mass-link", v.wrong_mass_link, "Give the Newton-Euler model a wrong mass for this link");
-  wrong->add_option("--wrong-mass-factor", v.wrong_mass_factor, "Factor for --wrong-mass-link")->check(CLI::Range(0.01, 100.0))->capture_default_str();
-  wrong->add_flag("--id-no-straps", v.id_no_straps, "Leave the strap forces out of the Newton-Euler torques");
-}
-
 std::string verifyCsv(const System& sys, const VerifyResult& r) {
   constexpr double d = 180.0 / std::numbers::pi;
   std::ostringstream os;
@@ -272,8 +149,8 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
 
 int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!o.grf.empty()) throw InputError("--grf: the verifier makes its own ground reactions from the contact model; leave it out");
   Prepared p = prepare(o);  // all input is checked before anything is written
+  checkVerifyInput(v, p);
   prepareOutputDir(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
@@ -372,30 +249,12 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hexo: dynamics of a person walking in a lower-limb exoskeleton"};
-  app.require_subcommand(1);
-  CommonOptions id_opt;
-  CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
-  addCommon(*id, id_opt);
-  CommonOptions ver_opt;
-  ver_opt.samples = 250;
-  VerifyCli ver_cli;
-  CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
-  addCommon(*ver, ver_opt);
-  addVerify(*ver, ver_cli);
+  hexo::cli::Command cmd;
+  const int rc = hexo::cli::parseCommandLine(argc, argv, cmd, std::cout, std::cerr);
+  if (rc >= 0) return rc;
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
-  try {
-    if (*id) return runId(id_opt);
-    if (*ver) return runVerify(ver_opt, ver_cli);
+    if (cmd.which == hexo::cli::Command::Which::Id) return runId(cmd.id);
+    if (cmd.which == hexo::cli::Command::Which::Verify) return runVerify(cmd.verify, cmd.verify_only);
   } catch (const InputError& e) {
     std::cerr << "hexo: error: " << e.what() << "\n";
     return 2;

@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -44,14 +45,26 @@ double parseField(const std::string& f, const std::string& path, int lineno, con
 }
 }  // namespace
 
-namespace {
-std::string slurp(const std::string& path) {
+std::string readInputFile(const std::string& path, const std::string& what, std::uintmax_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw InputError(path + ": cannot open the " + what + " (no such file)");
+  // a device, a pipe or a folder could block or never end: only regular files are read
+  if (!fs::is_regular_file(st)) throw InputError(path + ": the " + what + " is not a regular file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw InputError(path + ": cannot read the size of the " + what);
+  if (size > max_bytes)
+    throw InputError(path + ": the " + what + " has " + std::to_string(size) + " bytes; at most " + std::to_string(max_bytes) + " expected");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open (no such file, or not readable)");
+  if (!in) throw InputError(path + ": cannot open the " + what + " (not readable)");
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
+
+namespace {
+std::string slurp(const std::string& path) { return readInputFile(path, "table file"); }
 /// Appends one data row: one finite number per header column.
 void addRow(CsvTable& t, const std::vector<std::string>& cells, const std::string& path, int lineno) {
   if (cells.size() != t.header.size())

@@ -3,6 +3,7 @@
 // does not make (it accepts negative masses, links without names, inertials without
 // inertia, ...) is made here, once, so the recursions need no checks.
 #include <hexo/rnea.hpp>
+#include <hexo/io.hpp>
 #include <hexo/system.hpp>
 
 #include <console_bridge/console.h>
@@ -288,11 +289,7 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
 }
 
 System loadSystem(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the model file (no such file, or not readable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return loadSystemFromString(ss.str(), path);
+  return loadSystemFromString(readInputFile(path, "model file", 64u << 20), path);
 }
 
 System System::withStraps(double stiffness, double damping) const {

@@ -78,5 +78,70 @@ fi
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
 contains "says it is periodic" err.txt "periodic"
 
+# Bad options, table-driven: each gives exit code 2, one message naming the option, the value and
+# what was expected, and no output folder. Fields: message part | arguments.
+touch a_file
+while IFS='|' read -r want args; do
+  [ -z "$want" ] && continue
+  rm -rf opt_out
+  # shellcheck disable=SC2086  # the arguments are split on purpose
+  "$hexo" $args --out opt_out > /dev/null 2> err.txt
+  rc=$?
+  name="option: $args"
+  check "$name" 2 $rc
+  if grep -qF -- "$want" err.txt; then echo "ok: $name: says '$want'"; else echo "FAIL: $name: '$want' not in $(cat err.txt)"; fails=$((fails + 1)); fi
+  [ "$(grep -c . err.txt)" -le 2 ]; check "$name: one message (and the --help hint)" 0 $?
+  [ ! -e opt_out ]; check "$name: no output folder" 0 $?
+done <<'TABLE'
+--bogus|id --bogus
+not in range 13 to 1000000|id --samples 5
+--samples: Value abc not in range 13 to 1000000|id --samples abc
+--strap-stiffness: value -5 is out of range; expected a finite number in [0, 1e+08]|id --strap-stiffness -5
+--strap-damping: value -1 is out of range|id --strap-damping -1
+--exo-delay: value nan is out of range|id --exo-delay nan
+--exo-delay: value inf is out of range|id --exo-delay inf
+--exo-delay: '1x' is not a number|id --exo-delay 1x
+--contact-height: value 1 is out of range; expected a finite number in [0, 0.2]|id --contact-height 1
+--input-cutoff: value -2 is out of range|id --input-cutoff -2
+--split: bogus not in {ren,linear}|id --split bogus
+--cycle: up not in {all,right,left}|id --cycle up
+--pelvis-to-hip: At least 2 required but received 1|id --pelvis-to-hip 0.1
+--pelvis-to-hip: value nan is out of range|id --pelvis-to-hip 0.1 nan
+--model: File does not exist: no_such.urdf|id --model no_such.urdf
+--gait: File does not exist: no_such.csv|id --gait no_such.csv
+/dev/zero: the model file is not a regular file|id --model /dev/zero
+/dev/zero: the table file is not a regular file|id --gait /dev/zero
+need a recorded --gait|id --grf a_file
+--rtol: value 0 is out of range; expected a finite number in [1e-12, 0.001]|verify --rtol 0
+--rtol: value 1 is out of range|verify --rtol 1
+--rtol: value nan is out of range|verify --rtol nan
+--replay: nobody not in {both,human,exo}|verify --replay nobody
+--support-omega: value -1 is out of range|verify --support-omega -1
+--torque-scale: value nan is out of range|verify --torque-scale nan
+--wrong-mass-factor: value -1 is out of range; expected a finite number in [0.01, 100]|verify --wrong-mass-factor -1
+--wrong-mass-link: the model has no link named 'nosuch'|verify --wrong-mass-link nosuch
+--grf: the verifier makes its own ground reactions|verify --grf a_file
+TABLE
+
+# an empty argument (CLI11 used to loop for ever on `verify "" --bogus`: found by fuzz_options)
+timeout 20 "$hexo" verify "" --bogus > /dev/null 2> err.txt; check "empty argument" 2 $?
+contains "says which argument is empty" err.txt "argument 2 is empty"
+
+# an output folder that cannot be created (a path through a regular file)
+"$hexo" id --out a_file/sub > /dev/null 2> err.txt; check "output folder cannot be created" 2 $?
+contains "names the folder" err.txt "a_file/sub"
+
+# a simulation that fails: exit code 3, the time and the reason, results up to then kept and marked
+# partial (torques x1.5 drive the replay into an IDA convergence failure at about 0.05 s)
+"$hexo" verify --samples 60 --torque-scale 1.5 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
+contains "says when" err.txt "simulation failed at t = "
+contains "says why" err.txt "IDA failed"
+contains "summary marked partial" failed/summary.json '"partial": true'
+contains "summary gives the failure time" failed/summary.json '"failed_at_s": 0.0'
+# the rows before the failure have simulated angles, the rows after have empty fields
+awk -F, 'NR > 1 && $3 != "" { n++ } END { exit !(n >= 2 && n < 60) }' failed/verify.csv; check "verify.csv keeps the rows up to the failure" 0 $?
+awk -F, 'NR == 61 && $3 == "" { ok = 1 } END { exit !ok }' failed/verify.csv; check "and leaves the rest empty" 0 $?
+[ "$(ls -A failed | grep -c '\.tmp')" = 0 ]; check "no temporary files left after a failure" 0 $?
+
 echo "$fails failed"
 [ "$fails" = 0 ]

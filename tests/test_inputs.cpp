@@ -74,6 +74,10 @@ TEST_CASE("bad gait files are rejected with a message naming the problem", "[inp
     fs::remove(p);
   }
   CHECK_THROWS_WITH(readGait("/nonexistent/gait.csv"), Catch::Contains("cannot open"));
+  // a device or a folder is refused before reading (the option fuzzer found `--gait /dev/zero`
+  // reading for ever)
+  CHECK_THROWS_WITH(readGait("/dev/zero"), Catch::Contains("/dev/zero: the table file is not a regular file"));
+  CHECK_THROWS_WITH(readGait(fs::temp_directory_path().string()), Catch::Contains("not a regular file"));
 }
 
 TEST_CASE("force-plate files that do not fit the motion are rejected", "[inputs][errors]") {

@@ -78,6 +78,9 @@ void requireRejected(const std::string& xml, const std::string& message_part) {
 TEST_CASE("bad models are rejected with a message naming the element", "[model][errors]") {
   SECTION("not XML") { requireRejected("<robot><link", "not well-formed XML"); }
   SECTION("no such file") { CHECK_THROWS_WITH(loadSystem("/nonexistent/x.urdf"), Catch::Contains("cannot open")); }
+  SECTION("a device, not a file (it would be read for ever)") {
+    CHECK_THROWS_WITH(loadSystem("/dev/zero"), Catch::Contains("/dev/zero: the model file is not a regular file"));
+  }
   SECTION("negative mass") {
     requireRejected(mutated(R"(<mass value="9.8"/>)", R"(<mass value="-9.8"/>)"), "mass -9.8 kg");
   }

@@ -1,6 +1,7 @@
 // File input and output at the edges: CSV tables in, CSV/JSON out written atomically.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -31,6 +32,10 @@ struct StorageTable : CsvTable {
 };
 StorageTable readStorage(const std::string& path);
 StorageTable parseStorage(const std::string& text, const std::string& source);
+
+/// The whole content of an input file. Only regular files of at most `max_bytes` are read (a
+/// device such as /dev/zero, a pipe or a folder is rejected); throws InputError naming the file and `what`.
+std::string readInputFile(const std::string& path, const std::string& what, std::uintmax_t max_bytes = 256u << 20);
 
 /// Writes `content` to `path` through a temporary file in the same folder and a rename, so
 /// that a reader never sees a half-written file. Throws std::runtime_error on I/O failure.

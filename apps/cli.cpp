@@ -1,0 +1,165 @@
+#include "cli.hpp"
+
+#include <hexo/io.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <ostream>
+#include <sstream>
+
+namespace hexo::cli {
+
+namespace {
+std::string g(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+/// A finite number in [lo, hi]. (CLI::Range lets NaN through, since every comparison with NaN is
+/// false, and prints its bounds with %f, which shows 1e-12 as 0.000000.)
+CLI::Validator finiteIn(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        const char* b = text.c_str();
+        char* e = nullptr;
+        const double v = std::strtod(b, &e);
+        if (text.empty() || e != b + text.size()) return "'" + text + "' is not a number";
+        if (!std::isfinite(v) || v < lo || v > hi) return "value " + text + " is out of range; expected a finite number in [" + g(lo) + ", " + g(hi) + "]";
+        return std::string();
+      },
+      "FLOAT in [" + g(lo) + " - " + g(hi) + "]");
+}
+
+void addCommon(CLI::App& app, CommonOptions& o) {
+  app.add_option("--model", o.model, "Model URDF with hexo extensions (default: the shipped models/human_exo.urdf)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--gait", o.gait,
+                 "Gait CSV: 'time' (s) and pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l with _deg or _rad "
+                 "(default: the shipped OpenSim subject01 cycle)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--samples", o.samples, "Samples per cycle of the default gait")->check(CLI::Range(13, 1000000))->capture_default_str();
+  app.add_option("--out", o.out, "Output folder")->capture_default_str();
+  app.add_flag("--force", o.force, "Replace results already in the output folder");
+  app.add_option("--exo-delay", o.exo_delay, "Delay of the exo's joint angles behind the wearer's (s)")
+      ->check(finiteIn(0.0, 0.2))
+      ->capture_default_str();
+  app.add_option("--strap-stiffness", o.strap_k, "Stiffness of every strap (N/m; default: the model's, 3000)")
+      ->check(finiteIn(0.0, 1e8));
+  app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, 1e6));
+  app.add_option("--split", o.split, "Double-support split of the ground reaction: ren (Ren et al. 2008) or linear")
+      ->check(CLI::IsMember({"ren", "linear"}))
+      ->capture_default_str();
+  app.add_option("--load-share", o.load_share,
+                 "none, or paper: the exo thighs also carry the wearer's upper-body mass (Zhang et al. eqs. 20-22)")
+      ->check(CLI::IsMember({"none", "paper"}))
+      ->capture_default_str();
+  app.add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
+  app.add_option("--grf", o.grf,
+                 "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
+                 "on the wearer's feet; contacts then come from their vertical force (20 N)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
+                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
+      ->expected(2)
+      ->check(finiteIn(-1.0, 1.0));
+  app.add_option("--cycle", o.cycle,
+                 "Which samples to write: all, or one gait cycle of a recording from a heel strike of that foot to its next (right, left)")
+      ->check(CLI::IsMember({"all", "right", "left"}))
+      ->capture_default_str();
+  app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
+      ->check(finiteIn(0.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--contact-height", o.contact_height,
+                 "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
+      ->check(finiteIn(0.0, 0.2))
+      ->capture_default_str();
+}
+
+void addVerify(CLI::App& app, VerifyCli& v) {
+  app.add_option("--rtol", v.rtol, "IDA relative tolerance")->check(finiteIn(1e-12, 1e-3))->capture_default_str();
+  app.add_option("--replay", v.replay, "Whose hips and knees the replay drives by torque: both, human or exo (the other follows its reference)")
+      ->check(CLI::IsMember({"both", "human", "exo"}))
+      ->capture_default_str();
+  app.add_option("--support-omega", v.support_omega,
+                 "Natural frequency of the reference's residual base support (rad/s; 0 = none)")
+      ->check(finiteIn(0.0, 100.0))
+      ->capture_default_str();
+  auto* wrong = app.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");
+  wrong->add_option("--torque-scale", v.torque_scale, "Replay the torques times this factor")->check(finiteIn(0.0, 10.0))->capture_default_str();
+  wrong->add_option("--wrong-mass-link", v.wrong_mass_link, "Give the Newton-Euler model a wrong mass for this link");
+  wrong->add_option("--wrong-mass-factor", v.wrong_mass_factor, "Factor for --wrong-mass-link")->check(finiteIn(0.01, 100.0))->capture_default_str();
+  wrong->add_flag("--id-no-straps", v.id_no_straps, "Leave the strap forces out of the Newton-Euler torques");
+}
+}  // namespace
+
+int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostream& out, std::ostream& err) {
+  // An empty argument means nothing to hexo, and CLI11 (2.3) loops for ever on an empty argument
+  // followed by an unknown option in a subcommand with an option group (found by fuzz_options).
+  for (int i = 1; i < argc; ++i)
+    if (argv[i][0] == '\0') {
+      err << "argument " << i << " is empty; expected an option or a value\nRun with --help for more information.\n";
+      return 2;
+    }
+  CLI::App app{"hexo: dynamics of a person walking in a lower-limb exoskeleton"};
+  app.require_subcommand(1);
+  CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
+  addCommon(*id, cmd.id);
+  cmd.verify.samples = 250;
+  CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
+  addCommon(*ver, cmd.verify);
+  addVerify(*ver, cmd.verify_only);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e, out, err);
+    return 2;
+  }
+  cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : Command::Which::None);
+  if (cmd.which == Command::Which::Verify && !cmd.verify.grf.empty()) {
+    err << "--grf: the verifier makes its own ground reactions from the contact model; leave it out\n";
+    return 2;
+  }
+  return -1;
+}
+
+Prepared prepare(const CommonOptions& o) {
+  const std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
+  System sys = loadSystem(model_path);
+  if (o.strap_k >= 0 || o.strap_c >= 0) {
+    const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
+    sys = sys.withStraps(k, o.strap_c);
+  }
+  const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
+  if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
+    throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
+  Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset);
+  MeasuredReactions grf;
+  if (!o.grf.empty()) {
+    grf = readGrfMot(o.grf, gait.t);
+    gait.contact = contactsFromReactions(grf);
+  }
+  GaitOptions go;
+  go.exo_delay = o.exo_delay;
+  go.contact_height = o.contact_height;
+  go.input_cutoff = o.input_cutoff;
+  IdOptions id;
+  id.split = o.split == "linear" ? SplitMethod::Linear : SplitMethod::Ren;
+  id.load_share = o.load_share == "paper" ? LoadShare::Paper : LoadShare::None;
+  id.straps = !o.no_straps;
+  GaitKinematics kin = gaitKinematics(sys, gait, go);
+  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path, std::move(grf)};
+}
+
+void checkVerifyInput(const VerifyCli& v, const Prepared& p) {
+  if (!v.wrong_mass_link.empty() && p.sys.human.find(v.wrong_mass_link) < 0 && p.sys.exo.find(v.wrong_mass_link) < 0)
+    throw InputError("--wrong-mass-link: the model has no link named '" + v.wrong_mass_link + "'");
+}
+
+}  // namespace hexo::cli

@@ -1,0 +1,68 @@
+// The command line of hexo: its options, their parsing and the input checks that run before any
+// output is written. Apart from main() so that the option parsing can be fuzzed (fuzz/fuzz_options.cpp).
+#pragma once
+
+#include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/system.hpp>
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace hexo::cli {
+
+struct CommonOptions {
+  std::string model;
+  std::string gait;
+  int samples = 1000;
+  std::string out = "hexo_out";
+  bool force = false;
+  double exo_delay = 0.010;
+  double strap_k = -1, strap_c = -1;
+  std::string split = "ren";
+  std::string load_share = "none";
+  bool no_straps = false;
+  double contact_height = 0.010;
+  std::string grf;
+  std::vector<double> pelvis_to_hip;
+  double input_cutoff = 0;
+  std::string cycle = "all";
+};
+
+struct VerifyCli {
+  double rtol = 1e-8;
+  std::string replay = "both";
+  double torque_scale = 1.0;
+  std::string wrong_mass_link;
+  double wrong_mass_factor = 1.1;
+  bool id_no_straps = false;
+  double support_omega = 10.0;
+};
+
+/// One parsed command line.
+struct Command {
+  enum class Which { None, Id, Verify } which = Which::None;
+  CommonOptions id, verify;  // the options of each subcommand
+  VerifyCli verify_only;
+};
+
+/// Parses argv. Returns -1 when the command should run, otherwise the exit code (0 after --help,
+/// 2 for a bad command line, with CLI11's message naming the option and the value on `err`).
+int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostream& out, std::ostream& err);
+
+/// The model, gait and options of a command, read and checked (throws InputError); nothing is written.
+struct Prepared {
+  System sys;
+  Gait gait;
+  GaitKinematics kin;
+  IdOptions id;
+  std::string model_path;
+  MeasuredReactions grf;  // empty: the base load is split between the feet
+};
+Prepared prepare(const CommonOptions& o);
+
+/// Checks that only `hexo verify` needs, on the prepared input (throws InputError).
+void checkVerifyInput(const VerifyCli& v, const Prepared& p);
+
+}  // namespace hexo::cli
