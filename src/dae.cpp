@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace hexo {
@@ -462,6 +463,20 @@ struct IdaHandles {
   }
 };
 
+/// IDA's name of a return flag (IDAGetReturnFlagName returns a malloc'd string the caller frees).
+std::string flagName(int flag) {
+  char* name = IDAGetReturnFlagName(flag);
+  std::string out = name ? name : "unknown IDA flag";
+  std::free(name);
+  return out;
+}
+
+/// IDA's error messages go into the failure message, not to stderr.
+void idaErrorHandler(int /*error_code*/, const char* /*module*/, const char* function, char* msg, void* data) {
+  auto* last = static_cast<std::string*>(data);
+  *last = std::string(function ? function : "IDA") + ": " + (msg ? msg : "");
+}
+
 }  // namespace
 
 SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial, const std::vector<double>& t_out,
@@ -481,10 +496,11 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   Dae dae(model, opt.baumgarte);
   const int n = dae.size(), nb = dae.nbodies();
   IdaHandles h;
+  std::string ida_message;  // IDA's last error message
   auto fail = [&](const std::string& what, double t) {
     res.ok = false;
     res.failed_at = t;
-    res.message = what + (dae.error.empty() ? "" : ": " + dae.error);
+    res.message = what + (dae.error.empty() ? "" : ": " + dae.error) + (ida_message.empty() ? "" : " [" + ida_message + "]");
   };
   if (SUNContext_Create(nullptr, &h.ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   h.y = N_VNew_Serial(n, h.ctx), h.yp = N_VNew_Serial(n, h.ctx), h.id = N_VNew_Serial(n, h.ctx), h.atol = N_VNew_Serial(n, h.ctx);
@@ -504,6 +520,7 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   h.mem = IDACreate(h.ctx);
   int flag = IDAInit(h.mem, residualTrampoline, t_out[0], h.y, h.yp);
   flag = flag ? flag : IDASetUserData(h.mem, &dae);
+  flag = flag ? flag : IDASetErrHandlerFn(h.mem, idaErrorHandler, &ida_message);
   flag = flag ? flag : IDASVtolerances(h.mem, opt.rtol, h.atol);
   if (opt.sparse) {
     // the Jacobian is sparse (each body couples with few others): KLU on its structural pattern
@@ -519,7 +536,7 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   flag = flag ? flag : IDASetSuppressAlg(h.mem, SUNTRUE);
   flag = flag ? flag : IDASetMaxStep(h.mem, opt.max_step);
   flag = flag ? flag : IDASetMaxNumSteps(h.mem, opt.max_steps);
-  if (flag) throw std::runtime_error(std::string("IDA setup failed: ") + IDAGetReturnFlagName(flag));
+  if (flag) throw std::runtime_error("IDA setup failed: " + flagName(flag));
   // consistent multipliers and accelerations for the given positions and velocities: solved
   // directly (the index-1 system is linear in them), then handed to IDA
   const double ic_residual = dae.makeConsistent(t_out[0], y, yp);
@@ -542,7 +559,7 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
         if (flag < 0) {
           double tc = t;
           IDAGetCurrentTime(h.mem, &tc);
-          fail(std::string("IDA failed (") + IDAGetReturnFlagName(flag) + ")", tc);
+          fail("IDA failed (" + flagName(flag) + ")", tc);
           stop = true;
           break;
         }

@@ -136,6 +136,8 @@ contains "names the folder" err.txt "a_file/sub"
 "$hexo" verify --samples 60 --torque-scale 1.5 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
 contains "says when" err.txt "simulation failed at t = "
 contains "says why" err.txt "IDA failed"
+contains "with IDA's own words" err.txt "the corrector convergence failed"
+[ "$(grep -c . err.txt)" = 1 ]; check "in one message (IDA prints nothing itself)" 0 $?
 contains "summary marked partial" failed/summary.json '"partial": true'
 contains "summary gives the failure time" failed/summary.json '"failed_at_s": 0.0'
 # the rows before the failure have simulated angles, the rows after have empty fields
