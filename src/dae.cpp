@@ -444,6 +444,9 @@ int jacobianTrampoline(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N
   } catch (const std::exception& e) {
     dae->error = e.what();
     return -1;
+  } catch (...) {
+    dae->error = "unknown exception in the Jacobian";
+    return -1;
   }
 }
 

@@ -44,6 +44,12 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; print "time,pitch_deg,hi
 rows=$(($(wc -l < from_file/id.csv) - 1))
 [ "$rows" = 1000 ]; check "one output row per gait sample ($rows)" 0 $?
 
+# a recording shorter than one gait cycle: half of it holds at most one right heel strike
+head -n 501 gait.csv > half.csv
+"$hexo" id --gait half.csv --cycle right --out half 2> err.txt; check "recording shorter than one cycle" 2 $?
+contains "says no complete cycle" err.txt "no complete right gait cycle"
+[ ! -e half ]; check "no output folder for it" 0 $?
+
 sed '5s/^\([^,]*\),/0.0001,/' gait.csv > shuffled.csv
 "$hexo" id --gait shuffled.csv --out bad2 2> err.txt; check "time not increasing" 2 $?
 contains "names the row and the time column" err.txt "column 'time'"
