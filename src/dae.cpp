@@ -496,6 +496,17 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   if (!(cp.depth > 0 && cp.v_stiction > 0 && cp.v_friction > cp.v_stiction && cp.exponent >= 1))
     throw InputError("contact: ramp depth and stiction velocity must be > 0, friction velocity > stiction velocity, exponent >= 1");
   if (!(opt.rtol > 0 && opt.rtol < 1 && opt.atol > 0)) throw InputError("simulate: tolerances out of range");
+  // every drive has the time function it needs (an empty spline would be read out of bounds)
+  for (const DaeJoint& j : model.joints)
+    if ((j.drive == Drive::Motion && j.reference.empty()) || (j.drive == Drive::Torque && j.torque.empty()))
+      throw InputError("simulate: joint '" + j.name + "' is " + (j.drive == Drive::Motion ? "motion" : "torque") + "-driven but has no " +
+                       (j.drive == Drive::Motion ? "reference" : "torque") + " spline");
+  for (const DaeAngleDrive& d : model.angle_drives)
+    if ((d.drive == Drive::Motion && d.reference.empty()) || (d.drive == Drive::Torque && d.moment.empty()))
+      throw InputError("simulate: the angle drive of body " + std::to_string(d.body) + " has no spline for its drive");
+  for (const DaeSupport& sp : model.supports)
+    if ((sp.drive == Drive::Motion && (sp.x_ref.empty() || sp.y_ref.empty())) || (sp.drive == Drive::Torque && (sp.fx.empty() || sp.fy.empty())))
+      throw InputError("simulate: the support of body " + std::to_string(sp.body) + " has no spline for its drive");
   Dae dae(model, opt.baumgarte);
   const int n = dae.size(), nb = dae.nbodies();
   IdaHandles h;

@@ -221,3 +221,14 @@ TEST_CASE("contact parameters that are not numbers are rejected before the run",
   M.contact.v_friction = 0.5 * M.contact.v_stiction;
   CHECK_THROWS_WITH(simulate(M, {s}, times(0.1, 2)), Catch::Contains("friction velocity"));
 }
+
+TEST_CASE("a drive without its time function is rejected before the run", "[dae][errors]") {
+  DaeModel M = block(10.0);
+  DaeAngleDrive d;
+  d.body = 0;
+  d.drive = Drive::Torque;  // no moment spline
+  M.angle_drives.push_back(d);
+  BodyState s;
+  s.c = {0, 0.5};
+  CHECK_THROWS_WITH(simulate(M, {s}, times(0.1, 2)), Catch::Contains("angle drive of body 0 has no spline"));
+}
