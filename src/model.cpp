@@ -51,6 +51,8 @@ Model::Model(std::vector<Body> bodies, std::string name, Vec2<double> gravity)
     b.idx_v = b.nv > 0 ? nv_ : -1;
     nv_ += b.nv;
     total_mass_ += I.mass;
+    dyn_.push_back({b.parent, b.idx_v, b.joint, b.axis, b.X_parent_joint.c, b.X_parent_joint.s, b.X_parent_joint.p.x(),
+                    b.X_parent_joint.p.y(), I.mass, I.com.x(), I.com.y(), I.I_origin()});
   }
 }
 

@@ -50,6 +50,16 @@ struct Body {
   int nv = 0;      // DOF of the joint (0, 1 or 3)
 };
 
+/// What the recursion reads of one body, packed (filled by Model's constructor from Body).
+struct BodyDynamics {
+  int parent = -1;
+  int idx_v = -1;
+  JointType joint = JointType::Revolute;
+  double axis = 1;
+  double c = 1, s = 0, px = 0, py = 0;      // X_parent_joint: rotation (c, s) and origin, parent frame
+  double m = 0, cx = 0, cy = 0, I_O = 0;    // mass, centre of mass and rotational inertia about the body-frame origin
+};
+
 class Model {
  public:
   Model() = default;
@@ -65,6 +75,7 @@ class Model {
   int nv() const { return nv_; }
   const Body& body(int i) const { return bodies_[static_cast<size_t>(i)]; }
   const std::vector<Body>& bodies() const { return bodies_; }
+  const BodyDynamics& dyn(int i) const { return dyn_[static_cast<size_t>(i)]; }
   const Vec2<double>& gravity() const { return gravity_; }
   double totalMass() const { return total_mass_; }
   /// Index of the body with this name, or -1.
@@ -77,6 +88,7 @@ class Model {
  private:
   std::string name_;
   std::vector<Body> bodies_;
+  std::vector<BodyDynamics> dyn_;
   Vec2<double> gravity_{0, -9.81};
   int nv_ = 0;
   double total_mass_ = 0;

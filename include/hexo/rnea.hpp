@@ -46,63 +46,59 @@ template <class S> struct Workspace {
   VecX<S> tau;                 // (nv) generalized forces; backwardPass()
 };
 
-namespace detail {
-template <class S> inline Transform2<S> jointTransform(const Body& b, const S& q) {
-  return b.X_parent_joint.template cast<S>() * Transform2<S>::fromAngle(S(b.axis) * q);
-}
-}  // namespace detail
-
-/// Poses, velocities and accelerations of every body (eqs. 1-2).
+/// Poses, velocities and accelerations of every body (eqs. 1-2). Written out in scalars: with
+/// IEEE arithmetic the compiler may not drop the products with the zeros of S_i = [s; 0; 0], so
+/// the 3-vector forms cost about half as much again (305 against 195 ns for the wearer's model).
 template <class S>
 void forwardKinematics(const Model& model, Workspace<S>& ws, const Eigen::Ref<const VecX<S>>& q,
                        const Eigen::Ref<const VecX<S>>& qd, const Eigen::Ref<const VecX<S>>& qdd) {
   HEXO_ASSERT(q.size() == model.nq() && qd.size() == model.nv() && qdd.size() == model.nv(), "state size");
+  using std::cos;
+  using std::sin;
   for (int i = 0; i < model.nb(); ++i) {
-    const Body& b = model.body(i);
+    const BodyDynamics& b = model.dyn(i);
     const auto k = static_cast<size_t>(i);
     const int j = b.idx_v;
-    if (b.parent < 0) {
-      switch (b.joint) {
-        case JointType::Planar: {
-          // X_W_0 = Trans(x, y) Rz(theta);  v_0 = [thd; R^T pd];  a_0 = [thdd; R^T (pdd - thd x pd)]
-          ws.X_parent[k] = Transform2<S>::fromAngle(q[j + 2], Vec2<S>(q[j], q[j + 1]));
-          const Vec2<S> pd(qd[j], qd[j + 1]);
-          const Vec2<S> pdd(qdd[j], qdd[j + 1]);
-          const Vec2<S> u = ws.X_parent[k].rotateInv(pd);
-          const Vec2<S> ud = ws.X_parent[k].rotateInv(pdd - wcross(qd[j + 2], pd));
-          ws.v[k] = Vec3<S>(qd[j + 2], u.x(), u.y());
-          ws.a[k] = Vec3<S>(qdd[j + 2], ud.x(), ud.y());
-          break;
-        }
-        case JointType::Revolute:
-          ws.X_parent[k] = detail::jointTransform(b, q[j]);
-          ws.v[k] = Vec3<S>(S(b.axis) * qd[j], S(0), S(0));
-          ws.a[k] = Vec3<S>(S(b.axis) * qdd[j], S(0), S(0));
-          break;
-        case JointType::Fixed:
-          ws.X_parent[k] = b.X_parent_joint.template cast<S>();
-          ws.v[k].setZero();
-          ws.a[k].setZero();
-          break;
-      }
-      ws.X_W[k] = ws.X_parent[k];
-      continue;
-    }
-    const auto p = static_cast<size_t>(b.parent);
-    if (b.joint == JointType::Revolute) {
-      const Vec3<S> Sqd(S(b.axis) * qd[j], S(0), S(0));
-      ws.X_parent[k] = detail::jointTransform(b, q[j]);
-      // (1) v_i = X_i v_parent + S qd
-      ws.v[k] = ws.X_parent[k].motionToChild(ws.v[p]) + Sqd;
-      // (2) a_i = X_i a_parent + S qdd + v_i x S qd
-      ws.a[k] = ws.X_parent[k].motionToChild(ws.a[p]) + Vec3<S>(S(b.axis) * qdd[j], S(0), S(0)) +
-                crossMotion(ws.v[k], Sqd);
+    Transform2<S>& X = ws.X_parent[k];
+    if (b.joint == JointType::Planar) {
+      // X_W_0 = Trans(x, y) Rz(theta);  v_0 = [thd; R^T pd];  a_0 = [thdd; R^T (pdd - thd x pd)]
+      X = Transform2<S>::fromAngle(q[j + 2], Vec2<S>(q[j], q[j + 1]));
+      const S w = qd[j + 2];
+      const Vec2<S> u = X.rotateInv(Vec2<S>(qd[j], qd[j + 1]));
+      const Vec2<S> ud = X.rotateInv(Vec2<S>(qdd[j] + w * qd[j + 1], qdd[j + 1] - w * qd[j]));
+      ws.v[k] = Vec3<S>(w, u.x(), u.y());
+      ws.a[k] = Vec3<S>(qdd[j + 2], ud.x(), ud.y());
     } else {
-      ws.X_parent[k] = b.X_parent_joint.template cast<S>();
-      ws.v[k] = ws.X_parent[k].motionToChild(ws.v[p]);
-      ws.a[k] = ws.X_parent[k].motionToChild(ws.a[p]);
+      S w(0), vx(0), vy(0), aw(0), ax(0), ay(0);  // the parent's motion (zero for a root fixed to the world)
+      if (b.parent >= 0) {
+        const Vec3<S>&vp = ws.v[static_cast<size_t>(b.parent)], &ap = ws.a[static_cast<size_t>(b.parent)];
+        w = vp[0], vx = vp[1], vy = vp[2], aw = ap[0], ax = ap[1], ay = ap[2];
+      }
+      if (b.joint == JointType::Revolute) {
+        // X_i = X_parent_joint Rz(axis q): rotation (c0 cq - s0 sq, s0 cq + c0 sq), origin at the joint
+        const S cq = cos(q[j]), sq = S(b.axis) * sin(q[j]);
+        X.c = S(b.c) * cq - S(b.s) * sq;
+        X.s = S(b.s) * cq + S(b.c) * sq;
+      } else {
+        X.c = S(b.c), X.s = S(b.s);
+      }
+      X.p = Vec2<S>(S(b.px), S(b.py));
+      // (1) v_i = X_i v_parent + S qd: the linear part moved to the joint, then rotated into body i
+      const S vx_j = vx - w * X.p.y(), vy_j = vy + w * X.p.x();
+      const S ux = X.c * vx_j + X.s * vy_j, uy = -X.s * vx_j + X.c * vy_j;
+      // (2) a_i = X_i a_parent + S qdd + v_i x S qd,  with v_i x S qd = [0; qd_s uy; -qd_s ux]
+      const S ax_j = ax - aw * X.p.y(), ay_j = ay + aw * X.p.x();
+      const S bx = X.c * ax_j + X.s * ay_j, by = -X.s * ax_j + X.c * ay_j;
+      if (b.joint == JointType::Revolute) {
+        const S qd_s = S(b.axis) * qd[j];
+        ws.v[k] = Vec3<S>(w + qd_s, ux, uy);
+        ws.a[k] = Vec3<S>(aw + S(b.axis) * qdd[j], bx + qd_s * uy, by - qd_s * ux);
+      } else {
+        ws.v[k] = Vec3<S>(w, ux, uy);
+        ws.a[k] = Vec3<S>(aw, bx, by);
+      }
     }
-    ws.X_W[k] = ws.X_W[p] * ws.X_parent[k];
+    ws.X_W[k] = b.parent >= 0 ? ws.X_W[static_cast<size_t>(b.parent)] * X : X;
   }
 }
 
@@ -127,28 +123,35 @@ void addWorldForce(Workspace<S>& ws, int i, const Vec2<S>& F_W, const Vec2<S>& p
 /// that the world would have to apply to the root: the part of the dynamics that the
 /// external forces leave unbalanced.
 template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>& ws) {
-  const Vec2<S> g = model.gravity().template cast<S>();
+  const S gx(model.gravity().x()), gy(model.gravity().y());
   for (int i = 0; i < model.nb(); ++i) {
+    const BodyDynamics& b = model.dyn(i);
     const auto k = static_cast<size_t>(i);
-    const Inertia2& I = model.body(i).inertia;
-    const Vec2<S> g_B = ws.X_W[k].rotateInv(g);
-    // (3) f_i = I (a_i - a_g) + v_i x* I v_i - f_ext
-    ws.f[k] = I.apply(Vec3<S>(ws.a[k] - Vec3<S>(S(0), g_B.x(), g_B.y()))) + crossForce(ws.v[k], I.apply(ws.v[k])) -
-              ws.f_ext[k];
+    const Transform2<S>& X_W = ws.X_W[k];
+    const Vec3<S>&v = ws.v[k], &a = ws.a[k];
+    const S m(b.m), cx(b.cx), cy(b.cy), I_O(b.I_O);
+    // (3) f_i = I (a_i - a_g) + v_i x* I v_i - f_ext, with a_g = [0; R_Wi^T g] and, about the body
+    //     origin, I m = [I_O w + m c x u; m (u + w x c)] (v x* I v needs only the force part h)
+    const S e1 = a[1] - (X_W.c * gx + X_W.s * gy), e2 = a[2] - (-X_W.s * gx + X_W.c * gy);
+    const S h1 = m * (v[1] - v[0] * cy), h2 = m * (v[2] + v[0] * cx);
+    const Vec3<S>& fe = ws.f_ext[k];
+    ws.f[k] = Vec3<S>(I_O * a[0] + m * (cx * e2 - cy * e1) + (v[1] * h2 - v[2] * h1) - fe[0],
+                      m * (e1 - a[0] * cy) - v[0] * h2 - fe[1], m * (e2 + a[0] * cx) + v[0] * h1 - fe[2]);
   }
   for (int i = model.nb() - 1; i >= 0; --i) {
-    const Body& b = model.body(i);
+    const BodyDynamics& b = model.dyn(i);
     const auto k = static_cast<size_t>(i);
+    const Vec3<S>& f = ws.f[k];
     if (b.joint == JointType::Revolute) {
       // (4) tau_i = S^T f_i
-      ws.tau[b.idx_v] = S(b.axis) * ws.f[k][0];
+      ws.tau[b.idx_v] = S(b.axis) * f[0];
     } else if (b.joint == JointType::Planar) {
-      const Vec2<S> F_W = ws.X_W[k].rotate(Vec2<S>(ws.f[k][1], ws.f[k][2]));
+      const Vec2<S> F_W = ws.X_W[k].rotate(Vec2<S>(f[1], f[2]));
       ws.tau[b.idx_v] = F_W.x();
       ws.tau[b.idx_v + 1] = F_W.y();
-      ws.tau[b.idx_v + 2] = ws.f[k][0];
+      ws.tau[b.idx_v + 2] = f[0];
     }
-    if (b.parent >= 0) ws.f[static_cast<size_t>(b.parent)] += ws.X_parent[k].forceToParent(ws.f[k]);
+    if (b.parent >= 0) ws.f[static_cast<size_t>(b.parent)] += ws.X_parent[k].forceToParent(f);
   }
   return ws.tau;
 }
