@@ -317,9 +317,11 @@ void smoothBasePath(const Gait& gait, const RawBasePath& raw, const GaitOptions&
     const Fourier6 fx = Fourier6::fit(xs), fy = Fourier6::fit(ys);
     for (int k = 0; k < n; ++k) {
       const double tk = gait.t[static_cast<size_t>(k)] - gait.t[0], phi = tk / T;
-      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, out.speed * tk + fx.value(phi), out.speed + fx.d1(phi) / T,
-                fx.d2(phi) / (T * T));
-      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, fy.value(phi), fy.d1(phi) / T, fy.d2(phi) / (T * T));
+      double y, yd, ydd;
+      fx.eval3(phi, y, yd, ydd);
+      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, out.speed * tk + y, out.speed + yd / T, ydd / (T * T));
+      fy.eval3(phi, y, yd, ydd);
+      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, y, yd / T, ydd / (T * T));
     }
     return;
   }

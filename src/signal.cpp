@@ -191,38 +191,56 @@ std::vector<double> lowpassFiltFilt(const std::vector<double>& x, double fs, dou
   return std::vector<double>(s.begin() + p, s.begin() + p + n);
 }
 
+namespace {
+/// cos(2 pi k phi), sin(2 pi k phi) for k = 1..6 from one sine and cosine, by the angle-addition
+/// recurrence c_{k+1} = c_k c_1 - s_k s_1, s_{k+1} = s_k c_1 + c_k s_1 (a few ulp of error by k = 6;
+/// 6 sin/cos pairs per call had made the Fourier series the costliest part of a gait's kinematics).
+void harmonics(double phi, std::array<double, 6>& c, std::array<double, 6>& s) {
+  const double th = kTwoPi * (phi - std::floor(phi));
+  c[0] = std::cos(th), s[0] = std::sin(th);
+  for (size_t k = 1; k < 6; ++k) c[k] = c[k - 1] * c[0] - s[k - 1] * s[0], s[k] = s[k - 1] * c[0] + c[k - 1] * s[0];
+}
+}  // namespace
+
+void Fourier6::eval3(double phi, double& y, double& yd, double& ydd) const {
+  std::array<double, 6> c, s;
+  harmonics(phi, c, s);
+  y = a0, yd = 0, ydd = 0;
+  for (size_t k = 0; k < 6; ++k) {
+    const double w = kTwoPi * static_cast<double>(k + 1);
+    y += a[k] * c[k] + b[k] * s[k];
+    yd += w * (-a[k] * s[k] + b[k] * c[k]);
+    ydd -= w * w * (a[k] * c[k] + b[k] * s[k]);
+  }
+}
 double Fourier6::value(double phi) const {
-  double y = a0;
-  for (int k = 1; k <= 6; ++k) y += a[k - 1] * std::cos(kTwoPi * k * phi) + b[k - 1] * std::sin(kTwoPi * k * phi);
+  double y, yd, ydd;
+  eval3(phi, y, yd, ydd);
   return y;
 }
 double Fourier6::d1(double phi) const {
-  double y = 0;
-  for (int k = 1; k <= 6; ++k) {
-    const double w = kTwoPi * k;
-    y += w * (-a[k - 1] * std::sin(w * phi) + b[k - 1] * std::cos(w * phi));
-  }
-  return y;
+  double y, yd, ydd;
+  eval3(phi, y, yd, ydd);
+  return yd;
 }
 double Fourier6::d2(double phi) const {
-  double y = 0;
-  for (int k = 1; k <= 6; ++k) {
-    const double w = kTwoPi * k;
-    y -= w * w * (a[k - 1] * std::cos(w * phi) + b[k - 1] * std::sin(w * phi));
-  }
-  return y;
+  double y, yd, ydd;
+  eval3(phi, y, yd, ydd);
+  return ydd;
 }
 Fourier6 Fourier6::fit(const std::vector<double>& y) {
   const size_t n = y.size();
   if (n < 13) throw InputError("Fourier fit: needs at least 13 samples per period, got " + std::to_string(n));
   Fourier6 f;
-  for (size_t i = 0; i < n; ++i) f.a0 += y[i] / static_cast<double>(n);
-  for (int k = 1; k <= 6; ++k)
-    for (size_t i = 0; i < n; ++i) {
-      const double ph = kTwoPi * k * static_cast<double>(i) / static_cast<double>(n);
-      f.a[k - 1] += 2 * y[i] * std::cos(ph) / static_cast<double>(n);
-      f.b[k - 1] += 2 * y[i] * std::sin(ph) / static_cast<double>(n);
+  std::array<double, 6> c, s;
+  for (size_t i = 0; i < n; ++i) {
+    f.a0 += y[i] / static_cast<double>(n);
+    harmonics(static_cast<double>(i) / static_cast<double>(n), c, s);
+    for (size_t k = 0; k < 6; ++k) {
+      f.a[k] += 2 * y[i] * c[k] / static_cast<double>(n);
+      f.b[k] += 2 * y[i] * s[k] / static_cast<double>(n);
     }
+  }
   return f;
 }
 

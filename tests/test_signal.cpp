@@ -88,3 +88,35 @@ TEST_CASE("default gait: samples follow the published Fourier table, left = righ
   for (double a : {-1.1741, 21.3337, 2.5064, 1.7486, 0.6158, -0.2966}) knee0 += a;
   CHECK(g.angles(0, 2) == Approx(knee0 * d).epsilon(1e-12));
 }
+
+TEST_CASE("Fourier series: the harmonic recurrence matches direct sines and cosines; fit recovers the coefficients", "[signal][fourier]") {
+  const Fourier6& k = DefaultGaitSeries::knee();
+  double worst0 = 0, worst1 = 0, worst2 = 0;
+  for (int i = 0; i <= 997; ++i) {
+    const double phi = -1.3 + 3.7 * i / 997.0;  // outside [0, 1) too
+    double y = k.a0, yd = 0, ydd = 0;
+    for (int h = 1; h <= 6; ++h) {
+      const double w = 2 * std::numbers::pi * h, c = std::cos(w * phi), s = std::sin(w * phi);
+      const double ah = k.a[static_cast<size_t>(h - 1)], bh = k.b[static_cast<size_t>(h - 1)];
+      y += ah * c + bh * s, yd += w * (bh * c - ah * s), ydd -= w * w * (ah * c + bh * s);
+    }
+    double e0, e1, e2;
+    k.eval3(phi, e0, e1, e2);
+    worst0 = std::max(worst0, std::abs(e0 - y)), worst1 = std::max(worst1, std::abs(e1 - yd)), worst2 = std::max(worst2, std::abs(e2 - ydd));
+    CHECK(k.value(phi) == e0);
+    CHECK(k.d1(phi) == e1);
+    CHECK(k.d2(phi) == e2);
+  }
+  // degrees, degrees per cycle and per cycle^2: the series reach about 60, 600 and 6000
+  CHECK(worst0 < 1e-11);
+  CHECK(worst1 < 1e-9);
+  CHECK(worst2 < 1e-7);
+  std::vector<double> samples(40);
+  for (size_t i = 0; i < samples.size(); ++i) samples[i] = k.value(static_cast<double>(i) / 40.0);
+  const Fourier6 f = Fourier6::fit(samples);
+  CHECK(f.a0 == Approx(k.a0).margin(1e-12));
+  for (size_t h = 0; h < 6; ++h) {
+    CHECK(f.a[h] == Approx(k.a[h]).margin(1e-11));
+    CHECK(f.b[h] == Approx(k.b[h]).margin(1e-11));
+  }
+}

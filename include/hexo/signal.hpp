@@ -52,6 +52,8 @@ std::vector<double> lowpassFiltFilt(const std::vector<double>& x, double fs, dou
 struct Fourier6 {
   double a0 = 0;
   std::array<double, 6> a{}, b{};
+  /// Value and first two derivatives with respect to the phase phi (one period = 1).
+  void eval3(double phi, double& y, double& yd, double& ydd) const;
   double value(double phi) const;
   double d1(double phi) const;
   double d2(double phi) const;
