@@ -123,7 +123,7 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
   }
   for (int side = 0; side < 2; ++side)
     if (grf[side].loaded)
-      addWorldForce<double>(ws, seg.foot(side), grf[side].F, Vec2<double>(grf[side].cop_x, 0.0), grf[side].free_moment);
+      addWorldForceAfterPass<double>(m, ws, seg.foot(side), grf[side].F, Vec2<double>(grf[side].cop_x, 0.0), grf[side].free_moment);
 }
 
 void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
@@ -145,15 +145,14 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
     out.grf_h = *measured_h;
     for (int side = 0; side < 2; ++side)
       if (out.grf_h[side].loaded)
-        addWorldForce<double>(wh_, sys_.human_seg.foot(side), out.grf_h[side].F, Vec2<double>(out.grf_h[side].cop_x, 0.0),
+        addWorldForceAfterPass<double>(sys_.human, wh_, sys_.human_seg.foot(side), out.grf_h[side].F, Vec2<double>(out.grf_h[side].cop_x, 0.0),
                               out.grf_h[side].free_moment);
   } else {
     distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h);
   }
   distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e);
-  // pass 2: joint torques with the ground reactions
-  backwardPass(sys_.human, wh_);
-  backwardPass(sys_.exo, we_);
+  // the ground reactions entered the torques above, each by a walk from its foot to the root
+  // (addWorldForceAfterPass: the recursion is linear in the external forces)
   for (int j = 0; j < 6; ++j) {
     out.tau_h[static_cast<size_t>(j)] = wh_.tau[kHipR + j];
     out.tau_e[static_cast<size_t>(j)] = we_.tau[kHipR + j];

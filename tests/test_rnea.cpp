@@ -146,6 +146,22 @@ TEST_CASE("external force: a point force on a leaf shows up as J^T F", "[rnea][e
   addWorldForce<double>(ws, foot, F, pointPosition(ws, foot, p_B));
   const VecX<double> tau1 = backwardPass(model, ws);
   CHECK(((tau0 - tau1) - J.transpose() * F).cwiseAbs().maxCoeff() < 1e-6);
+  const std::vector<Vec3<double>> f1 = ws.f;
+
+  // the same force added after the pass (one walk to the root) gives the same torques and joint
+  // forces as the pass that had it from the start
+  forwardKinematics<double>(model, ws, q, qd, qdd);
+  clearExternalForces(ws);
+  backwardPass(model, ws);
+  addWorldForceAfterPass<double>(model, ws, foot, F, pointPosition(ws, foot, p_B));
+  CHECK((ws.tau - tau1).cwiseAbs().maxCoeff() < 1e-10);
+  for (size_t k = 0; k < f1.size(); ++k) CHECK((ws.f[k] - f1[k]).cwiseAbs().maxCoeff() < 1e-10);
+  // and with a free moment on a body in the middle of the tree, against a full pass
+  const int mid = model.nb() / 2;
+  addWorldForceAfterPass<double>(model, ws, mid, Vec2<double>(-12.0, 40.0), Vec2<double>(0.3, 0.9), 7.5);
+  const VecX<double> tau2 = ws.tau;
+  const VecX<double> tau2_full = backwardPass(model, ws);  // f_ext now holds both forces
+  CHECK((tau2 - tau2_full).cwiseAbs().maxCoeff() < 1e-10);
 }
 
 TEST_CASE("autodiff d(tau)/dq matches central finite differences", "[rnea][autodiff]") {

@@ -156,6 +156,36 @@ template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>&
   return ws.tau;
 }
 
+/// After backwardPass(): adds a further world force F_W at p_W on body `i` (and a free moment Mz) to
+/// f_ext, and its effect to the joint forces f and to tau, by one walk from the body to the root.
+/// The recursion is linear in the external forces, so the result is the backwardPass() that would
+/// have included the force from the start (to round-off), at a fraction of its cost.
+template <class S>
+void addWorldForceAfterPass(const Model& model, Workspace<S>& ws, int i, const Vec2<S>& F_W, const Vec2<S>& p_W,
+                            const S& Mz = S(0)) {
+  const Transform2<S>& X = ws.X_W[static_cast<size_t>(i)];
+  const Vec2<S> f_B = X.rotateInv(F_W);
+  const Vec3<S> df_ext(cross2(Vec2<S>(p_W - X.p), F_W) + Mz, f_B.x(), f_B.y());
+  ws.f_ext[static_cast<size_t>(i)] += df_ext;
+  Vec3<S> df = -df_ext;  // (3): f_i gains -f_ext; each parent gains X^T of its child's change
+  for (int k = i;;) {
+    const BodyDynamics& b = model.dyn(k);
+    const auto kk = static_cast<size_t>(k);
+    ws.f[kk] += df;
+    if (b.joint == JointType::Revolute) {
+      ws.tau[b.idx_v] += S(b.axis) * df[0];
+    } else if (b.joint == JointType::Planar) {
+      const Vec2<S> dF_W = ws.X_W[kk].rotate(Vec2<S>(df[1], df[2]));
+      ws.tau[b.idx_v] += dF_W.x();
+      ws.tau[b.idx_v + 1] += dF_W.y();
+      ws.tau[b.idx_v + 2] += df[0];
+    }
+    if (b.parent < 0) break;
+    df = ws.X_parent[kk].forceToParent(df);
+    k = b.parent;
+  }
+}
+
 /// tau = RNEA(q, qd, qdd) with no external force other than gravity.
 template <class S>
 const VecX<S>& rnea(const Model& model, Workspace<S>& ws, const Eigen::Ref<const VecX<S>>& q,
