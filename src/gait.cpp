@@ -373,7 +373,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     const double te = gait.periodic ? t - opt.exo_delay : std::max(gait.t.front(), t - opt.exo_delay);
     for (int c = 0; c < kNumAngles; ++c) {
       double y, yd, ydd;
-      splines[static_cast<size_t>(c)].eval3(t, y, yd, ydd);
+      splines[static_cast<size_t>(c)].eval3AtKnot(static_cast<size_t>(k), y, yd, ydd);  // t is knot k
       fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kPitch + c, y, yd, ydd);
       // the exo's upper body is belted to the wearer's: same pitch, no delay
       if (c > 0) splines[static_cast<size_t>(c)].eval3(te, y, yd, ydd);

@@ -120,6 +120,18 @@ CubicSpline sampledSpline(std::vector<double> t, std::vector<double> y, double p
   return CubicSpline(std::move(t), std::move(y), CubicSpline::End::NotAKnot, what);
 }
 
+void CubicSpline::eval3AtKnot(size_t i, double& y, double& yd, double& ydd) const {
+  HEXO_ASSERT(i < x_.size(), "knot index");
+  y = y_[i], ydd = M_[i];
+  if (i + 1 < x_.size()) {
+    const double h = x_[i + 1] - x_[i];
+    yd = (y_[i + 1] - y_[i]) / h - h * (2 * M_[i] + M_[i + 1]) / 6;
+  } else {
+    const double h = x_[i] - x_[i - 1];
+    yd = (y_[i] - y_[i - 1]) / h + h * (M_[i - 1] + 2 * M_[i]) / 6;
+  }
+}
+
 size_t CubicSpline::interval(double& x) const {
   if (end_ == End::Periodic) {
     const double P = x_.back() - x_.front();

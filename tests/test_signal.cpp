@@ -48,6 +48,22 @@ TEST_CASE("not-a-knot spline reproduces a cubic exactly; natural spline has zero
   CHECK(nat.d2(2.0) == Approx(0).margin(1e-12));
 }
 
+TEST_CASE("spline values and derivatives at the knots, without the search, equal the general evaluation", "[signal][spline]") {
+  std::vector<double> x, y;
+  for (int i = 0; i < 30; ++i) x.push_back(0.1 * i + 0.01 * std::sin(i)), y.push_back(std::cos(3 * x.back()));
+  for (CubicSpline::End e : {CubicSpline::End::Natural, CubicSpline::End::NotAKnot}) {
+    const CubicSpline s(x, y, e, "test");
+    for (size_t i = 0; i < s.knots(); ++i) {
+      double a0, a1, a2, b0, b1, b2;
+      s.eval3AtKnot(i, a0, a1, a2);
+      s.eval3(x[i], b0, b1, b2);
+      CHECK(a0 == Approx(b0).margin(1e-13));
+      CHECK(a1 == Approx(b1).margin(1e-11));
+      CHECK(a2 == Approx(b2).margin(1e-10));
+    }
+  }
+}
+
 TEST_CASE("bad spline input is rejected", "[signal][errors]") {
   CHECK_THROWS_WITH(CubicSpline({0, 1, 2}, {0, 1, 2}), Catch::Contains("at least 4"));
   CHECK_THROWS_WITH(CubicSpline({0, 1, 1, 2}, {0, 1, 2, 3}), Catch::Contains("strictly increasing"));

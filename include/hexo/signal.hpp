@@ -28,6 +28,10 @@ class CubicSpline {
   double d2(double x) const { return eval(x, 2); }
   /// Value and derivatives at once.
   void eval3(double x, double& y, double& yd, double& ydd) const;
+  /// The same at knot i (no search):  y = y_i, y' = (y_{i+1} - y_i)/h_i - h_i (2 M_i + M_{i+1})/6, y'' = M_i
+  /// (the last knot uses the interval on its left).
+  void eval3AtKnot(size_t i, double& y, double& yd, double& ydd) const;
+  size_t knots() const { return x_.size(); }
   double xmin() const { return x_.front(); }
   double xmax() const { return x_.back(); }
   bool empty() const { return x_.empty(); }
