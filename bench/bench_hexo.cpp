@@ -88,6 +88,47 @@ void BM_IdCycle(benchmark::State& st) {
 }
 BENCHMARK(BM_IdCycle)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->Complexity();
 
+// How the cost grows with the number of straps: the shipped four, none, and the four repeated
+// (8 and 16; a repeated strap is a stiffer one, which does not change the work per strap).
+void BM_IdCycleStraps(benchmark::State& st) {
+  System sys = shipped();
+  const std::vector<Strap> four = sys.straps;
+  sys.straps.clear();
+  for (int k = 0; k < st.range(0); ++k) sys.straps.push_back(four[static_cast<size_t>(k) % four.size()]);
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  for (auto _ : st) {
+    const IdResult r = inverseDynamics(sys, kin);
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+}
+BENCHMARK(BM_IdCycleStraps)->Arg(0)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
+
+// How the cost grows with the number of cycles in a recording: the default cycle repeated N
+// times as a plain (non-periodic) recording of 1000 samples per cycle, contacts from the events.
+void BM_IdRecordingCycles(benchmark::State& st) {
+  const System& sys = shipped();
+  const Gait one = defaultGait(1000);
+  const int cycles = static_cast<int>(st.range(0)), n = 1000 * cycles;
+  Gait g;
+  g.name = "repeated default cycle";
+  g.t.resize(static_cast<size_t>(n));
+  g.angles.resize(n, kNumAngles);
+  g.contact.resize(static_cast<size_t>(n));
+  const GaitKinematics kin1 = gaitKinematics(sys, one);
+  for (int k = 0; k < n; ++k) {
+    g.t[static_cast<size_t>(k)] = one.period * k / 1000.0;
+    g.angles.row(k) = one.angles.row(k % 1000);
+    g.contact[static_cast<size_t>(k)] = kin1.support[static_cast<size_t>(k % 1000)].contact;
+  }
+  for (auto _ : st) {
+    const GaitKinematics kin = gaitKinematics(sys, g);
+    const IdResult r = inverseDynamics(sys, kin);
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+  st.SetComplexityN(n);
+}
+BENCHMARK(BM_IdRecordingCycles)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+
 // One whole verification (reference, Newton-Euler, replay of the exo) of one cycle.
 void BM_VerifyExo(benchmark::State& st) {
   const System& sys = shipped();

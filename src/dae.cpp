@@ -339,6 +339,11 @@ class Dae {
   }
 
   std::string error;  // a message caught inside the residual
+  // KLU refactors with the pivot order of its first factorization; after a convergence failure
+  // the Jacobian callback asks it for a fresh, pivoted factorization (see jacobianTrampoline)
+  void* ida_mem = nullptr;
+  SUNLinearSolver klu = nullptr;
+  long conv_fails_seen = 0;
 
  private:
   const DaeModel& m_;
@@ -435,6 +440,21 @@ int jacobianTrampoline(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N
                        N_Vector, N_Vector) {
   Dae* dae = static_cast<Dae*>(user);
   try {
+    // SUNDIALS' KLU keeps the pivot order of its first factorization and refactors with it; it
+    // re-pivots only when the condition estimate exceeds 1/eps^(2/3). As contacts engage and
+    // release the matrix changes enough for stale pivots to lose accuracy without a bad condition
+    // number, and Newton then fails down to the minimum step (measured: the default replay at
+    // 0.09 s, which the dense LU integrates). After each nonlinear convergence failure IDA comes
+    // here for a new Jacobian; the solver is then re-initialised, so that it analyses and factors
+    // afresh, with pivoting.
+    if (dae->klu && dae->ida_mem) {
+      long fails = 0;
+      IDAGetNumNonlinSolvConvFails(dae->ida_mem, &fails);
+      if (fails != dae->conv_fails_seen) {
+        dae->conv_fails_seen = fails;
+        SUNLinSolInitialize(dae->klu);
+      }
+    }
     if (SUNMatGetID(J) == SUNMATRIX_SPARSE)
       dae->jacobian(t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r), nullptr, 0, J);
     else
@@ -540,6 +560,8 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
     // the Jacobian is sparse (each body couples with few others): KLU on its structural pattern
     h.A = SUNSparseMatrix(n, n, dae.nonZeros(), CSC_MAT, h.ctx);
     h.LS = SUNLinSol_KLU(h.y, h.A, h.ctx);
+    dae.klu = h.LS;
+    dae.ida_mem = h.mem;
   } else {
     h.A = SUNDenseMatrix(n, n, h.ctx);
     h.LS = SUNLinSol_Dense(h.y, h.A, h.ctx);

@@ -80,3 +80,15 @@ TEST_CASE("results are identical run to run", "[verify][determinism]") {
     CHECK(x.samples[k].tau_e == y.samples[k].tau_e);
   }
 }
+
+TEST_CASE("the full replay (wearer and exo torque-driven) integrates to the end of the cycle", "[verify][solver]") {
+  // Regression: with SUNDIALS' KLU refactoring on stale pivots, Newton failed down to the minimum
+  // step at about 0.09 s of this replay (IDA_CONV_FAIL) at every tolerance from 1e-7 to 1e-9; the
+  // dense LU integrated it. (The replay's angles leave the paper's bands: docs/verifier.md.)
+  static const GaitKinematics kin = gaitKinematics(shipped(), defaultGait(250));
+  const VerifyResult r = verify(shipped(), kin, VerifyOptions{});
+  REQUIRE(r.reference.ok);
+  INFO("replay: " << r.replay.message);
+  CHECK(r.replay.ok);
+  CHECK(r.sim_q_h.rows() == static_cast<Eigen::Index>(r.t.size()));
+}
