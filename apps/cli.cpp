@@ -87,6 +87,9 @@ void addVerify(CLI::App& app, VerifyCli& v) {
                  "Natural frequency of the reference's residual base support (rad/s; 0 = none)")
       ->check(finiteIn(0.0, 100.0))
       ->capture_default_str();
+  app.add_option("--max-steps", v.max_steps, "IDA's most internal steps between two output samples (the run stops, exit code 3, when exceeded)")
+      ->check(CLI::Range(1L, 100000000L))
+      ->capture_default_str();
   auto* wrong = app.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");
   wrong->add_option("--torque-scale", v.torque_scale, "Replay the torques times this factor")->check(finiteIn(0.0, 10.0))->capture_default_str();
   wrong->add_option("--wrong-mass-link", v.wrong_mass_link, "Give the Newton-Euler model a wrong mass for this link");

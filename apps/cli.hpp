@@ -38,6 +38,7 @@ struct VerifyCli {
   double wrong_mass_factor = 1.1;
   bool id_no_straps = false;
   double support_omega = 10.0;
+  long max_steps = 200000;
 };
 
 /// One parsed command line.

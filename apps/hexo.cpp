@@ -154,6 +154,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   prepareOutputDir(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
+  vo.sim.max_steps = v.max_steps;
   vo.torque_scale = v.torque_scale;
   vo.id_straps = !(v.id_no_straps || o.no_straps);
   vo.id_mass_link = v.wrong_mass_link;
@@ -192,6 +193,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   };
   json params = parameters(o, p);
   params["rtol"] = v.rtol;
+  params["max_steps"] = v.max_steps;
   params["replay_torque_driven"] = v.replay;
   params["support_omega_rad_per_s"] = v.support_omega;
   params["torque_scale"] = v.torque_scale;

@@ -122,6 +122,7 @@ need a recorded --gait|id --grf a_file
 --rtol: value 1 is out of range|verify --rtol 1
 --rtol: value nan is out of range|verify --rtol nan
 --replay: nobody not in {both,human,exo}|verify --replay nobody
+--max-steps: Value 0 not in range 1 to 100000000|verify --max-steps 0
 --support-omega: value -1 is out of range|verify --support-omega -1
 --torque-scale: value nan is out of range|verify --torque-scale nan
 --wrong-mass-factor: value -1 is out of range; expected a finite number in [0.01, 100]|verify --wrong-mass-factor -1
@@ -138,15 +139,14 @@ contains "says which argument is empty" err.txt "argument 2 is empty"
 contains "names the folder" err.txt "a_file/sub"
 
 # a simulation that fails: exit code 3, the time and the reason, results up to then kept and marked
-# partial (torques x1.5 drive the replay into an IDA convergence failure at about 0.05 s)
-"$hexo" verify --samples 60 --torque-scale 1.5 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
-contains "says when" err.txt "simulation failed at t = "
-contains "says why" err.txt "IDA failed"
-contains "with IDA's own words" err.txt "the corrector convergence failed"
+# partial (at most 100 IDA steps between two output samples: the replay runs out of them at about 0.2 s)
+"$hexo" verify --samples 60 --max-steps 100 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
+contains "says when" err.txt "simulation failed at t = 0.2"
+contains "says why" err.txt "IDA failed (IDA_TOO_MUCH_WORK)"
+contains "with IDA's own words" err.txt "mxstep steps taken before reaching tout"
 [ "$(grep -c . err.txt)" = 1 ]; check "in one message (IDA prints nothing itself)" 0 $?
 contains "summary marked partial" failed/summary.json '"partial": true'
-contains "summary gives the failure time" failed/summary.json '"failed_at_s": 0.0'
-# the rows before the failure have simulated angles, the rows after have empty fields
+contains "summary gives the failure time" failed/summary.json '"failed_at_s": 0.2'
 awk -F, 'NR > 1 && $3 != "" { n++ } END { exit !(n >= 2 && n < 60) }' failed/verify.csv; check "verify.csv keeps the rows up to the failure" 0 $?
 awk -F, 'NR == 61 && $3 == "" { ok = 1 } END { exit !ok }' failed/verify.csv; check "and leaves the rest empty" 0 $?
 [ "$(ls -A failed | grep -c '\.tmp')" = 0 ]; check "no temporary files left after a failure" 0 $?
