@@ -72,6 +72,13 @@ void addCommon(CLI::App& app, CommonOptions& o) {
   app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
       ->check(finiteIn(0.0, 1000.0))
       ->capture_default_str();
+  app.add_option("--column", o.columns,
+                 "For a recorded --gait: which column holds an angle, ANGLE=COLUMN or ANGLE=-COLUMN to flip its sign "
+                 "(ANGLE: pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l; repeat per angle; the others keep the format's names)");
+  app.add_option("--angle-unit", o.angle_unit, "Unit of the --column angles: deg, rad, or auto (the file's inDegrees or a _deg/_rad suffix)")
+      ->check(CLI::IsMember({"auto", "deg", "rad"}))
+      ->capture_default_str();
+  app.add_option("--time-column", o.time_column, "For a recorded --gait: the name of its time column (s; default 'time')");
   app.add_option("--contact-height", o.contact_height,
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
@@ -142,7 +149,9 @@ Prepared prepare(const CommonOptions& o) {
   const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
   if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
     throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-  Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset);
+  const ColumnMap map = parseColumnMap(o.columns, o.angle_unit, o.time_column);
+  if (o.gait.empty() && !map.empty()) throw InputError("--column, --angle-unit and --time-column need a recorded --gait");
+  Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
   MeasuredReactions grf;
   if (!o.grf.empty()) {
     grf = readGrfMot(o.grf, gait.t);

@@ -28,6 +28,9 @@ struct CommonOptions {
   std::vector<double> pelvis_to_hip;
   double input_cutoff = 0;
   std::string cycle = "all";
+  std::vector<std::string> columns;  // --column ANGLE=[-]COLUMN
+  std::string angle_unit = "auto";
+  std::string time_column;
 };
 
 struct VerifyCli {

@@ -41,7 +41,10 @@ json parameters(const CommonOptions& o, const Prepared& p) {
           {"straps", straps},
           {"contact_height_m", o.contact_height},
           {"ground_reactions", o.grf.empty() ? json("split of the base load (Ren et al. 2008)") : json(o.grf)},
-          {"input_cutoff_Hz", o.input_cutoff}};
+          {"input_cutoff_Hz", o.input_cutoff},
+          {"column_map", o.columns},
+          {"angle_unit", o.angle_unit},
+          {"time_column", o.time_column.empty() ? std::string("time") : o.time_column}};
 }
 
 int runId(const CommonOptions& o) {

@@ -73,95 +73,157 @@ Gait defaultGait(int n) {
   return g;
 }
 
-Gait readGaitCsv(const std::string& path) { return gaitFromCsv(readCsv(path)); }
+bool ColumnMap::empty() const {
+  if (!time.empty() || unit != Unit::Auto) return false;
+  for (size_t c = 0; c < column.size(); ++c)
+    if (!column[c].empty() || sign[c] != 1) return false;
+  return true;
+}
 
-Gait gaitFromCsv(const CsvTable& t) {
-  const std::string& path = t.source;
-  Gait g;
-  g.name = path;
-  const int ct = t.column("time");
-  if (ct < 0) throw InputError(path + ": no 'time' column (seconds); header has " + std::to_string(t.header.size()) + " columns");
-  const int n = static_cast<int>(t.rows.size());
-  int cols[kNumAngles];
-  double scales[kNumAngles];
-  for (int c = 0; c < kNumAngles; ++c) {
-    const std::string base = kAngleNames[static_cast<size_t>(c)];
-    const int cd = t.column(base + "_deg"), cr = t.column(base + "_rad");
-    if (cd < 0 && cr < 0) throw InputError(path + ": missing column '" + base + "_deg' (or '" + base + "_rad')");
-    if (cd >= 0 && cr >= 0) throw InputError(path + ": both '" + base + "_deg' and '" + base + "_rad' given; keep one");
-    cols[c] = cd >= 0 ? cd : cr;
-    scales[c] = cd >= 0 ? kDeg : 1.0;
+ColumnMap parseColumnMap(const std::vector<std::string>& specs, const std::string& unit, const std::string& time_column) {
+  ColumnMap m;
+  m.time = time_column;
+  if (unit == "deg") m.unit = ColumnMap::Unit::Deg;
+  else if (unit == "rad") m.unit = ColumnMap::Unit::Rad;
+  else if (unit != "auto") throw InputError("--angle-unit '" + unit + "': expected deg, rad or auto");
+  for (const std::string& spec : specs) {
+    const size_t eq = spec.find('=');
+    std::string name = spec.substr(0, eq == std::string::npos ? 0 : eq), col = eq == std::string::npos ? "" : spec.substr(eq + 1);
+    double sign = 1;
+    if (!col.empty() && col[0] == '-') sign = -1, col.erase(0, 1);
+    size_t c = 0;
+    while (c < kAngleNames.size() && name != kAngleNames[c]) ++c;
+    if (eq == std::string::npos || col.empty() || c == kAngleNames.size())
+      throw InputError("--column '" + spec + "': expected ANGLE=COLUMN or ANGLE=-COLUMN with ANGLE one of pitch, hip_r, knee_r, "
+                       "ankle_r, hip_l, knee_l, ankle_l");
+    if (!m.column[c].empty()) throw InputError("--column '" + spec + "': angle '" + name + "' is mapped twice");
+    m.column[c] = col, m.sign[c] = sign;
   }
-  const int bx = t.column("base_x_m"), by = t.column("base_y_m");
-  if ((bx >= 0) != (by >= 0)) throw InputError(path + ": give both 'base_x_m' and 'base_y_m', or neither");
+  return m;
+}
+
+namespace {
+/// The column of angle c and its factor to radians with the sign: the mapped name if any, else
+/// the format's; `header_deg` is a .mot/.sto file's inDegrees (-1: CSV, units from the suffix).
+struct AngleColumn {
+  int col = -1;
+  double factor = 1;  // sign x (deg -> rad or 1)
+  bool deg = false;
+};
+AngleColumn mappedColumn(const CsvTable& t, const ColumnMap& m, int c, int header_deg, const std::string& format_name) {
+  const std::string& path = t.source;
+  const std::string& mapped = m.column[static_cast<size_t>(c)];
+  AngleColumn a;
+  const std::string name = mapped.empty() ? format_name : mapped;
+  if (header_deg < 0 && mapped.empty()) {  // CSV, hexo's names: NAME_deg or NAME_rad
+    const int cd = t.column(name + "_deg"), cr = t.column(name + "_rad");
+    if (cd < 0 && cr < 0) throw InputError(path + ": missing column '" + name + "_deg' (or '" + name + "_rad')");
+    if (cd >= 0 && cr >= 0) throw InputError(path + ": both '" + name + "_deg' and '" + name + "_rad' given; keep one");
+    a.col = cd >= 0 ? cd : cr;
+    a.deg = cd >= 0;
+  } else {
+    a.col = t.column(name);
+    if (a.col < 0)
+      throw InputError(path + ": missing column '" + name + "'" +
+                       (mapped.empty() ? std::string(" (OpenSim Gait10dof names expected)")
+                                       : " (mapped to " + std::string(kAngleNames[static_cast<size_t>(c)]) + " by --column)"));
+    auto ends = [&](const char* suffix) {
+      const std::string sfx(suffix);
+      return name.size() > sfx.size() && name.compare(name.size() - sfx.size(), sfx.size(), sfx) == 0;
+    };
+    if (!mapped.empty() && m.unit != ColumnMap::Unit::Auto) a.deg = m.unit == ColumnMap::Unit::Deg;
+    else if (header_deg >= 0) a.deg = header_deg == 1;
+    else if (ends("_deg")) a.deg = true;
+    else if (ends("_rad")) a.deg = false;
+    else throw InputError(path + ": column '" + name + "': unit unknown; give --angle-unit deg or rad (or name it with _deg or _rad)");
+  }
+  a.factor = m.sign[static_cast<size_t>(c)] * (a.deg ? kDeg : 1.0);
+  return a;
+}
+
+int timeColumn(const CsvTable& t, const ColumnMap& m) {
+  const std::string name = m.time.empty() ? "time" : m.time;
+  const int ct = t.column(name);
+  if (ct < 0)
+    throw InputError(t.source + ": no '" + name + "' column (seconds)" + (m.time.empty() ? "" : " (named by --time-column)") +
+                     "; header has " + std::to_string(t.header.size()) + " columns");
+  return ct;
+}
+
+/// Times and angles of a table, checked: time strictly increasing, angles within +-180 deg.
+void fillAngles(const CsvTable& t, int ct, const AngleColumn (&cols)[kNumAngles], const char* unit_hint, Gait& g) {
+  const std::string& path = t.source;
+  const int n = static_cast<int>(t.rows.size());
   if (n < 4) throw InputError(path + ": " + std::to_string(n) + " samples; a cubic spline needs at least 4");
   g.t.resize(static_cast<size_t>(n));
   g.angles.resize(n, kNumAngles);
-  for (int c = 0; c < kNumAngles; ++c) {
-    const int col = cols[c];
-    const double scale = scales[c];
-    const bool deg = scale != 1.0;
-    for (int k = 0; k < n; ++k) {
-      const double v = t.rows[static_cast<size_t>(k)][static_cast<size_t>(col)];
+  for (int k = 0; k < n; ++k) {
+    const auto& r = t.rows[static_cast<size_t>(k)];
+    g.t[static_cast<size_t>(k)] = r[static_cast<size_t>(ct)];
+    if (k > 0 && !(g.t[static_cast<size_t>(k)] > g.t[static_cast<size_t>(k - 1)]))
+      throw InputError(path + ": row " + std::to_string(k + 1) + ", column '" + t.header[static_cast<size_t>(ct)] + "': " +
+                       fmt(g.t[static_cast<size_t>(k)]) + " s does not follow " + fmt(g.t[static_cast<size_t>(k - 1)]) +
+                       " s; time must increase strictly");
+    for (int c = 0; c < kNumAngles; ++c) {
+      const AngleColumn& a = cols[c];
+      const double v = r[static_cast<size_t>(a.col)];
       // a joint angle beyond +-180 deg cannot be a sagittal joint angle: a unit mix-up
-      if (std::abs(v * scale) > std::numbers::pi)
-        throw InputError(path + ": row " + std::to_string(k + 1) + ", column '" + t.header[static_cast<size_t>(col)] + "': " +
-                         fmt(v) + (deg ? " deg" : " rad") + " is beyond 180 deg; is the unit right?");
-      g.angles(k, c) = v * scale;
+      if (std::abs(v * a.factor) > std::numbers::pi)
+        throw InputError(path + ": row " + std::to_string(k + 1) + ", column '" + t.header[static_cast<size_t>(a.col)] + "': " + fmt(v) +
+                         (a.deg ? " deg" : " rad") + " is beyond 180 deg; is " + unit_hint + " right?");
+      g.angles(k, c) = v * a.factor;
     }
   }
+}
+}  // namespace
+
+Gait readGaitCsv(const std::string& path, const ColumnMap& map) { return gaitFromCsv(readCsv(path), map); }
+
+Gait gaitFromCsv(const CsvTable& t, const ColumnMap& map) {
+  const std::string& path = t.source;
+  Gait g;
+  g.name = path;
+  const int ct = timeColumn(t, map);
+  AngleColumn cols[kNumAngles];
+  for (int c = 0; c < kNumAngles; ++c) cols[c] = mappedColumn(t, map, c, -1, kAngleNames[static_cast<size_t>(c)]);
+  const int bx = t.column("base_x_m"), by = t.column("base_y_m");
+  if ((bx >= 0) != (by >= 0)) throw InputError(path + ": give both 'base_x_m' and 'base_y_m', or neither");
+  fillAngles(t, ct, cols, "the unit", g);
   if (bx >= 0) {
+    const int n = static_cast<int>(t.rows.size());
     g.has_base = true;
     g.base.resize(n, 2);
     for (int k = 0; k < n; ++k)
       g.base.row(k) << t.rows[static_cast<size_t>(k)][static_cast<size_t>(bx)], t.rows[static_cast<size_t>(k)][static_cast<size_t>(by)];
   }
-  for (int k = 0; k < n; ++k) {
-    g.t[static_cast<size_t>(k)] = t.rows[static_cast<size_t>(k)][static_cast<size_t>(ct)];
-    if (k > 0 && !(g.t[static_cast<size_t>(k)] > g.t[static_cast<size_t>(k - 1)]))
-      throw InputError(path + ": row " + std::to_string(k + 1) + ", column 'time': " + fmt(g.t[static_cast<size_t>(k)]) +
-                       " s does not follow " + fmt(g.t[static_cast<size_t>(k - 1)]) + " s; time must increase strictly");
-  }
   return g;
 }
 
-Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip) { return gaitFromStorage(readStorage(path), pelvis_to_hip); }
+Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip, const ColumnMap& map) {
+  return gaitFromStorage(readStorage(path), pelvis_to_hip, map);
+}
 
-Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip) {
+Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip, const ColumnMap& map) {
   const std::string& path = t.source;
   const char* names[kNumAngles] = {"pelvis_tilt", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
                                    "hip_flexion_l", "knee_angle_l", "ankle_angle_l"};
-  int col[kNumAngles];
-  for (int c = 0; c < kNumAngles; ++c)
-    if ((col[c] = t.column(names[c])) < 0) throw InputError(path + ": missing column '" + names[c] + "' (OpenSim Gait10dof names expected)");
-  const int ct = t.column("time");
-  if (ct < 0) throw InputError(path + ": missing column 'time'");
-  const int n = static_cast<int>(t.rows.size());
-  if (n < 4) throw InputError(path + ": " + std::to_string(n) + " samples; a cubic spline needs at least 4");
-  const double scale = t.in_degrees ? kDeg : 1.0;
+  AngleColumn cols[kNumAngles];
+  for (int c = 0; c < kNumAngles; ++c) cols[c] = mappedColumn(t, map, c, t.in_degrees ? 1 : 0, names[c]);
+  const int ct = timeColumn(t, map);
   Gait g;
   g.name = path;
-  g.t.resize(static_cast<size_t>(n));
-  g.angles.resize(n, kNumAngles);
   int ctx = -1, cty = -1;
   if (pelvis_to_hip) {
     ctx = t.column("pelvis_tx"), cty = t.column("pelvis_ty");
     if (ctx < 0 || cty < 0) throw InputError(path + ": a measured base path needs columns 'pelvis_tx' and 'pelvis_ty'");
+  }
+  fillAngles(t, ct, cols, "inDegrees", g);
+  if (pelvis_to_hip) {
+    const int n = static_cast<int>(t.rows.size());
     g.has_base = true;
     g.base.resize(n, 2);
-  }
-  for (int k = 0; k < n; ++k) {
-    const auto& r = t.rows[static_cast<size_t>(k)];
-    g.t[static_cast<size_t>(k)] = r[static_cast<size_t>(ct)];
-    if (k > 0 && !(g.t[static_cast<size_t>(k)] > g.t[static_cast<size_t>(k - 1)]))
-      throw InputError(path + ": row " + std::to_string(k + 1) + ", column 'time': time must increase strictly");
-    for (int c = 0; c < kNumAngles; ++c) {
-      const double v = scale * r[static_cast<size_t>(col[c])];
-      if (std::abs(v) > std::numbers::pi)
-        throw InputError(path + ": row " + std::to_string(k + 1) + ", column '" + names[c] + "': beyond 180 deg; is inDegrees right?");
-      g.angles(k, c) = v;
-    }
-    if (pelvis_to_hip) {
+    for (int k = 0; k < n; ++k) {
+      const auto& r = t.rows[static_cast<size_t>(k)];
       const Vec2<double> hip = Vec2<double>(r[static_cast<size_t>(ctx)], r[static_cast<size_t>(cty)]) +
                                Transform2<double>::fromAngle(g.angles(k, 0)).rotate(*pelvis_to_hip);
       g.base.row(k) << hip.x(), hip.y();
@@ -170,11 +232,11 @@ Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip) {
   return g;
 }
 
-Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip) {
+Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip, const ColumnMap& map) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext == ".mot" || ext == ".sto") return readGaitMot(path, pelvis_to_hip);
+  if (ext == ".mot" || ext == ".sto") return readGaitMot(path, pelvis_to_hip, map);
   if (pelvis_to_hip) throw InputError(path + ": a pelvis-to-hip offset applies to OpenSim motion files only");
-  return readGaitCsv(path);
+  return readGaitCsv(path, map);
 }
 
 namespace {

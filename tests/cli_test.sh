@@ -50,6 +50,17 @@ head -n 501 gait.csv > half.csv
 contains "says no complete cycle" err.txt "no complete right gait cycle"
 [ ! -e half ]; check "no output folder for it" 0 $?
 
+# the same recording with a lab's own column names, the knees as flexion (the opposite sign), read
+# through a column map: the same results
+awk -F, 'function neg(x) { return substr(x, 1, 1) == "-" ? substr(x, 2) : "-" x }  # textually: no rounding
+         BEGIN { OFS = "," } NR == 1 { print "t_s,trunk,hipR,kneeFlexR,ankleR,hipL,kneeFlexL,ankleL"; next }
+         { $4 = neg($4); $7 = neg($7); print }' gait.csv > lab.csv
+"$hexo" id --gait lab.csv --time-column t_s --angle-unit deg --column pitch=trunk --column hip_r=hipR --column knee_r=-kneeFlexR \
+    --column ankle_r=ankleR --column hip_l=hipL --column knee_l=-kneeFlexL --column ankle_l=ankleL --out mapped > /dev/null
+check "gait file with a column map" 0 $?
+cmp -s mapped/id.csv from_file/id.csv; check "the column map gives the same results as hexo's own names" 0 $?
+contains "summary records the map" mapped/summary.json '"knee_r=-kneeFlexR"'
+
 sed '5s/^\([^,]*\),/0.0001,/' gait.csv > shuffled.csv
 "$hexo" id --gait shuffled.csv --out bad2 2> err.txt; check "time not increasing" 2 $?
 contains "names the row and the time column" err.txt "column 'time'"
@@ -128,6 +139,10 @@ need a recorded --gait|id --grf a_file
 --wrong-mass-factor: value -1 is out of range; expected a finite number in [0.01, 100]|verify --wrong-mass-factor -1
 --wrong-mass-link: the model has no link named 'nosuch'|verify --wrong-mass-link nosuch
 --grf: the verifier makes its own ground reactions|verify --grf a_file
+--column 'hipr=x': expected ANGLE=COLUMN or ANGLE=-COLUMN|id --gait gait.csv --column hipr=x
+missing column 'KneeR' (mapped to knee_r by --column)|id --gait gait.csv --column knee_r=KneeR
+--column, --angle-unit and --time-column need a recorded --gait|id --column hip_r=x
+--angle-unit: grad not in {auto,deg,rad}|id --angle-unit grad
 TABLE
 
 # an empty argument (CLI11 used to loop for ever on `verify "" --bogus`: found by fuzz_options)

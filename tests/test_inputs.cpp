@@ -8,6 +8,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
+#include <sstream>
 
 using namespace hexo;
 namespace fs = std::filesystem;
@@ -101,4 +103,61 @@ TEST_CASE("force-plate files that do not fit the motion are rejected", "[inputs]
   CHECK_THROWS_WITH(readGrfMot(bad.string(), {0.5}), Catch::Contains("missing column 'ground_force_vy'"));
   fs::remove(good);
   fs::remove(bad);
+}
+
+TEST_CASE("a column map reads a recording with its own names, signs and units", "[inputs][mapping]") {
+  // the default gait written with a lab's names: time in 'frame_time', the knee as flexion
+  // (positive bending, the opposite of OpenSim's knee angle), everything in degrees without suffixes
+  const Gait ref = defaultGait(60);
+  std::ostringstream os;
+  os.precision(17);
+  os << "frame_time,Trunk,HipR,KneeFlexR,AnkleR,HipL,KneeFlexL,AnkleL,marker_x\n";
+  for (size_t k = 0; k < ref.t.size(); ++k) {
+    const auto a = ref.angles.row(static_cast<Eigen::Index>(k)) * (180.0 / std::numbers::pi);
+    os << ref.t[k] << "," << a[0] << "," << a[1] << "," << -a[2] << "," << a[3] << "," << a[4] << "," << -a[5] << "," << a[6] << ",0.5\n";
+  }
+  const fs::path p = writeTemp("lab_names.csv", os.str());
+  const ColumnMap map = parseColumnMap({"pitch=Trunk", "hip_r=HipR", "knee_r=-KneeFlexR", "ankle_r=AnkleR", "hip_l=HipL",
+                                        "knee_l=-KneeFlexL", "ankle_l=AnkleL"},
+                                       "deg", "frame_time");
+  const Gait g = readGait(p.string(), nullptr, map);
+  REQUIRE(g.t.size() == ref.t.size());
+  CHECK((g.angles - ref.angles).cwiseAbs().maxCoeff() < 1e-14);
+  for (size_t k = 0; k < g.t.size(); ++k) CHECK(g.t[k] == Approx(ref.t[k]).margin(1e-15));
+
+  // the same file without --angle-unit: the unit of 'Trunk' is unknown
+  CHECK_THROWS_WITH(readGait(p.string(), nullptr, parseColumnMap({"pitch=Trunk"}, "auto", "frame_time")),
+                    Catch::Contains("column 'Trunk': unit unknown; give --angle-unit deg or rad"));
+  // a mapped column that is not there names the mapping
+  CHECK_THROWS_WITH(readGait(p.string(), nullptr,
+                             parseColumnMap({"pitch=Trunk", "hip_r=Hip_R", "knee_r=-KneeFlexR", "ankle_r=AnkleR", "hip_l=HipL",
+                                             "knee_l=-KneeFlexL", "ankle_l=AnkleL"},
+                                            "deg", "frame_time")),
+                    Catch::Contains("missing column 'Hip_R' (mapped to hip_r by --column)"));
+  // unmapped angles keep hexo's names, so this file needs a full map
+  CHECK_THROWS_WITH(readGait(p.string(), nullptr, parseColumnMap({"hip_r=HipR"}, "deg", "frame_time")),
+                    Catch::Contains("missing column 'pitch_deg'"));
+  CHECK_THROWS_WITH(readGait(p.string(), nullptr, parseColumnMap({}, "deg", "t")), Catch::Contains("no 't' column (seconds) (named by --time-column)"));
+  fs::remove(p);
+
+  // bad specs
+  CHECK_THROWS_WITH(parseColumnMap({"hipr=HipR"}), Catch::Contains("--column 'hipr=HipR': expected ANGLE=COLUMN"));
+  CHECK_THROWS_WITH(parseColumnMap({"hip_r"}), Catch::Contains("expected ANGLE=COLUMN"));
+  CHECK_THROWS_WITH(parseColumnMap({"hip_r=-"}), Catch::Contains("expected ANGLE=COLUMN"));
+  CHECK_THROWS_WITH(parseColumnMap({"hip_r=A", "hip_r=B"}), Catch::Contains("angle 'hip_r' is mapped twice"));
+  CHECK_THROWS_WITH(parseColumnMap({}, "grad"), Catch::Contains("--angle-unit 'grad': expected deg, rad or auto"));
+  CHECK(parseColumnMap({}).empty());
+  CHECK_FALSE(parseColumnMap({"knee_r=-knee_angle_r"}).empty());
+}
+
+TEST_CASE("a column map on an OpenSim file takes its unit from inDegrees and flips a sign", "[inputs][mapping]") {
+  std::string text = motHeader("yes");
+  for (int k = 0; k < 6; ++k) text += std::to_string(0.1 * k) + "\t1\t20\t-10\t5\t-15\t-30\t2\n";
+  const fs::path p = writeTemp("flip.mot", text);
+  const Gait plain = readGait(p.string());
+  const Gait flipped = readGait(p.string(), nullptr, parseColumnMap({"hip_l=-hip_flexion_l"}));
+  CHECK(flipped.angles(3, 4) == Approx(-plain.angles(3, 4)));
+  CHECK(flipped.angles(3, 4) == Approx(15 * std::numbers::pi / 180));
+  CHECK(flipped.angles(3, 1) == plain.angles(3, 1));
+  fs::remove(p);
 }

@@ -52,14 +52,32 @@ struct DefaultGaitSeries {
 };
 Gait defaultGait(int samples_per_cycle = 1000);
 
+/// Which column of a recording holds which angle, for files whose names differ from hexo's or
+/// OpenSim's (docs/inverse_dynamics.md, "Recordings"). Angles left empty keep the format's own
+/// names. `sign` -1 flips an angle into hexo's (OpenSim's) convention. The unit of the mapped
+/// columns: `unit`, else a .mot/.sto file's inDegrees header, else a `_deg`/`_rad` suffix of the
+/// column's name; a CSV column with none of those is an error.
+struct ColumnMap {
+  enum class Unit { Auto, Deg, Rad };
+  std::string time;                          // the time column (s); empty: "time"
+  std::array<std::string, kNumAngles> column;  // per angle of kAngleNames; empty: the format's name
+  std::array<double, kNumAngles> sign{1, 1, 1, 1, 1, 1, 1};
+  Unit unit = Unit::Auto;
+  bool empty() const;
+};
+/// Parses mapping specs "ANGLE=COLUMN" or "ANGLE=-COLUMN" (ANGLE one of kAngleNames; the minus
+/// flips the sign), as given to `--column`. Throws InputError naming the spec and what was expected.
+ColumnMap parseColumnMap(const std::vector<std::string>& specs, const std::string& unit = "auto",
+                         const std::string& time_column = "");
+
 /// Reads a gait CSV: a header row with `time` (s) and the seven angle columns named as in
 /// kAngleNames, with a unit suffix `_deg` or `_rad` (e.g. `hip_r_deg`), optionally `base_x_m` and
 /// `base_y_m` (a measured path of the hip axis); extra columns are ignored.
 /// Throws InputError naming the file, the row and the column on bad input.
-Gait readGaitCsv(const std::string& path);
+Gait readGaitCsv(const std::string& path, const ColumnMap& map = {});
 struct CsvTable;
 struct StorageTable;
-Gait gaitFromCsv(const CsvTable& table);  // the same from a parsed table
+Gait gaitFromCsv(const CsvTable& table, const ColumnMap& map = {});  // the same from a parsed table
 
 /// Contact state of one sample.
 struct SupportState {
@@ -79,11 +97,11 @@ std::vector<SupportState> supportStates(const std::vector<double>& t, const std:
 /// pelvis_tilt, hip_flexion_r, knee_angle_r, ankle_angle_r and the _l ones; degrees or radians per
 /// its inDegrees header). pitch = pelvis_tilt. With `pelvis_to_hip` (the hip axis in the pelvis
 /// frame, m), the base path is the measured one: hip = (pelvis_tx, pelvis_ty) + R(tilt) pelvis_to_hip.
-Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr);
-Gait gaitFromStorage(const StorageTable& table, const Vec2<double>* pelvis_to_hip = nullptr);
+Gait readGaitMot(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr, const ColumnMap& map = {});
+Gait gaitFromStorage(const StorageTable& table, const Vec2<double>* pelvis_to_hip = nullptr, const ColumnMap& map = {});
 
 /// readGaitCsv or readGaitMot by the file's extension.
-Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr);
+Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip = nullptr, const ColumnMap& map = {});
 
 /// Smooth trajectories of both models' 9 generalized coordinates (x, y, pitch, 6 joints) with
 /// velocities and accelerations at the samples, and each foot's contact state.
