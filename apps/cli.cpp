@@ -59,6 +59,7 @@ void addCommon(CLI::App& app, CommonOptions& o) {
   app.add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
   app.add_option("--grf", o.grf,
                  "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
+                 "(hexo verify takes only the gait events from them: its ground reactions come from its contact model) "
                  "on the wearer's feet; contacts then come from their vertical force (20 N)")
       ->check(CLI::ExistingFile);
   app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
@@ -132,10 +133,6 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     return 2;
   }
   cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : Command::Which::None);
-  if (cmd.which == Command::Which::Verify && !cmd.verify.grf.empty()) {
-    err << "--grf: the verifier makes its own ground reactions from the contact model; leave it out\n";
-    return 2;
-  }
   return -1;
 }
 

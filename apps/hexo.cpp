@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -103,6 +104,18 @@ int runId(const CommonOptions& o) {
 }
 
 
+/// Total vertical ground force on each model [human, exo] in one frame of the DAE (contact points in body order).
+std::array<double, 2> groundForceY(const System& sys, const SimFrame& fr) {
+  std::array<double, 2> fy{0, 0};
+  size_t ci = 0;
+  for (int s = 0; s < 2; ++s) {
+    const Model& m = s == 0 ? sys.human : sys.exo;
+    for (int b = 0; b < m.nb(); ++b)
+      for (size_t p = 0; p < m.body(b).contacts.size(); ++p) fy[static_cast<size_t>(s)] += fr.contact_force[ci++].y();
+  }
+  return fy;
+}
+
 std::string verifyCsv(const System& sys, const VerifyResult& r) {
   constexpr double d = 180.0 / std::numbers::pi;
   std::ostringstream os;
@@ -136,15 +149,7 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
     os << "," << fmt(r.support_moment(k, 0)) << "," << fmt(r.support_moment(k, 1));
     for (int c = 0; c < 4; ++c) os << "," << fmt(r.support_force(k, c));
     os << "," << fmt(r.ref_q_h(k, kBaseX)) << "," << fmt(r.ref_q_h(k, kBaseY)) << "," << fmt(r.ref_q_e(k, kBaseX)) << "," << fmt(r.ref_q_e(k, kBaseY));
-    // total vertical ground force on each model in the reference (contact points in body order)
-    const SimFrame& fr = r.reference.frames[output_frame[static_cast<size_t>(k)]];
-    double fy[2] = {0, 0};
-    size_t ci = 0;
-    for (int s = 0; s < 2; ++s) {
-      const Model& m = s == 0 ? sys.human : sys.exo;
-      for (int b = 0; b < m.nb(); ++b)
-        for (size_t p = 0; p < m.body(b).contacts.size(); ++p) fy[s] += fr.contact_force[ci++].y();
-    }
+    const std::array<double, 2> fy = groundForceY(sys, r.reference.frames[output_frame[static_cast<size_t>(k)]]);
     os << "," << fmt(fy[0]) << "," << fmt(fy[1]) << "\n";
   }
   return os.str();
@@ -154,6 +159,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
   checkVerifyInput(v, p);
+  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, gaitCycle(p.kin, o.cycle == "left" ? 1 : 0));
   prepareOutputDir(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
@@ -167,11 +173,25 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     vo.replay_torque[0][static_cast<size_t>(j)] = v.replay != "exo";
     vo.replay_torque[1][static_cast<size_t>(j)] = v.replay != "human";
   }
-  std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples\n  reference (all joints motion-driven) ..." << std::flush;
+  std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
+            << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s")
+            << "\n  reference (all joints motion-driven) ..." << std::flush;
   const VerifyResult r = verify(p.sys, p.kin, vo);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << (r.reference.ok ? " done" : " FAILED") << "\n";
 
+  // How much of the weight the ground carries in the reference, on average over the cycle: a
+  // model that does not fit the recorded motion (legs too short for the measured pelvis path)
+  // hangs on the residual support instead of walking, and then a replay means little.
+  double ground_sum = 0;
+  int ground_n = 0;
+  for (const SimFrame& f : r.reference.frames)
+    if (f.is_output) {
+      const std::array<double, 2> fy = groundForceY(p.sys, f);
+      ground_sum += fy[0] + fy[1], ++ground_n;
+    }
+  const double weight = (p.sys.human.totalMass() + p.sys.exo.totalMass()) * std::abs(p.sys.human.gravity().y());
+  const double ground_share = ground_n > 0 ? ground_sum / ground_n / weight : 0.0;
   json errors, support;
   for (int s = 0; s < 2; ++s)
     for (int j = 0; j < 4; ++j) {
@@ -195,6 +215,8 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                 {"failed_at_s", s.ok ? json(nullptr) : json(s.failed_at)}, {"message", s.message}};
   };
   json params = parameters(o, p);
+  params["cycle"] = o.cycle;
+  params["time_range_s"] = {p.kin.t.front(), p.kin.t.back()};
   params["rtol"] = v.rtol;
   params["max_steps"] = v.max_steps;
   params["replay_torque_driven"] = v.replay;
@@ -217,6 +239,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                         {"ne_vs_dae_torque_max_abs_diff_Nm", r.ne_vs_dae_max_abs_diff},
                         {"ne_base_residual_max", r.ne_base_residual_max},
                         {"residual_support", support},
+                        {"ground_share_of_weight", ground_share},
                         {"reference", stats(r.reference)},
                         {"replay", stats(r.replay)},
                         {"wall_time_s", wall},
@@ -229,6 +252,11 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
               support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
               support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
+  std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
+  if (ground_share < 0.5)
+    std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
+                "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
+                "  below says little about walking\n");
   std::printf("  replay (hips and knees torque-driven: %s)\n", v.replay.c_str());
   std::printf("    %-6s %-7s %9s %9s %9s   paper band\n", "", "joint", "min deg", "max deg", "rms deg");
   for (int s = 0; s < 2; ++s)

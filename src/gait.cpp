@@ -498,6 +498,20 @@ SampleRange gaitCycle(const GaitKinematics& kin, int side) {
   return {strikes[0], strikes[1]};
 }
 
+GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows) {
+  if (!(rows.first < rows.last && rows.last < kin.t.size())) throw InputError("sample range out of the recording");
+  GaitKinematics out;
+  const auto first = static_cast<Eigen::Index>(rows.first), n = static_cast<Eigen::Index>(rows.last - rows.first + 1);
+  out.t.assign(kin.t.begin() + static_cast<std::ptrdiff_t>(rows.first), kin.t.begin() + static_cast<std::ptrdiff_t>(rows.last) + 1);
+  out.support.assign(kin.support.begin() + static_cast<std::ptrdiff_t>(rows.first),
+                     kin.support.begin() + static_cast<std::ptrdiff_t>(rows.last) + 1);
+  out.q_h = kin.q_h.middleRows(first, n), out.qd_h = kin.qd_h.middleRows(first, n), out.qdd_h = kin.qdd_h.middleRows(first, n);
+  out.q_e = kin.q_e.middleRows(first, n), out.qd_e = kin.qd_e.middleRows(first, n), out.qdd_e = kin.qdd_e.middleRows(first, n);
+  out.speed = (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (out.t.back() - out.t.front());
+  out.period = 0;
+  return out;
+}
+
 std::vector<SupportState> supportStates(const std::vector<double>& tt, const std::vector<std::array<bool, 2>>& contact,
                                         double period) {
   const int n = static_cast<int>(tt.size());

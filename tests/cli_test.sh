@@ -68,6 +68,8 @@ contains "names the row and the time column" err.txt "column 'time'"
 "$hexo" verify --replay exo --samples 60 --out verify > verify.txt; check "verify (exo replay) within the bands" 0 $?
 contains "summary says within the bands" verify/summary.json '"within_paper_bands": true'
 contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torque_max_abs_diff_Nm"
+contains "summary has the ground's share of the weight" verify/summary.json "ground_share_of_weight"
+if grep -q "WARNING" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: no warning on the default gait"; fi
 
 # OpenSim files of a real recording, with force plates (skipped without the shared data)
 trial="$data/opensim_gait10dof_subject01_walk"
@@ -83,6 +85,18 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   # force-plate heel strikes (20 N) at 0.618 and 1.853 s: the 60 Hz samples 0.633 to 1.867 s
   [ "$rows" = 75 ]; check "the right cycle's 75 samples ($rows)" 0 $?
   contains "summary gives the cycle's time range" right_cycle/summary.json '"written_time_range_s"'
+  # the verifier on the real right cycle: the force plates give only the events (heel strikes at
+  # 0.618 and 1.853 s: the 60 Hz samples 0.633 to 1.867 s)
+  "$hexo" verify --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
+      --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --cycle right --replay exo --out verify_real > verify_real.txt
+  rc=$?
+  [ "$rc" = 0 ] || [ "$rc" = 1 ]; check "verify on the real right cycle runs to the end (exit $rc)" 0 $?
+  contains "says which cycle" verify_real.txt "right cycle 0.6333"
+  contains "summary names the recording" verify_real/summary.json "subject01_walk_IK.mot"
+  contains "summary gives the time range" verify_real/summary.json '"time_range_s"'
+  # on Table 2's segments the subject's measured pelvis path lifts the feet off the ground: the
+  # residual support carries the body, and the verifier says so
+  contains "warns that the reference is not walking" verify_real.txt "WARNING: the residual support carries most of the weight"
   head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
   contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"
@@ -138,7 +152,7 @@ need a recorded --gait|id --grf a_file
 --torque-scale: value nan is out of range|verify --torque-scale nan
 --wrong-mass-factor: value -1 is out of range; expected a finite number in [0.01, 100]|verify --wrong-mass-factor -1
 --wrong-mass-link: the model has no link named 'nosuch'|verify --wrong-mass-link nosuch
---grf: the verifier makes its own ground reactions|verify --grf a_file
+need a recorded --gait|verify --grf a_file
 --column 'hipr=x': expected ANGLE=COLUMN or ANGLE=-COLUMN|id --gait gait.csv --column hipr=x
 missing column 'KneeR' (mapped to knee_r by --column)|id --gait gait.csv --column knee_r=KneeR
 --column, --angle-unit and --time-column need a recorded --gait|id --column hip_r=x

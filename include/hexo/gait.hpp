@@ -130,6 +130,8 @@ struct SampleRange {
   size_t first = 0, last = 0;
 };
 SampleRange gaitCycle(const GaitKinematics& kin, int side);
+/// The samples [first, last] of a recording's kinematics, as a kinematics of their own (not periodic).
+GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows);
 
 /// Splines the angles (periodic cubic splines for a periodic gait, not-a-knot otherwise),
 /// reconstructs the base path from the stance foot rolling on the ground, applies the exo
