@@ -17,6 +17,7 @@ target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
 target_compile_options(hexo_tests PRIVATE ${HEXO_WARNINGS})
 target_compile_definitions(hexo_tests PRIVATE
   HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"
+  HEXO_TEST_SUBJECT_MODEL="${PROJECT_SOURCE_DIR}/models/subject01_exo.urdf"
   HEXO_TEST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 catch_discover_tests(hexo_tests)
 
@@ -26,9 +27,12 @@ add_test(NAME install_and_consume
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
 
+# The URDFs in models/ are what their generator writes.
+add_test(NAME models_match_generator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/models_test.sh ${PROJECT_SOURCE_DIR})
+
 # The command-line tool (exit codes, messages, output files).
 if(HEXO_BUILD_APPS)
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_test
-                                ${PROJECT_SOURCE_DIR}/../shared/data)
+                                ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_SOURCE_DIR}/models)
   set_tests_properties(cli PROPERTIES TIMEOUT 300)
 endif()

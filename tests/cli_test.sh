@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The command-line tool: exit codes, messages that name the problem, no output left on bad input,
 # an existing results folder kept unless --force, a gait file round trip.
-# Usage: cli_test.sh HEXO_BINARY WORK_DIR [SHARED_DATA_DIR]
+# Usage: cli_test.sh HEXO_BINARY WORK_DIR [SHARED_DATA_DIR [MODELS_DIR]]
 set -u
 hexo="$1"
 work="$2"
 data="${3:-}"
+models="${4:-}"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 fails=0
 check() {  # check NAME EXPECTED_RC ACTUAL_RC
@@ -97,6 +98,14 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   # on Table 2's segments the subject's measured pelvis path lifts the feet off the ground: the
   # residual support carries the body, and the verifier says so
   contains "warns that the reference is not walking" verify_real.txt "WARNING: the residual support carries most of the weight"
+  if [ -n "$models" ] && [ -f "$models/subject01_exo.urdf" ]; then
+    # on the subject's own segments the feet carry the body, and the exo's replay holds
+    "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" \
+        --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 \
+        --cycle right --replay exo --out verify_subject > verify_subject.txt
+    check "subject model, real right cycle, exo replay within the bands" 0 $?
+    if grep -q WARNING verify_subject.txt; then echo "FAIL: subject model: $(grep WARNING verify_subject.txt)"; fails=$((fails + 1)); else echo "ok: subject model: the reference walks"; fi
+  fi
   head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
   contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"

@@ -127,3 +127,27 @@ TEST_CASE("bad models are rejected with a message naming the element", "[model][
     requireRejected(mutated(R"(<hexo:system name="exo"[^>]*/>)", ""), "missing <hexo:system name=\"exo\">");
   }
 }
+
+TEST_CASE("the subject model file carries subject01's segments (SOURCE.md, 'Segment parameters')", "[model][subject]") {
+  const System sys = loadSystem(HEXO_TEST_SUBJECT_MODEL);
+  const Model& h = sys.human;
+  CHECK(h.totalMass() == Approx(72.6).margin(1e-3));  // pelvis + torso + 2 x (femur + tibia + foot)
+  const Body& thigh = h.body(sys.human_seg.thigh_r);
+  const Body& shank = h.body(sys.human_seg.shank_r);
+  const Body& foot = h.body(sys.human_seg.foot_r);
+  CHECK(thigh.inertia.mass == Approx(8.984));
+  CHECK(thigh.inertia.com.y() == Approx(-0.195));
+  CHECK(thigh.inertia.I_com == Approx(0.1795));
+  CHECK(shank.X_parent_joint.p.x() == Approx(-0.0052));  // the moving knee at full extension
+  CHECK(shank.X_parent_joint.p.y() == Approx(-0.4541));
+  CHECK(shank.inertia.mass == Approx(3.581));
+  CHECK(foot.X_parent_joint.p.y() == Approx(-0.4251));
+  CHECK(foot.inertia.mass == Approx(1.5131));
+  REQUIRE(foot.contacts.size() == 2);
+  for (const ContactPoint& c : foot.contacts) CHECK(c.p_B.y() - c.radius == Approx(-0.095));  // the sole
+  // pelvis 11.3752 kg and torso 33.0685 kg lumped, their centres of mass combined about the hip axis
+  CHECK(h.body(sys.human_seg.upper_body).inertia.mass == Approx(11.3752 + 33.0685));
+  // the exo follows the subject's segment lengths
+  CHECK(sys.exo.body(sys.exo_seg.shank_r).X_parent_joint.p.y() == Approx(-0.4541));
+  CHECK(sys.straps.size() == 4);
+}
