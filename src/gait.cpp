@@ -284,7 +284,8 @@ std::vector<std::array<bool, 2>> contactsFromEvents(const Gait& gait) {
 }
 
 /// Foot contact flags from the feet's heights above the ground (q_h with its base path).
-std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const Eigen::MatrixXd& q_h, double height) {
+std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const std::vector<double>& t, const Eigen::MatrixXd& q_h,
+                                                     double height, double min_time) {
   Workspace<double> ws(sys.human);
   const VecX<double> z = VecX<double>::Zero(kNumCoords);
   std::vector<std::array<bool, 2>> c(static_cast<size_t>(q_h.rows()));
@@ -295,6 +296,24 @@ std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const Ei
     auto& ck = c[static_cast<size_t>(k)];
     ck = {fp.lowest[0].y() < height, fp.lowest[1].y() < height};
     if (!ck[0] && !ck[1]) ck[fp.lowest[0].y() <= fp.lowest[1].y() ? 0 : 1] = true;  // never airborne in walking
+  }
+  // A contact shorter than min_time is a swing foot passing close to the ground (a toe 1 cm up in
+  // mid-swing), not a step: it is dropped, unless the foot is then the only one low enough.
+  for (int side = 0; side < 2; ++side) {
+    size_t k0 = 0;
+    while (k0 < c.size()) {
+      if (!c[k0][static_cast<size_t>(side)]) {
+        ++k0;
+        continue;
+      }
+      size_t k1 = k0;
+      while (k1 < c.size() && c[k1][static_cast<size_t>(side)]) ++k1;
+      const bool at_ends = k0 == 0 || k1 == c.size();  // a run cut by the recording's ends may be longer
+      if (!at_ends && t[k1 - 1] - t[k0] < min_time)
+        for (size_t k = k0; k < k1; ++k)
+          if (c[k][static_cast<size_t>(1 - side)]) c[k][static_cast<size_t>(side)] = false;
+      k0 = k1;
+    }
   }
   return c;
 }
@@ -462,7 +481,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     out.speed = (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (gait.t.back() - gait.t.front());
     contact = !gait.contact.empty() ? gait.contact
               : gait.has_events   ? contactsFromEvents(gait)
-                                  : contactsFromHeights(sys, out.q_h, opt.contact_height);
+                                  : contactsFromHeights(sys, gait.t, out.q_h, opt.contact_height, opt.min_contact_time);
     out.support = supportStates(gait.t, contact, out.period);
   } else {
     if (!gait.contact.empty()) {
@@ -471,7 +490,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
       contact = contactsFromEvents(gait);
     } else {
       smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, nullptr, opt.rolling_blend), opt, out);
-      contact = contactsFromHeights(sys, out.q_h, opt.contact_height);
+      contact = contactsFromHeights(sys, gait.t, out.q_h, opt.contact_height, opt.min_contact_time);
     }
     out.support = supportStates(gait.t, contact, out.period);
     smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, &out.support, opt.rolling_blend), opt, out);

@@ -333,3 +333,48 @@ TEST_CASE("real subject through hexo's pipeline with the force plates: moments m
   // with measured reactions the base is no longer balanced: its residual is OpenSim's kind
   CHECK(res.max_residual_force > 1.0);
 }
+
+TEST_CASE("real subject: gait events from the feet's kinematics match the force plates", "[opensim][events]") {
+  const fs::path dir = dataDir();
+  if (!haveTrial(dir)) return;
+  // the subject's own model file; the recording through hexo's readers, as `hexo id` reads it
+  const System sys = loadSystem(HEXO_TEST_SUBJECT_MODEL);
+  const Vec2<double> hip(-0.0724, -0.0677);
+  Gait g = readGait((dir / "IK" / "subject01_walk_IK.mot").string(), &hip);
+  GaitOptions go;
+  go.input_cutoff = 6.0;
+  const GaitKinematics from_kinematics = gaitKinematics(sys, g, go);
+  g.contact = contactsFromReactions(readGrfMot((dir / "ExperimentalData" / "subject01_walk_grf.mot").string(), g.t));
+  const GaitKinematics from_plates = gaitKinematics(sys, g, go);
+  // heel strikes (a contact begins) and toe-offs (it ends) of each foot, in both
+  for (int side = 0; side < 2; ++side) {
+    auto events = [&](const GaitKinematics& k, bool strike) {
+      std::vector<double> t;
+      for (size_t i = 1; i < k.support.size(); ++i)
+        if (k.support[i].contact[static_cast<size_t>(side)] == strike && k.support[i - 1].contact[static_cast<size_t>(side)] != strike)
+          t.push_back(k.t[i]);
+      return t;
+    };
+    for (bool strike : {true, false}) {
+      const std::vector<double> a = events(from_kinematics, strike), b = events(from_plates, strike);
+      INFO((side ? "left " : "right ") << (strike ? "heel strikes" : "toe-offs"));
+      auto nearest = [](const std::vector<double>& v, double x) {
+        double d = 1e300;
+        for (double y : v) d = std::min(d, std::abs(y - x));
+        return d;
+      };
+      // every force-plate event is found in the kinematics, within two 60 Hz samples
+      for (double tb : b) {
+        INFO("force plates (20 N) " << tb << " s");
+        CHECK(nearest(a, tb) <= 0.034);
+      }
+      // and the kinematics find no other, except within 0.1 s of the recording's ends (where the
+      // filter's edge and the plates' coverage end)
+      for (double ta : a) {
+        if (ta < g.t.front() + 0.1 || ta > g.t.back() - 0.1) continue;
+        INFO("kinematics " << ta << " s");
+        CHECK(nearest(b, ta) <= 0.034);
+      }
+    }
+  }
+}

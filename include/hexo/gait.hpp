@@ -108,6 +108,7 @@ Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip = nullp
 struct GaitOptions {
   double exo_delay = 0.010;         // s: the exo's joint angles are the human's this long ago
   double contact_height = 0.010;    // m: a foot is loaded when its lowest point is this close to the ground (detected events)
+  double min_contact_time = 0.050;  // s: shorter detected contacts are a swing foot passing close to the ground, dropped
   double base_cutoff = 6.0;         // Hz: low-pass of the reconstructed base path (non-periodic gaits)
   double rolling_blend = 0.005;     // m: height scale of the smooth hand-over between contact points
   double input_cutoff = 0;          // Hz: zero-lag Butterworth low-pass of recorded angles and base path (0: none;
