@@ -59,15 +59,16 @@ void addCommon(CLI::App& app, CommonOptions& o) {
   app.add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
   app.add_option("--grf", o.grf,
                  "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
-                 "(hexo verify takes only the gait events from them: its ground reactions come from its contact model) "
-                 "on the wearer's feet; contacts then come from their vertical force (20 N)")
+                 "on the wearer's feet; contacts then come from their vertical force (20 N). hexo verify takes only these gait "
+                 "events from them: its ground reactions come from its contact model")
       ->check(CLI::ExistingFile);
   app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
                  "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
   app.add_option("--cycle", o.cycle,
-                 "Which samples to write: all, or one gait cycle of a recording from a heel strike of that foot to its next (right, left)")
+                 "One gait cycle of a recording, from a heel strike of that foot to its next (right, left), or all: hexo id "
+                 "writes those samples, hexo verify verifies that cycle")
       ->check(CLI::IsMember({"all", "right", "left"}))
       ->capture_default_str();
   app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
@@ -95,7 +96,7 @@ void addVerify(CLI::App& app, VerifyCli& v) {
                  "Natural frequency of the reference's residual base support (rad/s; 0 = none)")
       ->check(finiteIn(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--max-steps", v.max_steps, "IDA's most internal steps between two output samples (the run stops, exit code 3, when exceeded)")
+  app.add_option("--max-steps", v.max_steps, "The most IDA steps between two output samples, in the reference and in the replay (beyond, the run stops: exit code 3)")
       ->check(CLI::Range(1L, 100000000L))
       ->capture_default_str();
   auto* wrong = app.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");

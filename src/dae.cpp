@@ -589,7 +589,15 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
       // land exactly on the output time, so that (y, yp) solve the residual there (an interpolated
       // yp would not, and the Newton-Euler check on the reference uses yp)
       IDASetStopTime(h.mem, t_out[k]);
+      long steps = 0;  // IDA's own budget (IDASetMaxNumSteps) counts per call: one step per call here
       for (;;) {
+        if (opt.record_steps && ++steps > opt.max_steps) {
+          double tc = 0;
+          IDAGetCurrentTime(h.mem, &tc);
+          fail("IDA failed (IDA_TOO_MUCH_WORK): more than " + std::to_string(opt.max_steps) + " steps before the next output", tc);
+          stop = true;
+          break;
+        }
         double t = 0;
         flag = IDASolve(h.mem, t_out[k], &t, h.y, h.yp, opt.record_steps ? IDA_ONE_STEP : IDA_NORMAL);
         if (flag < 0) {

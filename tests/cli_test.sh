@@ -177,8 +177,8 @@ contains "says which argument is empty" err.txt "argument 2 is empty"
 contains "names the folder" err.txt "a_file/sub"
 
 # a simulation that fails: exit code 3, the time and the reason, results up to then kept and marked
-# partial (at most 100 IDA steps between two output samples: the replay runs out of them at about 0.2 s)
-"$hexo" verify --samples 60 --max-steps 100 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
+# partial (at most 350 IDA steps between two output samples: the replay runs out of them at about 0.22 s)
+"$hexo" verify --samples 60 --max-steps 350 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
 contains "says when" err.txt "simulation failed at t = 0.2"
 contains "says why" err.txt "IDA failed (IDA_TOO_MUCH_WORK)"
 contains "with IDA's own words" err.txt "mxstep steps taken before reaching tout"
@@ -188,6 +188,12 @@ contains "summary gives the failure time" failed/summary.json '"failed_at_s": 0.
 awk -F, 'NR > 1 && $3 != "" { n++ } END { exit !(n >= 2 && n < 60) }' failed/verify.csv; check "verify.csv keeps the rows up to the failure" 0 $?
 awk -F, 'NR == 61 && $3 == "" { ok = 1 } END { exit !ok }' failed/verify.csv; check "and leaves the rest empty" 0 $?
 [ "$(ls -A failed | grep -c '\.tmp')" = 0 ]; check "no temporary files left after a failure" 0 $?
+# the same budget in the reference (stepped one step at a time): 20 steps do not reach the first output
+"$hexo" verify --samples 60 --max-steps 20 --out failed_ref > /dev/null 2> err.txt; check "failed reference" 3 $?
+contains "says the reference ran out of steps" err.txt "more than 20 steps before the next output"
+contains "summary: the reference failed" failed_ref/summary.json '"message": "IDA failed (IDA_TOO_MUCH_WORK): more than 20 steps'
+contains "summary: the replay was not run" failed_ref/summary.json '"message": "not run: the reference failed"'
+
 
 echo "$fails failed"
 [ "$fails" = 0 ]
