@@ -494,8 +494,10 @@ std::string flagName(int flag) {
   return out;
 }
 
-/// IDA's error messages go into the failure message, not to stderr.
-void idaErrorHandler(int /*error_code*/, const char* /*module*/, const char* function, char* msg, void* data) {
+/// IDA's error messages go into the failure message, not to stderr; its warnings (positive codes,
+/// e.g. a step size below round-off that it recovers from) are dropped.
+void idaErrorHandler(int error_code, const char* /*module*/, const char* function, char* msg, void* data) {
+  if (error_code > 0) return;
   auto* last = static_cast<std::string*>(data);
   *last = std::string(function ? function : "IDA") + ": " + (msg ? msg : "");
 }
