@@ -7,17 +7,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <ostream>
-#include <sstream>
 
 namespace hexo::cli {
 
 namespace {
-std::string g(double x) {
-  std::ostringstream os;
-  os << x;
-  return os.str();
-}
-
 /// A finite number in [lo, hi]. (CLI::Range lets NaN through, since every comparison with NaN is
 /// false, and prints its bounds with %f, which shows 1e-12 as 0.000000.)
 CLI::Validator finiteIn(double lo, double hi) {
@@ -27,10 +20,10 @@ CLI::Validator finiteIn(double lo, double hi) {
         char* e = nullptr;
         const double v = std::strtod(b, &e);
         if (text.empty() || e != b + text.size()) return "'" + text + "' is not a number";
-        if (!std::isfinite(v) || v < lo || v > hi) return "value " + text + " is out of range; expected a finite number in [" + g(lo) + ", " + g(hi) + "]";
+        if (!std::isfinite(v) || v < lo || v > hi) return "value " + text + " is out of range; expected a finite number in [" + fmt(lo) + ", " + fmt(hi) + "]";
         return std::string();
       },
-      "FLOAT in [" + g(lo) + " - " + g(hi) + "]");
+      "FLOAT in [" + fmt(lo) + " - " + fmt(hi) + "]");
 }
 
 void addCommon(CLI::App& app, CommonOptions& o) {

@@ -422,24 +422,30 @@ class Dae {
   std::vector<double> M_;
 };
 
-int residualTrampoline(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
-  // no C++ exception may cross into IDA
-  Dae* dae = static_cast<Dae*>(user);
+/// Runs a callback's body for IDA: no C++ exception may cross into it. An exception becomes IDA's
+/// unrecoverable -1, its message kept for the failure report.
+template <class F> int guarded(Dae* dae, const char* where, F&& body) {
   try {
-    return dae->residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r)) ? 0 : 1;
+    return body();
   } catch (const std::exception& e) {
     dae->error = e.what();
-    return -1;
   } catch (...) {
-    dae->error = "unknown exception in the residual";
-    return -1;
+    dae->error = std::string("unknown exception in the ") + where;
   }
+  return -1;
+}
+
+int residualTrampoline(sunrealtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
+  Dae* dae = static_cast<Dae*>(user);
+  return guarded(dae, "residual", [&] {
+    return dae->residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r)) ? 0 : 1;
+  });
 }
 
 int jacobianTrampoline(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J, void* user, N_Vector,
                        N_Vector, N_Vector) {
   Dae* dae = static_cast<Dae*>(user);
-  try {
+  return guarded(dae, "Jacobian", [&] {
     // SUNDIALS' KLU keeps the pivot order of its first factorization and refactors with it; it
     // re-pivots only when the condition estimate exceeds 1/eps^(2/3). As contacts engage and
     // release the matrix changes enough for stale pivots to lose accuracy without a bad condition
@@ -461,13 +467,7 @@ int jacobianTrampoline(sunrealtype t, sunrealtype cj, N_Vector y, N_Vector yp, N
       dae->jacobian(t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r), SUNDenseMatrix_Data(J),
                     static_cast<int>(SUNDenseMatrix_LData(J) / SUNDenseMatrix_Columns(J)));
     return 0;
-  } catch (const std::exception& e) {
-    dae->error = e.what();
-    return -1;
-  } catch (...) {
-    dae->error = "unknown exception in the Jacobian";
-    return -1;
-  }
+  });
 }
 
 struct IdaHandles {

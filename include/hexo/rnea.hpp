@@ -107,15 +107,34 @@ template <class S> void clearExternalForces(Workspace<S>& ws) {
   for (auto& f : ws.f_ext) f.setZero();
 }
 
+namespace detail {
+/// A world force F_W at the world point p_W plus a free moment Mz, as a spatial force in the
+/// coordinates of the body at pose X_WB:  f_B = R_WB^T F_W,  n_B = (p_W - o_B) x F_W + Mz
+/// (the 2-D cross product is frame-invariant).
+template <class S> Vec3<S> worldForceInBody(const Transform2<S>& X_WB, const Vec2<S>& F_W, const Vec2<S>& p_W, const S& Mz) {
+  const Vec2<S> f_B = X_WB.rotateInv(F_W);
+  return Vec3<S>(cross2(Vec2<S>(p_W - X_WB.p), F_W) + Mz, f_B.x(), f_B.y());
+}
+/// (4) tau_i += S_i^T f_i for the joint of body b (pose X_W), f in body coordinates; a planar root
+/// takes [F_W; n], the force in the world frame and the moment about its origin.
+template <class S> void addJointForce(const BodyDynamics& b, const Transform2<S>& X_W, const Vec3<S>& f, VecX<S>& tau) {
+  if (b.joint == JointType::Revolute) {
+    tau[b.idx_v] += S(b.axis) * f[0];
+  } else if (b.joint == JointType::Planar) {
+    const Vec2<S> F_W = X_W.rotate(Vec2<S>(f[1], f[2]));
+    tau[b.idx_v] += F_W.x();
+    tau[b.idx_v + 1] += F_W.y();
+    tau[b.idx_v + 2] += f[0];
+  }
+}
+}  // namespace detail
+
 /// Adds a force F_W (world frame) acting at the world point p_W on body `i`, plus a
 /// free moment Mz. Call after forwardKinematics() (it needs the body pose).
 template <class S>
 void addWorldForce(Workspace<S>& ws, int i, const Vec2<S>& F_W, const Vec2<S>& p_W, const S& Mz = S(0)) {
   const auto k = static_cast<size_t>(i);
-  const Transform2<S>& X = ws.X_W[k];
-  // f_B = R_WB^T F_W;  n_B = (p_W - o_B) x F_W + Mz   (the 2-D cross product is frame-invariant)
-  const Vec2<S> f_B = X.rotateInv(F_W);
-  ws.f_ext[k] += Vec3<S>(cross2(Vec2<S>(p_W - X.p), F_W) + Mz, f_B.x(), f_B.y());
+  ws.f_ext[k] += detail::worldForceInBody(ws.X_W[k], F_W, p_W, Mz);
 }
 
 /// Backward pass (eqs. 3-4) with the kinematics and external forces already in `ws`.
@@ -138,19 +157,12 @@ template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>&
     ws.f[k] = Vec3<S>(I_O * a[0] + m * (cx * e2 - cy * e1) + (v[1] * h2 - v[2] * h1) - fe[0],
                       m * (e1 - a[0] * cy) - v[0] * h2 - fe[1], m * (e2 + a[0] * cx) + v[0] * h1 - fe[2]);
   }
+  ws.tau.setZero();
   for (int i = model.nb() - 1; i >= 0; --i) {
     const BodyDynamics& b = model.dyn(i);
     const auto k = static_cast<size_t>(i);
     const Vec3<S>& f = ws.f[k];
-    if (b.joint == JointType::Revolute) {
-      // (4) tau_i = S^T f_i
-      ws.tau[b.idx_v] = S(b.axis) * f[0];
-    } else if (b.joint == JointType::Planar) {
-      const Vec2<S> F_W = ws.X_W[k].rotate(Vec2<S>(f[1], f[2]));
-      ws.tau[b.idx_v] = F_W.x();
-      ws.tau[b.idx_v + 1] = F_W.y();
-      ws.tau[b.idx_v + 2] = f[0];
-    }
+    detail::addJointForce(b, ws.X_W[k], f, ws.tau);  // (4) tau_i = S^T f_i
     if (b.parent >= 0) ws.f[static_cast<size_t>(b.parent)] += ws.X_parent[k].forceToParent(f);
   }
   return ws.tau;
@@ -163,23 +175,14 @@ template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>&
 template <class S>
 void addWorldForceAfterPass(const Model& model, Workspace<S>& ws, int i, const Vec2<S>& F_W, const Vec2<S>& p_W,
                             const S& Mz = S(0)) {
-  const Transform2<S>& X = ws.X_W[static_cast<size_t>(i)];
-  const Vec2<S> f_B = X.rotateInv(F_W);
-  const Vec3<S> df_ext(cross2(Vec2<S>(p_W - X.p), F_W) + Mz, f_B.x(), f_B.y());
+  const Vec3<S> df_ext = detail::worldForceInBody(ws.X_W[static_cast<size_t>(i)], F_W, p_W, Mz);
   ws.f_ext[static_cast<size_t>(i)] += df_ext;
   Vec3<S> df = -df_ext;  // (3): f_i gains -f_ext; each parent gains X^T of its child's change
   for (int k = i;;) {
     const BodyDynamics& b = model.dyn(k);
     const auto kk = static_cast<size_t>(k);
     ws.f[kk] += df;
-    if (b.joint == JointType::Revolute) {
-      ws.tau[b.idx_v] += S(b.axis) * df[0];
-    } else if (b.joint == JointType::Planar) {
-      const Vec2<S> dF_W = ws.X_W[kk].rotate(Vec2<S>(df[1], df[2]));
-      ws.tau[b.idx_v] += dF_W.x();
-      ws.tau[b.idx_v + 1] += dF_W.y();
-      ws.tau[b.idx_v + 2] += df[0];
-    }
+    detail::addJointForce(b, ws.X_W[kk], df, ws.tau);
     if (b.parent < 0) break;
     df = ws.X_parent[kk].forceToParent(df);
     k = b.parent;
