@@ -49,9 +49,15 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->capture_default_str();
   app.add_option("--ds-horizontal", o.ds_horizontal,
                  "Double support's horizontal force per foot: share (the split's anterior share of the total, the default) or com "
-                 "(each foot's force points at the centre of mass, so the leading foot brakes while the trailing one pushes)")
-      ->check(CLI::IsMember({"share", "com"}))
+                 "(each foot's force points at the centre of mass, so the leading foot brakes while the trailing one pushes) or "
+                 "pivot (they point at a virtual pivot point above the centre of mass, by default the one that the gait's single "
+                 "support points at)")
+      ->check(CLI::IsMember({"share", "com", "pivot"}))
       ->capture_default_str();
+  app.add_option("--pivot-height", o.pivot_height,
+                 "With --ds-horizontal pivot: the virtual pivot point's height above the centre of mass (m), for wearer and exo; "
+                 "default: estimated from the gait's single-support samples")
+      ->check(finiteIn(-0.5, 5.0));
   app.add_option("--load-share", o.load_share,
                  "none, or paper: the exo thighs also carry the wearer's upper-body mass (Zhang et al. eqs. 20-22)")
       ->check(CLI::IsMember({"none", "paper"}))
@@ -166,10 +172,26 @@ Prepared prepare(const CommonOptions& o) {
   go.input_cutoff = o.input_cutoff;
   IdOptions id;
   id.split = o.split == "linear" ? SplitMethod::Linear : (o.split == "lever" ? SplitMethod::Lever : SplitMethod::Ren);
-  id.horizontal = o.ds_horizontal == "com" ? HorizontalSplit::TowardCom : HorizontalSplit::Share;
+  id.horizontal = o.ds_horizontal == "com"     ? HorizontalSplit::TowardCom
+                  : o.ds_horizontal == "pivot" ? HorizontalSplit::TowardPivot
+                                               : HorizontalSplit::Share;
+  if (!std::isnan(o.pivot_height) && id.horizontal != HorizontalSplit::TowardPivot)
+    throw InputError("--pivot-height needs --ds-horizontal pivot");
   id.load_share = o.load_share == "paper" ? LoadShare::Paper : LoadShare::None;
   id.straps = !o.no_straps;
   GaitKinematics kin = gaitKinematics(sys, gait, go);
+  if (id.horizontal == HorizontalSplit::TowardPivot) {
+    if (!std::isnan(o.pivot_height)) {
+      id.pivot_height = id.pivot_height_exo = o.pivot_height;
+    } else {
+      try {
+        const std::array<double, 2> h = virtualPivotHeights(sys, kin, id);
+        id.pivot_height = h[0], id.pivot_height_exo = h[1];
+      } catch (const InputError& e) {
+        throw InputError(gait.name + ": --ds-horizontal pivot: " + e.what());
+      }
+    }
+  }
   return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path, std::move(grf)};
 }
 

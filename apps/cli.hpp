@@ -7,6 +7,7 @@
 #include <hexo/system.hpp>
 
 #include <iosfwd>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@ struct CommonOptions {
   double strap_k = -1, strap_c = -1;
   std::string split = "ren";
   std::string ds_horizontal = "share";
+  double pivot_height = std::numeric_limits<double>::quiet_NaN();  // --pivot-height (m); NaN: estimated from the gait
   std::string load_share = "none";
   bool no_straps = false;
   double contact_height = 0.010;

@@ -41,12 +41,18 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
   json straps = json::array();
   for (const Strap& s : p.sys.straps)
     straps.push_back({{"name", s.name}, {"stiffness_N_per_m", s.stiffness}, {"damping_Ns_per_m", s.damping}});
+  json pivot = nullptr;  // --ds-horizontal pivot: where double support's forces aim
+  if (p.id.horizontal == HorizontalSplit::TowardPivot)
+    pivot = {{"human_m_above_com", p.id.pivot_height},
+             {"exo_m_above_com", p.id.pivot_height_exo},
+             {"from", std::isnan(o.pivot_height) ? "the gait's single support (virtualPivotHeights)" : "--pivot-height"}};
   return {{"model", p.model_path},
           {"gait", p.gait.name},
           {"samples", p.kin.t.size()},
           {"exo_delay_s", o.exo_delay},
           {"split", o.split},
           {"ds_horizontal", o.ds_horizontal},
+          {"virtual_pivot", pivot},
           {"load_share", o.load_share},
           {"straps_in_inverse_dynamics", !o.no_straps},
           {"straps", straps},
@@ -135,6 +141,10 @@ int runId(const CommonOptions& o) {
               << " s -> " << c.file() << "\n";
   std::cout << "  model " << p.model_path << "\n"
             << "  torso: " << torsoMotion(p, true) << "\n"
+            << (p.id.horizontal == HorizontalSplit::TowardPivot
+                    ? "  double support's forces aim " + fmt(std::round(p.id.pivot_height * 1000) / 1000) + " m above the wearer's centre of mass, " +
+                          fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n"
+                    : "")
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
             << "  joint torque range (N m):        human             exo\n";
   for (int j = 0; j < 6; ++j) {

@@ -93,7 +93,12 @@ void InverseDynamics::applyTorso(const Vec3<double>& lumbar, double w_U, double 
   };
   torsoPart(lumbar[0], lumbar[1], lumbar[2], 1.0);     // what the torso needs
   torsoPart(T.lumped_angle, 0.0, 0.0, -1.0);          // what the lumped upper body already holds for it
+  // the whole body's centre of mass moves with the torso: c = c_lumped + m_T (p(lambda) - p(lambda_0)) / m
+  torso_com_shift_ = T.mass / sys_.human.totalMass() *
+                     (Transform2<double>::fromAngle(th_U + lumbar[0]).rotate(T.com) - Transform2<double>::fromAngle(th_U + T.lumped_angle).rotate(T.com));
 }
+
+Vec2<double> InverseDynamics::humanCenterOfMass() const { return centerOfMass(sys_.human, wh_) + torso_com_shift_; }
 
 double InverseDynamics::rollingPointX(const Model& m, const Segments& seg, const Workspace<double>& ws, int side) const {
   // the contact points blended by their heights above the ground: the point the foot rolls on
@@ -111,7 +116,7 @@ double InverseDynamics::rollingPointX(const Model& m, const Segments& seg, const
 }
 
 void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
-                                 std::array<FootReaction, 2>& grf) const {
+                                 std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift) const {
   // W: the wrench the ground must supply, [F; M about the world origin]
   const Vec2<double> F(ws.tau[kBaseX], ws.tau[kBaseY]);
   const double M_O = ws.tau[kPitch] + cross2(ws.X_W[static_cast<size_t>(seg.upper_body)].p, F);
@@ -141,15 +146,17 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
       grf[side].cop_x = x_roll[side] + shift;
       grf[side].loaded = true;
     }
-    if (opt_.horizontal == HorizontalSplit::TowardCom && std::abs(F.y()) > Fy_min) {
-      // each foot's force along the line from its centre of pressure to the centre of mass c,
-      //   F_ix = F_iy (c_x - x_i) / c_y,
+    if (opt_.horizontal != HorizontalSplit::Share && std::abs(F.y()) > Fy_min) {
+      // each foot's force along the line from its centre of pressure to the point P = c + (0, h),
+      // h above the centre of mass c (h = 0: toward c itself; h > 0: a virtual pivot point),
+      //   F_ix = F_iy (c_x - x_i) / (c_y + h),
       // so that the leading foot brakes while the trailing one pushes; what the body's motion needs
       // beyond their sum goes to the feet by their vertical shares
-      const Vec2<double> c = centerOfMass(m, ws);
+      const double h = opt_.horizontal == HorizontalSplit::TowardPivot ? pivot_height : 0.0;
+      const Vec2<double> c = centerOfMass(m, ws) + com_shift;
       double fx[2] = {0, 0};
-      if (c.y() > 0)  // above the ground: a body can only lean on it from above
-        for (int side : {t, l}) fx[side] = grf[side].F.y() * (c.x() - grf[side].cop_x) / c.y();
+      if (c.y() + h > 0)  // above the ground: a body can only lean on it from above
+        for (int side : {t, l}) fx[side] = grf[side].F.y() * (c.x() - grf[side].cop_x) / (c.y() + h);
       const double rest = F.x() - fx[t] - fx[l];
       for (int side : {t, l}) grf[side].F.x() = fx[side] + rest * grf[side].F.y() / F.y();
     }
@@ -182,6 +189,7 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
   clearExternalForces(we_);
   applyStraps(out);
   if (opt_.load_share == LoadShare::Paper) applyLoadShare();
+  torso_com_shift_.setZero();
   if (lumbar && sys_.torso && opt_.torso_motion) applyTorso(*lumbar, qd_h[kPitch], qdd_h[kPitch]);
   // pass 1: what the ground must carry
   backwardPass(sys_.human, wh_);
@@ -195,9 +203,9 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
         addWorldForceAfterPass<double>(sys_.human, wh_, sys_.human_seg.foot(side), out.grf_h[side].F, Vec2<double>(out.grf_h[side].cop_x, 0.0),
                               out.grf_h[side].free_moment);
   } else {
-    distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h);
+    distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h, opt_.pivot_height, torso_com_shift_);
   }
-  distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e);
+  distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero());
   // the ground reactions entered the torques above, each by a walk from its foot to the root
   // (addWorldForceAfterPass: the recursion is linear in the external forces)
   for (int j = 0; j < 6; ++j) {
@@ -228,6 +236,43 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
     }
   }
   return r;
+}
+
+std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematics& kin, const IdOptions& opt) {
+  // In single support the stance foot's reaction F at its centre of pressure (x_p, 0) is the whole
+  // ground wrench. Its line passes through P = c + (0, h) when
+  //   (c_x - x_p) F_y - (c_y + h) F_x = 0,  i.e.  h F_x = (c_x - x_p) F_y - c_y F_x =: r;
+  // least squares over the single-support samples: h = sum F_x r / sum F_x^2.
+  InverseDynamics id(sys, opt);
+  IdSample s = id.makeSample();
+  const int n = static_cast<int>(kin.t.size());
+  const bool lumbar = kin.lumbar.rows() == n;
+  double num[2] = {0, 0}, den[2] = {0, 0};
+  int used[2] = {0, 0};  // samples whose force leans by more than 1 % (0.6 degrees): they say where the line goes
+  for (int k = 0; k < n; ++k) {
+    const SupportState& st = kin.support[static_cast<size_t>(k)];
+    if (st.doubleSupport()) continue;
+    const Vec3<double> lk = lumbar ? Vec3<double>(kin.lumbar.row(k).transpose()) : Vec3<double>::Zero();
+    id.compute(kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose(), kin.q_e.row(k).transpose(),
+               kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), st, s, nullptr, lumbar ? &lk : nullptr);
+    const int foot = st.contact[0] ? 0 : 1;
+    for (int who = 0; who < 2; ++who) {
+      const FootReaction& f = (who == 0 ? s.grf_h : s.grf_e)[static_cast<size_t>(foot)];
+      if (!f.loaded || f.F.y() <= 0) continue;
+      const Vec2<double> c = who == 0 ? id.humanCenterOfMass() : centerOfMass(sys.exo, id.exoWorkspace());
+      const double r = (c.x() - f.cop_x) * f.F.y() - c.y() * f.F.x();
+      num[who] += f.F.x() * r;
+      den[who] += f.F.x() * f.F.x();
+      used[who] += std::abs(f.F.x()) > 0.01 * f.F.y();
+    }
+  }
+  constexpr int kMinSamples = 10;
+  for (int who = 0; who < 2; ++who)
+    if (used[who] < kMinSamples)
+      throw InputError(std::string("virtual pivot point: the gait has ") + std::to_string(used[who]) + " single-support samples where the " +
+                       (who == 0 ? "wearer's" : "exo's") + " ground force leans by more than 1 %; at least " + std::to_string(kMinSamples) +
+                       " are needed to place it (give its height instead)");
+  return {num[0] / den[0], num[1] / den[1]};
 }
 
 MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>& t, double unloaded_below) {

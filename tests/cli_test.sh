@@ -155,6 +155,14 @@ sys.exit(0 if ok else 1)
 PY
 [ $? = 0 ] || fails=$((fails + 1))
 
+# double support's forces toward a virtual pivot point: estimated from the gait, or given
+"$hexo" id --samples 200 --ds-horizontal pivot --out pivot > pivot.txt; check "id --ds-horizontal pivot" 0 $?
+contains "says where the forces aim" pivot.txt "double support's forces aim"
+contains "summary: estimated from single support" pivot/summary.json "the gait's single support (virtualPivotHeights)"
+"$hexo" id --samples 200 --ds-horizontal pivot --pivot-height 0.25 --out pivot_given > pivot_given.txt; check "id --pivot-height" 0 $?
+contains "says the height given" pivot_given.txt "aim 0.25 m above the wearer's centre of mass, 0.25 m above the exo's"
+contains "summary: given" pivot_given/summary.json '"from": "--pivot-height"'
+
 # a periodic gait is one cycle already
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
 contains "says it is periodic" err.txt "periodic"
@@ -185,7 +193,9 @@ not in range 13 to 1000000|id --samples 5
 --contact-height: value 1 is out of range; expected a finite number in [0, 0.2]|id --contact-height 1
 --input-cutoff: value -2 is out of range|id --input-cutoff -2
 --split: bogus not in {ren,linear,lever}|id --split bogus
---ds-horizontal: sideways not in {share,com}|id --ds-horizontal sideways
+--ds-horizontal: sideways not in {share,com,pivot}|id --ds-horizontal sideways
+--pivot-height needs --ds-horizontal pivot|id --pivot-height 0.2
+--pivot-height: value 9 is out of range|id --ds-horizontal pivot --pivot-height 9
 --cycle: up not in {all,right,left,each}|id --cycle up
 --pelvis-to-hip: At least 2 required but received 1|id --pelvis-to-hip 0.1
 --pelvis-to-hip: value nan is out of range|id --pelvis-to-hip 0.1 nan

@@ -248,6 +248,85 @@ TEST_CASE("double support with the horizontal forces toward the centre of mass: 
   CHECK(braking >= 0.9 * both_loaded);
 }
 
+TEST_CASE("double support toward a virtual pivot point: h = 0 is toward the centre of mass, totals kept, each force on its line", "[id][support]") {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(400));
+  IdOptions com, pivot;
+  com.horizontal = HorizontalSplit::TowardCom;
+  pivot.horizontal = HorizontalSplit::TowardPivot;
+  const IdResult r_com = inverseDynamics(sys, kin, com), r0 = inverseDynamics(sys, kin, pivot);
+  for (size_t k = 0; k < r0.samples.size(); ++k)
+    for (int side = 0; side < 2; ++side) CHECK(r0.samples[k].grf_h[side].F.x() == r_com.samples[k].grf_h[side].F.x());
+  pivot.pivot_height = 0.3, pivot.pivot_height_exo = 0.1;
+  const IdResult r = inverseDynamics(sys, kin, pivot);
+  CHECK(r.max_residual_force < 1e-9);
+  CHECK(r.max_residual_moment < 1e-9);
+  InverseDynamics id(sys, pivot);
+  IdSample s = id.makeSample();
+  int ds = 0;
+  for (size_t k = 0; k < r.samples.size(); ++k) {
+    if (!kin.support[k].doubleSupport()) continue;
+    ++ds;
+    const auto i = static_cast<Eigen::Index>(k);
+    id.compute(kin.q_h.row(i).transpose(), kin.qd_h.row(i).transpose(), kin.qdd_h.row(i).transpose(), kin.q_e.row(i).transpose(),
+               kin.qd_e.row(i).transpose(), kin.qdd_e.row(i).transpose(), kin.support[k], s);
+    for (int who = 0; who < 2; ++who) {
+      const auto& g = who == 0 ? r.samples[k].grf_h : r.samples[k].grf_e;
+      const Vec2<double> c = centerOfMass(who == 0 ? sys.human : sys.exo, who == 0 ? id.humanWorkspace() : id.exoWorkspace());
+      const double h = who == 0 ? 0.3 : 0.1;
+      const Vec2<double> total = g[0].F + g[1].F;
+      double toward[2], rest = total.x();
+      for (int side = 0; side < 2; ++side) rest -= toward[side] = g[side].F.y() * (c.x() - g[side].cop_x) / (c.y() + h);
+      for (int side = 0; side < 2; ++side) CHECK(g[side].F.x() == Approx(toward[side] + rest * g[side].F.y() / total.y()).margin(1e-6));
+    }
+  }
+  CHECK(ds > 50);
+}
+
+TEST_CASE("the virtual pivot point of a rigidly accelerating body: h = -I_c alpha / F_x", "[id][support]") {
+  // A closed form: every joint locked (q'' = q' = 0 but for the base), the base accelerating by a
+  // (horizontal) and alpha (pitch) from rest. The ground reaction is F = m (a_c + (0, g)) with
+  // a_c = (a, 0) + alpha z x (c - b), and its moment about the centre of mass is the whole body's
+  // dL_c/dt = I_c alpha (I_c the composite inertia about c), so its line passes h = -I_c alpha / F_x
+  // above c.
+  System sys = shipped();
+  sys.straps.clear();  // each model on its own feet
+  const GaitKinematics gk = gaitKinematics(sys, defaultGait(400));
+  const Eigen::Index pose = 300;  // single support, right foot
+  REQUIRE(!gk.support[static_cast<size_t>(pose)].doubleSupport());
+  const double a = 1.5, alpha = 2.0;
+  const int n = 20;
+  GaitKinematics kin;
+  kin.t.resize(n);
+  for (int k = 0; k < n; ++k) kin.t[static_cast<size_t>(k)] = 0.01 * k;
+  kin.support.assign(n, gk.support[static_cast<size_t>(pose)]);
+  for (auto [q, q0] : {std::pair{&kin.q_h, &gk.q_h}, std::pair{&kin.q_e, &gk.q_e}}) *q = q0->row(pose).replicate(n, 1);
+  for (Eigen::MatrixXd* m : {&kin.qd_h, &kin.qd_e, &kin.qdd_h, &kin.qdd_e}) m->setZero(n, kNumCoords);
+  for (Eigen::MatrixXd* m : {&kin.qdd_h, &kin.qdd_e}) m->col(kBaseX).setConstant(a), m->col(kPitch).setConstant(alpha);
+  kin.q_e.col(kBaseX) = kin.q_h.col(kBaseX), kin.q_e.col(kBaseY) = kin.q_h.col(kBaseY);
+  IdOptions o;
+  o.straps = false;
+  const std::array<double, 2> h = virtualPivotHeights(sys, kin, o);
+  for (int who = 0; who < 2; ++who) {
+    const Model& m = who == 0 ? sys.human : sys.exo;
+    Workspace<double> ws(m);
+    const VecX<double> q = (who == 0 ? kin.q_h : kin.q_e).row(0).transpose(), z = VecX<double>::Zero(kNumCoords);
+    forwardKinematics<double>(m, ws, q, z, z);
+    const Vec2<double> c = centerOfMass(m, ws), b(q[kBaseX], q[kBaseY]);
+    double Ic = 0;
+    for (int i = 0; i < m.nb(); ++i) {
+      const Inertia2& I = m.body(i).inertia;
+      Ic += I.I_com + I.mass * (pointPosition(ws, i, I.com) - c).squaredNorm();
+    }
+    const double Fx = m.totalMass() * (a - alpha * (c.y() - b.y()));
+    INFO((who == 0 ? "wearer" : "exo") << ": I_c " << Ic << " kg m^2, F_x " << Fx << " N");
+    CHECK(h[static_cast<size_t>(who)] == Approx(-Ic * alpha / Fx).epsilon(1e-9));
+  }
+  // a body at rest gets no horizontal force: nothing places the point
+  for (Eigen::MatrixXd* m : {&kin.qdd_h, &kin.qdd_e}) m->setZero();
+  CHECK_THROWS_WITH(virtualPivotHeights(sys, kin, o), Catch::Contains("virtual pivot point") && Catch::Contains("single-support"));
+}
+
 TEST_CASE("double support by the lever rule: each centre of pressure on its foot's rolling point, totals kept", "[id][support]") {
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));

@@ -316,7 +316,7 @@ TEST_CASE("the torso's own motion in the 7-link wearer equals the torso as a bod
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
   const VecX<double> ze = VecX<double>::Zero(kNumCoords);
-  double worst_tau = 0, worst_base = 0, effect = 0;
+  double worst_tau = 0, worst_base = 0, effect = 0, worst_com = 0;
   for (int trial = 0; trial < 20; ++trial) {
     // 8-body state: [tx, ty, tilt, lumbar, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l]
     VecX<double> q(10), v(10), a(10);
@@ -342,6 +342,7 @@ TEST_CASE("the torso's own motion in the 7-link wearer equals the torso as a bod
     addWorldForce<double>(w8, 4, f.F, Vec2<double>(f.cop_x, 0.0));
     const VecX<double> tau8 = backwardPass(M8, w8);
     id.compute(q7, v7, a7, ze, ze, ze, SupportState{}, s, &measured, &lumbar);
+    worst_com = std::max(worst_com, (id.humanCenterOfMass() - centerOfMass(M8, w8)).norm());
     for (int j = 0; j < 6; ++j) worst_tau = std::max(worst_tau, std::abs(s.tau_h[static_cast<size_t>(j)] - tau8[4 + j]));
     // base wrench left after the ground force: 8-body about the pelvis origin, 7-link about the hip axis
     const Vec2<double> F8(tau8[0], tau8[1]);
@@ -354,6 +355,7 @@ TEST_CASE("the torso's own motion in the 7-link wearer equals the torso as a bod
   }
   CHECK(worst_tau < 1e-9);
   CHECK(worst_base < 1e-9);
+  CHECK(worst_com < 1e-12);  // the whole body's centre of mass, the torso where it is (the double-support splits aim at it)
   CHECK(effect > 1.0);  // N m: the torso's motion matters at these rates
 }
 
@@ -409,6 +411,34 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   IdOptions lever = com;
   lever.split = SplitMethod::Lever;
   const auto levered = cycleMoments(inverseDynamics(sys, kin, lever), kin, id);
+  // 5. and with the horizontal forces toward the virtual pivot point that single support's
+  //    reactions pass (estimated from the kinematics alone): the real-data issue's r >= 0.9 at
+  //    every joint. The estimate must agree with the point that the force plates' own
+  //    single-support reactions pass, found the same way (an oracle from outside the model).
+  IdOptions vpp = lever;
+  vpp.horizontal = HorizontalSplit::TowardPivot;
+  vpp.pivot_height = virtualPivotHeights(sys, kin, vpp)[0];
+  {
+    const MeasuredReactions plates = readGrfMot(grfFile(dir).string(), kin.t);
+    InverseDynamics at(sys, vpp);  // for the centre of mass with the torso where it is
+    IdSample is = at.makeSample();
+    double num = 0, den = 0;
+    for (size_t k = 0; k < plates.size(); ++k) {
+      if (plates[k][0].loaded == plates[k][1].loaded) continue;  // single support by the plates
+      const auto kk = static_cast<Eigen::Index>(k);
+      const Vec3<double> lk = kin.lumbar.row(kk).transpose();
+      at.compute(kin.q_h.row(kk).transpose(), kin.qd_h.row(kk).transpose(), kin.qdd_h.row(kk).transpose(), kin.q_e.row(kk).transpose(),
+                 kin.qd_e.row(kk).transpose(), kin.qdd_e.row(kk).transpose(), kin.support[k], is, nullptr, &lk);
+      const Vec2<double> c = at.humanCenterOfMass();
+      const FootReaction& f = plates[k][plates[k][0].loaded ? 0 : 1];
+      num += f.F.x() * ((c.x() - f.cop_x) * f.F.y() - c.y() * f.F.x()), den += f.F.x() * f.F.x();
+    }
+    WARN("virtual pivot point above the centre of mass: " << vpp.pivot_height << " m from the kinematics' single support, " << num / den
+                                                           << " m from the force plates'");
+    CHECK(vpp.pivot_height > 0.05);
+    CHECK(vpp.pivot_height == Approx(num / den).margin(0.05));
+  }
+  const auto pivoted = cycleMoments(inverseDynamics(sys, kin, vpp), kin, id);
   for (size_t j = 0; j < with.size(); ++j) {
     const Comparison &c = with[j].second, &c0 = without[j].second, &cc = toward[j].second;
     WARN("kinematics only, " << with[j].first << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr << " (rigid upper body: RMS "
@@ -420,6 +450,10 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
     WARN("kinematics only, " << with[j].first << ", lever rule and horizontal forces toward the centre of mass: RMS " << cl.rms / mass
                              << " N m/kg, r = " << cl.corr);
     CHECK(cl.corr > c.corr);
+    const Comparison& cp = pivoted[j].second;
+    WARN("kinematics only, " << with[j].first << ", lever rule and horizontal forces toward the virtual pivot point: RMS " << cp.rms / mass
+                             << " N m/kg (" << cp.rms << " N m), r = " << cp.corr);
+    CHECK(cp.corr >= 0.9);
   }
 }
 

@@ -32,7 +32,9 @@ enum class SplitMethod {
 /// How double support shares the horizontal (anterior) force between the feet.
 enum class HorizontalSplit {
   Share,     // default: the split method's anterior share of the total, for both feet in the same direction
-  TowardCom  // each foot's force points at the whole-body centre of mass; what that leaves of the total by the vertical shares
+  TowardCom,   // each foot's force points at the whole-body centre of mass; what that leaves of the total by the vertical shares
+  TowardPivot  // the same toward a virtual pivot point IdOptions::pivot_height above the centre of mass (Maus et al. 2010;
+               // virtualPivotHeights estimates it from the gait's single support)
 };
 enum class LoadShare {
   None,   // default: the exo carries the wearer only through the straps
@@ -46,6 +48,8 @@ struct IdOptions {
   bool straps = true;          // false leaves the strap forces out (a deliberately wrong variant)
   double cop_blend = 0.01;     // m: height scale that blends heel and toe into each foot's rolling point
   bool torso_motion = true;    // a model with <hexo:torso> and a recording with the lumbar angle: the torso's own motion enters
+  double pivot_height = 0;     // m above the wearer's centre of mass: the point double support's forces aim at (TowardPivot)
+  double pivot_height_exo = 0; // m above the exo's centre of mass, the same for the exo's feet
 };
 
 struct FootReaction {
@@ -82,6 +86,9 @@ class InverseDynamics {
                const Vec3<double>* lumbar = nullptr);
   const Workspace<double>& humanWorkspace() const { return wh_; }
   const Workspace<double>& exoWorkspace() const { return we_; }
+  /// The wearer's centre of mass in the world at the last compute(), the torso where its recorded
+  /// lumbar angle puts it (the workspace's bodies hold it at the lumped angle).
+  Vec2<double> humanCenterOfMass() const;
   /// Where a foot rolls on the ground (x, world): its contact points blended by their heights.
   double rollingPointX(const Model& m, const Segments& seg, const Workspace<double>& ws, int side) const;
 
@@ -90,11 +97,12 @@ class InverseDynamics {
   void applyLoadShare();
   void applyTorso(const Vec3<double>& lumbar, double w_U, double a_U);
   void distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
-                  std::array<FootReaction, 2>& grf) const;
+                  std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift) const;
 
   const System& sys_;
   IdOptions opt_;
   Workspace<double> wh_, we_;
+  Vec2<double> torso_com_shift_ = Vec2<double>::Zero();  // m_T (p_T(lambda) - p_T(lambda_0)) / m: the wearer's COM moved by the torso
 };
 
 /// Ren et al. (2008) trailing-foot share of the vertical and anterior force at fraction u in [0, 1].
@@ -117,6 +125,15 @@ using MeasuredReactions = std::vector<std::array<FootReaction, 2>>;
 /// OpenSim's pelvis residuals); the exo is still balanced by its own feet.
 IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {},
                          const MeasuredReactions* measured = nullptr);
+
+/// The virtual pivot point of a gait: the height above the centre of mass that single support's
+/// ground reactions pass closest to (least squares, weighted by the horizontal force), for the
+/// wearer [0] and the exo [1]. Walking humans direct the ground reaction at a point above the
+/// centre of mass (Maus, Lipfert, Gross, Rummel & Seyfarth 2010, "Upright human gait did not provide
+/// a major mechanical challenge for walking", J Theor Biol 264:1-7); in single support the motion
+/// alone fixes the reaction, so this is measured from the kinematics, without force plates.
+/// Throws InputError naming the gait when it has too few single-support samples with a horizontal force.
+std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {});
 
 /// Reads an OpenSim ground-reaction file (`_grf.mot`: ground_force_v{x,y}, ground_force_p{x,y},
 /// ground_torque_z for the right foot, the same with a `1_` prefix for the left) at the times t
