@@ -97,12 +97,21 @@ void addCommon(CLI::App& app, CommonOptions& o) {
 
 void addVerify(CLI::App& app, VerifyCli& v) {
   app.add_option("--rtol", v.rtol, "IDA relative tolerance")->check(finiteIn(1e-12, 1e-3))->capture_default_str();
+  app.add_option("--max-step", v.max_step, "IDA's largest step (s); it also bounds the replayed torque splines' knot spacing")
+      ->check(finiteIn(1e-5, 0.01))
+      ->capture_default_str();
   app.add_option("--replay", v.replay, "Whose hips and knees the replay drives by torque: both, human or exo (the other follows its reference)")
       ->check(CLI::IsMember({"both", "human", "exo"}))
       ->capture_default_str();
   app.add_option("--support-omega", v.support_omega,
                  "Natural frequency of the reference's residual base support (rad/s; 0 = none)")
       ->check(finiteIn(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--replay-support", v.replay_support,
+                 "The residual support in the replay: same (the reference's own elements: the upper bodies' pitch follows its "
+                 "reference, the bases' spring-dampers pull toward the same path; how far they depart from what they applied in the "
+                 "reference is reported) or recorded (what they applied in the reference, as functions of time: open loop)")
+      ->check(CLI::IsMember({"same", "recorded"}))
       ->capture_default_str();
   app.add_flag("--solver-check", v.solver_check,
                "Run the verification again with half IDA's largest step and a tenth of its tolerance, and report how far the "

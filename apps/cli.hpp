@@ -38,12 +38,14 @@ struct CommonOptions {
 
 struct VerifyCli {
   double rtol = 1e-8;
+  double max_step = 1e-3;  // s, IDA's largest step (SimOptions::max_step)
   std::string replay = "both";
   double torque_scale = 1.0;
   std::string wrong_mass_link;
   double wrong_mass_factor = 1.1;
   bool id_no_straps = false;
   double support_omega = 10.0;
+  std::string replay_support = "same";
   long max_steps = 200000;
   bool solver_check = false;  // run again with half the largest step and a tenth of the tolerance
 };

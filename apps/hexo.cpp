@@ -219,12 +219,14 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   prepareOutputDir(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
+  vo.sim.max_step = v.max_step;
   vo.sim.max_steps = v.max_steps;
   vo.torque_scale = v.torque_scale;
   vo.id_straps = !(v.id_no_straps || o.no_straps);
   vo.id_mass_link = v.wrong_mass_link;
   vo.id_mass_factor = v.wrong_mass_factor;
   vo.support_omega = v.support_omega;
+  vo.replay_support = v.replay_support == "recorded" ? ReplaySupport::Recorded : ReplaySupport::Same;
   for (int j = 0; j < 4; ++j) {
     vo.replay_torque[0][static_cast<size_t>(j)] = v.replay != "exo";
     vo.replay_torque[1][static_cast<size_t>(j)] = v.replay != "human";
@@ -285,6 +287,11 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     mrms = r.support_moment.rows() ? std::sqrt(mrms / static_cast<double>(r.support_moment.rows())) : 0;
     support[s == 0 ? "human" : "exo"] = {{"pitch_moment_max_abs_Nm", mmax}, {"pitch_moment_rms_Nm", mrms}, {"base_force_max_N", fmax}};
   }
+  const bool same_support = vo.replay_support == ReplaySupport::Same;
+  support["in_replay"] = same_support ? "the reference's own elements: pitch motions and base spring-dampers to the same path"
+                                      : "the moments and forces they applied in the reference, as functions of time (open loop)";
+  support["replay_change"] = same_support ? json{{"pitch_moment_max_abs_Nm", r.support_change_moment}, {"base_force_max_abs_N", r.support_change_force}}
+                                          : json(nullptr);
   auto stats = [](const SimResult& s) {
     return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
                 {"jacobian_evals", s.stats.jacobian_evals}, {"nonlinear_iters", s.stats.nonlinear_iters},
@@ -295,9 +302,11 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   params["cycle"] = o.cycle;
   params["time_range_s"] = {p.kin.t.front(), p.kin.t.back()};
   params["rtol"] = v.rtol;
+  params["max_step_s"] = v.max_step;
   params["max_steps"] = v.max_steps;
   params["replay_torque_driven"] = v.replay;
   params["support_omega_rad_per_s"] = v.support_omega;
+  params["replay_support"] = v.replay_support;
   params["torque_scale"] = v.torque_scale;
   params["wrong_mass_link"] = v.wrong_mass_link;
   params["wrong_mass_factor"] = v.wrong_mass_factor;
@@ -335,7 +344,8 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
                 "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
                 "  below says little about walking\n");
-  std::printf("  replay (hips and knees torque-driven: %s)\n", v.replay.c_str());
+  std::printf("  replay (hips and knees torque-driven: %s; residual support: %s)\n", v.replay.c_str(),
+              same_support ? "the reference's elements" : "as recorded, open loop");
   std::printf("    %-6s %-7s %9s %9s %9s   paper band\n", "", "joint", "min deg", "max deg", "rms deg");
   for (int s = 0; s < 2; ++s)
     for (int j = 0; j < 4; ++j) {
@@ -344,6 +354,9 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
       std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
                   e.max, e.rms, band[0], band[1]);
     }
+  if (same_support && r.replay.ok)
+    std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base)\n",
+                r.support_change_moment, r.support_change_force);
   for (const auto* s : {&r.reference, &r.replay})
     std::printf("  IDA %s: %ld steps, %ld residual and %ld Jacobian evaluations, %.2f s%s%s\n", s == &r.reference ? "reference" : "replay   ",
                 s->stats.steps, s->stats.residual_evals, s->stats.jacobian_evals, s->stats.wall_time_s, s->ok ? "" : ", FAILED: ",

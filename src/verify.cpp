@@ -279,7 +279,7 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     return CubicSpline(ts, y, CubicSpline::End::NotAKnot, what);  // the paper's CUBSPL
   };
 
-  // ---- 3. replay: hips and knees torque-driven, ankles motion-driven, support as recorded ----
+  // ---- 3. replay: hips and knees torque-driven, ankles motion-driven, the support the reference's ----
   DaeModel rep = ref;
   const int torque_joints[4] = {0, 1, 3, 4};  // hip_r, knee_r, hip_l, knee_l within a model
   for (int s = 0; s < 2; ++s) {
@@ -289,6 +289,7 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
       dj.drive = Drive::Torque;
       dj.torque = driveSpline(4 * s + jj, opt.torque_scale, dj.name + " torque");
     }
+    if (opt.replay_support == ReplaySupport::Same) continue;  // the reference's elements, unchanged
     DaeAngleDrive& ad = rep.angle_drives[static_cast<size_t>(s)];
     ad.drive = Drive::Torque;
     ad.moment = driveSpline(8 + s, 1.0, "support moment");
@@ -297,10 +298,12 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     sp.fx = driveSpline(10 + 2 * s, 1.0, "support force x");
     sp.fy = driveSpline(11 + 2 * s, 1.0, "support force y");
   }
-  // the replay's frames give only the angles, which IDA's state has as they are: its multipliers
-  // and accelerations are left as IDA's (SimOptions::exact_outputs), which saves an exact solve per sample
+  // With the support recorded the replay's frames give only the angles, which IDA's state has as
+  // they are: its multipliers and accelerations are left as IDA's (SimOptions::exact_outputs),
+  // which saves an exact solve per sample. With the reference's elements the pitch moments are
+  // multipliers, compared with the reference's: solved exactly.
   SimOptions rep_opt = opt.sim;
-  rep_opt.exact_outputs = false;
+  rep_opt.exact_outputs = opt.replay_support == ReplaySupport::Same;
   R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, rep_opt);
   const int ns = static_cast<int>(R.replay.frames.size());
   R.sim_q_h.resize(ns, kNumCoords), R.sim_q_e.resize(ns, kNumCoords);
@@ -314,6 +317,12 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     R.sim_q_h.row(k) = q.transpose();
     fromBodyStates(sys.exo, &f.bodies[kBodiesPerModel], q, qd, qdd);
     R.sim_q_e.row(k) = q.transpose();
+    if (opt.replay_support == ReplaySupport::Same)
+      for (int s = 0; s < 2; ++s) {
+        R.support_change_moment = std::max(R.support_change_moment, std::abs(f.angle_moment[static_cast<size_t>(s)] - R.support_moment(k, s)));
+        const Vec2<double> ref_force(R.support_force(k, 2 * s), R.support_force(k, 2 * s + 1));
+        R.support_change_force = std::max(R.support_change_force, (f.support_force[static_cast<size_t>(s)] - ref_force).norm());
+      }
     for (int s = 0; s < 2; ++s)
       for (int j = 0; j < 4; ++j) {
         const int c = kVerifiedCoords[static_cast<size_t>(j)];

@@ -19,7 +19,8 @@ target_compile_definitions(hexo_tests PRIVATE
   HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"
   HEXO_TEST_SUBJECT_MODEL="${PROJECT_SOURCE_DIR}/models/subject01_exo.urdf"
   HEXO_TEST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-catch_discover_tests(hexo_tests)
+# --warn NoTests: a test whose name ctest cannot pass back to Catch (a ";" in it) runs nothing and must fail
+catch_discover_tests(hexo_tests EXTRA_ARGS --warn NoTests)
 
 # The installed package works for a downstream CMake project.
 add_test(NAME install_and_consume

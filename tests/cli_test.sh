@@ -71,6 +71,21 @@ contains "summary says within the bands" verify/summary.json '"within_paper_band
 contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torque_max_abs_diff_Nm"
 contains "summary has the ground's share of the weight" verify/summary.json "ground_share_of_weight"
 if grep -q "WARNING" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: no warning on the default gait"; fi
+# the issue's default scenario: wearer and exo torque-driven, the residual support the reference's own
+"$hexo" verify --samples 100 --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
+contains "says how the support acts" verify_both.txt "residual support: the reference's elements"
+contains "says how far the support departed" verify_both.txt "residual support in the replay: departed from the reference's by at most"
+python3 - verify_both/summary.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+c = s["residual_support"]["replay_change"]
+ok = s["parameters"]["replay_support"] == "same" and c["pitch_moment_max_abs_Nm"] < 1 and c["base_force_max_abs_N"] < 1 and s["max_abs_angle_error_deg"] < 0.1
+print(("ok" if ok else "FAIL") + ": summary: the support departed by under 1 N m and 1 N, every error under 0.1 deg: " + json.dumps(c))
+sys.exit(0 if ok else 1)
+PY
+[ $? = 0 ] || fails=$((fails + 1))
+"$hexo" verify --samples 60 --replay-support recorded --out verify_recorded > /dev/null; check "full replay with the support recorded (open loop): outside the bands" 1 $?
+contains "summary: recorded, no change given" verify_recorded/summary.json '"replay_change": null'
 
 # OpenSim files of a real recording, with force plates (skipped without the shared data)
 trial="$data/opensim_gait10dof_subject01_walk"
@@ -208,6 +223,8 @@ need a recorded --gait|id --grf a_file
 --rtol: value 1 is out of range|verify --rtol 1
 --rtol: value nan is out of range|verify --rtol nan
 --replay: nobody not in {both,human,exo}|verify --replay nobody
+--replay-support: open not in {same,recorded}|verify --replay-support open
+--max-step: value 0 is out of range|verify --max-step 0
 --max-steps: Value 0 not in range 1 to 100000000|verify --max-steps 0
 --support-omega: value -1 is out of range|verify --support-omega -1
 --torque-scale: value nan is out of range|verify --torque-scale nan

@@ -33,7 +33,7 @@ TEST_CASE("periodic cubic spline of the default gait matches the Fourier series 
   CHECK(s.value(T + 0.1) == Approx(s.value(0.1)).epsilon(1e-12));
 }
 
-TEST_CASE("not-a-knot spline reproduces a cubic exactly; natural spline has zero end curvature", "[signal][spline]") {
+TEST_CASE("not-a-knot spline reproduces a cubic exactly, and the natural spline has zero end curvature", "[signal][spline]") {
   std::vector<double> x{0, 0.3, 0.5, 1.1, 1.6, 2.0}, y;
   auto f = [](double t) { return 1 - 2 * t + 0.5 * t * t - 0.7 * t * t * t; };
   for (double t : x) y.push_back(f(t));
@@ -209,7 +209,7 @@ TEST_CASE("default gait: samples follow the published Fourier table, left = righ
   CHECK(g.angles(0, 2) == Approx(knee0 * d).epsilon(1e-12));
 }
 
-TEST_CASE("Fourier series: the harmonic recurrence matches direct sines and cosines; fit recovers the coefficients", "[signal][fourier]") {
+TEST_CASE("Fourier series: the harmonic recurrence matches direct sines and cosines, and the fit recovers the coefficients", "[signal][fourier]") {
   const Fourier6& k = DefaultGaitSeries::knee();
   double worst0 = 0, worst1 = 0, worst2 = 0;
   for (int i = 0; i <= 997; ++i) {

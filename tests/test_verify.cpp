@@ -1,6 +1,6 @@
 // The forward verifier on the shipped model and default gait: the Newton-Euler torques on the
-// DAE reference equal the torques its motion constraints needed; the exo replay (wearer
-// following the reference) reproduces the exo's hip and knee angles; wrong torques fail.
+// DAE reference equal the torques its motion constraints needed; the full replay and the exo
+// replay (wearer following the reference) reproduce the hip and knee angles; wrong torques fail.
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/verify.hpp>
@@ -30,7 +30,7 @@ double maxExoError(const VerifyResult& r) {
 }
 }  // namespace
 
-TEST_CASE("verifier: Newton-Euler and DAE torques agree on the reference; the exo replay tracks it", "[verify]") {
+TEST_CASE("verifier: Newton-Euler and DAE torques agree on the reference, and the exo replay tracks it", "[verify]") {
   const VerifyResult r = verify(shipped(), kinematics(), exoReplay());
   REQUIRE(r.ok());
   CHECK(r.ne_vs_dae_max_abs_diff < 1e-4);  // N m at every output sample (the issue asks for 1e-3; about 6e-6 measured)
@@ -40,6 +40,54 @@ TEST_CASE("verifier: Newton-Euler and DAE torques agree on the reference; the ex
   for (const AngleError& a : r.error[0]) CHECK(std::abs(a.max) + std::abs(a.min) < 1e-4);
   REQUIRE(r.t.size() == 101);  // one cycle of 100 samples plus its end
   CHECK(r.replay.stats.steps > 0);
+}
+
+TEST_CASE("the full replay (wearer and exo torque-driven, the issue's default) tracks the reference, its support correcting nothing", "[verify]") {
+  const VerifyResult r = verify(shipped(), kinematics(), VerifyOptions{});
+  REQUIRE(r.ok());
+  INFO("largest |error| " << r.max_abs_error_deg << " deg; support departed by " << r.support_change_moment << " N m, "
+                          << r.support_change_force << " N");
+  CHECK(r.max_abs_error_deg < 0.1);  // deg: the project's goal, every hip and knee of both
+  CHECK(r.within_paper_bands);
+  // the residual support is the reference's own elements (pitch motions, base spring-dampers):
+  // with the right torques it applies what it applied in the reference (hundreds of N m and N)
+  CHECK(r.support_change_moment < 1.0);
+  CHECK(r.support_change_force < 1.0);
+  double peak_moment = 0;
+  for (int k = 0; k < r.support_moment.rows(); ++k) peak_moment = std::max(peak_moment, r.support_moment.row(k).cwiseAbs().maxCoeff());
+  CHECK(peak_moment > 100.0);  // so that "it applied the same" is a statement about a support that works
+}
+
+TEST_CASE("the full replay fails deliberately wrong torques, and its support shows what it had to correct", "[verify]") {
+  auto check_fails = [](const VerifyOptions& o) {
+    const VerifyResult r = verify(shipped(), kinematics(), o);
+    INFO("largest |error| " << r.max_abs_error_deg << " deg; support departed by " << r.support_change_moment << " N m, "
+                            << r.support_change_force << " N");
+    CHECK(!r.within_paper_bands);
+    CHECK(r.max_abs_error_deg > 2.5);
+    CHECK(r.support_change_moment > 10.0);
+  };
+  SECTION("torques scaled by 1.05") {
+    VerifyOptions o;
+    o.torque_scale = 1.05;
+    check_fails(o);
+  }
+  SECTION("torques scaled by 1.01") {
+    VerifyOptions o;
+    o.torque_scale = 1.01;
+    check_fails(o);
+  }
+  SECTION("the wearer's thigh mass off by 10 %") {
+    VerifyOptions o;
+    o.id_mass_link = "H_thigh_r";
+    o.id_mass_factor = 1.1;
+    check_fails(o);
+  }
+  SECTION("strap forces left out of the inverse dynamics") {
+    VerifyOptions o;
+    o.id_straps = false;
+    check_fails(o);
+  }
 }
 
 TEST_CASE("verifier fails deliberately wrong torques", "[verify]") {
@@ -84,9 +132,12 @@ TEST_CASE("results are identical run to run", "[verify][determinism]") {
 TEST_CASE("the full replay (wearer and exo torque-driven) integrates to the end of the cycle", "[verify][solver]") {
   // Regression: with SUNDIALS' KLU refactoring on stale pivots, Newton failed down to the minimum
   // step at about 0.09 s of this replay (IDA_CONV_FAIL) at every tolerance from 1e-7 to 1e-9; the
-  // dense LU integrated it. (The replay's angles leave the paper's bands: docs/verifier.md.)
+  // dense LU integrated it. (With the support recorded, open loop, the replay's angles leave the
+  // paper's bands: docs/verifier.md.)
   static const GaitKinematics kin = gaitKinematics(shipped(), defaultGait(250));
-  const VerifyResult r = verify(shipped(), kin, VerifyOptions{});
+  VerifyOptions o;
+  o.replay_support = ReplaySupport::Recorded;  // the run in which it was found
+  const VerifyResult r = verify(shipped(), kin, o);
   REQUIRE(r.reference.ok);
   INFO("replay: " << r.replay.message);
   CHECK(r.replay.ok);

@@ -7,8 +7,11 @@
 //  2. Newton-Euler (rnea) on the reference motion with the DAE's contact, strap and support
 //     forces; its joint torques must equal the torques the DAE's motion constraints needed;
 //  3. replay: hips and knees driven by the Newton-Euler torques through cubic splines, ankles by
-//     their reference angles, the residual support applied as recorded (open loop), no feedback
-//     anywhere; the hip and knee angles are compared with the reference.
+//     their reference angles, no feedback on any joint; the residual support is the reference's
+//     own elements (the pitch motions and the base spring-dampers: by default), or what they
+//     applied in the reference as functions of time (ReplaySupport::Recorded, open loop); the hip
+//     and knee angles are compared with the reference, and what the support applied with the
+//     reference's.
 #pragma once
 
 #include <hexo/dae.hpp>
@@ -20,6 +23,15 @@
 #include <vector>
 
 namespace hexo {
+
+/// How the reference's residual support acts in the replay (docs/verifier.md).
+enum class ReplaySupport {
+  Same,     // the same elements as in the reference: each upper body's pitch follows its reference (a
+            // motion, like the ankles'), each base's spring-damper pulls toward the same kinematic path.
+            // With the right torques they apply what they applied in the reference; the replay
+            // reports how far they departed from that (VerifyResult::support_change_*)
+  Recorded  // the moments and forces they applied in the reference, as functions of time (open loop)
+};
 
 struct VerifyOptions {
   ContactParams contact;
@@ -36,6 +48,7 @@ struct VerifyOptions {
   // which hip/knee joints the replay drives by torque ([human, exo] x [hip_r, knee_r, hip_l, knee_l]);
   // the others keep following their reference angle
   std::array<std::array<bool, 4>, 2> replay_torque{{{true, true, true, true}, {true, true, true, true}}};
+  ReplaySupport replay_support = ReplaySupport::Same;
 };
 
 /// The paper's bands (Zhang et al. 2019, fig. 7), degrees.
@@ -65,6 +78,10 @@ struct VerifyResult {
   SimResult replay;                            // its frames keep IDA's multipliers and accelerations (SimOptions::exact_outputs false)
   Eigen::MatrixXd sim_q_h, sim_q_e;            // (m x 9), m <= n (fewer when the replay failed)
   std::array<std::array<AngleError, 4>, 2> error;  // [human, exo][hip_r, knee_r, hip_l, knee_l]
+  // how far the residual support in the replay departed from what it applied in the reference, at
+  // the output samples, over both models (0 with ReplaySupport::Recorded): what it corrected
+  double support_change_moment = 0;            // N m, pitch moments
+  double support_change_force = 0;             // N, base forces
   bool within_paper_bands = false;
   double max_abs_error_deg = 0;
   bool ok() const { return reference.ok && replay.ok; }
