@@ -155,6 +155,17 @@ void BM_VerifyExo(benchmark::State& st) {
 }
 BENCHMARK(BM_VerifyExo)->Arg(100)->Arg(250)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// The same with wearer and exo torque-driven (the default scenario, `hexo verify`).
+void BM_VerifyBoth(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(static_cast<int>(st.range(0))));
+  for (auto _ : st) {
+    const VerifyResult r = verify(sys, kin, VerifyOptions{});
+    benchmark::DoNotOptimize(r.max_abs_error_deg);
+  }
+}
+BENCHMARK(BM_VerifyBoth)->Arg(100)->Arg(250)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 }  // namespace
 
 BENCHMARK_MAIN();

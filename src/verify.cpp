@@ -298,12 +298,13 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     sp.fx = driveSpline(10 + 2 * s, 1.0, "support force x");
     sp.fy = driveSpline(11 + 2 * s, 1.0, "support force y");
   }
-  // With the support recorded the replay's frames give only the angles, which IDA's state has as
-  // they are: its multipliers and accelerations are left as IDA's (SimOptions::exact_outputs),
-  // which saves an exact solve per sample. With the reference's elements the pitch moments are
-  // multipliers, compared with the reference's: solved exactly.
+  // The replay's frames give the angles, which IDA's state has as they are, and the support's
+  // moments and forces, compared with the reference's to about a newton: IDA's multipliers, to its
+  // Newton tolerance (atol x multiplier_atol_scale = 1e-4 N m), are left as they are
+  // (SimOptions::exact_outputs), which saves an exact solve per sample (the largest departure on
+  // the default gait was the same to three digits either way)
   SimOptions rep_opt = opt.sim;
-  rep_opt.exact_outputs = opt.replay_support == ReplaySupport::Same;
+  rep_opt.exact_outputs = false;
   R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, rep_opt);
   const int ns = static_cast<int>(R.replay.frames.size());
   R.sim_q_h.resize(ns, kNumCoords), R.sim_q_e.resize(ns, kNumCoords);
