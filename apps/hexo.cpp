@@ -27,7 +27,6 @@ namespace {
 using namespace hexo;
 using namespace hexo::cli;
 using json = nlohmann::json;
-constexpr double kRad2Deg = 180.0 / std::numbers::pi;
 
 /// What happens to the torso inside the wearer's upper body (IdOptions::torso_motion).
 std::string torsoMotion(const Prepared& p, bool id) {

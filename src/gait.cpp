@@ -9,7 +9,6 @@
 namespace hexo {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Fourier6 series(double a0, std::array<double, 12> ab) {
   Fourier6 f;
@@ -65,8 +64,8 @@ Gait defaultGait(int n) {
   for (int k = 0; k < n; ++k) {
     const double phi = static_cast<double>(k) / n, phl = phi + 0.5;
     g.t[static_cast<size_t>(k)] = phi * g.period;
-    g.angles.row(k) << (P.value(phi) - P.a0) * kDeg, (H.value(phi) + P.a0) * kDeg, K.value(phi) * kDeg, A.value(phi) * kDeg,
-        (H.value(phl) + P.a0) * kDeg, K.value(phl) * kDeg, A.value(phl) * kDeg;
+    g.angles.row(k) << (P.value(phi) - P.a0) * kDeg2Rad, (H.value(phi) + P.a0) * kDeg2Rad, K.value(phi) * kDeg2Rad, A.value(phi) * kDeg2Rad,
+        (H.value(phl) + P.a0) * kDeg2Rad, K.value(phl) * kDeg2Rad, A.value(phl) * kDeg2Rad;
   }
   g.has_events = true;
   g.events = {0.0, 0.64, 0.50, 0.14};
@@ -141,7 +140,7 @@ AngleColumn mappedColumn(const CsvTable& t, const ColumnMap& m, int c, int heade
     else if (ends("_rad")) a.deg = false;
     else throw InputError(path + ": column '" + name + "': unit unknown; give --angle-unit deg or rad (or name it with _deg or _rad)");
   }
-  a.factor = m.sign[static_cast<size_t>(c)] * (a.deg ? kDeg : 1.0);
+  a.factor = m.sign[static_cast<size_t>(c)] * (a.deg ? kDeg2Rad : 1.0);
   return a;
 }
 

@@ -323,7 +323,6 @@ std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& 
 }
 
 std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
-  constexpr double kRad2Deg = 180.0 / std::numbers::pi;
   std::ostringstream os;
   os << "time_s,support";
   for (const char* who : {"human", "exo"})

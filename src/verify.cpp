@@ -10,7 +10,6 @@ namespace hexo {
 namespace {
 
 constexpr int kBodiesPerModel = 7;
-constexpr double kRad2Deg = 180.0 / std::numbers::pi;
 
 const Model& model(const System& sys, int s) { return s == 0 ? sys.human : sys.exo; }
 

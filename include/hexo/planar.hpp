@@ -15,8 +15,13 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <numbers>
 
 namespace hexo {
+
+/// Degrees per radian and radians per degree: hexo works in radians, reports in degrees.
+inline constexpr double kRad2Deg = 180.0 / std::numbers::pi;
+inline constexpr double kDeg2Rad = std::numbers::pi / 180.0;
 
 template <class S> using Vec2 = Eigen::Matrix<S, 2, 1>;
 template <class S> using Vec3 = Eigen::Matrix<S, 3, 1>;  // planar spatial vector
