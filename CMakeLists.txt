@@ -50,6 +50,8 @@ add_library(hexo::hexo ALIAS hexo)
 target_include_directories(hexo PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# the public headers are C++20 (std::numbers in planar.hpp): a consumer gets the standard with the target
+target_compile_features(hexo PUBLIC cxx_std_20)
 target_link_libraries(hexo PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model SUNDIALS::ida SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
 target_compile_options(hexo PRIVATE ${HEXO_WARNINGS})
 target_compile_definitions(hexo PRIVATE HEXO_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
