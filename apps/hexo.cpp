@@ -172,6 +172,22 @@ std::array<double, 2> groundForceY(const System& sys, const SimFrame& fr) {
   return fy;
 }
 
+/// Ground force [Fx, Fy] on each foot [human r, human l, exo r, exo l] in one frame of the DAE: the
+/// foot's contact points summed (the ground is y = 0, so the tangential force is Fx).
+std::array<Vec2<double>, 4> footForces(const System& sys, const SimFrame& fr) {
+  std::array<Vec2<double>, 4> out{Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero()};
+  size_t ci = 0;
+  for (int s = 0; s < 2; ++s) {
+    const Model& m = s == 0 ? sys.human : sys.exo;
+    const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
+    for (int b = 0; b < m.nb(); ++b)
+      for (size_t p = 0; p < m.body(b).contacts.size(); ++p, ++ci)
+        for (int side = 0; side < 2; ++side)
+          if (b == seg.foot(side)) out[static_cast<size_t>(2 * s + side)] += fr.contact_force[ci];
+  }
+  return out;
+}
+
 std::string verifyCsv(const System& sys, const VerifyResult& r) {
   std::ostringstream os;
   os << "time_s";
@@ -180,7 +196,17 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
   for (const char* who : {"human", "exo"})
     for (const char* j : kJointNames) os << "," << who << "_" << j << "_torque_ne_Nm," << who << "_" << j << "_torque_dae_Nm";
   os << ",human_support_moment_Nm,exo_support_moment_Nm,human_support_Fx_N,human_support_Fy_N,exo_support_Fx_N,exo_support_Fy_N";
-  os << ",human_base_x_m,human_base_y_m,exo_base_x_m,exo_base_y_m,grf_human_Fy_N,grf_exo_Fy_N\n";
+  os << ",human_base_x_m,human_base_y_m,exo_base_x_m,exo_base_y_m,grf_human_Fy_N,grf_exo_Fy_N";
+  // reference and replay, side by side: each strap's force on the exo, each foot's ground force,
+  // and the residual support in the replay
+  for (const Strap& st : sys.straps) {
+    const std::string name = st.name.rfind("strap", 0) == 0 ? st.name : "strap_" + st.name;
+    for (const char* run : {"ref", "sim"}) os << "," << name << "_on_exo_" << run << "_Fx_N," << name << "_on_exo_" << run << "_Fy_N";
+  }
+  for (const char* who : {"human", "exo"})
+    for (const char* side : {"r", "l"})
+      for (const char* run : {"ref", "sim"}) os << ",grf_" << who << "_" << side << "_" << run << "_Fx_N,grf_" << who << "_" << side << "_" << run << "_Fy_N";
+  os << ",human_support_moment_sim_Nm,exo_support_moment_sim_Nm,human_support_sim_Fx_N,human_support_sim_Fy_N,exo_support_sim_Fx_N,exo_support_sim_Fy_N\n";
   std::vector<size_t> output_frame;  // index of each output time among the reference's frames
   for (size_t f = 0; f < r.reference.frames.size(); ++f)
     if (r.reference.frames[f].is_output) output_frame.push_back(f);
@@ -204,8 +230,22 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
     os << "," << fmt(r.support_moment(k, 0)) << "," << fmt(r.support_moment(k, 1));
     for (int c = 0; c < 4; ++c) os << "," << fmt(r.support_force(k, c));
     os << "," << fmt(r.ref_q_h(k, kBaseX)) << "," << fmt(r.ref_q_h(k, kBaseY)) << "," << fmt(r.ref_q_e(k, kBaseX)) << "," << fmt(r.ref_q_e(k, kBaseY));
-    const std::array<double, 2> fy = groundForceY(sys, r.reference.frames[output_frame[static_cast<size_t>(k)]]);
-    os << "," << fmt(fy[0]) << "," << fmt(fy[1]) << "\n";
+    const SimFrame& ref = r.reference.frames[output_frame[static_cast<size_t>(k)]];
+    const std::array<double, 2> fy = groundForceY(sys, ref);
+    os << "," << fmt(fy[0]) << "," << fmt(fy[1]);
+    const SimFrame* rep = static_cast<size_t>(k) < r.replay.frames.size() ? &r.replay.frames[static_cast<size_t>(k)] : nullptr;
+    auto pair = [&](const Vec2<double>* v) {
+      if (v) os << "," << fmt(v->x()) << "," << fmt(v->y());
+      else os << ",,";
+    };
+    for (size_t j = 0; j < sys.straps.size(); ++j) pair(&ref.spring_force[j]), pair(rep ? &rep->spring_force[j] : nullptr);
+    const std::array<Vec2<double>, 4> fr = footForces(sys, ref);
+    std::array<Vec2<double>, 4> fs{};
+    if (rep) fs = footForces(sys, *rep);
+    for (size_t i = 0; i < 4; ++i) pair(&fr[i]), pair(rep ? &fs[i] : nullptr);
+    for (int s = 0; s < 2; ++s) os << "," << (rep ? fmt(rep->angle_moment[static_cast<size_t>(s)]) : "");
+    for (int s = 0; s < 2; ++s) pair(rep ? &rep->support_force[static_cast<size_t>(s)] : nullptr);
+    os << "\n";
   }
   return os.str();
 }

@@ -84,6 +84,22 @@ print(("ok" if ok else "FAIL") + ": summary: the support departed by under 1 N m
 sys.exit(0 if ok else 1)
 PY
 [ $? = 0 ] || fails=$((fails + 1))
+# verify.csv: reference and replay side by side; the replay that tracks the angles tracks the
+# strap forces and the ground reactions too (to 1 N of strap forces up to about 40 N, to 0.5 % of
+# the ground forces' peak of about 2 kN at the heel impacts)
+python3 - verify_both/verify.csv <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ref = [c for c in rows[0] if c.endswith(("_Fx_N", "_Fy_N")) and "_ref_" in c]
+straps = [c for c in ref if c.startswith("strap_")]
+feet = [c for c in ref if c.startswith("grf_")]
+diff = lambda cols: max(abs(float(r[c]) - float(r[c.replace("_ref_", "_sim_")])) for r in rows for c in cols)
+peak = max(abs(float(r[c])) for r in rows for c in feet)
+ok = len(straps) == 8 and len(feet) == 8 and diff(straps) < 1 and diff(feet) < 0.005 * peak and peak > 500
+print(("ok" if ok else "FAIL") + f": verify.csv: {len(straps) // 2} straps, {len(feet) // 2} feet, replay - reference at most {diff(straps):.3g} N (straps), {diff(feet):.3g} N (feet, peak {peak:.0f} N)")
+sys.exit(0 if ok else 1)
+PY
+[ $? = 0 ] || fails=$((fails + 1))
 "$hexo" verify --samples 60 --replay-support recorded --out verify_recorded > /dev/null; check "full replay with the support recorded (open loop): outside the bands" 1 $?
 contains "summary: recorded, no change given" verify_recorded/summary.json '"replay_change": null'
 
