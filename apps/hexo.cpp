@@ -329,7 +329,10 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const bool same_support = vo.replay_support == ReplaySupport::Same;
   support["in_replay"] = same_support ? "the reference's own elements: pitch motions and base spring-dampers to the same path"
                                       : "the moments and forces they applied in the reference, as functions of time (open loop)";
-  support["replay_change"] = same_support ? json{{"pitch_moment_max_abs_Nm", r.support_change_moment}, {"base_force_max_abs_N", r.support_change_force}}
+  support["replay_change"] = same_support ? json{{"pitch_moment_max_abs_Nm", r.support_change_moment},
+                                                {"base_force_max_abs_N", r.support_change_force},
+                                                {"largest_fraction_of_peak", r.support_change_relative},
+                                                {"support_corrected_the_replay", r.support_corrected}}
                                           : json(nullptr);
   auto stats = [](const SimResult& s) {
     return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
@@ -393,9 +396,15 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
       std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
                   e.max, e.rms, band[0], band[1]);
     }
-  if (same_support && r.replay.ok)
-    std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base)\n",
-                r.support_change_moment, r.support_change_force);
+  if (same_support && r.replay.ok) {
+    std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base),\n"
+                "  %.2g of its peak\n",
+                r.support_change_moment, r.support_change_force, r.support_change_relative);
+    if (r.support_corrected)
+      std::printf("  WARNING: the residual support departed by more than %.0f %% of its peak: it corrected the replay, so the\n"
+                  "  torques alone do not reproduce the motion, whatever the angle errors above say\n",
+                  100 * kSupportCorrectedFraction);
+  }
   for (const auto* s : {&r.reference, &r.replay})
     std::printf("  IDA %s: %ld steps, %ld residual and %ld Jacobian evaluations, %.2f s%s%s\n", s == &r.reference ? "reference" : "replay   ",
                 s->stats.steps, s->stats.residual_evals, s->stats.jacobian_evals, s->stats.wall_time_s, s->ok ? "" : ", FAILED: ",

@@ -308,6 +308,7 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
   const int ns = static_cast<int>(R.replay.frames.size());
   R.sim_q_h.resize(ns, kNumCoords), R.sim_q_e.resize(ns, kNumCoords);
   std::array<std::array<double, 4>, 2> sum2{};
+  std::array<double, 2> change_moment{0, 0}, change_force{0, 0};  // [human, exo] support departures
   for (auto& e : R.error)
     for (AngleError& a : e) a = {1e300, -1e300, 0};
   for (int k = 0; k < ns; ++k) {
@@ -319,9 +320,10 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     R.sim_q_e.row(k) = q.transpose();
     if (opt.replay_support == ReplaySupport::Same)
       for (int s = 0; s < 2; ++s) {
-        R.support_change_moment = std::max(R.support_change_moment, std::abs(f.angle_moment[static_cast<size_t>(s)] - R.support_moment(k, s)));
+        const auto su = static_cast<size_t>(s);
         const Vec2<double> ref_force(R.support_force(k, 2 * s), R.support_force(k, 2 * s + 1));
-        R.support_change_force = std::max(R.support_change_force, (f.support_force[static_cast<size_t>(s)] - ref_force).norm());
+        change_moment[su] = std::max(change_moment[su], std::abs(f.angle_moment[su] - R.support_moment(k, s)));
+        change_force[su] = std::max(change_force[su], (f.support_force[su] - ref_force).norm());
       }
     for (int s = 0; s < 2; ++s)
       for (int j = 0; j < 4; ++j) {
@@ -332,6 +334,21 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
         sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] += e * e;
       }
   }
+  // the support's largest departure, also relative to what it applied at its peak in the reference
+  // (per model: an exo error moves the exo's support, which is a fifth of the wearer's)
+  for (int s = 0; s < 2; ++s) {
+    const auto su = static_cast<size_t>(s);
+    double peak_moment = 0, peak_force = 0;
+    for (int k = 0; k < nr; ++k) {
+      peak_moment = std::max(peak_moment, std::abs(R.support_moment(k, s)));
+      peak_force = std::max(peak_force, Vec2<double>(R.support_force(k, 2 * s), R.support_force(k, 2 * s + 1)).norm());
+    }
+    R.support_change_moment = std::max(R.support_change_moment, change_moment[su]);
+    R.support_change_force = std::max(R.support_change_force, change_force[su]);
+    if (peak_moment > 0) R.support_change_relative = std::max(R.support_change_relative, change_moment[su] / peak_moment);
+    if (peak_force > 0) R.support_change_relative = std::max(R.support_change_relative, change_force[su] / peak_force);
+  }
+  R.support_corrected = R.support_change_relative > kSupportCorrectedFraction;
   R.within_paper_bands = R.replay.ok && ns == nr;
   R.max_abs_error_deg = 0;
   for (int s = 0; s < 2; ++s)

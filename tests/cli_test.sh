@@ -79,7 +79,8 @@ python3 - verify_both/summary.json <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 c = s["residual_support"]["replay_change"]
-ok = s["parameters"]["replay_support"] == "same" and c["pitch_moment_max_abs_Nm"] < 1 and c["base_force_max_abs_N"] < 1 and s["max_abs_angle_error_deg"] < 0.1
+ok = (s["parameters"]["replay_support"] == "same" and c["pitch_moment_max_abs_Nm"] < 1 and c["base_force_max_abs_N"] < 1
+      and s["max_abs_angle_error_deg"] < 0.1 and not c["support_corrected_the_replay"] and c["largest_fraction_of_peak"] < 0.01)
 print(("ok" if ok else "FAIL") + ": summary: the support departed by under 1 N m and 1 N, every error under 0.1 deg: " + json.dumps(c))
 sys.exit(0 if ok else 1)
 PY
@@ -100,6 +101,11 @@ print(("ok" if ok else "FAIL") + f": verify.csv: {len(straps) // 2} straps, {len
 sys.exit(0 if ok else 1)
 PY
 [ $? = 0 ] || fails=$((fails + 1))
+# the exo replay with an exo thigh 10 % too heavy in the Newton-Euler model: the straps to the
+# wearer who follows the reference keep its angles near the band's edge, the support says it corrected
+"$hexo" verify --replay exo --samples 100 --wrong-mass-link E_thigh_r --out verify_exo_mass > verify_exo_mass.txt
+contains "a wrong exo mass in the exo replay: the support warns" verify_exo_mass.txt "WARNING: the residual support departed by more than 5 % of its peak"
+contains "summary: the support corrected the replay" verify_exo_mass/summary.json '"support_corrected_the_replay": true'
 "$hexo" verify --samples 60 --replay-support recorded --out verify_recorded > /dev/null; check "full replay with the support recorded (open loop): outside the bands" 1 $?
 contains "summary: recorded, no change given" verify_recorded/summary.json '"replay_change": null'
 

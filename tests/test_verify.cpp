@@ -36,6 +36,7 @@ TEST_CASE("verifier: Newton-Euler and DAE torques agree on the reference, and th
   CHECK(r.ne_vs_dae_max_abs_diff < 1e-4);  // N m at every output sample (the issue asks for 1e-3; about 6e-6 measured)
   CHECK(maxExoError(r) < 0.1);            // deg: the project's goal
   CHECK(r.within_paper_bands);
+  CHECK(!r.support_corrected);
   // motion-driven in both runs: they differ only by each run's integration error (rtol 1e-8)
   for (const AngleError& a : r.error[0]) CHECK(std::abs(a.max) + std::abs(a.min) < 1e-4);
   REQUIRE(r.t.size() == 101);  // one cycle of 100 samples plus its end
@@ -53,6 +54,7 @@ TEST_CASE("the full replay (wearer and exo torque-driven, the issue's default) t
   // with the right torques it applies what it applied in the reference (hundreds of N m and N)
   CHECK(r.support_change_moment < 1.0);
   CHECK(r.support_change_force < 1.0);
+  CHECK(!r.support_corrected);
   double peak_moment = 0;
   for (int k = 0; k < r.support_moment.rows(); ++k) peak_moment = std::max(peak_moment, r.support_moment.row(k).cwiseAbs().maxCoeff());
   CHECK(peak_moment > 100.0);  // so that "it applied the same" is a statement about a support that works
@@ -66,6 +68,7 @@ TEST_CASE("the full replay fails deliberately wrong torques, and its support sho
     CHECK(!r.within_paper_bands);
     CHECK(r.max_abs_error_deg > 2.5);
     CHECK(r.support_change_moment > 10.0);
+    CHECK(r.support_corrected);
   };
   SECTION("torques scaled by 1.05") {
     VerifyOptions o;
@@ -107,8 +110,8 @@ TEST_CASE("verifier fails deliberately wrong torques", "[verify]") {
   SECTION("a link's mass off by 10 %") {
     // The exo is strapped to a wearer who follows the reference: the straps hold it near its
     // reference, so its error stays about half a degree (exo hip -0.51 deg, at the band's edge: the
-    // full replay above is the sharp test, 232 deg). The support shows the correction: 12 N m of
-    // pitch moment against 0.002 N m with the right torques.
+    // full replay above is the sharp test, 184 deg). The support shows the correction: 12 N m of
+    // pitch moment (9.5 % of its peak) against 0.002 N m with the right torques.
     VerifyOptions o = exoReplay();
     o.id_mass_link = "E_thigh_r";
     o.id_mass_factor = 1.1;
@@ -116,6 +119,7 @@ TEST_CASE("verifier fails deliberately wrong torques", "[verify]") {
     CHECK(r.ne_vs_dae_max_abs_diff > 0.1);
     CHECK(maxExoError(r) > 0.1);  // the project's goal
     CHECK(r.support_change_moment > 1.0);
+    CHECK(r.support_corrected);  // and the verifier says so
   }
   SECTION("strap forces left out of the inverse dynamics") {
     VerifyOptions o = exoReplay();

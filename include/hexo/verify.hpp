@@ -51,6 +51,13 @@ struct VerifyOptions {
   ReplaySupport replay_support = ReplaySupport::Same;
 };
 
+/// A replay whose residual support departs from what it applied in the reference by more than this
+/// fraction of its peak had the support correct it. Measured (docs/verifier.md): with the right
+/// torques 3e-5 to 0.009 over the solver settings, the real cycles and 100 to 1000 samples, 0.017
+/// at 60 samples; with an exo link's mass 10 % off in the exo replay, whose angles stay within the
+/// bands, 0.066 to 0.24.
+inline constexpr double kSupportCorrectedFraction = 0.05;
+
 /// The paper's bands (Zhang et al. 2019, fig. 7), degrees.
 inline constexpr double kPaperHipBand[2] = {-0.5, 1.5};
 inline constexpr double kPaperKneeBand[2] = {-2.5, 2.5};
@@ -82,6 +89,8 @@ struct VerifyResult {
   // the output samples, over both models (0 with ReplaySupport::Recorded): what it corrected
   double support_change_moment = 0;            // N m, pitch moments
   double support_change_force = 0;             // N, base forces
+  double support_change_relative = 0;          // the largest of those per model over that model's peak in the reference
+  bool support_corrected = false;              // support_change_relative > kSupportCorrectedFraction: the torques alone did not reproduce the motion
   bool within_paper_bands = false;
   double max_abs_error_deg = 0;
   bool ok() const { return reference.ok && replay.ok; }
