@@ -144,6 +144,12 @@ int runId(const CommonOptions& o) {
                     ? "  double support's forces aim " + fmt(std::round(p.id.pivot_height * 1000) / 1000) + " m above the wearer's centre of mass, " +
                           fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n"
                     : "")
+            << (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) &&
+                        !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1)
+                    ? "  WARNING: the pivot point estimated from this gait's single support is not within 1 m above the centre of\n"
+                      "  mass (the real trial's: 0.28 m); its double-support forces may be far off: check the recording or give\n"
+                      "  --pivot-height\n"
+                    : "")
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
             << "  joint torque range (N m):        human             exo\n";
   for (int j = 0; j < 6; ++j) {

@@ -199,6 +199,11 @@ contains "summary: estimated from single support" pivot/summary.json "the gait's
 "$hexo" id --samples 200 --ds-horizontal pivot --pivot-height 0.25 --out pivot_given > pivot_given.txt; check "id --pivot-height" 0 $?
 contains "says the height given" pivot_given.txt "aim 0.25 m above the wearer's centre of mass, 0.25 m above the exo's"
 contains "summary: given" pivot_given/summary.json '"from": "--pivot-height"'
+# 14 samples (17 ms) of single support put the estimate 0.71 m below the centre of mass: a warning
+head -15 gait.csv > tiny.csv
+"$hexo" id --gait tiny.csv --ds-horizontal pivot --out pivot_tiny > pivot_tiny.txt; check "id --ds-horizontal pivot on 14 samples" 0 $?
+contains "warns of an implausible pivot point" pivot_tiny.txt "WARNING: the pivot point estimated from this gait's single support is not within 1 m"
+if grep -q WARNING pivot.txt; then echo "FAIL: the default gait's pivot point (0.07 m) is warned of"; fails=$((fails + 1)); else echo "ok: no warning for the default gait's pivot point"; fi
 
 # a periodic gait is one cycle already
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
