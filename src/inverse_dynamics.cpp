@@ -216,6 +216,14 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
   out.residual_e = we_.tau.head<3>();
 }
 
+void InverseDynamics::compute(const GaitKinematics& kin, size_t k, IdSample& out, const std::array<FootReaction, 2>* measured_h) {
+  const auto i = static_cast<Eigen::Index>(k);
+  const bool has_lumbar = kin.lumbar.rows() == static_cast<Eigen::Index>(kin.t.size());
+  const Vec3<double> lumbar = has_lumbar ? Vec3<double>(kin.lumbar.row(i).transpose()) : Vec3<double>::Zero();
+  compute(kin.q_h.row(i).transpose(), kin.qd_h.row(i).transpose(), kin.qdd_h.row(i).transpose(), kin.q_e.row(i).transpose(),
+          kin.qd_e.row(i).transpose(), kin.qdd_e.row(i).transpose(), kin.support[k], out, measured_h, has_lumbar ? &lumbar : nullptr);
+}
+
 IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {
   if (measured) require_size(static_cast<long>(measured->size()), static_cast<long>(kin.t.size()), "measured ground reactions");
   IdResult r;
@@ -223,13 +231,9 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
   InverseDynamics id(sys, opt);
   const int n = static_cast<int>(kin.t.size());
   r.samples.assign(static_cast<size_t>(n), id.makeSample());
-  const bool lumbar = kin.lumbar.rows() == n;
   for (int k = 0; k < n; ++k) {
     IdSample& s = r.samples[static_cast<size_t>(k)];
-    const Vec3<double> lk = lumbar ? Vec3<double>(kin.lumbar.row(k).transpose()) : Vec3<double>::Zero();
-    id.compute(kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose(), kin.q_e.row(k).transpose(),
-               kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), kin.support[static_cast<size_t>(k)], s,
-               measured ? &(*measured)[static_cast<size_t>(k)] : nullptr, lumbar ? &lk : nullptr);
+    id.compute(kin, static_cast<size_t>(k), s, measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
     for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
       r.max_residual_force = std::max(r.max_residual_force, res->head<2>().norm());
       r.max_residual_moment = std::max(r.max_residual_moment, std::abs((*res)[2]));
@@ -246,15 +250,12 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
   InverseDynamics id(sys, opt);
   IdSample s = id.makeSample();
   const int n = static_cast<int>(kin.t.size());
-  const bool lumbar = kin.lumbar.rows() == n;
   double num[2] = {0, 0}, den[2] = {0, 0};
   int used[2] = {0, 0};  // samples whose force leans by more than 1 % (0.6 degrees): they say where the line goes
   for (int k = 0; k < n; ++k) {
     const SupportState& st = kin.support[static_cast<size_t>(k)];
     if (st.doubleSupport()) continue;
-    const Vec3<double> lk = lumbar ? Vec3<double>(kin.lumbar.row(k).transpose()) : Vec3<double>::Zero();
-    id.compute(kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose(), kin.q_e.row(k).transpose(),
-               kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose(), st, s, nullptr, lumbar ? &lk : nullptr);
+    id.compute(kin, static_cast<size_t>(k), s);
     const int foot = st.contact[0] ? 0 : 1;
     for (int who = 0; who < 2; ++who) {
       const FootReaction& f = (who == 0 ? s.grf_h : s.grf_e)[static_cast<size_t>(foot)];

@@ -230,9 +230,7 @@ TEST_CASE("double support with the horizontal forces toward the centre of mass: 
     CHECK(x.grf_h[t].F.y() == Approx(share.samples[k].grf_h[t].F.y()).margin(1e-9));
     CHECK(x.grf_h[t].cop_x == Approx(share.samples[k].grf_h[t].cop_x).margin(1e-12));
     // each foot's force: the line to the centre of mass, plus the remainder by the vertical share
-    id.compute(kin.q_h.row(static_cast<Eigen::Index>(k)).transpose(), kin.qd_h.row(static_cast<Eigen::Index>(k)).transpose(),
-               kin.qdd_h.row(static_cast<Eigen::Index>(k)).transpose(), kin.q_e.row(static_cast<Eigen::Index>(k)).transpose(),
-               kin.qd_e.row(static_cast<Eigen::Index>(k)).transpose(), kin.qdd_e.row(static_cast<Eigen::Index>(k)).transpose(), kin.support[k], s);
+    id.compute(kin, k, s);
     const Vec2<double> c = centerOfMass(sys.human, id.humanWorkspace());
     const Vec2<double> total = x.grf_h[0].F + x.grf_h[1].F;
     double toward[2], rest = total.x();
@@ -267,9 +265,7 @@ TEST_CASE("double support toward a virtual pivot point: h = 0 is toward the cent
   for (size_t k = 0; k < r.samples.size(); ++k) {
     if (!kin.support[k].doubleSupport()) continue;
     ++ds;
-    const auto i = static_cast<Eigen::Index>(k);
-    id.compute(kin.q_h.row(i).transpose(), kin.qd_h.row(i).transpose(), kin.qdd_h.row(i).transpose(), kin.q_e.row(i).transpose(),
-               kin.qd_e.row(i).transpose(), kin.qdd_e.row(i).transpose(), kin.support[k], s);
+    id.compute(kin, k, s);
     for (int who = 0; who < 2; ++who) {
       const auto& g = who == 0 ? r.samples[k].grf_h : r.samples[k].grf_e;
       const Vec2<double> c = centerOfMass(who == 0 ? sys.human : sys.exo, who == 0 ? id.humanWorkspace() : id.exoWorkspace());
@@ -341,9 +337,7 @@ TEST_CASE("double support by the lever rule: each centre of pressure on its foot
   for (size_t k = 0; k < r.samples.size(); ++k) {
     if (!kin.support[k].doubleSupport()) continue;
     ++ds;
-    const auto row = static_cast<Eigen::Index>(k);
-    id.compute(kin.q_h.row(row).transpose(), kin.qd_h.row(row).transpose(), kin.qdd_h.row(row).transpose(), kin.q_e.row(row).transpose(),
-               kin.qd_e.row(row).transpose(), kin.qdd_e.row(row).transpose(), kin.support[k], s);
+    id.compute(kin, k, s);
     const int t = kin.support[k].trailing;
     const double share = s.grf_h[t].F.y() / (s.grf_h[0].F.y() + s.grf_h[1].F.y());
     CHECK(s.grf_h[t].F.x() / (s.grf_h[0].F.x() + s.grf_h[1].F.x()) == Approx(share).margin(1e-9));  // anterior share = vertical

@@ -425,10 +425,8 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
     double num = 0, den = 0;
     for (size_t k = 0; k < plates.size(); ++k) {
       if (plates[k][0].loaded == plates[k][1].loaded) continue;  // single support by the plates
-      const auto kk = static_cast<Eigen::Index>(k);
-      const Vec3<double> lk = kin.lumbar.row(kk).transpose();
-      at.compute(kin.q_h.row(kk).transpose(), kin.qd_h.row(kk).transpose(), kin.qdd_h.row(kk).transpose(), kin.q_e.row(kk).transpose(),
-                 kin.qd_e.row(kk).transpose(), kin.qdd_e.row(kk).transpose(), kin.support[k], is, nullptr, &lk);
+      REQUIRE(kin.lumbar.rows() == static_cast<Eigen::Index>(kin.t.size()));  // the torso where the recording puts it
+      at.compute(kin, k, is);
       const Vec2<double> c = at.humanCenterOfMass();
       const FootReaction& f = plates[k][plates[k][0].loaded ? 0 : 1];
       num += f.F.x() * ((c.x() - f.cop_x) * f.F.y() - c.y() * f.F.x()), den += f.F.x() * f.F.x();

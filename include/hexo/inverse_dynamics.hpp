@@ -84,6 +84,8 @@ class InverseDynamics {
                const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
                const SupportState& support, IdSample& out, const std::array<FootReaction, 2>* measured_h = nullptr,
                const Vec3<double>* lumbar = nullptr);
+  /// Sample k of a gait's kinematics, with its lumbar angle when the gait records one.
+  void compute(const GaitKinematics& kin, size_t k, IdSample& out, const std::array<FootReaction, 2>* measured_h = nullptr);
   const Workspace<double>& humanWorkspace() const { return wh_; }
   const Workspace<double>& exoWorkspace() const { return we_; }
   /// The wearer's centre of mass in the world at the last compute(), the torso where its recorded
