@@ -85,17 +85,18 @@ void InverseDynamics::applyTorso(const Vec3<double>& lumbar, double w_U, double 
   const Vec2<double> p_L = X.apply(T.lumbar), a_L = pointAcceleration(wh_, U, T.lumbar);
   const Vec2<double> g = sys_.human.gravity();
   const double th_U = X.angle();
+  // enters the torso's wrench at angle lambda with the sign given; returns r
   auto torsoPart = [&](double lambda, double lambda_d, double lambda_dd, double sign) {
     const Vec2<double> r = Transform2<double>::fromAngle(th_U + lambda).rotate(T.com);
     const double w = w_U + lambda_d, a = a_U + lambda_dd;
     const Vec2<double> acc = a_L + wcross(a, r) - w * w * r;
     addWorldForce<double>(wh_, U, Vec2<double>(-sign * T.mass * (acc - g)), Vec2<double>(p_L + r), -sign * T.I_com * a);
+    return r;
   };
-  torsoPart(lumbar[0], lumbar[1], lumbar[2], 1.0);     // what the torso needs
-  torsoPart(T.lumped_angle, 0.0, 0.0, -1.0);          // what the lumped upper body already holds for it
+  const Vec2<double> r = torsoPart(lumbar[0], lumbar[1], lumbar[2], 1.0);  // what the torso needs
+  const Vec2<double> r0 = torsoPart(T.lumped_angle, 0.0, 0.0, -1.0);     // what the lumped upper body already holds for it
   // the whole body's centre of mass moves with the torso: c = c_lumped + m_T (p(lambda) - p(lambda_0)) / m
-  torso_com_shift_ = T.mass / sys_.human.totalMass() *
-                     (Transform2<double>::fromAngle(th_U + lumbar[0]).rotate(T.com) - Transform2<double>::fromAngle(th_U + T.lumped_angle).rotate(T.com));
+  torso_com_shift_ = T.mass / sys_.human.totalMass() * (r - r0);
 }
 
 Vec2<double> InverseDynamics::humanCenterOfMass() const { return centerOfMass(sys_.human, wh_) + torso_com_shift_; }
