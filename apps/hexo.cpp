@@ -166,30 +166,25 @@ int runId(const CommonOptions& o) {
 }
 
 
-/// Total vertical ground force on each model [human, exo] in one frame of the DAE (contact points in body order).
-std::array<double, 2> groundForceY(const System& sys, const SimFrame& fr) {
-  std::array<double, 2> fy{0, 0};
-  size_t ci = 0;
-  for (int s = 0; s < 2; ++s) {
-    const Model& m = s == 0 ? sys.human : sys.exo;
-    for (int b = 0; b < m.nb(); ++b)
-      for (size_t p = 0; p < m.body(b).contacts.size(); ++p) fy[static_cast<size_t>(s)] += fr.contact_force[ci++].y();
-  }
-  return fy;
-}
-
-/// Ground force [Fx, Fy] on each foot [human r, human l, exo r, exo l] in one frame of the DAE: the
-/// foot's contact points summed (the ground is y = 0, so the tangential force is Fx).
-std::array<Vec2<double>, 4> footForces(const System& sys, const SimFrame& fr) {
-  std::array<Vec2<double>, 4> out{Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero()};
+/// Ground force [Fx, Fy] in one frame of the DAE, its contact points summed (in body order; the
+/// ground is y = 0, so the tangential force is Fx): on each model [human, exo], all its contact
+/// points, and on each foot [human r, human l, exo r, exo l].
+struct GroundForces {
+  std::array<Vec2<double>, 2> model{Vec2<double>::Zero(), Vec2<double>::Zero()};
+  std::array<Vec2<double>, 4> foot{Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero()};
+};
+GroundForces groundForces(const System& sys, const SimFrame& fr) {
+  GroundForces out;
   size_t ci = 0;
   for (int s = 0; s < 2; ++s) {
     const Model& m = s == 0 ? sys.human : sys.exo;
     const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
     for (int b = 0; b < m.nb(); ++b)
-      for (size_t p = 0; p < m.body(b).contacts.size(); ++p, ++ci)
+      for (size_t p = 0; p < m.body(b).contacts.size(); ++p, ++ci) {
+        out.model[static_cast<size_t>(s)] += fr.contact_force[ci];
         for (int side = 0; side < 2; ++side)
-          if (b == seg.foot(side)) out[static_cast<size_t>(2 * s + side)] += fr.contact_force[ci];
+          if (b == seg.foot(side)) out.foot[static_cast<size_t>(2 * s + side)] += fr.contact_force[ci];
+      }
   }
   return out;
 }
@@ -237,18 +232,16 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
     for (int c = 0; c < 4; ++c) os << "," << fmt(r.support_force(k, c));
     os << "," << fmt(r.ref_q_h(k, kBaseX)) << "," << fmt(r.ref_q_h(k, kBaseY)) << "," << fmt(r.ref_q_e(k, kBaseX)) << "," << fmt(r.ref_q_e(k, kBaseY));
     const SimFrame& ref = r.reference.frames[output_frame[static_cast<size_t>(k)]];
-    const std::array<double, 2> fy = groundForceY(sys, ref);
-    os << "," << fmt(fy[0]) << "," << fmt(fy[1]);
+    const GroundForces gr = groundForces(sys, ref);
+    os << "," << fmt(gr.model[0].y()) << "," << fmt(gr.model[1].y());
     const SimFrame* rep = static_cast<size_t>(k) < r.replay.frames.size() ? &r.replay.frames[static_cast<size_t>(k)] : nullptr;
     auto pair = [&](const Vec2<double>* v) {
       if (v) os << "," << fmt(v->x()) << "," << fmt(v->y());
       else os << ",,";
     };
     for (size_t j = 0; j < sys.straps.size(); ++j) pair(&ref.spring_force[j]), pair(rep ? &rep->spring_force[j] : nullptr);
-    const std::array<Vec2<double>, 4> fr = footForces(sys, ref);
-    std::array<Vec2<double>, 4> fs{};
-    if (rep) fs = footForces(sys, *rep);
-    for (size_t i = 0; i < 4; ++i) pair(&fr[i]), pair(rep ? &fs[i] : nullptr);
+    const GroundForces gs = rep ? groundForces(sys, *rep) : GroundForces{};
+    for (size_t i = 0; i < 4; ++i) pair(&gr.foot[i]), pair(rep ? &gs.foot[i] : nullptr);
     for (int s = 0; s < 2; ++s) os << "," << (rep ? fmt(rep->angle_moment[static_cast<size_t>(s)]) : "");
     for (int s = 0; s < 2; ++s) pair(rep ? &rep->support_force[static_cast<size_t>(s)] : nullptr);
     os << "\n";
@@ -311,8 +304,8 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   int ground_n = 0;
   for (const SimFrame& f : r.reference.frames)
     if (f.is_output) {
-      const std::array<double, 2> fy = groundForceY(p.sys, f);
-      ground_sum += fy[0] + fy[1], ++ground_n;
+      const GroundForces gf = groundForces(p.sys, f);
+      ground_sum += gf.model[0].y() + gf.model[1].y(), ++ground_n;
     }
   const double weight = (p.sys.human.totalMass() + p.sys.exo.totalMass()) * std::abs(p.sys.human.gravity().y());
   const double ground_share = ground_n > 0 ? ground_sum / ground_n / weight : 0.0;
