@@ -107,7 +107,8 @@ struct SimOptions {
   double multiplier_atol_scale = 1e6;
   // s. The verifier splines the replayed torques through the reference's steps, so this bounds
   // their knot spacing too (1 ms, a 1 kHz controller's period). On the shared real trial the exo
-  // replay's error moved between 0.05 and 0.66 degrees with it (2, 1, 0.5 ms: docs/verifier.md)
+  // replay's error moved with it (2, 1, 0.5 ms) by up to 1.4 degrees with the residual support
+  // recorded, by under 0.005 degrees with the reference's support elements (docs/verifier.md)
   double max_step = 1e-3;
   double baumgarte = 20.0;    // 1/s
   long max_steps = 200000;
