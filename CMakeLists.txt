@@ -12,6 +12,8 @@ endif()
 option(HEXO_BUILD_TESTS "Build the test suite" ON)
 option(HEXO_BUILD_APPS "Build the hexo command-line tool" ON)
 option(HEXO_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
+option(HEXO_BUILD_PYTHON "Build the Python extension (pip install . turns it on through scikit-build-core)" OFF)
+option(HEXO_SHARED "Build libhexo as a shared library (the Python package links it statically)" ON)
 option(HEXO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(HEXO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEXO_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
@@ -36,13 +38,20 @@ if(HEXO_WARNINGS_AS_ERRORS)
   list(APPEND HEXO_WARNINGS -Werror)
 endif()
 
-add_library(hexo SHARED
+if(HEXO_SHARED)
+  set(HEXO_LIBRARY_TYPE SHARED)
+else()
+  set(HEXO_LIBRARY_TYPE STATIC)
+endif()
+add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/model.cpp
   src/urdf_loader.cpp
   src/signal.cpp
   src/gait.cpp
   src/inverse_dynamics.cpp
   src/io.cpp
+  src/tables.cpp
+  src/opensim_io.cpp
   src/dae.cpp
   src/verify.cpp
 )
@@ -61,14 +70,17 @@ set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME h
 target_compile_definitions(hexo PRIVATE
   HEXO_INSTALL_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hexo/models")
 
-if(HEXO_BUILD_APPS)
+if(HEXO_BUILD_APPS OR HEXO_BUILD_PYTHON)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
-  # the option parsing and input checks, apart so that the fuzzer can link them
-  add_library(hexo_cli_options STATIC apps/cli.cpp)
-  target_link_libraries(hexo_cli_options PUBLIC hexo PRIVATE CLI11::CLI11)
+  # the option parsing, input checks and summary, apart so that the fuzzer and the Python package link them
+  add_library(hexo_cli_options STATIC apps/cli.cpp apps/report.cpp)
+  target_link_libraries(hexo_cli_options PUBLIC hexo nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11)
+  set_target_properties(hexo_cli_options PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(hexo_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
   target_compile_options(hexo_cli_options PRIVATE ${HEXO_WARNINGS})
+endif()
+if(HEXO_BUILD_APPS)
   add_executable(hexo_cli apps/hexo.cpp)
   set_target_properties(hexo_cli PROPERTIES OUTPUT_NAME hexo)
   target_link_libraries(hexo_cli PRIVATE hexo_cli_options hexo nlohmann_json::nlohmann_json)
@@ -89,6 +101,17 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hexoConfigVersion.c
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hexoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/hexoConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hexo)
+
+# ---- Python package (pyproject.toml: scikit-build-core installs only the component "python") ----
+if(HEXO_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core python/_core.cpp)
+  target_link_libraries(_core PRIVATE hexo_cli_options hexo)
+  target_compile_options(_core PRIVATE ${HEXO_WARNINGS})
+  install(TARGETS _core LIBRARY DESTINATION hexo COMPONENT python)
+  install(DIRECTORY models/ DESTINATION hexo/models COMPONENT python FILES_MATCHING PATTERN "*.urdf")
+endif()
 
 if(HEXO_BUILD_BENCH)
   add_subdirectory(bench)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <ostream>
+#include <sstream>
 
 namespace hexo::cli {
 
@@ -139,6 +140,9 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   app.require_subcommand(1);
   CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
   addCommon(*id, cmd.id);
+  id->add_flag("--sto", cmd.id.sto,
+               "Also write the tables as OpenSim Storage files: id_moments.sto (joint moments), id_motion.mot (angles), "
+               "id_grf.mot and id_grf_exo.mot (ground reactions of wearer and exo, in the layout of an OpenSim _grf.mot)");
   cmd.verify.samples = 250;
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);
@@ -157,19 +161,41 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   return -1;
 }
 
+std::string parseSubcommandOptions(const std::string& subcommand, const std::vector<std::string>& args, Command& cmd) {
+  std::vector<const char*> argv{"hexo", subcommand.c_str()};
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  const int rc = parseCommandLine(static_cast<int>(argv.size()), argv.data(), cmd, out, err);
+  if (rc < 0) return "";
+  std::string msg = rc == 0 ? "help is for the command line" : err.str();
+  const auto hint = msg.find("\nRun with --help");
+  if (hint != std::string::npos) msg.erase(hint);
+  while (!msg.empty() && msg.back() == '\n') msg.pop_back();
+  return msg.empty() ? "bad options" : msg;
+}
+
+Gait readGaitOf(const CommonOptions& o) {
+  const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
+  if (o.gait.empty() && !o.pelvis_to_hip.empty()) throw InputError("--pelvis-to-hip needs a recorded --gait");
+  const ColumnMap map = parseColumnMap(o.columns, o.angle_unit, o.time_column);
+  if (o.gait.empty() && !map.empty()) throw InputError("--column, --angle-unit and --time-column need a recorded --gait");
+  return o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
+}
+
 Prepared prepare(const CommonOptions& o) {
-  const std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
+  std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
   System sys = loadSystem(model_path);
+  if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
+    throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
+  return prepareRun(o, std::move(sys), readGaitOf(o), std::move(model_path));
+}
+
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path) {
   if (o.strap_k >= 0 || o.strap_c >= 0) {
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
   }
-  const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
-  if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
-    throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-  const ColumnMap map = parseColumnMap(o.columns, o.angle_unit, o.time_column);
-  if (o.gait.empty() && !map.empty()) throw InputError("--column, --angle-unit and --time-column need a recorded --gait");
-  Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
+  if (!o.grf.empty() && gait.periodic) throw InputError("--grf needs a recorded --gait, not the periodic default gait");
   MeasuredReactions grf;
   if (!o.grf.empty()) {
     grf = readGrfMot(o.grf, gait.t);
@@ -201,7 +227,7 @@ Prepared prepare(const CommonOptions& o) {
       }
     }
   }
-  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path, std::move(grf)};
+  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf)};
 }
 
 void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared& p) {

@@ -34,6 +34,7 @@ struct CommonOptions {
   std::vector<std::string> columns;  // --column ANGLE=[-]COLUMN
   std::string angle_unit = "auto";
   std::string time_column;
+  bool sto = false;  // hexo id --sto: the tables also as OpenSim Storage files
 };
 
 struct VerifyCli {
@@ -71,6 +72,17 @@ struct Prepared {
   MeasuredReactions grf;  // empty: the base load is split between the feet
 };
 Prepared prepare(const CommonOptions& o);
+/// The gait of the options: the default one (--samples) or the recording (--gait, --pelvis-to-hip,
+/// --column, --angle-unit, --time-column). Throws InputError.
+Gait readGaitOf(const CommonOptions& o);
+/// prepare()'s steps after reading: the strap options, measured ground reactions (--grf), the gait's
+/// kinematics, the inverse-dynamics options; on a model and a gait already read (throws InputError).
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path);
+
+/// The options of one subcommand ("id" or "verify") from a list of arguments (no program name, no
+/// subcommand), parsed and checked as on the command line. Returns an empty string, or CLI11's
+/// message naming the option and the value. For the Python package.
+std::string parseSubcommandOptions(const std::string& subcommand, const std::vector<std::string>& args, Command& cmd);
 
 /// Checks that only `hexo verify` needs, on the prepared input (throws InputError).
 void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared& p);

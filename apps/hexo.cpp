@@ -4,10 +4,13 @@
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
+#include "report.hpp"
 
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
+#include <hexo/opensim_io.hpp>
+#include <hexo/tables.hpp>
 #include <hexo/system.hpp>
 #include <hexo/verify.hpp>
 
@@ -28,109 +31,29 @@ using namespace hexo;
 using namespace hexo::cli;
 using json = nlohmann::json;
 
-/// What happens to the torso inside the wearer's upper body (IdOptions::torso_motion).
-std::string torsoMotion(const Prepared& p, bool id) {
-  if (!p.sys.torso) return "none: the model has no <hexo:torso>, the upper body is rigid";
-  if (!id) return "none: the forward model's upper body is one rigid body (the torso at its lumped angle)";
-  if (p.kin.lumbar.rows() == 0) return "none: the recording has no lumbar angle (lumbar_extension, or --column lumbar=...), the upper body is rigid";
-  return "the recorded lumbar angle turns the model's torso about its lumbar joint";
-}
-
-json parameters(const CommonOptions& o, const Prepared& p, bool id) {
-  json straps = json::array();
-  for (const Strap& s : p.sys.straps)
-    straps.push_back({{"name", s.name}, {"stiffness_N_per_m", s.stiffness}, {"damping_Ns_per_m", s.damping}});
-  json pivot = nullptr;  // --ds-horizontal pivot: where double support's forces aim
-  if (p.id.horizontal == HorizontalSplit::TowardPivot)
-    pivot = {{"human_m_above_com", p.id.pivot_height},
-             {"exo_m_above_com", p.id.pivot_height_exo},
-             {"from", std::isnan(o.pivot_height) ? "the gait's single support (virtualPivotHeights)" : "--pivot-height"}};
-  return {{"model", p.model_path},
-          {"gait", p.gait.name},
-          {"samples", p.kin.t.size()},
-          {"exo_delay_s", o.exo_delay},
-          {"split", o.split},
-          {"ds_horizontal", o.ds_horizontal},
-          {"virtual_pivot", pivot},
-          {"load_share", o.load_share},
-          {"straps_in_inverse_dynamics", !o.no_straps},
-          {"straps", straps},
-          {"contact_height_m", o.contact_height},
-          {"ground_reactions", o.grf.empty() ? json("split of the base load (Ren et al. 2008)") : json(o.grf)},
-          {"input_cutoff_Hz", o.input_cutoff},
-          {"column_map", o.columns},
-          {"angle_unit", o.angle_unit},
-          {"time_column", o.time_column.empty() ? std::string("time") : o.time_column},
-          {"torso_motion", torsoMotion(p, id)}};
-}
-
-/// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
-json torqueRange(const IdResult& r, SampleRange rows) {
-  json peaks;
-  for (const char* who : {"human", "exo"}) {
-    for (int j = 0; j < 6; ++j) {
-      double lo = 1e300, hi = -1e300;
-      for (size_t k = rows.first; k <= rows.last; ++k) {
-        const IdSample& s = r.samples[k];
-        const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
-        lo = std::min(lo, v), hi = std::max(hi, v);
-      }
-      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}};
-    }
-  }
-  return peaks;
-}
-
-/// One complete gait cycle that `hexo id --cycle each` writes a file of.
-struct CycleOut {
-  std::string side;
-  int index = 0;  // 1, 2, ... per side
-  SampleRange rows;
-  std::string file() const { return "id_" + side + "_" + std::to_string(index) + ".csv"; }
-};
-
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  Prepared p = prepare(o);  // all input is checked before anything is written
-  SampleRange rows{0, p.kin.t.size() - 1};
-  std::vector<CycleOut> cycles;  // --cycle each
-  if (o.cycle == "each") {
-    for (int side = 0; side < 2; ++side) {
-      int i = 0;
-      for (const SampleRange& c : gaitCycles(p.kin, side)) cycles.push_back({side ? "left" : "right", ++i, c});
-    }
-    if (cycles.empty()) throw InputError(p.gait.name + ": --cycle each: no complete gait cycle of either foot in the recording");
-  } else if (o.cycle != "all") {
-    rows = gaitCycle(p.kin, o.cycle == "left" ? 1 : 0);
-  }
+  const Prepared p = prepare(o);  // all input is checked before anything is written
+  const IdRows sel = idRows(o, p);
+  const SampleRange rows = sel.rows;
+  const std::vector<CycleOut>& cycles = sel.cycles;
   prepareOutputDir(o.out, o.force);
   const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const json peaks = torqueRange(r, rows);
-  double max_strap = 0;
-  for (size_t k = rows.first; k <= rows.last; ++k)
-    for (const StrapReaction& sr : r.samples[k].straps) max_strap = std::max(max_strap, sr.F_E.norm());
-  json summary = {{"command", "id"},
-                  {"parameters", parameters(o, p, true)},
-                  {"mean_speed_m_per_s", p.kin.speed},
-                  {"cycle", o.cycle},
-                  {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
-                  {"torque_range", peaks},
-                  {"max_strap_force_N", max_strap},
-                  {"max_base_residual_N", r.max_residual_force},
-                  {"max_base_residual_Nm", r.max_residual_moment},
-                  {"wall_time_s", wall}};
-  if (o.cycle == "each") {
-    json list = json::array();
-    for (const CycleOut& c : cycles)
-      list.push_back({{"side", c.side}, {"index", c.index}, {"file", c.file()},
-                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows)}});
-    summary["cycles"] = list;
-  }
+  const json summary = idSummary(o, p, r, sel, wall);
+  const json& peaks = summary["torque_range"];
+  const double max_strap = summary["max_strap_force_N"].get<double>();
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
   for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
+  if (o.sto) {
+    const Vec2<double> hip = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
+    writeFileAtomic(dir / "id_moments.sto", idMomentsSto(r, rows.first, rows.last));
+    writeFileAtomic(dir / "id_motion.mot", idMotionMot(p.kin, hip, rows.first, rows.last));
+    writeFileAtomic(dir / "id_grf.mot", idGrfMot(r, false, rows.first, rows.last));
+    writeFileAtomic(dir / "id_grf_exo.mot", idGrfMot(r, true, rows.first, rows.last));
+  }
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 
   std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
@@ -161,6 +84,7 @@ int runId(const CommonOptions& o) {
   std::cout << "  base residual after the ground reactions: " << r.max_residual_force << " N, " << r.max_residual_moment
             << (p.grf.empty() ? " N m (round-off)\n" : " N m (measured reactions: kinematics, model and plates disagree by this)\n")
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
+            << (o.sto ? ", id_moments.sto, id_motion.mot, id_grf.mot, id_grf_exo.mot" : "")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
   return 0;
 }

@@ -146,8 +146,4 @@ MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>&
 /// Foot contacts from measured reactions: loaded when the vertical force exceeds `threshold` N.
 std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold = 20.0);
 
-/// The per-sample CSV of `hexo id` (one header row, units in the column names).
-/// Rows [first, last] only when given (a gait cycle), all rows otherwise.
-std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first = 0, size_t last = SIZE_MAX);
-
 }  // namespace hexo

@@ -1,0 +1,78 @@
+#include <hexo/io.hpp>
+#include <hexo/tables.hpp>
+
+#include <sstream>
+
+namespace hexo {
+
+int supportCode(const SupportState& s) { return (s.contact[0] ? 1 : 0) + (s.contact[1] ? 2 : 0); }
+
+const char* supportName(const SupportState& s) {
+  static constexpr const char* names[4] = {"none", "right", "left", "double"};
+  return names[supportCode(s)];
+}
+
+int IdTable::column(const std::string& name) const {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+IdTable idTable(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
+  IdTable t;
+  std::vector<std::string>& n = t.names;
+  n = {"time_s", "support_code"};
+  for (const char* who : {"human", "exo"})
+    for (const char* j : kJointNames) n.push_back(std::string(who) + "_" + j + "_deg");
+  for (const char* who : {"human", "exo"})
+    for (const char* j : kJointNames) n.push_back(std::string(who) + "_" + j + "_torque_Nm");
+  for (const Strap& s : sys.straps)
+    for (const char* c : {"_Fx_N", "_Fy_N", "_stretch_mm"}) n.push_back(s.name + c);
+  for (const char* who : {"human", "exo"})
+    for (const char* side : {"r", "l"})
+      for (const char* c : {"_Fx_N", "_Fy_N", "_cop_x_m"}) n.push_back(std::string("grf_") + who + "_" + side + c);
+  for (const char* c : {"base_x_m", "base_y_m", "pitch_deg", "human_residual_N", "exo_residual_N"}) n.push_back(c);
+
+  last = std::min(last, r.samples.empty() ? 0 : r.samples.size() - 1);
+  const size_t rows = r.samples.empty() || first > last ? 0 : last - first + 1;
+  t.values.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(n.size()));
+  t.support.resize(rows);
+  for (size_t i = 0; i < rows; ++i) {
+    const size_t k = first + i;
+    const int q = static_cast<int>(k);
+    const IdSample& s = r.samples[k];
+    const SupportState& st = kin.support[k];
+    Eigen::Index c = 0;
+    auto put = [&](double v) { t.values(static_cast<Eigen::Index>(i), c++) = v; };
+    t.support[i] = supportName(st);
+    put(r.t[k]);
+    put(supportCode(st));
+    for (const Eigen::MatrixXd* m : {&kin.q_h, &kin.q_e})
+      for (int j = 0; j < 6; ++j) put((*m)(q, kHipR + j) * kRad2Deg);
+    for (const auto* tau : {&s.tau_h, &s.tau_e})
+      for (double v : *tau) put(v);
+    for (const StrapReaction& sr : s.straps) put(sr.F_E.x()), put(sr.F_E.y()), put(1000 * sr.stretch.norm());
+    for (const auto* grf : {&s.grf_h, &s.grf_e})
+      for (const FootReaction& f : *grf) put(f.F.x()), put(f.F.y()), put(f.loaded ? f.cop_x : 0.0);
+    put(kin.q_h(q, kBaseX)), put(kin.q_h(q, kBaseY)), put(kin.q_h(q, kPitch) * kRad2Deg);
+    put(s.residual_h.head<2>().norm()), put(s.residual_e.head<2>().norm());
+  }
+  return t;
+}
+
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
+  const IdTable t = idTable(sys, kin, r, first, last);
+  std::ostringstream os;
+  // time_s, the support phase as text, then the numeric columns from support_code on
+  os << t.names[0] << ",support";
+  for (size_t c = 1; c < t.names.size(); ++c) os << "," << t.names[c];
+  os << "\n";
+  for (Eigen::Index i = 0; i < t.values.rows(); ++i) {
+    os << fmt(t.values(i, 0)) << "," << t.support[static_cast<size_t>(i)];
+    for (Eigen::Index c = 1; c < t.values.cols(); ++c) os << "," << fmt(t.values(i, c));
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace hexo
