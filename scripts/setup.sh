@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs hexo's build dependencies (Debian bookworm, as root) and builds it into ./build.
+# Installs hexo's build dependencies (Debian bookworm, as root), builds it into ./build and installs
+# the Python package into a virtual environment at ./.venv (which sees Debian's NumPy, pytest,
+# matplotlib and pandas; pip fetches the build backend, scikit-build-core, and pybind11 from PyPI).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export DEBIAN_FRONTEND=noninteractive
@@ -8,9 +10,16 @@ if [ "$(id -u)" -eq 0 ]; then
   apt-get install -y -qq --no-install-recommends \
     ca-certificates cmake g++ make pkg-config \
     libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libsundials-dev libsuitesparse-dev catch2 \
-    libosmesa6-dev libpng-dev libcli11-dev nlohmann-json3-dev libbenchmark-dev python3 > /dev/null
+    libosmesa6-dev libpng-dev libcli11-dev nlohmann-json3-dev libbenchmark-dev python3 \
+    python3-dev python3-venv python3-pip python3-numpy python3-pytest python3-matplotlib python3-pandas > /dev/null
 else
   echo "setup.sh: not root, skipping apt-get (the packages must already be installed)" >&2
 fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DHEXO_WARNINGS_AS_ERRORS=ON > /dev/null
 cmake --build build -j"$(nproc)"
+# Debian's Python (its NumPy and headers), whatever python3 comes first on the PATH
+python=/usr/bin/python3
+[ -x "$python" ] || python=$(command -v python3)
+[ -x .venv/bin/python ] || "$python" -m venv --system-site-packages .venv
+# the Python package: the library compiled once more, statically, into the extension (build/python)
+CMAKE_BUILD_PARALLEL_LEVEL=$(nproc) .venv/bin/python -m pip install -q --disable-pip-version-check .

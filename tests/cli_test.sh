@@ -23,6 +23,19 @@ contains "help lists the exo delay and its default" help.txt "exo-delay FLOAT:FL
 [ -s good/id.csv ] && [ -s good/summary.json ]; check "default run writes id.csv and summary.json" 0 $?
 [ "$(ls -A good | grep -c '\.tmp')" = 0 ]; check "no temporary files left" 0 $?
 
+[ ! -e good/id_moments.sto ]; check "no OpenSim files without --sto" 0 $?
+"$hexo" id --samples 100 --sto --out sto > /dev/null; check "--sto" 0 $?
+for f in id_moments.sto id_motion.mot id_grf.mot id_grf_exo.mot; do
+  [ "$(sed -n 2p sto/$f)" = "version=1" ] && [ "$(sed -n 3p sto/$f)" = "nRows=100" ]; check "--sto writes $f with OpenSim's header" 0 $?
+done
+contains "moments under OpenSim's names" sto/id_moments.sto "hip_flexion_r_moment	knee_angle_r_moment	ankle_angle_r_moment"
+contains "ground reactions in a _grf.mot's layout" sto/id_grf.mot "ground_force_vx	ground_force_vy	ground_force_vz	ground_force_px"
+# id.csv: the support phase as a code beside the text, no empty cell (an unloaded foot's centre of pressure is 0)
+[ "$(head -1 sto/id.csv | cut -d, -f1-3)" = "time_s,support,support_code" ]; check "support_code beside support" 0 $?
+! grep -q ',,\|,$' sto/id.csv; check "no empty cell in id.csv" 0 $?
+"$hexo" verify --sto --out verify_sto 2> err.txt; check "hexo verify has no --sto" 2 $?
+contains "names the option" err.txt "sto"
+
 cp good/id.csv before.csv
 "$hexo" id --out good 2> err.txt; check "existing results are not replaced without --force" 2 $?
 contains "names --force" err.txt "force"

@@ -1,0 +1,133 @@
+// hexo's Python extension: the library and the command line's option handling (apps/cli.cpp,
+// apps/report.cpp) behind a small API; python/hexo/__init__.py gives it Python's idiom.
+// Options arrive as the command line's arguments and are parsed and checked by the same code as
+// `hexo id`, so they have the same names, defaults, checks and messages.
+#include "cli.hpp"
+#include "report.hpp"
+
+#include <hexo/errors.hpp>
+#include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/io.hpp>
+#include <hexo/system.hpp>
+#include <hexo/tables.hpp>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+using namespace hexo;
+
+namespace {
+
+/// A model with the path it was loaded from.
+struct PySystem {
+  System sys;
+  std::string path;
+};
+
+/// The options of `hexo id` from its command-line arguments (throws InputError with CLI11's message).
+cli::CommonOptions idOptions(const std::vector<std::string>& args) {
+  cli::Command cmd;
+  const std::string msg = cli::parseSubcommandOptions("id", args, cmd);
+  if (!msg.empty()) throw InputError(msg);
+  return cmd.id;
+}
+
+PySystem loadSystemPy(const std::vector<std::string>& args) {
+  const cli::CommonOptions o = idOptions(args);
+  const std::string path = o.model.empty() ? defaultModelPath() : o.model;
+  py::gil_scoped_release nogil;
+  return PySystem{loadSystem(path), path};
+}
+
+Gait readGaitPy(const std::vector<std::string>& args) {
+  const cli::CommonOptions o = idOptions(args);
+  py::gil_scoped_release nogil;
+  return cli::readGaitOf(o);
+}
+
+/// A gait from arrays, through the CSV reader's checks: `header` names the columns of `values`
+/// (time, then the angles with their unit suffix, optionally lumbar_* and base_x_m, base_y_m).
+Gait gaitFromArrays(const std::vector<std::string>& header, const Eigen::Ref<const Eigen::MatrixXd>& values, const std::string& name) {
+  if (static_cast<Eigen::Index>(header.size()) != values.cols())
+    throw InputError(name + ": " + std::to_string(values.cols()) + " columns for " + std::to_string(header.size()) + " names");
+  CsvTable t;
+  t.source = name;
+  t.header = header;
+  t.rows.assign(static_cast<size_t>(values.rows()), std::vector<double>(header.size()));
+  for (Eigen::Index i = 0; i < values.rows(); ++i)
+    for (Eigen::Index c = 0; c < values.cols(); ++c) {
+      const double v = values(i, c);
+      if (!std::isfinite(v))
+        throw InputError(name + ": row " + std::to_string(i + 1) + ", column '" + header[static_cast<size_t>(c)] + "': " + fmt(v) +
+                         " is not a finite number");
+      t.rows[static_cast<size_t>(i)][static_cast<size_t>(c)] = v;
+    }
+  return gaitFromCsv(t);
+}
+
+/// `hexo id` on a model and a gait: the id.csv columns (names, values, the support text) and summary.json.
+py::tuple inverseDynamicsPy(const PySystem& s, const Gait& gait, const std::vector<std::string>& args) {
+  const cli::CommonOptions o = idOptions(args);
+  IdTable table;
+  std::string summary;
+  {
+    py::gil_scoped_release nogil;
+    const auto t0 = std::chrono::steady_clock::now();
+    const cli::Prepared p = cli::prepareRun(o, s.sys, gait, s.path);
+    const cli::IdRows rows = cli::idRows(o, p);
+    const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
+    table = idTable(p.sys, p.kin, r, rows.rows.first, rows.rows.last);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary = cli::idSummary(o, p, r, rows, wall).dump();
+  }
+  return py::make_tuple(table.names, std::move(table.values), table.support, summary);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "hexo's C++ library (see the hexo package for the API)";
+  // bad input: a ValueError carrying the command line's message (the file, element, column or option)
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+
+  py::class_<PySystem>(m, "System", "A human and exoskeleton model (hexo.load_system)")
+      .def_property_readonly("path", [](const PySystem& s) { return s.path; }, "the URDF it was loaded from")
+      .def_property_readonly("human_mass_kg", [](const PySystem& s) { return s.sys.human.totalMass(); })
+      .def_property_readonly("exo_mass_kg", [](const PySystem& s) { return s.sys.exo.totalMass(); })
+      .def_property_readonly("straps", [](const PySystem& s) {
+        std::vector<std::string> n;
+        for (const Strap& st : s.sys.straps) n.push_back(st.name);
+        return n;
+      }, "strap names")
+      .def_property_readonly("has_torso", [](const PySystem& s) { return s.sys.torso.has_value(); })
+      .def("__repr__", [](const PySystem& s) { return "<hexo.System " + s.path + ">"; });
+
+  py::class_<Gait>(m, "Gait", "Sampled joint angles of the wearer (hexo.read_gait, hexo.default_gait, hexo.gait_from_arrays)")
+      .def_property_readonly("name", [](const Gait& g) { return g.name; })
+      .def_property_readonly("time_s", [](const Gait& g) { return Eigen::Map<const Eigen::VectorXd>(g.t.data(), static_cast<Eigen::Index>(g.t.size())).eval(); })
+      .def_property_readonly("angles_rad", [](const Gait& g) { return g.angles; },
+                             "(n, 7) radians: pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l (OpenSim's signs)")
+      .def_property_readonly("lumbar_rad", [](const Gait& g) {
+        return Eigen::Map<const Eigen::VectorXd>(g.lumbar.data(), static_cast<Eigen::Index>(g.lumbar.size())).eval();
+      }, "(n,) or (0,): the torso's angle to the pelvis when recorded")
+      .def_property_readonly("base_m", [](const Gait& g) { return g.has_base ? g.base : Eigen::MatrixXd(0, 2); },
+                             "(n, 2) the measured hip-axis path, or (0, 2)")
+      .def_property_readonly("periodic", [](const Gait& g) { return g.periodic; })
+      .def_property_readonly("period_s", [](const Gait& g) { return g.period; })
+      .def("__len__", [](const Gait& g) { return g.t.size(); })
+      .def("__repr__", [](const Gait& g) { return "<hexo.Gait " + g.name + ", " + std::to_string(g.t.size()) + " samples>"; });
+
+  m.attr("angle_names") = std::vector<std::string>(kAngleNames.begin(), kAngleNames.end());
+  m.def("load_system", &loadSystemPy, py::arg("args"));
+  m.def("read_gait", &readGaitPy, py::arg("args"));
+  m.def("gait_from_arrays", &gaitFromArrays, py::arg("header"), py::arg("values"), py::arg("name"));
+  m.def("inverse_dynamics", &inverseDynamicsPy, py::arg("system"), py::arg("gait"), py::arg("args"));
+}

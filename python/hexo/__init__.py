@@ -1,0 +1,145 @@
+"""hexo: dynamics of a person walking in a lower-limb exoskeleton, from Python.
+
+The C++ library underneath; the options are those of ``hexo id`` (same names with ``_`` for ``-``,
+same defaults, same checks and messages), and the results are the columns of ``id.csv`` as NumPy
+arrays, units in the names. Bad input raises :class:`InputError`, a :class:`ValueError` with the
+command line's message. See docs/python.md.
+"""
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from ._core import Gait, InputError, System, angle_names
+from . import _core
+
+__all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "read_gait", "default_gait", "gait_from_arrays",
+           "inverse_dynamics", "angle_names", "ID_OPTIONS", "GAIT_OPTIONS"]
+
+#: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
+ID_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
+              "no_straps", "contact_height", "grf", "input_cutoff", "cycle")
+#: keyword arguments of read_gait(): the options of ``hexo id`` that act on reading a recording
+GAIT_OPTIONS = ("pelvis_to_hip", "columns", "angle_unit", "time_column")
+
+_PACKAGED_MODEL = os.path.join(os.path.dirname(__file__), "models", "human_exo.urdf")
+
+
+def _number(v: Any) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        raise InputError(f"expected a number, got {v!r}")
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    return repr(float(v))  # shortest text that reads back as the same double
+
+
+def _args(options: Mapping[str, Any], allowed: Iterable[str], function: str) -> list[str]:
+    """Keyword arguments as the command line's arguments (``exo_delay=0.02`` -> ``--exo-delay 0.02``)."""
+    allowed = tuple(allowed)
+    args: list[str] = []
+    for key, value in options.items():
+        if key not in allowed:
+            raise InputError(f"{function}(): unknown option {key!r}; expected one of {', '.join(allowed)}")
+        flag = "--" + key.replace("_", "-")
+        if value is None:
+            continue  # the command line's default
+        if key == "columns":  # {"knee_r": "-kneeFlexR"} or ["knee_r=-kneeFlexR"]
+            specs = [f"{a}={c}" for a, c in value.items()] if isinstance(value, Mapping) else list(value)
+            for spec in specs:
+                args += ["--column", str(spec)]
+        elif isinstance(value, (bool, np.bool_)):
+            if value:
+                args.append(flag)
+        elif isinstance(value, (str, os.PathLike)):
+            args += [flag, os.fspath(value)]
+        elif np.ndim(value) == 1:
+            args.append(flag)
+            args += [_number(v) for v in value]
+        else:
+            args += [flag, _number(value)]
+    return args
+
+
+def load_system(path: str | os.PathLike | None = None) -> System:
+    """The model of a URDF with hexo's extensions; ``None``: the shipped models/human_exo.urdf."""
+    if path is None:
+        path = _PACKAGED_MODEL if not os.environ.get("HEXO_MODEL_DIR") and os.path.exists(_PACKAGED_MODEL) else ""
+    return _core.load_system(["--model", os.fspath(path)] if path else [])
+
+
+def read_gait(path: str | os.PathLike, pelvis_to_hip=None, columns=None, angle_unit=None, time_column=None) -> Gait:
+    """A recorded gait: an OpenSim motion file (.mot, .sto) or a hexo gait CSV, as ``hexo id --gait``.
+
+    pelvis_to_hip: (x, y) m, the hip axis in the pelvis frame, for the base path of a motion file;
+    columns: {angle: column} or ["angle=[-]column"], as ``--column``; angle_unit: "auto", "deg" or
+    "rad"; time_column: the time column's name.
+    """
+    opts = dict(pelvis_to_hip=pelvis_to_hip, columns=columns, angle_unit=angle_unit, time_column=time_column)
+    return _core.read_gait(["--gait", os.fspath(path)] + _args(opts, GAIT_OPTIONS, "read_gait"))
+
+
+def default_gait(samples: int = 1000) -> Gait:
+    """The shipped default gait (one cycle of OpenSim's subject01), ``samples`` per cycle."""
+    return _core.read_gait(["--samples", _number(samples)])
+
+
+def gait_from_arrays(time, angles, unit: str = "deg", lumbar=None, base=None, name: str = "arrays") -> Gait:
+    """A gait from arrays: ``time`` (n,) s, strictly increasing; ``angles`` (n, 7) in ``unit`` ("deg"
+    or "rad"), columns as :data:`angle_names` (pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l;
+    OpenSim's signs); optionally ``lumbar`` (n,) in ``unit`` and ``base`` (n, 2) m, the hip axis's
+    path. Checked as a gait CSV is (the messages name ``name``)."""
+    if unit not in ("deg", "rad"):
+        raise InputError(f"{name}: unit {unit!r}; expected 'deg' or 'rad'")
+    t = np.asarray(time, dtype=float)
+    a = np.asarray(angles, dtype=float)
+    if t.ndim != 1:
+        raise InputError(f"{name}: time has shape {t.shape}; expected (n,)")
+    if a.shape != (t.size, 7):
+        raise InputError(f"{name}: angles have shape {a.shape}; expected ({t.size}, 7), columns {', '.join(angle_names)}")
+    header = ["time"] + [f"{n}_{unit}" for n in angle_names]
+    cols = [t[:, None], a]
+    if lumbar is not None:
+        lum = np.asarray(lumbar, dtype=float)
+        if lum.shape != t.shape:
+            raise InputError(f"{name}: lumbar has shape {lum.shape}; expected ({t.size},)")
+        header.append(f"lumbar_{unit}")
+        cols.append(lum[:, None])
+    if base is not None:
+        b = np.asarray(base, dtype=float)
+        if b.shape != (t.size, 2):
+            raise InputError(f"{name}: base has shape {b.shape}; expected ({t.size}, 2), x and y in m")
+        header += ["base_x_m", "base_y_m"]
+        cols.append(b)
+    return _core.gait_from_arrays(header, np.hstack(cols), name)
+
+
+class IdResult(dict):
+    """The columns of id.csv, name -> NumPy array (units in the names; ``support`` is text, the
+    others float64), in id.csv's order; ``summary`` is summary.json as a dict."""
+
+    summary: dict
+
+    def to_pandas(self):
+        """The same table as a pandas DataFrame (needs pandas)."""
+        import pandas  # optional dependency
+
+        return pandas.DataFrame(dict(self))
+
+
+def inverse_dynamics(system: System, gait: Gait, **options) -> IdResult:
+    """``hexo id`` on a model and a gait. Keyword arguments: :data:`ID_OPTIONS`, the options of
+    ``hexo id`` with ``_`` for ``-`` and the same defaults (exo_delay=0.010 s, split="ren",
+    ds_horizontal="share", load_share="none", no_straps=False, contact_height=0.010 m,
+    input_cutoff=0 Hz, cycle="all", grf=None: a path to an OpenSim _grf.mot, ...).
+    With cycle="right"/"left" the rows are that cycle's, as in id.csv."""
+    names, values, support, summary = _core.inverse_dynamics(system, gait, _args(options, ID_OPTIONS, "inverse_dynamics"))
+    out = IdResult()
+    for c, n in enumerate(names):
+        out[n] = values[:, c]
+        if c == 0:
+            out["support"] = np.array(support, dtype=str)
+    out.summary = json.loads(summary)
+    return out

@@ -1,0 +1,217 @@
+"""The Python package against the command-line tool: the same numbers, the same messages."""
+import csv
+import json
+import math
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import hexo
+
+TRIAL_OPTIONS = dict(pelvis_to_hip=(-0.0724, -0.0677))
+
+
+def run_cli(hexo_cli, out: pathlib.Path, *args):
+    """Runs `hexo id --out OUT ARGS`; returns (exit code, stderr)."""
+    p = subprocess.run([hexo_cli, "id", "--out", str(out), *map(str, args)], capture_output=True, text=True)
+    return p.returncode, p.stderr
+
+
+def read_id_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def assert_equals_csv(result, out: pathlib.Path):
+    """Every column of id.csv, value for value (the CSV holds each double's shortest exact text)."""
+    header, rows = read_id_csv(out / "id.csv")
+    assert list(result) == header
+    assert all(len(result[n]) == len(rows) for n in header)
+    for c, name in enumerate(header):
+        column = [r[c] for r in rows]
+        if name == "support":
+            assert list(result[name]) == column
+        else:
+            assert result[name].dtype == np.float64
+            expected = np.array([float(v) for v in column])
+            mismatch = np.flatnonzero(result[name] != expected)
+            assert mismatch.size == 0, f"{name}: row {mismatch[0]}: {result[name][mismatch[0]]} != {expected[mismatch[0]]}"
+
+
+def assert_summary_equal(result, out: pathlib.Path):
+    cli = json.loads((out / "summary.json").read_text())
+    py = result.summary
+    for s in (cli, py):
+        s.pop("wall_time_s")
+        s["parameters"].pop("model")  # the package's copy of the shipped model, or the same path
+    assert py == cli
+
+
+def test_default_run_equals_cli(hexo_cli, tmp_path):
+    rc, err = run_cli(hexo_cli, tmp_path / "cli")
+    assert rc == 0, err
+    result = hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait())
+    assert len(result["time_s"]) == 1000
+    assert_equals_csv(result, tmp_path / "cli")
+    assert_summary_equal(result, tmp_path / "cli")
+
+
+def test_options_map_as_on_the_command_line(hexo_cli, tmp_path):
+    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--samples", 400, "--split", "lever", "--ds-horizontal", "pivot",
+                      "--exo-delay", 0.02, "--strap-stiffness", 2500, "--load-share", "paper")
+    assert rc == 0, err
+    result = hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(samples=400), split="lever", ds_horizontal="pivot",
+                                   exo_delay=0.02, strap_stiffness=2500, load_share="paper")
+    assert_equals_csv(result, tmp_path / "cli")
+    assert_summary_equal(result, tmp_path / "cli")
+    # and they act: the default options give other torques
+    default = hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(samples=400))
+    assert np.max(np.abs(default["human_hip_r_torque_Nm"] - result["human_hip_r_torque_Nm"])) > 1.0
+
+
+def test_shared_trial_equals_cli(hexo_cli, trial, models, tmp_path):
+    ik = trial / "IK" / "subject01_walk_IK.mot"
+    grf = trial / "ExperimentalData" / "subject01_walk_grf.mot"
+    model = models / "subject01_exo.urdf"
+    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--model", model, "--gait", ik, "--grf", grf, "--pelvis-to-hip", -0.0724, -0.0677,
+                      "--input-cutoff", 6, "--cycle", "right")
+    assert rc == 0, err
+    gait = hexo.read_gait(ik, **TRIAL_OPTIONS)
+    result = hexo.inverse_dynamics(hexo.load_system(model), gait, grf=grf, input_cutoff=6, cycle="right")
+    assert_equals_csv(result, tmp_path / "cli")
+    cli = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert result.summary["parameters"]["model"] == cli["parameters"]["model"] == str(model)
+    assert_summary_equal(result, tmp_path / "cli")
+    # the right cycle of the trial, its measured reactions on the wearer's right foot at heel strike
+    t0, t1 = result.summary["written_time_range_s"]
+    assert 0.5 < t0 < 0.8 and 1.7 < t1 < 2.0
+    assert result["grf_human_r_Fy_N"][0] > 20
+
+
+def test_arrays_give_what_the_same_numbers_in_a_file_give(tmp_path):
+    base = hexo.default_gait(samples=200)
+    t, deg = base.time_s, np.degrees(base.angles_rad)
+    path = tmp_path / "gait.csv"
+    with open(path, "w") as f:
+        f.write("time," + ",".join(n + "_deg" for n in hexo.angle_names) + "\n")
+        for k in range(len(t)):
+            f.write(",".join(repr(float(v)) for v in [t[k], *deg[k]]) + "\n")
+    from_file = hexo.read_gait(path)
+    from_arrays = hexo.gait_from_arrays(t, deg, unit="deg")
+    assert np.array_equal(from_file.angles_rad, from_arrays.angles_rad)
+    assert np.array_equal(from_file.time_s, t)
+    sys = hexo.load_system()
+    a, b = hexo.inverse_dynamics(sys, from_file), hexo.inverse_dynamics(sys, from_arrays)
+    assert all(np.array_equal(a[n], b[n]) for n in a)
+    # radians: the same angles
+    assert np.allclose(hexo.gait_from_arrays(t, base.angles_rad, unit="rad").angles_rad, base.angles_rad, rtol=0, atol=1e-15)
+
+
+def cli_message(hexo_cli, tmp_path, *args):
+    rc, err = run_cli(hexo_cli, tmp_path / "bad", *args)
+    assert rc == 2
+    lines = [l for l in err.splitlines() if l and not l.startswith("Run with --help")]
+    return lines[0].removeprefix("hexo: error: ")
+
+
+@pytest.mark.parametrize("kwargs, args", [
+    (dict(split="bogus"), ["--split", "bogus"]),
+    (dict(exo_delay=0.5), ["--exo-delay", 0.5]),
+    (dict(exo_delay=math.nan), ["--exo-delay", "nan"]),
+    (dict(pivot_height=0.3), ["--pivot-height", 0.3]),
+    (dict(cycle="sideways"), ["--cycle", "sideways"]),
+])
+def test_bad_options_raise_the_cli_message(hexo_cli, tmp_path, kwargs, args):
+    expected = cli_message(hexo_cli, tmp_path, *args)
+    with pytest.raises(ValueError) as e:
+        hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(samples=100), **kwargs)
+    assert str(e.value) == expected
+    assert isinstance(e.value, hexo.InputError)
+
+
+def test_bad_files_raise_value_errors_naming_them(hexo_cli, tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,pitch_deg,hip_r_deg\n0,0,0\n")
+    with pytest.raises(ValueError, match="knee_r_deg") as e:
+        hexo.read_gait(bad)
+    assert str(e.value) == cli_message(hexo_cli, tmp_path, "--gait", bad)
+    with pytest.raises(ValueError, match="missing.urdf"):
+        hexo.load_system(tmp_path / "missing.urdf")
+    urdf = tmp_path / "broken.urdf"
+    urdf.write_text("<robot name='x'><link name='a'/>")
+    with pytest.raises(ValueError, match="broken.urdf"):
+        hexo.load_system(urdf)
+    with pytest.raises(ValueError, match="File does not exist"):
+        hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(100), grf=tmp_path / "none.mot")
+    plates = tmp_path / "plates.mot"
+    plates.write_text("plates\nendheader\ntime\n0\n")
+    with pytest.raises(ValueError, match="a recorded --gait"):
+        hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(100), grf=plates)
+
+
+def test_bad_arrays_raise_value_errors():
+    t = np.linspace(0, 1, 50)
+    a = np.zeros((50, 7))
+    with pytest.raises(ValueError, match=r"expected \(50, 7\)"):
+        hexo.gait_from_arrays(t, a[:, :6])
+    t2 = t.copy()
+    t2[10] = t2[9]
+    with pytest.raises(ValueError, match="row 11, column 'time'.*increase strictly"):
+        hexo.gait_from_arrays(t2, a)
+    a2 = a.copy()
+    a2[3, 2] = math.nan
+    with pytest.raises(ValueError, match="row 4, column 'knee_r_deg'"):
+        hexo.gait_from_arrays(t, a2)
+    with pytest.raises(ValueError, match="beyond 180 deg"):
+        hexo.gait_from_arrays(t, a + 200)
+    with pytest.raises(ValueError, match="unknown option 'splitt'"):
+        hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(100), splitt="ren")
+    with pytest.raises(ValueError, match="unknown option 'samples'"):  # a read option, not one of the run
+        hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(100), samples=10)
+    with pytest.raises(ValueError, match="--samples"):
+        hexo.default_gait(samples=5)
+
+
+UNITS = ("_s", "_deg", "_Nm", "_N", "_m", "_mm")
+
+
+def test_shapes_units_and_pandas():
+    n = 300
+    result = hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(samples=n))
+    assert set(result["support"]) == {"right", "left", "double"}
+    code = {"right": 1, "left": 2, "double": 3}
+    assert [code[s] for s in result["support"]] == list(result["support_code"].astype(int))
+    for name, column in result.items():
+        assert column.shape == (n,), name
+        assert name in ("support", "support_code") or name.endswith(UNITS), f"{name}: no unit in the name"
+        if name != "support":
+            assert np.all(np.isfinite(column)), name
+    # an unloaded foot: no force and the defined centre of pressure 0
+    unloaded = result["support"] == "left"
+    assert np.all(result["grf_human_r_Fy_N"][unloaded] == 0) and np.all(result["grf_human_r_cop_x_m"][unloaded] == 0)
+    assert result.summary["parameters"]["samples"] == n
+    pandas = pytest.importorskip("pandas")
+    df = result.to_pandas()
+    assert isinstance(df, pandas.DataFrame) and list(df.columns) == list(result) and len(df) == n
+
+
+def test_numpy_reads_id_csv(hexo_cli, tmp_path):
+    rc, err = run_cli(hexo_cli, tmp_path / "cli")
+    assert rc == 0, err
+    path = tmp_path / "cli" / "id.csv"
+    header, _ = read_id_csv(path)
+    numeric = [c for c, n in enumerate(header) if n != "support"]
+    table = np.loadtxt(path, delimiter=",", skiprows=1, usecols=numeric)
+    assert table.shape == (1000, len(header) - 1) and np.all(np.isfinite(table))
+    named = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    assert set(named["support"]) == {"right", "left", "double"} and np.all(np.isfinite(named["grf_human_l_cop_x_m"]))
+
+
+def test_objects_describe_themselves():
+    sys = hexo.load_system()
+    assert sys.human_mass_kg > 50 and 11 < sys.exo_mass_kg < 13 and len(sys.straps) == 4
+    g = hexo.default_gait(samples=100)
+    assert len(g) == 100 and g.angles_rad.shape == (100, 7) and g.periodic and g.period_s == pytest.approx(1.235)
