@@ -90,212 +90,25 @@ int runId(const CommonOptions& o) {
 }
 
 
-/// Ground force [Fx, Fy] in one frame of the DAE, its contact points summed (in body order; the
-/// ground is y = 0, so the tangential force is Fx): on each model [human, exo], all its contact
-/// points, and on each foot [human r, human l, exo r, exo l].
-struct GroundForces {
-  std::array<Vec2<double>, 2> model{Vec2<double>::Zero(), Vec2<double>::Zero()};
-  std::array<Vec2<double>, 4> foot{Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero()};
-};
-GroundForces groundForces(const System& sys, const SimFrame& fr) {
-  GroundForces out;
-  size_t ci = 0;
-  for (int s = 0; s < 2; ++s) {
-    const Model& m = s == 0 ? sys.human : sys.exo;
-    const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
-    for (int b = 0; b < m.nb(); ++b)
-      for (size_t p = 0; p < m.body(b).contacts.size(); ++p, ++ci) {
-        out.model[static_cast<size_t>(s)] += fr.contact_force[ci];
-        for (int side = 0; side < 2; ++side)
-          if (b == seg.foot(side)) out.foot[static_cast<size_t>(2 * s + side)] += fr.contact_force[ci];
-      }
-  }
-  return out;
-}
-
-std::string verifyCsv(const System& sys, const VerifyResult& r) {
-  std::ostringstream os;
-  os << "time_s";
-  for (const char* who : {"human", "exo"})
-    for (const char* j : kVerifiedJoints) os << "," << who << "_" << j << "_ref_deg," << who << "_" << j << "_sim_deg," << who << "_" << j << "_err_deg";
-  for (const char* who : {"human", "exo"})
-    for (const char* j : kJointNames) os << "," << who << "_" << j << "_torque_ne_Nm," << who << "_" << j << "_torque_dae_Nm";
-  os << ",human_support_moment_Nm,exo_support_moment_Nm,human_support_Fx_N,human_support_Fy_N,exo_support_Fx_N,exo_support_Fy_N";
-  os << ",human_base_x_m,human_base_y_m,exo_base_x_m,exo_base_y_m,grf_human_Fy_N,grf_exo_Fy_N";
-  // reference and replay, side by side: each strap's force on the exo, each foot's ground force,
-  // and the residual support in the replay
-  for (const Strap& st : sys.straps) {
-    const std::string name = st.name.rfind("strap", 0) == 0 ? st.name : "strap_" + st.name;
-    for (const char* run : {"ref", "sim"}) os << "," << name << "_on_exo_" << run << "_Fx_N," << name << "_on_exo_" << run << "_Fy_N";
-  }
-  for (const char* who : {"human", "exo"})
-    for (const char* side : {"r", "l"})
-      for (const char* run : {"ref", "sim"}) os << ",grf_" << who << "_" << side << "_" << run << "_Fx_N,grf_" << who << "_" << side << "_" << run << "_Fy_N";
-  os << ",human_support_moment_sim_Nm,exo_support_moment_sim_Nm,human_support_sim_Fx_N,human_support_sim_Fy_N,exo_support_sim_Fx_N,exo_support_sim_Fy_N\n";
-  std::vector<size_t> output_frame;  // index of each output time among the reference's frames
-  for (size_t f = 0; f < r.reference.frames.size(); ++f)
-    if (r.reference.frames[f].is_output) output_frame.push_back(f);
-  const int n = static_cast<int>(r.t.size());
-  for (int k = 0; k < n; ++k) {
-    const bool sim = k < r.sim_q_h.rows();
-    os << fmt(r.t[static_cast<size_t>(k)]);
-    for (int s = 0; s < 2; ++s)
-      for (int c : kVerifiedCoords) {
-        const double ref = (s == 0 ? r.ref_q_h : r.ref_q_e)(k, c) * kRad2Deg;
-        os << "," << fmt(ref);
-        if (sim) {
-          const double v = (s == 0 ? r.sim_q_h : r.sim_q_e)(k, c) * kRad2Deg;
-          os << "," << fmt(v) << "," << fmt(v - ref);
-        } else {
-          os << ",,";
-        }
-      }
-    for (int s = 0; s < 2; ++s)
-      for (int j = 0; j < 6; ++j) os << "," << fmt((s == 0 ? r.tau_ne_h : r.tau_ne_e)(k, j)) << "," << fmt((s == 0 ? r.tau_dae_h : r.tau_dae_e)(k, j));
-    os << "," << fmt(r.support_moment(k, 0)) << "," << fmt(r.support_moment(k, 1));
-    for (int c = 0; c < 4; ++c) os << "," << fmt(r.support_force(k, c));
-    os << "," << fmt(r.ref_q_h(k, kBaseX)) << "," << fmt(r.ref_q_h(k, kBaseY)) << "," << fmt(r.ref_q_e(k, kBaseX)) << "," << fmt(r.ref_q_e(k, kBaseY));
-    const SimFrame& ref = r.reference.frames[output_frame[static_cast<size_t>(k)]];
-    const GroundForces gr = groundForces(sys, ref);
-    os << "," << fmt(gr.model[0].y()) << "," << fmt(gr.model[1].y());
-    const SimFrame* rep = static_cast<size_t>(k) < r.replay.frames.size() ? &r.replay.frames[static_cast<size_t>(k)] : nullptr;
-    auto pair = [&](const Vec2<double>* v) {
-      if (v) os << "," << fmt(v->x()) << "," << fmt(v->y());
-      else os << ",,";
-    };
-    for (size_t j = 0; j < sys.straps.size(); ++j) pair(&ref.spring_force[j]), pair(rep ? &rep->spring_force[j] : nullptr);
-    const GroundForces gs = rep ? groundForces(sys, *rep) : GroundForces{};
-    for (size_t i = 0; i < 4; ++i) pair(&gr.foot[i]), pair(rep ? &gs.foot[i] : nullptr);
-    for (int s = 0; s < 2; ++s) os << "," << (rep ? fmt(rep->angle_moment[static_cast<size_t>(s)]) : "");
-    for (int s = 0; s < 2; ++s) pair(rep ? &rep->support_force[static_cast<size_t>(s)] : nullptr);
-    os << "\n";
-  }
-  return os.str();
-}
-
 int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
-  checkVerifyInput(o, v, p);
-  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, gaitCycle(p.kin, o.cycle == "left" ? 1 : 0));
+  prepareVerify(o, v, p);
   prepareOutputDir(o.out, o.force);
-  VerifyOptions vo;
-  vo.sim.rtol = v.rtol;
-  vo.sim.max_step = v.max_step;
-  vo.sim.max_steps = v.max_steps;
-  vo.torque_scale = v.torque_scale;
-  vo.id_straps = !(v.id_no_straps || o.no_straps);
-  vo.id_mass_link = v.wrong_mass_link;
-  vo.id_mass_factor = v.wrong_mass_factor;
-  vo.support_omega = v.support_omega;
-  vo.replay_support = v.replay_support == "recorded" ? ReplaySupport::Recorded : ReplaySupport::Same;
-  for (int j = 0; j < 4; ++j) {
-    vo.replay_torque[0][static_cast<size_t>(j)] = v.replay != "exo";
-    vo.replay_torque[1][static_cast<size_t>(j)] = v.replay != "human";
-  }
+  const VerifyOptions vo = verifyOptions(o, v);
   std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
             << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s")
             << "\n  reference (all joints motion-driven) ..." << std::flush;
-  const VerifyResult r = verify(p.sys, p.kin, vo);
-  std::cout << (r.reference.ok ? " done" : " FAILED") << "\n";
-  // --solver-check: the same verification with a finer solver; how far the hip and knee errors
-  // move between the two is the part of them that the solver, not the torques, makes
-  json solver_check = nullptr;
-  double solver_change = 0;
-  if (v.solver_check && r.ok()) {
-    VerifyOptions fine = vo;
-    fine.sim.max_step = vo.sim.max_step / 2;
-    fine.sim.rtol = vo.sim.rtol / 10;
-    std::cout << "  solver check (largest step " << fine.sim.max_step * 1e3 << " ms, rtol " << fine.sim.rtol << ") ..." << std::flush;
-    const VerifyResult r2 = verify(p.sys, p.kin, fine);
-    const auto rows = std::min(r.sim_q_h.rows(), r2.sim_q_h.rows());
-    auto error = [](const Eigen::MatrixXd& sim, const Eigen::MatrixXd& ref, Eigen::Index k, int c) { return sim(k, c) - ref(k, c); };
-    for (Eigen::Index k = 0; k < rows; ++k)
-      for (int c : kVerifiedCoords)
-        solver_change = std::max({solver_change, kRad2Deg * std::abs(error(r2.sim_q_h, r2.ref_q_h, k, c) - error(r.sim_q_h, r.ref_q_h, k, c)),
-                                  kRad2Deg * std::abs(error(r2.sim_q_e, r2.ref_q_e, k, c) - error(r.sim_q_e, r.ref_q_e, k, c))});
-    solver_check = {{"max_step_s", fine.sim.max_step}, {"rtol", fine.sim.rtol}, {"ok", r2.ok()},
-                    {"max_abs_angle_error_deg", r2.max_abs_error_deg}, {"within_paper_bands", r2.within_paper_bands},
-                    {"error_change_max_deg", solver_change}};
-    std::cout << (r2.ok() ? " done" : " FAILED") << "\n";
-  }
+  const VerifyRun run = runVerification(v, p, vo, &std::cout);
+  const VerifyResult& r = run.result;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  // How much of the weight the ground carries in the reference, on average over the cycle: a
-  // model that does not fit the recorded motion (legs too short for the measured pelvis path)
-  // hangs on the residual support instead of walking, and then a replay means little.
-  double ground_sum = 0;
-  int ground_n = 0;
-  for (const SimFrame& f : r.reference.frames)
-    if (f.is_output) {
-      const GroundForces gf = groundForces(p.sys, f);
-      ground_sum += gf.model[0].y() + gf.model[1].y(), ++ground_n;
-    }
-  const double weight = (p.sys.human.totalMass() + p.sys.exo.totalMass()) * std::abs(p.sys.human.gravity().y());
-  const double ground_share = ground_n > 0 ? ground_sum / ground_n / weight : 0.0;
-  json errors, support;
-  for (int s = 0; s < 2; ++s)
-    for (int j = 0; j < 4; ++j) {
-      const AngleError& e = r.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
-      errors[s == 0 ? "human" : "exo"][kVerifiedJoints[static_cast<size_t>(j)]] = {{"min", e.min}, {"max", e.max}, {"rms", e.rms}};
-    }
-  for (int s = 0; s < 2; ++s) {
-    double mmax = 0, fmax = 0, mrms = 0;
-    for (int k = 0; k < r.support_moment.rows(); ++k) {
-      mmax = std::max(mmax, std::abs(r.support_moment(k, s)));
-      mrms += r.support_moment(k, s) * r.support_moment(k, s);
-      fmax = std::max(fmax, Vec2<double>(r.support_force(k, 2 * s), r.support_force(k, 2 * s + 1)).norm());
-    }
-    mrms = r.support_moment.rows() ? std::sqrt(mrms / static_cast<double>(r.support_moment.rows())) : 0;
-    support[s == 0 ? "human" : "exo"] = {{"pitch_moment_max_abs_Nm", mmax}, {"pitch_moment_rms_Nm", mrms}, {"base_force_max_N", fmax}};
-  }
+  const json summary = verifySummary(o, v, p, vo, run, wall);
+  const json& support = summary["residual_support"];
+  const json& solver_check = summary["solver_check"];
+  const double solver_change = run.solver_change;
+  const double ground_share = summary["ground_share_of_weight"].get<double>();
   const bool same_support = vo.replay_support == ReplaySupport::Same;
-  support["in_replay"] = same_support ? "the reference's own elements: pitch motions and base spring-dampers to the same path"
-                                      : "the moments and forces they applied in the reference, as functions of time (open loop)";
-  support["replay_change"] = same_support ? json{{"pitch_moment_max_abs_Nm", r.support_change_moment},
-                                                {"base_force_max_abs_N", r.support_change_force},
-                                                {"largest_fraction_of_peak", r.support_change_relative},
-                                                {"support_corrected_the_replay", r.support_corrected}}
-                                          : json(nullptr);
-  auto stats = [](const SimResult& s) {
-    return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
-                {"jacobian_evals", s.stats.jacobian_evals}, {"nonlinear_iters", s.stats.nonlinear_iters},
-                {"error_test_fails", s.stats.error_test_fails}, {"wall_time_s", s.stats.wall_time_s},
-                {"failed_at_s", s.ok ? json(nullptr) : json(s.failed_at)}, {"message", s.message}};
-  };
-  json params = parameters(o, p, false);
-  params["cycle"] = o.cycle;
-  params["time_range_s"] = {p.kin.t.front(), p.kin.t.back()};
-  params["rtol"] = v.rtol;
-  params["max_step_s"] = v.max_step;
-  params["max_steps"] = v.max_steps;
-  params["replay_torque_driven"] = v.replay;
-  params["support_omega_rad_per_s"] = v.support_omega;
-  params["replay_support"] = v.replay_support;
-  params["torque_scale"] = v.torque_scale;
-  params["wrong_mass_link"] = v.wrong_mass_link;
-  params["wrong_mass_factor"] = v.wrong_mass_factor;
-  const ContactParams& c = vo.contact;
-  params["contact"] = {{"stiffness_N_per_m_1_5", c.stiffness}, {"exponent", c.exponent}, {"damping_Ns_per_m", c.damping},
-                       {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
-                       {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
-  const bool partial = !r.ok();
-  const json summary = {{"command", "verify"},
-                        {"gait", p.gait.name},
-                        {"partial", partial},
-                        {"angle_error_deg", errors},
-                        {"max_abs_angle_error_deg", r.max_abs_error_deg},
-                        {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
-                        {"within_paper_bands", r.within_paper_bands},
-                        {"ne_vs_dae_torque_max_abs_diff_Nm", r.ne_vs_dae_max_abs_diff},
-                        {"ne_base_residual_max", r.ne_base_residual_max},
-                        {"residual_support", support},
-                        {"ground_share_of_weight", ground_share},
-                        {"reference", stats(r.reference)},
-                        {"replay", stats(r.replay)},
-                        {"solver_check", solver_check},
-                        {"wall_time_s", wall},
-                        {"parameters", params}};
+  const bool partial = summary["partial"].get<bool>();
   const std::filesystem::path dir(o.out);
   if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(p.sys, r));
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");

@@ -1,13 +1,16 @@
-// What `hexo id` writes besides the tables: which rows (one cycle, every cycle) and summary.json.
-// Apart from main() so that the Python package builds the same summary from the same code.
+// What `hexo id` writes besides the tables (which rows: one cycle, every cycle; summary.json) and the
+// stages of `hexo verify` with its verify.csv and summary.json. Apart from main() so that the Python
+// package runs the same steps and builds the same summaries.
 #pragma once
 
 #include "cli.hpp"
 
 #include <hexo/inverse_dynamics.hpp>
+#include <hexo/verify.hpp>
 
 #include <nlohmann/json.hpp>
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -42,5 +45,25 @@ IdRows idRows(const CommonOptions& o, const Prepared& p);
 
 /// summary.json of `hexo id`.
 nlohmann::json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, const IdRows& rows, double wall_time_s);
+
+/// `hexo verify`'s checks and its cycle (--cycle right/left: the kinematics of that cycle only), on
+/// the prepared input (throws InputError).
+void prepareVerify(const CommonOptions& o, const VerifyCli& v, Prepared& p);
+/// The VerifyOptions of the command line's options.
+VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v);
+/// A verification, and with --solver-check the same with half the largest step and a tenth of the
+/// tolerance: how far the hip and knee errors move between the two (deg). `progress`, if given,
+/// hears when each run ends.
+struct VerifyRun {
+  VerifyResult result;
+  nlohmann::json solver_check;  // null without --solver-check (or when the first run failed)
+  double solver_change = 0;
+};
+VerifyRun runVerification(const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, std::ostream* progress = nullptr);
+/// summary.json of `hexo verify`.
+nlohmann::json verifySummary(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
+                             double wall_time_s);
+/// verify.csv: per output sample, reference and simulated angles, torques, support, ground and strap forces.
+std::string verifyCsv(const System& sys, const VerifyResult& r);
 
 }  // namespace hexo::cli

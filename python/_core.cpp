@@ -1,7 +1,7 @@
-// hexo's Python extension: the library and the command line's option handling (apps/cli.cpp,
-// apps/report.cpp) behind a small API; python/hexo/__init__.py gives it Python's idiom.
+// hexo's Python extension: the library and the command line's option handling and stages
+// (apps/cli.cpp, apps/report.cpp) behind a small API; python/hexo/__init__.py gives it Python's idiom.
 // Options arrive as the command line's arguments and are parsed and checked by the same code as
-// `hexo id`, so they have the same names, defaults, checks and messages.
+// `hexo id` and `hexo verify`, so they have the same names, defaults, checks and messages.
 #include "cli.hpp"
 #include "report.hpp"
 
@@ -11,6 +11,7 @@
 #include <hexo/io.hpp>
 #include <hexo/system.hpp>
 #include <hexo/tables.hpp>
+#include <hexo/verify.hpp>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -91,6 +92,28 @@ py::tuple inverseDynamicsPy(const PySystem& s, const Gait& gait, const std::vect
   return py::make_tuple(table.names, std::move(table.values), table.support, summary);
 }
 
+/// `hexo verify` on a model and a gait: verify.csv's text (empty if the reference failed at once) and summary.json.
+py::tuple verifyPy(const PySystem& s, const Gait& gait, const std::vector<std::string>& args) {
+  cli::Command cmd;
+  const std::string msg = cli::parseSubcommandOptions("verify", args, cmd);
+  if (!msg.empty()) throw InputError(msg);
+  const cli::CommonOptions& o = cmd.verify;
+  const cli::VerifyCli& v = cmd.verify_only;
+  std::string csv, summary;
+  {
+    py::gil_scoped_release nogil;
+    const auto t0 = std::chrono::steady_clock::now();
+    cli::Prepared p = cli::prepareRun(o, s.sys, gait, s.path);
+    cli::prepareVerify(o, v, p);
+    const VerifyOptions vo = cli::verifyOptions(o, v);
+    const cli::VerifyRun run = cli::runVerification(v, p, vo);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary = cli::verifySummary(o, v, p, vo, run, wall).dump();
+    if (!run.result.t.empty()) csv = cli::verifyCsv(p.sys, run.result);
+  }
+  return py::make_tuple(csv, summary);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -130,4 +153,5 @@ PYBIND11_MODULE(_core, m) {
   m.def("read_gait", &readGaitPy, py::arg("args"));
   m.def("gait_from_arrays", &gaitFromArrays, py::arg("header"), py::arg("values"), py::arg("name"));
   m.def("inverse_dynamics", &inverseDynamicsPy, py::arg("system"), py::arg("gait"), py::arg("args"));
+  m.def("verify", &verifyPy, py::arg("system"), py::arg("gait"), py::arg("args"));
 }

@@ -17,11 +17,14 @@ from ._core import Gait, InputError, System, angle_names
 from . import _core
 
 __all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "read_gait", "default_gait", "gait_from_arrays",
-           "inverse_dynamics", "angle_names", "ID_OPTIONS", "GAIT_OPTIONS"]
+           "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
 
 #: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
 ID_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
               "no_straps", "contact_height", "grf", "input_cutoff", "cycle")
+#: keyword arguments of verify(): the options of ``hexo verify`` that act on a model and gait already loaded
+VERIFY_OPTIONS = ID_OPTIONS + ("rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
+                               "torque_scale", "wrong_mass_link", "wrong_mass_factor", "id_no_straps")
 #: keyword arguments of read_gait(): the options of ``hexo id`` that act on reading a recording
 GAIT_OPTIONS = ("pelvis_to_hip", "columns", "angle_unit", "time_column")
 
@@ -141,5 +144,43 @@ def inverse_dynamics(system: System, gait: Gait, **options) -> IdResult:
         out[n] = values[:, c]
         if c == 0:
             out["support"] = np.array(support, dtype=str)
+    out.summary = json.loads(summary)
+    return out
+
+
+class VerifyResult(dict):
+    """The columns of verify.csv, name -> float64 NumPy array (NaN where the CSV's cell is empty: the
+    replay's columns after a failed replay); ``summary`` is summary.json as a dict."""
+
+    summary: dict
+
+    @property
+    def within_paper_bands(self) -> bool:
+        """Every hip and knee error of wearer and exo within the paper's bands (the CLI's exit code 0)."""
+        return bool(self.summary["within_paper_bands"]) and not self.summary["partial"]
+
+    def to_pandas(self):
+        """The same table as a pandas DataFrame (needs pandas)."""
+        import pandas  # optional dependency
+
+        return pandas.DataFrame(dict(self))
+
+
+def verify(system: System, gait: Gait, **options) -> VerifyResult:
+    """``hexo verify`` on a model and a gait: the inverse-dynamics torques replayed on the forward
+    model (docs/verifier.md). Keyword arguments: :data:`VERIFY_OPTIONS`, the options of ``hexo
+    verify`` with ``_`` for ``-`` and the same defaults (replay="both", rtol=1e-8, max_step=1e-3 s,
+    solver_check=False, ...; the command line's default gait has 250 samples:
+    ``hexo.default_gait(250)``). A simulation that fails returns what it has, with
+    ``summary["partial"]`` true (the command line's exit code 3)."""
+    text, summary = _core.verify(system, gait, _args(options, VERIFY_OPTIONS, "verify"))
+    out = VerifyResult()
+    lines = text.splitlines()
+    if lines:
+        names = lines[0].split(",")
+        cells = [line.split(",") for line in lines[1:]]
+        values = np.array([[float(c) if c else np.nan for c in row] for row in cells], dtype=float).reshape(len(cells), len(names))
+        for c, n in enumerate(names):
+            out[n] = values[:, c]
     out.summary = json.loads(summary)
     return out

@@ -215,3 +215,51 @@ def test_objects_describe_themselves():
     assert sys.human_mass_kg > 50 and 11 < sys.exo_mass_kg < 13 and len(sys.straps) == 4
     g = hexo.default_gait(samples=100)
     assert len(g) == 100 and g.angles_rad.shape == (100, 7) and g.periodic and g.period_s == pytest.approx(1.235)
+
+
+def test_the_gil_is_released_during_the_computation():
+    """A Python thread keeps running while another thread's inverse dynamics runs in C++: with the
+    GIL held, its ticks would stop for the whole C++ part (summary's wall_time_s, about 0.5 s here)."""
+    import threading
+    import time
+
+    system, gait = hexo.load_system(), hexo.default_gait(samples=100000)
+    result = {}
+    worker = threading.Thread(target=lambda: result.setdefault("r", hexo.inverse_dynamics(system, gait)))
+    ticks = []
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+    worker.join()
+    inside = result["r"].summary["wall_time_s"]
+    assert len(ticks) > 2
+    assert max(np.diff(ticks)) < inside / 2, f"the main thread stopped for {max(np.diff(ticks)):.3f} s of the {inside:.3f} s in C++"
+
+
+def test_verify_equals_cli(hexo_cli, tmp_path):
+    out = tmp_path / "cli"
+    p = subprocess.run([hexo_cli, "verify", "--samples", "100", "--replay", "exo", "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    result = hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), replay="exo")
+    assert result.within_paper_bands
+    header, rows = read_id_csv(out / "verify.csv")
+    assert list(result) == header and len(rows) == len(result["time_s"]) >= 100
+    for c, name in enumerate(header):
+        expected = np.array([float(r[c]) if r[c] else np.nan for r in rows])
+        assert np.array_equal(result[name], expected, equal_nan=True), name
+
+    def strip(d):  # wall times differ run to run, the model's path between the package and the tool
+        return {k: strip(v) for k, v in d.items() if "wall" not in k and k != "model"} if isinstance(d, dict) else d
+
+    assert strip(result.summary) == strip(json.loads((out / "summary.json").read_text()))
+    assert result.summary["parameters"]["replay_torque_driven"] == "exo"
+
+
+def test_verify_bad_options_raise_the_cli_message(hexo_cli, tmp_path):
+    p = subprocess.run([hexo_cli, "verify", "--replay", "everyone", "--out", str(tmp_path / "bad")], capture_output=True, text=True)
+    assert p.returncode == 2
+    with pytest.raises(ValueError) as e:
+        hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), replay="everyone")
+    assert str(e.value) == p.stderr.splitlines()[0]
+    with pytest.raises(ValueError, match="--cycle each: hexo verify verifies one cycle"):
+        hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), cycle="each")
