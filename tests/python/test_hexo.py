@@ -110,6 +110,28 @@ def test_arrays_give_what_the_same_numbers_in_a_file_give(tmp_path):
     assert np.allclose(hexo.gait_from_arrays(t, base.angles_rad, unit="rad").angles_rad, base.angles_rad, rtol=0, atol=1e-15)
 
 
+def test_read_gait_with_a_column_map(tmp_path):
+    """A lab's own names, the knees as flexion (the other sign), seconds in 't_s': the same gait."""
+    base = hexo.default_gait(samples=100)
+    deg = np.degrees(base.angles_rad)
+    plain, lab = tmp_path / "plain.csv", tmp_path / "lab.csv"
+    names = ["trunk", "hipR", "kneeFlexR", "ankleR", "hipL", "kneeFlexL", "ankleL"]
+    with open(plain, "w") as f, open(lab, "w") as g:
+        f.write("time," + ",".join(n + "_deg" for n in hexo.angle_names) + "\n")
+        g.write("t_s," + ",".join(names) + "\n")
+        for k, t in enumerate(base.time_s):
+            row = [float(v) for v in deg[k]]
+            f.write(",".join(repr(v) for v in [float(t), *row]) + "\n")
+            row[2], row[5] = -row[2], -row[5]
+            g.write(",".join(repr(v) for v in [float(t), *row]) + "\n")
+    columns = dict(zip(hexo.angle_names, names))
+    columns["knee_r"], columns["knee_l"] = "-kneeFlexR", "-kneeFlexL"
+    mapped = hexo.read_gait(lab, columns=columns, angle_unit="deg", time_column="t_s")
+    assert np.array_equal(mapped.angles_rad, hexo.read_gait(plain).angles_rad)
+    with pytest.raises(ValueError, match="missing column .pitch_deg."):  # without the map: not hexo's names
+        hexo.read_gait(lab, time_column="t_s")
+
+
 def cli_message(hexo_cli, tmp_path, *args):
     rc, err = run_cli(hexo_cli, tmp_path / "bad", *args)
     assert rc == 2
