@@ -41,6 +41,7 @@ add_library(hexo SHARED
   src/urdf_loader.cpp
   src/signal.cpp
   src/gait.cpp
+  src/motion_fit.cpp
   src/inverse_dynamics.cpp
   src/io.cpp
   src/dae.cpp

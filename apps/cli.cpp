@@ -44,14 +44,15 @@ void addCommon(CLI::App& app, CommonOptions& o) {
   app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, 1e6));
   app.add_option("--split", o.split,
                  "Double-support split of the ground reaction: ren (Ren et al. 2008), linear (in time), or lever (each foot's "
-                 "centre of pressure on its rolling point, the shares by the lever rule from the moment balance)")
+                 "centre of pressure on its rolling point, the shares by the lever rule from the moment balance; the default)")
       ->check(CLI::IsMember({"ren", "linear", "lever"}))
       ->capture_default_str();
   app.add_option("--ds-horizontal", o.ds_horizontal,
-                 "Double support's horizontal force per foot: share (the split's anterior share of the total, the default) or com "
+                 "Double support's horizontal force per foot: share (the split's anterior share of the total) or com "
                  "(each foot's force points at the centre of mass, so the leading foot brakes while the trailing one pushes) or "
                  "pivot (they point at a virtual pivot point above the centre of mass, by default the one that the gait's single "
-                 "support points at)")
+                 "support points at; the default: on the shared trial and the default gait it follows OpenSim's moments best, "
+                 "docs/validation.md)")
       ->check(CLI::IsMember({"share", "com", "pivot"}))
       ->capture_default_str();
   app.add_option("--pivot-height", o.pivot_height,
@@ -89,6 +90,13 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->check(CLI::IsMember({"auto", "deg", "rad"}))
       ->capture_default_str();
   app.add_option("--time-column", o.time_column, "For a recorded --gait: the name of its time column (s; default 'time')");
+  app.add_option("--fit", o.fit,
+                 "Fit the motion to the model before the inverse dynamics (docs/motion_fit.md): full (loaded feet on the ground "
+                 "without sliding, swing feet above it, and the ground reaction the motion implies at the loaded feet's rolling "
+                 "point, aimed at a virtual pivot point), contact (the feet only), none (the recorded angles as they are), or "
+                 "auto (full for a gait without a recorded base path, none for one with it)")
+      ->check(CLI::IsMember({"auto", "full", "contact", "none"}))
+      ->capture_default_str();
   app.add_option("--contact-height", o.contact_height,
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
@@ -140,6 +148,9 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
   addCommon(*id, cmd.id);
   cmd.verify.samples = 250;
+  // the verifier's reference and its checks are calibrated on the recorded angles with the rolling base
+  // path; with the fitted motion the residual support corrects the replay (docs/motion_fit.md)
+  cmd.verify.fit = "none";
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);
   addVerify(*ver, cmd.verify_only);
@@ -179,6 +190,8 @@ Prepared prepare(const CommonOptions& o) {
   go.exo_delay = o.exo_delay;
   go.contact_height = o.contact_height;
   go.input_cutoff = o.input_cutoff;
+  using FitMode = MotionFitOptions::Mode;
+  go.fit.mode = o.fit == "full" ? FitMode::Full : o.fit == "contact" ? FitMode::Contact : o.fit == "none" ? FitMode::Off : FitMode::Auto;
   IdOptions id;
   id.split = o.split == "linear" ? SplitMethod::Linear : (o.split == "lever" ? SplitMethod::Lever : SplitMethod::Ren);
   id.horizontal = o.ds_horizontal == "com"     ? HorizontalSplit::TowardCom
@@ -189,6 +202,7 @@ Prepared prepare(const CommonOptions& o) {
   id.load_share = o.load_share == "paper" ? LoadShare::Paper : LoadShare::None;
   id.straps = !o.no_straps;
   GaitKinematics kin = gaitKinematics(sys, gait, go);
+  std::vector<std::string> warnings;
   if (id.horizontal == HorizontalSplit::TowardPivot) {
     if (!std::isnan(o.pivot_height)) {
       id.pivot_height = id.pivot_height_exo = o.pivot_height;
@@ -197,11 +211,14 @@ Prepared prepare(const CommonOptions& o) {
         const std::array<double, 2> h = virtualPivotHeights(sys, kin, id);
         id.pivot_height = h[0], id.pivot_height_exo = h[1];
       } catch (const InputError& e) {
-        throw InputError(gait.name + ": --ds-horizontal pivot: " + e.what());
+        // too little single support to place it (a short recording): the literature's height instead
+        id.pivot_height = id.pivot_height_exo = MotionFitOptions{}.pivot_height;
+        warnings.push_back(std::string("the virtual pivot point cannot be estimated from this gait (") + e.what() + "); double support's forces aim " +
+                           fmt(id.pivot_height) + " m above the centre of mass (Maus et al. 2010); give --pivot-height to choose");
       }
     }
   }
-  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path, std::move(grf)};
+  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, model_path, std::move(grf), std::move(warnings)};
 }
 
 void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared& p) {

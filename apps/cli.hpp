@@ -21,12 +21,13 @@ struct CommonOptions {
   bool force = false;
   double exo_delay = 0.010;
   double strap_k = -1, strap_c = -1;
-  std::string split = "ren";
-  std::string ds_horizontal = "share";
+  std::string split = "lever";
+  std::string ds_horizontal = "pivot";
   double pivot_height = std::numeric_limits<double>::quiet_NaN();  // --pivot-height (m); NaN: estimated from the gait
   std::string load_share = "none";
   bool no_straps = false;
   double contact_height = 0.010;
+  std::string fit = "auto";  // --fit: auto, full, contact or none
   std::string grf;
   std::vector<double> pelvis_to_hip;
   double input_cutoff = 0;
@@ -69,6 +70,7 @@ struct Prepared {
   IdOptions id;
   std::string model_path;
   MeasuredReactions grf;  // empty: the base load is split between the feet
+  std::vector<std::string> warnings;  // what the command prints (and counts in its summary) as WARNING
 };
 Prepared prepare(const CommonOptions& o);
 

@@ -64,6 +64,38 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"torso_motion", torsoMotion(p, id)}};
 }
 
+/// What fitting the motion to the model changed, and how the result sits on the ground.
+json motionFit(const MotionFitReport& f) {
+  if (!f.applied) return {{"applied", false}, {"reason", f.message}};
+  json change;
+  for (int c = 0; c < kNumAngles; ++c)
+    change[kAngleNames[static_cast<size_t>(c)]] = {{"rms_deg", f.rms_change[static_cast<size_t>(c)] * kRad2Deg},
+                                                    {"max_deg", f.max_change[static_cast<size_t>(c)] * kRad2Deg}};
+  return {{"applied", true},
+          {"iterations", f.iterations},
+          {"converged", f.converged},
+          {"angle_change", change},
+          {"base_change_m", {{"rms", f.rms_base_change}, {"max", f.max_base_change}}},
+          {"max_loaded_foot_height_mm", f.max_stance_height * 1000},
+          {"max_penetration_mm", f.max_penetration * 1000},
+          {"max_slide_mm", f.max_slide * 1000},
+          {"belt_speed_m_per_s", f.belt_speed}};
+}
+
+std::string motionFitLine(const MotionFitReport& f) {
+  if (!f.applied) return "  motion not fitted to the model: " + f.message + "\n";
+  double worst = 0;
+  int wc = 0;
+  for (int c = 0; c < kNumAngles; ++c)
+    if (f.max_change[static_cast<size_t>(c)] > worst) worst = f.max_change[static_cast<size_t>(c)], wc = c;
+  std::ostringstream os;
+  os.precision(3);
+  os << "  motion fitted to the model (" << f.iterations << " iterations" << (f.converged ? "" : ", NOT converged")
+     << "): angles changed by up to " << worst * kRad2Deg << " deg (" << kAngleNames[static_cast<size_t>(wc)]
+     << "); loaded feet within " << f.max_stance_height * 1000 << " mm of the ground, slide " << f.max_slide * 1000 << " mm\n";
+  return os.str();
+}
+
 /// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
 json torqueRange(const IdResult& r, SampleRange rows) {
   json peaks;
@@ -114,6 +146,8 @@ int runId(const CommonOptions& o) {
   json summary = {{"command", "id"},
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
+                  {"motion_fit", motionFit(p.kin.fit)},
+                  {"warnings", p.warnings},
                   {"cycle", o.cycle},
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
                   {"torque_range", peaks},
@@ -150,6 +184,9 @@ int runId(const CommonOptions& o) {
                       "  mass (the real trial's: 0.28 m); its double-support forces may be far off: check the recording or give\n"
                       "  --pivot-height\n"
                     : "")
+            << motionFitLine(p.kin.fit);
+  for (const std::string& w : p.warnings) std::cout << "  WARNING: " << w << "\n";
+  std::cout
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
             << "  joint torque range (N m):        human             exo\n";
   for (int j = 0; j < 6; ++j) {

@@ -522,6 +522,38 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     out.support = supportStates(gait.t, contact, out.period);
     smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, &out.support, opt.rolling_blend), opt, out);
   }
+
+  // 3. The motion fitted to the model: loaded feet on the ground without sliding, swing feet above it,
+  //    the angles changed as little as that needs (include/hexo/motion_fit.hpp). The exo's joints
+  //    take the same corrections at their delayed time.
+  using FitMode = MotionFitOptions::Mode;
+  const FitMode mode = opt.fit.mode == FitMode::Auto ? (gait.has_base ? FitMode::Off : FitMode::Full) : opt.fit.mode;
+  if (mode == FitMode::Off)
+    out.fit.message = opt.fit.mode == FitMode::Auto ? "the recording gives the base path, used as recorded (--fit auto)" : "--fit none";
+  if (mode != FitMode::Off) {
+    MotionFitInput in{gait.t, out.period, out.q_h, out.qd_h, out.qdd_h, gait.has_base, contact};
+    MotionFitOptions fo = opt.fit;
+    fo.blend = opt.rolling_blend;
+    if (mode == FitMode::Contact) fo.sigma_cop = fo.sigma_force = 0;
+    MotionFitResult fit = fitMotion(sys, in, fo);
+    out.q_h = std::move(fit.q), out.qd_h = std::move(fit.qd), out.qdd_h = std::move(fit.qdd);
+    out.speed = out.period > 0 && !gait.has_base ? fit.speed : (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (gait.t.back() - gait.t.front());
+    for (int k = 0; k < n; ++k) {
+      const double t = gait.t[static_cast<size_t>(k)];
+      const double te = gait.periodic ? t - opt.exo_delay : std::max(gait.t.front(), t - opt.exo_delay);
+      for (int c = kPitch; c < kNumCoords; ++c) {
+        if (c == kPitch) {
+          fillJoint(out.q_e, out.qd_e, out.qdd_e, k, c, out.q_h(k, c), out.qd_h(k, c), out.qdd_h(k, c));
+          continue;
+        }
+        double y, yd, ydd, d, dd, ddd;
+        splines[static_cast<size_t>(c - kPitch)].eval3(te, y, yd, ydd);
+        fit.correction.eval3(c, te, d, dd, ddd);
+        fillJoint(out.q_e, out.qd_e, out.qdd_e, k, c, y + d, yd + dd, ydd + ddd);
+      }
+    }
+    out.fit = fit.report;
+  }
   // the exo's pelvis is belted to the wearer's: same base position
   for (int c : {kBaseX, kBaseY}) {
     out.q_e.col(c) = out.q_h.col(c);

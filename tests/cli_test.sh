@@ -199,10 +199,12 @@ contains "summary: estimated from single support" pivot/summary.json "the gait's
 "$hexo" id --samples 200 --ds-horizontal pivot --pivot-height 0.25 --out pivot_given > pivot_given.txt; check "id --pivot-height" 0 $?
 contains "says the height given" pivot_given.txt "aim 0.25 m above the wearer's centre of mass, 0.25 m above the exo's"
 contains "summary: given" pivot_given/summary.json '"from": "--pivot-height"'
-# 14 samples (17 ms) of single support put the estimate 0.71 m below the centre of mass: a warning
+# 14 samples (17 ms) of the default run's fitted angles: too little single support to place the pivot
+# point (no sample's force leans by 1 %): the literature's height, with a warning
 head -15 gait.csv > tiny.csv
 "$hexo" id --gait tiny.csv --ds-horizontal pivot --out pivot_tiny > pivot_tiny.txt; check "id --ds-horizontal pivot on 14 samples" 0 $?
-contains "warns of an implausible pivot point" pivot_tiny.txt "WARNING: the pivot point estimated from this gait's single support is not within 1 m"
+contains "warns that the pivot point cannot be estimated" pivot_tiny.txt "WARNING: the virtual pivot point cannot be estimated from this gait"
+contains "summary counts the warning" pivot_tiny/summary.json "the virtual pivot point cannot be estimated"
 if grep -q WARNING pivot.txt; then echo "FAIL: the default gait's pivot point (0.07 m) is warned of"; fails=$((fails + 1)); else echo "ok: no warning for the default gait's pivot point"; fi
 
 # a periodic gait is one cycle already
@@ -236,7 +238,7 @@ not in range 13 to 1000000|id --samples 5
 --input-cutoff: value -2 is out of range|id --input-cutoff -2
 --split: bogus not in {ren,linear,lever}|id --split bogus
 --ds-horizontal: sideways not in {share,com,pivot}|id --ds-horizontal sideways
---pivot-height needs --ds-horizontal pivot|id --pivot-height 0.2
+--pivot-height needs --ds-horizontal pivot|id --ds-horizontal share --pivot-height 0.2
 --pivot-height: value 9 is out of range|id --ds-horizontal pivot --pivot-height 9
 --cycle: up not in {all,right,left,each}|id --cycle up
 --pelvis-to-hip: At least 2 required but received 1|id --pelvis-to-hip 0.1

@@ -2,6 +2,7 @@
 // reconstruction of where the body is in space (docs/inverse_dynamics.md).
 #pragma once
 
+#include <hexo/motion_fit.hpp>
 #include <hexo/signal.hpp>
 #include <hexo/system.hpp>
 
@@ -118,6 +119,7 @@ struct GaitOptions {
   double input_cutoff = 0;          // Hz: zero-lag Butterworth low-pass of recorded angles and base path (0: none;
                                     // OpenSim's ID uses 6 Hz, 3rd order, padded by half the signal)
   int input_order = 3;
+  MotionFitOptions fit;             // the motion fitted to the model's feet and the ground (mode Auto by default)
 };
 
 struct GaitKinematics {
@@ -128,6 +130,7 @@ struct GaitKinematics {
   std::vector<SupportState> support;        // (n) foot contacts, double-support hand-over
   double speed = 0;                         // m/s, mean forward speed of the base
   double period = 0;                        // s, 0 if not periodic
+  MotionFitReport fit;                      // what fitting the motion to the model changed (fit.applied false: not fitted)
 };
 
 /// The samples [first, last] of one gait cycle of a foot (0 right, 1 left): from its first heel

@@ -1,0 +1,117 @@
+// Motion fitted to the model: the stage between reading a gait and the recursion
+// (docs/motion_fit.md).
+//
+// Recorded joint angles seldom fit the model's segments: with subject01's angles on Table 2's
+// shorter legs the loaded feet sink or float by centimetres and slide, and the base accelerations
+// that follow are not a body's. This stage changes the motion as little as it can so that every
+// loaded foot rolls on the ground without sinking or sliding and every swing foot clears it:
+//
+//   minimise   sum_k sum_c (delta_c(t_k) / sigma_c)^2 / n  +  sum_k sum_c (delta_c''(t_k) / sigma''_c)^2 / n
+//            + sum_{stance k, foot point j} w_j(k) [ (h_j(t_k) / tol)^2 + ((x_j(t_k) - A_j + b (t_k - t_A)) / tol)^2 ]
+//            + sum_{every k, point j with h_j < 0} (h_j(t_k) / tol)^2
+//
+// over smooth corrections delta_c(t) of the seven angles (pitch and the six joints: uniform quintic
+// B-splines, periodic for a periodic gait), the base path (a spline of its own when not recorded;
+// a correction of the recorded one otherwise), one anchor A_j per contact point and stance, and,
+// with a recorded base path, the speed b of a treadmill's belt. h_j and x_j are the height and
+// forward position of the bottom of contact sphere j; w_j = exp(-(h_j - h_min)/eps) hands the load
+// from heel to toe as the foot rolls (eps: GaitOptions::rolling_blend), so a flat foot keeps both
+// on the ground. Gauss-Newton with the weights refreshed every iteration; the contact rows are
+// nearly hard constraints (tol 0.1 mm). This is the kinematic half of what OpenSim's residual
+// reduction does (Delp et al. 2007, IEEE TBME 54:1940; Hicks et al. 2015, J Biomech Eng 137:020905,
+// "the model's feet should neither penetrate nor slide"), done for contact geometry.
+#pragma once
+
+#include <hexo/system.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace hexo {
+
+struct MotionFitOptions {
+  /// Auto: Full for a gait without a recorded base path, Off for one with it (measured: on the shared
+  /// trial with the subject's own model the recorded path and angles already sit on the ground to a
+  /// few mm, and fitting them to the model's two-point feet moved the ankles by 5 deg and halved the
+  /// moments' correlation with OpenSim's; docs/motion_fit.md). Contact: the contact rows only.
+  enum class Mode { Auto, Full, Contact, Off };
+  Mode mode = Mode::Auto;
+  double knot_spacing = 0.04;                  // s: B-spline knots of the corrections (about 12 Hz of bandwidth)
+  double sigma_angle = 2.0 * kDeg2Rad;         // rad: how far an angle may move, the prior's scale
+  double sigma_angle_acc = 20.0;               // rad/s^2: the scale of a correction's acceleration
+  double sigma_base = 0.02;                    // m: a recorded base path's correction scale
+  double sigma_base_acc = 2.0;                 // m/s^2: the scale of the base's (correction's) acceleration
+  double tol = 1e-4;                           // m: the contact rows' scale (feet on the ground to about this)
+  double clearance = 0.0;                      // m: swing feet stay this far above the ground
+  double blend = 0.005;                        // m: heel-toe hand-over height scale (w_j)
+  double sigma_cop = 0.01;                     // m: how far the centre of pressure that the motion implies may sit from the
+                                               // loaded feet's rolling point (0: no dynamic rows)
+  double sigma_force = 0.02;                   // of body weight: how far the horizontal ground force may be from the
+                                               // line toward the virtual pivot point (0: no such row)
+  double pivot_height = 0.2;                   // m: the virtual pivot point above the centre of mass (Maus et al. 2010)
+  int max_iterations = 60;
+};
+
+/// What the fit changed and how well the result sits on the ground, measured on the fitted motion.
+struct MotionFitReport {
+  bool applied = false;
+  int iterations = 0;
+  bool converged = false;
+  std::array<double, 7> rms_change{}, max_change{};  // rad, per kAngleNames (gait.hpp): pitch, then the joints
+  double rms_base_change = 0, max_base_change = 0;           // m, recorded base path only
+  double max_stance_height = 0;   // m: the largest |height| of a loaded foot's lowest point
+  double max_penetration = 0;     // m: the deepest any contact point goes below the ground
+  double max_slide = 0;           // m: the largest forward travel of a contact point while it is on the ground (belt removed)
+  double belt_speed = 0;          // m/s: the ground's speed under a recorded base path (treadmill), 0 otherwise
+  std::string message;            // why the fit was not applied, if it was not
+};
+
+/// The recorded motion as the fit sees it: the seven angles at the samples with their time
+/// derivatives, and the base path (recorded, or a first estimate).
+struct MotionFitInput {
+  std::vector<double> t;                 // (n)
+  double period = 0;                     // s, > 0 for a periodic gait (t uniform over one period)
+  Eigen::MatrixXd q, qd, qdd;            // (n x 9) coordinates [x, y, pitch, joints], their rates and accelerations
+  bool base_recorded = false;            // q's base columns are a recording (corrected, with a belt speed) or an estimate (free)
+  std::vector<std::array<bool, 2>> contact;  // (n) [right, left] loaded
+};
+
+/// The fitted corrections: delta(t) of each of the 9 coordinates, a function of time (for the exo's
+/// delayed angles), and the base's forward speed term of a periodic gait.
+class MotionCorrection {
+ public:
+  MotionCorrection() = default;
+  MotionCorrection(double t0, double span, int segments, bool periodic, Eigen::MatrixXd ctrl);
+  /// delta_c(t) and its first two time derivatives for coordinate c.
+  void eval3(int c, double t, double& y, double& yd, double& ydd) const;
+  bool empty() const { return ctrl_.size() == 0; }
+
+ private:
+  double t0_ = 0, h_ = 1;
+  int segments_ = 0;
+  bool periodic_ = false;
+  Eigen::MatrixXd ctrl_;  // (control points x 9)
+};
+
+struct MotionFitResult {
+  Eigen::MatrixXd q, qd, qdd;  // (n x 9) the fitted motion
+  MotionCorrection correction; // fitted q = recorded q + correction (free base: the correction is the base path itself)
+  double speed = 0;            // m/s: periodic gait with a free base, the forward speed (x = speed t + periodic part)
+  MotionFitReport report;
+};
+
+/// Fits the motion (see the top of this file). Throws InputError when the recording cannot be fitted
+/// (no loaded foot in a sample, too few samples per knot).
+MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt = {});
+
+/// How well a motion sits on the ground: the report's contact figures for the wearer's feet, from
+/// forward kinematics of q alone (used on the fitted motion and, for comparison, on an unfitted one).
+/// `period` > 0 unrolls a periodic gait's stance over the cycle's end, moving the base by `speed` x period.
+void measureContact(const System& sys, const std::vector<double>& t, const Eigen::MatrixXd& q,
+                    const std::vector<std::array<bool, 2>>& contact, double period, double speed, double belt_speed,
+                    MotionFitReport& report);
+
+}  // namespace hexo

@@ -1,0 +1,626 @@
+// Motion fitted to the model (include/hexo/motion_fit.hpp, docs/motion_fit.md).
+#include <hexo/motion_fit.hpp>
+#include <hexo/gait.hpp>
+#include <hexo/errors.hpp>
+#include <hexo/io.hpp>
+#include <hexo/rnea.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace hexo {
+
+static_assert(std::tuple_size_v<decltype(MotionFitReport::rms_change)> == kNumAngles);
+
+namespace {
+
+/// Uniform quintic B-splines: C4, so the fitted motion's third derivative is continuous (a cubic's
+/// jumps at every knot, which the forward model's multistep integrator and finite differences of
+/// the motion both feel). On segment s, with f in [0, 1) the position in it,
+///   y = sum_{r=0..5} c_{s+r} N5(f + 5 - r),
+/// N_p the cardinal B-spline of degree p on [0, p+1]: N_0 = 1 on [0, 1),
+///   N_p(x) = (x N_{p-1}(x) + (p + 1 - x) N_{p-1}(x - 1)) / p,   N_p'(x) = N_{p-1}(x) - N_{p-1}(x - 1).
+constexpr int kDeg = 5;
+constexpr int kTerms = kDeg + 1;
+double cardinal(int p, double x) {
+  if (x < 0 || x >= p + 1) return 0;
+  if (p == 0) return 1;
+  return (x * cardinal(p - 1, x) + (p + 1 - x) * cardinal(p - 1, x - 1)) / p;
+}
+
+struct Blend {
+  int idx[kTerms];
+  double b[kTerms], d1[kTerms], d2[kTerms];  // d/dt and d^2/dt^2 (already divided by h, h^2)
+};
+
+Blend blend(double t0, double h, int segments, bool periodic, double t) {
+  double u = (t - t0) / h;
+  int s;
+  if (periodic) {
+    u -= segments * std::floor(u / segments);
+    s = std::min(static_cast<int>(std::floor(u)), segments - 1);
+  } else {
+    s = std::clamp(static_cast<int>(std::floor(u)), 0, segments - 1);
+  }
+  const double f = u - s;
+  Blend B;
+  for (int r = 0; r < kTerms; ++r) {
+    const double x = f + kDeg - r;
+    B.b[r] = cardinal(kDeg, x);
+    B.d1[r] = (cardinal(kDeg - 1, x) - cardinal(kDeg - 1, x - 1)) / h;
+    B.d2[r] = (cardinal(kDeg - 2, x) - 2 * cardinal(kDeg - 2, x - 1) + cardinal(kDeg - 2, x - 2)) / (h * h);
+    B.idx[r] = periodic ? (s + r) % segments : s + r;
+  }
+  return B;
+}
+
+/// A stance: the samples (with the time shift that unrolls a periodic gait's cycle) over which a foot
+/// is loaded without a break, and where its anchors sit among the unknowns.
+struct Stance {
+  int side = 0;
+  std::vector<std::pair<int, double>> samples;  // (sample, shift s): the foot is loaded at time t_k + s
+  double t_start = 0;
+  int anchor = -1;  // first anchor unknown (one per contact point of the foot)
+};
+
+std::vector<Stance> stances(const std::vector<double>& t, const std::vector<std::array<bool, 2>>& contact, double period) {
+  const int n = static_cast<int>(t.size());
+  std::vector<Stance> out;
+  for (int side = 0; side < 2; ++side) {
+    auto loaded = [&](int k) { return contact[static_cast<size_t>(k)][static_cast<size_t>(side)]; };
+    int k = 0;
+    std::vector<Stance> runs;
+    while (k < n) {
+      if (!loaded(k)) {
+        ++k;
+        continue;
+      }
+      Stance s;
+      s.side = side;
+      while (k < n && loaded(k)) s.samples.push_back({k, 0.0}), ++k;
+      runs.push_back(std::move(s));
+    }
+    // a periodic gait: a stance over the cycle's end continues at its start, one period later
+    if (period > 0 && runs.size() >= 2 && runs.front().samples.front().first == 0 && runs.back().samples.back().first == n - 1) {
+      for (const auto& [kk, sh] : runs.front().samples) runs.back().samples.push_back({kk, sh + period});
+      runs.erase(runs.begin());
+    } else if (period > 0 && runs.size() == 1 && runs.front().samples.size() == static_cast<size_t>(n)) {
+      throw InputError("motion fit: the " + std::string(side ? "left" : "right") + " foot is loaded over the whole cycle");
+    }
+    for (Stance& s : runs) {
+      s.t_start = t[static_cast<size_t>(s.samples.front().first)] + s.samples.front().second;
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+/// Bottom of a contact sphere of a foot (world) and its Jacobian with respect to the 9 coordinates of
+/// the wearer's planar tree:  d p / d q_i = axis_i z x (p - o_i) for every revolute joint i from the
+/// foot to the root, the root's [x, y] the identity and its pitch z x (p - o_root).
+void pointJacobian(const Model& m, const Workspace<double>& ws, int body, const Vec2<double>& p, Eigen::Matrix<double, 2, 9>& J) {
+  J.setZero();
+  for (int b = body; b >= 0; b = m.body(b).parent) {
+    const Body& B = m.body(b);
+    const Vec2<double> r = p - ws.X_W[static_cast<size_t>(b)].p;
+    if (B.joint == JointType::Planar) {
+      J(0, B.idx_v) = 1, J(1, B.idx_v + 1) = 1;
+      J(0, B.idx_v + 2) = -r.y(), J(1, B.idx_v + 2) = r.x();
+    } else if (B.joint == JointType::Revolute) {
+      J(0, B.idx_v) = -B.axis * r.y(), J(1, B.idx_v) = B.axis * r.x();
+    }
+  }
+}
+
+/// Dense normal equations H z = g of a sum of squared residuals, one sparse row at a time.
+struct Normal {
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  double cost = 0;
+  explicit Normal(int n) : H(Eigen::MatrixXd::Zero(n, n)), g(Eigen::VectorXd::Zero(n)) {}
+  /// Adds the row r(z) with dr/dz_{idx[i]} = val[i].
+  void add(const int* idx, const double* val, int count, double r) {
+    for (int a = 0; a < count; ++a) {
+      g[idx[a]] += val[a] * r;
+      for (int b = 0; b < count; ++b) H(idx[a], idx[b]) += val[a] * val[b];
+    }
+    cost += r * r;
+  }
+};
+
+constexpr int kC = kNumCoords;  // 9 coordinates
+
+class Fit {
+ public:
+  Fit(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt)
+      : sys_(sys), in_(in), opt_(opt), ws_(sys.human), n_(static_cast<int>(in.t.size())), periodic_(in.period > 0), wd_(sys.human) {
+    support_ = supportStates(in.t, in.contact, in.period);
+    weight_ = sys.human.totalMass() * std::abs(sys.human.gravity().y());
+    const double dt = (in.t.back() - in.t.front()) / (n_ - 1);
+    dyn_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 8 / dt)));
+    wn_dyn_ = 1.0 / std::sqrt(static_cast<double>((n_ + dyn_stride_ - 1) / dyn_stride_));
+    t0_ = in.t.front();
+    const double span = periodic_ ? in.period : in.t.back() - in.t.front();
+    segments_ = std::max(periodic_ ? kTerms : 1, static_cast<int>(std::lround(span / opt.knot_spacing)));
+    h_ = span / segments_;
+    nctrl_ = periodic_ ? segments_ : segments_ + kDeg;
+    if (n_ < nctrl_ / 2)
+      throw InputError("motion fit: " + std::to_string(n_) + " samples for " + std::to_string(nctrl_) +
+                       " knots; the recording is too coarse for a knot spacing of " + fmt(opt.knot_spacing) + " s");
+    int next = nctrl_ * kC;
+    if (periodic_ && !in.base_recorded) speed_ = next++;
+    if (in.base_recorded) belt_ = next++;
+    runs_ = stances(in.t, in.contact, in.period);
+    for (Stance& s : runs_) {
+      s.anchor = next;
+      next += static_cast<int>(sys.human.body(sys.human_seg.foot(s.side)).contacts.size());
+    }
+    nz_ = next;
+    for (int k = 0; k < n_; ++k)
+      if (!in.contact[static_cast<size_t>(k)][0] && !in.contact[static_cast<size_t>(k)][1])
+        throw InputError("motion fit: no foot is loaded at t = " + fmt(in.t[static_cast<size_t>(k)]) + " s (walking has one on the ground)");
+    blends_.reserve(static_cast<size_t>(n_));
+    for (int k = 0; k < n_; ++k) blends_.push_back(blend(t0_, h_, segments_, periodic_, in.t[static_cast<size_t>(k)]));
+    buildLinear();
+  }
+
+  MotionFitResult run() {
+    // continuation: the contact rows' scale tightens from 10 mm to opt.tol, so that the first steps
+    // follow the priors' smooth landscape rather than the stiff contact rows alone
+    tol_ = std::max(opt_.tol, 0.01);
+    Eigen::VectorXd z = initial();
+    // the heel-toe weights w_j come from the recorded angles and stay: when the heel lifts is the
+    // recording's to say (reweighting them with the fit drifts every stance toward a flat foot)
+    freezeWeights(z);
+    double f = cost(z);
+    MotionFitResult res;
+    int it = 0;
+    bool converged = false;
+    for (; it < opt_.max_iterations; ++it) {
+      Normal N = linearPart(z);
+      contactPart(z, &N);
+      dynamicPart(z, &N);
+      Eigen::MatrixXd A = N.H;
+      A.diagonal().array() += 1e-9 * (A.diagonal().array().abs() + 1.0);
+      const Eigen::VectorXd dz = -A.ldlt().solve(N.g);
+      double step = 1, fn = f;
+      Eigen::VectorXd zn = z;
+      for (int ls = 0; ls < 20; ++ls, step *= 0.5) {
+        zn = z + step * dz;
+        fn = cost(zn);
+        if (fn < f) break;
+      }
+      const double rel = fn < f ? (f - fn) / std::max(f, 1e-300) : 0.0;
+      if (fn < f) z = zn, f = fn;
+      if (rel < 1e-6) {
+        if (tol_ > opt_.tol) {  // the next stage of the continuation
+          tol_ = std::max(opt_.tol, tol_ / 3);
+          f = cost(z);
+          continue;
+        }
+        converged = true;
+        ++it;
+        break;
+      }
+    }
+    res.report.iterations = it;
+    res.report.converged = converged;
+    finish(z, res);
+    return res;
+  }
+
+ private:
+  int ctrl(int i, int c) const { return i * kC + c; }
+  bool freeBase(int c) const { return c < kPitch && !in_.base_recorded; }
+
+  /// The coordinate c at sample k (time shift s), with its derivatives.
+  void coord(const Eigen::VectorXd& z, int k, int c, double shift, double& y, double& yd, double& ydd) const {
+    const Blend& B = blends_[static_cast<size_t>(k)];
+    double d = 0, dd = 0, ddd = 0;
+    for (int r = 0; r < kTerms; ++r) {
+      const double cz = z[ctrl(B.idx[r], c)];
+      d += B.b[r] * cz, dd += B.d1[r] * cz, ddd += B.d2[r] * cz;
+    }
+    if (freeBase(c)) {
+      y = d, yd = dd, ydd = ddd;
+      if (c == kBaseX && speed_ >= 0) y += z[speed_] * (in_.t[static_cast<size_t>(k)] + shift - t0_), yd += z[speed_];
+    } else {
+      y = in_.q(k, c) + d, yd = in_.qd(k, c) + dd, ydd = in_.qdd(k, c) + ddd;
+    }
+  }
+
+  VecX<double> pose(const Eigen::VectorXd& z, int k, double shift) const {
+    VecX<double> q(kC);
+    double yd, ydd;
+    for (int c = 0; c < kC; ++c) coord(z, k, c, shift, q[c], yd, ydd);
+    return q;
+  }
+
+  /// The linear rows (priors and smoothness): constant normal matrix and right-hand side, built once.
+  ///   angle c:        delta_c(t_k) / sigma, delta_c''(t_k) / sigma''       (each over sqrt(n))
+  ///   recorded base:  the same with the base's scales
+  ///   free base:      base''(t_k) / sigma_base_acc (its value is the contact rows' to fix)
+  void buildLinear() {
+    lin_H_ = Eigen::MatrixXd::Zero(nz_, nz_);
+    lin_g0_ = Eigen::VectorXd::Zero(nz_);
+    lin_c0_ = 0;
+    const double wn = 1.0 / std::sqrt(static_cast<double>(n_));
+    int idx[kTerms];
+    double val[kTerms];
+    for (int k = 0; k < n_; ++k) {
+      const Blend& B = blends_[static_cast<size_t>(k)];
+      for (int c = 0; c < kC; ++c) {
+        const bool base = c < kPitch;
+        const double s0 = base ? opt_.sigma_base : opt_.sigma_angle, s2 = base ? opt_.sigma_base_acc : opt_.sigma_angle_acc;
+        // value prior (not for a free base path)
+        if (!freeBase(c)) {
+          for (int r = 0; r < kTerms; ++r) idx[r] = ctrl(B.idx[r], c), val[r] = wn * B.b[r] / s0;
+          addLinear(idx, val, kTerms, 0.0);
+        }
+        // acceleration: of the correction, or of a free base path itself (x'' does not see the speed term)
+        for (int r = 0; r < kTerms; ++r) idx[r] = ctrl(B.idx[r], c), val[r] = wn * B.d2[r] / s2;
+        addLinear(idx, val, kTerms, 0.0);
+      }
+    }
+  }
+  /// r = val . z - b0 (here b0 = 0 for every linear row, kept general)
+  void addLinear(const int* idx, const double* val, int count, double b0) {
+    for (int a = 0; a < count; ++a) {
+      lin_g0_[idx[a]] -= val[a] * b0;
+      for (int b = 0; b < count; ++b) lin_H_(idx[a], idx[b]) += val[a] * val[b];
+    }
+    lin_c0_ += b0 * b0;
+  }
+  Normal linearPart(const Eigen::VectorXd& z) const {
+    Normal N(nz_);
+    N.H = lin_H_;
+    N.g = lin_H_ * z + lin_g0_;
+    N.cost = z.dot(lin_H_ * z) + 2 * lin_g0_.dot(z) + lin_c0_;
+    return N;
+  }
+
+  /// Contact rows at z; with N, their Gauss-Newton normal equations are added; returns their cost.
+  double contactPart(const Eigen::VectorXd& z, Normal* N) {
+    const Model& m = sys_.human;
+    const VecX<double> zero = VecX<double>::Zero(kC);
+    double cost = 0;
+    Eigen::Matrix<double, 2, 9> J;
+    std::vector<int> idx(kTerms * kC + 3);
+    std::vector<double> val(kTerms * kC + 3);
+    // one row: residual r/tol with Jacobian row Jrow (dr/dq) plus extra unknowns
+    auto row = [&](int k, const Eigen::Matrix<double, 1, 9>& Jq, double r, double w, std::initializer_list<std::pair<int, double>> extra) {
+      const double rr = w * r / tol_;
+      cost += rr * rr;
+      if (!N) return;
+      const Blend& B = blends_[static_cast<size_t>(k)];
+      int cnt = 0;
+      for (int c = 0; c < kC; ++c) {
+        if (Jq[c] == 0) continue;
+        for (int q = 0; q < kTerms; ++q) idx[static_cast<size_t>(cnt)] = ctrl(B.idx[q], c), val[static_cast<size_t>(cnt++)] = w * Jq[c] * B.b[q] / tol_;
+      }
+      for (const auto& [i, d] : extra) idx[static_cast<size_t>(cnt)] = i, val[static_cast<size_t>(cnt++)] = w * d / tol_;
+      N->add(idx.data(), val.data(), cnt, rr);
+      N->cost -= rr * rr;  // counted in `cost`
+    };
+    // the speed term of a periodic free base: d x / d speed = t_k + s - t0
+    auto speedExtra = [&](int k, double shift, double Jx) -> std::pair<int, double> {
+      if (speed_ < 0) return {0, 0.0};
+      return {speed_, Jx * (in_.t[static_cast<size_t>(k)] + shift - t0_)};
+    };
+    std::vector<char> in_stance(static_cast<size_t>(n_) * 2, 0);
+    size_t wi = 0;
+    for (const Stance& s : runs_) {
+      const int foot = sys_.human_seg.foot(s.side);
+      const auto& contacts = m.body(foot).contacts;
+      for (const auto& [k, shift] : s.samples) {
+        in_stance[static_cast<size_t>(2 * k + s.side)] = 1;
+        forwardKinematics<double>(m, ws_, pose(z, k, shift), zero, zero);
+        for (size_t j = 0; j < contacts.size(); ++j) {
+          const Vec2<double> p = pointPosition(ws_, foot, contacts[j].p_B);
+          const double hj = p.y() - contacts[j].radius;
+          const double w = weights_[wi++];
+          pointJacobian(m, ws_, foot, p, J);
+          const double tk = in_.t[static_cast<size_t>(k)] + shift;
+          const int a = s.anchor + static_cast<int>(j);
+          // height of a loaded point: on the ground
+          row(k, J.row(1), hj, w, {speedExtra(k, shift, 0.0)});
+          // no slip: x_j + b (t - t_A) - A_j = 0 (b: a treadmill belt's speed)
+          const double b = belt_ >= 0 ? z[belt_] : 0.0;
+          const double rx = p.x() + b * (tk - s.t_start) - z[a];
+          if (belt_ >= 0) row(k, J.row(0), rx, w, {speedExtra(k, shift, 1.0), {a, -1.0}, {belt_, tk - s.t_start}});
+          else row(k, J.row(0), rx, w, {speedExtra(k, shift, 1.0), {a, -1.0}});
+          // no point sinks, however lightly it is loaded
+          if (hj < 0) row(k, J.row(1), hj, 1.0, {speedExtra(k, shift, 0.0)});
+        }
+      }
+    }
+    // swing feet clear the ground
+    for (int k = 0; k < n_; ++k) {
+      if (in_stance[static_cast<size_t>(2 * k)] && in_stance[static_cast<size_t>(2 * k + 1)]) continue;
+      forwardKinematics<double>(m, ws_, pose(z, k, 0.0), zero, zero);
+      for (int side = 0; side < 2; ++side) {
+        if (in_stance[static_cast<size_t>(2 * k + side)]) continue;
+        const int foot = sys_.human_seg.foot(side);
+        for (const ContactPoint& c : m.body(foot).contacts) {
+          const Vec2<double> p = pointPosition(ws_, foot, c.p_B);
+          const double hj = p.y() - c.radius - opt_.clearance;
+          if (hj >= 0) continue;
+          pointJacobian(m, ws_, foot, p, J);
+          row(k, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
+        }
+      }
+    }
+    if (N) N->cost += cost;
+    return cost;
+  }
+
+  /// w_j = exp(-(h_j - h_min) / eps) of every stance sample's contact points, at the motion z.
+  void freezeWeights(const Eigen::VectorXd& z) {
+    const VecX<double> zero = VecX<double>::Zero(kC);
+    weights_.clear();
+    for (const Stance& s : runs_) {
+      const int foot = sys_.human_seg.foot(s.side);
+      const auto& contacts = sys_.human.body(foot).contacts;
+      for (const auto& [k, shift] : s.samples) {
+        forwardKinematics<double>(sys_.human, ws_, pose(z, k, shift), zero, zero);
+        double hmin = 1e300;
+        for (const ContactPoint& c : contacts) hmin = std::min(hmin, pointPosition(ws_, foot, c.p_B).y() - c.radius);
+        for (const ContactPoint& c : contacts)
+          weights_.push_back(std::exp(-(pointPosition(ws_, foot, c.p_B).y() - c.radius - hmin) / opt_.blend));
+      }
+    }
+  }
+
+  /// The ground reaction the motion implies, as one row per sample: the centre of pressure on the
+  /// loaded feet's rolling point,
+  ///   r = (M_O - x_r F_y) / (sigma_cop m g) / sqrt(n),
+  /// with [F; M_O] the wrench the ground must supply (the first backward pass with no external
+  /// force; M_O about the world origin) and x_r the stance foot's rolling point (its contact points
+  /// blended by height, as InverseDynamics::rollingPointX), in double support moving from the
+  /// trailing to the leading foot by a smoothstep. Jacobian by central differences in q, qd, qdd.
+  double dynamicRow(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const SupportState& st) {
+    const Model& m = sys_.human;
+    const VecX<double>& tau = rnea<double>(m, wd_, q, qd, qdd);
+    const Vec2<double> F(tau[kBaseX], tau[kBaseY]);
+    const double M_O = tau[kPitch] + cross2(wd_.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p, F);
+    auto rolling = [&](int side) {
+      const int foot = sys_.human_seg.foot(side);
+      double hmin = 1e300;
+      for (const ContactPoint& c : m.body(foot).contacts) hmin = std::min(hmin, pointPosition(wd_, foot, c.p_B).y() - c.radius);
+      double sw = 0, sx = 0;
+      for (const ContactPoint& c : m.body(foot).contacts) {
+        const Vec2<double> p = pointPosition(wd_, foot, c.p_B);
+        const double w = std::exp(-(p.y() - c.radius - hmin) / opt_.blend);
+        sw += w, sx += w * p.x();
+      }
+      return sx / sw;
+    };
+    double xr;
+    if (st.doubleSupport()) {
+      const double u = st.ds_fraction, lead = u * u * (3 - 2 * u);
+      xr = (1 - lead) * rolling(st.trailing) + lead * rolling(1 - st.trailing);
+    } else {
+      xr = rolling(st.contact[0] ? 0 : 1);
+    }
+    if (!horizontal_) return (M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_;
+    // the horizontal force toward the virtual pivot point P = c + (0, h) above the centre of mass:
+    //   r = (F_x - F_y (c_x - x_r) / (c_y + h)) / (sigma_force m g) / sqrt(n)
+    const Vec2<double> c = centerOfMass(m, wd_);
+    return (F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_;
+  }
+
+  double dynamicPart(const Eigen::VectorXd& z, Normal* N) {
+    if (!(opt_.sigma_cop > 0)) return 0;
+    double cost = 0;
+    VecX<double> q(kC), qd(kC), qdd(kC);
+    Eigen::Matrix<double, 27, 1> dr;
+    int idx[kTerms * kC + 1];
+    double val[kTerms * kC + 1];
+    // every dyn_stride_-th sample: eight rows per knot interval are plenty for corrections that smooth
+    for (int k = 0; k < n_; k += dyn_stride_) {
+      for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
+      const SupportState& st = support_[static_cast<size_t>(k)];
+      for (int row = 0; row < (opt_.sigma_force > 0 ? 2 : 1); ++row) {
+      horizontal_ = row == 1;
+      const double r = dynamicRow(q, qd, qdd, st);
+      cost += r * r;
+      if (!N) continue;
+      VecX<double>* v[3] = {&q, &qd, &qdd};
+      for (int o = 0; o < 3; ++o)
+        for (int c = 0; c < kC; ++c) {
+          const double h = o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1e-4, x0 = (*v[o])[c];
+          (*v[o])[c] = x0 + h;
+          const double rp = dynamicRow(q, qd, qdd, st);
+          (*v[o])[c] = x0 - h;
+          const double rm = dynamicRow(q, qd, qdd, st);
+          (*v[o])[c] = x0;
+          dr[o * kC + c] = (rp - rm) / (2 * h);
+        }
+      const Blend& B = blends_[static_cast<size_t>(k)];
+      int cnt = 0;
+      for (int c = 0; c < kC; ++c)
+        for (int b = 0; b < kTerms; ++b) {
+          idx[cnt] = ctrl(B.idx[b], c);
+          val[cnt++] = dr[c] * B.b[b] + dr[kC + c] * B.d1[b] + dr[2 * kC + c] * B.d2[b];
+        }
+      if (speed_ >= 0) idx[cnt] = speed_, val[cnt++] = dr[kBaseX] * (in_.t[static_cast<size_t>(k)] - t0_) + dr[kC + kBaseX];
+      N->add(idx, val, cnt, r);
+      }
+    }
+    horizontal_ = false;
+    return cost;
+  }
+
+  double cost(const Eigen::VectorXd& z) {
+    const double lin = z.dot(lin_H_ * z) + 2 * lin_g0_.dot(z) + lin_c0_;
+    return lin + contactPart(z, nullptr) + dynamicPart(z, nullptr);
+  }
+
+  /// A free base path starts from the estimate in in_.q (least squares of the spline to it); angles
+  /// start uncorrected; anchors at the mean position of their points.
+  Eigen::VectorXd initial() {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(nz_);
+    if (!in_.base_recorded) {
+      double v = 0;
+      if (speed_ >= 0) {
+        // the estimate's mean speed (it covers one period plus the next cycle's start in the wrap)
+        const double tn = in_.t.back() - t0_;
+        v = (in_.q(n_ - 1, kBaseX) - in_.q(0, kBaseX)) / tn;
+        z[speed_] = v;
+      }
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nctrl_, nctrl_);
+      Eigen::MatrixXd b = Eigen::MatrixXd::Zero(nctrl_, 2);
+      for (int k = 0; k < n_; ++k) {
+        const Blend& B = blends_[static_cast<size_t>(k)];
+        const double target[2] = {in_.q(k, kBaseX) - v * (in_.t[static_cast<size_t>(k)] - t0_), in_.q(k, kBaseY)};
+        for (int r = 0; r < kTerms; ++r) {
+          for (int c = 0; c < 2; ++c) b(B.idx[r], c) += B.b[r] * target[c];
+          for (int s = 0; s < kTerms; ++s) A(B.idx[r], B.idx[s]) += B.b[r] * B.b[s];
+        }
+      }
+      A.diagonal().array() += 1e-9;
+      const Eigen::MatrixXd sol = A.ldlt().solve(b);
+      for (int i = 0; i < nctrl_; ++i) z[ctrl(i, kBaseX)] = sol(i, 0), z[ctrl(i, kBaseY)] = sol(i, 1);
+    }
+    const VecX<double> zero = VecX<double>::Zero(kC);
+    for (const Stance& s : runs_) {
+      const int foot = sys_.human_seg.foot(s.side);
+      const auto& contacts = sys_.human.body(foot).contacts;
+      for (size_t j = 0; j < contacts.size(); ++j) {
+        double sx = 0;
+        for (const auto& [k, shift] : s.samples) {
+          forwardKinematics<double>(sys_.human, ws_, pose(z, k, shift), zero, zero);
+          sx += pointPosition(ws_, foot, contacts[j].p_B).x();
+        }
+        z[s.anchor + static_cast<int>(j)] = sx / static_cast<double>(s.samples.size());
+      }
+    }
+    return z;
+  }
+
+  void finish(const Eigen::VectorXd& z, MotionFitResult& res) {
+    res.q.resize(n_, kC), res.qd.resize(n_, kC), res.qdd.resize(n_, kC);
+    for (int k = 0; k < n_; ++k)
+      for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, res.q(k, c), res.qd(k, c), res.qdd(k, c));
+    Eigen::MatrixXd ctrl_m(nctrl_, kC);
+    for (int i = 0; i < nctrl_; ++i)
+      for (int c = 0; c < kC; ++c) ctrl_m(i, c) = z[ctrl(i, c)];
+    res.correction = MotionCorrection(t0_, periodic_ ? in_.period : in_.t.back() - t0_, segments_, periodic_, std::move(ctrl_m));
+    res.speed = speed_ >= 0 ? z[speed_] : 0.0;
+    MotionFitReport& rep = res.report;
+    rep.applied = true;
+    rep.belt_speed = belt_ >= 0 ? z[belt_] : 0.0;
+    for (int c = 0; c < kNumAngles; ++c) {
+      double s2 = 0, mx = 0;
+      for (int k = 0; k < n_; ++k) {
+        const double d = res.q(k, kPitch + c) - in_.q(k, kPitch + c);
+        s2 += d * d, mx = std::max(mx, std::abs(d));
+      }
+      rep.rms_change[static_cast<size_t>(c)] = std::sqrt(s2 / n_), rep.max_change[static_cast<size_t>(c)] = mx;
+    }
+    if (in_.base_recorded) {
+      double s2 = 0, mx = 0;
+      for (int k = 0; k < n_; ++k) {
+        const double d = std::hypot(res.q(k, kBaseX) - in_.q(k, kBaseX), res.q(k, kBaseY) - in_.q(k, kBaseY));
+        s2 += d * d, mx = std::max(mx, d);
+      }
+      rep.rms_base_change = std::sqrt(s2 / n_), rep.max_base_change = mx;
+    }
+    measureContact(sys_, in_.t, res.q, in_.contact, in_.period, res.speed, rep.belt_speed, rep);
+  }
+
+  const System& sys_;
+  const MotionFitInput& in_;
+  MotionFitOptions opt_;
+  Workspace<double> ws_;
+  int n_;
+  bool periodic_;
+  double t0_ = 0, h_ = 1;
+  int segments_ = 0, nctrl_ = 0, nz_ = 0;
+  int speed_ = -1, belt_ = -1;
+  std::vector<Stance> runs_;
+  std::vector<Blend> blends_;
+  std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights)
+  Workspace<double> wd_;          // the dynamic rows' recursion
+  std::vector<SupportState> support_;
+  double weight_ = 1;             // m g, N
+  int dyn_stride_ = 1;            // the dynamic rows' sample stride
+  double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
+  bool horizontal_ = false;       // dynamicRow: the horizontal force's row (else the centre of pressure's)
+  Eigen::MatrixXd lin_H_;
+  Eigen::VectorXd lin_g0_;
+  double lin_c0_ = 0;
+  double tol_ = 1e-4;  // the contact rows' scale of the current continuation stage
+};
+
+}  // namespace
+
+MotionCorrection::MotionCorrection(double t0, double span, int segments, bool periodic, Eigen::MatrixXd ctrl)
+    : t0_(t0), h_(span / segments), segments_(segments), periodic_(periodic), ctrl_(std::move(ctrl)) {}
+
+void MotionCorrection::eval3(int c, double t, double& y, double& yd, double& ydd) const {
+  y = yd = ydd = 0;
+  if (empty()) return;
+  const Blend B = blend(t0_, h_, segments_, periodic_, t);
+  for (int r = 0; r < kTerms; ++r) {
+    const double cz = ctrl_(B.idx[r], c);
+    y += B.b[r] * cz, yd += B.d1[r] * cz, ydd += B.d2[r] * cz;
+  }
+}
+
+MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt) {
+  const int n = static_cast<int>(in.t.size());
+  if (n < 4 || in.q.rows() != n || in.q.cols() != kNumCoords || in.qd.rows() != n || in.qdd.rows() != n ||
+      static_cast<int>(in.contact.size()) != n)
+    throw InputError("motion fit: the motion's tables do not match its " + std::to_string(n) + " samples");
+  if (!(opt.knot_spacing > 0 && opt.sigma_angle > 0 && opt.sigma_angle_acc > 0 && opt.sigma_base > 0 && opt.sigma_base_acc > 0 &&
+        opt.tol > 0 && opt.blend > 0 && opt.max_iterations >= 0))
+    throw InputError("motion fit: every scale must be > 0");
+  Fit fit(sys, in, opt);
+  return fit.run();
+}
+
+void measureContact(const System& sys, const std::vector<double>& t, const Eigen::MatrixXd& q,
+                    const std::vector<std::array<bool, 2>>& contact, double period, double speed, double belt_speed,
+                    MotionFitReport& rep) {
+  const Model& m = sys.human;
+  Workspace<double> ws(m);
+  const VecX<double> zero = VecX<double>::Zero(kNumCoords);
+  rep.max_stance_height = rep.max_penetration = rep.max_slide = 0;
+  const int n = static_cast<int>(t.size());
+  for (int k = 0; k < n; ++k) {
+    forwardKinematics<double>(m, ws, q.row(k).transpose(), zero, zero);
+    for (int side = 0; side < 2; ++side) {
+      const int foot = sys.human_seg.foot(side);
+      double hmin = 1e300;
+      for (const ContactPoint& c : m.body(foot).contacts) hmin = std::min(hmin, pointPosition(ws, foot, c.p_B).y() - c.radius);
+      rep.max_penetration = std::max(rep.max_penetration, -hmin);
+      if (contact[static_cast<size_t>(k)][static_cast<size_t>(side)]) rep.max_stance_height = std::max(rep.max_stance_height, std::abs(hmin));
+    }
+  }
+  // slide: how far each contact point travels forward (with the belt's motion taken out) over the
+  // samples of a stance where it is within 1 mm of the ground
+  for (const Stance& s : stances(t, contact, period)) {
+    const int foot = sys.human_seg.foot(s.side);
+    const auto& contacts = m.body(foot).contacts;
+    for (const ContactPoint& c : contacts) {
+      double lo = 1e300, hi = -1e300;
+      for (const auto& [k, shift] : s.samples) {
+        VecX<double> qk = q.row(k).transpose();
+        qk[kBaseX] += speed * shift;
+        forwardKinematics<double>(m, ws, qk, zero, zero);
+        const Vec2<double> p = pointPosition(ws, foot, c.p_B);
+        if (p.y() - c.radius > 1e-3) continue;
+        const double x = p.x() + belt_speed * (t[static_cast<size_t>(k)] + shift - s.t_start);
+        lo = std::min(lo, x), hi = std::max(hi, x);
+      }
+      if (hi >= lo) rep.max_slide = std::max(rep.max_slide, hi - lo);
+    }
+  }
+}
+
+}  // namespace hexo
