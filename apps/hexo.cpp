@@ -97,7 +97,7 @@ std::string motionFitLine(const MotionFitReport& f) {
 }
 
 /// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
-json torqueRange(const IdResult& r, SampleRange rows) {
+json torqueRange(const IdResult& r, SampleRange rows, double human_mass, double exo_mass) {
   json peaks;
   for (const char* who : {"human", "exo"}) {
     for (int j = 0; j < 6; ++j) {
@@ -107,10 +107,54 @@ json torqueRange(const IdResult& r, SampleRange rows) {
         const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
         lo = std::min(lo, v), hi = std::max(hi, v);
       }
-      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}};
+      const double mass = std::string(who) == "human" ? human_mass : exo_mass;
+      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}, {"min_Nm_per_kg", lo / mass}, {"max_Nm_per_kg", hi / mass}};
     }
   }
   return peaks;
+}
+
+/// OpenSim's guidance for a usable simulation's residuals (Hicks et al. 2015; OpenSim's RRA docs):
+/// peak residual forces below 10-20 N, moments below 75 N m. hexo checks the upper ends.
+constexpr double kResidualForceGuide = 20.0, kResidualMomentGuide = 75.0;
+
+/// The ground reactions and base residuals of the samples [rows.first, rows.last] judged as a
+/// biomechanist would: per model the residual's peak and RMS against OpenSim's guidance, how often a
+/// foot's centre of pressure or friction had to be clipped (IdOptions::feasible_grf). Adds warnings.
+json physicalChecks(const Prepared& p, const IdResult& r, SampleRange rows, std::vector<std::string>& warnings) {
+  json out;
+  const double n = static_cast<double>(rows.last - rows.first + 1);
+  for (int who = 0; who < 2; ++who) {
+    double fmax = 0, mmax = 0, f2 = 0, m2 = 0;
+    int loaded = 0, cop = 0, friction = 0;
+    for (size_t k = rows.first; k <= rows.last; ++k) {
+      const IdSample& s = r.samples[k];
+      const Vec3<double>& res = who == 0 ? s.residual_h : s.residual_e;
+      fmax = std::max(fmax, res.head<2>().norm()), mmax = std::max(mmax, std::abs(res[2]));
+      f2 += res.head<2>().squaredNorm(), m2 += res[2] * res[2];
+      for (const FootReaction& f : who == 0 ? s.grf_h : s.grf_e)
+        if (f.loaded) ++loaded, cop += f.cop_clipped, friction += f.friction_clipped;
+    }
+    const char* name = who == 0 ? "human" : "exo";
+    const bool within = fmax <= kResidualForceGuide && mmax <= kResidualMomentGuide;
+    out[name] = {{"residual_force_N", {{"max", fmax}, {"rms", std::sqrt(f2 / n)}, {"max_over_guidance", fmax / kResidualForceGuide}}},
+                 {"residual_moment_Nm", {{"max", mmax}, {"rms", std::sqrt(m2 / n)}, {"max_over_guidance", mmax / kResidualMomentGuide}}},
+                 {"within_guidance", within},
+                 {"loaded_foot_samples", loaded},
+                 {"cop_clipped_to_the_foot", cop},
+                 {"friction_clipped", friction}};
+    if (!within)
+      warnings.push_back(std::string("the ") + name + "'s base residual reaches " + fmt(std::round(fmax * 10) / 10) + " N and " +
+                         fmt(std::round(mmax * 10) / 10) + " N m, beyond OpenSim's guidance (" + fmt(kResidualForceGuide) + " N, " +
+                         fmt(kResidualMomentGuide) + " N m): the motion needs forces the feet cannot give");
+    if (p.grf.empty() && loaded > 0 && (cop > 0.05 * loaded || friction > 0.05 * loaded))
+      warnings.push_back(std::string("the ") + name + "'s ground reactions had to be clipped to what the feet can give: centre of pressure in " +
+                         std::to_string(cop) + " and friction (mu " + fmt(p.id.mu) + ") in " + std::to_string(friction) + " of " +
+                         std::to_string(loaded) + " loaded foot samples (the rest is the base residual)");
+  }
+  out["guidance"] = {{"force_N", kResidualForceGuide}, {"moment_Nm", kResidualMomentGuide}};
+  out["feasible_ground_reactions"] = p.grf.empty() ? json(p.id.feasible_grf) : json("measured reactions, as recorded");
+  return out;
 }
 
 /// One complete gait cycle that `hexo id --cycle each` writes a file of.
@@ -139,7 +183,7 @@ int runId(const CommonOptions& o) {
   const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const json peaks = torqueRange(r, rows);
+  const json peaks = torqueRange(r, rows, p.sys.human.totalMass(), p.sys.exo.totalMass());
   double max_strap = 0;
   for (size_t k = rows.first; k <= rows.last; ++k)
     for (const StrapReaction& sr : r.samples[k].straps) max_strap = std::max(max_strap, sr.F_E.norm());
@@ -147,7 +191,6 @@ int runId(const CommonOptions& o) {
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
                   {"motion_fit", motionFit(p.kin.fit)},
-                  {"warnings", p.warnings},
                   {"cycle", o.cycle},
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
                   {"torque_range", peaks},
@@ -155,11 +198,14 @@ int runId(const CommonOptions& o) {
                   {"max_base_residual_N", r.max_residual_force},
                   {"max_base_residual_Nm", r.max_residual_moment},
                   {"wall_time_s", wall}};
+  std::vector<std::string> warnings = p.warnings;
+  summary["physical_checks"] = physicalChecks(p, r, rows, warnings);
+  summary["warnings"] = warnings;
   if (o.cycle == "each") {
     json list = json::array();
     for (const CycleOut& c : cycles)
       list.push_back({{"side", c.side}, {"index", c.index}, {"file", c.file()},
-                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows)}});
+                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows, p.sys.human.totalMass(), p.sys.exo.totalMass())}});
     summary["cycles"] = list;
   }
   const std::filesystem::path dir(o.out);
@@ -185,18 +231,24 @@ int runId(const CommonOptions& o) {
                       "  --pivot-height\n"
                     : "")
             << motionFitLine(p.kin.fit);
-  for (const std::string& w : p.warnings) std::cout << "  WARNING: " << w << "\n";
+  for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
   std::cout
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
-            << "  joint torque range (N m):        human             exo\n";
+            << "  joint torque range:         human (N m)        human (N m/kg)        exo (N m)\n";
   for (int j = 0; j < 6; ++j) {
     const auto& h = peaks["human"][kJointNames[static_cast<size_t>(j)]];
     const auto& e = peaks["exo"][kJointNames[static_cast<size_t>(j)]];
-    std::printf("    %-8s %8.1f .. %-8.1f %8.2f .. %-8.2f\n", kJointNames[static_cast<size_t>(j)], h["min_Nm"].get<double>(),
-                h["max_Nm"].get<double>(), e["min_Nm"].get<double>(), e["max_Nm"].get<double>());
+    std::printf("    %-8s %8.1f .. %-8.1f %6.2f .. %-6.2f %8.2f .. %-8.2f\n", kJointNames[static_cast<size_t>(j)], h["min_Nm"].get<double>(),
+                h["max_Nm"].get<double>(), h["min_Nm_per_kg"].get<double>(), h["max_Nm_per_kg"].get<double>(), e["min_Nm"].get<double>(),
+                e["max_Nm"].get<double>());
   }
-  std::cout << "  base residual after the ground reactions: " << r.max_residual_force << " N, " << r.max_residual_moment
-            << (p.grf.empty() ? " N m (round-off)\n" : " N m (measured reactions: kinematics, model and plates disagree by this)\n")
+  const json& pc = summary["physical_checks"];
+  for (const char* who : {"human", "exo"})
+    std::printf("  %-5s base residual: peak %.1f N, %.1f N m (OpenSim's guidance %.0f N, %.0f N m)%s\n", who,
+                pc[who]["residual_force_N"]["max"].get<double>(), pc[who]["residual_moment_Nm"]["max"].get<double>(), kResidualForceGuide,
+                kResidualMomentGuide,
+                p.grf.empty() ? "" : (std::string(who) == "human" ? ": measured reactions; kinematics, model and plates disagree by this" : ""));
+  std::cout
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
   return 0;

@@ -174,9 +174,29 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
       grf[st].free_moment = M_O - x_roll[st] * F.y();
     }
   }
+  if (opt_.feasible_grf)
+    for (int side = 0; side < 2; ++side)
+      if (grf[side].loaded) feasible(m, seg, ws, side, grf[side]);
   for (int side = 0; side < 2; ++side)
     if (grf[side].loaded)
       addWorldForceAfterPass<double>(m, ws, seg.foot(side), grf[side].F, Vec2<double>(grf[side].cop_x, 0.0), grf[side].free_moment);
+}
+
+void InverseDynamics::feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const {
+  // what a foot on the ground can give: a push (F_y >= 0), friction within the cone |F_x| <= mu F_y,
+  // and a centre of pressure between its outermost contact points; the rest is the base's residual
+  if (f.F.y() < 0) f.F.setZero(), f.friction_clipped = true;
+  if (std::abs(f.F.x()) > opt_.mu * f.F.y()) f.F.x() = std::copysign(opt_.mu * f.F.y(), f.F.x()), f.friction_clipped = true;
+  const int foot = seg.foot(side);
+  double lo = 1e300, hi = -1e300;
+  for (const ContactPoint& c : m.body(foot).contacts) {
+    const double x = pointPosition(ws, foot, c.p_B).x();
+    lo = std::min(lo, x), hi = std::max(hi, x);
+  }
+  const double x = std::clamp(f.cop_x, lo, hi);
+  if (x != f.cop_x || f.free_moment != 0) f.cop_clipped = true;
+  f.cop_x = x;
+  f.free_moment = 0;  // a planar foot has no free moment about z: it is a shift of its centre of pressure
 }
 
 void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
@@ -248,7 +268,10 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
   // ground wrench. Its line passes through P = c + (0, h) when
   //   (c_x - x_p) F_y - (c_y + h) F_x = 0,  i.e.  h F_x = (c_x - x_p) F_y - c_y F_x =: r;
   // least squares over the single-support samples: h = sum F_x r / sum F_x^2.
-  InverseDynamics id(sys, opt);
+  // the line the motion's own reaction takes: before the feasibility clip
+  IdOptions unclipped = opt;
+  unclipped.feasible_grf = false;
+  InverseDynamics id(sys, unclipped);
   IdSample s = id.makeSample();
   const int n = static_cast<int>(kin.t.size());
   double num[2] = {0, 0}, den[2] = {0, 0};

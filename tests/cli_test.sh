@@ -205,7 +205,7 @@ head -15 gait.csv > tiny.csv
 "$hexo" id --gait tiny.csv --ds-horizontal pivot --out pivot_tiny > pivot_tiny.txt; check "id --ds-horizontal pivot on 14 samples" 0 $?
 contains "warns that the pivot point cannot be estimated" pivot_tiny.txt "WARNING: the virtual pivot point cannot be estimated from this gait"
 contains "summary counts the warning" pivot_tiny/summary.json "the virtual pivot point cannot be estimated"
-if grep -q WARNING pivot.txt; then echo "FAIL: the default gait's pivot point (0.07 m) is warned of"; fails=$((fails + 1)); else echo "ok: no warning for the default gait's pivot point"; fi
+if grep -q 'WARNING: the pivot point estimated' pivot.txt; then echo "FAIL: the default gait's pivot point is warned of"; fails=$((fails + 1)); else echo "ok: no warning for the default gait's pivot point"; fi
 
 # a periodic gait is one cycle already
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?

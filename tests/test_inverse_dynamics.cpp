@@ -18,6 +18,15 @@ using namespace hexo;
 constexpr double kPi = std::numbers::pi;
 
 namespace {
+/// The splits' own algebra (totals kept, forces on their lines) holds before the feasibility clip
+/// that keeps each centre of pressure on its foot and each force in its friction cone
+/// (IdOptions::feasible_grf); these tests check the algebra.
+IdOptions unclipped() {
+  IdOptions o;
+  o.feasible_grf = false;
+  return o;
+}
+
 const System& shipped() {
   static const System sys = loadSystem(HEXO_TEST_MODEL);
   return sys;
@@ -64,6 +73,10 @@ TEST_CASE("whole-body momentum balance: ground + straps + gravity = rate of mome
       Vec3<double> W = Vec3<double>::Zero();
       for (const FootReaction& f : (who == 0 ? s.grf_h : s.grf_e))
         if (f.loaded) W += Vec3<double>(f.cop_x * f.F.y() + f.free_moment, f.F.x(), f.F.y());
+      // what the feet could not give stays on the base (IdOptions::feasible_grf): [Fx, Fy, M about the base origin]
+      const Vec3<double>& res = who == 0 ? s.residual_h : s.residual_e;
+      const Vec2<double> o_base(q(k, kBaseX), q(k, kBaseY));
+      W += Vec3<double>(res[2] + cross2(o_base, Vec2<double>(res.head<2>())), res[0], res[1]);
       forwardKinematics<double>(sys.human, ws_h, kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose());
       forwardKinematics<double>(sys.exo, ws_e, kin.q_e.row(k).transpose(), kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose());
       for (size_t j = 0; j < sys.straps.size(); ++j) {
@@ -82,8 +95,9 @@ TEST_CASE("whole-body momentum balance: ground + straps + gravity = rate of mome
     }
   }
   CHECK(checked_single > 40);
-  CHECK(r.max_residual_force < 1e-9);
-  CHECK(r.max_residual_moment < 1e-9);
+  const IdResult split = inverseDynamics(sys, kin, unclipped());  // the split itself leaves nothing on the base
+  CHECK(split.max_residual_force < 1e-9);
+  CHECK(split.max_residual_moment < 1e-9);
 }
 
 TEST_CASE("straps: no force in the standing pose, equal and opposite, no net moment", "[id][straps]") {
@@ -134,7 +148,7 @@ TEST_CASE("the paper's fixed base at the stance toe = floating base with the gro
   const Body& foot = H.body(sys.human_seg.foot_r);
   const Vec2<double> toe_B = foot.contacts[1].p_B - Vec2<double>(0, foot.contacts[1].radius);
   const Model D = modelFromDH(test::shippedToeChain(sys));
-  IdOptions opt;
+  IdOptions opt = unclipped();
   opt.straps = false;
   InverseDynamics id(sys, opt);
   IdSample s = id.makeSample();
@@ -183,7 +197,7 @@ TEST_CASE("double-support split: Ren et al. shares, continuity, totals", "[id][s
   CHECK(renVerticalShare(0.5) == Approx(std::exp(-1.0)));
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
-  const IdResult r = inverseDynamics(sys, kin);
+  const IdResult r = inverseDynamics(sys, kin, unclipped());
   int ds = 0;
   for (size_t k = 0; k < r.samples.size(); ++k) {
     const SupportState& st = kin.support[k];
@@ -209,9 +223,9 @@ TEST_CASE("double-support split: Ren et al. shares, continuity, totals", "[id][s
 TEST_CASE("double support with the horizontal forces toward the centre of mass: totals kept, the leading foot brakes", "[id][support]") {
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
-  IdOptions o;
+  IdOptions o = unclipped();
   o.horizontal = HorizontalSplit::TowardCom;
-  const IdResult r = inverseDynamics(sys, kin, o), share = inverseDynamics(sys, kin);
+  const IdResult r = inverseDynamics(sys, kin, o), share = inverseDynamics(sys, kin, unclipped());
   CHECK(r.max_residual_force < 1e-9);   // the feet still carry exactly the base load
   CHECK(r.max_residual_moment < 1e-9);
   InverseDynamics id(sys, o);
@@ -249,7 +263,7 @@ TEST_CASE("double support with the horizontal forces toward the centre of mass: 
 TEST_CASE("double support toward a virtual pivot point: h = 0 is toward the centre of mass, totals kept, each force on its line", "[id][support]") {
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(400));
-  IdOptions com, pivot;
+  IdOptions com = unclipped(), pivot = unclipped();
   com.horizontal = HorizontalSplit::TowardCom;
   pivot.horizontal = HorizontalSplit::TowardPivot;
   const IdResult r_com = inverseDynamics(sys, kin, com), r0 = inverseDynamics(sys, kin, pivot);
@@ -300,7 +314,7 @@ TEST_CASE("the virtual pivot point of a rigidly accelerating body: h = -I_c alph
   for (Eigen::MatrixXd* m : {&kin.qd_h, &kin.qd_e, &kin.qdd_h, &kin.qdd_e}) m->setZero(n, kNumCoords);
   for (Eigen::MatrixXd* m : {&kin.qdd_h, &kin.qdd_e}) m->col(kBaseX).setConstant(a), m->col(kPitch).setConstant(alpha);
   kin.q_e.col(kBaseX) = kin.q_h.col(kBaseX), kin.q_e.col(kBaseY) = kin.q_h.col(kBaseY);
-  IdOptions o;
+  IdOptions o = unclipped();
   o.straps = false;
   const std::array<double, 2> h = virtualPivotHeights(sys, kin, o);
   for (int who = 0; who < 2; ++who) {
@@ -326,7 +340,7 @@ TEST_CASE("the virtual pivot point of a rigidly accelerating body: h = -I_c alph
 TEST_CASE("double support by the lever rule: each centre of pressure on its foot's rolling point, totals kept", "[id][support]") {
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
-  IdOptions o;
+  IdOptions o = unclipped();
   o.split = SplitMethod::Lever;
   const IdResult r = inverseDynamics(sys, kin, o);
   CHECK(r.max_residual_force < 1e-9);

@@ -368,6 +368,7 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   const StorageTable id = readStorage(idFile(dir).string());
   IdOptions io;
   io.straps = false;
+  io.feasible_grf = false;  // the splits as published; the feasibility clip is step 6
   const IdResult res = inverseDynamics(sys, kin, io);
   const double mass = sys.human.totalMass();
   const double weight = mass * 9.81;
@@ -437,6 +438,9 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
     CHECK(vpp.pivot_height == Approx(num / den).margin(0.05));
   }
   const auto pivoted = cycleMoments(inverseDynamics(sys, kin, vpp), kin, id);
+  IdOptions clipped = vpp;
+  clipped.feasible_grf = true;
+  const auto feasible = cycleMoments(inverseDynamics(sys, kin, clipped), kin, id);
   for (size_t j = 0; j < with.size(); ++j) {
     const Comparison &c = with[j].second, &c0 = without[j].second, &cc = toward[j].second;
     WARN("kinematics only, " << with[j].first << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr << " (rigid upper body: RMS "
@@ -452,6 +456,12 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
     WARN("kinematics only, " << with[j].first << ", lever rule and horizontal forces toward the virtual pivot point: RMS " << cp.rms / mass
                              << " N m/kg (" << cp.rms << " N m), r = " << cp.corr);
     CHECK(cp.corr >= 0.9);
+    // 6. hexo id's default: the same with ground reactions the feet can give (each centre of
+    //    pressure on its foot, friction within mu = 0.3; the rest on the base as a residual)
+    const Comparison& cf = feasible[j].second;
+    WARN("kinematics only, " << with[j].first << ", as 5 with the feasible ground reactions: RMS " << cf.rms / mass
+                             << " N m/kg (" << cf.rms << " N m), r = " << cf.corr);
+    CHECK(cf.corr >= 0.9);
   }
 }
 

@@ -50,13 +50,21 @@ struct IdOptions {
   bool torso_motion = true;    // a model with <hexo:torso> and a recording with the lumbar angle: the torso's own motion enters
   double pivot_height = 0;     // m above the wearer's centre of mass: the point double support's forces aim at (TowardPivot)
   double pivot_height_exo = 0; // m above the exo's centre of mass, the same for the exo's feet
+  // Ground reactions the feet can give (a split of the base load; measured reactions are taken as
+  // they are): on every loaded foot F_y >= 0, |F_x| <= mu F_y and the centre of pressure between its
+  // heel and toe contact points. What the motion needs beyond that stays on the base as a residual
+  // (IdSample::residual_*, as OpenSim's pelvis residuals), never in an impossible centre of pressure.
+  bool feasible_grf = true;
+  double mu = 0.3;             // the paper's Table 3 friction coefficient
 };
 
 struct FootReaction {
   Vec2<double> F = Vec2<double>::Zero();  // ground on foot, world frame, N
   double cop_x = 0;                        // centre of pressure on the ground (y = 0), m
-  double free_moment = 0;                  // N m (non-zero only when the foot is unloaded vertically)
+  double free_moment = 0;                  // N m (non-zero only when the foot is unloaded vertically, feasible_grf off)
   bool loaded = false;
+  bool cop_clipped = false;                // the split put the centre of pressure off the foot: clipped to it (feasible_grf)
+  bool friction_clipped = false;           // the split asked for |F_x| > mu F_y (or F_y < 0): clipped (feasible_grf)
 };
 
 struct StrapReaction {
@@ -98,6 +106,7 @@ class InverseDynamics {
   void applyStraps(IdSample& out);
   void applyLoadShare();
   void applyTorso(const Vec3<double>& lumbar, double w_U, double a_U);
+  void feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const;
   void distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
                   std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift) const;
 
