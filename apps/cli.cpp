@@ -73,6 +73,9 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
+  app.add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
+               "For an OpenSim motion file with pelvis_tx/ty: leave the recorded pelvis path out and place the body from the angles "
+               "and the feet (the motion fit)");
   app.add_option("--cycle", o.cycle,
                  "One gait cycle of a recording, from a heel strike of that foot to its next (right, left: the first such "
                  "cycle), all samples (all), or every complete cycle of both feet (each: hexo id writes one more file per "
@@ -181,6 +184,11 @@ Prepared prepare(const CommonOptions& o) {
   const ColumnMap map = parseColumnMap(o.columns, o.angle_unit, o.time_column);
   if (o.gait.empty() && !map.empty()) throw InputError("--column, --angle-unit and --time-column need a recorded --gait");
   Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
+  if (gait.pelvis_translation && o.pelvis_to_hip.empty() && !o.ignore_pelvis_path)
+    throw InputError(o.gait + ": the recording has the pelvis's path (pelvis_tx, pelvis_ty), but where the model's hip axis sits in "
+                     "the pelvis frame is not known: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 -0.0677), or "
+                     "--ignore-pelvis-path to place the body from the angles and the feet alone");
+  if (o.ignore_pelvis_path && !o.pelvis_to_hip.empty()) throw InputError("--ignore-pelvis-path and --pelvis-to-hip exclude each other");
   MeasuredReactions grf;
   if (!o.grf.empty()) {
     grf = readGrfMot(o.grf, gait.t);

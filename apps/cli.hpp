@@ -30,6 +30,7 @@ struct CommonOptions {
   std::string fit = "auto";  // --fit: auto, full, contact or none
   std::string grf;
   std::vector<double> pelvis_to_hip;
+  bool ignore_pelvis_path = false;
   double input_cutoff = 0;
   std::string cycle = "all";
   std::vector<std::string> columns;  // --column ANGLE=[-]COLUMN

@@ -221,6 +221,7 @@ Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip, c
   const int ct = timeColumn(t, map);
   Gait g;
   g.name = path;
+  g.pelvis_translation = t.column("pelvis_tx") >= 0 && t.column("pelvis_ty") >= 0;
   int ctx = -1, cty = -1;
   if (pelvis_to_hip) {
     ctx = t.column("pelvis_tx"), cty = t.column("pelvis_ty");

@@ -358,7 +358,10 @@ std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& 
   for (const char* who : {"human", "exo"})
     for (const char* side : {"r", "l"})
       os << ",grf_" << who << "_" << side << "_Fx_N,grf_" << who << "_" << side << "_Fy_N,grf_" << who << "_" << side << "_cop_x_m";
-  os << ",base_x_m,base_y_m,pitch_deg,human_residual_N,exo_residual_N\n";
+  os << ",base_x_m,base_y_m,pitch_deg,human_residual_N,exo_residual_N";
+  // what the feet could not give, on each base: force (world) and moment about the base origin
+  for (const char* who : {"human", "exo"}) os << "," << who << "_residual_Fx_N," << who << "_residual_Fy_N," << who << "_residual_Mz_Nm";
+  os << "\n";
   for (size_t k = first; k < r.samples.size() && k <= last; ++k) {
     const IdSample& s = r.samples[k];
     const SupportState& st = kin.support[k];
@@ -372,7 +375,9 @@ std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& 
       for (const FootReaction& f : *grf) os << "," << fmt(f.F.x()) << "," << fmt(f.F.y()) << "," << (f.loaded ? fmt(f.cop_x) : "");
     os << "," << fmt(kin.q_h(static_cast<int>(k), kBaseX)) << "," << fmt(kin.q_h(static_cast<int>(k), kBaseY)) << ","
        << fmt(kin.q_h(static_cast<int>(k), kPitch) * kRad2Deg) << "," << fmt(s.residual_h.head<2>().norm()) << ","
-       << fmt(s.residual_e.head<2>().norm()) << "\n";
+       << fmt(s.residual_e.head<2>().norm());
+    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) os << "," << fmt((*res)[0]) << "," << fmt((*res)[1]) << "," << fmt((*res)[2]);
+    os << "\n";
   }
   return os.str();
 }

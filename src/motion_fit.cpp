@@ -123,10 +123,12 @@ struct Normal {
   double cost = 0;
   explicit Normal(int n) : H(Eigen::MatrixXd::Zero(n, n)), g(Eigen::VectorXd::Zero(n)) {}
   /// Adds the row r(z) with dr/dz_{idx[i]} = val[i].
+  /// Only the lower triangle of H is filled (solve() mirrors it).
   void add(const int* idx, const double* val, int count, double r) {
     for (int a = 0; a < count; ++a) {
       g[idx[a]] += val[a] * r;
-      for (int b = 0; b < count; ++b) H(idx[a], idx[b]) += val[a] * val[b];
+      for (int b = 0; b < count; ++b)
+        if (idx[b] <= idx[a]) H(idx[a], idx[b]) += val[a] * val[b];
     }
     cost += r * r;
   }
@@ -169,9 +171,9 @@ class Fit {
   }
 
   MotionFitResult run() {
-    // continuation: the contact rows' scale tightens from 10 mm to opt.tol, so that the first steps
+    // continuation: the contact rows' scale tightens from 3 mm to opt.tol, so that the first steps
     // follow the priors' smooth landscape rather than the stiff contact rows alone
-    tol_ = std::max(opt_.tol, 0.01);
+    tol_ = std::max(opt_.tol, 0.003);
     Eigen::VectorXd z = initial();
     // the heel-toe weights w_j come from the recorded angles and stay: when the heel lifts is the
     // recording's to say (reweighting them with the fit drifts every stance toward a flat foot)
@@ -186,7 +188,7 @@ class Fit {
       dynamicPart(z, &N);
       Eigen::MatrixXd A = N.H;
       A.diagonal().array() += 1e-9 * (A.diagonal().array().abs() + 1.0);
-      const Eigen::VectorXd dz = -A.ldlt().solve(N.g);
+      const Eigen::VectorXd dz = -A.selfadjointView<Eigen::Lower>().ldlt().solve(N.g);
       double step = 1, fn = f;
       Eigen::VectorXd zn = z;
       for (int ls = 0; ls < 20; ++ls, step *= 0.5) {
@@ -196,7 +198,7 @@ class Fit {
       }
       const double rel = fn < f ? (f - fn) / std::max(f, 1e-300) : 0.0;
       if (fn < f) z = zn, f = fn;
-      if (rel < 1e-6) {
+      if (rel < (tol_ > opt_.tol ? 1e-4 : 1e-6)) {
         if (tol_ > opt_.tol) {  // the next stage of the continuation
           tol_ = std::max(opt_.tol, tol_ / 3);
           f = cost(z);
@@ -429,12 +431,18 @@ class Fit {
       const double r = dynamicRow(q, qd, qdd, st);
       cost += r * r;
       if (!N) continue;
+      // the row is linear in qdd (exact forward differences there), smooth in q and qd (central)
       VecX<double>* v[3] = {&q, &qd, &qdd};
       for (int o = 0; o < 3; ++o)
         for (int c = 0; c < kC; ++c) {
-          const double h = o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1e-4, x0 = (*v[o])[c];
+          const double h = o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0, x0 = (*v[o])[c];
           (*v[o])[c] = x0 + h;
           const double rp = dynamicRow(q, qd, qdd, st);
+          if (o == 2) {
+            (*v[o])[c] = x0;
+            dr[o * kC + c] = (rp - r) / h;
+            continue;
+          }
           (*v[o])[c] = x0 - h;
           const double rm = dynamicRow(q, qd, qdd, st);
           (*v[o])[c] = x0;

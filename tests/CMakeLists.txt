@@ -11,6 +11,7 @@ add_executable(hexo_tests
   test_verify.cpp
   test_opensim.cpp
   test_inputs.cpp
+  test_motion_fit.cpp
   alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)

@@ -37,6 +37,7 @@ struct Gait {
   bool has_events = false;          // events known (phase fractions when periodic); otherwise detected from kinematics
   GaitEvents events;
   std::vector<std::array<bool, 2>> contact;  // per-sample [right, left] contacts (e.g. from force plates); empty: events or heights
+  bool pelvis_translation = false;  // an OpenSim file with pelvis_tx and pelvis_ty (used as the base path with a pelvis-to-hip offset)
   bool has_base = false;            // measured base path: the upper body's frame origin (the hip axis), world
   Eigen::MatrixXd base;             // (n x 2) x, y in m, when has_base; otherwise rebuilt from the feet rolling
 };

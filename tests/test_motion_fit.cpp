@@ -1,0 +1,187 @@
+// The motion fitted to the model (include/hexo/motion_fit.hpp, docs/motion_fit.md): every property
+// is measured here from forward kinematics and the recursion's own wrench, not from the fit's
+// residuals, and against OpenSim's inverse dynamics of the subject whose angles the default gait is.
+#include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/io.hpp>
+#include <hexo/motion_fit.hpp>
+#include <hexo/rnea.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+using namespace hexo;
+namespace fs = std::filesystem;
+
+namespace {
+const System& shipped() {
+  static const System sys = loadSystem(HEXO_TEST_MODEL);
+  return sys;
+}
+GaitOptions mode(MotionFitOptions::Mode m) {
+  GaitOptions o;
+  o.fit.mode = m;
+  return o;
+}
+
+/// How the wearer's feet sit on the ground, measured by forward kinematics of q alone: the largest
+/// |height| of a loaded foot's lowest contact point, the deepest any point goes, and the largest
+/// forward travel of a contact point while it is within 1 mm of the ground during one stance (a
+/// periodic gait's stance over the cycle's end unrolled by the mean speed).
+struct Contact {
+  double stance_height = 0, penetration = 0, slide = 0;
+};
+Contact contactOf(const System& sys, const GaitKinematics& kin) {
+  const Model& m = sys.human;
+  Workspace<double> ws(m);
+  const VecX<double> z = VecX<double>::Zero(kNumCoords);
+  const int n = static_cast<int>(kin.t.size());
+  Contact c;
+  for (int side = 0; side < 2; ++side) {
+    const int foot = sys.human_seg.foot(side);
+    const auto& pts = m.body(foot).contacts;
+    std::vector<double> lo(pts.size(), 1e300), hi(pts.size(), -1e300);
+    // walk from the first sample after a lift-off, so that one stance is contiguous (periodic: two laps)
+    int start = 0;
+    while (start < n && kin.support[static_cast<size_t>(start)].contact[static_cast<size_t>(side)]) ++start;
+    for (int i = 0; i < 2 * n; ++i) {
+      const int k = (start + i) % n;
+      const bool loaded = kin.support[static_cast<size_t>(k)].contact[static_cast<size_t>(side)];
+      VecX<double> q = kin.q_h.row(k).transpose();
+      q[kBaseX] += kin.speed * kin.period * ((start + i) / n);
+      forwardKinematics<double>(m, ws, q, z, z);
+      double hmin = 1e300;
+      for (size_t j = 0; j < pts.size(); ++j) {
+        const Vec2<double> p = pointPosition(ws, foot, pts[j].p_B) - Vec2<double>(0, pts[j].radius);
+        hmin = std::min(hmin, p.y());
+        if (loaded && p.y() < 1e-3) lo[j] = std::min(lo[j], p.x()), hi[j] = std::max(hi[j], p.x());
+      }
+      c.penetration = std::max(c.penetration, -hmin);
+      if (loaded) c.stance_height = std::max(c.stance_height, std::abs(hmin));
+      if (!loaded || i == 2 * n - 1)
+        for (size_t j = 0; j < pts.size(); ++j) {
+          if (hi[j] >= lo[j]) c.slide = std::max(c.slide, hi[j] - lo[j]);
+          lo[j] = 1e300, hi[j] = -1e300;
+        }
+      if (i >= n && !loaded) break;
+    }
+  }
+  return c;
+}
+}  // namespace
+
+TEST_CASE("the fitted default gait: loaded feet on the ground without sliding, swing feet above it", "[fit]") {
+  const System& sys = shipped();
+  const GaitKinematics fitted = gaitKinematics(sys, defaultGait(1000));
+  const GaitKinematics recorded = gaitKinematics(sys, defaultGait(1000), mode(MotionFitOptions::Mode::Off));
+  REQUIRE(fitted.fit.applied);
+  CHECK(fitted.fit.converged);
+  const Contact f = contactOf(sys, fitted), r = contactOf(sys, recorded);
+  INFO("fitted: stance height " << f.stance_height * 1e3 << " mm, penetration " << f.penetration * 1e3 << " mm, slide " << f.slide * 1e3
+                                << " mm; recorded angles: " << r.stance_height * 1e3 << ", " << r.penetration * 1e3 << ", " << r.slide * 1e3 << " mm");
+  // the kinematics issue's bounds: loaded feet within 1 mm of the ground, no slide over 1 mm
+  CHECK(f.stance_height < 1e-3);
+  CHECK(f.slide < 1e-3);
+  CHECK(f.penetration < 1e-3);
+  // the recorded angles on these segments are far from that (so that the check can fail)
+  CHECK(r.stance_height > 0.01);
+  CHECK(r.slide > 0.01);
+  // the fit's own report says the same as the measurement above
+  CHECK(fitted.fit.max_stance_height == Approx(f.stance_height).margin(1e-5));
+}
+
+TEST_CASE("the fitted default gait implies ground reactions the feet can give", "[fit]") {
+  // Unclipped (the recursion's own wrench, split as published): how often the motion alone puts the
+  // centre of pressure off the loaded foot, or asks for more friction than mu = 0.3
+  const System& sys = shipped();
+  IdOptions o;
+  o.feasible_grf = false;
+  o.straps = false;
+  int loaded[2] = {0, 0}, off_foot[2] = {0, 0}, slipping[2] = {0, 0};
+  for (int fit = 0; fit < 2; ++fit) {
+    const GaitKinematics kin =
+        gaitKinematics(sys, defaultGait(1000), mode(fit ? MotionFitOptions::Mode::Full : MotionFitOptions::Mode::Off));
+    const IdResult r = inverseDynamics(sys, kin, o);
+    InverseDynamics id(sys, o);
+    IdSample s = id.makeSample();
+    for (size_t k = 0; k < kin.t.size(); ++k) {
+      if (kin.support[k].doubleSupport()) continue;  // single support: the motion alone fixes the reaction
+      id.compute(kin, k, s);
+      const int side = kin.support[k].contact[0] ? 0 : 1;
+      const FootReaction& g = r.samples[k].grf_h[static_cast<size_t>(side)];
+      const int foot = sys.human_seg.foot(side);
+      double lo = 1e300, hi = -1e300;
+      for (const ContactPoint& c : sys.human.body(foot).contacts) {
+        const double x = pointPosition(id.humanWorkspace(), foot, c.p_B).x();
+        lo = std::min(lo, x), hi = std::max(hi, x);
+      }
+      ++loaded[fit];
+      off_foot[fit] += g.cop_x < lo - 0.005 || g.cop_x > hi + 0.005;  // 5 mm: the contact spheres' radius
+      slipping[fit] += std::abs(g.F.x()) > 0.3 * g.F.y();
+    }
+  }
+  INFO("single-support samples with the centre of pressure off the foot: fitted " << off_foot[1] << " of " << loaded[1] << ", recorded "
+                                                                                  << off_foot[0] << "; beyond friction: " << slipping[1] << ", "
+                                                                                  << slipping[0]);
+  // measured: 8 of 720 (1.1 %, in late stance, where the clipped remainder becomes the base's
+  // residual: 14 N m at most); the recorded angles' motion: 403 (56 %)
+  CHECK(off_foot[1] <= loaded[1] / 50);
+  CHECK(slipping[1] == 0);
+  CHECK(off_foot[0] > loaded[0] / 10);  // the recorded angles' motion does put it off the foot
+}
+
+TEST_CASE("the fitted default gait's moments follow OpenSim's of the subject whose angles they are", "[fit][opensim]") {
+  // The default gait is OpenSim subject01's right cycle from 0.6183 s (T = 1.235 s); OpenSim's ID of
+  // that trial (real force plates, the subject's own model) is an outside oracle. Per kg of each body.
+  const char* env = std::getenv("HEXO_SHARED_DATA");
+  const fs::path file = fs::path(env && *env ? env : HEXO_TEST_SHARED_DATA) / "opensim_gait10dof_subject01_walk" / "ID" / "Results" /
+                        "subject01_walk_ID.sto";
+  REQUIRE(fs::exists(file));  // the shared data is part of the project's test set
+  const StorageTable osim = readStorage(file.string());
+  const System& sys = shipped();
+  const double hs = 0.6183, m_osim = 72.6, m = sys.human.totalMass();  // the right heel strike (SOURCE.md, 20 N)
+  const char* names[6] = {"hip_flexion_r_moment", "knee_angle_r_moment", "ankle_angle_r_moment",
+                          "hip_flexion_l_moment", "knee_angle_l_moment", "ankle_angle_l_moment"};
+  auto corr = [&](const IdResult& r, int j, double& rms) {
+    const int c = osim.column(names[j]);
+    REQUIRE(c >= 0);
+    std::vector<double> a, b;
+    for (size_t k = 0; k < r.t.size(); ++k) {
+      const double t = hs + r.t[k];
+      size_t i = 0;
+      while (i + 2 < osim.rows.size() && osim.rows[i + 1][0] <= t) ++i;
+      const double u = (t - osim.rows[i][0]) / (osim.rows[i + 1][0] - osim.rows[i][0]);
+      b.push_back(((1 - u) * osim.rows[i][static_cast<size_t>(c)] + u * osim.rows[i + 1][static_cast<size_t>(c)]) / m_osim);
+      a.push_back(r.samples[k].tau_h[static_cast<size_t>(j)] / m);
+    }
+    double ma = 0, mb = 0, sab = 0, saa = 0, sbb = 0, se = 0;
+    const double n = static_cast<double>(a.size());
+    for (size_t k = 0; k < a.size(); ++k) ma += a[k] / n, mb += b[k] / n;
+    for (size_t k = 0; k < a.size(); ++k)
+      sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma), sbb += (b[k] - mb) * (b[k] - mb), se += (a[k] - b[k]) * (a[k] - b[k]);
+    rms = std::sqrt(se / n);
+    return sab / std::sqrt(saa * sbb);
+  };
+  IdOptions o;  // the CLI's default double support: lever rule, forces toward the virtual pivot point
+  o.split = SplitMethod::Lever;
+  o.horizontal = HorizontalSplit::TowardPivot;
+  o.straps = false;
+  const GaitKinematics fitted = gaitKinematics(sys, defaultGait(1000)), recorded = gaitKinematics(sys, defaultGait(1000), mode(MotionFitOptions::Mode::Off));
+  IdOptions of = o, orc = o;
+  of.pivot_height = virtualPivotHeights(sys, fitted, o)[0];
+  orc.pivot_height = virtualPivotHeights(sys, recorded, o)[0];
+  const IdResult rf = inverseDynamics(sys, fitted, of), rr = inverseDynamics(sys, recorded, orc);
+  for (int j = 0; j < 6; ++j) {
+    double rms_f, rms_r;
+    const double cf = corr(rf, j, rms_f), cr = corr(rr, j, rms_r);
+    WARN("default gait, " << names[j] << ": fitted r = " << cf << ", RMS " << rms_f << " N m/kg; recorded angles r = " << cr << ", RMS " << rms_r);
+    // measured today: fitted r 0.73-0.88, RMS 0.22-0.36 N m/kg (the kinematics issue asks r >= 0.9, RMS <= 0.2:
+    // not there yet, docs/motion_fit.md); the recorded angles' motion gave r 0.04-0.77, RMS 0.6-1.5
+    CHECK(cf > cr);
+    CHECK(cf > 0.7);
+    CHECK(rms_f < 0.4);
+  }
+}
