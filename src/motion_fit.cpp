@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -147,7 +148,10 @@ class Fit {
     wn_dyn_ = 1.0 / std::sqrt(static_cast<double>((n_ + dyn_stride_ - 1) / dyn_stride_));
     t0_ = in.t.front();
     const double span = periodic_ ? in.period : in.t.back() - in.t.front();
-    segments_ = std::max(periodic_ ? kTerms : 1, static_cast<int>(std::lround(span / opt.knot_spacing)));
+    // a periodic gait gets an even number of knot intervals, so that the basis is the same half a
+    // cycle later (a symmetric gait's left leg is its right one half a cycle on)
+    segments_ = periodic_ ? std::max(kTerms + 1, 2 * static_cast<int>(std::lround(span / opt.knot_spacing / 2)))
+                          : std::max(1, static_cast<int>(std::lround(span / opt.knot_spacing)));
     h_ = span / segments_;
     nctrl_ = periodic_ ? segments_ : segments_ + kDeg;
     if (n_ < nctrl_ / 2)
@@ -157,6 +161,22 @@ class Fit {
     if (periodic_ && !in.base_recorded) speed_ = next++;
     if (in.base_recorded) belt_ = next++;
     runs_ = stances(in.t, in.contact, in.period);
+    phase_.assign(static_cast<size_t>(2 * n_), -1.0);
+    for (const Stance& st : runs_) {
+      const double t1 = in.t[static_cast<size_t>(st.samples.back().first)] + st.samples.back().second;
+      for (const auto& [k, shift] : st.samples)
+        phase_[static_cast<size_t>(2 * k + st.side)] = t1 > st.t_start ? (in.t[static_cast<size_t>(k)] + shift - st.t_start) / (t1 - st.t_start) : 0.0;
+    }
+    for (int side = 0; side < 2; ++side) {
+      const auto& pts = sys.human.body(sys.human_seg.foot(side)).contacts;
+      if (pts.empty()) throw InputError("motion fit: the wearer's " + std::string(side ? "left" : "right") + " foot has no contact point");
+      heel_[static_cast<size_t>(side)] = Vec2<double>(1e300, 0), toe_[static_cast<size_t>(side)] = Vec2<double>(-1e300, 0);
+      for (const ContactPoint& c : pts) {
+        const Vec2<double> bottom = c.p_B - Vec2<double>(0, c.radius);
+        if (bottom.x() < heel_[static_cast<size_t>(side)].x()) heel_[static_cast<size_t>(side)] = bottom;
+        if (bottom.x() > toe_[static_cast<size_t>(side)].x()) toe_[static_cast<size_t>(side)] = bottom;
+      }
+    }
     for (Stance& s : runs_) {
       s.anchor = next;
       next += static_cast<int>(sys.human.body(sys.human_seg.foot(s.side)).contacts.size());
@@ -389,17 +409,15 @@ class Fit {
     const VecX<double>& tau = rnea<double>(m, wd_, q, qd, qdd);
     const Vec2<double> F(tau[kBaseX], tau[kBaseY]);
     const double M_O = tau[kPitch] + cross2(wd_.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p, F);
+    // the centre of pressure walks along the sole from heel to toe over the stance, at the stance's
+    // fraction phi of its time: x_r = x(heel + phi (toe - heel)), heel and toe the foot's rearmost and
+    // foremost contact points (a linear progression, as measured walking's is through most of stance)
     auto rolling = [&](int side) {
       const int foot = sys_.human_seg.foot(side);
-      double hmin = 1e300;
-      for (const ContactPoint& c : m.body(foot).contacts) hmin = std::min(hmin, pointPosition(wd_, foot, c.p_B).y() - c.radius);
-      double sw = 0, sx = 0;
-      for (const ContactPoint& c : m.body(foot).contacts) {
-        const Vec2<double> p = pointPosition(wd_, foot, c.p_B);
-        const double w = std::exp(-(p.y() - c.radius - hmin) / opt_.blend);
-        sw += w, sx += w * p.x();
-      }
-      return sx / sw;
+      const double phi = std::clamp(phase_[static_cast<size_t>(2 * k_ + side)], 0.0, 1.0);
+      const Vec2<double>& heel = heel_[static_cast<size_t>(side)];
+      const Vec2<double>& toe = toe_[static_cast<size_t>(side)];
+      return pointPosition(wd_, foot, Vec2<double>(heel + phi * (toe - heel))).x();
     };
     double xr;
     if (st.doubleSupport()) {
@@ -424,6 +442,7 @@ class Fit {
     double val[kTerms * kC + 1];
     // every dyn_stride_-th sample: eight rows per knot interval are plenty for corrections that smooth
     for (int k = 0; k < n_; k += dyn_stride_) {
+      k_ = k;
       for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
       for (int row = 0; row < (opt_.sigma_force > 0 ? 2 : 1); ++row) {
@@ -559,6 +578,9 @@ class Fit {
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
   bool horizontal_ = false;       // dynamicRow: the horizontal force's row (else the centre of pressure's)
+  int k_ = 0;                     // dynamicRow: the sample
+  std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
+  std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
   Eigen::MatrixXd lin_H_;
   Eigen::VectorXd lin_g0_;
   double lin_c0_ = 0;

@@ -166,13 +166,18 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     [ "$rows_r" = 75 ] && [ "$rows_l" = 74 ]; check "one file per cycle, 75 and 74 samples ($rows_r, $rows_l)" 0 $?
     [ ! -e id_each/id_right_2.csv ] && [ ! -e id_each/id_left_2.csv ]; check "no incomplete cycle written" 0 $?
     contains "summary lists the cycles" id_each/summary.json '"file": "id_left_1.csv"'
-    "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --cycle each --out verify_each 2> err.txt
+    "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --cycle each --out verify_each 2> err.txt
     check "verify --cycle each" 2 $?
     contains "says verify takes one cycle" err.txt "hexo verify verifies one cycle"
     contains "no output folder then" <(ls -d verify_each 2>/dev/null || echo absent) "absent"
   fi
   head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
-  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
+  # a pelvis path without the hip axis's place in the pelvis frame: an input error, not kilonewton-metres
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --out no_offset 2> err.txt; check "pelvis path without --pelvis-to-hip" 2 $?
+  contains "names the option" err.txt "give --pelvis-to-hip X Y"
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --ignore-pelvis-path --out ignored > ignored.txt; check "--ignore-pelvis-path" 0 $?
+  contains "the motion is fitted to the feet" ignored.txt "motion fitted to the model"
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
   contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"
   contains "says what the force file covers" err.txt "but the motion needs"
 else

@@ -48,8 +48,9 @@ struct MotionFitOptions {
   double clearance = 0.0;                      // m: swing feet stay this far above the ground
   double blend = 0.005;                        // m: heel-toe hand-over height scale (w_j)
   double sigma_cop = 0.01;                     // m: how far the centre of pressure that the motion implies may sit from the
-                                               // loaded feet's rolling point (0: no dynamic rows)
-  double sigma_force = 0.02;                   // of body weight: how far the horizontal ground force may be from the
+                                               // loaded feet's rolling point, which walks from heel to toe over the stance
+                                               // (0: no such row)
+  double sigma_force = 0.005;                  // of body weight: how far the horizontal ground force may be from the
                                                // line toward the virtual pivot point (0: no such row)
   double pivot_height = 0.2;                   // m: the virtual pivot point above the centre of mass (Maus et al. 2010)
   int max_iterations = 60;
