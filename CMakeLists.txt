@@ -48,6 +48,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/urdf_loader.cpp
   src/signal.cpp
   src/gait.cpp
+  src/motion_fit.cpp
   src/inverse_dynamics.cpp
   src/io.cpp
   src/tables.cpp

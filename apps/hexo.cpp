@@ -31,6 +31,20 @@ using namespace hexo;
 using namespace hexo::cli;
 using json = nlohmann::json;
 
+std::string motionFitLine(const MotionFitReport& f) {
+  if (!f.applied) return "  motion not fitted to the model: " + f.message + "\n";
+  double worst = 0;
+  int wc = 0;
+  for (int c = 0; c < kNumAngles; ++c)
+    if (f.max_change[static_cast<size_t>(c)] > worst) worst = f.max_change[static_cast<size_t>(c)], wc = c;
+  std::ostringstream os;
+  os.precision(3);
+  os << "  motion fitted to the model (" << f.iterations << " iterations" << (f.converged ? "" : ", NOT converged")
+     << "): angles changed by up to " << worst * kRad2Deg << " deg (" << kAngleNames[static_cast<size_t>(wc)]
+     << "); loaded feet within " << f.max_stance_height * 1000 << " mm of the ground, slide " << f.max_slide * 1000 << " mm\n";
+  return os.str();
+}
+
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const Prepared p = prepare(o);  // all input is checked before anything is written
@@ -44,6 +58,7 @@ int runId(const CommonOptions& o) {
   const json summary = idSummary(o, p, r, sel, wall);
   const json& peaks = summary["torque_range"];
   const double max_strap = summary["max_strap_force_N"].get<double>();
+  const std::vector<std::string> warnings = summary["warnings"].get<std::vector<std::string>>();
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
   for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
@@ -73,16 +88,25 @@ int runId(const CommonOptions& o) {
                       "  mass (the real trial's: 0.28 m); its double-support forces may be far off: check the recording or give\n"
                       "  --pivot-height\n"
                     : "")
+            << motionFitLine(p.kin.fit);
+  for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
+  std::cout
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
-            << "  joint torque range (N m):        human             exo\n";
+            << "  joint torque range:         human (N m)        human (N m/kg)        exo (N m)\n";
   for (int j = 0; j < 6; ++j) {
     const auto& h = peaks["human"][kJointNames[static_cast<size_t>(j)]];
     const auto& e = peaks["exo"][kJointNames[static_cast<size_t>(j)]];
-    std::printf("    %-8s %8.1f .. %-8.1f %8.2f .. %-8.2f\n", kJointNames[static_cast<size_t>(j)], h["min_Nm"].get<double>(),
-                h["max_Nm"].get<double>(), e["min_Nm"].get<double>(), e["max_Nm"].get<double>());
+    std::printf("    %-8s %8.1f .. %-8.1f %6.2f .. %-6.2f %8.2f .. %-8.2f\n", kJointNames[static_cast<size_t>(j)], h["min_Nm"].get<double>(),
+                h["max_Nm"].get<double>(), h["min_Nm_per_kg"].get<double>(), h["max_Nm_per_kg"].get<double>(), e["min_Nm"].get<double>(),
+                e["max_Nm"].get<double>());
   }
-  std::cout << "  base residual after the ground reactions: " << r.max_residual_force << " N, " << r.max_residual_moment
-            << (p.grf.empty() ? " N m (round-off)\n" : " N m (measured reactions: kinematics, model and plates disagree by this)\n")
+  const json& pc = summary["physical_checks"];
+  for (const char* who : {"human", "exo"})
+    std::printf("  %-5s base residual: peak %.1f N, %.1f N m (OpenSim's guidance %.0f N, %.0f N m)%s\n", who,
+                pc[who]["residual_force_N"]["max"].get<double>(), pc[who]["residual_moment_Nm"]["max"].get<double>(), kResidualForceGuide,
+                kResidualMomentGuide,
+                p.grf.empty() ? "" : (std::string(who) == "human" ? ": measured reactions; kinematics, model and plates disagree by this" : ""));
+  std::cout
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
             << (o.sto ? ", id_moments.sto, id_motion.mot, id_grf.mot, id_grf_exo.mot" : "")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";

@@ -49,8 +49,26 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"torso_motion", torsoMotion(p, id)}};
 }
 
+/// What fitting the motion to the model changed, and how the result sits on the ground.
+json motionFit(const MotionFitReport& f) {
+  if (!f.applied) return {{"applied", false}, {"reason", f.message}};
+  json change;
+  for (int c = 0; c < kNumAngles; ++c)
+    change[kAngleNames[static_cast<size_t>(c)]] = {{"rms_deg", f.rms_change[static_cast<size_t>(c)] * kRad2Deg},
+                                                    {"max_deg", f.max_change[static_cast<size_t>(c)] * kRad2Deg}};
+  return {{"applied", true},
+          {"iterations", f.iterations},
+          {"converged", f.converged},
+          {"angle_change", change},
+          {"base_change_m", {{"rms", f.rms_base_change}, {"max", f.max_base_change}}},
+          {"max_loaded_foot_height_mm", f.max_stance_height * 1000},
+          {"max_penetration_mm", f.max_penetration * 1000},
+          {"max_slide_mm", f.max_slide * 1000},
+          {"belt_speed_m_per_s", f.belt_speed}};
+}
+
 /// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
-json torqueRange(const IdResult& r, SampleRange rows) {
+json torqueRange(const IdResult& r, SampleRange rows, double human_mass, double exo_mass) {
   json peaks;
   for (const char* who : {"human", "exo"}) {
     for (int j = 0; j < 6; ++j) {
@@ -60,11 +78,52 @@ json torqueRange(const IdResult& r, SampleRange rows) {
         const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
         lo = std::min(lo, v), hi = std::max(hi, v);
       }
-      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}};
+      const double mass = std::string(who) == "human" ? human_mass : exo_mass;
+      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}, {"min_Nm_per_kg", lo / mass}, {"max_Nm_per_kg", hi / mass}};
     }
   }
   return peaks;
 }
+
+/// The ground reactions and base residuals of the samples [rows.first, rows.last] judged as a
+/// biomechanist would: per model the residual's peak and RMS against OpenSim's guidance, how often a
+/// foot's centre of pressure or friction had to be clipped (IdOptions::feasible_grf). Adds warnings.
+json physicalChecks(const Prepared& p, const IdResult& r, SampleRange rows, std::vector<std::string>& warnings) {
+  json out;
+  const double n = static_cast<double>(rows.last - rows.first + 1);
+  for (int who = 0; who < 2; ++who) {
+    double fmax = 0, mmax = 0, f2 = 0, m2 = 0;
+    int loaded = 0, cop = 0, friction = 0;
+    for (size_t k = rows.first; k <= rows.last; ++k) {
+      const IdSample& s = r.samples[k];
+      const Vec3<double>& res = who == 0 ? s.residual_h : s.residual_e;
+      fmax = std::max(fmax, res.head<2>().norm()), mmax = std::max(mmax, std::abs(res[2]));
+      f2 += res.head<2>().squaredNorm(), m2 += res[2] * res[2];
+      for (const FootReaction& f : who == 0 ? s.grf_h : s.grf_e)
+        if (f.loaded) ++loaded, cop += f.cop_clipped, friction += f.friction_clipped;
+    }
+    const char* name = who == 0 ? "human" : "exo";
+    const bool within = fmax <= kResidualForceGuide && mmax <= kResidualMomentGuide;
+    out[name] = {{"residual_force_N", {{"max", fmax}, {"rms", std::sqrt(f2 / n)}, {"max_over_guidance", fmax / kResidualForceGuide}}},
+                 {"residual_moment_Nm", {{"max", mmax}, {"rms", std::sqrt(m2 / n)}, {"max_over_guidance", mmax / kResidualMomentGuide}}},
+                 {"within_guidance", within},
+                 {"loaded_foot_samples", loaded},
+                 {"cop_clipped_to_the_foot", cop},
+                 {"friction_clipped", friction}};
+    if (!within)
+      warnings.push_back(std::string("the ") + name + "'s base residual reaches " + fmt(std::round(fmax * 10) / 10) + " N and " +
+                         fmt(std::round(mmax * 10) / 10) + " N m, beyond OpenSim's guidance (" + fmt(kResidualForceGuide) + " N, " +
+                         fmt(kResidualMomentGuide) + " N m): the motion needs forces the feet cannot give");
+    if (p.grf.empty() && loaded > 0 && (cop > 0.05 * loaded || friction > 0.05 * loaded))
+      warnings.push_back(std::string("the ") + name + "'s ground reactions had to be clipped to what the feet can give: centre of pressure in " +
+                         std::to_string(cop) + " and friction (mu " + fmt(p.id.mu) + ") in " + std::to_string(friction) + " of " +
+                         std::to_string(loaded) + " loaded foot samples (the rest is the base residual)");
+  }
+  out["guidance"] = {{"force_N", kResidualForceGuide}, {"moment_Nm", kResidualMomentGuide}};
+  out["feasible_ground_reactions"] = p.grf.empty() ? json(p.id.feasible_grf) : json("measured reactions, as recorded");
+  return out;
+}
+
 
 IdRows idRows(const CommonOptions& o, const Prepared& p) {
   IdRows out;
@@ -86,21 +145,26 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, con
   double max_strap = 0;
   for (size_t k = rows.first; k <= rows.last; ++k)
     for (const StrapReaction& sr : r.samples[k].straps) max_strap = std::max(max_strap, sr.F_E.norm());
+  const double human_mass = p.sys.human.totalMass(), exo_mass = p.sys.exo.totalMass();
   json summary = {{"command", "id"},
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
+                  {"motion_fit", motionFit(p.kin.fit)},
                   {"cycle", o.cycle},
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
-                  {"torque_range", torqueRange(r, rows)},
+                  {"torque_range", torqueRange(r, rows, human_mass, exo_mass)},
                   {"max_strap_force_N", max_strap},
                   {"max_base_residual_N", r.max_residual_force},
                   {"max_base_residual_Nm", r.max_residual_moment},
                   {"wall_time_s", wall_time_s}};
+  std::vector<std::string> warnings = p.warnings;
+  summary["physical_checks"] = physicalChecks(p, r, rows, warnings);
+  summary["warnings"] = warnings;
   if (o.cycle == "each") {
     json list = json::array();
     for (const CycleOut& c : sel.cycles)
       list.push_back({{"side", c.side}, {"index", c.index}, {"file", c.file()},
-                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows)}});
+                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows, human_mass, exo_mass)}});
     summary["cycles"] = list;
   }
   return summary;

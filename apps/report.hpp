@@ -23,8 +23,20 @@ std::string torsoMotion(const Prepared& p, bool id);
 /// Every parameter of a run, as summary.json lists them.
 nlohmann::json parameters(const CommonOptions& o, const Prepared& p, bool id);
 
-/// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
-nlohmann::json torqueRange(const IdResult& r, SampleRange rows);
+/// What fitting the motion to the model changed, and how the result sits on the ground.
+nlohmann::json motionFit(const MotionFitReport& f);
+
+/// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last],
+/// also per kg of each model's mass.
+nlohmann::json torqueRange(const IdResult& r, SampleRange rows, double human_mass, double exo_mass);
+
+/// OpenSim's guidance for a usable simulation's residuals (Hicks et al. 2015; OpenSim's RRA docs):
+/// peak residual forces below 10-20 N, moments below 75 N m. hexo checks the upper ends.
+inline constexpr double kResidualForceGuide = 20.0, kResidualMomentGuide = 75.0;
+
+/// The ground reactions and base residuals of the samples [rows.first, rows.last] judged as a
+/// biomechanist would (summary.json's physical_checks); adds warnings.
+nlohmann::json physicalChecks(const Prepared& p, const IdResult& r, SampleRange rows, std::vector<std::string>& warnings);
 
 /// One complete gait cycle that `hexo id --cycle each` writes a file of.
 struct CycleOut {
@@ -43,7 +55,7 @@ struct IdRows {
 };
 IdRows idRows(const CommonOptions& o, const Prepared& p);
 
-/// summary.json of `hexo id`.
+/// summary.json of `hexo id` (its `warnings`: the preparation's and the physical checks').
 nlohmann::json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, const IdRows& rows, double wall_time_s);
 
 /// `hexo verify`'s checks and its cycle (--cycle right/left: the kinematics of that cycle only), on

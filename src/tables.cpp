@@ -32,6 +32,9 @@ IdTable idTable(const System& sys, const GaitKinematics& kin, const IdResult& r,
     for (const char* side : {"r", "l"})
       for (const char* c : {"_Fx_N", "_Fy_N", "_cop_x_m"}) n.push_back(std::string("grf_") + who + "_" + side + c);
   for (const char* c : {"base_x_m", "base_y_m", "pitch_deg", "human_residual_N", "exo_residual_N"}) n.push_back(c);
+  // what the feet could not give, on each base: force (world) and moment about the base origin
+  for (const char* who : {"human", "exo"})
+    for (const char* c : {"_residual_Fx_N", "_residual_Fy_N", "_residual_Mz_Nm"}) n.push_back(std::string(who) + c);
 
   last = std::min(last, r.samples.empty() ? 0 : r.samples.size() - 1);
   const size_t rows = r.samples.empty() || first > last ? 0 : last - first + 1;
@@ -56,6 +59,7 @@ IdTable idTable(const System& sys, const GaitKinematics& kin, const IdResult& r,
       for (const FootReaction& f : *grf) put(f.F.x()), put(f.F.y()), put(f.loaded ? f.cop_x : 0.0);
     put(kin.q_h(q, kBaseX)), put(kin.q_h(q, kBaseY)), put(kin.q_h(q, kPitch) * kRad2Deg);
     put(s.residual_h.head<2>().norm()), put(s.residual_e.head<2>().norm());
+    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) put((*res)[0]), put((*res)[1]), put((*res)[2]);
   }
   return t;
 }

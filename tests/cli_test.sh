@@ -179,13 +179,18 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     [ "$rows_r" = 75 ] && [ "$rows_l" = 74 ]; check "one file per cycle, 75 and 74 samples ($rows_r, $rows_l)" 0 $?
     [ ! -e id_each/id_right_2.csv ] && [ ! -e id_each/id_left_2.csv ]; check "no incomplete cycle written" 0 $?
     contains "summary lists the cycles" id_each/summary.json '"file": "id_left_1.csv"'
-    "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --cycle each --out verify_each 2> err.txt
+    "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --cycle each --out verify_each 2> err.txt
     check "verify --cycle each" 2 $?
     contains "says verify takes one cycle" err.txt "hexo verify verifies one cycle"
     contains "no output folder then" <(ls -d verify_each 2>/dev/null || echo absent) "absent"
   fi
   head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
-  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
+  # a pelvis path without the hip axis's place in the pelvis frame: an input error, not kilonewton-metres
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --out no_offset 2> err.txt; check "pelvis path without --pelvis-to-hip" 2 $?
+  contains "names the option" err.txt "give --pelvis-to-hip X Y"
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --ignore-pelvis-path --out ignored > ignored.txt; check "--ignore-pelvis-path" 0 $?
+  contains "the motion is fitted to the feet" ignored.txt "motion fitted to the model"
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
   contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"
   contains "says what the force file covers" err.txt "but the motion needs"
 else
@@ -212,11 +217,13 @@ contains "summary: estimated from single support" pivot/summary.json "the gait's
 "$hexo" id --samples 200 --ds-horizontal pivot --pivot-height 0.25 --out pivot_given > pivot_given.txt; check "id --pivot-height" 0 $?
 contains "says the height given" pivot_given.txt "aim 0.25 m above the wearer's centre of mass, 0.25 m above the exo's"
 contains "summary: given" pivot_given/summary.json '"from": "--pivot-height"'
-# 14 samples (17 ms) of single support put the estimate 0.71 m below the centre of mass: a warning
+# 14 samples (17 ms) of the default run's fitted angles: too little single support to place the pivot
+# point (no sample's force leans by 1 %): the literature's height, with a warning
 head -15 gait.csv > tiny.csv
 "$hexo" id --gait tiny.csv --ds-horizontal pivot --out pivot_tiny > pivot_tiny.txt; check "id --ds-horizontal pivot on 14 samples" 0 $?
-contains "warns of an implausible pivot point" pivot_tiny.txt "WARNING: the pivot point estimated from this gait's single support is not within 1 m"
-if grep -q WARNING pivot.txt; then echo "FAIL: the default gait's pivot point (0.07 m) is warned of"; fails=$((fails + 1)); else echo "ok: no warning for the default gait's pivot point"; fi
+contains "warns that the pivot point cannot be estimated" pivot_tiny.txt "WARNING: the virtual pivot point cannot be estimated from this gait"
+contains "summary counts the warning" pivot_tiny/summary.json "the virtual pivot point cannot be estimated"
+if grep -q 'WARNING: the pivot point estimated' pivot.txt; then echo "FAIL: the default gait's pivot point is warned of"; fails=$((fails + 1)); else echo "ok: no warning for the default gait's pivot point"; fi
 
 # a periodic gait is one cycle already
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
@@ -249,7 +256,7 @@ not in range 13 to 1000000|id --samples 5
 --input-cutoff: value -2 is out of range|id --input-cutoff -2
 --split: bogus not in {ren,linear,lever}|id --split bogus
 --ds-horizontal: sideways not in {share,com,pivot}|id --ds-horizontal sideways
---pivot-height needs --ds-horizontal pivot|id --pivot-height 0.2
+--pivot-height needs --ds-horizontal pivot|id --ds-horizontal share --pivot-height 0.2
 --pivot-height: value 9 is out of range|id --ds-horizontal pivot --pivot-height 9
 --cycle: up not in {all,right,left,each}|id --cycle up
 --pelvis-to-hip: At least 2 required but received 1|id --pelvis-to-hip 0.1

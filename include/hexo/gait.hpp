@@ -2,6 +2,7 @@
 // reconstruction of where the body is in space (docs/inverse_dynamics.md).
 #pragma once
 
+#include <hexo/motion_fit.hpp>
 #include <hexo/signal.hpp>
 #include <hexo/system.hpp>
 
@@ -36,6 +37,7 @@ struct Gait {
   bool has_events = false;          // events known (phase fractions when periodic); otherwise detected from kinematics
   GaitEvents events;
   std::vector<std::array<bool, 2>> contact;  // per-sample [right, left] contacts (e.g. from force plates); empty: events or heights
+  bool pelvis_translation = false;  // an OpenSim file with pelvis_tx and pelvis_ty (used as the base path with a pelvis-to-hip offset)
   bool has_base = false;            // measured base path: the upper body's frame origin (the hip axis), world
   Eigen::MatrixXd base;             // (n x 2) x, y in m, when has_base; otherwise rebuilt from the feet rolling
 };
@@ -118,6 +120,7 @@ struct GaitOptions {
   double input_cutoff = 0;          // Hz: zero-lag Butterworth low-pass of recorded angles and base path (0: none;
                                     // OpenSim's ID uses 6 Hz, 3rd order, padded by half the signal)
   int input_order = 3;
+  MotionFitOptions fit;             // the motion fitted to the model's feet and the ground (mode Auto by default)
 };
 
 struct GaitKinematics {
@@ -128,6 +131,7 @@ struct GaitKinematics {
   std::vector<SupportState> support;        // (n) foot contacts, double-support hand-over
   double speed = 0;                         // m/s, mean forward speed of the base
   double period = 0;                        // s, 0 if not periodic
+  MotionFitReport fit;                      // what fitting the motion to the model changed (fit.applied false: not fitted)
 };
 
 /// The samples [first, last] of one gait cycle of a foot (0 right, 1 left): from its first heel

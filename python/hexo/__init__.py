@@ -21,12 +21,12 @@ __all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "read_gait
 
 #: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
 ID_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
-              "no_straps", "contact_height", "grf", "input_cutoff", "cycle")
+              "no_straps", "contact_height", "fit", "grf", "input_cutoff", "cycle")
 #: keyword arguments of verify(): the options of ``hexo verify`` that act on a model and gait already loaded
 VERIFY_OPTIONS = ID_OPTIONS + ("rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
                                "torque_scale", "wrong_mass_link", "wrong_mass_factor", "id_no_straps")
 #: keyword arguments of read_gait(): the options of ``hexo id`` that act on reading a recording
-GAIT_OPTIONS = ("pelvis_to_hip", "columns", "angle_unit", "time_column")
+GAIT_OPTIONS = ("pelvis_to_hip", "ignore_pelvis_path", "columns", "angle_unit", "time_column")
 
 _PACKAGED_MODEL = os.path.join(os.path.dirname(__file__), "models", "human_exo.urdf")
 
@@ -73,14 +73,16 @@ def load_system(path: str | os.PathLike | None = None) -> System:
     return _core.load_system(["--model", os.fspath(path)] if path else [])
 
 
-def read_gait(path: str | os.PathLike, pelvis_to_hip=None, columns=None, angle_unit=None, time_column=None) -> Gait:
+def read_gait(path: str | os.PathLike, pelvis_to_hip=None, columns=None, angle_unit=None, time_column=None,
+              ignore_pelvis_path=False) -> Gait:
     """A recorded gait: an OpenSim motion file (.mot, .sto) or a hexo gait CSV, as ``hexo id --gait``.
 
-    pelvis_to_hip: (x, y) m, the hip axis in the pelvis frame, for the base path of a motion file;
-    columns: {angle: column} or ["angle=[-]column"], as ``--column``; angle_unit: "auto", "deg" or
+    pelvis_to_hip: (x, y) m, the hip axis in the pelvis frame, for the base path of a motion file
+    (a motion file with pelvis_tx/ty needs it, or ignore_pelvis_path=True); columns: {angle: column} or ["angle=[-]column"], as ``--column``; angle_unit: "auto", "deg" or
     "rad"; time_column: the time column's name.
     """
-    opts = dict(pelvis_to_hip=pelvis_to_hip, columns=columns, angle_unit=angle_unit, time_column=time_column)
+    opts = dict(pelvis_to_hip=pelvis_to_hip, ignore_pelvis_path=ignore_pelvis_path, columns=columns, angle_unit=angle_unit,
+                time_column=time_column)
     return _core.read_gait(["--gait", os.fspath(path)] + _args(opts, GAIT_OPTIONS, "read_gait"))
 
 
@@ -134,8 +136,8 @@ class IdResult(dict):
 
 def inverse_dynamics(system: System, gait: Gait, **options) -> IdResult:
     """``hexo id`` on a model and a gait. Keyword arguments: :data:`ID_OPTIONS`, the options of
-    ``hexo id`` with ``_`` for ``-`` and the same defaults (exo_delay=0.010 s, split="ren",
-    ds_horizontal="share", load_share="none", no_straps=False, contact_height=0.010 m,
+    ``hexo id`` with ``_`` for ``-`` and the same defaults (exo_delay=0.010 s, split="lever",
+    ds_horizontal="pivot", load_share="none", no_straps=False, contact_height=0.010 m, fit="auto",
     input_cutoff=0 Hz, cycle="all", grf=None: a path to an OpenSim _grf.mot, ...).
     With cycle="right"/"left" the rows are that cycle's, as in id.csv."""
     names, values, support, summary = _core.inverse_dynamics(system, gait, _args(options, ID_OPTIONS, "inverse_dynamics"))

@@ -60,11 +60,11 @@ def test_default_run_equals_cli(hexo_cli, tmp_path):
 
 
 def test_options_map_as_on_the_command_line(hexo_cli, tmp_path):
-    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--samples", 400, "--split", "lever", "--ds-horizontal", "pivot",
-                      "--exo-delay", 0.02, "--strap-stiffness", 2500, "--load-share", "paper")
+    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--samples", 400, "--split", "ren", "--ds-horizontal", "share",
+                      "--exo-delay", 0.02, "--strap-stiffness", 2500, "--load-share", "paper", "--fit", "contact")
     assert rc == 0, err
-    result = hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(samples=400), split="lever", ds_horizontal="pivot",
-                                   exo_delay=0.02, strap_stiffness=2500, load_share="paper")
+    result = hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(samples=400), split="ren", ds_horizontal="share",
+                                   exo_delay=0.02, strap_stiffness=2500, load_share="paper", fit="contact")
     assert_equals_csv(result, tmp_path / "cli")
     assert_summary_equal(result, tmp_path / "cli")
     # and they act: the default options give other torques
@@ -143,7 +143,8 @@ def cli_message(hexo_cli, tmp_path, *args):
     (dict(split="bogus"), ["--split", "bogus"]),
     (dict(exo_delay=0.5), ["--exo-delay", 0.5]),
     (dict(exo_delay=math.nan), ["--exo-delay", "nan"]),
-    (dict(pivot_height=0.3), ["--pivot-height", 0.3]),
+    (dict(pivot_height=0.3, ds_horizontal="share"), ["--pivot-height", 0.3, "--ds-horizontal", "share"]),
+    (dict(fit="always"), ["--fit", "always"]),
     (dict(cycle="sideways"), ["--cycle", "sideways"]),
 ])
 def test_bad_options_raise_the_cli_message(hexo_cli, tmp_path, kwargs, args):
@@ -247,7 +248,8 @@ def test_the_gil_is_released_during_the_computation():
 
     system, gait = hexo.load_system(), hexo.default_gait(samples=100000)
     result = {}
-    worker = threading.Thread(target=lambda: result.setdefault("r", hexo.inverse_dynamics(system, gait)))
+    # fit="none": the recursion alone (the motion fit of 100 000 samples would take minutes)
+    worker = threading.Thread(target=lambda: result.setdefault("r", hexo.inverse_dynamics(system, gait, fit="none")))
     ticks = []
     worker.start()
     while worker.is_alive():
