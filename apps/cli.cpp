@@ -100,6 +100,9 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "auto (full for a gait without a recorded base path, none for one with it)")
       ->check(CLI::IsMember({"auto", "full", "contact", "none"}))
       ->capture_default_str();
+  app.add_option("--events", o.events,
+                 "Gait events instead of detecting them from the feet's heights: EVENT=T[,T...] with EVENT right_strike, right_off, "
+                 "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind");
   app.add_option("--contact-height", o.contact_height,
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
@@ -193,6 +196,14 @@ Prepared prepare(const CommonOptions& o) {
   if (!o.grf.empty()) {
     grf = readGrfMot(o.grf, gait.t);
     gait.contact = contactsFromReactions(grf);
+  }
+  if (!o.events.empty()) {
+    if (!o.grf.empty()) throw InputError("--events and --grf both give the gait events; give one");
+    EventTimes ev;
+    const double span = gait.periodic ? gait.period : gait.t.back() - gait.t.front();
+    for (const std::string& spec : o.events) parseEventSpec(spec, gait.t.front(), span, ev);
+    gait.contact = contactsFromEventTimes(gait.t, ev, gait.periodic ? gait.period : 0);
+    gait.has_events = true;
   }
   GaitOptions go;
   go.exo_delay = o.exo_delay;

@@ -29,6 +29,7 @@ struct CommonOptions {
   double contact_height = 0.010;
   std::string fit = "auto";  // --fit: auto, full, contact or none
   std::string grf;
+  std::vector<std::string> events;  // --events EVENT=T,...
   std::vector<double> pelvis_to_hip;
   bool ignore_pelvis_path = false;
   double input_cutoff = 0;

@@ -157,6 +157,44 @@ json physicalChecks(const Prepared& p, const IdResult& r, SampleRange rows, std:
   return out;
 }
 
+/// Where the gait events came from and what they give: per cycle of the right foot (the whole
+/// periodic gait, or each complete cycle of a recording), its double-support periods as % of the
+/// cycle. Walking has two per cycle of about 10 % each; detected events outside 5-25 %, or not two,
+/// get a warning.
+json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::string>& warnings) {
+  const std::string source = !o.grf.empty() ? "the force plates (20 N)" : !o.events.empty() ? "--events" : p.gait.has_events ? "the gait's own"
+                                                                                                                           : "the feet's heights (detected)";
+  std::vector<SampleRange> cycles;
+  if (p.kin.period > 0) cycles.push_back({0, p.kin.t.size() - 1});
+  else cycles = gaitCycles(p.kin, 0);
+  json list = json::array();
+  bool odd = false;
+  for (const SampleRange& c : cycles) {
+    const double T = p.kin.period > 0 ? p.kin.period : p.kin.t[c.last] - p.kin.t[c.first];
+    const double dt = p.kin.period > 0 ? p.kin.period / static_cast<double>(p.kin.t.size()) : 0;
+    std::vector<double> ds;
+    double run = 0;
+    for (size_t k = c.first; k <= c.last; ++k) {
+      const double step = dt > 0 ? dt : (k < c.last ? p.kin.t[k + 1] - p.kin.t[k] : 0.0);
+      if (p.kin.support[k].doubleSupport()) run += step;
+      else if (run > 0) ds.push_back(100 * run / T), run = 0;
+    }
+    if (run > 0) {
+      // a periodic gait's double support over the cycle's end joins its start
+      if (p.kin.period > 0 && !ds.empty() && p.kin.support[c.first].doubleSupport()) ds.front() += 100 * run / T;
+      else ds.push_back(100 * run / T);
+    }
+    bool ok = ds.size() == 2;
+    for (double d : ds) ok = ok && d >= 5 && d <= 25;
+    odd = odd || !ok;
+    list.push_back({{"time_range_s", {p.kin.t[c.first], p.kin.t[c.last]}}, {"double_support_percent", ds}, {"plausible", ok}});
+  }
+  if (odd && o.grf.empty() && o.events.empty() && !p.gait.has_events)
+    warnings.push_back("the gait events found from the feet's heights are implausible (walking has two double supports of 5-25 % per "
+                       "cycle; see summary.json, events): give them with --events");
+  return {{"from", source}, {"cycles", list}};
+}
+
 /// One complete gait cycle that `hexo id --cycle each` writes a file of.
 struct CycleOut {
   std::string side;
@@ -200,6 +238,7 @@ int runId(const CommonOptions& o) {
                   {"wall_time_s", wall}};
   std::vector<std::string> warnings = p.warnings;
   summary["physical_checks"] = physicalChecks(p, r, rows, warnings);
+  summary["events"] = eventsCheck(o, p, warnings);
   summary["warnings"] = warnings;
   if (o.cycle == "each") {
     json list = json::array();
@@ -231,6 +270,16 @@ int runId(const CommonOptions& o) {
                       "  --pivot-height\n"
                     : "")
             << motionFitLine(p.kin.fit);
+  {
+    const json& ev = summary["events"];
+    std::cout << "  gait events from " << ev["from"].get<std::string>() << ":";
+    for (const json& c : ev["cycles"]) {
+      std::cout << " double support";
+      for (const json& d : c["double_support_percent"]) std::cout << " " << fmt(std::round(d.get<double>() * 10) / 10) << " %";
+      std::cout << " of the cycle from " << fmt(c["time_range_s"][0].get<double>()) << " s;";
+    }
+    std::cout << (ev["cycles"].empty() ? " no complete right cycle\n" : "\n");
+  }
   for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
   std::cout
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"

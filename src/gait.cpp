@@ -2,6 +2,7 @@
 #include <hexo/io.hpp>
 #include <hexo/rnea.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -612,6 +613,64 @@ GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows) {
   out.speed = (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (out.t.back() - out.t.front());
   out.period = 0;
   return out;
+}
+
+void parseEventSpec(const std::string& spec, double t0, double span, EventTimes& out) {
+  const char* names[4] = {"right_strike", "right_off", "left_strike", "left_off"};
+  const size_t eq = spec.find('=');
+  const std::string name = spec.substr(0, eq == std::string::npos ? 0 : eq);
+  int which = -1;
+  for (int i = 0; i < 4; ++i)
+    if (name == names[i]) which = i;
+  if (eq == std::string::npos || which < 0)
+    throw InputError("--events '" + spec + "': expected EVENT=T[,T...] with EVENT one of right_strike, right_off, left_strike, left_off "
+                     "and T in s (or P% of the recording)");
+  std::string rest = spec.substr(eq + 1);
+  if (rest.empty()) throw InputError("--events '" + spec + "': no time given");
+  size_t pos = 0;
+  while (pos <= rest.size()) {
+    const size_t comma = std::min(rest.find(',', pos), rest.size());
+    std::string item = rest.substr(pos, comma - pos);
+    const bool percent = !item.empty() && item.back() == '%';
+    if (percent) item.pop_back();
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
+      throw InputError("--events '" + spec + "': '" + rest.substr(pos, comma - pos) + "' is not a time (s) or a percentage (P%)");
+    const double tv = percent ? t0 + v / 100 * span : v;
+    if (tv < t0 - 1e-9 || tv > t0 + span + 1e-9)
+      throw InputError("--events '" + spec + "': " + fmt(tv) + " s is outside the recording (" + fmt(t0) + " to " + fmt(t0 + span) + " s)");
+    out.times[static_cast<size_t>(which)].push_back(tv);
+    pos = comma + 1;
+  }
+}
+
+std::vector<std::array<bool, 2>> contactsFromEventTimes(const std::vector<double>& t, const EventTimes& e, double period) {
+  std::vector<std::array<bool, 2>> c(t.size());
+  for (int side = 0; side < 2; ++side) {
+    // (time, is strike), in time order; they must alternate
+    std::vector<std::pair<double, bool>> ev;
+    for (double v : e.times[static_cast<size_t>(2 * side)]) ev.push_back({v, true});
+    for (double v : e.times[static_cast<size_t>(2 * side + 1)]) ev.push_back({v, false});
+    const char* foot = side ? "left" : "right";
+    if (ev.empty()) throw InputError(std::string("--events: no event of the ") + foot + " foot; give its strikes and toe-offs");
+    std::sort(ev.begin(), ev.end());
+    for (size_t i = 1; i < ev.size(); ++i)
+      if (ev[i].second == ev[i - 1].second)
+        throw InputError(std::string("--events: the ") + foot + " foot's " + (ev[i].second ? "strikes" : "toe-offs") + " at " + fmt(ev[i - 1].first) +
+                         " and " + fmt(ev[i].first) + " s have no " + (ev[i].second ? "toe-off" : "strike") + " between them");
+    if (period > 0 && ev.front().second == ev.back().second)
+      throw InputError(std::string("--events: a periodic gait's ") + foot + " strikes and toe-offs must alternate around the cycle");
+    for (size_t k = 0; k < t.size(); ++k) {
+      // the last event at or before t (periodic: the last of the cycle wraps to before the first)
+      const std::pair<double, bool>* last = nullptr;
+      for (const auto& x : ev)
+        if (x.first <= t[k] + 1e-12) last = &x;
+      const bool loaded = last ? last->second : (period > 0 ? ev.back().second : !ev.front().second);
+      c[k][static_cast<size_t>(side)] = loaded;
+    }
+  }
+  return c;
 }
 
 std::vector<SupportState> supportStates(const std::vector<double>& tt, const std::vector<std::array<bool, 2>>& contact,

@@ -161,11 +161,22 @@ class Fit {
     if (periodic_ && !in.base_recorded) speed_ = next++;
     if (in.base_recorded) belt_ = next++;
     runs_ = stances(in.t, in.contact, in.period);
+    // each stance's time fraction; a stance cut by the recording's start or end takes the mean
+    // length of the complete ones (it began before the first sample, or ends after the last)
     phase_.assign(static_cast<size_t>(2 * n_), -1.0);
+    auto endOf = [&](const Stance& st) { return in.t[static_cast<size_t>(st.samples.back().first)] + st.samples.back().second; };
+    auto cutAtStart = [&](const Stance& st) { return !periodic_ && st.samples.front().first == 0; };
+    auto cutAtEnd = [&](const Stance& st) { return !periodic_ && st.samples.back().first == n_ - 1; };
+    double full = 0;
+    int nfull = 0;
+    for (const Stance& st : runs_)
+      if (!cutAtStart(st) && !cutAtEnd(st)) full += endOf(st) - st.t_start, ++nfull;
     for (const Stance& st : runs_) {
-      const double t1 = in.t[static_cast<size_t>(st.samples.back().first)] + st.samples.back().second;
+      double t0 = st.t_start, t1 = endOf(st);
+      if (nfull > 0 && cutAtStart(st) && !cutAtEnd(st)) t0 = std::min(t0, t1 - full / nfull);
+      if (nfull > 0 && cutAtEnd(st) && !cutAtStart(st)) t1 = std::max(t1, t0 + full / nfull);
       for (const auto& [k, shift] : st.samples)
-        phase_[static_cast<size_t>(2 * k + st.side)] = t1 > st.t_start ? (in.t[static_cast<size_t>(k)] + shift - st.t_start) / (t1 - st.t_start) : 0.0;
+        phase_[static_cast<size_t>(2 * k + st.side)] = t1 > t0 ? (in.t[static_cast<size_t>(k)] + shift - t0) / (t1 - t0) : 0.0;
     }
     for (int side = 0; side < 2; ++side) {
       const auto& pts = sys.human.body(sys.human_seg.foot(side)).contacts;

@@ -172,6 +172,17 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     contains "no output folder then" <(ls -d verify_each 2>/dev/null || echo absent) "absent"
   fi
   head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
+  # gait events given as times (here the force plates' 20 N events), instead of detecting them
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 \
+      --events right_strike=0.6183,1.8533 --events right_off=1.41 --events left_strike=1.2467,2.46 --events left_off=0.7883,2.0183 \
+      --out events > events.txt; check "--events" 0 $?
+  contains "says where the events come from" events.txt "gait events from --events: double support"
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --events right_strike=9 --out events_bad 2> err.txt
+  check "an event outside the recording" 2 $?
+  contains "names the event and the recording's span" err.txt "--events 'right_strike=9': 9 s is outside the recording (0 to 2.5 s)"
+  # detected events that walking cannot have are warned of (Table 2's legs on the subject's angles)
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --out events_odd > events_odd.txt
+  contains "warns of implausible detected events" events_odd.txt "WARNING: the gait events found from the feet's heights are implausible"
   # a pelvis path without the hip axis's place in the pelvis frame: an input error, not kilonewton-metres
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --out no_offset 2> err.txt; check "pelvis path without --pelvis-to-hip" 2 $?
   contains "names the option" err.txt "give --pelvis-to-hip X Y"

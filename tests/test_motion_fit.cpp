@@ -178,10 +178,44 @@ TEST_CASE("the fitted default gait's moments follow OpenSim's of the subject who
     double rms_f, rms_r;
     const double cf = corr(rf, j, rms_f), cr = corr(rr, j, rms_r);
     WARN("default gait, " << names[j] << ": fitted r = " << cf << ", RMS " << rms_f << " N m/kg; recorded angles r = " << cr << ", RMS " << rms_r);
-    // measured today: fitted r 0.73-0.88, RMS 0.22-0.36 N m/kg (the kinematics issue asks r >= 0.9, RMS <= 0.2:
+    // measured: fitted r 0.78-0.93, RMS 0.15-0.27 N m/kg (the kinematics issue asks r >= 0.9, RMS <= 0.2:
     // not there yet, docs/motion_fit.md); the recorded angles' motion gave r 0.04-0.77, RMS 0.6-1.5
     CHECK(cf > cr);
-    CHECK(cf > 0.7);
-    CHECK(rms_f < 0.4);
+    CHECK(cf > 0.75);
+    CHECK(rms_f < 0.3);
   }
+}
+
+TEST_CASE("gait events given as times: a foot is loaded from its strike to its toe-off", "[events]") {
+  std::vector<double> t;
+  for (int k = 0; k <= 250; ++k) t.push_back(0.01 * k);  // 0 to 2.5 s
+  EventTimes e;
+  parseEventSpec("right_strike=0.6183,1.8533", 0, 2.5, e);
+  parseEventSpec("right_off=1.41", 0, 2.5, e);
+  parseEventSpec("left_strike=1.2467,98.4%", 0, 2.5, e);  // 98.4 % of 2.5 s = 2.46 s
+  parseEventSpec("left_off=0.7883,2.0183", 0, 2.5, e);
+  REQUIRE(e.times[2][1] == Approx(2.46));
+  const auto c = contactsFromEventTimes(t, e);
+  auto at = [&](double tt) { return c[static_cast<size_t>(std::lround(tt / 0.01))]; };
+  // right: loaded before its first event? its first event is a strike, so not; then 0.62-1.41 and from 1.86
+  CHECK(!at(0.3)[0]);
+  CHECK(at(0.7)[0]);
+  CHECK(at(1.40)[0]);
+  CHECK(!at(1.42)[0]);
+  CHECK(at(2.0)[0]);
+  // left: its first event is a toe-off, so it is loaded from the start; swing 0.79-1.24, then loaded to 2.01
+  CHECK(at(0.3)[1]);
+  CHECK(!at(1.0)[1]);
+  CHECK(at(1.5)[1]);
+  CHECK(!at(2.1)[1]);
+  CHECK(at(2.47)[1]);
+  // bad specifications name what is wrong
+  EventTimes bad;
+  CHECK_THROWS_WITH(parseEventSpec("right_step=0.5", 0, 2.5, bad), Catch::Contains("expected EVENT=T"));
+  CHECK_THROWS_WITH(parseEventSpec("right_strike=3.0", 0, 2.5, bad), Catch::Contains("outside the recording"));
+  CHECK_THROWS_WITH(parseEventSpec("right_strike=abc", 0, 2.5, bad), Catch::Contains("'abc' is not a time"));
+  EventTimes twice;
+  parseEventSpec("right_strike=0.5,0.9", 0, 2.5, twice);
+  parseEventSpec("left_strike=0.1", 0, 2.5, twice);
+  CHECK_THROWS_WITH(contactsFromEventTimes(t, twice), Catch::Contains("have no toe-off between them"));
 }

@@ -93,6 +93,21 @@ struct SupportState {
   bool doubleSupport() const { return contact[0] && contact[1]; }
 };
 
+/// Gait events given by the user (`hexo id --events`): each foot's heel strikes and toe-offs, in
+/// seconds of the recording's time. Index: [right strike, right off, left strike, left off].
+struct EventTimes {
+  std::array<std::vector<double>, 4> times;
+  bool empty() const { return times[0].empty() && times[1].empty() && times[2].empty() && times[3].empty(); }
+};
+/// Parses "right_strike=T1,T2,..." (right_off, left_strike, left_off likewise; T in s, or "P%" of the
+/// recording's span from `t0` over `span` s). Throws InputError naming the spec and what was expected.
+void parseEventSpec(const std::string& spec, double t0, double span, EventTimes& out);
+/// Foot contacts at the times t from the events: a foot is loaded from a strike to its next
+/// toe-off; before its first event it is loaded if that event is a toe-off. A periodic gait's
+/// events wrap around the period. Throws InputError when a foot has no event, or strikes and
+/// toe-offs do not alternate.
+std::vector<std::array<bool, 2>> contactsFromEventTimes(const std::vector<double>& t, const EventTimes& e, double period = 0);
+
 /// Support state of every sample from per-sample contact flags [right, left]: double support,
 /// the trailing foot (the one off the ground once double support ends) and the fraction of
 /// double support elapsed. `period` > 0 wraps a periodic gait.
