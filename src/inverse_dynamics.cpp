@@ -194,7 +194,8 @@ void InverseDynamics::feasible(const Model& m, const Segments& seg, const Worksp
     lo = std::min(lo, x), hi = std::max(hi, x);
   }
   const double x = std::clamp(f.cop_x, lo, hi);
-  if (x != f.cop_x || f.free_moment != 0) f.cop_clipped = true;
+  // counted when it matters: the centre of pressure moved by over 1 mm, or a free moment over 0.1 N m dropped
+  if (std::abs(x - f.cop_x) > 1e-3 || std::abs(f.free_moment) > 0.1) f.cop_clipped = true;
   f.cop_x = x;
   f.free_moment = 0;  // a planar foot has no free moment about z: it is a shift of its centre of pressure
 }

@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""Compares the wearer's joint moments of a `hexo id` run with an OpenSim inverse-dynamics table.
+
+    python3 scripts/compare_opensim.py ID_CSV OPENSIM_ID_STO --mass-hexo M --mass-osim M
+        [--offset S] [--from T0 --to T1]
+
+Per joint (hip, knee, ankle; right and left) it prints the correlation r and the RMS difference of
+the moments per kg of each body (hexo's signs are OpenSim's). `--offset` is added to hexo's time
+before looking OpenSim's moment up (the default gait starts at subject01's right heel strike,
+0.6183 s); `--from`/`--to` limit the comparison to that time range of OpenSim's clock.
+Standard library only.
+"""
+import argparse
+import csv
+import math
+import sys
+
+
+def read_sto(path):
+    with open(path) as f:
+        lines = f.read().splitlines()
+    end = next(i for i, line in enumerate(lines) if line.strip().lower() == "endheader")
+    header = lines[end + 1].split()
+    rows = [[float(x) for x in line.split()] for line in lines[end + 2:] if line.strip()]
+    return header, rows
+
+
+def interp(t, ts, ys):
+    if t <= ts[0]:
+        return ys[0]
+    if t >= ts[-1]:
+        return ys[-1]
+    lo, hi = 0, len(ts) - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if ts[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    u = (t - ts[lo]) / (ts[hi] - ts[lo])
+    return (1 - u) * ys[lo] + u * ys[hi]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("id_csv")
+    ap.add_argument("opensim_sto")
+    ap.add_argument("--mass-hexo", type=float, required=True, help="the wearer's mass in the hexo model (kg)")
+    ap.add_argument("--mass-osim", type=float, required=True, help="the OpenSim subject's mass (kg)")
+    ap.add_argument("--offset", type=float, default=0.0, help="added to hexo's time (s)")
+    ap.add_argument("--from", dest="t0", type=float, default=-math.inf)
+    ap.add_argument("--to", dest="t1", type=float, default=math.inf)
+    a = ap.parse_args()
+    header, rows = read_sto(a.opensim_sto)
+    col = {h: i for i, h in enumerate(header)}
+    ts = [r[0] for r in rows]
+    with open(a.id_csv) as f:
+        data = list(csv.DictReader(f))
+    t = [float(r["time_s"]) + a.offset for r in data]
+    keep = [i for i, tt in enumerate(t) if a.t0 <= tt <= a.t1 and ts[0] <= tt <= ts[-1]]
+    if len(keep) < 3:
+        sys.exit("compare_opensim: fewer than 3 samples of the run fall in OpenSim's table and the range given")
+    print("joint     r       RMS (N m/kg)")
+    for joint, osim in (("hip", "hip_flexion"), ("knee", "knee_angle"), ("ankle", "ankle_angle")):
+        for side in "rl":
+            h = [float(data[i][f"human_{joint}_{side}_torque_Nm"]) / a.mass_hexo for i in keep]
+            o = [interp(t[i], ts, [r[col[f"{osim}_{side}_moment"]] for r in rows]) / a.mass_osim for i in keep]
+            n = len(h)
+            mh, mo = sum(h) / n, sum(o) / n
+            sab = sum((x - mh) * (y - mo) for x, y in zip(h, o))
+            saa = sum((x - mh) ** 2 for x in h)
+            sbb = sum((y - mo) ** 2 for y in o)
+            r = sab / math.sqrt(saa * sbb)
+            rms = math.sqrt(sum((x - y) ** 2 for x, y in zip(h, o)) / n)
+            print(f"{joint + '_' + side:<8}{r:6.3f}  {rms:6.3f}")
+
+
+if __name__ == "__main__":
+    main()
