@@ -266,11 +266,10 @@ class Fit {
     }
   }
 
-  VecX<double> pose(const Eigen::VectorXd& z, int k, double shift) const {
-    VecX<double> q(kC);
+  const VecX<double>& pose(const Eigen::VectorXd& z, int k, double shift) {
     double yd, ydd;
-    for (int c = 0; c < kC; ++c) coord(z, k, c, shift, q[c], yd, ydd);
-    return q;
+    for (int c = 0; c < kC; ++c) coord(z, k, c, shift, pose_[c], yd, ydd);
+    return pose_;
   }
 
   /// The linear rows (priors and smoothness): constant normal matrix and right-hand side, built once.
@@ -322,22 +321,61 @@ class Fit {
     const VecX<double> zero = VecX<double>::Zero(kC);
     double cost = 0;
     Eigen::Matrix<double, 2, 9> J;
-    std::vector<int> idx(kTerms * kC + 3);
-    std::vector<double> val(kTerms * kC + 3);
-    // one row: residual r/tol with Jacobian row Jrow (dr/dq) plus extra unknowns
+    // The rows of one sample share its 9 coordinates' basis functions: their Gauss-Newton terms are
+    // summed in a small local block over [the 9 coordinates, the few other unknowns they touch]
+    // and spread through the basis once (H_{(i,c),(i',c')} += b_i b_i' M_{c,c'}), not row by row.
+    constexpr int kMaxLocal = kC + 8;
+    Eigen::Matrix<double, kMaxLocal, kMaxLocal> M;
+    Eigen::Matrix<double, kMaxLocal, 1> gl, jr;
+    int ext[kMaxLocal - kC], ne = 0, kl = -1;
+    auto flush = [&]() {
+      if (!N || kl < 0) return;
+      const Blend& B = blends_[static_cast<size_t>(kl)];
+      for (int c = 0; c < kC; ++c)
+        for (int i = 0; i < kTerms; ++i) {
+          const int ga = ctrl(B.idx[i], c);
+          N->g[ga] += B.b[i] * gl[c];
+          for (int c2 = 0; c2 < kC; ++c2) {
+            if (M(c, c2) == 0) continue;
+            for (int i2 = 0; i2 < kTerms; ++i2) {
+              const int gb = ctrl(B.idx[i2], c2);
+              if (gb <= ga) N->H(ga, gb) += B.b[i] * B.b[i2] * M(c, c2);
+            }
+          }
+        }
+      for (int e = 0; e < ne; ++e) {
+        const int ge = ext[e];
+        N->g[ge] += gl[kC + e];
+        for (int c = 0; c < kC; ++c)
+          if (M(kC + e, c) != 0)
+            for (int i = 0; i < kTerms; ++i) N->H(ge, ctrl(B.idx[i], c)) += B.b[i] * M(kC + e, c);  // extras come after every control point
+        for (int e2 = 0; e2 < ne; ++e2)
+          if (ext[e2] <= ge) N->H(ge, ext[e2]) += M(kC + e, kC + e2);
+      }
+      kl = -1;
+    };
+    auto begin = [&](int k) {
+      flush();
+      kl = k, ne = 0;
+      M.setZero(), gl.setZero();
+    };
+    // one row: residual w r / tol, d/dq = w Jq / tol, plus other unknowns
     auto row = [&](int k, const Eigen::Matrix<double, 1, 9>& Jq, double r, double w, std::initializer_list<std::pair<int, double>> extra) {
       const double rr = w * r / tol_;
       cost += rr * rr;
       if (!N) return;
-      const Blend& B = blends_[static_cast<size_t>(k)];
-      int cnt = 0;
-      for (int c = 0; c < kC; ++c) {
-        if (Jq[c] == 0) continue;
-        for (int q = 0; q < kTerms; ++q) idx[static_cast<size_t>(cnt)] = ctrl(B.idx[q], c), val[static_cast<size_t>(cnt++)] = w * Jq[c] * B.b[q] / tol_;
+      if (k != kl) begin(k);
+      jr.setZero();
+      for (int c = 0; c < kC; ++c) jr[c] = w * Jq[c] / tol_;
+      for (const auto& [i, d] : extra) {
+        if (d == 0) continue;
+        int e = 0;
+        while (e < ne && ext[e] != i) ++e;
+        if (e == ne) ext[ne++] = i;
+        jr[kC + e] += w * d / tol_;
       }
-      for (const auto& [i, d] : extra) idx[static_cast<size_t>(cnt)] = i, val[static_cast<size_t>(cnt++)] = w * d / tol_;
-      N->add(idx.data(), val.data(), cnt, rr);
-      N->cost -= rr * rr;  // counted in `cost`
+      M.noalias() += jr * jr.transpose();
+      gl += jr * rr;
     };
     // the speed term of a periodic free base: d x / d speed = t_k + s - t0
     auto speedExtra = [&](int k, double shift, double Jx) -> std::pair<int, double> {
@@ -387,6 +425,7 @@ class Fit {
         }
       }
     }
+    flush();
     if (N) N->cost += cost;
     return cost;
   }
@@ -415,7 +454,8 @@ class Fit {
   /// force; M_O about the world origin) and x_r the stance foot's rolling point (its contact points
   /// blended by height, as InverseDynamics::rollingPointX), in double support moving from the
   /// trailing to the leading foot by a smoothstep. Jacobian by central differences in q, qd, qdd.
-  double dynamicRow(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const SupportState& st) {
+  /// Both dynamic rows of a sample, [centre of pressure, horizontal force], from one recursion.
+  Eigen::Vector2d dynamicRows(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const SupportState& st) {
     const Model& m = sys_.human;
     const VecX<double>& tau = rnea<double>(m, wd_, q, qd, qdd);
     const Vec2<double> F(tau[kBaseX], tau[kBaseY]);
@@ -437,18 +477,19 @@ class Fit {
     } else {
       xr = rolling(st.contact[0] ? 0 : 1);
     }
-    if (!horizontal_) return (M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_;
-    // the horizontal force toward the virtual pivot point P = c + (0, h) above the centre of mass:
-    //   r = (F_x - F_y (c_x - x_r) / (c_y + h)) / (sigma_force m g) / sqrt(n)
+    //   r_cop = (M_O - x_r F_y) / (sigma_cop m g) / sqrt(n)
+    // and the horizontal force toward the virtual pivot point P = c + (0, h) above the centre of mass,
+    //   r_F = (F_x - F_y (c_x - x_r) / (c_y + h)) / (sigma_force m g) / sqrt(n)
     const Vec2<double> c = centerOfMass(m, wd_);
-    return (F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_;
+    return {opt_.sigma_cop > 0 ? (M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_ : 0.0,
+            opt_.sigma_force > 0 ? (F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_ : 0.0};
   }
 
   double dynamicPart(const Eigen::VectorXd& z, Normal* N) {
-    if (!(opt_.sigma_cop > 0)) return 0;
+    if (!(opt_.sigma_cop > 0) && !(opt_.sigma_force > 0)) return 0;
     double cost = 0;
     VecX<double> q(kC), qd(kC), qdd(kC);
-    Eigen::Matrix<double, 27, 1> dr;
+    Eigen::Matrix<double, 2, 27> dr;
     int idx[kTerms * kC + 1];
     double val[kTerms * kC + 1];
     // every dyn_stride_-th sample: eight rows per knot interval are plenty for corrections that smooth
@@ -456,40 +497,39 @@ class Fit {
       k_ = k;
       for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
-      for (int row = 0; row < (opt_.sigma_force > 0 ? 2 : 1); ++row) {
-      horizontal_ = row == 1;
-      const double r = dynamicRow(q, qd, qdd, st);
-      cost += r * r;
+      const Eigen::Vector2d r = dynamicRows(q, qd, qdd, st);
+      cost += r.squaredNorm();
       if (!N) continue;
-      // the row is linear in qdd (exact forward differences there), smooth in q and qd (central)
+      // the rows are linear in qdd (exact forward differences there), smooth in q and qd (central)
       VecX<double>* v[3] = {&q, &qd, &qdd};
       for (int o = 0; o < 3; ++o)
         for (int c = 0; c < kC; ++c) {
           const double h = o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0, x0 = (*v[o])[c];
           (*v[o])[c] = x0 + h;
-          const double rp = dynamicRow(q, qd, qdd, st);
+          const Eigen::Vector2d rp = dynamicRows(q, qd, qdd, st);
           if (o == 2) {
             (*v[o])[c] = x0;
-            dr[o * kC + c] = (rp - r) / h;
+            dr.col(o * kC + c) = (rp - r) / h;
             continue;
           }
           (*v[o])[c] = x0 - h;
-          const double rm = dynamicRow(q, qd, qdd, st);
+          const Eigen::Vector2d rm = dynamicRows(q, qd, qdd, st);
           (*v[o])[c] = x0;
-          dr[o * kC + c] = (rp - rm) / (2 * h);
+          dr.col(o * kC + c) = (rp - rm) / (2 * h);
         }
       const Blend& B = blends_[static_cast<size_t>(k)];
-      int cnt = 0;
-      for (int c = 0; c < kC; ++c)
-        for (int b = 0; b < kTerms; ++b) {
-          idx[cnt] = ctrl(B.idx[b], c);
-          val[cnt++] = dr[c] * B.b[b] + dr[kC + c] * B.d1[b] + dr[2 * kC + c] * B.d2[b];
-        }
-      if (speed_ >= 0) idx[cnt] = speed_, val[cnt++] = dr[kBaseX] * (in_.t[static_cast<size_t>(k)] - t0_) + dr[kC + kBaseX];
-      N->add(idx, val, cnt, r);
+      for (int row = 0; row < 2; ++row) {
+        if (r[row] == 0 && dr.row(row).isZero()) continue;  // a row turned off
+        int cnt = 0;
+        for (int c = 0; c < kC; ++c)
+          for (int b = 0; b < kTerms; ++b) {
+            idx[cnt] = ctrl(B.idx[b], c);
+            val[cnt++] = dr(row, c) * B.b[b] + dr(row, kC + c) * B.d1[b] + dr(row, 2 * kC + c) * B.d2[b];
+          }
+        if (speed_ >= 0) idx[cnt] = speed_, val[cnt++] = dr(row, kBaseX) * (in_.t[static_cast<size_t>(k)] - t0_) + dr(row, kC + kBaseX);
+        N->add(idx, val, cnt, r[row]);
       }
     }
-    horizontal_ = false;
     return cost;
   }
 
@@ -583,13 +623,13 @@ class Fit {
   std::vector<Stance> runs_;
   std::vector<Blend> blends_;
   std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights)
+  VecX<double> pose_ = VecX<double>::Zero(kC);  // pose()'s buffer
   Workspace<double> wd_;          // the dynamic rows' recursion
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
-  bool horizontal_ = false;       // dynamicRow: the horizontal force's row (else the centre of pressure's)
-  int k_ = 0;                     // dynamicRow: the sample
+  int k_ = 0;                     // dynamicRows: the sample
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
   std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
   Eigen::MatrixXd lin_H_;
