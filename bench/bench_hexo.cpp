@@ -101,6 +101,21 @@ void BM_IdCycle(benchmark::State& st) {
 }
 BENCHMARK(BM_IdCycle)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->Complexity();
 
+// The same without the motion fit (GaitOptions::fit off: the recorded angles on the rolling base
+// path): the difference to BM_IdCycle is the fit's cost.
+void BM_IdCycleUnfitted(benchmark::State& st) {
+  const System& sys = shipped();
+  const Gait gait = defaultGait(static_cast<int>(st.range(0)));
+  GaitOptions o;
+  o.fit.mode = MotionFitOptions::Mode::Off;
+  for (auto _ : st) {
+    const GaitKinematics kin = gaitKinematics(sys, gait, o);
+    const IdResult r = inverseDynamics(sys, kin);
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+}
+BENCHMARK(BM_IdCycleUnfitted)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+
 // How the cost grows with the number of straps: the shipped four, none, and the four repeated
 // (8 and 16; a repeated strap is a stiffer one, which does not change the work per strap).
 void BM_IdCycleStraps(benchmark::State& st) {
