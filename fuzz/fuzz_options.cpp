@@ -35,6 +35,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   hexo::cli::CommonOptions o = verify ? cmd.verify : cmd.id;
   // the checks do not depend on the sample count; fewer samples keep the fuzzer fast
   o.samples = std::min(o.samples, 40);
+  // the motion fit is a numerical stage, not an input check (tests/test_motion_fit.cpp): left out,
+  // it would make each run a Gauss-Newton solve
+  o.fit = "none";
   try {
     const hexo::cli::Prepared p = hexo::cli::prepare(o);
     if (verify) hexo::cli::checkVerifyInput(o, cmd.verify_only, p);

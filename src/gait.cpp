@@ -529,9 +529,20 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   //    the angles changed as little as that needs (include/hexo/motion_fit.hpp). The exo's joints
   //    take the same corrections at their delayed time.
   using FitMode = MotionFitOptions::Mode;
-  const FitMode mode = opt.fit.mode == FitMode::Auto ? (gait.has_base ? FitMode::Off : FitMode::Full) : opt.fit.mode;
+  FitMode mode = opt.fit.mode == FitMode::Auto ? (gait.has_base ? FitMode::Off : FitMode::Full) : opt.fit.mode;
   if (mode == FitMode::Off)
     out.fit.message = opt.fit.mode == FitMode::Auto ? "the recording gives the base path, used as recorded (--fit auto)" : "--fit none";
+  // the fit solves one dense system over the whole recording: bounded, so that a long one cannot
+  // take the machine's memory (windowed fitting of long recordings is not there yet)
+  const double span = gait.periodic ? gait.period : gait.t.back() - gait.t.front();
+  const double longest = kMaxFitKnots * opt.fit.knot_spacing;
+  if (mode != FitMode::Off && span > longest) {
+    const std::string why = gait.name + ": " + fmt(span) + " s is longer than the motion fit takes (" + fmt(longest) +
+                            " s at its knot spacing); give a shorter recording, or --fit none";
+    if (opt.fit.mode != FitMode::Auto) throw InputError(why);
+    mode = FitMode::Off;
+    out.fit.message = why + " (not fitted)";
+  }
   if (mode != FitMode::Off) {
     MotionFitInput in{gait.t, out.period, out.q_h, out.qd_h, out.qdd_h, gait.has_base, contact};
     MotionFitOptions fo = opt.fit;

@@ -32,6 +32,10 @@
 
 namespace hexo {
 
+/// The most knot intervals the fit takes (its normal equations are dense: 9 of them per knot, so
+/// 500 knots, 20 s at the default spacing, are a 4 500-unknown system of 160 MB).
+inline constexpr int kMaxFitKnots = 500;
+
 struct MotionFitOptions {
   /// Auto: Full for a gait without a recorded base path, Off for one with it (measured: on the shared
   /// trial with the subject's own model the recorded path and angles already sit on the ground to a
