@@ -89,6 +89,16 @@ int runId(const CommonOptions& o) {
                       "  --pivot-height\n"
                     : "")
             << motionFitLine(p.kin.fit);
+  {
+    const json& ev = summary["events"];
+    std::cout << "  gait events from " << ev["from"].get<std::string>() << ":";
+    for (const json& c : ev["cycles"]) {
+      std::cout << " double support";
+      for (const json& d : c["double_support_percent"]) std::cout << " " << fmt(std::round(d.get<double>() * 10) / 10) << " %";
+      std::cout << " of the cycle from " << fmt(c["time_range_s"][0].get<double>()) << " s;";
+    }
+    std::cout << (ev["cycles"].empty() ? " no complete right cycle\n" : "\n");
+  }
   for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
   std::cout
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"

@@ -55,6 +55,10 @@ struct IdRows {
 };
 IdRows idRows(const CommonOptions& o, const Prepared& p);
 
+/// Where the gait events came from and each right cycle's double supports (% of the cycle), with a
+/// warning when detected ones are implausible (summary.json's events).
+nlohmann::json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::string>& warnings);
+
 /// summary.json of `hexo id` (its `warnings`: the preparation's and the physical checks').
 nlohmann::json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, const IdRows& rows, double wall_time_s);
 
