@@ -43,6 +43,7 @@ add_library(hexo SHARED
   src/gait.cpp
   src/inverse_dynamics.cpp
   src/io.cpp
+  src/bounds.cpp
   src/dae.cpp
   src/verify.cpp
 )

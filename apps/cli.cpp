@@ -1,10 +1,12 @@
 #include "cli.hpp"
 
+#include <hexo/bounds.hpp>
 #include <hexo/io.hpp>
 
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdlib>
 #include <ostream>
 
@@ -40,8 +42,8 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
   app.add_option("--strap-stiffness", o.strap_k, "Stiffness of every strap (N/m; default: the model's, 3000)")
-      ->check(finiteIn(0.0, 1e8));
-  app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, 1e6));
+      ->check(finiteIn(0.0, bounds::kMaxStrapStiffness));
+  app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, bounds::kMaxStrapDamping));
   app.add_option("--split", o.split,
                  "Double-support split of the ground reaction: ren (Ren et al. 2008), linear (in time), or lever (each foot's "
                  "centre of pressure on its rolling point, the shares by the lever rule from the moment balance)")
@@ -169,10 +171,29 @@ Prepared prepare(const CommonOptions& o) {
     throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
   const ColumnMap map = parseColumnMap(o.columns, o.angle_unit, o.time_column);
   if (o.gait.empty() && !map.empty()) throw InputError("--column, --angle-unit and --time-column need a recorded --gait");
+  if (!o.pelvis_to_hip.empty()) {
+    const std::string ext = std::filesystem::path(o.gait).extension().string();
+    if (ext != ".mot" && ext != ".sto")
+      throw InputError("--pelvis-to-hip: " + o.gait + " is not an OpenSim motion file (.mot, .sto); the offset places the hip axis "
+                       "from its pelvis_tx and pelvis_ty");
+  }
   Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
+  if (!o.gait.empty()) bounds::checkGait(gait);
+  // the low-pass runs at the recording's mean sampling rate (gaitKinematics); its cut-off must be
+  // below half of it
+  if (o.gait.empty() && o.input_cutoff > 0)
+    throw InputError("--input-cutoff filters a recorded --gait; the default gait is a smooth series, never filtered");
+  if (o.input_cutoff > 0 && !gait.periodic && gait.t.size() >= 2) {
+    const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
+    auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
+    if (!(o.input_cutoff < fs / 2))
+      throw InputError("--input-cutoff " + fmt(o.input_cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
+                       std::to_string(gait.t.size()) + " samples over " + r3(gait.t.back() - gait.t.front()) +
+                       " s); expected a cut-off below half of it, " + r3(fs / 2) + " Hz");
+  }
   MeasuredReactions grf;
   if (!o.grf.empty()) {
-    grf = readGrfMot(o.grf, gait.t);
+    grf = readGrfMot(o.grf, gait.t);  // its time and values checked (hexo/bounds.hpp)
     gait.contact = contactsFromReactions(grf);
   }
   GaitOptions go;

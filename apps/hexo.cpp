@@ -5,6 +5,7 @@
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
 
+#include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
@@ -20,6 +21,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace {
@@ -64,12 +66,68 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"torso_motion", torsoMotion(p, id)}};
 }
 
+/// The last check before anything is written (docs/design.md, "Errors"): the first sample of the
+/// inverse dynamics with a non-finite or absurd value (a torque or moment beyond
+/// bounds::kMaxResultTorque, a force beyond bounds::kMaxResultForce), and what it is.
+struct BadSample {
+  size_t k = 0;
+  std::string what;
+};
+std::optional<BadSample> firstBadSample(const System& sys, const GaitKinematics& kin, const IdResult& r) {
+  std::string what;
+  auto bad = [&](double v, double bound, const std::string& name, const char* unit) {
+    if (std::abs(v) <= bound) return false;
+    what = name + " = " + fmt(v) + " " + unit + (std::isfinite(v) ? " (beyond +-" + fmt(bound) + " " + unit + ")" : " (not finite)");
+    return true;
+  };
+  const double T = bounds::kMaxResultTorque, F = bounds::kMaxResultForce;
+  for (size_t k = 0; k < r.samples.size(); ++k) {
+    const IdSample& s = r.samples[k];
+    bool b = false;
+    for (int c = 0; c < kNumCoords && !b; ++c)
+      b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
+          bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
+    for (size_t j = 0; j < 6 && !b; ++j)
+      b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
+          bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
+    for (int i = 0; i < 3 && !b; ++i)
+      b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
+          bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
+    for (size_t side = 0; side < 2 && !b; ++side)
+      for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
+        b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
+            bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
+    for (size_t j = 0; j < s.straps.size() && !b; ++j)
+      b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
+          bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
+    if (b) return BadSample{k, what};
+  }
+  return std::nullopt;
+}
+
+/// The first number in a summary that is not finite (nlohmann writes NaN and infinity as null, which
+/// would read as "not computed"), as its key path; empty when all are finite.
+std::string nonFiniteKey(const json& j, const std::string& at = "") {
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) return at.empty() ? "(value)" : at;
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (std::string k = nonFiniteKey(it.value(), at.empty() ? it.key() : at + "." + it.key()); !k.empty()) return k;
+  if (j.is_array())
+    for (size_t i = 0; i < j.size(); ++i)
+      if (std::string k = nonFiniteKey(j[i], at + "[" + std::to_string(i) + "]"); !k.empty()) return k;
+  return "";
+}
+
 /// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
 json torqueRange(const IdResult& r, SampleRange rows) {
   json peaks;
   for (const char* who : {"human", "exo"}) {
     for (int j = 0; j < 6; ++j) {
-      double lo = 1e300, hi = -1e300;
+      const auto at = [&](size_t k) {
+        const IdSample& s = r.samples[k];
+        return (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
+      };
+      double lo = at(rows.first), hi = lo;
       for (size_t k = rows.first; k <= rows.last; ++k) {
         const IdSample& s = r.samples[k];
         const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
@@ -89,6 +147,15 @@ struct CycleOut {
   std::string file() const { return "id_" + side + "_" + std::to_string(index) + ".csv"; }
 };
 
+/// The first cycle of one foot (--cycle right or left), the option named in the message.
+SampleRange cycleOf(const Prepared& p, const std::string& cycle) {
+  try {
+    return gaitCycle(p.kin, cycle == "left" ? 1 : 0);
+  } catch (const InputError& e) {
+    throw InputError("--cycle " + cycle + ": " + p.gait.name + ": " + e.what());
+  }
+}
+
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
@@ -97,15 +164,36 @@ int runId(const CommonOptions& o) {
   if (o.cycle == "each") {
     for (int side = 0; side < 2; ++side) {
       int i = 0;
-      for (const SampleRange& c : gaitCycles(p.kin, side)) cycles.push_back({side ? "left" : "right", ++i, c});
+      std::vector<SampleRange> found;
+      try {
+        found = gaitCycles(p.kin, side);
+      } catch (const InputError& e) {
+        throw InputError("--cycle each: " + p.gait.name + ": " + e.what());
+      }
+      for (const SampleRange& c : found) cycles.push_back({side ? "left" : "right", ++i, c});
     }
     if (cycles.empty()) throw InputError(p.gait.name + ": --cycle each: no complete gait cycle of either foot in the recording");
   } else if (o.cycle != "all") {
-    rows = gaitCycle(p.kin, o.cycle == "left" ? 1 : 0);
+    rows = cycleOf(p, o.cycle);
   }
-  prepareOutputDir(o.out, o.force);
+  OutputDir out(o.out, o.force);
   const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (const std::optional<BadSample> bad = firstBadSample(p.sys, p.kin, r)) {
+    // nothing that reads as a result: the rows before the bad sample, a summary that says why
+    const std::string reason = "sample " + std::to_string(bad->k + 1) + " (t = " + fmt(p.kin.t[bad->k]) + " s): " + bad->what;
+    json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
+                    {"written_time_range_s", nullptr}};
+    if (bad->k > rows.first) {
+      const size_t last = std::min(rows.last, bad->k - 1);
+      out.write("id.csv", idCsv(p.sys, p.kin, r, rows.first, last));
+      summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[last]};
+    }
+    out.write("summary.json", summary.dump(2) + "\n");
+    out.commit();
+    std::cerr << "hexo: the inverse dynamics gave an absurd result at " << reason << "; nothing after it written (summary.json: partial)\n";
+    return 3;
+  }
 
   const json peaks = torqueRange(r, rows);
   double max_strap = 0;
@@ -128,10 +216,20 @@ int runId(const CommonOptions& o) {
                       {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows)}});
     summary["cycles"] = list;
   }
+  summary["partial"] = false;
+  if (const std::string key = nonFiniteKey(summary); !key.empty()) {
+    const json failed = {{"command", "id"}, {"partial", true}, {"reason", "summary value '" + key + "' is not finite"},
+                         {"parameters", summary["parameters"]}};
+    out.write("summary.json", failed.dump(2) + "\n");
+    out.commit();
+    std::cerr << "hexo: summary value '" << key << "' is not finite; id.csv not written (summary.json: partial)\n";
+    return 3;
+  }
   const std::filesystem::path dir(o.out);
-  writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
-  for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  out.write("id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
+  for (const CycleOut& c : cycles) out.write(c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();
 
   std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
             << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
@@ -249,12 +347,26 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
   return os.str();
 }
 
+/// The first non-finite value among a verification's results, as "what at t = .. s", or empty.
+std::string nonFiniteVerify(const VerifyResult& r) {
+  const std::pair<const char*, const Eigen::MatrixXd*> tables[] = {
+      {"reference human coordinates", &r.ref_q_h}, {"reference exo coordinates", &r.ref_q_e}, {"human DAE torques", &r.tau_dae_h},
+      {"exo DAE torques", &r.tau_dae_e},           {"human Newton-Euler torques", &r.tau_ne_h}, {"exo Newton-Euler torques", &r.tau_ne_e},
+      {"residual support moments", &r.support_moment}, {"residual support forces", &r.support_force},
+      {"simulated human coordinates", &r.sim_q_h}, {"simulated exo coordinates", &r.sim_q_e}};
+  for (const auto& [name, m] : tables)
+    for (Eigen::Index k = 0; k < m->rows(); ++k)
+      if (!m->row(k).allFinite())
+        return std::string(name) + " not finite at t = " + (static_cast<size_t>(k) < r.t.size() ? fmt(r.t[static_cast<size_t>(k)]) : "?") + " s";
+  return "";
+}
+
 int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
   checkVerifyInput(o, v, p);
-  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, gaitCycle(p.kin, o.cycle == "left" ? 1 : 0));
-  prepareOutputDir(o.out, o.force);
+  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, cycleOf(p, o.cycle));
+  OutputDir out(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
   vo.sim.max_step = v.max_step;
@@ -355,47 +467,67 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   params["contact"] = {{"stiffness_N_per_m_1_5", c.stiffness}, {"exponent", c.exponent}, {"damping_Ns_per_m", c.damping},
                        {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
                        {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
-  const bool partial = !r.ok();
-  const json summary = {{"command", "verify"},
-                        {"gait", p.gait.name},
-                        {"partial", partial},
-                        {"angle_error_deg", errors},
-                        {"max_abs_angle_error_deg", r.max_abs_error_deg},
-                        {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
-                        {"within_paper_bands", r.within_paper_bands},
-                        {"ne_vs_dae_torque_max_abs_diff_Nm", r.ne_vs_dae_max_abs_diff},
-                        {"ne_base_residual_max", r.ne_base_residual_max},
-                        {"residual_support", support},
-                        {"ground_share_of_weight", ground_share},
-                        {"reference", stats(r.reference)},
-                        {"replay", stats(r.replay)},
-                        {"solver_check", solver_check},
-                        {"wall_time_s", wall},
-                        {"parameters", params}};
+  // a failed run reports no number that reads as a result: what the replay (or, when the reference
+  // failed, the reference) would have given is null, and "reason" says why
+  std::string reason = r.ok() ? "" : (r.reference.ok ? "the replay failed at t = " + fmt(r.replay.failed_at) + " s: " + r.replay.message
+                                                     : "the reference failed at t = " + fmt(r.reference.failed_at) + " s: " + r.reference.message);
+  if (reason.empty()) reason = nonFiniteVerify(r);
+  const bool partial = !reason.empty();
+  const bool reference_done = r.reference.ok && reason.rfind("the reference", 0) != 0;
+  json summary = {{"command", "verify"},
+                  {"gait", p.gait.name},
+                  {"partial", partial},
+                  {"reason", partial ? json(reason) : json(nullptr)},
+                  {"angle_error_deg", partial ? json(nullptr) : errors},
+                  {"max_abs_angle_error_deg", partial ? json(nullptr) : json(r.max_abs_error_deg)},
+                  {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
+                  {"within_paper_bands", partial ? json(nullptr) : json(r.within_paper_bands)},
+                  {"ne_vs_dae_torque_max_abs_diff_Nm", reference_done ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"ne_base_residual_max", reference_done ? json(r.ne_base_residual_max) : json(nullptr)},
+                  {"residual_support", reference_done ? support : json(nullptr)},
+                  {"ground_share_of_weight", reference_done ? json(ground_share) : json(nullptr)},
+                  {"reference", stats(r.reference)},
+                  {"replay", stats(r.replay)},
+                  {"solver_check", solver_check},
+                  {"wall_time_s", wall},
+                  {"parameters", params}};
+  if (partial && reference_done) summary["residual_support"]["replay_change"] = nullptr;
+  if (const std::string key = nonFiniteKey(summary); !key.empty() && !partial) {
+    reason = "summary value '" + key + "' is not finite";
+    for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
+    summary["partial"] = true, summary["reason"] = reason;
+  }
   const std::filesystem::path dir(o.out);
-  if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(p.sys, r));
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();
+  if (summary["partial"].get<bool>() && r.ok()) {
+    std::cerr << "hexo: " << reason << " (results kept, marked partial)\n";
+    return 3;
+  }
 
-  std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
-  std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
-              support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
-              support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
-  std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
-  if (ground_share < 0.5)
+  if (reference_done) {
+    std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
+    std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
+                support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
+                support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
+    std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
+  }
+  if (reference_done && ground_share < 0.5)
     std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
                 "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
                 "  below says little about walking\n");
   std::printf("  replay (hips and knees torque-driven: %s; residual support: %s)\n", v.replay.c_str(),
               same_support ? "the reference's elements" : "as recorded, open loop");
   std::printf("    %-6s %-7s %9s %9s %9s   paper band\n", "", "joint", "min deg", "max deg", "rms deg");
-  for (int s = 0; s < 2; ++s)
+  for (int s = 0; s < 2 && !partial; ++s)
     for (int j = 0; j < 4; ++j) {
       const AngleError& e = r.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
       const double* band = j % 2 == 0 ? kPaperHipBand : kPaperKneeBand;
       std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
                   e.max, e.rms, band[0], band[1]);
     }
-  if (same_support && r.replay.ok) {
+  if (same_support && r.replay.ok && !partial) {
     std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base),\n"
                 "  %.2g of its peak\n",
                 r.support_change_moment, r.support_change_force, r.support_change_relative);
@@ -414,7 +546,9 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     std::printf("  solver check: with half the largest step and a tenth of the tolerance the hip and knee errors move by up\n"
                 "  to %.4f deg (largest error %.4f deg there): the errors above are known to about that much\n",
                 solver_change, solver_check["max_abs_angle_error_deg"].get<double>());
-  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", r.within_paper_bands ? "yes" : "NO", wall, dir.string().c_str());
+  if (partial) std::printf("    (not reported: the run did not end; %s)\n", reason.c_str());
+  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
+              dir.string().c_str());
   if (partial) {
     std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
               << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";
@@ -426,6 +560,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  hexo::OutputDir::cleanUpOnInterrupt();  // Ctrl-C leaves no empty results folder, no lock
   hexo::cli::Command cmd;
   const int rc = hexo::cli::parseCommandLine(argc, argv, cmd, std::cout, std::cerr);
   if (rc >= 0) return rc;

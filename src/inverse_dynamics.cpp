@@ -1,5 +1,6 @@
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
+#include <hexo/bounds.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -278,7 +279,11 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
 }
 
 MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>& t, double unloaded_below) {
-  const StorageTable g = readStorage(path);
+  return grfFromStorage(readStorage(path), t, unloaded_below);
+}
+
+MeasuredReactions grfFromStorage(const StorageTable& g, const std::vector<double>& t, double unloaded_below) {
+  const std::string& path = g.source;
   const char* names[5] = {"ground_force_vx", "ground_force_vy", "ground_force_px", "ground_force_py", "ground_torque_z"};
   int col[2][5];
   for (int side = 0; side < 2; ++side)
@@ -291,6 +296,7 @@ MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>&
   if (ct < 0) throw InputError(path + ": missing column 'time'");
   const size_t m = g.rows.size();
   if (m < 2) throw InputError(path + ": fewer than 2 rows");
+  bounds::checkForcePlateTable(g, ct, col);
   auto time = [&](size_t r) { return g.rows[r][static_cast<size_t>(ct)]; };
   MeasuredReactions out(t.size());
   size_t r = 0;

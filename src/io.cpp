@@ -1,12 +1,21 @@
 #include <hexo/errors.hpp>
 #include <hexo/io.hpp>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -65,6 +74,16 @@ std::string readInputFile(const std::string& path, const std::string& what, std:
 
 namespace {
 std::string slurp(const std::string& path) { return readInputFile(path, "table file"); }
+/// Two columns of one name: a reader would take one of them silently.
+void requireDistinctNames(const std::vector<std::string>& header, const std::string& path, int lineno) {
+  std::map<std::string, size_t> seen;
+  for (size_t c = 0; c < header.size(); ++c) {
+    const auto [it, fresh] = seen.emplace(header[c], c);
+    if (!fresh)
+      throw InputError(path + ": line " + std::to_string(lineno) + ": columns " + std::to_string(it->second + 1) + " and " +
+                       std::to_string(c + 1) + " are both named '" + header[c] + "'; expected distinct column names");
+  }
+}
 /// Appends one data row: one finite number per header column.
 void addRow(CsvTable& t, const std::vector<std::string>& cells, const std::string& path, int lineno) {
   if (cells.size() != t.header.size())
@@ -93,6 +112,7 @@ CsvTable parseCsv(const std::string& text, const std::string& path) {
       t.header = split(s);
       for (size_t c = 0; c < t.header.size(); ++c)
         if (t.header[c].empty()) throw InputError(path + ": line " + std::to_string(lineno) + ": column " + std::to_string(c + 1) + " has no name");
+      requireDistinctNames(t.header, path, lineno);
       continue;
     }
     addRow(t, split(s), path, lineno);
@@ -122,6 +142,7 @@ StorageTable parseStorage(const std::string& text, const std::string& path) {
     for (std::string c; is >> c;) cells.push_back(c);
     if (t.header.empty()) {
       t.header = cells;
+      requireDistinctNames(t.header, path, lineno);
       continue;
     }
     addRow(t, cells, path, lineno);
@@ -157,20 +178,154 @@ void writeFileAtomic(const fs::path& path, const std::string& content) {
   }
 }
 
-void prepareOutputDir(const fs::path& dir, bool overwrite) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw InputError("--out " + dir.string() + ": cannot create the output folder (" + ec.message() + ")");
-  if (!overwrite)
-    for (const char* f : {"id.csv", "summary.json"})
-      if (fs::exists(dir / f))
-        throw InputError("--out " + dir.string() + ": already holds results (" + f + "); pass --force to replace them");
-  const fs::path probe = dir / (".hexo_write_test" + std::to_string(::getpid()));
-  {
-    std::ofstream p(probe);
-    if (!p) throw InputError("--out " + dir.string() + ": folder is not writable");
+namespace {
+// What the interrupt handler removes: the paths of the OutputDir alive (one per process: the CLI's).
+constexpr size_t kPathMax = 4096;
+char g_lock[kPathMax], g_staging[kPathMax], g_dir[kPathMax];
+volatile std::sig_atomic_t g_active = 0, g_created = 0;
+
+extern "C" void removeOutputsOnSignal(int sig) {
+  // only async-signal-safe calls here: unlink, rmdir, signal, raise
+  if (g_active) {
+    ::unlink(g_lock);
+    ::rmdir(g_staging);  // empty unless files were being written: then the next run removes it
+    if (g_created) ::rmdir(g_dir);
   }
-  fs::remove(probe, ec);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+bool copyPath(char (&to)[kPathMax], const fs::path& p) {
+  const std::string s = p.string();
+  if (s.size() >= kPathMax) return false;
+  std::memcpy(to, s.c_str(), s.size() + 1);
+  return true;
+}
+
+bool allDigits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+/// Left by a run that was killed: a staging folder, a temporary file of writeFileAtomic, a probe.
+bool isLeftover(const std::string& name) {
+  if (name.rfind(".hexo-run-", 0) == 0 || name.rfind(".hexo_write_test", 0) == 0) return true;
+  const size_t t = name.rfind(".tmp");
+  return name.size() > 1 && name[0] == '.' && t != std::string::npos && allDigits(name.substr(t + 4));
+}
+}  // namespace
+
+bool OutputDir::isResultFile(const std::string& name) {
+  if (name == "id.csv" || name == "summary.json" || name == "verify.csv") return true;
+  for (const char* side : {"id_right_", "id_left_"}) {
+    const std::string p(side);
+    if (name.rfind(p, 0) == 0 && name.size() > p.size() + 4 && name.compare(name.size() - 4, 4, ".csv") == 0 &&
+        allDigits(name.substr(p.size(), name.size() - p.size() - 4)))
+      return true;
+  }
+  return false;
+}
+
+OutputDir::OutputDir(const fs::path& dir, bool overwrite) : dir_(dir) {
+  const std::string where = "--out " + dir.string() + ": ";
+  std::error_code ec;
+  created_ = !fs::exists(dir_, ec);
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_)) throw InputError(where + "cannot create the output folder (" + ec.message() + ")");
+  lock_ = dir_ / ".hexo.lock";
+  staging_ = dir_ / (".hexo-run-" + std::to_string(::getpid()));
+  try {
+    // the lock: flock on .hexo.lock, which holds the holder's process id. The holder removes it
+    // when done; one who locked the removed file (it opened it just before) tries again.
+    for (int attempt = 0; lock_fd_ < 0; ++attempt) {
+      const int fd = ::open(lock_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd < 0) throw InputError(where + "folder is not writable (" + std::strerror(errno) + ")");
+      if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        char buf[32] = {};
+        const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+        ::close(fd);
+        std::string pid = n > 0 ? trim(std::string(buf, static_cast<size_t>(n))) : "";
+        throw InputError(where + "in use by process " + (allDigits(pid) ? pid : std::string("(not known yet)")) +
+                         ", another hexo run writing there; wait for it to end or choose another --out");
+      }
+      struct stat held {}, named {};
+      if (::fstat(fd, &held) == 0 && ::stat(lock_.c_str(), &named) == 0 && held.st_ino == named.st_ino && held.st_dev == named.st_dev) {
+        lock_fd_ = fd;
+      } else {
+        ::close(fd);
+        if (attempt > 100) throw InputError(where + "cannot lock the folder (its .hexo.lock keeps changing)");
+      }
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
+      throw InputError(where + "folder is not writable (" + std::strerror(errno) + ")");
+    // results of an earlier run are kept unless --force; what a killed run left goes
+    std::vector<fs::path> leftovers;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir_)) {
+      const std::string name = e.path().filename().string();
+      if (!overwrite && isResultFile(name)) throw InputError(where + "already holds results (" + name + "); pass --force to replace them");
+      if (isLeftover(name)) leftovers.push_back(e.path());
+    }
+    for (const fs::path& p : leftovers) fs::remove_all(p, ec);
+  } catch (...) {
+    release();
+    throw;
+  }
+  g_active = 0;
+  if (copyPath(g_lock, lock_) && copyPath(g_staging, staging_) && copyPath(g_dir, dir_)) {
+    g_created = created_;
+    g_active = 1;
+  }
+}
+
+OutputDir::~OutputDir() { release(); }
+
+void OutputDir::write(const std::string& name, const std::string& content) {
+  if (staged_.empty()) {
+    std::error_code ec;
+    fs::create_directory(staging_, ec);
+    if (ec) throw std::runtime_error(staging_.string() + ": cannot create the staging folder (" + ec.message() + ")");
+  }
+  const fs::path p = staging_ / name;
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error(p.string() + ": cannot write");
+  out << content;
+  out.flush();
+  if (!out) throw std::runtime_error((dir_ / name).string() + ": write failed (disk full?)");
+  staged_.push_back(name);
+}
+
+void OutputDir::commit() {
+  std::error_code ec;
+  for (const std::string& name : staged_) {
+    fs::rename(staging_ / name, dir_ / name, ec);
+    if (ec) throw std::runtime_error((dir_ / name).string() + ": cannot move the new file into place (" + ec.message() + ")");
+  }
+  // the earlier run's results that this one did not write (a verify.csv beside a new hexo id
+  // summary, the cycle files of an earlier --cycle each)
+  std::vector<fs::path> stale;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_)) {
+    const std::string name = e.path().filename().string();
+    if (isResultFile(name) && std::find(staged_.begin(), staged_.end(), name) == staged_.end()) stale.push_back(e.path());
+  }
+  for (const fs::path& p : stale) fs::remove(p, ec);
+  fs::remove(staging_, ec);
+  committed_ = true;
+}
+
+void OutputDir::release() noexcept {
+  g_active = 0;
+  std::error_code ec;
+  if (!committed_) fs::remove_all(staging_, ec);
+  if (lock_fd_ >= 0) {
+    ::unlink(lock_.c_str());  // before the lock goes: see the constructor
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+  }
+  if (created_ && !committed_) fs::remove(dir_, ec);  // only if empty
+}
+
+void OutputDir::cleanUpOnInterrupt() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, removeOutputsOnSignal);
 }
 
 std::string fmt(double x) {

@@ -2,6 +2,7 @@
 // elements (<hexo:system>, <hexo:strap>), which urdfdom ignores. Every check that urdfdom
 // does not make (it accepts negative masses, links without names, inertials without
 // inertia, ...) is made here, once, so the recursions need no checks.
+#include <hexo/bounds.hpp>
 #include <hexo/rnea.hpp>
 #include <hexo/io.hpp>
 #include <hexo/system.hpp>
@@ -36,6 +37,15 @@ std::string num(double x) {
   return os.str();
 }
 
+/// A position read from the model (an origin, a centre of mass, a contact point): finite and
+/// within bounds::kMaxLength of its frame's origin in every coordinate.
+void checkPosition(const urdf::Vector3& p, const Ctx& ctx, const std::string& element, const std::string& what) {
+  for (const double v : {p.x, p.y, p.z})
+    if (!(std::abs(v) <= bounds::kMaxLength))
+      ctx.fail(element, what + " xyz=\"" + num(p.x) + " " + num(p.y) + " " + num(p.z) + "\" has a coordinate beyond +-" +
+                            num(bounds::kMaxLength) + " m; expected a segment's dimensions");
+}
+
 /// Rotation of a URDF pose, required to be about z only; returns the angle.
 double planarYaw(const urdf::Pose& pose, const Ctx& ctx, const std::string& element) {
   double r, p, y;
@@ -51,7 +61,11 @@ Inertia2 readInertial(const urdf::Link& link, const Ctx& ctx) {
   if (!link.inertial) ctx.fail("link '" + link.name + "'", "no <inertial>: every segment needs mass, centre of mass and inertia");
   const urdf::Inertial& in = *link.inertial;
   if (!(std::isfinite(in.mass) && in.mass > 0)) ctx.fail(el, "mass " + num(in.mass) + " kg; expected a finite mass > 0");
+  if (!(in.mass >= bounds::kMinLinkMass && in.mass <= bounds::kMaxLinkMass))
+    ctx.fail(el, "mass " + num(in.mass) + " kg; expected a segment's mass, " + num(bounds::kMinLinkMass) + " to " +
+                     num(bounds::kMaxLinkMass) + " kg");
   planarYaw(in.origin, ctx, el);
+  checkPosition(in.origin.position, ctx, el, "origin");
   Eigen::Matrix3d I;
   I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
   if (!I.allFinite()) ctx.fail(el, "inertia has a non-finite entry");
@@ -59,6 +73,10 @@ Inertia2 readInertial(const urdf::Link& link, const Ctx& ctx) {
   if (ev.minCoeff() <= 0)
     ctx.fail(el, "inertia is not positive definite (smallest principal moment " + num(ev.minCoeff()) +
                      " kg m^2); expected ixx, iyy, izz > 0 and a positive-definite tensor");
+  if (ev.maxCoeff() > bounds::kMaxInertia)
+    ctx.fail(el, "inertia has a principal moment of " + num(ev.maxCoeff()) + " kg m^2; expected at most " + num(bounds::kMaxInertia) + " kg m^2");
+  if (!(in.izz >= bounds::kMinInertia))
+    ctx.fail(el, "izz=\"" + num(in.izz) + "\" kg m^2; expected at least " + num(bounds::kMinInertia) + " kg m^2 (the sagittal moment the model turns about)");
   const double tol = 1e-9 * ev.sum();
   if (ev[0] + ev[1] < ev[2] - tol)
     ctx.fail(el, "principal moments " + num(ev[0]) + ", " + num(ev[1]) + ", " + num(ev[2]) +
@@ -76,11 +94,14 @@ Vec2<double> parsePoint(const std::string& text, const Ctx& ctx, const std::stri
   double x, y;
   if (!(is >> x >> y) || !std::isfinite(x) || !std::isfinite(y) || (is >> std::ws, !is.eof()))
     ctx.fail(element, attr + "=\"" + text + "\"; expected two numbers \"x y\" in metres (body frame)");
+  if (!(std::abs(x) <= bounds::kMaxLength && std::abs(y) <= bounds::kMaxLength))
+    ctx.fail(element, attr + "=\"" + text + "\" has a coordinate beyond +-" + num(bounds::kMaxLength) + " m; expected a point on the segment");
   return {x, y};
 }
 
+/// A number in [0, max] (unit: for the message).
 double parseNonNegative(const TiXmlElement* e, const char* attr, const Ctx& ctx, const std::string& element, bool required,
-                        double fallback) {
+                        double fallback, double max, const char* unit) {
   const char* t = e->Attribute(attr);
   if (!t) {
     if (required) ctx.fail(element, std::string("missing attribute '") + attr + "'");
@@ -90,7 +111,54 @@ double parseNonNegative(const TiXmlElement* e, const char* attr, const Ctx& ctx,
   const double v = std::strtod(t, &end);
   if (end == t || *end != '\0' || !std::isfinite(v) || v < 0)
     ctx.fail(element, std::string(attr) + "=\"" + t + "\"; expected a finite number >= 0");
+  if (v > max) ctx.fail(element, std::string(attr) + "=\"" + t + "\" " + unit + "; expected at most " + num(max) + " " + unit);
   return v;
+}
+
+/// The nesting depth and the number of elements of an XML text, counted without recursion so that
+/// a hostile file cannot exhaust the stack here: the XML parsers (TinyXML, and urdfdom's) recurse
+/// once per nesting level, and 50 000 nested elements overflowed the stack. Comments, CDATA,
+/// processing instructions and declarations are skipped; quoted attribute values may hold '>'.
+/// Fails (InputError) beyond bounds::kMaxXmlDepth or bounds::kMaxXmlElements; malformed text is
+/// left to the parser.
+void checkXmlShape(const std::string& xml, const Ctx& ctx) {
+  size_t depth = 0, elements = 0, line = 1;
+  const size_t n = xml.size();
+  auto skipPast = [&](size_t from, const char* end) {
+    const size_t e = xml.find(end, from);
+    return e == std::string::npos ? n : e + std::char_traits<char>::length(end);
+  };
+  for (size_t i = 0; i < n;) {
+    if (xml[i] == '\n') ++line;
+    if (xml[i] != '<') {
+      ++i;
+      continue;
+    }
+    if (xml.compare(i, 4, "<!--") == 0) i = skipPast(i + 4, "-->");
+    else if (xml.compare(i, 9, "<![CDATA[") == 0) i = skipPast(i + 9, "]]>");
+    else if (xml.compare(i, 2, "<?") == 0) i = skipPast(i + 2, "?>");
+    else if (xml.compare(i, 2, "<!") == 0) i = skipPast(i + 2, ">");
+    else if (xml.compare(i, 2, "</") == 0) {
+      if (depth > 0) --depth;
+      i = skipPast(i + 2, ">");
+    } else {
+      // an opening tag: to its '>' outside quotes; "/>" closes it at once
+      size_t j = i + 1;
+      char quote = 0;
+      for (; j < n && (quote || xml[j] != '>'); ++j) {
+        if (xml[j] == '\n') ++line;
+        if (quote) quote = xml[j] == quote ? 0 : quote;
+        else if (xml[j] == '"' || xml[j] == '\'') quote = xml[j];
+      }
+      if (++elements > bounds::kMaxXmlElements)
+        ctx.fail("line " + std::to_string(line), "more than " + std::to_string(bounds::kMaxXmlElements) +
+                                                     " XML elements; a model has a few hundred");
+      if (j < n && xml[j - 1] != '/' && ++depth > bounds::kMaxXmlDepth)
+        ctx.fail("line " + std::to_string(line), "XML elements nested more than " + std::to_string(bounds::kMaxXmlDepth) +
+                                                     " deep; a model nests a few levels");
+      i = j + 1;
+    }
+  }
 }
 
 const char* kSegmentAttrs[7] = {"upper_body", "thigh_r", "shank_r", "foot_r", "thigh_l", "shank_l", "foot_l"};
@@ -141,6 +209,7 @@ BuiltModel buildModel(const urdf::ModelInterface& urdf, const TiXmlElement* sys,
       b.joint = JointType::Revolute;
       const double yaw = planarYaw(j->parent_to_joint_origin_transform, ctx, jel);
       const auto& p = j->parent_to_joint_origin_transform.position;
+      checkPosition(p, ctx, jel, "origin");
       b.X_parent_joint = Transform2<double>::fromAngle(yaw, {p.x, p.y});
       b.lateral = p.z;
     }
@@ -168,6 +237,10 @@ BuiltModel buildModel(const urdf::ModelInterface& urdf, const TiXmlElement* sys,
       cp.name = c->name.empty() ? names[i] + "_contact" + std::to_string(b.contacts.size()) : c->name;
       cp.p_B = Vec2<double>(c->origin.position.x, c->origin.position.y);
       cp.radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
+      const std::string cel = "link '" + names[i] + "' <collision name=\"" + c->name + "\">";
+      checkPosition(c->origin.position, ctx, cel, "origin");
+      if (!(cp.radius >= 0 && cp.radius <= bounds::kMaxContactRadius))
+        ctx.fail(cel, "sphere radius " + num(cp.radius) + " m; expected 0 to " + num(bounds::kMaxContactRadius) + " m");
       b.contacts.push_back(cp);
     }
     bodies.push_back(std::move(b));
@@ -199,6 +272,7 @@ void checkCoordinateLayout(const Model& model, const Segments& seg) {
 
 System loadSystemFromString(const std::string& xml, const std::string& source) {
   const Ctx ctx{source};
+  checkXmlShape(xml, ctx);  // before any parser recurses
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error())
@@ -223,13 +297,23 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
       if (!parent_of.emplace(cl, std::make_pair(pl, name)).second)
         ctx.fail("joint '" + name + "'", "gives link '" + cl + "' a second parent (joint '" + parent_of[cl].second + "')");
     }
-    for (const auto& [child, pj] : parent_of) {
-      std::string at = child;
-      for (size_t steps = 0; parent_of.count(at); ++steps) {
-        at = parent_of[at].first;
-        if (at == child || steps > parent_of.size())
-          ctx.fail("joint '" + pj.second + "'", "closes a loop through link '" + child + "'; the joints must form a tree");
+    // each link's walk toward the root stops at the first link that an earlier walk showed to lead
+    // to the root: every link is walked once, linear in the number of links (walking every
+    // ancestor of every link took 10-15 s for a chain of 10 000 links)
+    std::map<std::string, int> state;  // 1: on the current walk, 2: leads to the root
+    std::vector<std::string> walk;
+    for (const auto& entry : parent_of) {
+      walk.clear();
+      std::string at = entry.first;
+      for (auto it = parent_of.find(at); it != parent_of.end() && state[at] == 0; it = parent_of.find(at)) {
+        state[at] = 1;
+        walk.push_back(at);
+        at = it->second.first;
       }
+      if (state[at] == 1)
+        ctx.fail("joint '" + parent_of[at].second + "'", "closes a loop through link '" + at + "'; the joints must form a tree");
+      for (const std::string& l : walk) state[l] = 2;
+      state[at] = 2;
     }
   }
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
@@ -274,8 +358,8 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
     s.exo_body = sys.exo.find(xl);
     if (s.human_body < 0) ctx.fail(el, std::string("human_link=\"") + hl + "\" is not a segment of the human system");
     if (s.exo_body < 0) ctx.fail(el, std::string("exo_link=\"") + xl + "\" is not a segment of the exo system");
-    s.stiffness = parseNonNegative(e, "stiffness", ctx, el, true, 0);
-    s.damping = parseNonNegative(e, "damping", ctx, el, false, 0);
+    s.stiffness = parseNonNegative(e, "stiffness", ctx, el, true, 0, bounds::kMaxStrapStiffness, "N/m");
+    s.damping = parseNonNegative(e, "damping", ctx, el, false, 0, bounds::kMaxStrapDamping, "N s/m");
     s.p_H = e->Attribute("human_point") ? parsePoint(e->Attribute("human_point"), ctx, el, "human_point")
                                         : sys.human.body(s.human_body).inertia.com;
     s.p_E = e->Attribute("exo_point") ? parsePoint(e->Attribute("exo_point"), ctx, el, "exo_point")
@@ -294,8 +378,8 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
     const Body& ub = sys.human.body(sys.human_seg.upper_body);
     if (!link || link != ub.name) ctx.fail(el, "link must name the human's upper body ('" + ub.name + "')");
     Torso t;
-    t.mass = parseNonNegative(e, "mass", ctx, el, true, 0);
-    t.I_com = parseNonNegative(e, "inertia", ctx, el, true, 0);
+    t.mass = parseNonNegative(e, "mass", ctx, el, true, 0, bounds::kMaxTorsoMass, "kg");
+    t.I_com = parseNonNegative(e, "inertia", ctx, el, true, 0, bounds::kMaxTorsoInertia, "kg m^2");
     if (!(t.mass > 0) || !(t.mass < ub.inertia.mass))
       ctx.fail(el, "mass=\"" + std::string(e->Attribute("mass")) + "\"; expected > 0 and below the upper body's " + num(ub.inertia.mass) +
                        " kg, which holds it");

@@ -227,7 +227,7 @@ done <<'TABLE'
 --bogus|id --bogus
 not in range 13 to 1000000|id --samples 5
 --samples: Value abc not in range 13 to 1000000|id --samples abc
---strap-stiffness: value -5 is out of range; expected a finite number in [0, 1e+08]|id --strap-stiffness -5
+--strap-stiffness: value -5 is out of range; expected a finite number in [0, 1e+07]|id --strap-stiffness -5
 --strap-damping: value -1 is out of range|id --strap-damping -1
 --exo-delay: value nan is out of range|id --exo-delay nan
 --exo-delay: value inf is out of range|id --exo-delay inf

@@ -140,8 +140,11 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
 /// Reads an OpenSim ground-reaction file (`_grf.mot`: ground_force_v{x,y}, ground_force_p{x,y},
 /// ground_torque_z for the right foot, the same with a `1_` prefix for the left) at the times t
 /// (linear interpolation). A foot whose vertical force is below `unloaded_below` N carries nothing.
-/// Throws InputError naming the file and column, or the time that the file does not cover.
+/// Throws InputError naming the file and column, or the time that the file does not cover; its
+/// time must increase strictly and its values stay within hexo/bounds.hpp's force-plate bounds.
 MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>& t, double unloaded_below = 20.0);
+/// The same, from a table already read (`g.source` names it in messages).
+MeasuredReactions grfFromStorage(const StorageTable& g, const std::vector<double>& t, double unloaded_below = 20.0);
 
 /// Foot contacts from measured reactions: loaded when the vertical force exceeds `threshold` N.
 std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold = 20.0);

@@ -41,9 +41,42 @@ std::string readInputFile(const std::string& path, const std::string& what, std:
 /// that a reader never sees a half-written file. Throws std::runtime_error on I/O failure.
 void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
 
-/// Creates the output folder (and parents). Throws InputError if it cannot be created or
-/// written to, or if it already holds hexo results and `overwrite` is false.
-void prepareOutputDir(const std::filesystem::path& dir, bool overwrite);
+/// A results folder held by one run, so that it ends up holding exactly that run's files
+/// (docs/design.md, "Outputs"):
+///  - the constructor creates the folder (and parents), locks it (`.hexo.lock`, flock: a second
+///    run into the same folder gets InputError "in use by process N"), refuses it if it holds
+///    results of an earlier run (id.csv, id_<side>_<n>.csv, summary.json, verify.csv) unless
+///    `overwrite`, and removes what an earlier run killed on the way left (staging folders,
+///    temporary files);
+///  - write() puts a file into a staging folder inside it;
+///  - commit() moves the staged files into place (each by a rename) and removes the earlier
+///    results that this run did not write;
+///  - the destructor releases the lock and, without commit(), removes the staging folder and the
+///    folder itself if this run created it.
+class OutputDir {
+ public:
+  OutputDir(const std::filesystem::path& dir, bool overwrite);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+  /// Stages `content` as file `name` (no folder part). Throws std::runtime_error on I/O failure.
+  void write(const std::string& name, const std::string& content);
+  void commit();
+  const std::filesystem::path& path() const { return dir_; }
+  /// Whether `name` is a file that hexo writes into a results folder.
+  static bool isResultFile(const std::string& name);
+  /// On SIGINT, SIGTERM or SIGHUP: the folders of the OutputDir alive then (its lock, an empty
+  /// staging folder, the folder if that run created it and it is empty) are removed before the
+  /// signal ends the process. For a program's main (a library does not take signals).
+  static void cleanUpOnInterrupt();
+
+ private:
+  void release() noexcept;
+  std::filesystem::path dir_, staging_, lock_;
+  int lock_fd_ = -1;
+  bool created_ = false, committed_ = false;
+  std::vector<std::string> staged_;
+};
 
 /// Formats a number for CSV output (shortest round-trip form).
 std::string fmt(double x);
