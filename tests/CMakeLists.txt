@@ -20,7 +20,11 @@ target_compile_definitions(hexo_tests PRIVATE
   HEXO_TEST_SUBJECT_MODEL="${PROJECT_SOURCE_DIR}/models/subject01_exo.urdf"
   HEXO_TEST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 # --warn NoTests: a test whose name ctest cannot pass back to Catch (a ";" in it) runs nothing and must fail
-catch_discover_tests(hexo_tests EXTRA_ARGS --warn NoTests)
+catch_discover_tests(hexo_tests TEST_SPEC "~[data]" EXTRA_ARGS --warn NoTests)
+# the tests of the shared data set ([data]): without the data they end with code 77, which ctest
+# reports as a skip, never a pass (and in CI, CI=true, they fail: tests/test_opensim.cpp, haveTrial)
+catch_discover_tests(hexo_tests TEST_SPEC "[data]" EXTRA_ARGS --warn NoTests
+                     PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT HEXO_SKIP_RETURN_CODE=77)
 
 # The installed package works for a downstream CMake project.
 add_test(NAME install_and_consume
@@ -36,7 +40,13 @@ if(HEXO_BUILD_APPS)
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_test
                                 ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_SOURCE_DIR}/models)
   set_tests_properties(cli PROPERTIES TIMEOUT 300)
+  # the shared data set that the cli test's OpenSim part needs: a skip when it is absent (and a
+  # failure in CI, CI=true, which has it), so that a cli pass without it does not read as complete
+  add_test(NAME cli_opensim_data COMMAND bash -c "if [ -f \"$1\" ]; then exit 0; fi; echo \"SKIP: no shared data at $1\"; [ \"$CI\" = true ] && exit 1; exit 77"
+                                    _ ${PROJECT_SOURCE_DIR}/../shared/data/opensim_gait10dof_subject01_walk/IK/subject01_walk_IK.mot)
+  set_tests_properties(cli_opensim_data PROPERTIES SKIP_RETURN_CODE 77)
   # A subject file from an OpenSim model, against the trial's own listing of it.
   add_test(NAME osim_to_subject COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/osim_test.py ${PROJECT_SOURCE_DIR}
                                         ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/osim_test)
+  set_tests_properties(osim_to_subject PROPERTIES SKIP_RETURN_CODE 77)
 endif()

@@ -175,8 +175,10 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
   contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"
   contains "says what the force file covers" err.txt "but the motion needs"
+elif [ "${CI:-}" = true ]; then
+  echo "FAIL: OpenSim files: no shared data at '$data', and CI has it"; fails=$((fails + 1))
 else
-  echo "skipped: OpenSim files (no shared data at '$data')"
+  echo "SKIP: OpenSim files (no shared data at '$data'); the cli_opensim entry of ctest shows it as skipped"
 fi
 
 # --solver-check: the verification again with a finer solver; the summary says how far the errors moved

@@ -6,7 +6,7 @@
   SOURCE.md lists them, and every value of models/subject01.json (taken from SOURCE.md);
 - the subject file it writes makes a model that hexo loads and runs;
 - bad input: a file that is not XML, a model without a torso, each named in the message.
-The .osim checks are skipped, with a message, when the shared data is absent."""
+Without the shared data the .osim checks are a skip (exit 77), and a failure in CI (CI=true)."""
 import json
 import math
 import os
@@ -41,8 +41,12 @@ check("a file that is not XML is refused, named", r.returncode != 0 and "not_xml
 
 osim = os.path.join(data, "opensim_gait10dof_subject01_walk", "subject01.osim")
 if not os.path.exists(osim):
-    print(f"skipped: the .osim checks (no shared data at {osim})")
-    sys.exit(1 if fails else 0)
+    # never a pass without the data: a skip under ctest (SKIP_RETURN_CODE 77), a failure in CI (CI=true)
+    if os.environ.get("CI") == "true":
+        print(f"FAIL: no shared data at {osim}: CI has the data, a skip fails there")
+        sys.exit(1)
+    print(f"SKIP: the .osim checks (no shared data at {osim})")
+    sys.exit(1 if fails else 77)
 
 m = conv.Osim(osim)
 knee, *_ = m.joint("tibia_r")

@@ -2,7 +2,7 @@
 // subject01, planar Gait10dof18musc model). hexo's recursion, given OpenSim's kinematics
 // (filtered and differentiated as OpenSim does), its measured ground reactions and a planar model
 // with the scaled model's segment values (listed in the data's SOURCE.md), must reproduce OpenSim's
-// hip, knee and ankle moments. Skipped, with a message, when the data folder is absent.
+// hip, knee and ankle moments. A missing data folder shows as a skip under ctest and fails in CI (haveTrial).
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
@@ -12,6 +12,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -29,9 +30,20 @@ fs::path grfFile(const fs::path& dir) { return dir / "ExperimentalData" / "subje
 fs::path idFile(const fs::path& dir) { return dir / "ID" / "Results" / "subject01_walk_ID.sto"; }
 
 /// True if the shared trial is there; otherwise says so (the test is then skipped).
+/// Whether the trial's files are there. A missing data set is never a pass: under ctest (which
+/// sets HEXO_SKIP_RETURN_CODE for these tests, tagged [data]) the process ends with that code and
+/// ctest reports the test as skipped; in CI (CI=true), which has the data, and when run directly,
+/// the test fails.
 bool haveTrial(const fs::path& dir) {
   if (fs::exists(ikFile(dir))) return true;
-  WARN("skipped: shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder)");
+  const char* ci = std::getenv("CI");
+  if (ci && std::string(ci) == "true") FAIL("shared gait data not found at " << dir.string() << ": CI has the data, a skip fails there");
+  if (const char* code = std::getenv("HEXO_SKIP_RETURN_CODE"); code && *code) {
+    std::printf("SKIP: shared gait data not found at %s (set HEXO_SHARED_DATA to its folder)\n", dir.string().c_str());
+    std::fflush(stdout);
+    std::_Exit(std::atoi(code));
+  }
+  FAIL("shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder; ctest reports this as a skip)");
   return false;
 }
 
@@ -116,7 +128,7 @@ std::vector<CubicSpline> filteredCoordinates(const StorageTable& ik, std::vector
 
 }  // namespace
 
-TEST_CASE("real subject: hip, knee and ankle moments match OpenSim's inverse dynamics", "[opensim][external]") {
+TEST_CASE("real subject: hip, knee and ankle moments match OpenSim's inverse dynamics", "[opensim][external][data]") {
   const fs::path dir = dataDir();
   if (!haveTrial(dir)) return;
   const TrialTables tables = readTrial(dir);
@@ -359,7 +371,7 @@ TEST_CASE("the torso's own motion in the 7-link wearer equals the torso as a bod
   CHECK(effect > 1.0);  // N m: the torso's motion matters at these rates
 }
 
-TEST_CASE("real subject, kinematics only: the measured motion implies the measured ground reaction", "[opensim][external]") {
+TEST_CASE("real subject, kinematics only: the measured motion implies the measured ground reaction", "[opensim][external][data]") {
   const fs::path dir = dataDir();
   if (!haveTrial(dir)) return;
   const Subject S = subjectRecording(dir);
@@ -455,7 +467,7 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   }
 }
 
-TEST_CASE("real subject, kinematics only: lumping the torso into the pelvis is what costs the correlation", "[opensim][external]") {
+TEST_CASE("real subject, kinematics only: lumping the torso into the pelvis is what costs the correlation", "[opensim][external][data]") {
   // A diagnostic of the 7-link wearer's kinematics-only moments (docs/validation.md). OpenSim's
   // model with its torso on its own lumbar joint (subject01()), OpenSim's filtered kinematics, no
   // force plates for the forces: in single support the ground must supply the whole wrench that
@@ -514,7 +526,7 @@ TEST_CASE("real subject, kinematics only: lumping the torso into the pelvis is w
   }
 }
 
-TEST_CASE("real subject through hexo's pipeline with the force plates: moments match OpenSim's", "[opensim][external]") {
+TEST_CASE("real subject through hexo's pipeline with the force plates: moments match OpenSim's", "[opensim][external][data]") {
   const fs::path dir = dataDir();
   if (!haveTrial(dir)) return;
   const Subject S = subjectRecording(dir);
@@ -533,7 +545,7 @@ TEST_CASE("real subject through hexo's pipeline with the force plates: moments m
   CHECK(res.max_residual_force > 1.0);
 }
 
-TEST_CASE("real subject: gait events from the feet's kinematics match the force plates", "[opensim][events]") {
+TEST_CASE("real subject: gait events from the feet's kinematics match the force plates", "[opensim][events][data]") {
   const fs::path dir = dataDir();
   if (!haveTrial(dir)) return;
   // the subject's own model file; the recording through hexo's readers, as `hexo id` reads it
