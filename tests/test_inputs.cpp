@@ -1,11 +1,16 @@
 // Bad gait and force-plate files, table-driven: each is rejected with InputError, and the message
 // names the file, the column or row, and what was expected.
+#include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
 
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <tuple>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -56,6 +61,11 @@ TEST_CASE("bad gait files are rejected with a message naming the problem", "[inp
       {"only one base column", "base.csv",
        "time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg,base_x_m\n0,0,10,-5,2,-10,-20,0,0\n",
        "base_x_m"},
+      {"two columns of one name", "dup.csv",
+       "time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg,knee_r_deg\n0,0,10,-5,2,-10,-20,0,1\n",
+       "columns 4 and 9 are both named 'knee_r_deg'"},
+      {"two columns of one name in an OpenSim file", "dup.mot",
+       "x\nendheader\ntime\tpelvis_tilt\thip_flexion_r\tpelvis_tilt\n0\t1\t2\t3\n", "columns 2 and 4 are both named 'pelvis_tilt'"},
       {"OpenSim file without endheader", "noheader.mot", "time\tpelvis_tilt\n0\t1\n", "endheader"},
       {"OpenSim file missing a coordinate", "missing.mot", "x\nendheader\ntime\tpelvis_tilt\n0\t1\n", "hip_flexion_r"},
       {"OpenSim angles in radians beyond pi", "rad.mot", motHeader("no") + "0\t0\t5\t0\t0\t0\t0\t0\n0.1\t0\t5\t0\t0\t0\t0\t0\n"
@@ -76,6 +86,23 @@ TEST_CASE("bad gait files are rejected with a message naming the problem", "[inp
     fs::remove(p);
   }
   CHECK_THROWS_WITH(readGait("/nonexistent/gait.csv"), Catch::Contains("cannot open"));
+  // absurd but finite values that the angle check does not see (hexo/bounds.hpp): the base path,
+  // the sample spacing
+  const std::vector<std::pair<std::string, const char*>> absurd = {
+      {"time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg,base_x_m,base_y_m\n0,0,10,-5,2,-10,-20,0,0,1\n"
+       "0.1,0,10,-5,2,-10,-20,0,1e300,1\n0.2,0,10,-5,2,-10,-20,0,0,1\n0.3,0,10,-5,2,-10,-20,0,1e300,1\n",
+       "sample 2: base path x 1e+300 m (base_x_m, or pelvis_tx with --pelvis-to-hip) is beyond +-1e+05 m"},
+      {"time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg\n0,0,10,-5,2,-10,-20,0\n1e-9,0,10,-5,2,-10,-20,0\n"
+       "0.2,0,10,-5,2,-10,-20,0\n0.3,0,10,-5,2,-10,-20,0\n",
+       "sample 2: time 1e-09 s follows 0 s by 1e-09 s; expected samples at least 1e-05 s apart"},
+      {"time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg\n1e300,0,10,-5,2,-10,-20,0\n2e300,0,10,-5,2,-10,-20,0\n"
+       "3e300,0,10,-5,2,-10,-20,0\n4e300,0,10,-5,2,-10,-20,0\n",
+       "sample 1: time 1e+300 s is beyond +-1e+06 s"}};
+  for (const auto& [text, part] : absurd) {
+    const fs::path p = writeTemp("absurd.csv", text);
+    CHECK_THROWS_WITH(bounds::checkGait(readGait(p.string())), Catch::Contains(part) && Catch::Contains(p.string()));
+    fs::remove(p);
+  }
   // a device or a folder is refused before reading (the option fuzzer found `--gait /dev/zero`
   // reading for ever)
   CHECK_THROWS_WITH(readGait("/dev/zero"), Catch::Contains("/dev/zero: the table file is not a regular file"));
@@ -103,6 +130,87 @@ TEST_CASE("force-plate files that do not fit the motion are rejected", "[inputs]
   CHECK_THROWS_WITH(readGrfMot(bad.string(), {0.5}), Catch::Contains("missing column 'ground_force_vy'"));
   fs::remove(good);
   fs::remove(bad);
+  // rows out of time order in the middle, the first and last in place (they passed every check and
+  // moved the right ankle's range from -105..2.9 to -194..178 N m); absurd forces, points, torques
+  auto plate = [&](int row, const std::string& line) {
+    std::string text = "grf\nendheader\n" + cols;
+    for (int k = 0; k <= 10; ++k) text += k == row ? line : std::to_string(0.1 * k) + "\t10\t700\t0.3\t0\t0\t0\t0\t0\t0\t0\n";
+    return writeTemp("grf_case.mot", text);
+  };
+  const std::vector<std::tuple<int, std::string, std::string>> plates = {
+      {5, "0.25\t10\t700\t0.3\t0\t0\t0\t0\t0\t0\t0\n", "row 6, column 'time': 0.25 s does not follow 0.4 s (row 5); time must increase strictly"},
+      {5, "0.4\t10\t700\t0.3\t0\t0\t0\t0\t0\t0\t0\n", "0.4 s does not follow 0.4 s"},
+      {3, "0.3\t10\t1e300\t0.3\t0\t0\t0\t0\t0\t0\t0\n", "row 4, column 'ground_force_vy': 1e+300 N is beyond +-1e+05 N (a ground force)"},
+      {3, "0.3\t10\t700\t0.3\t0\t0\t0\t0\t-1e300\t0\t0\n", "column '1_ground_force_px': -1e+300 m is beyond"},
+      {3, "0.3\t10\t700\t0.3\t0\t1e9\t0\t0\t0\t0\t0\n", "column 'ground_torque_z': 1e+09 N m is beyond +-1e+05 N m"}};
+  for (const auto& [row, line, part] : plates) {
+    const fs::path p = plate(row, line);
+    CHECK_THROWS_WITH(readGrfMot(p.string(), {0.05, 0.5, 0.95}), Catch::Contains(part) && Catch::Contains(p.string()));
+    fs::remove(p);
+  }
+}
+
+TEST_CASE("a results folder holds one run's files, is protected, locked, and cleaned of what a killed run left", "[inputs][outputs]") {
+  const fs::path dir = fs::temp_directory_path() / ("hexo_outputs_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  {
+    OutputDir out(dir, false);
+    CHECK(fs::is_directory(dir));
+    // a second run into the same folder while this one holds it: refused, naming this process
+    CHECK_THROWS_WITH(OutputDir(dir, true), Catch::Contains("in use by process " + std::to_string(::getpid())));
+    out.write("id.csv", "a\n");
+    out.write("id_right_1.csv", "r\n");
+    out.write("summary.json", "{}\n");
+    CHECK_FALSE(fs::exists(dir / "id.csv"));  // staged until commit
+    out.commit();
+  }
+  CHECK(fs::exists(dir / "id_right_1.csv"));
+  CHECK_FALSE(fs::exists(dir / ".hexo.lock"));
+  // every result file is protected without --force, verify.csv too
+  for (const char* f : {"id.csv", "id_right_1.csv", "summary.json"}) {
+    fs::path keep = dir / "keep";
+    fs::create_directories(keep);
+    std::ofstream(keep / f) << "x";
+    CHECK_THROWS_WITH(OutputDir(keep, false), Catch::Contains(std::string("already holds results (") + f + "); pass --force"));
+    fs::remove_all(keep);
+  }
+  {
+    const fs::path keep = dir / "keep";
+    fs::create_directories(keep);
+    std::ofstream(keep / "verify.csv") << "old";
+    CHECK_THROWS_WITH(OutputDir(keep, false), Catch::Contains("already holds results (verify.csv)"));
+    fs::remove_all(keep);
+  }
+  std::ofstream(dir / "verify.csv") << "old";
+  // what a killed run left: a staging folder, a temporary file; removed by the next run
+  fs::create_directories(dir / ".hexo-run-99999");
+  std::ofstream(dir / ".hexo-run-99999" / "id.csv") << "half";
+  std::ofstream(dir / ".id.csv.tmp12345") << "half";
+  std::ofstream(dir / "notes.txt") << "the user's own";
+  {
+    OutputDir out(dir, true);
+    CHECK_FALSE(fs::exists(dir / ".hexo-run-99999"));
+    CHECK_FALSE(fs::exists(dir / ".id.csv.tmp12345"));
+    out.write("summary.json", "{\"new\": 1}\n");
+    out.write("verify.csv", "new\n");
+    out.commit();
+  }
+  // --force: the earlier run's files that this run did not write are gone, the user's file stays
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  CHECK(names == std::vector<std::string>{"notes.txt", "summary.json", "verify.csv"});
+  // a run that fails before commit leaves the folder it created absent, and an existing one as it was
+  const fs::path fresh = dir / "fresh";
+  { OutputDir out(fresh, false); out.write("id.csv", "x"); }
+  CHECK_FALSE(fs::exists(fresh));
+  { OutputDir out(dir, true); out.write("id.csv", "x"); }
+  CHECK(fs::exists(dir / "verify.csv"));
+  CHECK_FALSE(fs::exists(dir / "id.csv"));
+  fs::remove_all(dir);
+  CHECK(OutputDir::isResultFile("id_left_12.csv"));
+  CHECK_FALSE(OutputDir::isResultFile("id_left_.csv"));
+  CHECK_FALSE(OutputDir::isResultFile("notes.txt"));
 }
 
 TEST_CASE("a column map reads a recording with its own names, signs and units", "[inputs][mapping]") {

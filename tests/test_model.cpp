@@ -123,6 +123,38 @@ TEST_CASE("bad models are rejected with a message naming the element", "[model][
                             R"(<parent link="H_foot_r"/><child link="H_thigh_r"/>)"),
                     "loop");
   }
+  // finite but absurd quantities (hexo/bounds.hpp, docs/design.md "Errors"): each names the element and the value
+  SECTION("a link mass of 1e300") {
+    requireRejected(mutated(R"(<mass value="9.8"/>)", R"(<mass value="1e300"/>)"), "link 'H_thigh_r' <inertial>: mass 1e+300 kg; expected");
+  }
+  SECTION("a link mass of 1e-5 kg") { requireRejected(mutated(R"(<mass value="9.8"/>)", R"(<mass value="0.00001"/>)"), "link 'H_thigh_r' <inertial>: mass 1e-05 kg"); }
+  SECTION("an inertia of 1e300") {
+    requireRejected(mutated(R"(ixx="[^"]*" ixy="0" ixz="0" iyy="[^"]*" iyz="0" izz="0.1637191")",
+                            R"(ixx="1e300" ixy="0" ixz="0" iyy="1e300" iyz="0" izz="1e300")"),
+                    "principal moment of 1e+300 kg m^2");
+  }
+  SECTION("a joint origin of -1e300") {
+    requireRejected(mutated(R"(<origin xyz="0 -0.3605 0" rpy="0 0 0"/>)", R"(<origin xyz="0 -1e300 0" rpy="0 0 0"/>)"),
+                    "origin xyz=\"0 -1e+300 0\" has a coordinate beyond +-10 m");
+  }
+  SECTION("a centre of mass 1e6 m away") {
+    requireRejected(mutated(R"(<inertial>\s*<origin xyz="0 [^"]*")", R"(<inertial><origin xyz="0 1e6 0")"), "link 'H_upper_body' <inertial>: origin xyz=\"0 1e+06 0\" has a coordinate beyond");
+  }
+  SECTION("a contact point 1e300 m away") {
+    requireRejected(mutated(R"(<origin xyz="-0.05 -0.065 0"/>)", R"(<origin xyz="-1e300 -0.065 0"/>)"), "<collision name=\"H_heel_r\">: origin xyz=\"-1e+300 -0.065 0\"");
+  }
+  SECTION("a contact sphere of radius 1e300") {
+    requireRejected(mutated(R"(<sphere radius="0.005"/>)", R"(<sphere radius="1e300"/>)"), "sphere radius 1e+300 m");
+  }
+  SECTION("a strap stiffness of 1e300 (the option caps it; so does the model)") {
+    requireRejected(mutated(R"(stiffness="3000")", R"(stiffness="1e300")"), "stiffness=\"1e300\" N/m; expected at most 1e+07 N/m");
+  }
+  SECTION("a strap damping of 1e300") {
+    requireRejected(mutated(R"(damping="50")", R"(damping="1e300")"), "damping=\"1e300\" N s/m; expected at most 1e+06");
+  }
+  SECTION("a strap attachment 1e300 m away") {
+    requireRejected(mutated(R"(stiffness="3000")", R"(stiffness="3000" human_point="0 1e300")"), "human_point=\"0 1e300\" has a coordinate beyond");
+  }
   SECTION("missing system element") {
     requireRejected(mutated(R"(<hexo:system name="exo"[^>]*/>)", ""), "missing <hexo:system name=\"exo\">");
   }
@@ -172,4 +204,48 @@ TEST_CASE("the subject model file carries subject01's segments (SOURCE.md, 'Segm
   // the exo follows the subject's segment lengths
   CHECK(sys.exo.body(sys.exo_seg.shank_r).X_parent_joint.p.y() == Approx(-0.4541));
   CHECK(sys.straps.size() == 4);
+}
+
+TEST_CASE("hostile models: deep nesting is refused before any parser recurses, a long chain loads in linear time", "[model][errors]") {
+  // 50 000 nested elements (360 KB) overflowed the stack inside the XML parser (exit 139)
+  std::string deep = "<robot name=\"x\">";
+  for (int i = 0; i < 50000; ++i) deep += "<a>";
+  for (int i = 0; i < 50000; ++i) deep += "</a>";
+  requireRejected(deep + "</robot>", "line 1: XML elements nested more than 64 deep");
+  // the same depth in attributes, comments and CDATA is no nesting: the shipped model with them loads
+  const std::string quoted = mutated(R"(<robot([^>]*)>)", "<robot$1><!-- <a><a><a> --><![CDATA[<b><b>]]>");
+  CHECK(loadSystemFromString(quoted, "quoted.urdf").human.nb() == 7);
+  // a chain of 10 000 extra links: the loop check walks each link once (it walked every ancestor of
+  // every link: 10-15 s). The chain hangs from a foot, which the 7-link model refuses, by name.
+  const std::string xml = readFile(HEXO_TEST_MODEL);
+  // (built by appending: GCC 12 warns falsely, -Wrestrict, on a chain of string '+')
+  auto link = [](std::string& out, const std::string& name, const std::string& parent) {
+    out += "<link name=\"";
+    out += name;
+    out += "\"/><joint name=\"J";
+    out += name;
+    out += "\" type=\"fixed\"><parent link=\"";
+    out += parent;
+    out += "\"/><child link=\"";
+    out += name;
+    out += "\"/></joint>";
+  };
+  auto named = [](char c, int i) {
+    std::string n(1, c);
+    n += std::to_string(i);
+    return n;
+  };
+  std::string chain;
+  for (int i = 0; i < 10000; ++i) link(chain, named('X', i), i == 0 ? std::string("H_foot_r") : named('X', i - 1));
+  std::string long_chain = xml;
+  chain += "</robot>";
+  long_chain.replace(long_chain.rfind("</robot>"), 8, chain);
+  requireRejected(long_chain, "joint 'JX0': hangs link 'X0' from 'H_foot_r'");
+  // and a loop at the far end of such a chain is still found
+  std::string looped = xml;
+  std::string loop_chain;
+  for (int i = 0; i < 10000; ++i) link(loop_chain, named('Y', i), named('Y', (i + 9999) % 10000));
+  loop_chain += "</robot>";
+  looped.replace(looped.rfind("</robot>"), 8, loop_chain);
+  requireRejected(looped, "closes a loop through link 'Y");
 }
