@@ -166,6 +166,10 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     [ "$rows_r" = 75 ] && [ "$rows_l" = 74 ]; check "one file per cycle, 75 and 74 samples ($rows_r, $rows_l)" 0 $?
     [ ! -e id_each/id_right_2.csv ] && [ ! -e id_each/id_left_2.csv ]; check "no incomplete cycle written" 0 $?
     contains "summary lists the cycles" id_each/summary.json '"file": "id_left_1.csv"'
+    "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 \
+        --cycle right --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --out id_each --force > /dev/null
+    check "--cycle right --force over a --cycle each folder" 0 $?
+    [ "$(ls -A id_each | sort | tr '\n' ' ')" = "id.csv summary.json " ]; check "no cycle file of the earlier run left" 0 $?
     "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --cycle each --out verify_each 2> err.txt
     check "verify --cycle each" 2 $?
     contains "says verify takes one cycle" err.txt "hexo verify verifies one cycle"
@@ -175,6 +179,11 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
   contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"
   contains "says what the force file covers" err.txt "but the motion needs"
+  # two force-plate rows swapped in the middle (first and last in place): refused, naming the rows
+  awk '/endheader/ { h = NR } h && NR == h + 302 { held = $0; next } { print } h && NR == h + 303 { print held }' \
+      "$trial/ExperimentalData/subject01_walk_grf.mot" > swapped_grf.mot
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf swapped_grf.mot --out swapped 2> err.txt; check "force-plate rows out of time order" 2 $?
+  contains "names the file, the rows and the times" err.txt "swapped_grf.mot: row 302, column 'time': 0.5 s does not follow 0.5017 s (row 301)"
 elif [ "${CI:-}" = true ]; then
   echo "FAIL: OpenSim files: no shared data at '$data', and CI has it"; fails=$((fails + 1))
 else
@@ -211,8 +220,19 @@ if grep -q WARNING pivot.txt; then echo "FAIL: the default gait's pivot point (0
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
 contains "says it is periodic" err.txt "periodic"
 
-# Bad options, table-driven: each gives exit code 2, one message naming the option, the value and
-# what was expected, and no output folder. Fields: message part | arguments.
+# Bad files for the table below: finite but absurd model quantities (hexo/bounds.hpp), a model
+# nested 50 000 deep (it overflowed the XML parser's stack), a gait with two columns of one name,
+# one whose base path alternates 0 and 1e300
+model="${models:-.}/human_exo.urdf"
+sed '0,/<mass value="9.8"\/>/s//<mass value="1e300"\/>/' "$model" > m_mass.urdf
+sed '0,/<origin xyz="0 -0.3605 0" rpy="0 0 0"\/>/s//<origin xyz="0 -1e300 0" rpy="0 0 0"\/>/' "$model" > m_origin.urdf
+sed '0,/stiffness="3000"/s//stiffness="1e300"/' "$model" > m_stiff.urdf
+python3 -c "print('<robot name=\"x\">' + '<a>' * 50000 + '</a>' * 50000 + '</robot>')" > m_deep.urdf
+sed '1s/$/,hip_r_deg/; 2,$s/$/,0/' gait.csv > dup.csv
+awk -F, 'NR == 1 { print $0 ",base_x_m,base_y_m"; next } { print $0 "," (NR % 2 ? "1e300" : "0") ",0.9" }' gait.csv > base_absurd.csv
+
+# Bad options and files, table-driven: each gives exit code 2, one message naming the option or the
+# file and element, the value and what was expected, and no output folder. Fields: message part | arguments.
 touch a_file
 while IFS='|' read -r want args; do
   [ -z "$want" ] && continue
@@ -264,6 +284,17 @@ need a recorded --gait|verify --grf a_file
 missing column 'KneeR' (mapped to knee_r by --column)|id --gait gait.csv --column knee_r=KneeR
 --column, --angle-unit and --time-column need a recorded --gait|id --column hip_r=x
 --angle-unit: grad not in {auto,deg,rad}|id --angle-unit grad
+--input-cutoff 500 Hz: gait.csv is sampled at 809.717 Hz (1000 samples over 1.234 s); expected a cut-off below half of it, 404.858 Hz|id --gait gait.csv --input-cutoff 500
+--input-cutoff filters a recorded --gait|id --input-cutoff 5
+--pelvis-to-hip: gait.csv is not an OpenSim motion file|id --gait gait.csv --pelvis-to-hip 0 0
+--cycle left: default (OpenSim subject01 right cycle, 6-harmonic Fourier fit): cycle selection: the gait is periodic|verify --cycle left
+--strap-stiffness: value 1e8 is out of range; expected a finite number in [0, 1e+07]|verify --strap-stiffness 1e8
+m_mass.urdf: link 'H_thigh_r' <inertial>: mass 1e+300 kg; expected a segment's mass, 0.001 to 1000 kg|id --model m_mass.urdf
+m_origin.urdf: joint 'H_knee_r': origin xyz="0 -1e+300 0" has a coordinate beyond +-10 m|id --model m_origin.urdf
+m_stiff.urdf: <hexo:strap name="strap_shank_l">: stiffness="1e300" N/m; expected at most 1e+07 N/m|id --model m_stiff.urdf
+m_deep.urdf: line 1: XML elements nested more than 64 deep|verify --model m_deep.urdf
+dup.csv: line 1: columns 3 and 9 are both named 'hip_r_deg'|id --gait dup.csv
+base_absurd.csv: sample 2: base path x 1e+300 m (base_x_m, or pelvis_tx with --pelvis-to-hip) is beyond +-1e+05 m|id --gait base_absurd.csv
 TABLE
 
 # an empty argument (CLI11 used to loop for ever on `verify "" --bogus`: found by fuzz_options)
@@ -291,6 +322,60 @@ awk -F, 'NR == 61 && $3 == "" { ok = 1 } END { exit !ok }' failed/verify.csv; ch
 contains "says the reference ran out of steps" err.txt "more than 20 steps before the next output"
 contains "summary: the reference failed" failed_ref/summary.json '"message": "IDA failed (IDA_TOO_MUCH_WORK): more than 20 steps'
 contains "summary: the replay was not run" failed_ref/summary.json '"message": "not run: the reference failed"'
+# a failed run reports no number that reads as a result: the errors, the bands, and (the reference
+# failed) the torque check and the support are null, with partial and the reason
+python3 - failed/summary.json failed_ref/summary.json <<'PY'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+ok = all(s["partial"] and s["reason"] and s["angle_error_deg"] is None and s["max_abs_angle_error_deg"] is None
+         and s["within_paper_bands"] is None for s in (a, b))
+ok = ok and a["reason"].startswith("the replay failed at t = 0.2") and a["residual_support"]["replay_change"] is None
+ok = ok and b["reason"].startswith("the reference failed") and b["ne_vs_dae_torque_max_abs_diff_Nm"] is None and b["residual_support"] is None
+print(("ok" if ok else "FAIL") + ": failed runs: no error, band or support number, partial with the reason: " + a["reason"][:60] + " / " + b["reason"][:60])
+sys.exit(0 if ok else 1)
+PY
+[ $? = 0 ] || fails=$((fails + 1))
+# the largest strap stiffness that the option allows works from t = 0 (1e8 did not: the initial solve)
+"$hexo" verify --samples 40 --replay exo --strap-stiffness 1e7 --out stiff > /dev/null 2> err.txt
+rc=$?; [ "$rc" = 0 ] || [ "$rc" = 1 ]; check "verify with the largest strap stiffness allowed runs (exit $rc)" 0 $?
+
+# a result that is absurd (2e-5 s samples whose hip angle jumps by 340 deg each: accelerations of
+# 1e10 rad/s^2) is not written as a result: exit 3, the reason, summary partial, no torque ranges
+python3 -c "
+print('time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg')
+for k in range(40): print(f'{k * 2e-5:.5f},0,{170 if k % 2 else -170},-5,2,-10,-20,0')" > spiky.csv
+"$hexo" id --gait spiky.csv --out spiky > /dev/null 2> err.txt; check "an absurd inverse-dynamics result" 3 $?
+contains "names the sample, the value and the bound" err.txt "human_hip_r_torque_Nm = .* N m (beyond +-1e+06 N m)"
+contains "summary: partial" spiky/summary.json '"partial": true'
+contains "summary: the reason" spiky/summary.json '"reason": "sample 1 (t = 0 s): human_hip_r_torque_Nm'
+if grep -q torque_range spiky/summary.json; then echo "FAIL: an absurd run's summary has torque ranges"; fails=$((fails + 1)); else echo "ok: no torque range in it"; fi
+if grep -q "1e+300\|1e300" good/summary.json; then echo "FAIL: a sentinel value in summary.json"; fails=$((fails + 1)); else echo "ok: no sentinel value in summary.json"; fi
+
+# Outputs: a run's folder holds exactly that run's files, each protected without --force
+rm verify/summary.json
+"$hexo" verify --replay exo --samples 60 --out verify > /dev/null 2> err.txt; check "verify.csv is protected without --force" 2 $?
+contains "names it" err.txt "already holds results (verify.csv)"
+"$hexo" id --samples 100 --out verify --force > /dev/null; check "hexo id --force into a verify folder" 0 $?
+[ "$(ls -A verify | sort | tr '\n' ' ')" = "id.csv summary.json " ]; check "it holds only that run's files ($(ls -A verify | tr '\n' ' '))" 0 $?
+# a second run into a folder in use: refused, naming the process (the first: IDA steps of 10 us, for
+# many seconds; ended by SIGTERM, which leaves neither the folder it created nor its lock)
+"$hexo" verify --samples 250 --max-step 1e-5 --out busy > /dev/null 2>&1 &
+first=$!
+for _ in $(seq 100); do [ -s busy/.hexo.lock ] && break; sleep 0.1; done
+"$hexo" id --out busy --force > /dev/null 2> err.txt; check "a second run into a folder in use" 2 $?
+contains "names the process that holds it" err.txt "--out busy: in use by process $first"
+kill -TERM "$first"; wait "$first"
+[ ! -e busy ]; check "SIGTERM leaves no folder of the run it ended" 0 $?
+# Ctrl-C (SIGINT) the same
+timeout -s INT 1 "$hexo" verify --samples 250 --max-step 1e-5 --out interrupted > /dev/null 2>&1
+[ ! -e interrupted ]; check "Ctrl-C leaves no empty folder" 0 $?
+# SIGKILL cannot be caught: what a run killed while writing leaves (its staging folder, a temporary
+# file of an older hexo; made here by hand, the moment is too short to hit) goes with the next run
+(timeout -s KILL 1 "$hexo" verify --samples 250 --max-step 1e-5 --out killed > /dev/null 2>&1)
+[ -d killed ]; check "SIGKILL leaves the folder" 0 $?
+mkdir -p killed/.hexo-run-999999 && echo half > killed/.hexo-run-999999/id.csv && echo half > killed/.id.csv.tmp999999
+"$hexo" id --samples 100 --out killed > /dev/null; check "the next run into a killed run's folder" 0 $?
+[ "$(ls -A killed | sort | tr '\n' ' ')" = "id.csv summary.json " ]; check "leaves only its own files ($(ls -A killed | tr '\n' ' '))" 0 $?
 
 
 echo "$fails failed"
