@@ -66,14 +66,10 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"torso_motion", torsoMotion(p, id)}};
 }
 
-/// The last check before anything is written (docs/design.md, "Errors"): the first sample of the
-/// inverse dynamics with a non-finite or absurd value (a torque or moment beyond
-/// bounds::kMaxResultTorque, a force beyond bounds::kMaxResultForce), and what it is.
-struct BadSample {
-  size_t k = 0;
-  std::string what;
-};
-std::optional<BadSample> firstBadSample(const System& sys, const GaitKinematics& kin, const IdResult& r) {
+/// The last check before anything is written (docs/design.md, "Errors"): a non-finite or absurd
+/// value in sample k of the inverse dynamics (a torque or moment beyond bounds::kMaxResultTorque, a
+/// force beyond bounds::kMaxResultForce), as "<column> = <value> ...", or empty.
+std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
   std::string what;
   auto bad = [&](double v, double bound, const std::string& name, const char* unit) {
     if (std::abs(v) <= bound) return false;
@@ -81,29 +77,49 @@ std::optional<BadSample> firstBadSample(const System& sys, const GaitKinematics&
     return true;
   };
   const double T = bounds::kMaxResultTorque, F = bounds::kMaxResultForce;
-  for (size_t k = 0; k < r.samples.size(); ++k) {
-    const IdSample& s = r.samples[k];
-    bool b = false;
-    for (int c = 0; c < kNumCoords && !b; ++c)
-      b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
-          bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
-    for (size_t j = 0; j < 6 && !b; ++j)
-      b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
-          bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
-    for (int i = 0; i < 3 && !b; ++i)
-      b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
-          bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
-    for (size_t side = 0; side < 2 && !b; ++side)
-      for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
-        b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
-            bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
-    for (size_t j = 0; j < s.straps.size() && !b; ++j)
-      b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
-          bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
-    if (b) return BadSample{k, what};
-  }
-  return std::nullopt;
+  bool b = false;
+  for (int c = 0; c < kNumCoords && !b; ++c)
+    b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
+        bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
+  for (size_t j = 0; j < 6 && !b; ++j)
+    b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
+        bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
+  for (int i = 0; i < 3 && !b; ++i)
+    b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
+        bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
+  for (size_t side = 0; side < 2 && !b; ++side)
+    for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
+      b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
+          bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
+  for (size_t j = 0; j < s.straps.size() && !b; ++j)
+    b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
+        bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
+  return what;
 }
+
+/// Minimum and maximum of each joint torque of wearer and exo over the samples added, and the
+/// largest strap force.
+struct TorqueRange {
+  std::array<std::array<double, 6>, 2> lo{}, hi{};  // [human, exo][joint], N m
+  double max_strap = 0;                              // N
+  bool any = false;
+  void add(const IdSample& s) {
+    for (size_t w = 0; w < 2; ++w)
+      for (size_t j = 0; j < 6; ++j) {
+        const double v = (w == 0 ? s.tau_h : s.tau_e)[j];
+        lo[w][j] = any ? std::min(lo[w][j], v) : v;
+        hi[w][j] = any ? std::max(hi[w][j], v) : v;
+      }
+    for (const StrapReaction& sr : s.straps) max_strap = std::max(max_strap, sr.F_E.norm());
+    any = true;
+  }
+  json toJson() const {
+    json peaks;
+    for (size_t w = 0; w < 2; ++w)
+      for (size_t j = 0; j < 6; ++j) peaks[w == 0 ? "human" : "exo"][kJointNames[j]] = {{"min_Nm", lo[w][j]}, {"max_Nm", hi[w][j]}};
+    return peaks;
+  }
+};
 
 /// The first number in a summary that is not finite (nlohmann writes NaN and infinity as null, which
 /// would read as "not computed"), as its key path; empty when all are finite.
@@ -116,27 +132,6 @@ std::string nonFiniteKey(const json& j, const std::string& at = "") {
     for (size_t i = 0; i < j.size(); ++i)
       if (std::string k = nonFiniteKey(j[i], at + "[" + std::to_string(i) + "]"); !k.empty()) return k;
   return "";
-}
-
-/// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
-json torqueRange(const IdResult& r, SampleRange rows) {
-  json peaks;
-  for (const char* who : {"human", "exo"}) {
-    for (int j = 0; j < 6; ++j) {
-      const auto at = [&](size_t k) {
-        const IdSample& s = r.samples[k];
-        return (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
-      };
-      double lo = at(rows.first), hi = lo;
-      for (size_t k = rows.first; k <= rows.last; ++k) {
-        const IdSample& s = r.samples[k];
-        const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
-        lo = std::min(lo, v), hi = std::max(hi, v);
-      }
-      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}};
-    }
-  }
-  return peaks;
 }
 
 /// One complete gait cycle that `hexo id --cycle each` writes a file of.
@@ -177,28 +172,45 @@ int runId(const CommonOptions& o) {
     rows = cycleOf(p, o.cycle);
   }
   OutputDir out(o.out, o.force);
-  const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (const std::optional<BadSample> bad = firstBadSample(p.sys, p.kin, r)) {
-    // nothing that reads as a result: the rows before the bad sample, a summary that says why
-    const std::string reason = "sample " + std::to_string(bad->k + 1) + " (t = " + fmt(p.kin.t[bad->k]) + " s): " + bad->what;
-    json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
-                    {"written_time_range_s", nullptr}};
-    if (bad->k > rows.first) {
-      const size_t last = std::min(rows.last, bad->k - 1);
-      out.write("id.csv", idCsv(p.sys, p.kin, r, rows.first, last));
-      summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[last]};
+  // One pass over the samples: each is computed, checked, added to the ranges and written as a row
+  // of id.csv (and of its cycle's file), so that no result of the whole gait is held in memory.
+  InverseDynamics id(p.sys, p.id);
+  IdSample s = id.makeSample();
+  TorqueRange range;
+  std::vector<TorqueRange> cycle_range(cycles.size());
+  std::ostream& csv = out.open("id.csv");
+  idCsvHeader(csv, p.sys);
+  std::vector<std::ostream*> cycle_csv;
+  for (const CycleOut& c : cycles) idCsvHeader(*cycle_csv.emplace_back(&out.open(c.file())), p.sys);
+  double max_residual_force = 0, max_residual_moment = 0;
+  const size_t n = p.kin.t.size();
+  for (size_t k = 0; k < n; ++k) {
+    id.compute(p.kin, k, s, p.grf.empty() ? nullptr : &p.grf[k]);
+    if (const std::string bad = badValue(p.sys, p.kin, k, s); !bad.empty()) {
+      // nothing that reads as a result: the rows before the bad sample, a summary that says why
+      const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(p.kin.t[k]) + " s): " + bad;
+      json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
+                      {"written_time_range_s", nullptr}};
+      for (const CycleOut& c : cycles) out.discard(c.file());
+      if (k > rows.first) summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[std::min(rows.last, k - 1)]};
+      else out.discard("id.csv");
+      out.write("summary.json", summary.dump(2) + "\n");
+      out.commit();
+      std::cerr << "hexo: the inverse dynamics gave an absurd result at " << reason << "; nothing after it written (summary.json: partial)\n";
+      return 3;
     }
-    out.write("summary.json", summary.dump(2) + "\n");
-    out.commit();
-    std::cerr << "hexo: the inverse dynamics gave an absurd result at " << reason << "; nothing after it written (summary.json: partial)\n";
-    return 3;
+    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
+      max_residual_force = std::max(max_residual_force, res->head<2>().norm());
+      max_residual_moment = std::max(max_residual_moment, std::abs((*res)[2]));
+    }
+    if (k >= rows.first && k <= rows.last) range.add(s), idCsvRow(csv, p.kin, k, s);
+    for (size_t c = 0; c < cycles.size(); ++c)
+      if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) cycle_range[c].add(s), idCsvRow(*cycle_csv[c], p.kin, k, s);
   }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const json peaks = torqueRange(r, rows);
-  double max_strap = 0;
-  for (size_t k = rows.first; k <= rows.last; ++k)
-    for (const StrapReaction& sr : r.samples[k].straps) max_strap = std::max(max_strap, sr.F_E.norm());
+  const json peaks = range.toJson();
+  const double max_strap = range.max_strap;
   json summary = {{"command", "id"},
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
@@ -206,32 +218,33 @@ int runId(const CommonOptions& o) {
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
                   {"torque_range", peaks},
                   {"max_strap_force_N", max_strap},
-                  {"max_base_residual_N", r.max_residual_force},
-                  {"max_base_residual_Nm", r.max_residual_moment},
+                  {"max_base_residual_N", max_residual_force},
+                  {"max_base_residual_Nm", max_residual_moment},
                   {"wall_time_s", wall}};
   if (o.cycle == "each") {
     json list = json::array();
-    for (const CycleOut& c : cycles)
-      list.push_back({{"side", c.side}, {"index", c.index}, {"file", c.file()},
-                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows)}});
+    for (size_t c = 0; c < cycles.size(); ++c)
+      list.push_back({{"side", cycles[c].side}, {"index", cycles[c].index}, {"file", cycles[c].file()},
+                      {"time_range_s", {p.kin.t[cycles[c].rows.first], p.kin.t[cycles[c].rows.last]}},
+                      {"torque_range", cycle_range[c].toJson()}});
     summary["cycles"] = list;
   }
   summary["partial"] = false;
   if (const std::string key = nonFiniteKey(summary); !key.empty()) {
     const json failed = {{"command", "id"}, {"partial", true}, {"reason", "summary value '" + key + "' is not finite"},
                          {"parameters", summary["parameters"]}};
+    out.discard("id.csv");
+    for (const CycleOut& c : cycles) out.discard(c.file());
     out.write("summary.json", failed.dump(2) + "\n");
     out.commit();
     std::cerr << "hexo: summary value '" << key << "' is not finite; id.csv not written (summary.json: partial)\n";
     return 3;
   }
   const std::filesystem::path dir(o.out);
-  out.write("id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
-  for (const CycleOut& c : cycles) out.write(c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
   out.write("summary.json", summary.dump(2) + "\n");
   out.commit();
 
-  std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
+  std::cout << "hexo id: " << n << " samples of " << p.gait.name << "\n"
             << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
   for (const CycleOut& c : cycles)
     std::cout << "  " << c.side << " cycle " << c.index << ": " << fmt(p.kin.t[c.rows.first]) << " to " << fmt(p.kin.t[c.rows.last])
@@ -256,7 +269,7 @@ int runId(const CommonOptions& o) {
     std::printf("    %-8s %8.1f .. %-8.1f %8.2f .. %-8.2f\n", kJointNames[static_cast<size_t>(j)], h["min_Nm"].get<double>(),
                 h["max_Nm"].get<double>(), e["min_Nm"].get<double>(), e["max_Nm"].get<double>());
   }
-  std::cout << "  base residual after the ground reactions: " << r.max_residual_force << " N, " << r.max_residual_moment
+  std::cout << "  base residual after the ground reactions: " << max_residual_force << " N, " << max_residual_moment
             << (p.grf.empty() ? " N m (round-off)\n" : " N m (measured reactions: kinematics, model and plates disagree by this)\n")
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";

@@ -1,6 +1,10 @@
-// libFuzzer target: the CSV and OpenSim readers and the gait builders on top of them must reject
-// any input with hexo::InputError, never crash. The first byte picks the format.
+// libFuzzer target: the CSV and OpenSim readers, the gait builders on top of them, the gait
+// bounds and the force-plate reader must reject any input with hexo::InputError, never crash. The
+// first byte picks the format: bit 2 set, a force-plate file (OpenSim _grf.mot) read at three
+// times; otherwise bit 0 set, an OpenSim motion file, clear, a CSV gait.
+#include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
 
 #include <cstddef>
@@ -11,12 +15,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
   try {
-    if (data[0] & 1) {
+    if (data[0] & 4) {
+      const hexo::StorageTable t = hexo::parseStorage(text, "fuzz_grf.mot");
+      hexo::grfFromStorage(t, {0.0, 0.05, 0.1});
+    } else if (data[0] & 1) {
       const hexo::StorageTable t = hexo::parseStorage(text, "fuzz.mot");
-      hexo::gaitFromStorage(t);
+      hexo::bounds::checkGait(hexo::gaitFromStorage(t));
     } else {
       const hexo::CsvTable t = hexo::parseCsv(text, "fuzz.csv");
-      hexo::gaitFromCsv(t);
+      hexo::bounds::checkGait(hexo::gaitFromCsv(t));
     }
   } catch (const hexo::InputError&) {
   }

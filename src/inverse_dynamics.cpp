@@ -330,8 +330,7 @@ std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& 
   return c;
 }
 
-std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
-  std::ostringstream os;
+void idCsvHeader(std::ostream& os, const System& sys) {
   os << "time_s,support";
   for (const char* who : {"human", "exo"})
     for (const char* j : kJointNames) os << "," << who << "_" << j << "_deg";
@@ -342,21 +341,27 @@ std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& 
     for (const char* side : {"r", "l"})
       os << ",grf_" << who << "_" << side << "_Fx_N,grf_" << who << "_" << side << "_Fy_N,grf_" << who << "_" << side << "_cop_x_m";
   os << ",base_x_m,base_y_m,pitch_deg,human_residual_N,exo_residual_N\n";
-  for (size_t k = first; k < r.samples.size() && k <= last; ++k) {
-    const IdSample& s = r.samples[k];
-    const SupportState& st = kin.support[k];
-    os << fmt(r.t[k]) << "," << (st.doubleSupport() ? "double" : (st.contact[0] ? "right" : "left"));
-    for (const Eigen::MatrixXd* q : {&kin.q_h, &kin.q_e})
-      for (int j = 0; j < 6; ++j) os << "," << fmt((*q)(static_cast<int>(k), kHipR + j) * kRad2Deg);
-    for (const auto* tau : {&s.tau_h, &s.tau_e})
-      for (double v : *tau) os << "," << fmt(v);
-    for (const StrapReaction& sr : s.straps) os << "," << fmt(sr.F_E.x()) << "," << fmt(sr.F_E.y()) << "," << fmt(1000 * sr.stretch.norm());
-    for (const auto* grf : {&s.grf_h, &s.grf_e})
-      for (const FootReaction& f : *grf) os << "," << fmt(f.F.x()) << "," << fmt(f.F.y()) << "," << (f.loaded ? fmt(f.cop_x) : "");
-    os << "," << fmt(kin.q_h(static_cast<int>(k), kBaseX)) << "," << fmt(kin.q_h(static_cast<int>(k), kBaseY)) << ","
-       << fmt(kin.q_h(static_cast<int>(k), kPitch) * kRad2Deg) << "," << fmt(s.residual_h.head<2>().norm()) << ","
-       << fmt(s.residual_e.head<2>().norm()) << "\n";
-  }
+}
+
+void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  const SupportState& st = kin.support[k];
+  os << fmt(kin.t[k]) << "," << (st.doubleSupport() ? "double" : (st.contact[0] ? "right" : "left"));
+  for (const Eigen::MatrixXd* q : {&kin.q_h, &kin.q_e})
+    for (int j = 0; j < 6; ++j) os << "," << fmt((*q)(static_cast<int>(k), kHipR + j) * kRad2Deg);
+  for (const auto* tau : {&s.tau_h, &s.tau_e})
+    for (double v : *tau) os << "," << fmt(v);
+  for (const StrapReaction& sr : s.straps) os << "," << fmt(sr.F_E.x()) << "," << fmt(sr.F_E.y()) << "," << fmt(1000 * sr.stretch.norm());
+  for (const auto* grf : {&s.grf_h, &s.grf_e})
+    for (const FootReaction& f : *grf) os << "," << fmt(f.F.x()) << "," << fmt(f.F.y()) << "," << (f.loaded ? fmt(f.cop_x) : "");
+  os << "," << fmt(kin.q_h(static_cast<int>(k), kBaseX)) << "," << fmt(kin.q_h(static_cast<int>(k), kBaseY)) << ","
+     << fmt(kin.q_h(static_cast<int>(k), kPitch) * kRad2Deg) << "," << fmt(s.residual_h.head<2>().norm()) << ","
+     << fmt(s.residual_e.head<2>().norm()) << "\n";
+}
+
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
+  std::ostringstream os;
+  idCsvHeader(os, sys);
+  for (size_t k = first; k < r.samples.size() && k <= last; ++k) idCsvRow(os, kin, k, r.samples[k]);
   return os.str();
 }
 

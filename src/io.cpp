@@ -279,33 +279,57 @@ OutputDir::OutputDir(const fs::path& dir, bool overwrite) : dir_(dir) {
 
 OutputDir::~OutputDir() { release(); }
 
-void OutputDir::write(const std::string& name, const std::string& content) {
+std::ostream& OutputDir::open(const std::string& name) {
   if (staged_.empty()) {
     std::error_code ec;
     fs::create_directory(staging_, ec);
     if (ec) throw std::runtime_error(staging_.string() + ": cannot create the staging folder (" + ec.message() + ")");
   }
+  discard(name);
   const fs::path p = staging_ / name;
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(p.string() + ": cannot write");
+  auto out = std::make_unique<std::ofstream>(p, std::ios::binary | std::ios::trunc);
+  if (!*out) throw std::runtime_error(p.string() + ": cannot write");
+  staged_.emplace_back(name, std::move(out));
+  return *staged_.back().second;
+}
+
+void OutputDir::write(const std::string& name, const std::string& content) {
+  std::ostream& out = open(name);
   out << content;
   out.flush();
   if (!out) throw std::runtime_error((dir_ / name).string() + ": write failed (disk full?)");
-  staged_.push_back(name);
+}
+
+void OutputDir::discard(const std::string& name) {
+  for (auto it = staged_.begin(); it != staged_.end(); ++it)
+    if (it->first == name) {
+      it->second->close();
+      std::error_code ec;
+      fs::remove(staging_ / name, ec);
+      staged_.erase(it);
+      return;
+    }
 }
 
 void OutputDir::commit() {
   std::error_code ec;
-  for (const std::string& name : staged_) {
-    fs::rename(staging_ / name, dir_ / name, ec);
-    if (ec) throw std::runtime_error((dir_ / name).string() + ": cannot move the new file into place (" + ec.message() + ")");
+  for (auto& [name, stream] : staged_) {
+    stream->close();
+    if (!*stream) throw std::runtime_error((dir_ / name).string() + ": write failed (disk full?)");
+  }
+  for (const auto& entry : staged_) {
+    fs::rename(staging_ / entry.first, dir_ / entry.first, ec);
+    if (ec) throw std::runtime_error((dir_ / entry.first).string() + ": cannot move the new file into place (" + ec.message() + ")");
   }
   // the earlier run's results that this one did not write (a verify.csv beside a new hexo id
   // summary, the cycle files of an earlier --cycle each)
+  auto written = [&](const std::string& name) {
+    return std::any_of(staged_.begin(), staged_.end(), [&](const auto& e) { return e.first == name; });
+  };
   std::vector<fs::path> stale;
   for (const fs::directory_entry& e : fs::directory_iterator(dir_)) {
     const std::string name = e.path().filename().string();
-    if (isResultFile(name) && std::find(staged_.begin(), staged_.end(), name) == staged_.end()) stale.push_back(e.path());
+    if (isResultFile(name) && !written(name)) stale.push_back(e.path());
   }
   for (const fs::path& p : stale) fs::remove(p, ec);
   fs::remove(staging_, ec);
@@ -315,7 +339,10 @@ void OutputDir::commit() {
 void OutputDir::release() noexcept {
   g_active = 0;
   std::error_code ec;
-  if (!committed_) fs::remove_all(staging_, ec);
+  if (!committed_) {
+    staged_.clear();  // closes the streams
+    fs::remove_all(staging_, ec);
+  }
   if (lock_fd_ >= 0) {
     ::unlink(lock_.c_str());  // before the lock goes: see the constructor
     ::close(lock_fd_);

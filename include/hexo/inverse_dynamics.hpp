@@ -18,6 +18,7 @@
 #include <hexo/system.hpp>
 
 #include <array>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -152,5 +153,9 @@ std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& 
 /// The per-sample CSV of `hexo id` (one header row, units in the column names).
 /// Rows [first, last] only when given (a gait cycle), all rows otherwise.
 std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first = 0, size_t last = SIZE_MAX);
+/// The same, streamed: its header row, then one row per sample k (as hexo id writes it, sample by
+/// sample, without holding the results of the whole gait).
+void idCsvHeader(std::ostream& os, const System& sys);
+void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSample& s);
 
 }  // namespace hexo

@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,6 +63,11 @@ class OutputDir {
   OutputDir& operator=(const OutputDir&) = delete;
   /// Stages `content` as file `name` (no folder part). Throws std::runtime_error on I/O failure.
   void write(const std::string& name, const std::string& content);
+  /// Stages file `name` to be written as the run goes (valid until commit() or discard()); its
+  /// stream is checked by commit(), which throws std::runtime_error if a write failed.
+  std::ostream& open(const std::string& name);
+  /// Leaves a staged file out of the results.
+  void discard(const std::string& name);
   void commit();
   const std::filesystem::path& path() const { return dir_; }
   /// Whether `name` is a file that hexo writes into a results folder.
@@ -75,7 +82,7 @@ class OutputDir {
   std::filesystem::path dir_, staging_, lock_;
   int lock_fd_ = -1;
   bool created_ = false, committed_ = false;
-  std::vector<std::string> staged_;
+  std::vector<std::pair<std::string, std::unique_ptr<std::ofstream>>> staged_;
 };
 
 /// Formats a number for CSV output (shortest round-trip form).
