@@ -352,7 +352,9 @@ void OutputDir::release() noexcept {
 }
 
 void OutputDir::cleanUpOnInterrupt() {
-  for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, removeOutputsOnSignal);
+  // a signal ignored on entry stays ignored (nohup, a background job's SIGINT)
+  for (int sig : {SIGINT, SIGTERM, SIGHUP})
+    if (std::signal(sig, removeOutputsOnSignal) == SIG_IGN) std::signal(sig, SIG_IGN);
 }
 
 std::string fmt(double x) {

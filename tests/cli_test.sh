@@ -366,13 +366,21 @@ for _ in $(seq 100); do [ -s busy/.hexo.lock ] && break; sleep 0.1; done
 contains "names the process that holds it" err.txt "--out busy: in use by process $first"
 kill -TERM "$first"; wait "$first"
 [ ! -e busy ]; check "SIGTERM leaves no folder of the run it ended" 0 $?
-# Ctrl-C (SIGINT) the same
-timeout -s INT 1 "$hexo" verify --samples 250 --max-step 1e-5 --out interrupted > /dev/null 2>&1
+# Ctrl-C (SIGINT) the same: sent through timeout, which gives its child the default SIGINT (a
+# background job's is ignored, and hexo keeps a signal ignored on entry ignored)
+timeout 120 "$hexo" verify --samples 250 --max-step 1e-5 --out interrupted > /dev/null 2>&1 &
+waiter=$!
+for _ in $(seq 100); do [ -s interrupted/.hexo.lock ] && break; sleep 0.1; done
+[ -s interrupted/.hexo.lock ]; check "the run to interrupt holds its folder" 0 $?
+kill -INT "$waiter"; wait "$waiter"
 [ ! -e interrupted ]; check "Ctrl-C leaves no empty folder" 0 $?
 # SIGKILL cannot be caught: what a run killed while writing leaves (its staging folder, a temporary
 # file of an older hexo; made here by hand, the moment is too short to hit) goes with the next run
-(timeout -s KILL 1 "$hexo" verify --samples 250 --max-step 1e-5 --out killed > /dev/null 2>&1)
-[ -d killed ]; check "SIGKILL leaves the folder" 0 $?
+"$hexo" verify --samples 250 --max-step 1e-5 --out killed > /dev/null 2>&1 &
+victim=$!
+for _ in $(seq 100); do [ -s killed/.hexo.lock ] && break; sleep 0.1; done
+kill -KILL "$victim"; wait "$victim" 2> /dev/null
+[ -e killed/.hexo.lock ]; check "SIGKILL leaves the folder and its lock file" 0 $?
 mkdir -p killed/.hexo-run-999999 && echo half > killed/.hexo-run-999999/id.csv && echo half > killed/.id.csv.tmp999999
 "$hexo" id --samples 100 --out killed > /dev/null; check "the next run into a killed run's folder" 0 $?
 [ "$(ls -A killed | sort | tr '\n' ' ')" = "id.csv summary.json " ]; check "leaves only its own files ($(ls -A killed | tr '\n' ' '))" 0 $?

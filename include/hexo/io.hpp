@@ -74,7 +74,8 @@ class OutputDir {
   static bool isResultFile(const std::string& name);
   /// On SIGINT, SIGTERM or SIGHUP: the folders of the OutputDir alive then (its lock, an empty
   /// staging folder, the folder if that run created it and it is empty) are removed before the
-  /// signal ends the process. For a program's main (a library does not take signals).
+  /// signal ends the process; a signal ignored on entry (nohup) stays ignored. For a program's
+  /// main (a library does not take signals).
   static void cleanUpOnInterrupt();
 
  private:
