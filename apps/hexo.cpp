@@ -415,9 +415,11 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
       for (int c : kVerifiedCoords)
         solver_change = std::max({solver_change, kRad2Deg * std::abs(error(r2.sim_q_h, r2.ref_q_h, k, c) - error(r.sim_q_h, r.ref_q_h, k, c)),
                                   kRad2Deg * std::abs(error(r2.sim_q_e, r2.ref_q_e, k, c) - error(r.sim_q_e, r.ref_q_e, k, c))});
+    // a finer run that failed gives no error, verdict or change (they would read as results)
     solver_check = {{"max_step_s", fine.sim.max_step}, {"rtol", fine.sim.rtol}, {"ok", r2.ok()},
-                    {"max_abs_angle_error_deg", r2.max_abs_error_deg}, {"within_paper_bands", r2.within_paper_bands},
-                    {"error_change_max_deg", solver_change}};
+                    {"max_abs_angle_error_deg", r2.ok() ? json(r2.max_abs_error_deg) : json(nullptr)},
+                    {"within_paper_bands", r2.ok() ? json(r2.within_paper_bands) : json(nullptr)},
+                    {"error_change_max_deg", r2.ok() ? json(solver_change) : json(nullptr)}};
     std::cout << (r2.ok() ? " done" : " FAILED") << "\n";
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -555,7 +557,9 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                 s->ok ? "" : s->message.c_str());
   if (solver_check.is_null() && r.ok())
     std::printf("  (--solver-check runs it again with a finer solver and says how much of these errors is the solver's)\n");
-  if (!solver_check.is_null())
+  if (!solver_check.is_null() && !solver_check["ok"].get<bool>())
+    std::printf("  solver check: the finer run failed; how much of the errors is the solver's is not known\n");
+  else if (!solver_check.is_null())
     std::printf("  solver check: with half the largest step and a tenth of the tolerance the hip and knee errors move by up\n"
                 "  to %.4f deg (largest error %.4f deg there): the errors above are known to about that much\n",
                 solver_change, solver_check["max_abs_angle_error_deg"].get<double>());

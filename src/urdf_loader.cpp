@@ -13,6 +13,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -122,14 +123,14 @@ double parseNonNegative(const TiXmlElement* e, const char* attr, const Ctx& ctx,
 /// Fails (InputError) beyond bounds::kMaxXmlDepth or bounds::kMaxXmlElements; malformed text is
 /// left to the parser.
 void checkXmlShape(const std::string& xml, const Ctx& ctx) {
-  size_t depth = 0, elements = 0, line = 1;
+  size_t depth = 0, elements = 0;
   const size_t n = xml.size();
+  auto line = [&](size_t at) { return std::to_string(1 + std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(at), '\n')); };
   auto skipPast = [&](size_t from, const char* end) {
     const size_t e = xml.find(end, from);
     return e == std::string::npos ? n : e + std::char_traits<char>::length(end);
   };
   for (size_t i = 0; i < n;) {
-    if (xml[i] == '\n') ++line;
     if (xml[i] != '<') {
       ++i;
       continue;
@@ -146,15 +147,14 @@ void checkXmlShape(const std::string& xml, const Ctx& ctx) {
       size_t j = i + 1;
       char quote = 0;
       for (; j < n && (quote || xml[j] != '>'); ++j) {
-        if (xml[j] == '\n') ++line;
         if (quote) quote = xml[j] == quote ? 0 : quote;
         else if (xml[j] == '"' || xml[j] == '\'') quote = xml[j];
       }
       if (++elements > bounds::kMaxXmlElements)
-        ctx.fail("line " + std::to_string(line), "more than " + std::to_string(bounds::kMaxXmlElements) +
+        ctx.fail("line " + line(i), "more than " + std::to_string(bounds::kMaxXmlElements) +
                                                      " XML elements; a model has a few hundred");
       if (j < n && xml[j - 1] != '/' && ++depth > bounds::kMaxXmlDepth)
-        ctx.fail("line " + std::to_string(line), "XML elements nested more than " + std::to_string(bounds::kMaxXmlDepth) +
+        ctx.fail("line " + line(i), "XML elements nested more than " + std::to_string(bounds::kMaxXmlDepth) +
                                                      " deep; a model nests a few levels");
       i = j + 1;
     }
