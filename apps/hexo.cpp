@@ -66,6 +66,38 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"torso_motion", torsoMotion(p, id)}};
 }
 
+/// What fitting the motion to the model changed, and how the result sits on the ground.
+json motionFit(const MotionFitReport& f) {
+  if (!f.applied) return {{"applied", false}, {"reason", f.message}};
+  json change;
+  for (int c = 0; c < kNumAngles; ++c)
+    change[kAngleNames[static_cast<size_t>(c)]] = {{"rms_deg", f.rms_change[static_cast<size_t>(c)] * kRad2Deg},
+                                                    {"max_deg", f.max_change[static_cast<size_t>(c)] * kRad2Deg}};
+  return {{"applied", true},
+          {"iterations", f.iterations},
+          {"converged", f.converged},
+          {"angle_change", change},
+          {"base_change_m", {{"rms", f.rms_base_change}, {"max", f.max_base_change}}},
+          {"max_loaded_foot_height_mm", f.max_stance_height * 1000},
+          {"max_penetration_mm", f.max_penetration * 1000},
+          {"max_slide_mm", f.max_slide * 1000},
+          {"belt_speed_m_per_s", f.belt_speed}};
+}
+
+std::string motionFitLine(const MotionFitReport& f) {
+  if (!f.applied) return "  motion not fitted to the model: " + f.message + "\n";
+  double worst = 0;
+  int wc = 0;
+  for (int c = 0; c < kNumAngles; ++c)
+    if (f.max_change[static_cast<size_t>(c)] > worst) worst = f.max_change[static_cast<size_t>(c)], wc = c;
+  std::ostringstream os;
+  os.precision(3);
+  os << "  motion fitted to the model (" << f.iterations << " iterations" << (f.converged ? "" : ", NOT converged")
+     << "): angles changed by up to " << worst * kRad2Deg << " deg (" << kAngleNames[static_cast<size_t>(wc)]
+     << "); loaded feet within " << f.max_stance_height * 1000 << " mm of the ground, slide " << f.max_slide * 1000 << " mm\n";
+  return os.str();
+}
+
 /// The last check before anything is written (docs/design.md, "Errors"): a non-finite or absurd
 /// value in sample k of the inverse dynamics (a torque or moment beyond bounds::kMaxResultTorque, a
 /// force beyond bounds::kMaxResultForce), as "<column> = <value> ...", or empty.
@@ -113,10 +145,14 @@ struct TorqueRange {
     for (const StrapReaction& sr : s.straps) max_strap = std::max(max_strap, sr.F_E.norm());
     any = true;
   }
-  json toJson() const {
+  json toJson(double human_mass, double exo_mass) const {
     json peaks;
-    for (size_t w = 0; w < 2; ++w)
-      for (size_t j = 0; j < 6; ++j) peaks[w == 0 ? "human" : "exo"][kJointNames[j]] = {{"min_Nm", lo[w][j]}, {"max_Nm", hi[w][j]}};
+    for (size_t w = 0; w < 2; ++w) {
+      const double mass = w == 0 ? human_mass : exo_mass;
+      for (size_t j = 0; j < 6; ++j)
+        peaks[w == 0 ? "human" : "exo"][kJointNames[j]] = {
+            {"min_Nm", lo[w][j]}, {"max_Nm", hi[w][j]}, {"min_Nm_per_kg", lo[w][j] / mass}, {"max_Nm_per_kg", hi[w][j] / mass}};
+    }
     return peaks;
   }
 };
@@ -133,6 +169,54 @@ std::string nonFiniteKey(const json& j, const std::string& at = "") {
       if (std::string k = nonFiniteKey(j[i], at + "[" + std::to_string(i) + "]"); !k.empty()) return k;
   return "";
 }
+
+/// OpenSim's guidance for a usable simulation's residuals (Hicks et al. 2015; OpenSim's RRA docs):
+/// peak residual forces below 10-20 N, moments below 75 N m. hexo checks the upper ends.
+constexpr double kResidualForceGuide = 20.0, kResidualMomentGuide = 75.0;
+
+/// The ground reactions and base residuals of the samples added (hexo id adds those it writes)
+/// judged as a biomechanist would: per model the residual's peak and RMS against OpenSim's
+/// guidance, how often a foot's centre of pressure or friction had to be clipped
+/// (IdOptions::feasible_grf). report() adds warnings.
+struct PhysicalChecks {
+  std::array<double, 2> fmax{}, mmax{}, f2{}, m2{};  // [human, exo]
+  std::array<int, 2> loaded{}, cop{}, friction{};
+  double n = 0;
+  void add(const IdSample& s) {
+    for (size_t who = 0; who < 2; ++who) {
+      const Vec3<double>& res = who == 0 ? s.residual_h : s.residual_e;
+      fmax[who] = std::max(fmax[who], res.head<2>().norm()), mmax[who] = std::max(mmax[who], std::abs(res[2]));
+      f2[who] += res.head<2>().squaredNorm(), m2[who] += res[2] * res[2];
+      for (const FootReaction& f : who == 0 ? s.grf_h : s.grf_e)
+        if (f.loaded) ++loaded[who], cop[who] += f.cop_clipped, friction[who] += f.friction_clipped;
+    }
+    ++n;
+  }
+  json report(const Prepared& p, std::vector<std::string>& warnings) const {
+    json out;
+    for (size_t who = 0; who < 2; ++who) {
+      const char* name = who == 0 ? "human" : "exo";
+      const bool within = fmax[who] <= kResidualForceGuide && mmax[who] <= kResidualMomentGuide;
+      out[name] = {{"residual_force_N", {{"max", fmax[who]}, {"rms", std::sqrt(f2[who] / n)}, {"max_over_guidance", fmax[who] / kResidualForceGuide}}},
+                   {"residual_moment_Nm", {{"max", mmax[who]}, {"rms", std::sqrt(m2[who] / n)}, {"max_over_guidance", mmax[who] / kResidualMomentGuide}}},
+                   {"within_guidance", within},
+                   {"loaded_foot_samples", loaded[who]},
+                   {"cop_clipped_to_the_foot", cop[who]},
+                   {"friction_clipped", friction[who]}};
+      if (!within)
+        warnings.push_back(std::string("the ") + name + "'s base residual reaches " + fmt(std::round(fmax[who] * 10) / 10) + " N and " +
+                           fmt(std::round(mmax[who] * 10) / 10) + " N m, beyond OpenSim's guidance (" + fmt(kResidualForceGuide) + " N, " +
+                           fmt(kResidualMomentGuide) + " N m): the motion needs forces the feet cannot give");
+      if (p.grf.empty() && loaded[who] > 0 && (cop[who] > 0.05 * loaded[who] || friction[who] > 0.05 * loaded[who]))
+        warnings.push_back(std::string("the ") + name + "'s ground reactions had to be clipped to what the feet can give: centre of pressure in " +
+                           std::to_string(cop[who]) + " and friction (mu " + fmt(p.id.mu) + ") in " + std::to_string(friction[who]) + " of " +
+                           std::to_string(loaded[who]) + " loaded foot samples (the rest is the base residual)");
+    }
+    out["guidance"] = {{"force_N", kResidualForceGuide}, {"moment_Nm", kResidualMomentGuide}};
+    out["feasible_ground_reactions"] = p.grf.empty() ? json(p.id.feasible_grf) : json("measured reactions, as recorded");
+    return out;
+  }
+};
 
 /// One complete gait cycle that `hexo id --cycle each` writes a file of.
 struct CycleOut {
@@ -177,6 +261,7 @@ int runId(const CommonOptions& o) {
   InverseDynamics id(p.sys, p.id);
   IdSample s = id.makeSample();
   TorqueRange range;
+  PhysicalChecks checks;  // over the rows written, as the torque range
   std::vector<TorqueRange> cycle_range(cycles.size());
   std::ostream& csv = out.open("id.csv");
   idCsvHeader(csv, p.sys);
@@ -203,17 +288,18 @@ int runId(const CommonOptions& o) {
       max_residual_force = std::max(max_residual_force, res->head<2>().norm());
       max_residual_moment = std::max(max_residual_moment, std::abs((*res)[2]));
     }
-    if (k >= rows.first && k <= rows.last) range.add(s), idCsvRow(csv, p.kin, k, s);
+    if (k >= rows.first && k <= rows.last) range.add(s), checks.add(s), idCsvRow(csv, p.kin, k, s);
     for (size_t c = 0; c < cycles.size(); ++c)
       if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) cycle_range[c].add(s), idCsvRow(*cycle_csv[c], p.kin, k, s);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const json peaks = range.toJson();
+  const json peaks = range.toJson(p.sys.human.totalMass(), p.sys.exo.totalMass());
   const double max_strap = range.max_strap;
   json summary = {{"command", "id"},
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
+                  {"motion_fit", motionFit(p.kin.fit)},
                   {"cycle", o.cycle},
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
                   {"torque_range", peaks},
@@ -221,12 +307,15 @@ int runId(const CommonOptions& o) {
                   {"max_base_residual_N", max_residual_force},
                   {"max_base_residual_Nm", max_residual_moment},
                   {"wall_time_s", wall}};
+  std::vector<std::string> warnings = p.warnings;
+  summary["physical_checks"] = checks.report(p, warnings);
+  summary["warnings"] = warnings;
   if (o.cycle == "each") {
     json list = json::array();
     for (size_t c = 0; c < cycles.size(); ++c)
       list.push_back({{"side", cycles[c].side}, {"index", cycles[c].index}, {"file", cycles[c].file()},
                       {"time_range_s", {p.kin.t[cycles[c].rows.first], p.kin.t[cycles[c].rows.last]}},
-                      {"torque_range", cycle_range[c].toJson()}});
+                      {"torque_range", cycle_range[c].toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())}});
     summary["cycles"] = list;
   }
   summary["partial"] = false;
@@ -261,16 +350,25 @@ int runId(const CommonOptions& o) {
                       "  mass (the real trial's: 0.28 m); its double-support forces may be far off: check the recording or give\n"
                       "  --pivot-height\n"
                     : "")
+            << motionFitLine(p.kin.fit);
+  for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
+  std::cout
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
-            << "  joint torque range (N m):        human             exo\n";
+            << "  joint torque range:         human (N m)        human (N m/kg)        exo (N m)\n";
   for (int j = 0; j < 6; ++j) {
     const auto& h = peaks["human"][kJointNames[static_cast<size_t>(j)]];
     const auto& e = peaks["exo"][kJointNames[static_cast<size_t>(j)]];
-    std::printf("    %-8s %8.1f .. %-8.1f %8.2f .. %-8.2f\n", kJointNames[static_cast<size_t>(j)], h["min_Nm"].get<double>(),
-                h["max_Nm"].get<double>(), e["min_Nm"].get<double>(), e["max_Nm"].get<double>());
+    std::printf("    %-8s %8.1f .. %-8.1f %6.2f .. %-6.2f %8.2f .. %-8.2f\n", kJointNames[static_cast<size_t>(j)], h["min_Nm"].get<double>(),
+                h["max_Nm"].get<double>(), h["min_Nm_per_kg"].get<double>(), h["max_Nm_per_kg"].get<double>(), e["min_Nm"].get<double>(),
+                e["max_Nm"].get<double>());
   }
-  std::cout << "  base residual after the ground reactions: " << max_residual_force << " N, " << max_residual_moment
-            << (p.grf.empty() ? " N m (round-off)\n" : " N m (measured reactions: kinematics, model and plates disagree by this)\n")
+  const json& pc = summary["physical_checks"];
+  for (const char* who : {"human", "exo"})
+    std::printf("  %-5s base residual: peak %.1f N, %.1f N m (OpenSim's guidance %.0f N, %.0f N m)%s\n", who,
+                pc[who]["residual_force_N"]["max"].get<double>(), pc[who]["residual_moment_Nm"]["max"].get<double>(), kResidualForceGuide,
+                kResidualMomentGuide,
+                p.grf.empty() ? "" : (std::string(who) == "human" ? ": measured reactions; kinematics, model and plates disagree by this" : ""));
+  std::cout
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
   return 0;

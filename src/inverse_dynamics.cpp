@@ -175,9 +175,29 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
       grf[st].free_moment = M_O - x_roll[st] * F.y();
     }
   }
+  if (opt_.feasible_grf)
+    for (int side = 0; side < 2; ++side)
+      if (grf[side].loaded) feasible(m, seg, ws, side, grf[side]);
   for (int side = 0; side < 2; ++side)
     if (grf[side].loaded)
       addWorldForceAfterPass<double>(m, ws, seg.foot(side), grf[side].F, Vec2<double>(grf[side].cop_x, 0.0), grf[side].free_moment);
+}
+
+void InverseDynamics::feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const {
+  // what a foot on the ground can give: a push (F_y >= 0), friction within the cone |F_x| <= mu F_y,
+  // and a centre of pressure between its outermost contact points; the rest is the base's residual
+  if (f.F.y() < 0) f.F.setZero(), f.friction_clipped = true;
+  if (std::abs(f.F.x()) > opt_.mu * f.F.y()) f.F.x() = std::copysign(opt_.mu * f.F.y(), f.F.x()), f.friction_clipped = true;
+  const int foot = seg.foot(side);
+  double lo = 1e300, hi = -1e300;
+  for (const ContactPoint& c : m.body(foot).contacts) {
+    const double x = pointPosition(ws, foot, c.p_B).x();
+    lo = std::min(lo, x), hi = std::max(hi, x);
+  }
+  const double x = std::clamp(f.cop_x, lo, hi);
+  if (x != f.cop_x || f.free_moment != 0) f.cop_clipped = true;
+  f.cop_x = x;
+  f.free_moment = 0;  // a planar foot has no free moment about z: it is a shift of its centre of pressure
 }
 
 void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
@@ -249,7 +269,10 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
   // ground wrench. Its line passes through P = c + (0, h) when
   //   (c_x - x_p) F_y - (c_y + h) F_x = 0,  i.e.  h F_x = (c_x - x_p) F_y - c_y F_x =: r;
   // least squares over the single-support samples: h = sum F_x r / sum F_x^2.
-  InverseDynamics id(sys, opt);
+  // the line the motion's own reaction takes: before the feasibility clip
+  IdOptions unclipped = opt;
+  unclipped.feasible_grf = false;
+  InverseDynamics id(sys, unclipped);
   IdSample s = id.makeSample();
   const int n = static_cast<int>(kin.t.size());
   double num[2] = {0, 0}, den[2] = {0, 0};
@@ -340,7 +363,10 @@ void idCsvHeader(std::ostream& os, const System& sys) {
   for (const char* who : {"human", "exo"})
     for (const char* side : {"r", "l"})
       os << ",grf_" << who << "_" << side << "_Fx_N,grf_" << who << "_" << side << "_Fy_N,grf_" << who << "_" << side << "_cop_x_m";
-  os << ",base_x_m,base_y_m,pitch_deg,human_residual_N,exo_residual_N\n";
+  os << ",base_x_m,base_y_m,pitch_deg,human_residual_N,exo_residual_N";
+  // what the feet could not give, on each base: force (world) and moment about the base origin
+  for (const char* who : {"human", "exo"}) os << "," << who << "_residual_Fx_N," << who << "_residual_Fy_N," << who << "_residual_Mz_Nm";
+  os << "\n";
 }
 
 void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSample& s) {
@@ -355,7 +381,9 @@ void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSam
     for (const FootReaction& f : *grf) os << "," << fmt(f.F.x()) << "," << fmt(f.F.y()) << "," << (f.loaded ? fmt(f.cop_x) : "");
   os << "," << fmt(kin.q_h(static_cast<int>(k), kBaseX)) << "," << fmt(kin.q_h(static_cast<int>(k), kBaseY)) << ","
      << fmt(kin.q_h(static_cast<int>(k), kPitch) * kRad2Deg) << "," << fmt(s.residual_h.head<2>().norm()) << ","
-     << fmt(s.residual_e.head<2>().norm()) << "\n";
+     << fmt(s.residual_e.head<2>().norm());
+  for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) os << "," << fmt((*res)[0]) << "," << fmt((*res)[1]) << "," << fmt((*res)[2]);
+  os << "\n";
 }
 
 std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
