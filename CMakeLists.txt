@@ -44,6 +44,7 @@ add_library(hexo SHARED
   src/motion_fit.cpp
   src/inverse_dynamics.cpp
   src/io.cpp
+  src/bounds.cpp
   src/dae.cpp
   src/verify.cpp
 )

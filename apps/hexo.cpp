@@ -5,6 +5,7 @@
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
 
+#include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
@@ -20,6 +21,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace {
@@ -96,66 +98,125 @@ std::string motionFitLine(const MotionFitReport& f) {
   return os.str();
 }
 
-/// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
-json torqueRange(const IdResult& r, SampleRange rows, double human_mass, double exo_mass) {
-  json peaks;
-  for (const char* who : {"human", "exo"}) {
-    for (int j = 0; j < 6; ++j) {
-      double lo = 1e300, hi = -1e300;
-      for (size_t k = rows.first; k <= rows.last; ++k) {
-        const IdSample& s = r.samples[k];
-        const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
-        lo = std::min(lo, v), hi = std::max(hi, v);
+/// The last check before anything is written (docs/design.md, "Errors"): a non-finite or absurd
+/// value in sample k of the inverse dynamics (a torque or moment beyond bounds::kMaxResultTorque, a
+/// force beyond bounds::kMaxResultForce), as "<column> = <value> ...", or empty.
+std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  std::string what;
+  auto bad = [&](double v, double bound, const std::string& name, const char* unit) {
+    if (std::abs(v) <= bound) return false;
+    what = name + " = " + fmt(v) + " " + unit + (std::isfinite(v) ? " (beyond +-" + fmt(bound) + " " + unit + ")" : " (not finite)");
+    return true;
+  };
+  const double T = bounds::kMaxResultTorque, F = bounds::kMaxResultForce;
+  bool b = false;
+  for (int c = 0; c < kNumCoords && !b; ++c)
+    b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
+        bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
+  for (size_t j = 0; j < 6 && !b; ++j)
+    b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
+        bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
+  for (int i = 0; i < 3 && !b; ++i)
+    b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
+        bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
+  for (size_t side = 0; side < 2 && !b; ++side)
+    for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
+      b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
+          bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
+  for (size_t j = 0; j < s.straps.size() && !b; ++j)
+    b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
+        bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
+  return what;
+}
+
+/// Minimum and maximum of each joint torque of wearer and exo over the samples added, and the
+/// largest strap force.
+struct TorqueRange {
+  std::array<std::array<double, 6>, 2> lo{}, hi{};  // [human, exo][joint], N m
+  double max_strap = 0;                              // N
+  bool any = false;
+  void add(const IdSample& s) {
+    for (size_t w = 0; w < 2; ++w)
+      for (size_t j = 0; j < 6; ++j) {
+        const double v = (w == 0 ? s.tau_h : s.tau_e)[j];
+        lo[w][j] = any ? std::min(lo[w][j], v) : v;
+        hi[w][j] = any ? std::max(hi[w][j], v) : v;
       }
-      const double mass = std::string(who) == "human" ? human_mass : exo_mass;
-      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}, {"min_Nm_per_kg", lo / mass}, {"max_Nm_per_kg", hi / mass}};
-    }
+    for (const StrapReaction& sr : s.straps) max_strap = std::max(max_strap, sr.F_E.norm());
+    any = true;
   }
-  return peaks;
+  json toJson(double human_mass, double exo_mass) const {
+    json peaks;
+    for (size_t w = 0; w < 2; ++w) {
+      const double mass = w == 0 ? human_mass : exo_mass;
+      for (size_t j = 0; j < 6; ++j)
+        peaks[w == 0 ? "human" : "exo"][kJointNames[j]] = {
+            {"min_Nm", lo[w][j]}, {"max_Nm", hi[w][j]}, {"min_Nm_per_kg", lo[w][j] / mass}, {"max_Nm_per_kg", hi[w][j] / mass}};
+    }
+    return peaks;
+  }
+};
+
+/// The first number in a summary that is not finite (nlohmann writes NaN and infinity as null, which
+/// would read as "not computed"), as its key path; empty when all are finite.
+std::string nonFiniteKey(const json& j, const std::string& at = "") {
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) return at.empty() ? "(value)" : at;
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (std::string k = nonFiniteKey(it.value(), at.empty() ? it.key() : at + "." + it.key()); !k.empty()) return k;
+  if (j.is_array())
+    for (size_t i = 0; i < j.size(); ++i)
+      if (std::string k = nonFiniteKey(j[i], at + "[" + std::to_string(i) + "]"); !k.empty()) return k;
+  return "";
 }
 
 /// OpenSim's guidance for a usable simulation's residuals (Hicks et al. 2015; OpenSim's RRA docs):
 /// peak residual forces below 10-20 N, moments below 75 N m. hexo checks the upper ends.
 constexpr double kResidualForceGuide = 20.0, kResidualMomentGuide = 75.0;
 
-/// The ground reactions and base residuals of the samples [rows.first, rows.last] judged as a
-/// biomechanist would: per model the residual's peak and RMS against OpenSim's guidance, how often a
-/// foot's centre of pressure or friction had to be clipped (IdOptions::feasible_grf). Adds warnings.
-json physicalChecks(const Prepared& p, const IdResult& r, SampleRange rows, std::vector<std::string>& warnings) {
-  json out;
-  const double n = static_cast<double>(rows.last - rows.first + 1);
-  for (int who = 0; who < 2; ++who) {
-    double fmax = 0, mmax = 0, f2 = 0, m2 = 0;
-    int loaded = 0, cop = 0, friction = 0;
-    for (size_t k = rows.first; k <= rows.last; ++k) {
-      const IdSample& s = r.samples[k];
+/// The ground reactions and base residuals of the samples added (hexo id adds those it writes)
+/// judged as a biomechanist would: per model the residual's peak and RMS against OpenSim's
+/// guidance, how often a foot's centre of pressure or friction had to be clipped
+/// (IdOptions::feasible_grf). report() adds warnings.
+struct PhysicalChecks {
+  std::array<double, 2> fmax{}, mmax{}, f2{}, m2{};  // [human, exo]
+  std::array<int, 2> loaded{}, cop{}, friction{};
+  double n = 0;
+  void add(const IdSample& s) {
+    for (size_t who = 0; who < 2; ++who) {
       const Vec3<double>& res = who == 0 ? s.residual_h : s.residual_e;
-      fmax = std::max(fmax, res.head<2>().norm()), mmax = std::max(mmax, std::abs(res[2]));
-      f2 += res.head<2>().squaredNorm(), m2 += res[2] * res[2];
+      fmax[who] = std::max(fmax[who], res.head<2>().norm()), mmax[who] = std::max(mmax[who], std::abs(res[2]));
+      f2[who] += res.head<2>().squaredNorm(), m2[who] += res[2] * res[2];
       for (const FootReaction& f : who == 0 ? s.grf_h : s.grf_e)
-        if (f.loaded) ++loaded, cop += f.cop_clipped, friction += f.friction_clipped;
+        if (f.loaded) ++loaded[who], cop[who] += f.cop_clipped, friction[who] += f.friction_clipped;
     }
-    const char* name = who == 0 ? "human" : "exo";
-    const bool within = fmax <= kResidualForceGuide && mmax <= kResidualMomentGuide;
-    out[name] = {{"residual_force_N", {{"max", fmax}, {"rms", std::sqrt(f2 / n)}, {"max_over_guidance", fmax / kResidualForceGuide}}},
-                 {"residual_moment_Nm", {{"max", mmax}, {"rms", std::sqrt(m2 / n)}, {"max_over_guidance", mmax / kResidualMomentGuide}}},
-                 {"within_guidance", within},
-                 {"loaded_foot_samples", loaded},
-                 {"cop_clipped_to_the_foot", cop},
-                 {"friction_clipped", friction}};
-    if (!within)
-      warnings.push_back(std::string("the ") + name + "'s base residual reaches " + fmt(std::round(fmax * 10) / 10) + " N and " +
-                         fmt(std::round(mmax * 10) / 10) + " N m, beyond OpenSim's guidance (" + fmt(kResidualForceGuide) + " N, " +
-                         fmt(kResidualMomentGuide) + " N m): the motion needs forces the feet cannot give");
-    if (p.grf.empty() && loaded > 0 && (cop > 0.05 * loaded || friction > 0.05 * loaded))
-      warnings.push_back(std::string("the ") + name + "'s ground reactions had to be clipped to what the feet can give: centre of pressure in " +
-                         std::to_string(cop) + " and friction (mu " + fmt(p.id.mu) + ") in " + std::to_string(friction) + " of " +
-                         std::to_string(loaded) + " loaded foot samples (the rest is the base residual)");
+    ++n;
   }
-  out["guidance"] = {{"force_N", kResidualForceGuide}, {"moment_Nm", kResidualMomentGuide}};
-  out["feasible_ground_reactions"] = p.grf.empty() ? json(p.id.feasible_grf) : json("measured reactions, as recorded");
-  return out;
-}
+  json report(const Prepared& p, std::vector<std::string>& warnings) const {
+    json out;
+    for (size_t who = 0; who < 2; ++who) {
+      const char* name = who == 0 ? "human" : "exo";
+      const bool within = fmax[who] <= kResidualForceGuide && mmax[who] <= kResidualMomentGuide;
+      out[name] = {{"residual_force_N", {{"max", fmax[who]}, {"rms", std::sqrt(f2[who] / n)}, {"max_over_guidance", fmax[who] / kResidualForceGuide}}},
+                   {"residual_moment_Nm", {{"max", mmax[who]}, {"rms", std::sqrt(m2[who] / n)}, {"max_over_guidance", mmax[who] / kResidualMomentGuide}}},
+                   {"within_guidance", within},
+                   {"loaded_foot_samples", loaded[who]},
+                   {"cop_clipped_to_the_foot", cop[who]},
+                   {"friction_clipped", friction[who]}};
+      if (!within)
+        warnings.push_back(std::string("the ") + name + "'s base residual reaches " + fmt(std::round(fmax[who] * 10) / 10) + " N and " +
+                           fmt(std::round(mmax[who] * 10) / 10) + " N m, beyond OpenSim's guidance (" + fmt(kResidualForceGuide) + " N, " +
+                           fmt(kResidualMomentGuide) + " N m): the motion needs forces the feet cannot give");
+      if (p.grf.empty() && loaded[who] > 0 && (cop[who] > 0.05 * loaded[who] || friction[who] > 0.05 * loaded[who]))
+        warnings.push_back(std::string("the ") + name + "'s ground reactions had to be clipped to what the feet can give: centre of pressure in " +
+                           std::to_string(cop[who]) + " and friction (mu " + fmt(p.id.mu) + ") in " + std::to_string(friction[who]) + " of " +
+                           std::to_string(loaded[who]) + " loaded foot samples (the rest is the base residual)");
+    }
+    out["guidance"] = {{"force_N", kResidualForceGuide}, {"moment_Nm", kResidualMomentGuide}};
+    out["feasible_ground_reactions"] = p.grf.empty() ? json(p.id.feasible_grf) : json("measured reactions, as recorded");
+    return out;
+  }
+};
 
 /// Where the gait events came from and what they give: per cycle of the right foot (the whole
 /// periodic gait, or each complete cycle of a recording), its double-support periods as % of the
@@ -203,6 +264,15 @@ struct CycleOut {
   std::string file() const { return "id_" + side + "_" + std::to_string(index) + ".csv"; }
 };
 
+/// The first cycle of one foot (--cycle right or left), the option named in the message.
+SampleRange cycleOf(const Prepared& p, const std::string& cycle) {
+  try {
+    return gaitCycle(p.kin, cycle == "left" ? 1 : 0);
+  } catch (const InputError& e) {
+    throw InputError("--cycle " + cycle + ": " + p.gait.name + ": " + e.what());
+  }
+}
+
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
@@ -211,20 +281,59 @@ int runId(const CommonOptions& o) {
   if (o.cycle == "each") {
     for (int side = 0; side < 2; ++side) {
       int i = 0;
-      for (const SampleRange& c : gaitCycles(p.kin, side)) cycles.push_back({side ? "left" : "right", ++i, c});
+      std::vector<SampleRange> found;
+      try {
+        found = gaitCycles(p.kin, side);
+      } catch (const InputError& e) {
+        throw InputError("--cycle each: " + p.gait.name + ": " + e.what());
+      }
+      for (const SampleRange& c : found) cycles.push_back({side ? "left" : "right", ++i, c});
     }
     if (cycles.empty()) throw InputError(p.gait.name + ": --cycle each: no complete gait cycle of either foot in the recording");
   } else if (o.cycle != "all") {
-    rows = gaitCycle(p.kin, o.cycle == "left" ? 1 : 0);
+    rows = cycleOf(p, o.cycle);
   }
-  prepareOutputDir(o.out, o.force);
-  const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
+  OutputDir out(o.out, o.force);
+  // One pass over the samples: each is computed, checked, added to the ranges and written as a row
+  // of id.csv (and of its cycle's file), so that no result of the whole gait is held in memory.
+  InverseDynamics id(p.sys, p.id);
+  IdSample s = id.makeSample();
+  TorqueRange range;
+  PhysicalChecks checks;  // over the rows written, as the torque range
+  std::vector<TorqueRange> cycle_range(cycles.size());
+  std::ostream& csv = out.open("id.csv");
+  idCsvHeader(csv, p.sys);
+  std::vector<std::ostream*> cycle_csv;
+  for (const CycleOut& c : cycles) idCsvHeader(*cycle_csv.emplace_back(&out.open(c.file())), p.sys);
+  double max_residual_force = 0, max_residual_moment = 0;
+  const size_t n = p.kin.t.size();
+  for (size_t k = 0; k < n; ++k) {
+    id.compute(p.kin, k, s, p.grf.empty() ? nullptr : &p.grf[k]);
+    if (const std::string bad = badValue(p.sys, p.kin, k, s); !bad.empty()) {
+      // nothing that reads as a result: the rows before the bad sample, a summary that says why
+      const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(p.kin.t[k]) + " s): " + bad;
+      json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
+                      {"written_time_range_s", nullptr}};
+      for (const CycleOut& c : cycles) out.discard(c.file());
+      if (k > rows.first) summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[std::min(rows.last, k - 1)]};
+      else out.discard("id.csv");
+      out.write("summary.json", summary.dump(2) + "\n");
+      out.commit();
+      std::cerr << "hexo: the inverse dynamics gave an absurd result at " << reason << "; nothing after it written (summary.json: partial)\n";
+      return 3;
+    }
+    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
+      max_residual_force = std::max(max_residual_force, res->head<2>().norm());
+      max_residual_moment = std::max(max_residual_moment, std::abs((*res)[2]));
+    }
+    if (k >= rows.first && k <= rows.last) range.add(s), checks.add(s), idCsvRow(csv, p.kin, k, s);
+    for (size_t c = 0; c < cycles.size(); ++c)
+      if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) cycle_range[c].add(s), idCsvRow(*cycle_csv[c], p.kin, k, s);
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const json peaks = torqueRange(r, rows, p.sys.human.totalMass(), p.sys.exo.totalMass());
-  double max_strap = 0;
-  for (size_t k = rows.first; k <= rows.last; ++k)
-    for (const StrapReaction& sr : r.samples[k].straps) max_strap = std::max(max_strap, sr.F_E.norm());
+  const json peaks = range.toJson(p.sys.human.totalMass(), p.sys.exo.totalMass());
+  const double max_strap = range.max_strap;
   json summary = {{"command", "id"},
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
@@ -233,26 +342,37 @@ int runId(const CommonOptions& o) {
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
                   {"torque_range", peaks},
                   {"max_strap_force_N", max_strap},
-                  {"max_base_residual_N", r.max_residual_force},
-                  {"max_base_residual_Nm", r.max_residual_moment},
+                  {"max_base_residual_N", max_residual_force},
+                  {"max_base_residual_Nm", max_residual_moment},
                   {"wall_time_s", wall}};
   std::vector<std::string> warnings = p.warnings;
-  summary["physical_checks"] = physicalChecks(p, r, rows, warnings);
+  summary["physical_checks"] = checks.report(p, warnings);
   summary["events"] = eventsCheck(o, p, warnings);
   summary["warnings"] = warnings;
   if (o.cycle == "each") {
     json list = json::array();
-    for (const CycleOut& c : cycles)
-      list.push_back({{"side", c.side}, {"index", c.index}, {"file", c.file()},
-                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows, p.sys.human.totalMass(), p.sys.exo.totalMass())}});
+    for (size_t c = 0; c < cycles.size(); ++c)
+      list.push_back({{"side", cycles[c].side}, {"index", cycles[c].index}, {"file", cycles[c].file()},
+                      {"time_range_s", {p.kin.t[cycles[c].rows.first], p.kin.t[cycles[c].rows.last]}},
+                      {"torque_range", cycle_range[c].toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())}});
     summary["cycles"] = list;
   }
+  summary["partial"] = false;
+  if (const std::string key = nonFiniteKey(summary); !key.empty()) {
+    const json failed = {{"command", "id"}, {"partial", true}, {"reason", "summary value '" + key + "' is not finite"},
+                         {"parameters", summary["parameters"]}};
+    out.discard("id.csv");
+    for (const CycleOut& c : cycles) out.discard(c.file());
+    out.write("summary.json", failed.dump(2) + "\n");
+    out.commit();
+    std::cerr << "hexo: summary value '" << key << "' is not finite; id.csv not written (summary.json: partial)\n";
+    return 3;
+  }
   const std::filesystem::path dir(o.out);
-  writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
-  for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();
 
-  std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
+  std::cout << "hexo id: " << n << " samples of " << p.gait.name << "\n"
             << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
   for (const CycleOut& c : cycles)
     std::cout << "  " << c.side << " cycle " << c.index << ": " << fmt(p.kin.t[c.rows.first]) << " to " << fmt(p.kin.t[c.rows.last])
@@ -387,12 +507,26 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
   return os.str();
 }
 
+/// The first non-finite value among a verification's results, as "what at t = .. s", or empty.
+std::string nonFiniteVerify(const VerifyResult& r) {
+  const std::pair<const char*, const Eigen::MatrixXd*> tables[] = {
+      {"reference human coordinates", &r.ref_q_h}, {"reference exo coordinates", &r.ref_q_e}, {"human DAE torques", &r.tau_dae_h},
+      {"exo DAE torques", &r.tau_dae_e},           {"human Newton-Euler torques", &r.tau_ne_h}, {"exo Newton-Euler torques", &r.tau_ne_e},
+      {"residual support moments", &r.support_moment}, {"residual support forces", &r.support_force},
+      {"simulated human coordinates", &r.sim_q_h}, {"simulated exo coordinates", &r.sim_q_e}};
+  for (const auto& [name, m] : tables)
+    for (Eigen::Index k = 0; k < m->rows(); ++k)
+      if (!m->row(k).allFinite())
+        return std::string(name) + " not finite at t = " + (static_cast<size_t>(k) < r.t.size() ? fmt(r.t[static_cast<size_t>(k)]) : "?") + " s";
+  return "";
+}
+
 int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
   checkVerifyInput(o, v, p);
-  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, gaitCycle(p.kin, o.cycle == "left" ? 1 : 0));
-  prepareOutputDir(o.out, o.force);
+  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, cycleOf(p, o.cycle));
+  OutputDir out(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
   vo.sim.max_step = v.max_step;
@@ -428,9 +562,11 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
       for (int c : kVerifiedCoords)
         solver_change = std::max({solver_change, kRad2Deg * std::abs(error(r2.sim_q_h, r2.ref_q_h, k, c) - error(r.sim_q_h, r.ref_q_h, k, c)),
                                   kRad2Deg * std::abs(error(r2.sim_q_e, r2.ref_q_e, k, c) - error(r.sim_q_e, r.ref_q_e, k, c))});
+    // a finer run that failed gives no error, verdict or change (they would read as results)
     solver_check = {{"max_step_s", fine.sim.max_step}, {"rtol", fine.sim.rtol}, {"ok", r2.ok()},
-                    {"max_abs_angle_error_deg", r2.max_abs_error_deg}, {"within_paper_bands", r2.within_paper_bands},
-                    {"error_change_max_deg", solver_change}};
+                    {"max_abs_angle_error_deg", r2.ok() ? json(r2.max_abs_error_deg) : json(nullptr)},
+                    {"within_paper_bands", r2.ok() ? json(r2.within_paper_bands) : json(nullptr)},
+                    {"error_change_max_deg", r2.ok() ? json(solver_change) : json(nullptr)}};
     std::cout << (r2.ok() ? " done" : " FAILED") << "\n";
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -493,47 +629,67 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   params["contact"] = {{"stiffness_N_per_m_1_5", c.stiffness}, {"exponent", c.exponent}, {"damping_Ns_per_m", c.damping},
                        {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
                        {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
-  const bool partial = !r.ok();
-  const json summary = {{"command", "verify"},
-                        {"gait", p.gait.name},
-                        {"partial", partial},
-                        {"angle_error_deg", errors},
-                        {"max_abs_angle_error_deg", r.max_abs_error_deg},
-                        {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
-                        {"within_paper_bands", r.within_paper_bands},
-                        {"ne_vs_dae_torque_max_abs_diff_Nm", r.ne_vs_dae_max_abs_diff},
-                        {"ne_base_residual_max", r.ne_base_residual_max},
-                        {"residual_support", support},
-                        {"ground_share_of_weight", ground_share},
-                        {"reference", stats(r.reference)},
-                        {"replay", stats(r.replay)},
-                        {"solver_check", solver_check},
-                        {"wall_time_s", wall},
-                        {"parameters", params}};
+  // a failed run reports no number that reads as a result: what the replay (or, when the reference
+  // failed, the reference) would have given is null, and "reason" says why
+  std::string reason = r.ok() ? "" : (r.reference.ok ? "the replay failed at t = " + fmt(r.replay.failed_at) + " s: " + r.replay.message
+                                                     : "the reference failed at t = " + fmt(r.reference.failed_at) + " s: " + r.reference.message);
+  if (reason.empty()) reason = nonFiniteVerify(r);
+  const bool partial = !reason.empty();
+  const bool reference_done = r.reference.ok && reason.rfind("the reference", 0) != 0;
+  json summary = {{"command", "verify"},
+                  {"gait", p.gait.name},
+                  {"partial", partial},
+                  {"reason", partial ? json(reason) : json(nullptr)},
+                  {"angle_error_deg", partial ? json(nullptr) : errors},
+                  {"max_abs_angle_error_deg", partial ? json(nullptr) : json(r.max_abs_error_deg)},
+                  {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
+                  {"within_paper_bands", partial ? json(nullptr) : json(r.within_paper_bands)},
+                  {"ne_vs_dae_torque_max_abs_diff_Nm", reference_done ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"ne_base_residual_max", reference_done ? json(r.ne_base_residual_max) : json(nullptr)},
+                  {"residual_support", reference_done ? support : json(nullptr)},
+                  {"ground_share_of_weight", reference_done ? json(ground_share) : json(nullptr)},
+                  {"reference", stats(r.reference)},
+                  {"replay", stats(r.replay)},
+                  {"solver_check", solver_check},
+                  {"wall_time_s", wall},
+                  {"parameters", params}};
+  if (partial && reference_done) summary["residual_support"]["replay_change"] = nullptr;
+  if (const std::string key = nonFiniteKey(summary); !key.empty() && !partial) {
+    reason = "summary value '" + key + "' is not finite";
+    for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
+    summary["partial"] = true, summary["reason"] = reason;
+  }
   const std::filesystem::path dir(o.out);
-  if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(p.sys, r));
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();
+  if (summary["partial"].get<bool>() && r.ok()) {
+    std::cerr << "hexo: " << reason << " (results kept, marked partial)\n";
+    return 3;
+  }
 
-  std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
-  std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
-              support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
-              support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
-  std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
-  if (ground_share < 0.5)
+  if (reference_done) {
+    std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
+    std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
+                support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
+                support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
+    std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
+  }
+  if (reference_done && ground_share < 0.5)
     std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
                 "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
                 "  below says little about walking\n");
   std::printf("  replay (hips and knees torque-driven: %s; residual support: %s)\n", v.replay.c_str(),
               same_support ? "the reference's elements" : "as recorded, open loop");
   std::printf("    %-6s %-7s %9s %9s %9s   paper band\n", "", "joint", "min deg", "max deg", "rms deg");
-  for (int s = 0; s < 2; ++s)
+  for (int s = 0; s < 2 && !partial; ++s)
     for (int j = 0; j < 4; ++j) {
       const AngleError& e = r.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
       const double* band = j % 2 == 0 ? kPaperHipBand : kPaperKneeBand;
       std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
                   e.max, e.rms, band[0], band[1]);
     }
-  if (same_support && r.replay.ok) {
+  if (same_support && r.replay.ok && !partial) {
     std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base),\n"
                 "  %.2g of its peak\n",
                 r.support_change_moment, r.support_change_force, r.support_change_relative);
@@ -548,11 +704,15 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                 s->ok ? "" : s->message.c_str());
   if (solver_check.is_null() && r.ok())
     std::printf("  (--solver-check runs it again with a finer solver and says how much of these errors is the solver's)\n");
-  if (!solver_check.is_null())
+  if (!solver_check.is_null() && !solver_check["ok"].get<bool>())
+    std::printf("  solver check: the finer run failed; how much of the errors is the solver's is not known\n");
+  else if (!solver_check.is_null())
     std::printf("  solver check: with half the largest step and a tenth of the tolerance the hip and knee errors move by up\n"
                 "  to %.4f deg (largest error %.4f deg there): the errors above are known to about that much\n",
                 solver_change, solver_check["max_abs_angle_error_deg"].get<double>());
-  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", r.within_paper_bands ? "yes" : "NO", wall, dir.string().c_str());
+  if (partial) std::printf("    (not reported: the run did not end; %s)\n", reason.c_str());
+  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
+              dir.string().c_str());
   if (partial) {
     std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
               << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";
@@ -564,6 +724,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  hexo::OutputDir::cleanUpOnInterrupt();  // Ctrl-C leaves no empty results folder, no lock
   hexo::cli::Command cmd;
   const int rc = hexo::cli::parseCommandLine(argc, argv, cmd, std::cout, std::cerr);
   if (rc >= 0) return rc;

@@ -1,5 +1,6 @@
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
+#include <hexo/bounds.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -302,7 +303,11 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
 }
 
 MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>& t, double unloaded_below) {
-  const StorageTable g = readStorage(path);
+  return grfFromStorage(readStorage(path), t, unloaded_below);
+}
+
+MeasuredReactions grfFromStorage(const StorageTable& g, const std::vector<double>& t, double unloaded_below) {
+  const std::string& path = g.source;
   const char* names[5] = {"ground_force_vx", "ground_force_vy", "ground_force_px", "ground_force_py", "ground_torque_z"};
   int col[2][5];
   for (int side = 0; side < 2; ++side)
@@ -315,6 +320,7 @@ MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>&
   if (ct < 0) throw InputError(path + ": missing column 'time'");
   const size_t m = g.rows.size();
   if (m < 2) throw InputError(path + ": fewer than 2 rows");
+  bounds::checkForcePlateTable(g, ct, col);
   auto time = [&](size_t r) { return g.rows[r][static_cast<size_t>(ct)]; };
   MeasuredReactions out(t.size());
   size_t r = 0;
@@ -348,8 +354,7 @@ std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& 
   return c;
 }
 
-std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
-  std::ostringstream os;
+void idCsvHeader(std::ostream& os, const System& sys) {
   os << "time_s,support";
   for (const char* who : {"human", "exo"})
     for (const char* j : kJointNames) os << "," << who << "_" << j << "_deg";
@@ -363,23 +368,29 @@ std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& 
   // what the feet could not give, on each base: force (world) and moment about the base origin
   for (const char* who : {"human", "exo"}) os << "," << who << "_residual_Fx_N," << who << "_residual_Fy_N," << who << "_residual_Mz_Nm";
   os << "\n";
-  for (size_t k = first; k < r.samples.size() && k <= last; ++k) {
-    const IdSample& s = r.samples[k];
-    const SupportState& st = kin.support[k];
-    os << fmt(r.t[k]) << "," << (st.doubleSupport() ? "double" : (st.contact[0] ? "right" : "left"));
-    for (const Eigen::MatrixXd* q : {&kin.q_h, &kin.q_e})
-      for (int j = 0; j < 6; ++j) os << "," << fmt((*q)(static_cast<int>(k), kHipR + j) * kRad2Deg);
-    for (const auto* tau : {&s.tau_h, &s.tau_e})
-      for (double v : *tau) os << "," << fmt(v);
-    for (const StrapReaction& sr : s.straps) os << "," << fmt(sr.F_E.x()) << "," << fmt(sr.F_E.y()) << "," << fmt(1000 * sr.stretch.norm());
-    for (const auto* grf : {&s.grf_h, &s.grf_e})
-      for (const FootReaction& f : *grf) os << "," << fmt(f.F.x()) << "," << fmt(f.F.y()) << "," << (f.loaded ? fmt(f.cop_x) : "");
-    os << "," << fmt(kin.q_h(static_cast<int>(k), kBaseX)) << "," << fmt(kin.q_h(static_cast<int>(k), kBaseY)) << ","
-       << fmt(kin.q_h(static_cast<int>(k), kPitch) * kRad2Deg) << "," << fmt(s.residual_h.head<2>().norm()) << ","
-       << fmt(s.residual_e.head<2>().norm());
-    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) os << "," << fmt((*res)[0]) << "," << fmt((*res)[1]) << "," << fmt((*res)[2]);
-    os << "\n";
-  }
+}
+
+void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  const SupportState& st = kin.support[k];
+  os << fmt(kin.t[k]) << "," << (st.doubleSupport() ? "double" : (st.contact[0] ? "right" : "left"));
+  for (const Eigen::MatrixXd* q : {&kin.q_h, &kin.q_e})
+    for (int j = 0; j < 6; ++j) os << "," << fmt((*q)(static_cast<int>(k), kHipR + j) * kRad2Deg);
+  for (const auto* tau : {&s.tau_h, &s.tau_e})
+    for (double v : *tau) os << "," << fmt(v);
+  for (const StrapReaction& sr : s.straps) os << "," << fmt(sr.F_E.x()) << "," << fmt(sr.F_E.y()) << "," << fmt(1000 * sr.stretch.norm());
+  for (const auto* grf : {&s.grf_h, &s.grf_e})
+    for (const FootReaction& f : *grf) os << "," << fmt(f.F.x()) << "," << fmt(f.F.y()) << "," << (f.loaded ? fmt(f.cop_x) : "");
+  os << "," << fmt(kin.q_h(static_cast<int>(k), kBaseX)) << "," << fmt(kin.q_h(static_cast<int>(k), kBaseY)) << ","
+     << fmt(kin.q_h(static_cast<int>(k), kPitch) * kRad2Deg) << "," << fmt(s.residual_h.head<2>().norm()) << ","
+     << fmt(s.residual_e.head<2>().norm());
+  for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) os << "," << fmt((*res)[0]) << "," << fmt((*res)[1]) << "," << fmt((*res)[2]);
+  os << "\n";
+}
+
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
+  std::ostringstream os;
+  idCsvHeader(os, sys);
+  for (size_t k = first; k < r.samples.size() && k <= last; ++k) idCsvRow(os, kin, k, r.samples[k]);
   return os.str();
 }
 
