@@ -145,6 +145,9 @@ class Fit {
     weight_ = sys.human.totalMass() * std::abs(sys.human.gravity().y());
     const double dt = (in.t.back() - in.t.front()) / (n_ - 1);
     dyn_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 8 / dt)));
+    // the contact rows every 1.25 ms at the default spacing: a densely sampled gait (--samples 1e6)
+    // costs no more than a 1 kHz one
+    contact_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 32 / dt)));
     wn_dyn_ = 1.0 / std::sqrt(static_cast<double>((n_ + dyn_stride_ - 1) / dyn_stride_));
     t0_ = in.t.front();
     const double span = periodic_ ? in.period : in.t.back() - in.t.front();
@@ -389,6 +392,10 @@ class Fit {
       const auto& contacts = m.body(foot).contacts;
       for (const auto& [k, shift] : s.samples) {
         in_stance[static_cast<size_t>(2 * k + s.side)] = 1;
+        if (k % contact_stride_ != 0) {
+          wi += contacts.size();
+          continue;
+        }
         forwardKinematics<double>(m, ws_, pose(z, k, shift), zero, zero);
         for (size_t j = 0; j < contacts.size(); ++j) {
           const Vec2<double> p = pointPosition(ws_, foot, contacts[j].p_B);
@@ -410,7 +417,7 @@ class Fit {
       }
     }
     // swing feet clear the ground
-    for (int k = 0; k < n_; ++k) {
+    for (int k = 0; k < n_; k += contact_stride_) {
       if (in_stance[static_cast<size_t>(2 * k)] && in_stance[static_cast<size_t>(2 * k + 1)]) continue;
       forwardKinematics<double>(m, ws_, pose(z, k, 0.0), zero, zero);
       for (int side = 0; side < 2; ++side) {
@@ -628,6 +635,7 @@ class Fit {
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
+  int contact_stride_ = 1;        // the contact rows' sample stride
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
   int k_ = 0;                     // dynamicRows: the sample
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
