@@ -61,6 +61,21 @@ set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME h
 target_compile_definitions(hexo PRIVATE
   HEXO_INSTALL_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hexo/models")
 
+# Pictures (docs/pictures.md): plots with cairo, offscreen renders with OSMesa (link only
+# PkgConfig::OSMESA for GL, never libGL), animations with giflib. A static library of its own, so that
+# the hexo library and its installed package need none of them.
+if(HEXO_BUILD_APPS OR HEXO_BUILD_TESTS OR HEXO_BUILD_BENCH)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  find_package(GIF REQUIRED)
+  find_package(PNG REQUIRED)
+  add_library(hexo_pictures STATIC src/plot.cpp src/render.cpp src/png_writer.cpp)
+  target_link_libraries(hexo_pictures PUBLIC hexo PRIVATE PkgConfig::CAIRO PkgConfig::OSMESA GIF::GIF PNG::PNG)
+  target_compile_options(hexo_pictures PRIVATE ${HEXO_WARNINGS})
+  set_target_properties(hexo_pictures PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
 if(HEXO_BUILD_APPS)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
@@ -69,9 +84,9 @@ if(HEXO_BUILD_APPS)
   target_link_libraries(hexo_cli_options PUBLIC hexo PRIVATE CLI11::CLI11)
   target_include_directories(hexo_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
   target_compile_options(hexo_cli_options PRIVATE ${HEXO_WARNINGS})
-  add_executable(hexo_cli apps/hexo.cpp)
+  add_executable(hexo_cli apps/hexo.cpp apps/figures.cpp)
   set_target_properties(hexo_cli PROPERTIES OUTPUT_NAME hexo)
-  target_link_libraries(hexo_cli PRIVATE hexo_cli_options hexo nlohmann_json::nlohmann_json)
+  target_link_libraries(hexo_cli PRIVATE hexo_cli_options hexo hexo_pictures nlohmann_json::nlohmann_json)
   target_compile_options(hexo_cli PRIVATE ${HEXO_WARNINGS})
   install(TARGETS hexo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
@@ -80,7 +95,8 @@ endif()
 install(TARGETS hexo EXPORT hexoTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/hexo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/hexo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN "plot.hpp" EXCLUDE PATTERN "render.hpp" EXCLUDE)  # hexo_pictures is not installed
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hexo/models FILES_MATCHING PATTERN "*.urdf")
 install(EXPORT hexoTargets NAMESPACE hexo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hexo)
 configure_package_config_file(cmake/hexoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/hexoConfig.cmake

@@ -93,6 +93,9 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
+  app.add_flag("--no-figures", o.no_figures, "Write no pictures and no index.html (plots, renders, animation)");
+  app.add_option("--frame-time", o.frame_time, "Time of the single rendered frame, frame.png (s; default: the middle of the written range)")
+      ->check(finiteIn(-1e6, 1e6));
 }
 
 void addVerify(CLI::App& app, VerifyCli& v) {
@@ -139,6 +142,9 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   app.require_subcommand(1);
   CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
   addCommon(*id, cmd.id);
+  id->add_option("--compare", cmd.id.compare,
+                 "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
+                 "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
   cmd.verify.samples = 250;
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);

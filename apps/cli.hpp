@@ -34,6 +34,10 @@ struct CommonOptions {
   std::vector<std::string> columns;  // --column ANGLE=[-]COLUMN
   std::string angle_unit = "auto";
   std::string time_column;
+  // pictures (docs/pictures.md)
+  bool no_figures = false;
+  double frame_time = std::numeric_limits<double>::quiet_NaN();  // --frame-time (s); NaN: the middle of the range
+  std::string compare;  // hexo id --compare: reference joint moments drawn under hexo's
 };
 
 struct VerifyCli {

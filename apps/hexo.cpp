@@ -4,6 +4,7 @@
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
+#include "figures.hpp"
 
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
@@ -20,6 +21,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace {
@@ -81,6 +83,12 @@ json torqueRange(const IdResult& r, SampleRange rows) {
   return peaks;
 }
 
+/// --frame-time must fall inside the range the command writes.
+void checkFrameTime(const CommonOptions& o, double t0, double t1) {
+  if (!std::isnan(o.frame_time) && (o.frame_time < t0 - 1e-9 || o.frame_time > t1 + 1e-9))
+    throw InputError("--frame-time " + fmt(o.frame_time) + ": outside the written time range, expected " + fmt(t0) + " to " + fmt(t1) + " s");
+}
+
 /// One complete gait cycle that `hexo id --cycle each` writes a file of.
 struct CycleOut {
   std::string side;
@@ -103,6 +111,12 @@ int runId(const CommonOptions& o) {
   } else if (o.cycle != "all") {
     rows = gaitCycle(p.kin, o.cycle == "left" ? 1 : 0);
   }
+  std::optional<figures::MomentTable> compare;
+  if (!o.compare.empty()) {
+    if (o.no_figures) throw InputError("--compare draws into the torque plots; it cannot go with --no-figures");
+    compare = figures::readMomentTable(o.compare);
+  }
+  checkFrameTime(o, p.kin.t[rows.first], p.kin.t[rows.last]);
   prepareOutputDir(o.out, o.force);
   const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -128,9 +142,27 @@ int runId(const CommonOptions& o) {
                       {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows)}});
     summary["cycles"] = list;
   }
+  const bool pivot_warning = p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) &&
+                             !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1);
+  std::vector<std::string> warnings;
+  if (pivot_warning)
+    warnings.push_back("the pivot point estimated from this gait's single support is not within 1 m above the centre of mass; "
+                       "its double-support forces may be far off");
+  summary["warnings"] = warnings;
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
-  for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
+  std::vector<std::string> data{"id.csv", "summary.json"};
+  for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last)), data.push_back(c.file());
+  double pictures_s = 0;
+  if (!o.no_figures) {
+    const auto tp = std::chrono::steady_clock::now();
+    const bool one_cycle = p.kin.period > 0 || o.cycle == "right" || o.cycle == "left";
+    const auto pics = figures::idFigures(dir, p.sys, p.kin, r, rows, compare ? &*compare : nullptr, one_cycle, o.frame_time);
+    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+    figures::writeIndexHtml(dir, "hexo id: " + p.gait.name, summary, warnings, pics, data);
+  }
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 
   std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
@@ -144,8 +176,7 @@ int runId(const CommonOptions& o) {
                     ? "  double support's forces aim " + fmt(std::round(p.id.pivot_height * 1000) / 1000) + " m above the wearer's centre of mass, " +
                           fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n"
                     : "")
-            << (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) &&
-                        !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1)
+            << (pivot_warning
                     ? "  WARNING: the pivot point estimated from this gait's single support is not within 1 m above the centre of\n"
                       "  mass (the real trial's: 0.28 m); its double-support forces may be far off: check the recording or give\n"
                       "  --pivot-height\n"
@@ -162,6 +193,7 @@ int runId(const CommonOptions& o) {
             << (p.grf.empty() ? " N m (round-off)\n" : " N m (measured reactions: kinematics, model and plates disagree by this)\n")
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
+  if (!o.no_figures) std::cout << "  pictures and index.html in " << pictures_s << " s\n";
   return 0;
 }
 
@@ -254,6 +286,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   Prepared p = prepare(o);  // all input is checked before anything is written
   checkVerifyInput(o, v, p);
   if (o.cycle != "all") p.kin = sliceKinematics(p.kin, gaitCycle(p.kin, o.cycle == "left" ? 1 : 0));
+  checkFrameTime(o, p.kin.t.front(), p.kin.t.back());
   prepareOutputDir(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
@@ -356,7 +389,15 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                        {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
                        {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
   const bool partial = !r.ok();
-  const json summary = {{"command", "verify"},
+  std::vector<std::string> warnings;
+  if (ground_share < 0.5)
+    warnings.push_back("the residual support carries most of the weight: the model does not fit this motion, so the reference is "
+                       "not walking and the replay says little about walking");
+  if (same_support && r.replay.ok && r.support_corrected)
+    warnings.push_back("the residual support departed by more than " + fmt(100 * kSupportCorrectedFraction) +
+                       " % of its peak: it corrected the replay, so the torques alone do not reproduce the motion");
+  if (partial) warnings.push_back("the simulation failed; the results up to then are kept, marked partial");
+  json summary = {{"command", "verify"},
                         {"gait", p.gait.name},
                         {"partial", partial},
                         {"angle_error_deg", errors},
@@ -372,8 +413,20 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                         {"solver_check", solver_check},
                         {"wall_time_s", wall},
                         {"parameters", params}};
+  summary["warnings"] = warnings;
   const std::filesystem::path dir(o.out);
   if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(p.sys, r));
+  double pictures_s = 0;
+  if (!o.no_figures) {
+    const auto tp = std::chrono::steady_clock::now();
+    const auto pics = figures::verifyFigures(dir, p.sys, p.kin, r, o.frame_time);
+    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+    std::vector<std::string> data{"summary.json"};
+    if (!r.t.empty()) data.insert(data.begin(), "verify.csv");
+    figures::writeIndexHtml(dir, "hexo verify: " + p.gait.name, summary, warnings, pics, data);
+  }
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 
   std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
@@ -415,6 +468,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                 "  to %.4f deg (largest error %.4f deg there): the errors above are known to about that much\n",
                 solver_change, solver_check["max_abs_angle_error_deg"].get<double>());
   std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", r.within_paper_bands ? "yes" : "NO", wall, dir.string().c_str());
+  if (!o.no_figures) std::printf("  pictures and index.html in %.2f s\n", pictures_s);
   if (partial) {
     std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
               << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";

@@ -8,7 +8,8 @@ if [ "$(id -u)" -eq 0 ]; then
   apt-get install -y -qq --no-install-recommends \
     ca-certificates cmake g++ make pkg-config \
     libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libsundials-dev libsuitesparse-dev catch2 \
-    libosmesa6-dev libpng-dev libcli11-dev nlohmann-json3-dev libbenchmark-dev python3 > /dev/null
+    libosmesa6-dev libpng-dev libcairo2-dev libgif-dev fonts-dejavu-core \
+    libcli11-dev nlohmann-json3-dev libbenchmark-dev python3 > /dev/null
 else
   echo "setup.sh: not root, skipping apt-get (the packages must already be installed)" >&2
 fi
