@@ -149,6 +149,7 @@ int runId(const CommonOptions& o) {
     warnings.push_back("the pivot point estimated from this gait's single support is not within 1 m above the centre of mass; "
                        "its double-support forces may be far off");
   summary["warnings"] = warnings;
+  summary["parameters"]["compare"] = o.compare.empty() ? json(nullptr) : json(o.compare);
   const std::filesystem::path dir(o.out);
   writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
   std::vector<std::string> data{"id.csv", "summary.json"};

@@ -111,9 +111,9 @@ Skeleton skeletonOf(const Model& m, const Segments& seg, const Workspace<double>
   Skeleton s;
   const Body& ub = m.body(seg.upper_body);
   s.hip = ws.X_W[static_cast<size_t>(seg.upper_body)].p;
-  // the upper body is drawn from its origin through its centre of mass, twice as far (a torso for the
-  // wearer, a back frame for the exo); at least 0.25 m
-  Vec2<double> up = 2 * ub.inertia.com;
+  // the wearer's torso is drawn from the hip axis through the upper body's centre of mass, 1.6 times
+  // as far (the head, on top, then ends near the subject's height); at least 0.25 m
+  Vec2<double> up = 1.6 * ub.inertia.com;
   if (up.norm() < 0.25) up = up.norm() > 1e-9 ? Vec2<double>(0.25 * up / up.norm()) : Vec2<double>(0, 0.25);
   s.head = pointPosition(ws, seg.upper_body, up);
   s.back0 = pointPosition(ws, seg.upper_body, Vec2<double>(2 * ub.inertia.com.x(), 0));
@@ -195,7 +195,7 @@ struct Renderer::Impl {
       const double L = placeAlong(s.hip, s.head, 0);
       capsule(L, 0.11);
       // the head, on the torso's axis
-      glTranslated(L + 0.2, 0, 0);
+      glTranslated(L + 0.17, 0, 0);
       capsule(0.0, 0.1);
     }
     glPopMatrix();
@@ -451,7 +451,11 @@ Image Renderer::frame(const Pose& pose, int width, int height, int supersample) 
   cairo_t* cr = cairo_create(surf);
   const double scale = std::max(0.6, height / 540.0);
   impl_->marks(cr, pose, win, scale);
+  // the legend at the picture's scale (half size in a 270-pixel-high animation frame)
+  cairo_save(cr);
+  cairo_scale(cr, std::max(0.5, height / 540.0), std::max(0.5, height / 540.0));
   legend(cr, impl_->style, 14, 22);
+  cairo_restore(cr);
   if (!pose.caption.empty()) {
     cairo_set_source_rgb(cr, 0.08, 0.08, 0.08);
     textAt(cr, pose.caption, width / 2.0, height - 14 * scale, 15 * scale, false, 0.5);

@@ -40,3 +40,12 @@ if(HEXO_BUILD_APPS)
   add_test(NAME osim_to_subject COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/osim_test.py ${PROJECT_SOURCE_DIR}
                                         ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/osim_test)
 endif()
+
+# Pictures (plots, renders, animation): apart, so that the main test binary needs no OSMesa or cairo.
+add_executable(hexo_picture_tests test_pictures.cpp)
+target_link_libraries(hexo_picture_tests PRIVATE hexo hexo_pictures PNG::PNG GIF::GIF Catch2::Catch2WithMain)
+target_compile_options(hexo_picture_tests PRIVATE ${HEXO_WARNINGS})
+target_compile_definitions(hexo_picture_tests PRIVATE
+  HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"
+  HEXO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+catch_discover_tests(hexo_picture_tests EXTRA_ARGS --warn NoTests)

@@ -290,6 +290,56 @@ contains "says the reference ran out of steps" err.txt "more than 20 steps befor
 contains "summary: the reference failed" failed_ref/summary.json '"message": "IDA failed (IDA_TOO_MUCH_WORK): more than 20 steps'
 contains "summary: the replay was not run" failed_ref/summary.json '"message": "not run: the reference failed"'
 
+# pictures (docs/pictures.md): index.html references every picture in the folder, every reference
+# exists, the PNGs and GIFs are what their names say
+page_ok() {  # page_ok NAME DIR MIN_PICTURES
+  local dir="$2" bad=0 n=0
+  [ -s "$dir/index.html" ] || { echo "FAIL: $1: no index.html"; fails=$((fails + 1)); return; }
+  grep -oE '(src|href)="[^"]+"' "$dir/index.html" | sed -E 's/^(src|href)="(.*)"$/\2/' | sort -u > "$dir.refs"
+  while read -r ref; do
+    case "$ref" in /* | *://* | *..*) echo "  not a relative link inside the folder: $ref"; bad=1 ;; esac
+    [ -f "$dir/$ref" ] || { echo "  referenced, missing: $ref"; bad=1; }
+  done < "$dir.refs"
+  for f in "$dir"/*.png "$dir"/*.svg "$dir"/*.gif; do
+    [ -e "$f" ] || continue
+    n=$((n + 1))
+    grep -qxF "$(basename "$f")" "$dir.refs" || { echo "  not on the page: $(basename "$f")"; bad=1; }
+    case "$f" in
+      *.png) [ "$(head -c 8 "$f" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || { echo "  not a PNG: $f"; bad=1; } ;;
+      *.gif) [ "$(head -c 6 "$f")" = GIF89a ] || { echo "  not a GIF: $f"; bad=1; } ;;
+      *.svg) grep -q '</svg>' "$f" || { echo "  not a whole SVG: $f"; bad=1; } ;;
+    esac
+  done
+  [ "$n" -ge "$3" ] || { echo "  $n pictures, expected at least $3"; bad=1; }
+  if [ "$bad" = 0 ]; then echo "ok: $1 ($n pictures)"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
+}
+page_ok "hexo id: the page shows every picture" good 15
+contains "hexo id: the page has the summary" good/index.html "max_base_residual_N"
+contains "hexo id: summary.json lists the pictures" good/summary.json '"strip.png"'
+page_ok "hexo verify: the page shows every picture" verify_both 13
+contains "hexo verify: the page has the errors" verify_both/index.html "angle_error_deg / human / hip_r / max"
+"$hexo" id --no-figures --out nofig > /dev/null; check "--no-figures" 0 $?
+[ -z "$(ls nofig | grep -E '\.(png|svg|gif|html)$')" ]; check "--no-figures writes no pictures and no page" 0 $?
+"$hexo" id --frame-time 9 --out frame_bad 2> err.txt; check "--frame-time outside the range" 2 $?
+contains "names the option and the range" err.txt "frame-time 9: outside the written time range, expected 0 to"
+"$hexo" id --compare nomoments.csv --out cmp_bad 2> err.txt; check "--compare: a missing file" 2 $?
+contains "names the file" err.txt "nomoments.csv"
+printf 'time,foo\n0,1\n1,2\n' > nomoments.csv
+"$hexo" id --compare nomoments.csv --out cmp_bad 2> err.txt; check "--compare: no moment column" 2 $?
+contains "names the expected columns" err.txt "hip_flexion_r_moment"
+[ ! -e cmp_bad ]; check "no output folder on a bad --compare" 0 $?
+"$hexo" id --compare nomoments.csv --no-figures --out cmp_bad 2> err.txt; check "--compare with --no-figures" 2 $?
+if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
+      --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --cycle right \
+      --compare "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" --out cmp > /dev/null
+  check "--compare with OpenSim's inverse dynamics" 0 $?
+  contains "summary names the reference" cmp/summary.json '"compare": ".*subject01_walk_ID.sto"'
+  ! cmp -s cmp/torques_human.png right_cycle/torques_human.png; check "the reference is drawn in the wearer's torque plot" 0 $?
+  cmp -s cmp/torques_exo.png right_cycle/torques_exo.png; check "and not in the exo's" 0 $?
+else
+  echo "FAIL: the OpenSim trial is missing ($data)"; fails=$((fails + 1))
+fi
 
 echo "$fails failed"
 [ "$fails" = 0 ]
