@@ -5,8 +5,17 @@
 #include <hexo/rnea.hpp>
 #include <hexo/verify.hpp>
 
+#include <hexo/plot.hpp>
+#include <hexo/render.hpp>
+#if HEXO_BENCH_FIGURES
+#include "figures.hpp"
+#endif
+
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
+#include <map>
 #include <random>
 
 namespace {
@@ -167,5 +176,74 @@ void BM_VerifyBoth(benchmark::State& st) {
 BENCHMARK(BM_VerifyBoth)->Arg(100)->Arg(250)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
+
+// ---- pictures (docs/pictures.md); the files go to a scratch folder under the system's temp dir
+std::filesystem::path benchDir() {
+  const auto d = std::filesystem::temp_directory_path() / "hexo_bench_pictures";
+  std::filesystem::create_directories(d);
+  return d;
+}
+const GaitKinematics& defaultKinematics(int samples) {
+  static std::map<int, GaitKinematics> cache;
+  auto it = cache.find(samples);
+  if (it == cache.end()) it = cache.emplace(samples, gaitKinematics(shipped(), defaultGait(samples))).first;
+  return it->second;
+}
+
+// One 960 x 540 side view (supersampled 2 x 2, marks and caption by cairo), in memory: no file.
+void BM_RenderFrame(benchmark::State& st) {
+  const GaitKinematics& kin = defaultKinematics(100);
+  render::Renderer ren(shipped());
+  render::Pose p;
+  p.q_h = kin.q_h.row(30).transpose(), p.q_e = kin.q_e.row(30).transpose();
+  p.caption = "t = 0.37 s";
+  for (auto _ : st) benchmark::DoNotOptimize(ren.frame(p, 960, 540, 2).rgb.data());
+}
+BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond);
+
+// One plot like hexo id's torque figure (3 axes, two 1000-sample series each), written as PNG.
+void BM_PlotPng(benchmark::State& st) {
+  const IdResult r = inverseDynamics(shipped(), defaultKinematics(1000));
+  plot::Figure fig("Wearer joint moments", 3, 1, 960, 780);
+  for (int j = 0; j < 3; ++j)
+    for (int side = 0; side < 2; ++side) {
+      std::vector<double> y;
+      for (const IdSample& s : r.samples) y.push_back(s.tau_h[static_cast<size_t>(3 * side + j)]);
+      fig.at(j, 0).line(side ? "left" : "right", r.t, y, plot::colors::human, side ? plot::Dash::Dashed : plot::Dash::Solid);
+      fig.at(j, 0).span(0, 0.17, "double support");
+    }
+  const auto file = benchDir() / "plot.png";
+  for (auto _ : st) plot::save(fig, file);
+}
+BENCHMARK(BM_PlotPng)->Unit(benchmark::kMillisecond);
+
+#if HEXO_BENCH_FIGURES
+// Every picture of hexo id on the default 1000-sample cycle: 6 plots (PNG + SVG), strip, frame,
+// 30-frame GIF, and index.html: what the pictures add to the command.
+void BM_IdPictures(benchmark::State& st) {
+  const GaitKinematics& kin = defaultKinematics(1000);
+  const IdResult r = inverseDynamics(shipped(), kin);
+  const auto dir = benchDir() / "id";
+  std::filesystem::create_directories(dir);
+  for (auto _ : st) {
+    const auto pics = figures::idFigures(dir, shipped(), kin, r, SampleRange{0, r.t.size() - 1}, nullptr, true, std::nan(""));
+    figures::writeIndexHtml(dir, "bench", nlohmann::json{{"command", "id"}}, {}, pics, {});
+  }
+}
+BENCHMARK(BM_IdPictures)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+// Every picture of hexo verify on the default 250-sample cycle (the verification made before timing).
+void BM_VerifyPictures(benchmark::State& st) {
+  const GaitKinematics& kin = defaultKinematics(250);
+  const VerifyResult r = verify(shipped(), kin);
+  const auto dir = benchDir() / "verify";
+  std::filesystem::create_directories(dir);
+  for (auto _ : st) {
+    const auto pics = figures::verifyFigures(dir, shipped(), kin, r, std::nan(""));
+    figures::writeIndexHtml(dir, "bench", nlohmann::json{{"command", "verify"}}, {}, pics, {});
+  }
+}
+BENCHMARK(BM_VerifyPictures)->Unit(benchmark::kMillisecond)->Iterations(5);
+#endif
 
 BENCHMARK_MAIN();

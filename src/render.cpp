@@ -13,6 +13,9 @@
 #include <cairo.h>
 #include <gif_lib.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -243,29 +246,36 @@ struct Renderer::Impl {
     glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, spec);
     glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, 24);
     const auto [h, e] = skeletons(p.q_h, p.q_e);
-    // layers, far to near: left leg (pale) of wearer then exo, upper bodies, right leg of wearer then exo
-    drawLeg(h, 1, false, pale(kHuman, 0.45)), glClear(GL_DEPTH_BUFFER_BIT);
-    drawLeg(e, 1, true, pale(kExo, 0.40)), glClear(GL_DEPTH_BUFFER_BIT);
-    drawUpper(h, false, kHuman), glClear(GL_DEPTH_BUFFER_BIT);
-    drawUpper(e, true, kExo), glClear(GL_DEPTH_BUFFER_BIT);
-    drawLeg(h, 0, false, kHuman), glClear(GL_DEPTH_BUFFER_BIT);
-    drawLeg(e, 0, true, kExo);
+    // layers, far to near: left leg (pale) of wearer then exo, upper bodies, right leg of wearer then
+    // exo; layer i gets the depth slice [1 - (i+1)/6, 1 - i/6], so each lies in front of those before
+    // it without a depth clear between them (six clears of the supersampled buffer cost more than the bodies)
+    int layer = 0;
+    auto next = [&] { glDepthRange(1 - (layer + 1) / 6.0, 1 - layer / 6.0), ++layer; };
+    next(), drawLeg(h, 1, false, pale(kHuman, 0.45));
+    next(), drawLeg(e, 1, true, pale(kExo, 0.40));
+    next(), drawUpper(h, false, kHuman);
+    next(), drawUpper(e, true, kExo);
+    next(), drawLeg(h, 0, false, kHuman);
+    next(), drawLeg(e, 0, true, kExo);
+    glDepthRange(0, 1);
     glFinish();
     // box filter ss x ss down into a cairo RGB24 surface (top row first; GL's is bottom first)
     cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
     unsigned char* data = cairo_image_surface_get_data(surf);
     const int stride = cairo_image_surface_get_stride(surf);
+    const unsigned n = static_cast<unsigned>(ss * ss);
+    std::vector<unsigned> acc(static_cast<size_t>(width) * 3);
     for (int y = 0; y < height; ++y) {
       auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<size_t>(y) * static_cast<size_t>(stride));
-      for (int x = 0; x < width; ++x) {
-        unsigned sum[3] = {0, 0, 0};
-        for (int dy = 0; dy < ss; ++dy) {
-          const unsigned char* src = &buf[4 * (static_cast<size_t>(H - 1 - (y * ss + dy)) * static_cast<size_t>(W) + static_cast<size_t>(x * ss))];
-          for (int dx = 0; dx < ss; ++dx, src += 4) sum[0] += src[0], sum[1] += src[1], sum[2] += src[2];
-        }
-        const unsigned n = static_cast<unsigned>(ss * ss);
-        row[x] = ((sum[0] + n / 2) / n) << 16 | ((sum[1] + n / 2) / n) << 8 | ((sum[2] + n / 2) / n);
+      std::fill(acc.begin(), acc.end(), 0u);
+      for (int dy = 0; dy < ss; ++dy) {  // sum the ss source rows, each pixel into its output column
+        const unsigned char* src = &buf[4 * static_cast<size_t>(H - 1 - (y * ss + dy)) * static_cast<size_t>(W)];
+        unsigned* a = acc.data();
+        for (int x = 0; x < width; ++x, a += 3)
+          for (int dx = 0; dx < ss; ++dx, src += 4) a[0] += src[0], a[1] += src[1], a[2] += src[2];
       }
+      const unsigned* a = acc.data();
+      for (int x = 0; x < width; ++x, a += 3) row[x] = ((a[0] + n / 2) / n) << 16 | ((a[1] + n / 2) / n) << 8 | ((a[2] + n / 2) / n);
     }
     cairo_surface_mark_dirty(surf);
     return surf;
@@ -540,23 +550,30 @@ void writeGif(const std::vector<Image>& frames, const std::filesystem::path& fil
       pal.push_back({static_cast<GifByteType>(s.r * 255), static_cast<GifByteType>(s.g * 255), static_cast<GifByteType>(s.b * 255)});
     }
   pal.resize(256, GifColorType{255, 255, 255});
-  // nearest palette colour of every 5-bit-per-channel colour, looked up per pixel
-  std::vector<GifByteType> lut(32 * 32 * 32);
-  for (int r = 0; r < 32; ++r)
-    for (int g = 0; g < 32; ++g)
-      for (int b = 0; b < 32; ++b) {
-        int best = 0, bd = 1 << 30;
-        for (int i = 0; i < 256; ++i) {
-          const int dr = pal[static_cast<size_t>(i)].Red - (r * 8 + 4), dg = pal[static_cast<size_t>(i)].Green - (g * 8 + 4),
-                    db = pal[static_cast<size_t>(i)].Blue - (b * 8 + 4);
-          const int d = 3 * dr * dr + 4 * dg * dg + 2 * db * db;
-          if (d < bd) bd = d, best = i;
-        }
-        lut[static_cast<size_t>((r << 10) | (g << 5) | b)] = static_cast<GifByteType>(best);
+  // nearest palette colour (weighted RGB distance) of each 5-bit-per-channel colour, found when first met
+  std::vector<int> lut(32 * 32 * 32, -1);
+  auto nearest = [&](size_t key) -> GifByteType {
+    if (lut[key] < 0) {
+      const int r = static_cast<int>(key >> 10) * 8 + 4, g = static_cast<int>((key >> 5) & 31) * 8 + 4, b = static_cast<int>(key & 31) * 8 + 4;
+      int best = 0, bd = 1 << 30;
+      for (int i = 0; i < 256; ++i) {
+        const int dr = pal[static_cast<size_t>(i)].Red - r, dg = pal[static_cast<size_t>(i)].Green - g, db = pal[static_cast<size_t>(i)].Blue - b;
+        const int d = 3 * dr * dr + 4 * dg * dg + 2 * db * db;
+        if (d < bd) bd = d, best = i;
       }
+      lut[key] = best;
+    }
+    return static_cast<GifByteType>(lut[key]);
+  };
   int err = 0;
-  GifFileType* gif = EGifOpenFileName(file.c_str(), false, &err);
-  if (!gif) throw std::runtime_error("render: cannot write " + file.string() + ": " + GifErrorString(err));
+  // opened here, not by EGifOpenFileName, which makes the file readable by its owner only
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error("render: cannot write " + file.string() + " (the folder is not writable)");
+  GifFileType* gif = EGifOpenFileHandle(fd, &err);
+  if (!gif) {
+    ::close(fd);
+    throw std::runtime_error("render: cannot write " + file.string() + ": " + GifErrorString(err));
+  }
   auto fail = [&](const char* what) {
     const std::string why = GifErrorString(gif->Error);
     int e2 = 0;
@@ -586,7 +603,7 @@ void writeGif(const std::vector<Image>& frames, const std::filesystem::path& fil
     for (int y = 0; y < H; ++y) {
       for (int x = 0; x < W; ++x) {
         const std::uint8_t* p = f.at(x, y);
-        line[static_cast<size_t>(x)] = lut[static_cast<size_t>((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3))];
+        line[static_cast<size_t>(x)] = nearest(static_cast<size_t>((p[0] >> 3) << 10 | (p[1] >> 3) << 5 | (p[2] >> 3)));
       }
       if (EGifPutLine(gif, line.data(), W) == GIF_ERROR) fail("pixels");
     }
