@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <limits>
 #include <sstream>
 
@@ -174,9 +175,9 @@ void renders(const std::filesystem::path& dir, const System& sys, const std::vec
     render::writePng(ren.frame(p, 960, 540), dir / "frame.png");
     out.push_back({"frame.png", what + " at t = " + num(t[kf], 3) + " s", ""});
   }
-  // the animation: 30 frames across the range, at half the frame's size
+  // the animation: 24 frames across the range, at half the frame's size
   std::vector<render::Image> frames;
-  const int n = 30;
+  const int n = 24;
   for (size_t k : spread(first, periodic_range ? last + 1 : last, n)) {
     k = std::min(k, last);
     render::Pose p = makePose(k);
@@ -225,6 +226,31 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
   const std::vector<double>& t = r.t;
   const std::vector<double> ts = slice(t, a, b);
   const size_t n = r.samples.size();
+  // the renders run on a thread of their own while the plots are drawn (cairo and OSMesa keep no
+  // shared state between surfaces and contexts): on two cores about half the wall time
+  auto rendered = std::async(std::launch::async, [&] {
+    std::vector<Picture> v;
+    double strap_max = 0;
+    for (size_t k = a; k <= b; ++k)
+      for (const StrapReaction& s : r.samples[k].straps) strap_max = std::max(strap_max, s.F_E.norm());
+    auto makePose = [&](size_t k) {
+      render::Pose p;
+      p.q_h = kin.q_h.row(static_cast<Eigen::Index>(k)).transpose();
+      p.q_e = kin.q_e.row(static_cast<Eigen::Index>(k)).transpose();
+      for (const StrapReaction& s : r.samples[k].straps) p.straps.push_back(s.F_E);
+      for (int m = 0; m < 2; ++m)
+        for (int side = 0; side < 2; ++side) {
+          const FootReaction& f = (m == 0 ? r.samples[k].grf_h : r.samples[k].grf_e)[static_cast<size_t>(side)];
+          p.grf[static_cast<size_t>(2 * m + side)] = {f.F, f.cop_x, f.loaded};
+          p.contact[static_cast<size_t>(2 * m + side)] = kin.support[k].contact[static_cast<size_t>(side)];
+        }
+      p.caption = supportName(kin.support[k]);
+      return p;
+    };
+    const double T = one_cycle ? t[b] - t[a] + (kin.period > 0 && b + 1 == n ? t[1] - t[0] : 0.0) : 0.0;
+    renders(dir, sys, t, a, b, T, frame_time, strap_max, "Inverse dynamics", makePose, v);
+    return v;
+  });
   // torques
   Eigen::MatrixXd th(static_cast<Eigen::Index>(n), 6), te(static_cast<Eigen::Index>(n), 6);
   for (size_t k = 0; k < n; ++k)
@@ -332,26 +358,7 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
     }
     out.push_back(save(dir, "residuals", fig));
   }
-  // renders
-  double strap_max = 0;
-  for (size_t k = a; k <= b; ++k)
-    for (const StrapReaction& s : r.samples[k].straps) strap_max = std::max(strap_max, s.F_E.norm());
-  auto makePose = [&](size_t k) {
-    render::Pose p;
-    p.q_h = kin.q_h.row(static_cast<Eigen::Index>(k)).transpose();
-    p.q_e = kin.q_e.row(static_cast<Eigen::Index>(k)).transpose();
-    for (const StrapReaction& s : r.samples[k].straps) p.straps.push_back(s.F_E);
-    for (int m = 0; m < 2; ++m)
-      for (int side = 0; side < 2; ++side) {
-        const FootReaction& f = (m == 0 ? r.samples[k].grf_h : r.samples[k].grf_e)[static_cast<size_t>(side)];
-        p.grf[static_cast<size_t>(2 * m + side)] = {f.F, f.cop_x, f.loaded};
-        p.contact[static_cast<size_t>(2 * m + side)] = kin.support[k].contact[static_cast<size_t>(side)];
-      }
-    p.caption = supportName(kin.support[k]);
-    return p;
-  };
-  const double T = one_cycle ? t[b] - t[a] + (kin.period > 0 && b + 1 == n ? t[1] - t[0] : 0.0) : 0.0;
-  renders(dir, sys, t, a, b, T, frame_time, strap_max, "Inverse dynamics", makePose, out);
+  for (Picture& p : rendered.get()) out.push_back(std::move(p));
   return out;
 }
 
@@ -366,6 +373,33 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
   std::vector<SupportState> support(n);
   for (size_t k = 0; k < n; ++k) support[k] = kin.support[std::min(k, kin.support.size() - 1)];
   const char* jt[4] = {"right hip (+ flexion)", "right knee (+ extension)", "left hip (+ flexion)", "left knee (+ extension)"};
+  // the renders (the reference, the replay's pose dashed over it) on a thread of their own, as in idFigures
+  auto rendered = std::async(std::launch::async, [&] {
+    std::vector<Picture> v;
+    std::vector<size_t> output_frame;
+    for (size_t f = 0; f < r.reference.frames.size(); ++f)
+      if (r.reference.frames[f].is_output) output_frame.push_back(f);
+    if (output_frame.size() < n) return v;  // a failed reference: no poses to draw
+    double strap_max = 0;
+    for (size_t k = 0; k < n; ++k)
+      for (const Vec2<double>& f : r.reference.frames[output_frame[k]].spring_force) strap_max = std::max(strap_max, f.norm());
+    auto makePose = [&](size_t k) {
+      render::Pose p;
+      const auto i = static_cast<Eigen::Index>(k);
+      p.q_h = r.ref_q_h.row(i).transpose();
+      p.q_e = r.ref_q_e.row(i).transpose();
+      const SimFrame& fr = r.reference.frames[output_frame[k]];
+      p.straps = fr.spring_force;
+      p.grf = frameReactions(sys, fr);
+      for (size_t f = 0; f < 4; ++f) p.contact[f] = p.grf[f].loaded;
+      if (k < m) p.ghost_h = r.sim_q_h.row(i).transpose(), p.ghost_e = r.sim_q_e.row(i).transpose();
+      p.caption = supportName(support[k]);
+      return p;
+    };
+    const double T = kin.period > 0 ? kin.period : t.back() - t.front();
+    renders(dir, sys, t, 0, last, T, frame_time, strap_max, "Verification (dashed: the replay)", makePose, v);
+    return v;
+  });
   // reference vs simulated angles (the paper's figs. 5 and 6)
   for (int s = 0; s < 2; ++s) {
     Figure fig(std::string(s == 0 ? "Wearer" : "Exo") + ": reference and replayed hip and knee angles", 2, 2, 960, 640);
@@ -470,29 +504,7 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
     }
     out.push_back(save(dir, "torques_replayed", fig));
   }
-  // renders: the reference, the replay's pose dashed over it
-  std::vector<size_t> output_frame;
-  for (size_t f = 0; f < r.reference.frames.size(); ++f)
-    if (r.reference.frames[f].is_output) output_frame.push_back(f);
-  if (output_frame.size() < n) return out;
-  double strap_max = 0;
-  for (size_t k = 0; k < n; ++k)
-    for (const Vec2<double>& f : r.reference.frames[output_frame[k]].spring_force) strap_max = std::max(strap_max, f.norm());
-  auto makePose = [&](size_t k) {
-    render::Pose p;
-    const auto i = static_cast<Eigen::Index>(k);
-    p.q_h = r.ref_q_h.row(i).transpose();
-    p.q_e = r.ref_q_e.row(i).transpose();
-    const SimFrame& fr = r.reference.frames[output_frame[k]];
-    p.straps = fr.spring_force;
-    p.grf = frameReactions(sys, fr);
-    for (size_t f = 0; f < 4; ++f) p.contact[f] = p.grf[f].loaded;
-    if (k < m) p.ghost_h = r.sim_q_h.row(i).transpose(), p.ghost_e = r.sim_q_e.row(i).transpose();
-    p.caption = supportName(support[k]);
-    return p;
-  };
-  const double T = kin.period > 0 ? kin.period : t.back() - t.front();
-  renders(dir, sys, t, 0, last, T, frame_time, strap_max, "Verification (dashed: the replay)", makePose, out);
+  for (Picture& p : rendered.get()) out.push_back(std::move(p));
   return out;
 }
 
