@@ -565,9 +565,38 @@ void writeIndexHtml(const std::filesystem::path& dir, const std::string& heading
   nlohmann::json results = summary;
   nlohmann::json params = results.contains("parameters") ? results["parameters"] : nlohmann::json::object();
   results.erase("parameters");
-  os << "<h2>Summary</h2>\n<table>\n";
+  os << "<h2>Summary</h2>\n";
+  // the results a reader looks for first: one table per kind, then every top-level number
+  if (results.contains("torque_range")) {
+    const auto& tr = results["torque_range"];
+    os << "<table>\n<tr><th>joint moment (N m)</th><th>wearer min</th><th>wearer max</th><th>exo min</th><th>exo max</th></tr>\n";
+    for (const char* j : kJointNames)
+      if (tr.contains("human") && tr["human"].contains(j) && tr.contains("exo") && tr["exo"].contains(j))
+        os << "<tr><th>" << j << "</th><td>" << value(tr["human"][j]["min_Nm"]) << "</td><td>" << value(tr["human"][j]["max_Nm"]) << "</td><td>"
+           << value(tr["exo"][j]["min_Nm"]) << "</td><td>" << value(tr["exo"][j]["max_Nm"]) << "</td></tr>\n";
+    os << "</table>\n";
+  }
+  if (results.contains("angle_error_deg")) {
+    const auto& ae = results["angle_error_deg"];
+    os << "<table>\n<tr><th>replay - reference (deg)</th><th>wearer min</th><th>wearer max</th><th>wearer rms</th><th>exo min</th>"
+          "<th>exo max</th><th>exo rms</th><th>paper's band</th></tr>\n";
+    for (const char* j : kVerifiedJoints) {
+      if (!ae.contains("human") || !ae["human"].contains(j) || !ae.contains("exo") || !ae["exo"].contains(j)) continue;
+      const double* band = std::string(j).rfind("hip", 0) == 0 ? kPaperHipBand : kPaperKneeBand;
+      os << "<tr><th>" << j << "</th>";
+      for (const char* who : {"human", "exo"})
+        for (const char* k : {"min", "max", "rms"}) os << "<td>" << value(ae[who][j][k]) << "</td>";
+      os << "<td>" << band[0] << " to " << band[1] << "</td></tr>\n";
+    }
+    os << "</table>\n";
+  }
+  os << "<table>\n";
+  for (auto it = results.begin(); it != results.end(); ++it)
+    if (it->is_primitive() || (it->is_array() && !it->empty() && it->front().is_number()))
+      os << "<tr><th>" << escape(it.key()) << "</th><td>" << escape(value(*it)) << "</td></tr>\n";
+  os << "</table>\n<details><summary>Every value of summary.json</summary>\n<table>\n";
   rows(results, "", os);
-  os << "</table>\n<details><summary>Parameters</summary>\n<table>\n";
+  os << "</table>\n</details>\n<details><summary>Parameters</summary>\n<table>\n";
   rows(params, "", os);
   os << "</table>\n</details>\n<p>Data: ";
   for (size_t i = 0; i < data_files.size(); ++i) os << (i ? ", " : "") << "<a href=\"" << escape(data_files[i]) << "\">" << escape(data_files[i]) << "</a>";
