@@ -165,8 +165,9 @@ void renders(const std::filesystem::path& dir, const System& sys, const std::vec
     p.caption = (periodic_range ? caption(k, false) : "t = " + num(t[k], 2) + " s") + "  " + p.caption;
     poses.push_back(std::move(p));
   }
-  render::writePng(ren.strip(poses, what + " across the cycle (wearer blue, exo orange; side view from the right)", 200, 360), dir / "strip.png");
-  out.push_back({"strip.png", what + ": eight poses across the cycle", ""});
+  const std::string across = periodic_range ? " across the cycle" : " across the written range";
+  render::writePng(ren.strip(poses, what + across + " (wearer blue, exo orange; side view from the right)", 200, 360), dir / "strip.png");
+  out.push_back({"strip.png", what + ": eight poses" + across, ""});
   // one frame at the chosen time (default: the middle of the range)
   const size_t kf = nearestSample(t, std::isnan(frame_time) ? 0.5 * (t[first] + t[last]) : frame_time, first, last);
   {
@@ -270,8 +271,13 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
     s.title = "stretch from the standing rest offset", s.ylabel = "stretch (mm)", s.xlabel = "time (s)";
     for (Axes* ax : {&f, &s}) ax->xlim = std::pair(t[a], t[b]), shadeSupport(*ax, t, kin.support, a, b);
     for (size_t i = 0; i < sys.straps.size(); ++i) {
-      const plot::Color c = pal[i % 4];
-      const Dash d = i < 4 ? Dash::Solid : Dash::Dashed;
+      // thigh straps green, shank straps purple, the left side dashed (other names: the palette in turn)
+      const std::string& name = sys.straps[i].name;
+      const bool left = name.size() > 2 && name.compare(name.size() - 2, 2, "_l") == 0;
+      const plot::Color c = name.find("thigh") != std::string::npos ? colors::green
+                            : name.find("shank") != std::string::npos ? colors::purple
+                                                                     : pal[i % 4];
+      const Dash d = left ? Dash::Dashed : Dash::Solid;
       f.line(sys.straps[i].name, ts, column(a, b, [&](size_t k) { return r.samples[k].straps[i].F_E.norm(); }), c, d);
       s.line(sys.straps[i].name, ts, column(a, b, [&](size_t k) { return 1000 * r.samples[k].straps[i].stretch.norm(); }), c, d);
     }
