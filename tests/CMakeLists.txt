@@ -1,5 +1,7 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
+# under the sanitizers, LeakSanitizer ignores the leaks inside OSMesa and fontconfig (lsan.supp)
+set(HEXO_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 
 add_executable(hexo_tests
   test_rnea.cpp
@@ -39,6 +41,9 @@ if(HEXO_BUILD_APPS)
   # A subject file from an OpenSim model, against the trial's own listing of it.
   add_test(NAME osim_to_subject COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/osim_test.py ${PROJECT_SOURCE_DIR}
                                         ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/osim_test)
+  if(HEXO_SANITIZE)
+    set_tests_properties(cli osim_to_subject PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+  endif()
 endif()
 
 # Pictures (plots, renders, animation): apart, so that the main test binary needs no OSMesa or cairo.
@@ -48,4 +53,8 @@ target_compile_options(hexo_picture_tests PRIVATE ${HEXO_WARNINGS})
 target_compile_definitions(hexo_picture_tests PRIVATE
   HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"
   HEXO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-catch_discover_tests(hexo_picture_tests EXTRA_ARGS --warn NoTests)
+if(HEXO_SANITIZE)
+  catch_discover_tests(hexo_picture_tests EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+else()
+  catch_discover_tests(hexo_picture_tests EXTRA_ARGS --warn NoTests)
+endif()

@@ -48,7 +48,6 @@ struct Style {
   double strap_force_max = 100;   // N: a strap with this force or more is drawn full red (0 N: green)
   double newtons_per_metre = 1000;  // ground-reaction arrows: this force is 1 m long
   double height_m = 2.1;          // the world height the picture shows (the ground a little above its bottom)
-  std::string legend;             // a line in the top-left corner (e.g. which colour is whom); empty: the default
 };
 
 /// An OSMesa context for pictures of one System (one per thread; not copyable).
