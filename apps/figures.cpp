@@ -500,12 +500,13 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
       shadeSupport(ax, t, support, 0, last);
       for (int s = 0; s < 2; ++s) {
         const Eigen::MatrixXd& ne = s == 0 ? r.tau_ne_h : r.tau_ne_e;
+        ax.line(s == 0 ? "wearer" : "exo", t, column(0, last, [&](size_t k) { return ne(static_cast<Eigen::Index>(k), jcol[j]); }),
+                s == 0 ? colors::human : colors::exo, s == 0 ? Dash::Solid : Dash::Dashed, 2.2);
+      }
+      for (int s = 0; s < 2; ++s) {
         const Eigen::MatrixXd& dae = s == 0 ? r.tau_dae_h : r.tau_dae_e;
-        const plot::Color c = s == 0 ? colors::human : colors::exo;
-        ax.line(s == 0 ? "wearer" : "exo", t, column(0, last, [&](size_t k) { return ne(static_cast<Eigen::Index>(k), jcol[j]); }), c,
-                s == 0 ? Dash::Solid : Dash::Dashed, 2.2);
-        ax.line("DAE", t, column(0, last, [&](size_t k) { return dae(static_cast<Eigen::Index>(k), jcol[j]); }), plot::Color{0.1, 0.1, 0.1},
-                Dash::Dotted, 1.4);
+        ax.line("DAE constraints", t, column(0, last, [&](size_t k) { return dae(static_cast<Eigen::Index>(k), jcol[j]); }),
+                plot::Color{0.1, 0.1, 0.1}, Dash::Dotted, 1.4);
       }
     }
     out.push_back(save(dir, "torques_replayed", fig));

@@ -1,7 +1,7 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 # under the sanitizers, LeakSanitizer ignores the leaks inside OSMesa and fontconfig (lsan.supp)
-set(HEXO_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+set(HEXO_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")  # quiet: tests read stderr
 
 add_executable(hexo_tests
   test_rnea.cpp
