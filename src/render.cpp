@@ -271,8 +271,13 @@ struct Renderer::Impl {
       for (int dy = 0; dy < ss; ++dy) {  // sum the ss source rows, each pixel into its output column
         const unsigned char* src = &buf[4 * static_cast<size_t>(H - 1 - (y * ss + dy)) * static_cast<size_t>(W)];
         unsigned* a = acc.data();
-        for (int x = 0; x < width; ++x, a += 3)
-          for (int dx = 0; dx < ss; ++dx, src += 4) a[0] += src[0], a[1] += src[1], a[2] += src[2];
+        if (ss == 2) {  // the usual case, unrolled (the filter was a tenth of a command's picture time)
+          for (int x = 0; x < width; ++x, a += 3, src += 8)
+            a[0] += src[0] + src[4], a[1] += src[1] + src[5], a[2] += src[2] + src[6];
+        } else {
+          for (int x = 0; x < width; ++x, a += 3)
+            for (int dx = 0; dx < ss; ++dx, src += 4) a[0] += src[0], a[1] += src[1], a[2] += src[2];
+        }
       }
       const unsigned* a = acc.data();
       for (int x = 0; x < width; ++x, a += 3) row[x] = ((a[0] + n / 2) / n) << 16 | ((a[1] + n / 2) / n) << 8 | ((a[2] + n / 2) / n);
