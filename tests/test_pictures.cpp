@@ -73,6 +73,24 @@ render::Pose defaultPose(const System& sys, const GaitKinematics& kin, size_t k)
   return p;
 }
 
+/// A pose written out (not from the gait pipeline, so that the golden image guards the renderer
+/// only): base at x = 0, hip axis 0.86 m up, right leg forward, left leg back and bent; the exo 10 ms
+/// behind (here: the same angles), a strap force on each strap, the right foot loaded, the replay's
+/// pose (ghost) a few degrees off.
+render::Pose fixedPose(const System& sys, double hip_r) {
+  render::Pose p;
+  p.q_h = VecX<double>(kNumCoords);
+  p.q_h << 0.0, 0.86, 0.05, hip_r, -0.15, 0.05, -0.25, -0.55, -0.1;
+  p.q_e = p.q_h;
+  p.ghost_h = p.q_h, p.ghost_e = p.q_e;
+  p.ghost_h[kKneeL] -= 0.1, p.ghost_e[kKneeL] -= 0.1;
+  p.contact = {true, false, true, false};
+  p.grf[0] = {Vec2<double>(60, 650), 0.1, true};
+  p.grf[2] = {Vec2<double>(10, 110), 0.12, true};
+  for (size_t i = 0; i < sys.straps.size(); ++i) p.straps.push_back(Vec2<double>(12.0 * static_cast<double>(i), 5));
+  return p;
+}
+
 }  // namespace
 
 TEST_CASE("plot ticks are 1, 2 or 5 times a power of ten and cover the range") {
@@ -178,13 +196,13 @@ TEST_CASE("the animated GIF has every frame, as giflib reads it") {
 }
 
 // The golden image guards against regressions in the renders (it was made by this code when the
-// pictures looked right, viewed by eye: tests/data/golden_frame.png). Regenerate it, after a change
+// pictures looked right, viewed by eye: tests/data/golden_frame.png), of a pose written out here, so
+// that changes to the gait pipeline do not move it. Regenerate it, after a change
 // meant to alter the pictures, with HEXO_UPDATE_GOLDEN=1 ./build/tests/hexo_tests "[golden]".
 TEST_CASE("a small render matches the golden image within a tolerance", "[golden]") {
   const System sys = loadSystem(HEXO_TEST_MODEL);
-  const GaitKinematics kin = gaitKinematics(sys, defaultGait(100));
   render::Renderer ren(sys);
-  render::Pose pose = defaultPose(sys, kin, 30);
+  render::Pose pose = fixedPose(sys, 0.35);
   pose.caption = "golden";
   const render::Image img = ren.frame(pose, 240, 135);
   const fs::path golden = fs::path(HEXO_TEST_DATA_DIR) / "golden_frame.png";
@@ -205,8 +223,8 @@ TEST_CASE("a small render matches the golden image within a tolerance", "[golden
   INFO("mean difference " << mean << " levels, " << far << " channel values off by more than 48");
   CHECK(mean < 1.5);
   CHECK(far < img.rgb.size() / 200);
-  // the check can fail: the next pose of the gait is far from the golden one
-  const render::Image other = ren.frame(defaultPose(sys, kin, 60), 240, 135);
+  // the check can fail: the right hip 0.35 rad further back is far from the golden picture
+  const render::Image other = ren.frame(fixedPose(sys, 0.0), 240, 135);
   double sum2 = 0;
   for (size_t i = 0; i < other.rgb.size(); ++i) sum2 += std::abs(int(other.rgb[i]) - int(ref.rgb[i]));
   CHECK(sum2 / static_cast<double>(other.rgb.size()) > 1.5);
