@@ -230,6 +230,7 @@ int runId(const CommonOptions& o) {
   writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
   std::vector<std::string> data{"id.csv", "summary.json"};
   for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last)), data.push_back(c.file());
+  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // the results are kept if a picture fails
   double pictures_s = 0;
   if (!o.no_figures) {
     const auto tp = std::chrono::steady_clock::now();
@@ -239,8 +240,8 @@ int runId(const CommonOptions& o) {
     summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
     for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
     figures::writeIndexHtml(dir, "hexo id: " + p.gait.name, summary, warnings, pics, data);
+    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
   }
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 
   std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
             << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
@@ -497,6 +498,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   summary["warnings"] = warnings;
   const std::filesystem::path dir(o.out);
   if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(p.sys, r));
+  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // the results are kept if a picture fails
   double pictures_s = 0;
   if (!o.no_figures) {
     const auto tp = std::chrono::steady_clock::now();
@@ -507,8 +509,8 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     std::vector<std::string> data{"summary.json"};
     if (!r.t.empty()) data.insert(data.begin(), "verify.csv");
     figures::writeIndexHtml(dir, "hexo verify: " + p.gait.name, summary, warnings, pics, data);
+    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
   }
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 
   std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
   std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",

@@ -2,7 +2,9 @@
 
 #include <png.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -15,7 +17,7 @@ void writePngRgb24(const std::filesystem::path& file, const unsigned char* data,
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
   std::unique_ptr<std::FILE, Closer> fp(std::fopen(file.c_str(), "wb"));
-  if (!fp) throw std::runtime_error("cannot write " + file.string() + " (the folder is not writable)");
+  if (!fp) throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno));
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!info) {

@@ -17,6 +17,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -573,7 +575,7 @@ void writeGif(const std::vector<Image>& frames, const std::filesystem::path& fil
   int err = 0;
   // opened here, not by EGifOpenFileName, which makes the file readable by its owner only
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error("render: cannot write " + file.string() + " (the folder is not writable)");
+  if (fd < 0) throw std::runtime_error("render: cannot write " + file.string() + ": " + std::strerror(errno));
   GifFileType* gif = EGifOpenFileHandle(fd, &err);
   if (!gif) {
     ::close(fd);

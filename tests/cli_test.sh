@@ -320,6 +320,10 @@ contains "hexo id: the page has the summary" good/index.html "max_base_residual_
 contains "hexo id: summary.json lists the pictures" good/summary.json '"strip.png"'
 page_ok "hexo verify: the page shows every picture" verify_both 13
 contains "hexo verify: the page has the errors" verify_both/index.html "angle_error_deg / human / hip_r / max"
+mkdir -p picfail/frame.png  # a folder where a picture goes: it cannot be written
+"$hexo" id --out picfail --force > /dev/null 2> err.txt; check "a picture that cannot be written" 3 $?
+contains "names it and why" err.txt "frame.png: Is a directory"
+[ -s picfail/id.csv ] && [ -s picfail/summary.json ]; check "the results are kept" 0 $?
 "$hexo" id --no-figures --out nofig > /dev/null; check "--no-figures" 0 $?
 [ -z "$(ls nofig | grep -E '\.(png|svg|gif|html)$')" ]; check "--no-figures writes no pictures and no page" 0 $?
 "$hexo" id --frame-time 9 --out frame_bad 2> err.txt; check "--frame-time outside the range" 2 $?
