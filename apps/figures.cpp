@@ -574,13 +574,37 @@ void writeIndexHtml(const std::filesystem::path& dir, const std::string& heading
   results.erase("parameters");
   os << "<h2>Summary</h2>\n";
   // the results a reader looks for first: one table per kind, then every top-level number
+  // a number with `d` decimals, or empty when the summary lacks it
+  auto fixed = [](const nlohmann::json& j, const char* key, int d) {
+    if (!j.contains(key) || !j[key].is_number()) return std::string();
+    char b[64];
+    std::snprintf(b, sizeof b, "%.*f", d, j[key].get<double>());
+    return std::string(b);
+  };
   if (results.contains("torque_range")) {
     const auto& tr = results["torque_range"];
-    os << "<table>\n<tr><th>joint moment (N m)</th><th>wearer min</th><th>wearer max</th><th>exo min</th><th>exo max</th></tr>\n";
+    os << "<table>\n<tr><th>joint moment</th><th>wearer min (N m)</th><th>wearer max (N m)</th><th>wearer min (N m/kg)</th>"
+          "<th>wearer max (N m/kg)</th><th>exo min (N m)</th><th>exo max (N m)</th></tr>\n";
     for (const char* j : kJointNames)
-      if (tr.contains("human") && tr["human"].contains(j) && tr.contains("exo") && tr["exo"].contains(j))
-        os << "<tr><th>" << j << "</th><td>" << value(tr["human"][j]["min_Nm"]) << "</td><td>" << value(tr["human"][j]["max_Nm"]) << "</td><td>"
-           << value(tr["exo"][j]["min_Nm"]) << "</td><td>" << value(tr["exo"][j]["max_Nm"]) << "</td></tr>\n";
+      if (tr.contains("human") && tr["human"].contains(j) && tr.contains("exo") && tr["exo"].contains(j)) {
+        const auto &h = tr["human"][j], &e = tr["exo"][j];
+        os << "<tr><th>" << j << "</th><td>" << fixed(h, "min_Nm", 1) << "</td><td>" << fixed(h, "max_Nm", 1) << "</td><td>"
+           << fixed(h, "min_Nm_per_kg", 2) << "</td><td>" << fixed(h, "max_Nm_per_kg", 2) << "</td><td>" << fixed(e, "min_Nm", 1)
+           << "</td><td>" << fixed(e, "max_Nm", 1) << "</td></tr>\n";
+      }
+    os << "</table>\n";
+  }
+  if (results.contains("physical_checks")) {
+    const auto& pc = results["physical_checks"];
+    os << "<table>\n<tr><th>base residual</th><th>force peak (N)</th><th>force rms (N)</th><th>moment peak (N m)</th>"
+          "<th>moment rms (N m)</th><th>within OpenSim's guidance (20 N, 75 N m)</th></tr>\n";
+    for (const char* who : {"human", "exo"})
+      if (pc.contains(who) && pc[who].contains("residual_force_N") && pc[who].contains("residual_moment_Nm")) {
+        const auto& w = pc[who];
+        os << "<tr><th>" << (std::string(who) == "human" ? "wearer" : "exo") << "</th><td>" << fixed(w["residual_force_N"], "max", 1)
+           << "</td><td>" << fixed(w["residual_force_N"], "rms", 1) << "</td><td>" << fixed(w["residual_moment_Nm"], "max", 1) << "</td><td>"
+           << fixed(w["residual_moment_Nm"], "rms", 1) << "</td><td>" << (w.value("within_guidance", false) ? "yes" : "no") << "</td></tr>\n";
+      }
     os << "</table>\n";
   }
   if (results.contains("angle_error_deg")) {
@@ -595,6 +619,16 @@ void writeIndexHtml(const std::filesystem::path& dir, const std::string& heading
         for (const char* k : {"min", "max", "rms"}) os << "<td>" << value(ae[who][j][k]) << "</td>";
       os << "<td>" << band[0] << " to " << band[1] << "</td></tr>\n";
     }
+    os << "</table>\n";
+  }
+  if (results.contains("residual_support")) {
+    const auto& rs = results["residual_support"];
+    os << "<table>\n<tr><th>residual support in the reference</th><th>pitch moment peak (N m)</th><th>pitch moment rms (N m)</th>"
+          "<th>base force peak (N)</th></tr>\n";
+    for (const char* who : {"human", "exo"})
+      if (rs.contains(who))
+        os << "<tr><th>" << (std::string(who) == "human" ? "wearer" : "exo") << "</th><td>" << fixed(rs[who], "pitch_moment_max_abs_Nm", 1)
+           << "</td><td>" << fixed(rs[who], "pitch_moment_rms_Nm", 1) << "</td><td>" << fixed(rs[who], "base_force_max_N", 1) << "</td></tr>\n";
     os << "</table>\n";
   }
   os << "<table>\n";
