@@ -73,6 +73,9 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
+  app.add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
+               "For an OpenSim motion file with pelvis_tx/ty: leave the recorded pelvis path out and place the body from the angles "
+               "and the feet (the motion fit)");
   app.add_option("--cycle", o.cycle,
                  "One gait cycle of a recording, from a heel strike of that foot to its next (right, left: the first such "
                  "cycle), all samples (all), or every complete cycle of both feet (each: hexo id writes one more file per "
@@ -97,6 +100,9 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "auto (full for a gait without a recorded base path, none for one with it)")
       ->check(CLI::IsMember({"auto", "full", "contact", "none"}))
       ->capture_default_str();
+  app.add_option("--events", o.events,
+                 "Gait events instead of detecting them from the feet's heights: EVENT=T[,T...] with EVENT right_strike, right_off, "
+                 "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind");
   app.add_option("--contact-height", o.contact_height,
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
@@ -187,10 +193,23 @@ Prepared prepare(const CommonOptions& o) {
   const ColumnMap map = parseColumnMap(o.columns, o.angle_unit, o.time_column);
   if (o.gait.empty() && !map.empty()) throw InputError("--column, --angle-unit and --time-column need a recorded --gait");
   Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
+  if (gait.pelvis_translation && o.pelvis_to_hip.empty() && !o.ignore_pelvis_path)
+    throw InputError(o.gait + ": the recording has the pelvis's path (pelvis_tx, pelvis_ty), but where the model's hip axis sits in "
+                     "the pelvis frame is not known: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 -0.0677), or "
+                     "--ignore-pelvis-path to place the body from the angles and the feet alone");
+  if (o.ignore_pelvis_path && !o.pelvis_to_hip.empty()) throw InputError("--ignore-pelvis-path and --pelvis-to-hip exclude each other");
   MeasuredReactions grf;
   if (!o.grf.empty()) {
     grf = readGrfMot(o.grf, gait.t);
     gait.contact = contactsFromReactions(grf);
+  }
+  if (!o.events.empty()) {
+    if (!o.grf.empty()) throw InputError("--events and --grf both give the gait events; give one");
+    EventTimes ev;
+    const double span = gait.periodic ? gait.period : gait.t.back() - gait.t.front();
+    for (const std::string& spec : o.events) parseEventSpec(spec, gait.t.front(), span, ev);
+    gait.contact = contactsFromEventTimes(gait.t, ev, gait.periodic ? gait.period : 0);
+    gait.has_events = true;
   }
   GaitOptions go;
   go.exo_delay = o.exo_delay;
