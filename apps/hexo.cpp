@@ -4,6 +4,7 @@
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
+#include "figures.hpp"
 
 #include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
@@ -170,6 +171,12 @@ std::string nonFiniteKey(const json& j, const std::string& at = "") {
   return "";
 }
 
+/// --frame-time must fall inside the range the command writes.
+void checkFrameTime(const CommonOptions& o, double t0, double t1) {
+  if (!std::isnan(o.frame_time) && (o.frame_time < t0 - 1e-9 || o.frame_time > t1 + 1e-9))
+    throw InputError("--frame-time " + fmt(o.frame_time) + ": outside the written time range, expected " + fmt(t0) + " to " + fmt(t1) + " s");
+}
+
 /// OpenSim's guidance for a usable simulation's residuals (Hicks et al. 2015; OpenSim's RRA docs):
 /// peak residual forces below 10-20 N, moments below 75 N m. hexo checks the upper ends.
 constexpr double kResidualForceGuide = 20.0, kResidualMomentGuide = 75.0;
@@ -293,6 +300,12 @@ int runId(const CommonOptions& o) {
   } else if (o.cycle != "all") {
     rows = cycleOf(p, o.cycle);
   }
+  std::optional<figures::MomentTable> compare;
+  if (!o.compare.empty()) {
+    if (o.no_figures) throw InputError("--compare draws into the torque plots; it cannot go with --no-figures");
+    compare = figures::readMomentTable(o.compare);
+  }
+  checkFrameTime(o, p.kin.t[rows.first], p.kin.t[rows.last]);
   OutputDir out(o.out, o.force);
   // One pass over the samples: each is computed, checked, added to the ranges and written as a row
   // of id.csv (and of its cycle's file), so that no result of the whole gait is held in memory.
@@ -307,6 +320,10 @@ int runId(const CommonOptions& o) {
   for (const CycleOut& c : cycles) idCsvHeader(*cycle_csv.emplace_back(&out.open(c.file())), p.sys);
   double max_residual_force = 0, max_residual_moment = 0;
   const size_t n = p.kin.t.size();
+  // the pictures' samples: the written rows, every fig_step-th (at most about 4000 held)
+  const size_t fig_step = std::max<size_t>(1, (rows.last - rows.first + 1) / 4000 + 1);
+  IdResult fig;
+  std::vector<size_t> fig_rows;
   for (size_t k = 0; k < n; ++k) {
     id.compute(p.kin, k, s, p.grf.empty() ? nullptr : &p.grf[k]);
     if (const std::string bad = badValue(p.sys, p.kin, k, s); !bad.empty()) {
@@ -327,6 +344,8 @@ int runId(const CommonOptions& o) {
       max_residual_moment = std::max(max_residual_moment, std::abs((*res)[2]));
     }
     if (k >= rows.first && k <= rows.last) range.add(s), checks.add(s), idCsvRow(csv, p.kin, k, s);
+    if (!o.no_figures && k >= rows.first && k <= rows.last && (k - rows.first) % fig_step == 0)
+      fig.t.push_back(p.kin.t[k]), fig.samples.push_back(s), fig_rows.push_back(k);
     for (size_t c = 0; c < cycles.size(); ++c)
       if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) cycle_range[c].add(s), idCsvRow(*cycle_csv[c], p.kin, k, s);
   }
@@ -346,6 +365,9 @@ int runId(const CommonOptions& o) {
                   {"max_base_residual_Nm", max_residual_moment},
                   {"wall_time_s", wall}};
   std::vector<std::string> warnings = p.warnings;
+  if (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) && !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1))
+    warnings.push_back("the pivot point estimated from this gait's single support is not within 1 m above the centre of mass (the "
+                       "real trial's: 0.28 m); its double-support forces may be far off: check the recording or give --pivot-height");
   summary["physical_checks"] = checks.report(p, warnings);
   summary["events"] = eventsCheck(o, p, warnings);
   summary["warnings"] = warnings;
@@ -357,6 +379,7 @@ int runId(const CommonOptions& o) {
                       {"torque_range", cycle_range[c].toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())}});
     summary["cycles"] = list;
   }
+  summary["parameters"]["compare"] = o.compare.empty() ? json(nullptr) : json(o.compare);
   summary["partial"] = false;
   if (const std::string key = nonFiniteKey(summary); !key.empty()) {
     const json failed = {{"command", "id"}, {"partial", true}, {"reason", "summary value '" + key + "' is not finite"},
@@ -370,7 +393,22 @@ int runId(const CommonOptions& o) {
   }
   const std::filesystem::path dir(o.out);
   out.write("summary.json", summary.dump(2) + "\n");
-  out.commit();
+  out.commit();  // the results are in place (and the folder still held) if a picture fails
+  double pictures_s = 0;
+  if (!o.no_figures) {
+    std::vector<std::string> data{"id.csv", "summary.json"};
+    for (const CycleOut& c : cycles) data.push_back(c.file());
+    const auto tp = std::chrono::steady_clock::now();
+    const bool one_cycle = p.kin.period > 0 || o.cycle == "right" || o.cycle == "left";
+    const GaitKinematics fig_kin = pickRows(p.kin, fig_rows);
+    const auto pics = figures::idFigures(dir, p.sys, fig_kin, fig, {0, fig_rows.size() - 1}, compare ? &*compare : nullptr, one_cycle,
+                                         o.frame_time);
+    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+    figures::writeIndexHtml(dir, "hexo id: " + p.gait.name, summary, warnings, pics, data);
+    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
+  }
 
   std::cout << "hexo id: " << n << " samples of " << p.gait.name << "\n"
             << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
@@ -382,12 +420,6 @@ int runId(const CommonOptions& o) {
             << (p.id.horizontal == HorizontalSplit::TowardPivot
                     ? "  double support's forces aim " + fmt(std::round(p.id.pivot_height * 1000) / 1000) + " m above the wearer's centre of mass, " +
                           fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n"
-                    : "")
-            << (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) &&
-                        !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1)
-                    ? "  WARNING: the pivot point estimated from this gait's single support is not within 1 m above the centre of\n"
-                      "  mass (the real trial's: 0.28 m); its double-support forces may be far off: check the recording or give\n"
-                      "  --pivot-height\n"
                     : "")
             << motionFitLine(p.kin.fit);
   {
@@ -420,6 +452,7 @@ int runId(const CommonOptions& o) {
   std::cout
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
+  if (!o.no_figures) std::cout << "  pictures and index.html in " << pictures_s << " s\n";
   return 0;
 }
 
@@ -526,6 +559,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   Prepared p = prepare(o);  // all input is checked before anything is written
   checkVerifyInput(o, v, p);
   if (o.cycle != "all") p.kin = sliceKinematics(p.kin, cycleOf(p, o.cycle));
+  checkFrameTime(o, p.kin.t.front(), p.kin.t.back());
   OutputDir out(o.out, o.force);
   VerifyOptions vo;
   vo.sim.rtol = v.rtol;
@@ -659,10 +693,31 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
     summary["partial"] = true, summary["reason"] = reason;
   }
+  std::vector<std::string> warnings;
+  if (reference_done && ground_share < 0.5)
+    warnings.push_back("the residual support carries most of the weight: the model does not fit this motion, so the reference is "
+                       "not walking and the replay says little about walking");
+  if (same_support && r.replay.ok && !partial && r.support_corrected)
+    warnings.push_back("the residual support departed by more than " + fmt(100 * kSupportCorrectedFraction) +
+                       " % of its peak: it corrected the replay, so the torques alone do not reproduce the motion");
+  if (partial) warnings.push_back(reason + "; the results up to then are kept, marked partial");
+  summary["warnings"] = warnings;
   const std::filesystem::path dir(o.out);
   if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
   out.write("summary.json", summary.dump(2) + "\n");
-  out.commit();
+  out.commit();  // the results are in place (and the folder still held) if a picture fails
+  double pictures_s = 0;
+  if (!o.no_figures) {
+    const auto tp = std::chrono::steady_clock::now();
+    const auto pics = figures::verifyFigures(dir, p.sys, p.kin, r, o.frame_time);
+    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+    std::vector<std::string> data{"summary.json"};
+    if (!r.t.empty()) data.insert(data.begin(), "verify.csv");
+    figures::writeIndexHtml(dir, "hexo verify: " + p.gait.name, summary, warnings, pics, data);
+    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
+  }
   if (summary["partial"].get<bool>() && r.ok()) {
     std::cerr << "hexo: " << reason << " (results kept, marked partial)\n";
     return 3;
@@ -713,6 +768,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   if (partial) std::printf("    (not reported: the run did not end; %s)\n", reason.c_str());
   std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
               dir.string().c_str());
+  if (!o.no_figures) std::printf("  pictures and index.html in %.2f s\n", pictures_s);
   if (partial) {
     std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
               << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";

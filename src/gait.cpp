@@ -611,6 +611,27 @@ SampleRange gaitCycle(const GaitKinematics& kin, int side) {
   return cycles.front();
 }
 
+GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& rows) {
+  GaitKinematics out;
+  const auto m = static_cast<Eigen::Index>(rows.size());
+  for (Eigen::MatrixXd* q : {&out.q_h, &out.qd_h, &out.qdd_h, &out.q_e, &out.qd_e, &out.qdd_e}) q->resize(m, kNumCoords);
+  if (kin.lumbar.rows() > 0) out.lumbar.resize(m, 3);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const size_t k = rows[static_cast<size_t>(i)];
+    if (k >= kin.t.size()) throw InputError("sample " + std::to_string(k) + " is out of the recording");
+    const auto ki = static_cast<Eigen::Index>(k);
+    out.t.push_back(kin.t[k]);
+    out.support.push_back(kin.support[k]);
+    out.q_h.row(i) = kin.q_h.row(ki), out.qd_h.row(i) = kin.qd_h.row(ki), out.qdd_h.row(i) = kin.qdd_h.row(ki);
+    out.q_e.row(i) = kin.q_e.row(ki), out.qd_e.row(i) = kin.qd_e.row(ki), out.qdd_e.row(i) = kin.qdd_e.row(ki);
+    if (kin.lumbar.rows() > 0) out.lumbar.row(i) = kin.lumbar.row(ki);
+  }
+  out.speed = kin.speed;
+  out.period = rows.size() == kin.t.size() ? kin.period : 0;
+  out.fit = kin.fit;
+  return out;
+}
+
 GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows) {
   if (!(rows.first < rows.last && rows.last < kin.t.size())) throw InputError("sample range out of the recording");
   GaitKinematics out;

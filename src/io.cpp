@@ -215,7 +215,12 @@ bool isLeftover(const std::string& name) {
 }  // namespace
 
 bool OutputDir::isResultFile(const std::string& name) {
-  if (name == "id.csv" || name == "summary.json" || name == "verify.csv") return true;
+  if (name == "id.csv" || name == "summary.json" || name == "verify.csv" || name == "index.html") return true;
+  // the pictures (docs/pictures.md)
+  for (const char* ext : {".png", ".svg", ".gif"}) {
+    const std::string e(ext);
+    if (name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0) return true;
+  }
   for (const char* side : {"id_right_", "id_left_"}) {
     const std::string p(side);
     if (name.rfind(p, 0) == 0 && name.size() > p.size() + 4 && name.compare(name.size() - 4, 4, ".csv") == 0 &&

@@ -1,5 +1,7 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
+# under the sanitizers, LeakSanitizer ignores the leaks inside OSMesa and fontconfig (lsan.supp)
+set(HEXO_TEST_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")  # quiet: tests read stderr
 
 add_executable(hexo_tests
   test_rnea.cpp
@@ -50,4 +52,20 @@ if(HEXO_BUILD_APPS)
   add_test(NAME osim_to_subject COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/osim_test.py ${PROJECT_SOURCE_DIR}
                                         ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/osim_test)
   set_tests_properties(osim_to_subject PROPERTIES SKIP_RETURN_CODE 77)
+  if(HEXO_SANITIZE)
+    set_tests_properties(cli osim_to_subject PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+  endif()
+endif()
+
+# Pictures (plots, renders, animation): apart, so that the main test binary needs no OSMesa or cairo.
+add_executable(hexo_picture_tests test_pictures.cpp)
+target_link_libraries(hexo_picture_tests PRIVATE hexo hexo_pictures PNG::PNG GIF::GIF Catch2::Catch2WithMain)
+target_compile_options(hexo_picture_tests PRIVATE ${HEXO_WARNINGS})
+target_compile_definitions(hexo_picture_tests PRIVATE
+  HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"
+  HEXO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(HEXO_SANITIZE)
+  catch_discover_tests(hexo_picture_tests EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+else()
+  catch_discover_tests(hexo_picture_tests EXTRA_ARGS --warn NoTests)
 endif()

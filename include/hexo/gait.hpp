@@ -158,6 +158,9 @@ SampleRange gaitCycle(const GaitKinematics& kin, int side);
 /// Every complete cycle of a foot, in time order (the first is gaitCycle's); empty if there is none.
 /// Throws InputError for a periodic gait (it is one cycle already).
 std::vector<SampleRange> gaitCycles(const GaitKinematics& kin, int side);
+/// The given samples of a kinematics (in order), as a kinematics of their own: for pictures of a
+/// long recording, every m-th sample. Periodic stays periodic when every sample is kept.
+GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& rows);
 /// The samples [first, last] of a recording's kinematics, as a kinematics of their own (not periodic).
 GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows);
 
