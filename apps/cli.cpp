@@ -1,10 +1,12 @@
 #include "cli.hpp"
 
+#include <hexo/bounds.hpp>
 #include <hexo/io.hpp>
 
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdlib>
 #include <ostream>
 #include <sstream>
@@ -41,8 +43,8 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
   app.add_option("--strap-stiffness", o.strap_k, "Stiffness of every strap (N/m; default: the model's, 3000)")
-      ->check(finiteIn(0.0, 1e8));
-  app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, 1e6));
+      ->check(finiteIn(0.0, bounds::kMaxStrapStiffness));
+  app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, bounds::kMaxStrapDamping));
   app.add_option("--split", o.split,
                  "Double-support split of the ground reaction: ren (Ren et al. 2008), linear (in time), or lever (each foot's "
                  "centre of pressure on its rolling point, the shares by the lever rule from the moment balance; the default)")
@@ -108,6 +110,9 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
+  app.add_flag("--no-figures", o.no_figures, "Write no pictures and no index.html (plots, renders, animation)");
+  app.add_option("--frame-time", o.frame_time, "Time of the single rendered frame, frame.png (s; default: the middle of the written range)")
+      ->check(finiteIn(-1e6, 1e6));
 }
 
 void addVerify(CLI::App& app, VerifyCli& v) {
@@ -157,6 +162,9 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   id->add_flag("--sto", cmd.id.sto,
                "Also write the tables as OpenSim Storage files: id_moments.sto (joint moments), id_motion.mot (angles), "
                "id_grf.mot and id_grf_exo.mot (ground reactions of wearer and exo, in the layout of an OpenSim _grf.mot)");
+  id->add_option("--compare", cmd.id.compare,
+                 "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
+                 "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
   cmd.verify.samples = 250;
   // the verifier's reference and its checks are calibrated on the recorded angles with the rolling base
   // path; with the fitted motion the residual support corrects the replay (docs/motion_fit.md)
@@ -196,7 +204,26 @@ Gait readGaitOf(const CommonOptions& o) {
   if (o.gait.empty() && !o.pelvis_to_hip.empty()) throw InputError("--pelvis-to-hip needs a recorded --gait");
   const ColumnMap map = parseColumnMap(o.columns, o.angle_unit, o.time_column);
   if (o.gait.empty() && !map.empty()) throw InputError("--column, --angle-unit and --time-column need a recorded --gait");
+  if (!o.pelvis_to_hip.empty()) {
+    const std::string ext = std::filesystem::path(o.gait).extension().string();
+    if (ext != ".mot" && ext != ".sto")
+      throw InputError("--pelvis-to-hip: " + o.gait + " is not an OpenSim motion file (.mot, .sto); the offset places the hip axis "
+                       "from its pelvis_tx and pelvis_ty");
+  }
   Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
+  if (!o.gait.empty()) bounds::checkGait(gait);
+  // the low-pass runs at the recording's mean sampling rate (gaitKinematics); its cut-off must be
+  // below half of it
+  if (o.gait.empty() && o.input_cutoff > 0)
+    throw InputError("--input-cutoff filters a recorded --gait; the default gait is a smooth series, never filtered");
+  if (o.input_cutoff > 0 && !gait.periodic && gait.t.size() >= 2) {
+    const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
+    auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
+    if (!(o.input_cutoff < fs / 2))
+      throw InputError("--input-cutoff " + fmt(o.input_cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
+                       std::to_string(gait.t.size()) + " samples over " + r3(gait.t.back() - gait.t.front()) +
+                       " s); expected a cut-off below half of it, " + r3(fs / 2) + " Hz");
+  }
   if (gait.pelvis_translation && o.pelvis_to_hip.empty() && !o.ignore_pelvis_path)
     throw InputError(o.gait + ": the recording has the pelvis's path (pelvis_tx, pelvis_ty), but where the model's hip axis sits in "
                      "the pelvis frame is not known: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 -0.0677), or "
@@ -221,7 +248,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   if (!o.grf.empty() && gait.periodic) throw InputError("--grf needs a recorded --gait, not the periodic default gait");
   MeasuredReactions grf;
   if (!o.grf.empty()) {
-    grf = readGrfMot(o.grf, gait.t);
+    grf = readGrfMot(o.grf, gait.t);  // its time and values checked (hexo/bounds.hpp)
     gait.contact = contactsFromReactions(grf);
   }
   if (!o.events.empty()) {

@@ -4,14 +4,16 @@
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
+#include "figures.hpp"
 #include "report.hpp"
 
+#include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
-#include <hexo/opensim_io.hpp>
-#include <hexo/tables.hpp>
 #include <hexo/system.hpp>
+#include <hexo/tables.hpp>
+#include <hexo/opensim_io.hpp>
 #include <hexo/verify.hpp>
 
 #include <nlohmann/json.hpp>
@@ -23,6 +25,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace {
@@ -45,33 +48,138 @@ std::string motionFitLine(const MotionFitReport& f) {
   return os.str();
 }
 
+/// The last check before anything is written (docs/design.md, "Errors"): a non-finite or absurd
+/// value in sample k of the inverse dynamics (a torque or moment beyond bounds::kMaxResultTorque, a
+/// force beyond bounds::kMaxResultForce), as "<column> = <value> ...", or empty.
+std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  std::string what;
+  auto bad = [&](double v, double bound, const std::string& name, const char* unit) {
+    if (std::abs(v) <= bound) return false;
+    what = name + " = " + fmt(v) + " " + unit + (std::isfinite(v) ? " (beyond +-" + fmt(bound) + " " + unit + ")" : " (not finite)");
+    return true;
+  };
+  const double T = bounds::kMaxResultTorque, F = bounds::kMaxResultForce;
+  bool b = false;
+  for (int c = 0; c < kNumCoords && !b; ++c)
+    b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
+        bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
+  for (size_t j = 0; j < 6 && !b; ++j)
+    b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
+        bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
+  for (int i = 0; i < 3 && !b; ++i)
+    b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
+        bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
+  for (size_t side = 0; side < 2 && !b; ++side)
+    for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
+      b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
+          bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
+  for (size_t j = 0; j < s.straps.size() && !b; ++j)
+    b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
+        bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
+  return what;
+}
+
+/// --frame-time must fall inside the range the command writes.
+void checkFrameTime(const CommonOptions& o, double t0, double t1) {
+  if (!std::isnan(o.frame_time) && (o.frame_time < t0 - 1e-9 || o.frame_time > t1 + 1e-9))
+    throw InputError("--frame-time " + fmt(o.frame_time) + ": outside the written time range, expected " + fmt(t0) + " to " + fmt(t1) + " s");
+}
+
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const Prepared p = prepare(o);  // all input is checked before anything is written
+  Prepared p = prepare(o);  // all input is checked before anything is written
   const IdRows sel = idRows(o, p);
   const SampleRange rows = sel.rows;
-  const std::vector<CycleOut>& cycles = sel.cycles;
-  prepareOutputDir(o.out, o.force);
-  const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
+  const std::vector<CycleOut>& cycles = sel.cycles;  // --cycle each
+  std::optional<figures::MomentTable> compare;
+  if (!o.compare.empty()) {
+    if (o.no_figures) throw InputError("--compare draws into the torque plots; it cannot go with --no-figures");
+    compare = figures::readMomentTable(o.compare);
+  }
+  checkFrameTime(o, p.kin.t[rows.first], p.kin.t[rows.last]);
+  OutputDir out(o.out, o.force);
+  // One pass over the samples: each is computed, checked, added to the ranges and written as a row
+  // of id.csv (and of its cycle's file), so that no result of the whole gait is held in memory.
+  InverseDynamics id(p.sys, p.id);
+  IdSample s = id.makeSample();
+  IdAccumulators acc(cycles.size());  // the torque ranges and physical checks over the rows written
+  std::ostream& csv = out.open("id.csv");
+  idCsvHeader(csv, p.sys);
+  std::vector<std::ostream*> cycle_csv;
+  for (const CycleOut& c : cycles) idCsvHeader(*cycle_csv.emplace_back(&out.open(c.file())), p.sys);
+  const size_t n = p.kin.t.size();
+  IdResult sto;  // --sto: the written rows, for the OpenSim files (written whole)
+  // the pictures' samples: the written rows, every fig_step-th (at most about 4000 held)
+  const size_t fig_step = std::max<size_t>(1, (rows.last - rows.first + 1) / 4000 + 1);
+  IdResult fig;
+  std::vector<size_t> fig_rows;
+  for (size_t k = 0; k < n; ++k) {
+    id.compute(p.kin, k, s, p.grf.empty() ? nullptr : &p.grf[k]);
+    if (const std::string bad = badValue(p.sys, p.kin, k, s); !bad.empty()) {
+      // nothing that reads as a result: the rows before the bad sample, a summary that says why
+      const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(p.kin.t[k]) + " s): " + bad;
+      json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
+                      {"written_time_range_s", nullptr}};
+      for (const CycleOut& c : cycles) out.discard(c.file());
+      if (k > rows.first) summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[std::min(rows.last, k - 1)]};
+      else out.discard("id.csv");
+      out.write("summary.json", summary.dump(2) + "\n");
+      out.commit();
+      std::cerr << "hexo: the inverse dynamics gave an absurd result at " << reason << "; nothing after it written (summary.json: partial)\n";
+      return 3;
+    }
+    acc.add(k, s, sel);
+    if (k >= rows.first && k <= rows.last) idCsvRow(csv, p.kin, k, s);
+    if (o.sto && k >= rows.first && k <= rows.last) sto.t.push_back(p.kin.t[k]), sto.samples.push_back(s);
+    if (!o.no_figures && k >= rows.first && k <= rows.last && (k - rows.first) % fig_step == 0)
+      fig.t.push_back(p.kin.t[k]), fig.samples.push_back(s), fig_rows.push_back(k);
+    for (size_t c = 0; c < cycles.size(); ++c)
+      if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) idCsvRow(*cycle_csv[c], p.kin, k, s);
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const json summary = idSummary(o, p, r, sel, wall);
+  json summary = idSummary(o, p, acc, sel, wall);
   const json& peaks = summary["torque_range"];
-  const double max_strap = summary["max_strap_force_N"].get<double>();
+  const double max_strap = acc.range.max_strap;
   const std::vector<std::string> warnings = summary["warnings"].get<std::vector<std::string>>();
+  if (const std::string key = nonFiniteKey(summary); !key.empty()) {
+    const json failed = {{"command", "id"}, {"partial", true}, {"reason", "summary value '" + key + "' is not finite"},
+                         {"parameters", summary["parameters"]}};
+    out.discard("id.csv");
+    for (const CycleOut& c : cycles) out.discard(c.file());
+    out.write("summary.json", failed.dump(2) + "\n");
+    out.commit();
+    std::cerr << "hexo: summary value '" << key << "' is not finite; id.csv not written (summary.json: partial)\n";
+    return 3;
+  }
   const std::filesystem::path dir(o.out);
-  writeFileAtomic(dir / "id.csv", idCsv(p.sys, p.kin, r, rows.first, rows.last));
-  for (const CycleOut& c : cycles) writeFileAtomic(dir / c.file(), idCsv(p.sys, p.kin, r, c.rows.first, c.rows.last));
   if (o.sto) {
     const Vec2<double> hip = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
-    writeFileAtomic(dir / "id_moments.sto", idMomentsSto(r, rows.first, rows.last));
-    writeFileAtomic(dir / "id_motion.mot", idMotionMot(p.kin, hip, rows.first, rows.last));
-    writeFileAtomic(dir / "id_grf.mot", idGrfMot(r, false, rows.first, rows.last));
-    writeFileAtomic(dir / "id_grf_exo.mot", idGrfMot(r, true, rows.first, rows.last));
+    out.write("id_moments.sto", idMomentsSto(sto));
+    out.write("id_motion.mot", idMotionMot(p.kin, hip, rows.first, rows.last));
+    out.write("id_grf.mot", idGrfMot(sto, false));
+    out.write("id_grf_exo.mot", idGrfMot(sto, true));
   }
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();  // the results are in place (and the folder still held) if a picture fails
+  double pictures_s = 0;
+  if (!o.no_figures) {
+    std::vector<std::string> data{"id.csv", "summary.json"};
+    for (const CycleOut& c : cycles) data.push_back(c.file());
+    if (o.sto) data.insert(data.end(), {"id_moments.sto", "id_motion.mot", "id_grf.mot", "id_grf_exo.mot"});
+    const auto tp = std::chrono::steady_clock::now();
+    const bool one_cycle = p.kin.period > 0 || o.cycle == "right" || o.cycle == "left";
+    const GaitKinematics fig_kin = pickRows(p.kin, fig_rows);
+    const auto pics = figures::idFigures(dir, p.sys, fig_kin, fig, {0, fig_rows.size() - 1}, compare ? &*compare : nullptr, one_cycle,
+                                         o.frame_time);
+    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+    figures::writeIndexHtml(dir, "hexo id: " + p.gait.name, summary, warnings, pics, data);
+    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
+  }
 
-  std::cout << "hexo id: " << r.samples.size() << " samples of " << p.gait.name << "\n"
+  std::cout << "hexo id: " << n << " samples of " << p.gait.name << "\n"
             << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
   for (const CycleOut& c : cycles)
     std::cout << "  " << c.side << " cycle " << c.index << ": " << fmt(p.kin.t[c.rows.first]) << " to " << fmt(p.kin.t[c.rows.last])
@@ -81,12 +189,6 @@ int runId(const CommonOptions& o) {
             << (p.id.horizontal == HorizontalSplit::TowardPivot
                     ? "  double support's forces aim " + fmt(std::round(p.id.pivot_height * 1000) / 1000) + " m above the wearer's centre of mass, " +
                           fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n"
-                    : "")
-            << (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) &&
-                        !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1)
-                    ? "  WARNING: the pivot point estimated from this gait's single support is not within 1 m above the centre of\n"
-                      "  mass (the real trial's: 0.28 m); its double-support forces may be far off: check the recording or give\n"
-                      "  --pivot-height\n"
                     : "")
             << motionFitLine(p.kin.fit);
   {
@@ -120,6 +222,7 @@ int runId(const CommonOptions& o) {
             << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
             << (o.sto ? ", id_moments.sto, id_motion.mot, id_grf.mot, id_grf_exo.mot" : "")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
+  if (!o.no_figures) std::cout << "  pictures and index.html in " << pictures_s << " s\n";
   return 0;
 }
 
@@ -128,45 +231,68 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const auto t0 = std::chrono::steady_clock::now();
   Prepared p = prepare(o);  // all input is checked before anything is written
   prepareVerify(o, v, p);
-  prepareOutputDir(o.out, o.force);
+  checkFrameTime(o, p.kin.t.front(), p.kin.t.back());
+  OutputDir out(o.out, o.force);
   const VerifyOptions vo = verifyOptions(o, v);
   std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
             << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s")
             << "\n  reference (all joints motion-driven) ..." << std::flush;
   const VerifyRun run = runVerification(v, p, vo, &std::cout);
   const VerifyResult& r = run.result;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const json summary = verifySummary(o, v, p, vo, run, wall);
-  const json& support = summary["residual_support"];
-  const json& solver_check = summary["solver_check"];
+  const json& solver_check = run.solver_check;
   const double solver_change = run.solver_change;
-  const double ground_share = summary["ground_share_of_weight"].get<double>();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  VerifyReport report = verifyReport(o, v, p, vo, run, wall);
+  json& summary = report.summary;
+  const json& support = summary["residual_support"];
+  const std::string& reason = report.reason;
+  const bool partial = report.partial, reference_done = report.reference_done;
+  const double ground_share = report.ground_share;
+  const std::vector<std::string>& warnings = report.warnings;
   const bool same_support = vo.replay_support == ReplaySupport::Same;
-  const bool partial = summary["partial"].get<bool>();
   const std::filesystem::path dir(o.out);
-  if (!r.t.empty()) writeFileAtomic(dir / "verify.csv", verifyCsv(p.sys, r));
-  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();  // the results are in place (and the folder still held) if a picture fails
+  double pictures_s = 0;
+  if (!o.no_figures) {
+    const auto tp = std::chrono::steady_clock::now();
+    const auto pics = figures::verifyFigures(dir, p.sys, p.kin, r, o.frame_time);
+    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+    std::vector<std::string> data{"summary.json"};
+    if (!r.t.empty()) data.insert(data.begin(), "verify.csv");
+    figures::writeIndexHtml(dir, "hexo verify: " + p.gait.name, summary, warnings, pics, data);
+    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
+  }
+  if (summary["partial"].get<bool>() && r.ok()) {
+    std::cerr << "hexo: " << reason << " (results kept, marked partial)\n";
+    return 3;
+  }
 
-  std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
-  std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
-              support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
-              support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
-  std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
-  if (ground_share < 0.5)
+  if (reference_done) {
+    std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
+    std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
+                support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
+                support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
+    std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
+  }
+  if (reference_done && ground_share < 0.5)
     std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
                 "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
                 "  below says little about walking\n");
   std::printf("  replay (hips and knees torque-driven: %s; residual support: %s)\n", v.replay.c_str(),
               same_support ? "the reference's elements" : "as recorded, open loop");
   std::printf("    %-6s %-7s %9s %9s %9s   paper band\n", "", "joint", "min deg", "max deg", "rms deg");
-  for (int s = 0; s < 2; ++s)
+  for (int s = 0; s < 2 && !partial; ++s)
     for (int j = 0; j < 4; ++j) {
       const AngleError& e = r.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
       const double* band = j % 2 == 0 ? kPaperHipBand : kPaperKneeBand;
       std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
                   e.max, e.rms, band[0], band[1]);
     }
-  if (same_support && r.replay.ok) {
+  if (same_support && r.replay.ok && !partial) {
     std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base),\n"
                 "  %.2g of its peak\n",
                 r.support_change_moment, r.support_change_force, r.support_change_relative);
@@ -181,11 +307,16 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
                 s->ok ? "" : s->message.c_str());
   if (solver_check.is_null() && r.ok())
     std::printf("  (--solver-check runs it again with a finer solver and says how much of these errors is the solver's)\n");
-  if (!solver_check.is_null())
+  if (!solver_check.is_null() && !solver_check["ok"].get<bool>())
+    std::printf("  solver check: the finer run failed; how much of the errors is the solver's is not known\n");
+  else if (!solver_check.is_null())
     std::printf("  solver check: with half the largest step and a tenth of the tolerance the hip and knee errors move by up\n"
                 "  to %.4f deg (largest error %.4f deg there): the errors above are known to about that much\n",
                 solver_change, solver_check["max_abs_angle_error_deg"].get<double>());
-  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", r.within_paper_bands ? "yes" : "NO", wall, dir.string().c_str());
+  if (partial) std::printf("    (not reported: the run did not end; %s)\n", reason.c_str());
+  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
+              dir.string().c_str());
+  if (!o.no_figures) std::printf("  pictures and index.html in %.2f s\n", pictures_s);
   if (partial) {
     std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
               << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";
@@ -197,6 +328,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  hexo::OutputDir::cleanUpOnInterrupt();  // Ctrl-C leaves no empty results folder, no lock
   hexo::cli::Command cmd;
   const int rc = hexo::cli::parseCommandLine(argc, argv, cmd, std::cout, std::cerr);
   if (rc >= 0) return rc;

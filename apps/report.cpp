@@ -67,63 +67,54 @@ json motionFit(const MotionFitReport& f) {
           {"belt_speed_m_per_s", f.belt_speed}};
 }
 
-/// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last].
-json torqueRange(const IdResult& r, SampleRange rows, double human_mass, double exo_mass) {
+json TorqueRange::toJson(double human_mass, double exo_mass) const {
   json peaks;
-  for (const char* who : {"human", "exo"}) {
-    for (int j = 0; j < 6; ++j) {
-      double lo = 1e300, hi = -1e300;
-      for (size_t k = rows.first; k <= rows.last; ++k) {
-        const IdSample& s = r.samples[k];
-        const double v = (std::string(who) == "human" ? s.tau_h : s.tau_e)[static_cast<size_t>(j)];
-        lo = std::min(lo, v), hi = std::max(hi, v);
-      }
-      const double mass = std::string(who) == "human" ? human_mass : exo_mass;
-      peaks[who][kJointNames[static_cast<size_t>(j)]] = {{"min_Nm", lo}, {"max_Nm", hi}, {"min_Nm_per_kg", lo / mass}, {"max_Nm_per_kg", hi / mass}};
-    }
+  for (size_t w = 0; w < 2; ++w) {
+    const double mass = w == 0 ? human_mass : exo_mass;
+    for (size_t j = 0; j < 6; ++j)
+      peaks[w == 0 ? "human" : "exo"][kJointNames[j]] = {
+          {"min_Nm", lo[w][j]}, {"max_Nm", hi[w][j]}, {"min_Nm_per_kg", lo[w][j] / mass}, {"max_Nm_per_kg", hi[w][j] / mass}};
   }
   return peaks;
 }
 
-/// The ground reactions and base residuals of the samples [rows.first, rows.last] judged as a
-/// biomechanist would: per model the residual's peak and RMS against OpenSim's guidance, how often a
-/// foot's centre of pressure or friction had to be clipped (IdOptions::feasible_grf). Adds warnings.
-json physicalChecks(const Prepared& p, const IdResult& r, SampleRange rows, std::vector<std::string>& warnings) {
+json PhysicalChecks::report(const Prepared& p, std::vector<std::string>& warnings) const {
   json out;
-  const double n = static_cast<double>(rows.last - rows.first + 1);
-  for (int who = 0; who < 2; ++who) {
-    double fmax = 0, mmax = 0, f2 = 0, m2 = 0;
-    int loaded = 0, cop = 0, friction = 0;
-    for (size_t k = rows.first; k <= rows.last; ++k) {
-      const IdSample& s = r.samples[k];
-      const Vec3<double>& res = who == 0 ? s.residual_h : s.residual_e;
-      fmax = std::max(fmax, res.head<2>().norm()), mmax = std::max(mmax, std::abs(res[2]));
-      f2 += res.head<2>().squaredNorm(), m2 += res[2] * res[2];
-      for (const FootReaction& f : who == 0 ? s.grf_h : s.grf_e)
-        if (f.loaded) ++loaded, cop += f.cop_clipped, friction += f.friction_clipped;
-    }
+  for (size_t who = 0; who < 2; ++who) {
     const char* name = who == 0 ? "human" : "exo";
-    const bool within = fmax <= kResidualForceGuide && mmax <= kResidualMomentGuide;
-    out[name] = {{"residual_force_N", {{"max", fmax}, {"rms", std::sqrt(f2 / n)}, {"max_over_guidance", fmax / kResidualForceGuide}}},
-                 {"residual_moment_Nm", {{"max", mmax}, {"rms", std::sqrt(m2 / n)}, {"max_over_guidance", mmax / kResidualMomentGuide}}},
+    const bool within = fmax[who] <= kResidualForceGuide && mmax[who] <= kResidualMomentGuide;
+    out[name] = {{"residual_force_N", {{"max", fmax[who]}, {"rms", std::sqrt(f2[who] / n)}, {"max_over_guidance", fmax[who] / kResidualForceGuide}}},
+                 {"residual_moment_Nm", {{"max", mmax[who]}, {"rms", std::sqrt(m2[who] / n)}, {"max_over_guidance", mmax[who] / kResidualMomentGuide}}},
                  {"within_guidance", within},
-                 {"loaded_foot_samples", loaded},
-                 {"cop_clipped_to_the_foot", cop},
-                 {"friction_clipped", friction}};
+                 {"loaded_foot_samples", loaded[who]},
+                 {"cop_clipped_to_the_foot", cop[who]},
+                 {"friction_clipped", friction[who]}};
     if (!within)
-      warnings.push_back(std::string("the ") + name + "'s base residual reaches " + fmt(std::round(fmax * 10) / 10) + " N and " +
-                         fmt(std::round(mmax * 10) / 10) + " N m, beyond OpenSim's guidance (" + fmt(kResidualForceGuide) + " N, " +
+      warnings.push_back(std::string("the ") + name + "'s base residual reaches " + fmt(std::round(fmax[who] * 10) / 10) + " N and " +
+                         fmt(std::round(mmax[who] * 10) / 10) + " N m, beyond OpenSim's guidance (" + fmt(kResidualForceGuide) + " N, " +
                          fmt(kResidualMomentGuide) + " N m): the motion needs forces the feet cannot give");
-    if (p.grf.empty() && loaded > 0 && (cop > 0.05 * loaded || friction > 0.05 * loaded))
+    if (p.grf.empty() && loaded[who] > 0 && (cop[who] > 0.05 * loaded[who] || friction[who] > 0.05 * loaded[who]))
       warnings.push_back(std::string("the ") + name + "'s ground reactions had to be clipped to what the feet can give: centre of pressure in " +
-                         std::to_string(cop) + " and friction (mu " + fmt(p.id.mu) + ") in " + std::to_string(friction) + " of " +
-                         std::to_string(loaded) + " loaded foot samples (the rest is the base residual)");
+                         std::to_string(cop[who]) + " and friction (mu " + fmt(p.id.mu) + ") in " + std::to_string(friction[who]) + " of " +
+                         std::to_string(loaded[who]) + " loaded foot samples (the rest is the base residual)");
   }
   out["guidance"] = {{"force_N", kResidualForceGuide}, {"moment_Nm", kResidualMomentGuide}};
   out["feasible_ground_reactions"] = p.grf.empty() ? json(p.id.feasible_grf) : json("measured reactions, as recorded");
   return out;
 }
 
+/// The first number in a summary that is not finite (nlohmann writes NaN and infinity as null, which
+/// would read as "not computed"), as its key path; empty when all are finite.
+std::string nonFiniteKey(const json& j, const std::string& at) {
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) return at.empty() ? "(value)" : at;
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (std::string k = nonFiniteKey(it.value(), at.empty() ? it.key() : at + "." + it.key()); !k.empty()) return k;
+  if (j.is_array())
+    for (size_t i = 0; i < j.size(); ++i)
+      if (std::string k = nonFiniteKey(j[i], at + "[" + std::to_string(i) + "]"); !k.empty()) return k;
+  return "";
+}
 
 /// Where the gait events came from and what they give: per cycle of the right foot (the whole
 /// periodic gait, or each complete cycle of a recording), its double-support periods as % of the
@@ -163,50 +154,90 @@ json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::str
   return {{"from", source}, {"cycles", list}};
 }
 
+namespace {
+/// The first cycle of one foot (--cycle right or left), the option named in the message.
+SampleRange cycleOf(const Prepared& p, const std::string& cycle) {
+  try {
+    return gaitCycle(p.kin, cycle == "left" ? 1 : 0);
+  } catch (const InputError& e) {
+    throw InputError("--cycle " + cycle + ": " + p.gait.name + ": " + e.what());
+  }
+}
+}  // namespace
+
 IdRows idRows(const CommonOptions& o, const Prepared& p) {
   IdRows out;
   out.rows = SampleRange{0, p.kin.t.size() - 1};
   if (o.cycle == "each") {
     for (int side = 0; side < 2; ++side) {
       int i = 0;
-      for (const SampleRange& c : gaitCycles(p.kin, side)) out.cycles.push_back({side ? "left" : "right", ++i, c});
+      std::vector<SampleRange> found;
+      try {
+        found = gaitCycles(p.kin, side);
+      } catch (const InputError& e) {
+        throw InputError("--cycle each: " + p.gait.name + ": " + e.what());
+      }
+      for (const SampleRange& c : found) out.cycles.push_back({side ? "left" : "right", ++i, c});
     }
     if (out.cycles.empty()) throw InputError(p.gait.name + ": --cycle each: no complete gait cycle of either foot in the recording");
   } else if (o.cycle != "all") {
-    out.rows = gaitCycle(p.kin, o.cycle == "left" ? 1 : 0);
+    out.rows = cycleOf(p, o.cycle);
   }
   return out;
 }
 
-json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, const IdRows& sel, double wall_time_s) {
+void IdAccumulators::add(size_t k, const IdSample& s, const IdRows& sel) {
+  for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
+    max_residual_force = std::max(max_residual_force, res->head<2>().norm());
+    max_residual_moment = std::max(max_residual_moment, std::abs((*res)[2]));
+  }
+  if (k >= sel.rows.first && k <= sel.rows.last) range.add(s), checks.add(s);
+  for (size_t c = 0; c < sel.cycles.size(); ++c)
+    if (k >= sel.cycles[c].rows.first && k <= sel.cycles[c].rows.last) cycle_range[c].add(s);
+}
+
+IdAccumulators accumulate(const IdResult& r, const IdRows& sel) {
+  IdAccumulators acc(sel.cycles.size());
+  for (size_t k = 0; k < r.samples.size(); ++k) acc.add(k, r.samples[k], sel);
+  return acc;
+}
+
+json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& acc, const IdRows& sel, double wall_time_s) {
   const SampleRange rows = sel.rows;
-  double max_strap = 0;
-  for (size_t k = rows.first; k <= rows.last; ++k)
-    for (const StrapReaction& sr : r.samples[k].straps) max_strap = std::max(max_strap, sr.F_E.norm());
-  const double human_mass = p.sys.human.totalMass(), exo_mass = p.sys.exo.totalMass();
+  const std::vector<CycleOut>& cycles = sel.cycles;
   json summary = {{"command", "id"},
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
                   {"motion_fit", motionFit(p.kin.fit)},
                   {"cycle", o.cycle},
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
-                  {"torque_range", torqueRange(r, rows, human_mass, exo_mass)},
-                  {"max_strap_force_N", max_strap},
-                  {"max_base_residual_N", r.max_residual_force},
-                  {"max_base_residual_Nm", r.max_residual_moment},
+                  {"torque_range", acc.range.toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())},
+                  {"max_strap_force_N", acc.range.max_strap},
+                  {"max_base_residual_N", acc.max_residual_force},
+                  {"max_base_residual_Nm", acc.max_residual_moment},
                   {"wall_time_s", wall_time_s}};
   std::vector<std::string> warnings = p.warnings;
-  summary["physical_checks"] = physicalChecks(p, r, rows, warnings);
+  if (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) && !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1))
+    warnings.push_back("the pivot point estimated from this gait's single support is not within 1 m above the centre of mass (the "
+                       "real trial's: 0.28 m); its double-support forces may be far off: check the recording or give --pivot-height");
+  summary["physical_checks"] = acc.checks.report(p, warnings);
   summary["events"] = eventsCheck(o, p, warnings);
   summary["warnings"] = warnings;
   if (o.cycle == "each") {
     json list = json::array();
-    for (const CycleOut& c : sel.cycles)
-      list.push_back({{"side", c.side}, {"index", c.index}, {"file", c.file()},
-                      {"time_range_s", {p.kin.t[c.rows.first], p.kin.t[c.rows.last]}}, {"torque_range", torqueRange(r, c.rows, human_mass, exo_mass)}});
+    for (size_t c = 0; c < cycles.size(); ++c)
+      list.push_back({{"side", cycles[c].side}, {"index", cycles[c].index}, {"file", cycles[c].file()},
+                      {"time_range_s", {p.kin.t[cycles[c].rows.first], p.kin.t[cycles[c].rows.last]}},
+                      {"torque_range", acc.cycle_range[c].toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())}});
     summary["cycles"] = list;
   }
+  summary["parameters"]["compare"] = o.compare.empty() ? json(nullptr) : json(o.compare);
+  summary["partial"] = false;
   return summary;
+}
+
+json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, const IdRows& sel, double wall_time_s) {
+  return idSummary(o, p, accumulate(r, sel), sel, wall_time_s);
 }
 
 namespace {
@@ -231,6 +262,21 @@ GroundForces groundForces(const System& sys, const SimFrame& fr) {
       }
   }
   return out;
+}
+
+
+/// The first non-finite value among a verification's results, as "what at t = .. s", or empty.
+std::string nonFiniteVerify(const VerifyResult& r) {
+  const std::pair<const char*, const Eigen::MatrixXd*> tables[] = {
+      {"reference human coordinates", &r.ref_q_h}, {"reference exo coordinates", &r.ref_q_e}, {"human DAE torques", &r.tau_dae_h},
+      {"exo DAE torques", &r.tau_dae_e},           {"human Newton-Euler torques", &r.tau_ne_h}, {"exo Newton-Euler torques", &r.tau_ne_e},
+      {"residual support moments", &r.support_moment}, {"residual support forces", &r.support_force},
+      {"simulated human coordinates", &r.sim_q_h}, {"simulated exo coordinates", &r.sim_q_e}};
+  for (const auto& [name, m] : tables)
+    for (Eigen::Index k = 0; k < m->rows(); ++k)
+      if (!m->row(k).allFinite())
+        return std::string(name) + " not finite at t = " + (static_cast<size_t>(k) < r.t.size() ? fmt(r.t[static_cast<size_t>(k)]) : "?") + " s";
+  return "";
 }
 
 }  // namespace
@@ -298,7 +344,7 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
 
 void prepareVerify(const CommonOptions& o, const VerifyCli& v, Prepared& p) {
   checkVerifyInput(o, v, p);
-  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, gaitCycle(p.kin, o.cycle == "left" ? 1 : 0));
+  if (o.cycle != "all") p.kin = sliceKinematics(p.kin, cycleOf(p, o.cycle));
 }
 
 VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v) {
@@ -339,18 +385,20 @@ VerifyRun runVerification(const VerifyCli& v, const Prepared& p, const VerifyOpt
       for (int c : kVerifiedCoords)
         solver_change = std::max({solver_change, kRad2Deg * std::abs(error(r2.sim_q_h, r2.ref_q_h, k, c) - error(r.sim_q_h, r.ref_q_h, k, c)),
                                   kRad2Deg * std::abs(error(r2.sim_q_e, r2.ref_q_e, k, c) - error(r.sim_q_e, r.ref_q_e, k, c))});
+    // a finer run that failed gives no error, verdict or change (they would read as results)
     out.solver_check = {{"max_step_s", fine.sim.max_step}, {"rtol", fine.sim.rtol}, {"ok", r2.ok()},
-                        {"max_abs_angle_error_deg", r2.max_abs_error_deg}, {"within_paper_bands", r2.within_paper_bands},
-                        {"error_change_max_deg", solver_change}};
+                        {"max_abs_angle_error_deg", r2.ok() ? json(r2.max_abs_error_deg) : json(nullptr)},
+                        {"within_paper_bands", r2.ok() ? json(r2.within_paper_bands) : json(nullptr)},
+                        {"error_change_max_deg", r2.ok() ? json(solver_change) : json(nullptr)}};
     if (progress) *progress << (r2.ok() ? " done" : " FAILED") << "\n";
   }
   return out;
 }
 
-json verifySummary(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
-                   double wall_time_s) {
+VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
+                          double wall) {
   const VerifyResult& r = run.result;
-
+  const json& solver_check = run.solver_check;
   // How much of the weight the ground carries in the reference, on average over the cycle: a
   // model that does not fit the recorded motion (legs too short for the measured pelvis path)
   // hangs on the residual support instead of walking, and then a replay means little.
@@ -383,9 +431,9 @@ json verifySummary(const CommonOptions& o, const VerifyCli& v, const Prepared& p
   support["in_replay"] = same_support ? "the reference's own elements: pitch motions and base spring-dampers to the same path"
                                       : "the moments and forces they applied in the reference, as functions of time (open loop)";
   support["replay_change"] = same_support ? json{{"pitch_moment_max_abs_Nm", r.support_change_moment},
-                                  {"base_force_max_abs_N", r.support_change_force},
-                                  {"largest_fraction_of_peak", r.support_change_relative},
-                                  {"support_corrected_the_replay", r.support_corrected}}
+                                                {"base_force_max_abs_N", r.support_change_force},
+                                                {"largest_fraction_of_peak", r.support_change_relative},
+                                                {"support_corrected_the_replay", r.support_corrected}}
                                           : json(nullptr);
   auto stats = [](const SimResult& s) {
     return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
@@ -409,23 +457,51 @@ json verifySummary(const CommonOptions& o, const VerifyCli& v, const Prepared& p
   params["contact"] = {{"stiffness_N_per_m_1_5", c.stiffness}, {"exponent", c.exponent}, {"damping_Ns_per_m", c.damping},
                        {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
                        {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
-  const bool partial = !r.ok();
-  return {{"command", "verify"},
-          {"gait", p.gait.name},
-          {"partial", partial},
-          {"angle_error_deg", errors},
-          {"max_abs_angle_error_deg", r.max_abs_error_deg},
-          {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
-          {"within_paper_bands", r.within_paper_bands},
-          {"ne_vs_dae_torque_max_abs_diff_Nm", r.ne_vs_dae_max_abs_diff},
-          {"ne_base_residual_max", r.ne_base_residual_max},
-          {"residual_support", support},
-          {"ground_share_of_weight", ground_share},
-          {"reference", stats(r.reference)},
-          {"replay", stats(r.replay)},
-          {"solver_check", run.solver_check},
-          {"wall_time_s", wall_time_s},
-          {"parameters", params}};
+  // a failed run reports no number that reads as a result: what the replay (or, when the reference
+  // failed, the reference) would have given is null, and "reason" says why
+  std::string reason = r.ok() ? "" : (r.reference.ok ? "the replay failed at t = " + fmt(r.replay.failed_at) + " s: " + r.replay.message
+                                                     : "the reference failed at t = " + fmt(r.reference.failed_at) + " s: " + r.reference.message);
+  if (reason.empty()) reason = nonFiniteVerify(r);
+  const bool partial = !reason.empty();
+  const bool reference_done = r.reference.ok && reason.rfind("the reference", 0) != 0;
+  json summary = {{"command", "verify"},
+                  {"gait", p.gait.name},
+                  {"partial", partial},
+                  {"reason", partial ? json(reason) : json(nullptr)},
+                  {"angle_error_deg", partial ? json(nullptr) : errors},
+                  {"max_abs_angle_error_deg", partial ? json(nullptr) : json(r.max_abs_error_deg)},
+                  {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
+                  {"within_paper_bands", partial ? json(nullptr) : json(r.within_paper_bands)},
+                  {"ne_vs_dae_torque_max_abs_diff_Nm", reference_done ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"ne_base_residual_max", reference_done ? json(r.ne_base_residual_max) : json(nullptr)},
+                  {"residual_support", reference_done ? support : json(nullptr)},
+                  {"ground_share_of_weight", reference_done ? json(ground_share) : json(nullptr)},
+                  {"reference", stats(r.reference)},
+                  {"replay", stats(r.replay)},
+                  {"solver_check", solver_check},
+                  {"wall_time_s", wall},
+                  {"parameters", params}};
+  if (partial && reference_done) summary["residual_support"]["replay_change"] = nullptr;
+  if (const std::string key = nonFiniteKey(summary); !key.empty() && !partial) {
+    reason = "summary value '" + key + "' is not finite";
+    for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
+    summary["partial"] = true, summary["reason"] = reason;
+  }
+  std::vector<std::string> warnings;
+  if (reference_done && ground_share < 0.5)
+    warnings.push_back("the residual support carries most of the weight: the model does not fit this motion, so the reference is "
+                       "not walking and the replay says little about walking");
+  if (same_support && r.replay.ok && !partial && r.support_corrected)
+    warnings.push_back("the residual support departed by more than " + fmt(100 * kSupportCorrectedFraction) +
+                       " % of its peak: it corrected the replay, so the torques alone do not reproduce the motion");
+  if (partial) warnings.push_back(reason + "; the results up to then are kept, marked partial");
+  summary["warnings"] = warnings;
+  return {summary, reason, partial, reference_done, ground_share, warnings};
+}
+
+json verifySummary(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
+                   double wall_time_s) {
+  return verifyReport(o, v, p, vo, run, wall_time_s).summary;
 }
 
 }  // namespace hexo::cli

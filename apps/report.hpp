@@ -10,6 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -26,17 +29,50 @@ nlohmann::json parameters(const CommonOptions& o, const Prepared& p, bool id);
 /// What fitting the motion to the model changed, and how the result sits on the ground.
 nlohmann::json motionFit(const MotionFitReport& f);
 
-/// Minimum and maximum of each joint torque of wearer and exo over the samples [rows.first, rows.last],
-/// also per kg of each model's mass.
-nlohmann::json torqueRange(const IdResult& r, SampleRange rows, double human_mass, double exo_mass);
-
 /// OpenSim's guidance for a usable simulation's residuals (Hicks et al. 2015; OpenSim's RRA docs):
 /// peak residual forces below 10-20 N, moments below 75 N m. hexo checks the upper ends.
 inline constexpr double kResidualForceGuide = 20.0, kResidualMomentGuide = 75.0;
 
-/// The ground reactions and base residuals of the samples [rows.first, rows.last] judged as a
-/// biomechanist would (summary.json's physical_checks); adds warnings.
-nlohmann::json physicalChecks(const Prepared& p, const IdResult& r, SampleRange rows, std::vector<std::string>& warnings);
+/// Minimum and maximum of each joint torque of wearer and exo over the samples added, and the
+/// largest strap force.
+struct TorqueRange {
+  std::array<std::array<double, 6>, 2> lo{}, hi{};  // [human, exo][joint], N m
+  double max_strap = 0;                              // N
+  bool any = false;
+  void add(const IdSample& s) {
+    for (size_t w = 0; w < 2; ++w)
+      for (size_t j = 0; j < 6; ++j) {
+        const double v = (w == 0 ? s.tau_h : s.tau_e)[j];
+        lo[w][j] = any ? std::min(lo[w][j], v) : v;
+        hi[w][j] = any ? std::max(hi[w][j], v) : v;
+      }
+    for (const StrapReaction& sr : s.straps) max_strap = std::max(max_strap, sr.F_E.norm());
+    any = true;
+  }
+  /// summary.json's torque_range: the ranges, also per kg of each model's mass.
+  nlohmann::json toJson(double human_mass, double exo_mass) const;
+};
+
+/// The ground reactions and base residuals of the samples added (hexo id adds those it writes)
+/// judged as a biomechanist would: per model the residual's peak and RMS against OpenSim's
+/// guidance, how often a foot's centre of pressure or friction had to be clipped
+/// (IdOptions::feasible_grf). report() adds warnings.
+struct PhysicalChecks {
+  std::array<double, 2> fmax{}, mmax{}, f2{}, m2{};  // [human, exo]
+  std::array<int, 2> loaded{}, cop{}, friction{};
+  double n = 0;
+  void add(const IdSample& s) {
+    for (size_t who = 0; who < 2; ++who) {
+      const Vec3<double>& res = who == 0 ? s.residual_h : s.residual_e;
+      fmax[who] = std::max(fmax[who], res.head<2>().norm()), mmax[who] = std::max(mmax[who], std::abs(res[2]));
+      f2[who] += res.head<2>().squaredNorm(), m2[who] += res[2] * res[2];
+      for (const FootReaction& f : who == 0 ? s.grf_h : s.grf_e)
+        if (f.loaded) ++loaded[who], cop[who] += f.cop_clipped, friction[who] += f.friction_clipped;
+    }
+    ++n;
+  }
+  nlohmann::json report(const Prepared& p, std::vector<std::string>& warnings) const;
+};
 
 /// One complete gait cycle that `hexo id --cycle each` writes a file of.
 struct CycleOut {
@@ -59,8 +95,28 @@ IdRows idRows(const CommonOptions& o, const Prepared& p);
 /// warning when detected ones are implausible (summary.json's events).
 nlohmann::json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::string>& warnings);
 
-/// summary.json of `hexo id` (its `warnings`: the preparation's and the physical checks').
+/// What `hexo id` gathers over the samples as it streams them (the written rows' torque ranges and
+/// physical checks, each cycle's torque range, the largest base residual over all samples).
+struct IdAccumulators {
+  TorqueRange range;
+  PhysicalChecks checks;
+  std::vector<TorqueRange> cycle_range;  // per IdRows::cycles
+  double max_residual_force = 0, max_residual_moment = 0;
+  IdAccumulators(size_t cycles = 0) : cycle_range(cycles) {}
+  /// Adds sample k (of every sample, in order).
+  void add(size_t k, const IdSample& s, const IdRows& rows);
+};
+/// The same, from the results of the whole gait at once.
+IdAccumulators accumulate(const IdResult& r, const IdRows& rows);
+
+/// summary.json of `hexo id` (its `warnings`: the preparation's, the pivot's, the physical checks'
+/// and the events'), without the pictures.
+nlohmann::json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& acc, const IdRows& rows, double wall_time_s);
 nlohmann::json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, const IdRows& rows, double wall_time_s);
+
+/// The first number in a summary that is not finite (nlohmann writes NaN and infinity as null, which
+/// would read as "not computed"), as its key path; empty when all are finite.
+std::string nonFiniteKey(const nlohmann::json& j, const std::string& at = "");
 
 /// `hexo verify`'s checks and its cycle (--cycle right/left: the kinematics of that cycle only), on
 /// the prepared input (throws InputError).
@@ -76,7 +132,18 @@ struct VerifyRun {
   double solver_change = 0;
 };
 VerifyRun runVerification(const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, std::ostream* progress = nullptr);
-/// summary.json of `hexo verify`.
+/// summary.json of `hexo verify` (without the pictures) and what the command line reports from it.
+struct VerifyReport {
+  nlohmann::json summary;
+  std::string reason;           // why the run is partial, or empty
+  bool partial = false;         // the run did not end (or a result is not finite)
+  bool reference_done = false;  // the reference ran through: its numbers are results
+  double ground_share = 0;      // of the weight, on average over the reference
+  std::vector<std::string> warnings;
+};
+VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
+                          double wall_time_s);
+/// verifyReport's summary.
 nlohmann::json verifySummary(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
                              double wall_time_s);
 /// verify.csv: per output sample, reference and simulated angles, torques, support, ground and strap forces.

@@ -1,6 +1,8 @@
 #include <hexo/io.hpp>
 #include <hexo/tables.hpp>
 
+#include <algorithm>
+#include <ostream>
 #include <sstream>
 
 namespace hexo {
@@ -18,10 +20,10 @@ int IdTable::column(const std::string& name) const {
   return -1;
 }
 
-IdTable idTable(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
-  IdTable t;
-  std::vector<std::string>& n = t.names;
-  n = {"time_s", "support_code"};
+namespace {
+/// id.csv's numeric columns (all but the text `support`), units in the names.
+std::vector<std::string> idColumnNames(const System& sys) {
+  std::vector<std::string> n = {"time_s", "support_code"};
   for (const char* who : {"human", "exo"})
     for (const char* j : kJointNames) n.push_back(std::string(who) + "_" + j + "_deg");
   for (const char* who : {"human", "exo"})
@@ -35,47 +37,65 @@ IdTable idTable(const System& sys, const GaitKinematics& kin, const IdResult& r,
   // what the feet could not give, on each base: force (world) and moment about the base origin
   for (const char* who : {"human", "exo"})
     for (const char* c : {"_residual_Fx_N", "_residual_Fy_N", "_residual_Mz_Nm"}) n.push_back(std::string(who) + c);
+  return n;
+}
 
+/// The values of sample k in idColumnNames' order, each handed to put.
+template <class Put>
+void idRowValues(const GaitKinematics& kin, size_t k, const IdSample& s, Put&& put) {
+  const int q = static_cast<int>(k);
+  put(kin.t[k]);
+  put(supportCode(kin.support[k]));
+  for (const Eigen::MatrixXd* m : {&kin.q_h, &kin.q_e})
+    for (int j = 0; j < 6; ++j) put((*m)(q, kHipR + j) * kRad2Deg);
+  for (const auto* tau : {&s.tau_h, &s.tau_e})
+    for (double v : *tau) put(v);
+  for (const StrapReaction& sr : s.straps) put(sr.F_E.x()), put(sr.F_E.y()), put(1000 * sr.stretch.norm());
+  for (const auto* grf : {&s.grf_h, &s.grf_e})
+    for (const FootReaction& f : *grf) put(f.F.x()), put(f.F.y()), put(f.loaded ? f.cop_x : 0.0);
+  put(kin.q_h(q, kBaseX)), put(kin.q_h(q, kBaseY)), put(kin.q_h(q, kPitch) * kRad2Deg);
+  put(s.residual_h.head<2>().norm()), put(s.residual_e.head<2>().norm());
+  for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) put((*res)[0]), put((*res)[1]), put((*res)[2]);
+}
+}  // namespace
+
+IdTable idTable(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
+  IdTable t;
+  t.names = idColumnNames(sys);
   last = std::min(last, r.samples.empty() ? 0 : r.samples.size() - 1);
   const size_t rows = r.samples.empty() || first > last ? 0 : last - first + 1;
-  t.values.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(n.size()));
+  t.values.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(t.names.size()));
   t.support.resize(rows);
   for (size_t i = 0; i < rows; ++i) {
     const size_t k = first + i;
-    const int q = static_cast<int>(k);
-    const IdSample& s = r.samples[k];
-    const SupportState& st = kin.support[k];
     Eigen::Index c = 0;
-    auto put = [&](double v) { t.values(static_cast<Eigen::Index>(i), c++) = v; };
-    t.support[i] = supportName(st);
-    put(r.t[k]);
-    put(supportCode(st));
-    for (const Eigen::MatrixXd* m : {&kin.q_h, &kin.q_e})
-      for (int j = 0; j < 6; ++j) put((*m)(q, kHipR + j) * kRad2Deg);
-    for (const auto* tau : {&s.tau_h, &s.tau_e})
-      for (double v : *tau) put(v);
-    for (const StrapReaction& sr : s.straps) put(sr.F_E.x()), put(sr.F_E.y()), put(1000 * sr.stretch.norm());
-    for (const auto* grf : {&s.grf_h, &s.grf_e})
-      for (const FootReaction& f : *grf) put(f.F.x()), put(f.F.y()), put(f.loaded ? f.cop_x : 0.0);
-    put(kin.q_h(q, kBaseX)), put(kin.q_h(q, kBaseY)), put(kin.q_h(q, kPitch) * kRad2Deg);
-    put(s.residual_h.head<2>().norm()), put(s.residual_e.head<2>().norm());
-    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) put((*res)[0]), put((*res)[1]), put((*res)[2]);
+    t.support[i] = supportName(kin.support[k]);
+    idRowValues(kin, k, r.samples[k], [&](double v) { t.values(static_cast<Eigen::Index>(i), c++) = v; });
   }
   return t;
 }
 
-std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
-  const IdTable t = idTable(sys, kin, r, first, last);
-  std::ostringstream os;
+void idCsvHeader(std::ostream& os, const System& sys) {
+  const std::vector<std::string> n = idColumnNames(sys);
   // time_s, the support phase as text, then the numeric columns from support_code on
-  os << t.names[0] << ",support";
-  for (size_t c = 1; c < t.names.size(); ++c) os << "," << t.names[c];
+  os << n[0] << ",support";
+  for (size_t c = 1; c < n.size(); ++c) os << "," << n[c];
   os << "\n";
-  for (Eigen::Index i = 0; i < t.values.rows(); ++i) {
-    os << fmt(t.values(i, 0)) << "," << t.support[static_cast<size_t>(i)];
-    for (Eigen::Index c = 1; c < t.values.cols(); ++c) os << "," << fmt(t.values(i, c));
-    os << "\n";
-  }
+}
+
+void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  int c = 0;
+  idRowValues(kin, k, s, [&](double v) {
+    os << (c == 0 ? "" : ",") << fmt(v);
+    if (c++ == 0) os << "," << supportName(kin.support[k]);
+  });
+  os << "\n";
+}
+
+std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first, size_t last) {
+  std::ostringstream os;
+  idCsvHeader(os, sys);
+  for (size_t k = first; k < r.samples.size() && k <= last; ++k) idCsvRow(os, kin, k, r.samples[k]);
   return os.str();
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -34,5 +35,9 @@ IdTable idTable(const System& sys, const GaitKinematics& kin, const IdResult& r,
 /// The per-sample CSV of `hexo id`: time_s, the text support phase, then idTable's other columns
 /// (one header row, units in the column names).
 std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& r, size_t first = 0, size_t last = SIZE_MAX);
+/// The same, streamed: its header row, then one row per sample k (as hexo id writes it, sample by
+/// sample, without holding the results of the whole gait). The same columns and values as idTable.
+void idCsvHeader(std::ostream& os, const System& sys);
+void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSample& s);
 
 }  // namespace hexo

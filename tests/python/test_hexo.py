@@ -44,6 +44,7 @@ def assert_equals_csv(result, out: pathlib.Path):
 def assert_summary_equal(result, out: pathlib.Path):
     cli = json.loads((out / "summary.json").read_text())
     py = result.summary
+    cli.pop("pictures")  # the command line's pictures (the package draws none)
     for s in (cli, py):
         s.pop("wall_time_s")
         s["parameters"].pop("model")  # the package's copy of the shipped model, or the same path
@@ -275,7 +276,9 @@ def test_verify_equals_cli(hexo_cli, tmp_path):
     def strip(d):  # wall times differ run to run, the model's path between the package and the tool
         return {k: strip(v) for k, v in d.items() if "wall" not in k and k != "model"} if isinstance(d, dict) else d
 
-    assert strip(result.summary) == strip(json.loads((out / "summary.json").read_text()))
+    cli = json.loads((out / "summary.json").read_text())
+    cli.pop("pictures")  # the command line's pictures (the package draws none)
+    assert strip(result.summary) == strip(cli)
     assert result.summary["parameters"]["replay_torque_driven"] == "exo"
 
 
