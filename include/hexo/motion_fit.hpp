@@ -32,9 +32,10 @@
 
 namespace hexo {
 
-/// The most knot intervals the fit takes (its normal equations are dense: 9 of them per knot, so
-/// 500 knots, 20 s at the default spacing, are a 4 500-unknown system of 160 MB).
-inline constexpr int kMaxFitKnots = 500;
+/// The most knot intervals the fit takes. Its normal equations are dense, 9 unknowns per knot, and
+/// it holds three such matrices at once (the priors', the iteration's, the factorised one): 250
+/// knots, 10 s at the default spacing, are 2 300 unknowns and about 130 MB at the peak.
+inline constexpr int kMaxFitKnots = 250;
 
 struct MotionFitOptions {
   /// Auto: Full for a gait without a recorded base path, Off for one with it (measured: on the shared
