@@ -121,17 +121,15 @@ void pointJacobian(const Model& m, const Workspace<double>& ws, int body, const 
 struct Normal {
   Eigen::MatrixXd H;
   Eigen::VectorXd g;
-  double cost = 0;
   explicit Normal(int n) : H(Eigen::MatrixXd::Zero(n, n)), g(Eigen::VectorXd::Zero(n)) {}
   /// Adds the row r(z) with dr/dz_{idx[i]} = val[i].
-  /// Only the lower triangle of H is filled (solve() mirrors it).
+  /// Only the lower triangle of H is filled (the solve reads H as self-adjoint from it).
   void add(const int* idx, const double* val, int count, double r) {
     for (int a = 0; a < count; ++a) {
       g[idx[a]] += val[a] * r;
       for (int b = 0; b < count; ++b)
         if (idx[b] <= idx[a]) H(idx[a], idx[b]) += val[a] * val[b];
     }
-    cost += r * r;
   }
 };
 
@@ -281,8 +279,6 @@ class Fit {
   ///   free base:      base''(t_k) / sigma_base_acc (its value is the contact rows' to fix)
   void buildLinear() {
     lin_H_ = Eigen::MatrixXd::Zero(nz_, nz_);
-    lin_g0_ = Eigen::VectorXd::Zero(nz_);
-    lin_c0_ = 0;
     const double wn = 1.0 / std::sqrt(static_cast<double>(n_));
     int idx[kTerms];
     double val[kTerms];
@@ -294,27 +290,24 @@ class Fit {
         // value prior (not for a free base path)
         if (!freeBase(c)) {
           for (int r = 0; r < kTerms; ++r) idx[r] = ctrl(B.idx[r], c), val[r] = wn * B.b[r] / s0;
-          addLinear(idx, val, kTerms, 0.0);
+          addLinear(idx, val, kTerms);
         }
         // acceleration: of the correction, or of a free base path itself (x'' does not see the speed term)
         for (int r = 0; r < kTerms; ++r) idx[r] = ctrl(B.idx[r], c), val[r] = wn * B.d2[r] / s2;
-        addLinear(idx, val, kTerms, 0.0);
+        addLinear(idx, val, kTerms);
       }
     }
   }
-  /// r = val . z - b0 (here b0 = 0 for every linear row, kept general)
-  void addLinear(const int* idx, const double* val, int count, double b0) {
+  /// r = val . z (every linear row is zero at no correction)
+  void addLinear(const int* idx, const double* val, int count) {
     for (int a = 0; a < count; ++a) {
-      lin_g0_[idx[a]] -= val[a] * b0;
       for (int b = 0; b < count; ++b) lin_H_(idx[a], idx[b]) += val[a] * val[b];
     }
-    lin_c0_ += b0 * b0;
   }
   Normal linearPart(const Eigen::VectorXd& z) const {
     Normal N(nz_);
     N.H = lin_H_;
-    N.g = lin_H_ * z + lin_g0_;
-    N.cost = z.dot(lin_H_ * z) + 2 * lin_g0_.dot(z) + lin_c0_;
+    N.g = lin_H_ * z;
     return N;
   }
 
@@ -433,7 +426,6 @@ class Fit {
       }
     }
     flush();
-    if (N) N->cost += cost;
     return cost;
   }
 
@@ -541,7 +533,7 @@ class Fit {
   }
 
   double cost(const Eigen::VectorXd& z) {
-    const double lin = z.dot(lin_H_ * z) + 2 * lin_g0_.dot(z) + lin_c0_;
+    const double lin = z.dot(lin_H_ * z);
     return lin + contactPart(z, nullptr) + dynamicPart(z, nullptr);
   }
 
@@ -641,8 +633,6 @@ class Fit {
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
   std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
   Eigen::MatrixXd lin_H_;
-  Eigen::VectorXd lin_g0_;
-  double lin_c0_ = 0;
   double tol_ = 1e-4;  // the contact rows' scale of the current continuation stage
 };
 
