@@ -56,6 +56,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/bounds.cpp
   src/dae.cpp
   src/verify.cpp
+  src/replay.cpp
 )
 add_library(hexo::hexo ALIAS hexo)
 target_include_directories(hexo PUBLIC

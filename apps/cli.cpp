@@ -115,7 +115,18 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->check(finiteIn(-1e6, 1e6));
 }
 
-void addVerify(CLI::App& app, VerifyCli& v) {
+/// The options that act only when hexo verify replays its own Newton-Euler torques (--torques reference).
+std::vector<CLI::Option*> addVerify(CLI::App& app, VerifyCli& v) {
+  app.add_option("--torques", v.torques,
+                 "Whose hip and knee torques the replay drives: id (hexo id's, computed here on the same input with the same "
+                 "options: its fitted motion, ground reactions and straps), reference (the verifier's own Newton-Euler torques on a "
+                 "reference it builds in the DAE with its own contact forces), or FILE (an id.csv, hexo id's or edited, on the "
+                 "same gait, --samples and --cycle)")
+      ->check([](const std::string& x) {
+        if (x == "id" || x == "reference" || std::filesystem::is_regular_file(x)) return std::string();
+        return "--torques: " + x + " is neither id, reference nor a readable file";
+      })
+      ->capture_default_str();
   app.add_option("--rtol", v.rtol, "IDA relative tolerance")->check(finiteIn(1e-12, 1e-3))->capture_default_str();
   app.add_option("--max-step", v.max_step, "IDA's largest step (s); it also bounds the replayed torque splines' knot spacing")
       ->check(finiteIn(1e-5, 0.01))
@@ -124,15 +135,16 @@ void addVerify(CLI::App& app, VerifyCli& v) {
       ->check(CLI::IsMember({"both", "human", "exo"}))
       ->capture_default_str();
   app.add_option("--support-omega", v.support_omega,
-                 "Natural frequency of the reference's residual base support (rad/s; 0 = none)")
+                 "Natural frequency of the residual base support, the spring-damper from each base to its path (rad/s; 0 = none)")
       ->check(finiteIn(0.0, 100.0))
       ->capture_default_str();
-  app.add_option("--replay-support", v.replay_support,
+  std::vector<CLI::Option*> reference_only;
+  reference_only.push_back(app.add_option("--replay-support", v.replay_support,
                  "The residual support in the replay: same (the reference's own elements: the upper bodies' pitch follows its "
                  "reference, the bases' spring-dampers pull toward the same path; how far they depart from what they applied in the "
                  "reference is reported) or recorded (what they applied in the reference, as functions of time: open loop)")
       ->check(CLI::IsMember({"same", "recorded"}))
-      ->capture_default_str();
+      ->capture_default_str());
   app.add_flag("--solver-check", v.solver_check,
                "Run the verification again with half IDA's largest step and a tenth of its tolerance, and report how far the "
                "simulated angles move: how much of the errors is the solver's (about 2.5 times the run time)");
@@ -141,9 +153,12 @@ void addVerify(CLI::App& app, VerifyCli& v) {
       ->capture_default_str();
   auto* wrong = app.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");
   wrong->add_option("--torque-scale", v.torque_scale, "Replay the torques times this factor")->check(finiteIn(0.0, 10.0))->capture_default_str();
-  wrong->add_option("--wrong-mass-link", v.wrong_mass_link, "Give the Newton-Euler model a wrong mass for this link");
-  wrong->add_option("--wrong-mass-factor", v.wrong_mass_factor, "Factor for --wrong-mass-link")->check(finiteIn(0.01, 100.0))->capture_default_str();
-  wrong->add_flag("--id-no-straps", v.id_no_straps, "Leave the strap forces out of the Newton-Euler torques");
+  reference_only.push_back(wrong->add_option("--wrong-mass-link", v.wrong_mass_link,
+                                             "Give the Newton-Euler model a wrong mass for this link (--torques reference)"));
+  reference_only.push_back(
+      wrong->add_option("--wrong-mass-factor", v.wrong_mass_factor, "Factor for --wrong-mass-link")->check(finiteIn(0.01, 100.0))->capture_default_str());
+  reference_only.push_back(wrong->add_flag("--id-no-straps", v.id_no_straps, "Leave the strap forces out of the Newton-Euler torques (--torques reference)"));
+  return reference_only;
 }
 }  // namespace
 
@@ -166,12 +181,9 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
                  "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
                  "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
   cmd.verify.samples = 250;
-  // the verifier's reference and its checks are calibrated on the recorded angles with the rolling base
-  // path; with the fitted motion the residual support corrects the replay (docs/motion_fit.md)
-  cmd.verify.fit = "none";
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);
-  addVerify(*ver, cmd.verify_only);
+  const std::vector<CLI::Option*> reference_only = addVerify(*ver, cmd.verify_only);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -183,6 +195,23 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     return 2;
   }
   cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : Command::Which::None);
+  if (cmd.which == Command::Which::Verify) {
+    // each option acts in the verification it is given to, or is refused
+    const std::string& torques = cmd.verify_only.torques;
+    const bool own_id = torques == "id";
+    for (const char* name : {"--split", "--ds-horizontal", "--pivot-height", "--load-share"})
+      if (!own_id && ver->get_option(name)->count() > 0) {
+        err << name << ": it acts on the inverse dynamics whose torques hexo verify replays with --torques id; with --torques " << torques
+            << " it would change nothing\nRun with --help for more information.\n";
+        return 2;
+      }
+    for (const CLI::Option* opt : reference_only)
+      if (torques != "reference" && opt->count() > 0) {
+        err << opt->get_name() << ": it acts on the verifier's own Newton-Euler torques (--torques reference); with --torques " << torques
+            << " it would change nothing\nRun with --help for more information.\n";
+        return 2;
+      }
+  }
   return -1;
 }
 

@@ -45,6 +45,10 @@ struct CommonOptions {
 };
 
 struct VerifyCli {
+  // --torques: whose hip and knee torques the replay drives: "id" (hexo id's pipeline on the same input
+  // and options: its fitted motion, ground reactions and straps), "reference" (the verifier's own
+  // Newton-Euler torques on a reference it builds in the DAE), or an id.csv's path
+  std::string torques = "id";
   double rtol = 1e-8;
   double max_step = 1e-3;  // s, IDA's largest step (SimOptions::max_step)
   std::string replay = "both";

@@ -236,7 +236,9 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const VerifyOptions vo = verifyOptions(o, v);
   std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
             << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s")
-            << "\n  reference (all joints motion-driven) ..." << std::flush;
+            << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques)
+            << "\n  reference (" << (v.torques == "reference" ? "all joints motion-driven" : "the motion placed on the contact model, all joints motion-driven")
+            << ") ..." << std::flush;
   const VerifyRun run = runVerification(v, p, vo, &std::cout);
   const VerifyResult& r = run.result;
   const json& solver_check = run.solver_check;
@@ -271,19 +273,33 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     return 3;
   }
 
-  if (reference_done) {
+  if (reference_done && r.given_torques) {
+    double base = 0, joints = 0;
+    for (const auto& pc : r.placement_change_max) {
+      base = std::max({base, pc[kBaseX], pc[kBaseY]});
+      for (int j = kHipR; j < kNumCoords; ++j) joints = std::max(joints, pc[static_cast<size_t>(j)]);
+    }
+    std::printf("  placed on the contact model: the base moved by at most %.1f mm, the joints by %.2f deg\n", 1e3 * base, kRad2Deg * joints);
+    std::printf("  replayed torques vs what the contact model needs along the motion: max |diff| %.1f N m (hips and knees)\n",
+                r.ne_vs_dae_max_abs_diff);
+    std::printf("  ground per foot, the contact model's against the torques' (peak / rms N): human right %.0f / %.0f, left %.0f / %.0f;"
+                " exo right %.0f / %.0f, left %.0f / %.0f\n",
+                r.ground_diff_peak[0][0], r.ground_diff_rms[0][0], r.ground_diff_peak[0][1], r.ground_diff_rms[0][1], r.ground_diff_peak[1][0],
+                r.ground_diff_rms[1][0], r.ground_diff_peak[1][1], r.ground_diff_rms[1][1]);
+  } else if (reference_done) {
     std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
     std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
                 support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
                 support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
     std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
   }
-  if (reference_done && ground_share < 0.5)
+  if (reference_done && !r.given_torques && ground_share < 0.5)
     std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
                 "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
                 "  below says little about walking\n");
   std::printf("  replay (hips and knees torque-driven: %s; residual support: %s)\n", v.replay.c_str(),
-              same_support ? "the reference's elements" : "as recorded, open loop");
+              r.given_torques ? "pitch following the motion, base spring-damper to its path"
+                              : (same_support ? "the reference's elements" : "as recorded, open loop"));
   std::printf("    %-6s %-7s %9s %9s %9s   paper band\n", "", "joint", "min deg", "max deg", "rms deg");
   for (int s = 0; s < 2 && !partial; ++s)
     for (int j = 0; j < 4; ++j) {
@@ -292,7 +308,15 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
       std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
                   e.max, e.rms, band[0], band[1]);
     }
-  if (same_support && r.replay.ok && !partial) {
+  if (r.given_torques && !partial && !r.replay.frames.empty()) {
+    const ResidualSupportStats &h = r.replay_support[0], &e = r.replay_support[1];
+    std::printf("  residual support in the replay (peak / rms): human %.1f / %.1f N, %.1f / %.1f N m; exo %.1f / %.1f N, %.1f / %.1f N m\n"
+                "  against OpenSim's guidance (%.0f N, %.0f N m): %s\n",
+                h.peak_force, h.rms_force, h.peak_moment, h.rms_moment, e.peak_force, e.rms_force, e.peak_moment, e.rms_moment, kGuidanceResidualForce,
+                kGuidanceResidualMoment, r.within_guidance ? "within" : "EXCEEDED");
+    if (!std::isnan(r.first_outside_bands_s)) std::printf("  the replay left the paper's bands at t = %.3f s\n", r.first_outside_bands_s);
+  }
+  if (same_support && !r.given_torques && r.replay.ok && !partial) {
     std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base),\n"
                 "  %.2g of its peak\n",
                 r.support_change_moment, r.support_change_force, r.support_change_relative);

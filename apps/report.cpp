@@ -1,6 +1,7 @@
 #include "report.hpp"
 
 #include <hexo/io.hpp>
+#include <hexo/tables.hpp>
 #include <hexo/verify.hpp>
 
 #include <ostream>
@@ -367,7 +368,13 @@ VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v) {
 
 VerifyRun runVerification(const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, std::ostream* progress) {
   VerifyRun out;
-  out.result = verify(p.sys, p.kin, vo);
+  // the torques to replay: hexo id's on the same input and options (the force plates, if given, give
+  // only the events), an id.csv's, or none (the verifier's own Newton-Euler torques on its reference)
+  ReplayTorques torques;
+  if (v.torques == "id") torques = replayTorques(inverseDynamics(p.sys, p.kin, p.id));
+  else if (v.torques != "reference") torques = replayTorques(readIdCsv(v.torques), p.kin.t);
+  auto run = [&](const VerifyOptions& opt) { return v.torques == "reference" ? verify(p.sys, p.kin, opt) : verifyTorques(p.sys, p.kin, torques, opt); };
+  out.result = run(vo);
   const VerifyResult& r = out.result;
   if (progress) *progress << (r.reference.ok ? " done" : " FAILED") << "\n";
   // --solver-check: the same verification with a finer solver; how far the hip and knee errors
@@ -378,7 +385,7 @@ VerifyRun runVerification(const VerifyCli& v, const Prepared& p, const VerifyOpt
     fine.sim.max_step = vo.sim.max_step / 2;
     fine.sim.rtol = vo.sim.rtol / 10;
     if (progress) *progress << "  solver check (largest step " << fine.sim.max_step * 1e3 << " ms, rtol " << fine.sim.rtol << ") ..." << std::flush;
-    const VerifyResult r2 = verify(p.sys, p.kin, fine);
+    const VerifyResult r2 = run(fine);
     const auto rows = std::min(r.sim_q_h.rows(), r2.sim_q_h.rows());
     auto error = [](const Eigen::MatrixXd& sim, const Eigen::MatrixXd& ref, Eigen::Index k, int c) { return sim(k, c) - ref(k, c); };
     for (Eigen::Index k = 0; k < rows; ++k)
@@ -427,8 +434,30 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
     mrms = r.support_moment.rows() ? std::sqrt(mrms / static_cast<double>(r.support_moment.rows())) : 0;
     support[s == 0 ? "human" : "exo"] = {{"pitch_moment_max_abs_Nm", mmax}, {"pitch_moment_rms_Nm", mrms}, {"base_force_max_N", fmax}};
   }
-  const bool same_support = vo.replay_support == ReplaySupport::Same;
-  support["in_replay"] = same_support ? "the reference's own elements: pitch motions and base spring-dampers to the same path"
+  const bool same_support = vo.replay_support == ReplaySupport::Same && !r.given_torques;
+  if (r.given_torques) {
+    // the residual support that held each upper body, in the replay and along the reference, against
+    // OpenSim's guidance for residual actuators
+    auto guidance = [](const ResidualSupportStats& st) {
+      return json{{"peak_force_N", st.peak_force},
+                  {"rms_force_N", st.rms_force},
+                  {"peak_moment_Nm", st.peak_moment},
+                  {"rms_moment_Nm", st.rms_moment},
+                  {"peak_force_over_guidance", st.peak_force / kGuidanceResidualForce},
+                  {"peak_moment_over_guidance", st.peak_moment / kGuidanceResidualMoment},
+                  {"within_guidance", st.within_guidance()}};
+    };
+    for (int s = 0; s < 2; ++s) {
+      const char* who = s == 0 ? "human" : "exo";
+      support[who]["replay"] = r.replay.ok || !r.replay.frames.empty() ? guidance(r.replay_support[static_cast<size_t>(s)]) : json(nullptr);
+      support[who]["reference"] = guidance(r.reference_support[static_cast<size_t>(s)]);
+    }
+    support["guidance"] = {{"peak_force_N", kGuidanceResidualForce}, {"peak_moment_Nm", kGuidanceResidualMoment},
+                           {"source", "OpenSim's guidance for residual actuators (peak force 10-20 N, moment 75 N m)"}};
+    support["within_guidance"] = r.within_guidance;
+  }
+  support["in_replay"] = r.given_torques ? "each upper body's pitch follows the motion, its base a spring-damper to the motion's path"
+                         : same_support ? "the reference's own elements: pitch motions and base spring-dampers to the same path"
                                       : "the moments and forces they applied in the reference, as functions of time (open loop)";
   support["replay_change"] = same_support ? json{{"pitch_moment_max_abs_Nm", r.support_change_moment},
                                                 {"base_force_max_abs_N", r.support_change_force},
@@ -449,6 +478,7 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
   params["max_steps"] = v.max_steps;
   params["replay_torque_driven"] = v.replay;
   params["support_omega_rad_per_s"] = v.support_omega;
+  params["torques"] = v.torques;
   params["replay_support"] = v.replay_support;
   params["torque_scale"] = v.torque_scale;
   params["wrong_mass_link"] = v.wrong_mass_link;
@@ -472,7 +502,12 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
                   {"max_abs_angle_error_deg", partial ? json(nullptr) : json(r.max_abs_error_deg)},
                   {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
                   {"within_paper_bands", partial ? json(nullptr) : json(r.within_paper_bands)},
-                  {"ne_vs_dae_torque_max_abs_diff_Nm", reference_done ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"torques", v.torques == "id" ? "hexo id's, computed here with the same options"
+                              : v.torques == "reference" ? "the verifier's own Newton-Euler torques on its reference"
+                                                         : v.torques},
+                  {"ne_vs_dae_torque_max_abs_diff_Nm", reference_done && !r.given_torques ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"replayed_vs_needed_torque_max_abs_diff_Nm", reference_done && r.given_torques ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"first_outside_bands_s", partial || std::isnan(r.first_outside_bands_s) ? json(nullptr) : json(r.first_outside_bands_s)},
                   {"ne_base_residual_max", reference_done ? json(r.ne_base_residual_max) : json(nullptr)},
                   {"residual_support", reference_done ? support : json(nullptr)},
                   {"ground_share_of_weight", reference_done ? json(ground_share) : json(nullptr)},
@@ -482,6 +517,20 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
                   {"wall_time_s", wall},
                   {"parameters", params}};
   if (partial && reference_done) summary["residual_support"]["replay_change"] = nullptr;
+  if (r.given_torques) {
+    json placement, ground;
+    for (int s = 0; s < 2; ++s) {
+      const char* who = s == 0 ? "human" : "exo";
+      const auto& pc = r.placement_change_max[static_cast<size_t>(s)];
+      placement[who] = {{"base_x_mm", 1e3 * pc[kBaseX]}, {"base_y_mm", 1e3 * pc[kBaseY]}, {"pitch_deg", kRad2Deg * pc[kPitch]}};
+      for (int j = 0; j < 6; ++j) placement[who][std::string(kJointNames[static_cast<size_t>(j)]) + "_deg"] = kRad2Deg * pc[static_cast<size_t>(kHipR + j)];
+      for (int side = 0; side < 2; ++side)
+        ground[who][side == 0 ? "right" : "left"] = {{"peak_N", r.ground_diff_peak[static_cast<size_t>(s)][static_cast<size_t>(side)]},
+                                                    {"rms_N", r.ground_diff_rms[static_cast<size_t>(s)][static_cast<size_t>(side)]}};
+    }
+    summary["placement_change_max"] = placement;
+    summary["ground_reference_vs_torques"] = ground;
+  }
   if (const std::string key = nonFiniteKey(summary); !key.empty() && !partial) {
     reason = "summary value '" + key + "' is not finite";
     for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
@@ -494,6 +543,14 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
   if (same_support && r.replay.ok && !partial && r.support_corrected)
     warnings.push_back("the residual support departed by more than " + fmt(100 * kSupportCorrectedFraction) +
                        " % of its peak: it corrected the replay, so the torques alone do not reproduce the motion");
+  if (r.given_torques && r.replay.ok && !partial && !r.within_guidance) {
+    const ResidualSupportStats &h = r.replay_support[0], &e = r.replay_support[1];
+    warnings.push_back("the residual support in the replay exceeds OpenSim's guidance (human " + fmt(h.peak_force) + " N, " + fmt(h.peak_moment) +
+                       " N m; exo " + fmt(e.peak_force) + " N, " + fmt(e.peak_moment) + " N m; guidance " + fmt(kGuidanceResidualForce) + " N, " +
+                       fmt(kGuidanceResidualMoment) + " N m): the replayed torques do not carry the motion by themselves");
+  }
+  if (!partial && !std::isnan(r.first_outside_bands_s))
+    warnings.push_back("the replay left the paper's bands at t = " + fmt(r.first_outside_bands_s) + " s");
   if (partial) warnings.push_back(reason + "; the results up to then are kept, marked partial");
   summary["warnings"] = warnings;
   return {summary, reason, partial, reference_done, ground_share, warnings};

@@ -229,7 +229,13 @@ class Dae {
       const Vec2<double> ra = Ra * sp.p_a, rb = Rb * sp.p_b, r0 = Ra * sp.r0_a;
       const Vec2<double> pa = Vec2<double>(sa[0], sa[1]) + ra, pb = Vec2<double>(sb[0], sb[1]) + rb;
       const Vec2<double> va = Vec2<double>(sa[3], sa[4]) + wcross(sa[5], ra), vb = Vec2<double>(sb[3], sb[4]) + wcross(sb[5], rb);
-      const Vec2<double> Fb = -sp.stiffness * (pb - pa - r0) - sp.damping * (vb - va - wcross(sa[5], r0));
+      Vec2<double> o = Vec2<double>::Zero(), od = Vec2<double>::Zero();
+      if (!sp.offset_x.empty()) {
+        double dd;
+        sp.offset_x.eval3(t, o.x(), od.x(), dd);
+        sp.offset_y.eval3(t, o.y(), od.y(), dd);
+      }
+      const Vec2<double> Fb = -sp.stiffness * (pb - pa - r0 - o) - sp.damping * (vb - va - wcross(sa[5], r0) - od);
       const Vec2<double> mid = 0.5 * (pa + pb);
       F_[static_cast<size_t>(sp.b)] += Fb;
       M_[static_cast<size_t>(sp.b)] += cross2(Vec2<double>(mid - Vec2<double>(sb[0], sb[1])), Fb);

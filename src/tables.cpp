@@ -99,4 +99,32 @@ std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& 
   return os.str();
 }
 
+CsvTable readIdCsv(const std::string& path) {
+  // the text column `support` out of every line, then the CSV reader's checks on the rest
+  const std::string text = readInputFile(path, "torque table");
+  std::istringstream in(text);
+  std::ostringstream kept;
+  std::string line;
+  int support = -2;  // column index of `support` (-1: none), found on the header line
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') {
+      kept << line << "\n";
+      continue;
+    }
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (support == -2) {
+      support = -1;
+      for (size_t i = 0; i < cells.size(); ++i)
+        if (cells[i] == "support" || cells[i] == "support\r") support = static_cast<int>(i);
+    }
+    for (size_t i = 0; i < cells.size(); ++i)
+      if (static_cast<int>(i) != support) kept << (i == 0 || (support == 0 && i == 1) ? "" : ",") << cells[i];
+    kept << "\n";
+  }
+  return parseCsv(kept.str(), path);
+}
+
 }  // namespace hexo

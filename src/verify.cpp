@@ -1,3 +1,5 @@
+#include "dae_states.hpp"
+
 #include <hexo/rnea.hpp>
 #include <hexo/verify.hpp>
 
@@ -9,51 +11,11 @@ namespace hexo {
 
 namespace {
 
-constexpr int kBodiesPerModel = 7;
-
-const Model& model(const System& sys, int s) { return s == 0 ? sys.human : sys.exo; }
-
-/// The DAE's body states of one model at coordinates (q, qd, qdd).
-void toBodyStates(const Model& m, Workspace<double>& ws, const VecX<double>& q, const VecX<double>& qd,
-                  const VecX<double>& qdd, BodyState* out) {
-  forwardKinematics<double>(m, ws, q, qd, qdd);
-  for (int i = 0; i < m.nb(); ++i) {
-    const Vec2<double>& com = m.body(i).inertia.com;
-    BodyState& b = out[i];
-    b.c = pointPosition(ws, i, com);
-    b.v = pointVelocity(ws, i, com);
-    b.a = pointAcceleration(ws, i, com);
-    b.th = ws.X_W[static_cast<size_t>(i)].angle();
-    b.w = ws.v[static_cast<size_t>(i)][0];
-    b.wd = ws.a[static_cast<size_t>(i)][0];
-  }
-}
-
-/// Coordinates, rates and accelerations of one model from the DAE's body states.
-void fromBodyStates(const Model& m, const BodyState* b, VecX<double>& q, VecX<double>& qd, VecX<double>& qdd) {
-  q.setZero(m.nv()), qd.setZero(m.nv()), qdd.setZero(m.nv());
-  // root: frame origin o = c - R com;  do/dt = v - w x (R com);  d2o/dt2 = a - wd x (R com) + w^2 R com
-  const BodyState& r = b[0];
-  const Vec2<double> rc = Transform2<double>::fromAngle(r.th).rotate(m.body(0).inertia.com);
-  const Vec2<double> o = r.c - rc, od = r.v - wcross(r.w, rc), odd = r.a - wcross(r.wd, rc) + r.w * r.w * rc;
-  q.head<3>() << o.x(), o.y(), r.th;
-  qd.head<3>() << od.x(), od.y(), r.w;
-  qdd.head<3>() << odd.x(), odd.y(), r.wd;
-  for (int i = 1; i < m.nb(); ++i) {
-    const Body& body = m.body(i);
-    const BodyState &c = b[i], &p = b[body.parent];
-    const int j = body.idx_v;
-    q[j] = std::remainder(c.th - p.th - body.X_parent_joint.angle(), 2 * std::numbers::pi) / body.axis;
-    qd[j] = (c.w - p.w) / body.axis;
-    qdd[j] = (c.wd - p.wd) / body.axis;
-  }
-}
-
-QuinticSpline channel(const std::vector<double>& t, const Eigen::MatrixXd& q, int col, double period, const std::string& what) {
-  std::vector<double> y(t.size());
-  for (size_t k = 0; k < t.size(); ++k) y[k] = q(static_cast<int>(k), col);
-  return sampledQuintic(t, std::move(y), period, what);
-}
+using detail::channel;
+using detail::fromBodyStates;
+using detail::kBodiesPerModel;
+using detail::model;
+using detail::toBodyStates;
 
 /// Newton-Euler torques on one frame of the DAE, with its contact, strap and support forces.
 void newtonEuler(const System& id_sys, const SimFrame& f, const DaeModel& dm, bool straps,
@@ -143,6 +105,45 @@ DaeModel daeModel(const System& sys, const ContactParams& contact) {
     d.springs.push_back(std::move(sp));
   }
   return d;
+}
+
+void compareReplay(const System& sys, VerifyResult& R) {
+  const int ns = static_cast<int>(R.replay.frames.size()), nr = static_cast<int>(R.ref_q_h.rows());
+  R.sim_q_h.resize(ns, kNumCoords), R.sim_q_e.resize(ns, kNumCoords);
+  std::array<std::array<double, 4>, 2> sum2{};
+  for (auto& e : R.error)
+    for (AngleError& a : e) a = {1e300, -1e300, 0};
+  R.first_outside_bands_s = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k < ns; ++k) {
+    const SimFrame& f = R.replay.frames[static_cast<size_t>(k)];
+    VecX<double> q, qd, qdd;
+    fromBodyStates(sys.human, &f.bodies[0], q, qd, qdd);
+    R.sim_q_h.row(k) = q.transpose();
+    fromBodyStates(sys.exo, &f.bodies[kBodiesPerModel], q, qd, qdd);
+    R.sim_q_e.row(k) = q.transpose();
+    for (int s = 0; s < 2; ++s)
+      for (int j = 0; j < 4; ++j) {
+        const int c = kVerifiedCoords[static_cast<size_t>(j)];
+        const double e = kRad2Deg * (s == 0 ? R.sim_q_h(k, c) - R.ref_q_h(k, c) : R.sim_q_e(k, c) - R.ref_q_e(k, c));
+        AngleError& a = R.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
+        a.min = std::min(a.min, e), a.max = std::max(a.max, e);
+        sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] += e * e;
+        const double* band = j % 2 == 0 ? kPaperHipBand : kPaperKneeBand;
+        if ((e < band[0] || e > band[1]) && std::isnan(R.first_outside_bands_s)) R.first_outside_bands_s = R.t[static_cast<size_t>(k)];
+      }
+  }
+  R.within_paper_bands = R.replay.ok && ns == nr;
+  R.max_abs_error_deg = 0;
+  for (int s = 0; s < 2; ++s)
+    for (int j = 0; j < 4; ++j) {
+      AngleError& a = R.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
+      a.rms = ns > 0 ? std::sqrt(sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] / ns) : 0;
+      if (ns == 0) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+      const bool hip = j % 2 == 0;
+      const double* band = hip ? kPaperHipBand : kPaperKneeBand;
+      R.within_paper_bands = R.within_paper_bands && a.min >= band[0] && a.max <= band[1];
+      R.max_abs_error_deg = std::max({R.max_abs_error_deg, std::abs(a.min), std::abs(a.max)});
+    }
 }
 
 VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt) {
@@ -305,37 +306,22 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
   SimOptions rep_opt = opt.sim;
   rep_opt.exact_outputs = false;
   R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, rep_opt);
+  compareReplay(sys, R);
+  // how far the residual support in the replay departed from what it applied in the reference, also
+  // relative to what it applied at its peak there (per model: an exo error moves the exo's support,
+  // which is a fifth of the wearer's)
   const int ns = static_cast<int>(R.replay.frames.size());
-  R.sim_q_h.resize(ns, kNumCoords), R.sim_q_e.resize(ns, kNumCoords);
-  std::array<std::array<double, 4>, 2> sum2{};
   std::array<double, 2> change_moment{0, 0}, change_force{0, 0};  // [human, exo] support departures
-  for (auto& e : R.error)
-    for (AngleError& a : e) a = {1e300, -1e300, 0};
-  for (int k = 0; k < ns; ++k) {
-    const SimFrame& f = R.replay.frames[static_cast<size_t>(k)];
-    VecX<double> q, qd, qdd;
-    fromBodyStates(sys.human, &f.bodies[0], q, qd, qdd);
-    R.sim_q_h.row(k) = q.transpose();
-    fromBodyStates(sys.exo, &f.bodies[kBodiesPerModel], q, qd, qdd);
-    R.sim_q_e.row(k) = q.transpose();
-    if (opt.replay_support == ReplaySupport::Same)
+  if (opt.replay_support == ReplaySupport::Same)
+    for (int k = 0; k < ns; ++k) {
+      const SimFrame& f = R.replay.frames[static_cast<size_t>(k)];
       for (int s = 0; s < 2; ++s) {
         const auto su = static_cast<size_t>(s);
         const Vec2<double> ref_force(R.support_force(k, 2 * s), R.support_force(k, 2 * s + 1));
         change_moment[su] = std::max(change_moment[su], std::abs(f.angle_moment[su] - R.support_moment(k, s)));
         change_force[su] = std::max(change_force[su], (f.support_force[su] - ref_force).norm());
       }
-    for (int s = 0; s < 2; ++s)
-      for (int j = 0; j < 4; ++j) {
-        const int c = kVerifiedCoords[static_cast<size_t>(j)];
-        const double e = kRad2Deg * (s == 0 ? R.sim_q_h(k, c) - R.ref_q_h(k, c) : R.sim_q_e(k, c) - R.ref_q_e(k, c));
-        AngleError& a = R.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
-        a.min = std::min(a.min, e), a.max = std::max(a.max, e);
-        sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] += e * e;
-      }
-  }
-  // the support's largest departure, also relative to what it applied at its peak in the reference
-  // (per model: an exo error moves the exo's support, which is a fifth of the wearer's)
+    }
   for (int s = 0; s < 2; ++s) {
     const auto su = static_cast<size_t>(s);
     double peak_moment = 0, peak_force = 0;
@@ -349,18 +335,6 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     if (peak_force > 0) R.support_change_relative = std::max(R.support_change_relative, change_force[su] / peak_force);
   }
   R.support_corrected = R.support_change_relative > kSupportCorrectedFraction;
-  R.within_paper_bands = R.replay.ok && ns == nr;
-  R.max_abs_error_deg = 0;
-  for (int s = 0; s < 2; ++s)
-    for (int j = 0; j < 4; ++j) {
-      AngleError& a = R.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
-      a.rms = ns > 0 ? std::sqrt(sum2[static_cast<size_t>(s)][static_cast<size_t>(j)] / ns) : 0;
-      if (ns == 0) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
-      const bool hip = j % 2 == 0;
-      const double* band = hip ? kPaperHipBand : kPaperKneeBand;
-      R.within_paper_bands = R.within_paper_bands && a.min >= band[0] && a.max <= band[1];
-      R.max_abs_error_deg = std::max({R.max_abs_error_deg, std::abs(a.min), std::abs(a.max)});
-    }
   return R;
 }
 

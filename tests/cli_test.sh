@@ -33,7 +33,7 @@ contains "ground reactions in a _grf.mot's layout" sto/id_grf.mot "ground_force_
 # id.csv: the support phase as a code beside the text, no empty cell (an unloaded foot's centre of pressure is 0)
 [ "$(head -1 sto/id.csv | cut -d, -f1-3)" = "time_s,support,support_code" ]; check "support_code beside support" 0 $?
 ! grep -q ',,\|,$' sto/id.csv; check "no empty cell in id.csv" 0 $?
-"$hexo" verify --sto --out verify_sto 2> err.txt; check "hexo verify has no --sto" 2 $?
+"$hexo" verify --torques reference --fit none --sto --out verify_sto 2> err.txt; check "hexo verify has no --sto" 2 $?
 contains "names the option" err.txt "sto"
 
 cp good/id.csv before.csv
@@ -79,13 +79,13 @@ sed '5s/^\([^,]*\),/0.0001,/' gait.csv > shuffled.csv
 "$hexo" id --gait shuffled.csv --out bad2 2> err.txt; check "time not increasing" 2 $?
 contains "names the row and the time column" err.txt "column 'time'"
 
-"$hexo" verify --replay exo --samples 60 --out verify > verify.txt; check "verify (exo replay) within the bands" 0 $?
+"$hexo" verify --torques reference --fit none --replay exo --samples 60 --out verify > verify.txt; check "verify (exo replay) within the bands" 0 $?
 contains "summary says within the bands" verify/summary.json '"within_paper_bands": true'
 contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torque_max_abs_diff_Nm"
 contains "summary has the ground's share of the weight" verify/summary.json "ground_share_of_weight"
 if grep -q "WARNING" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: no warning on the default gait"; fi
 # the issue's default scenario: wearer and exo torque-driven, the residual support the reference's own
-"$hexo" verify --samples 100 --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
+"$hexo" verify --torques reference --fit none --samples 100 --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
 contains "says how the support acts" verify_both.txt "residual support: the reference's elements"
 contains "says how far the support departed" verify_both.txt "residual support in the replay: departed from the reference's by at most"
 python3 - verify_both/summary.json <<'PY'
@@ -116,10 +116,10 @@ PY
 [ $? = 0 ] || fails=$((fails + 1))
 # the exo replay with an exo thigh 10 % too heavy in the Newton-Euler model: the straps to the
 # wearer who follows the reference keep its angles near the band's edge, the support says it corrected
-"$hexo" verify --replay exo --samples 100 --wrong-mass-link E_thigh_r --out verify_exo_mass > verify_exo_mass.txt
+"$hexo" verify --torques reference --fit none --replay exo --samples 100 --wrong-mass-link E_thigh_r --out verify_exo_mass > verify_exo_mass.txt
 contains "a wrong exo mass in the exo replay: the support warns" verify_exo_mass.txt "WARNING: the residual support departed by more than 5 % of its peak"
 contains "summary: the support corrected the replay" verify_exo_mass/summary.json '"support_corrected_the_replay": true'
-"$hexo" verify --samples 60 --replay-support recorded --out verify_recorded > /dev/null; check "full replay with the support recorded (open loop): outside the bands" 1 $?
+"$hexo" verify --torques reference --fit none --samples 60 --replay-support recorded --out verify_recorded > /dev/null; check "full replay with the support recorded (open loop): outside the bands" 1 $?
 contains "summary: recorded, no change given" verify_recorded/summary.json '"replay_change": null'
 
 # OpenSim files of a real recording, with force plates (skipped without the shared data)
@@ -138,7 +138,7 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   contains "summary gives the cycle's time range" right_cycle/summary.json '"written_time_range_s"'
   # the verifier on the real right cycle: the force plates give only the events (heel strikes at
   # 0.618 and 1.853 s: the 60 Hz samples 0.633 to 1.867 s)
-  "$hexo" verify --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
+  "$hexo" verify --torques reference --fit none --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
       --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --cycle right --replay exo --out verify_real > verify_real.txt
   rc=$?
   [ "$rc" = 0 ] || [ "$rc" = 1 ]; check "verify on the real right cycle runs to the end (exit $rc)" 0 $?
@@ -150,7 +150,7 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   contains "warns that the reference is not walking" verify_real.txt "WARNING: the residual support carries most of the weight"
   if [ -n "$models" ] && [ -f "$models/subject01_exo.urdf" ]; then
     # on the subject's own segments the feet carry the body, and the exo's replay holds
-    "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" \
+    "$hexo" verify --torques reference --fit none --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" \
         --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 \
         --cycle right --replay exo --out verify_subject > verify_subject.txt
     check "subject model, real right cycle, exo replay within the bands" 0 $?
@@ -184,7 +184,7 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     check "--cycle right --force over a --cycle each folder" 0 $?
     [ -z "$(ls -A id_each | grep '^id_\(right\|left\)_')" ] && [ -f id_each/id.csv ] && [ -f id_each/summary.json ]
     check "no cycle file of the earlier run left" 0 $?
-    "$hexo" verify --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --cycle each --out verify_each 2> err.txt
+    "$hexo" verify --torques reference --fit none --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --cycle each --out verify_each 2> err.txt
     check "verify --cycle each" 2 $?
     contains "says verify takes one cycle" err.txt "hexo verify verifies one cycle"
     contains "no output folder then" <(ls -d verify_each 2>/dev/null || echo absent) "absent"
@@ -221,7 +221,7 @@ else
 fi
 
 # --solver-check: the verification again with a finer solver; the summary says how far the errors moved
-"$hexo" verify --replay exo --samples 100 --solver-check --out solver_check > solver_check.txt
+"$hexo" verify --torques reference --fit none --replay exo --samples 100 --solver-check --out solver_check > solver_check.txt
 check "verify --solver-check" 0 $?
 contains "says how far the errors move" solver_check.txt "solver check: with half the largest step"
 python3 - solver_check/summary.json <<'PY'
@@ -310,7 +310,7 @@ need a recorded --gait|id --grf a_file
 --support-omega: value -1 is out of range|verify --support-omega -1
 --torque-scale: value nan is out of range|verify --torque-scale nan
 --wrong-mass-factor: value -1 is out of range; expected a finite number in [0.01, 100]|verify --wrong-mass-factor -1
---wrong-mass-link: the model has no link named 'nosuch'|verify --wrong-mass-link nosuch
+--wrong-mass-link: the model has no link named 'nosuch'|verify --torques reference --wrong-mass-link nosuch
 need a recorded --gait|verify --grf a_file
 --column 'hipr=x': expected ANGLE=COLUMN or ANGLE=-COLUMN|id --gait gait.csv --column hipr=x
 missing column 'KneeR' (mapped to knee_r by --column)|id --gait gait.csv --column knee_r=KneeR
@@ -339,7 +339,7 @@ contains "names the folder" err.txt "a_file/sub"
 
 # a simulation that fails: exit code 3, the time and the reason, results up to then kept and marked
 # partial (at most 350 IDA steps between two output samples: the replay runs out of them at about 0.22 s)
-"$hexo" verify --samples 60 --max-steps 350 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
+"$hexo" verify --torques reference --fit none --samples 60 --max-steps 350 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
 contains "says when" err.txt "simulation failed at t = 0.2"
 contains "says why" err.txt "IDA failed (IDA_TOO_MUCH_WORK)"
 contains "with IDA's own words" err.txt "mxstep steps taken before reaching tout"
@@ -350,7 +350,7 @@ awk -F, 'NR > 1 && $3 != "" { n++ } END { exit !(n >= 2 && n < 60) }' failed/ver
 awk -F, 'NR == 61 && $3 == "" { ok = 1 } END { exit !ok }' failed/verify.csv; check "and leaves the rest empty" 0 $?
 [ "$(ls -A failed | grep -c '\.tmp')" = 0 ]; check "no temporary files left after a failure" 0 $?
 # the same budget in the reference (stepped one step at a time): 20 steps do not reach the first output
-"$hexo" verify --samples 60 --max-steps 20 --out failed_ref > /dev/null 2> err.txt; check "failed reference" 3 $?
+"$hexo" verify --torques reference --fit none --samples 60 --max-steps 20 --out failed_ref > /dev/null 2> err.txt; check "failed reference" 3 $?
 contains "says the reference ran out of steps" err.txt "more than 20 steps before the next output"
 contains "summary: the reference failed" failed_ref/summary.json '"message": "IDA failed (IDA_TOO_MUCH_WORK): more than 20 steps'
 contains "summary: the replay was not run" failed_ref/summary.json '"message": "not run: the reference failed"'
@@ -368,7 +368,7 @@ sys.exit(0 if ok else 1)
 PY
 [ $? = 0 ] || fails=$((fails + 1))
 # the largest strap stiffness that the option allows works from t = 0 (1e8 did not: the initial solve)
-"$hexo" verify --samples 40 --replay exo --strap-stiffness 1e7 --out stiff > /dev/null 2> err.txt
+"$hexo" verify --torques reference --fit none --samples 40 --replay exo --strap-stiffness 1e7 --out stiff > /dev/null 2> err.txt
 rc=$?; [ "$rc" = 0 ] || [ "$rc" = 1 ]; check "verify with the largest strap stiffness allowed runs (exit $rc)" 0 $?
 
 # a result that is absurd (2e-5 s samples whose hip angle jumps by 340 deg each: accelerations of
@@ -385,14 +385,14 @@ if grep -q "1e+300\|1e300" good/summary.json; then echo "FAIL: a sentinel value 
 
 # Outputs: a run's folder holds exactly that run's files, each protected without --force
 rm verify/summary.json
-"$hexo" verify --replay exo --samples 60 --out verify > /dev/null 2> err.txt; check "verify.csv is protected without --force" 2 $?
+"$hexo" verify --torques reference --fit none --replay exo --samples 60 --out verify > /dev/null 2> err.txt; check "verify.csv is protected without --force" 2 $?
 contains "names it" err.txt "already holds results ("
 contains "says how to replace them" err.txt "pass --force to replace them"
 "$hexo" id --samples 100 --out verify --force > /dev/null; check "hexo id --force into a verify folder" 0 $?
 [ "$(ls -A verify | sort | tr '\n' ' ')" = "id.csv summary.json " ]; check "it holds only that run's files ($(ls -A verify | tr '\n' ' '))" 0 $?
 # a second run into a folder in use: refused, naming the process (the first: IDA steps of 10 us, for
 # many seconds; ended by SIGTERM, which leaves neither the folder it created nor its lock)
-"$hexo" verify --samples 250 --max-step 1e-5 --out busy > /dev/null 2>&1 &
+"$hexo" verify --torques reference --fit none --samples 250 --max-step 1e-5 --out busy > /dev/null 2>&1 &
 first=$!
 for _ in $(seq 100); do [ -s busy/.hexo.lock ] && break; sleep 0.1; done
 "$hexo" id --out busy --force > /dev/null 2> err.txt; check "a second run into a folder in use" 2 $?
@@ -401,7 +401,7 @@ kill -TERM "$first"; wait "$first"
 [ ! -e busy ]; check "SIGTERM leaves no folder of the run it ended" 0 $?
 # Ctrl-C (SIGINT) the same: sent through timeout, which gives its child the default SIGINT (a
 # background job's is ignored, and hexo keeps a signal ignored on entry ignored)
-timeout 120 "$hexo" verify --samples 250 --max-step 1e-5 --out interrupted > /dev/null 2>&1 &
+timeout 120 "$hexo" verify --torques reference --fit none --samples 250 --max-step 1e-5 --out interrupted > /dev/null 2>&1 &
 waiter=$!
 for _ in $(seq 100); do [ -s interrupted/.hexo.lock ] && break; sleep 0.1; done
 [ -s interrupted/.hexo.lock ]; check "the run to interrupt holds its folder" 0 $?
@@ -409,7 +409,7 @@ kill -INT "$waiter"; wait "$waiter"
 [ ! -e interrupted ]; check "Ctrl-C leaves no empty folder" 0 $?
 # SIGKILL cannot be caught: what a run killed while writing leaves (its staging folder, a temporary
 # file of an older hexo; made here by hand, the moment is too short to hit) goes with the next run
-"$hexo" verify --samples 250 --max-step 1e-5 --out killed > /dev/null 2>&1 &
+"$hexo" verify --torques reference --fit none --samples 250 --max-step 1e-5 --out killed > /dev/null 2>&1 &
 victim=$!
 for _ in $(seq 100); do [ -s killed/.hexo.lock ] && break; sleep 0.1; done
 kill -KILL "$victim"; wait "$victim" 2> /dev/null

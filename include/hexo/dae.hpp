@@ -78,6 +78,10 @@ struct DaeSpring {
   int a = 0, b = 0;
   Vec2<double> p_a = Vec2<double>::Zero(), p_b = Vec2<double>::Zero(), r0_a = Vec2<double>::Zero();
   double stiffness = 0, damping = 0;
+  // optional moving rest offset o(t) (world, m): Delta = p_b - p_a - R_a r0_a - o(t). The verifier's
+  // replay uses it for the difference of the two models' placements on the compliant ground, which the
+  // rigid-ground inverse dynamics does not see (src/replay.cpp); empty: none
+  QuinticSpline offset_x, offset_y;
 };
 
 struct DaeModel {

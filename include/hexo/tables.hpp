@@ -3,6 +3,7 @@
 #pragma once
 
 #include <hexo/inverse_dynamics.hpp>
+#include <hexo/io.hpp>
 
 #include <Eigen/Core>
 
@@ -39,5 +40,9 @@ std::string idCsv(const System& sys, const GaitKinematics& kin, const IdResult& 
 /// sample, without holding the results of the whole gait). The same columns and values as idTable.
 void idCsvHeader(std::ostream& os, const System& sys);
 void idCsvRow(std::ostream& os, const GaitKinematics& kin, size_t k, const IdSample& s);
+
+/// Reads an id.csv (hexo id's, or one a user computed or edited with its columns): its numeric
+/// columns, the text column `support` left out. Throws InputError naming the file, line and column.
+CsvTable readIdCsv(const std::string& path);
 
 }  // namespace hexo

@@ -16,9 +16,12 @@
 
 #include <hexo/dae.hpp>
 #include <hexo/gait.hpp>
+#include <hexo/inverse_dynamics.hpp>
+#include <hexo/io.hpp>
 #include <hexo/system.hpp>
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -70,6 +73,43 @@ struct AngleError {
 inline constexpr std::array<const char*, 4> kVerifiedJoints = {"hip_r", "knee_r", "hip_l", "knee_l"};
 inline constexpr std::array<int, 4> kVerifiedCoords = {kHipR, kKneeR, kHipL, kKneeL};
 
+// ---------------------------------------------------------------------------------------------
+// Replaying the torques of the inverse dynamics (issue: one motion, one set of torques).
+//
+//  reference: the motion the inverse dynamics ran on (the fitted, contact-consistent kinematics);
+//  replay:    the DAE of human + exo with the hips and knees torque-driven by the inverse dynamics'
+//             torques (the paper's cubic spline), the ankles motion-driven by their angles, Table 3's
+//             contact, the straps as springs; each upper body held by residual support elements
+//             (its pitch follows the reference, its base is pulled toward the reference path by a
+//             spring-damper), whose forces are the replay's residuals, judged against OpenSim's
+//             guidance (peak force 20 N, moment 75 N m) like its pelvis residuals.
+
+/// The joint torques to replay and the ground reactions the inverse dynamics assumed, per sample.
+struct ReplayTorques {
+  std::vector<double> t;                  // s, the reference's samples
+  std::array<Eigen::MatrixXd, 2> tau;     // [human, exo] (n x 6): hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l, N m
+  std::array<Eigen::MatrixXd, 2> ground;  // [human, exo] (n x 6): right Fx, Fy (N), cop_x (m), left Fx, Fy, cop_x; an unloaded foot 0
+};
+/// The torques and ground reactions of an inverse-dynamics run.
+ReplayTorques replayTorques(const IdResult& id);
+/// The same from an id.csv's columns (readIdCsv) at the motion's times t (each must be a row's time,
+/// to 1e-6 s: the file comes from hexo id on the same gait, --samples and --cycle). Throws InputError
+/// naming the file and the missing column or time.
+ReplayTorques replayTorques(const CsvTable& table, const std::vector<double>& t);
+
+/// OpenSim's guidance for residual actuators (peak force 10-20 N, moment 75 N m; its user guide,
+/// "Simulation with OpenSim: best practices"): the upper ends.
+inline constexpr double kGuidanceResidualForce = 20.0, kGuidanceResidualMoment = 75.0;
+
+/// What held one model's upper body in a run (its residual support).
+struct ResidualSupportStats {
+  double peak_force = 0, rms_force = 0;    // N, |[Fx, Fy]| of the base support
+  double peak_moment = 0, rms_moment = 0;  // N m, pitch
+  bool within_guidance() const { return peak_force <= kGuidanceResidualForce && peak_moment <= kGuidanceResidualMoment; }
+};
+/// [human, exo] over the frames [first, last) of a run of daeModel's layout.
+std::array<ResidualSupportStats, 2> supportStats(const SimResult& sim, int first, int last);
+
 struct VerifyResult {
   std::vector<double> t;
   // reference (motion-driven DAE)
@@ -93,6 +133,14 @@ struct VerifyResult {
   bool support_corrected = false;              // support_change_relative > kSupportCorrectedFraction: the torques alone did not reproduce the motion
   bool within_paper_bands = false;
   double max_abs_error_deg = 0;
+  double first_outside_bands_s = std::numeric_limits<double>::quiet_NaN();  // when a hip or knee error first left the paper's bands (NaN: never)
+  // verifyTorques only (given_torques): the reference is the given motion placed on the compliant
+  // ground; tau_ne_* are the given torques, tau_dae_* what the contact model needs along it
+  bool given_torques = false;
+  std::array<std::array<double, kNumCoords>, 2> placement_change_max{};  // [human, exo] per coordinate: largest |placed - given|, m or rad
+  std::array<std::array<double, 2>, 2> ground_diff_peak{}, ground_diff_rms{};  // [human, exo][right, left]: |reference's - given| ground force, N
+  std::array<ResidualSupportStats, 2> reference_support, replay_support;  // what held each upper body in the reference and the replay
+  bool within_guidance = false;  // the replay's residual support within OpenSim's guidance for both models
   bool ok() const { return reference.ok && replay.ok; }
 };
 
@@ -101,5 +149,24 @@ struct VerifyResult {
 DaeModel daeModel(const System& sys, const ContactParams& contact);
 
 VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt = {});
+
+/// The replay's coordinates, hip and knee errors against the reference, their verdict against the
+/// paper's bands and when they first left them (R.sim_q_*, R.error, R.max_abs_error_deg,
+/// R.within_paper_bands, R.first_outside_bands_s), from R.replay and R.ref_q_*.
+void compareReplay(const System& sys, VerifyResult& R);
+
+/// Replays `torques` along the motion `kin` they were computed on (docs/verifier.md, "Replaying the
+/// torques of hexo id"):
+///  1. the motion placed on the compliant ground: the smallest change of the coordinates that puts
+///     each loaded contact point where Table 3's contact gives the inverse dynamics' ground reaction
+///     (sunk by its penetration, slipping at the velocity its friction needs), low-passed;
+///  2. the reference: the DAE with every joint motion-driven along it (R.reference; its joint torques
+///     R.tau_dae_* are what the contact model needs, against the given torques R.tau_ne_*);
+///  3. the replay: hips and knees torque-driven by the given torques (cubic splines), ankles by their
+///     angles, the straps as springs, each upper body held by the residual support (its pitch
+///     following the motion, its base a spring-damper to the motion's path), reported against
+///     OpenSim's guidance (R.replay_support, R.within_guidance).
+/// VerifyOptions' Newton-Euler variants (id_straps, id_mass_*) and replay_support do not act here.
+VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt = {});
 
 }  // namespace hexo

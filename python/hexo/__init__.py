@@ -23,7 +23,7 @@ __all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "read_gait
 ID_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
               "no_straps", "contact_height", "fit", "grf", "input_cutoff", "cycle")
 #: keyword arguments of verify(): the options of ``hexo verify`` that act on a model and gait already loaded
-VERIFY_OPTIONS = ID_OPTIONS + ("rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
+VERIFY_OPTIONS = ID_OPTIONS + ("torques", "rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
                                "torque_scale", "wrong_mass_link", "wrong_mass_factor", "id_no_straps")
 #: keyword arguments of read_gait(): the options of ``hexo id`` that act on reading a recording
 GAIT_OPTIONS = ("pelvis_to_hip", "ignore_pelvis_path", "columns", "angle_unit", "time_column")

@@ -263,9 +263,10 @@ def test_the_gil_is_released_during_the_computation():
 
 def test_verify_equals_cli(hexo_cli, tmp_path):
     out = tmp_path / "cli"
-    p = subprocess.run([hexo_cli, "verify", "--samples", "100", "--replay", "exo", "--out", str(out)], capture_output=True, text=True)
+    p = subprocess.run([hexo_cli, "verify", "--samples", "100", "--replay", "exo", "--torques", "reference", "--fit", "none", "--out", str(out)],
+                       capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
-    result = hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), replay="exo")
+    result = hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), replay="exo", torques="reference", fit="none")
     assert result.within_paper_bands
     header, rows = read_id_csv(out / "verify.csv")
     assert list(result) == header and len(rows) == len(result["time_s"]) >= 100

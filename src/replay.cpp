@@ -1,0 +1,491 @@
+// Replaying the inverse dynamics' torques on the DAE (include/hexo/verify.hpp, docs/verifier.md).
+#include "dae_states.hpp"
+
+#include <hexo/errors.hpp>
+#include <hexo/io.hpp>
+#include <hexo/verify.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+namespace hexo {
+
+namespace {
+
+using detail::channel;
+using detail::fromBodyStates;
+using detail::kBodiesPerModel;
+using detail::model;
+using detail::toBodyStates;
+
+constexpr int kReplayedJoints[4] = {0, 1, 3, 4};  // hip_r, knee_r, hip_l, knee_l among a model's six joints
+
+/// The reference on the compliant ground (docs/verifier.md). The inverse dynamics assumes a rigid
+/// ground; Table 3's contact carries a load only where a point sinks in and, through friction, pushes
+/// horizontally only where it slips. For one model and one sample, the coordinates q + dq closest to
+/// the fitted q (least squares, every coordinate weighted alike, 1 cm or 1 rad = 1) that put each
+/// loaded contact point where the contact model gives the inverse dynamics' reaction:
+///   N_heel + N_toe = F_y,f,  N_heel x_heel + N_toe x_toe = F_y,f cop_f     (each foot's heel and toe)
+///   k delta_i^e + c delta_i' = N_i:   sphere bottom at y = -delta_i
+///   mu(v_f) = F_x,f / F_y,f:          sphere centre at x = x_i(q) + U_f,  U_f = integral of v_f over the stance
+/// and no unloaded point below the ground. Gauss-Newton on the point positions (finite differences
+/// of the forward kinematics), warm-started from the previous sample.
+struct PointTarget {
+  int body = 0;
+  Vec2<double> p_B = Vec2<double>::Zero();
+  double radius = 0;
+  bool loaded = false;
+  Vec2<double> centre = Vec2<double>::Zero();  // target of the sphere's centre (loaded points)
+  double weight = 1;                           // of its rows: N / (N + kLoadScale), so that points enter and leave smoothly
+};
+constexpr double kLoadScale = 50.0;  // N
+
+void pointPositions(const Model& m, Workspace<double>& ws, const VecX<double>& q, const std::vector<PointTarget>& pts, Vec2<double>* out) {
+  const VecX<double> z = VecX<double>::Zero(m.nv());
+  forwardKinematics<double>(m, ws, q, z, z);
+  for (size_t i = 0; i < pts.size(); ++i) out[i] = pointPosition(ws, pts[i].body, pts[i].p_B);
+}
+
+/// One sample's correction: returns q + dq.
+VecX<double> placeOnGround(const Model& m, Workspace<double>& ws, const VecX<double>& q_fit, const VecX<double>& dq_start,
+                           std::vector<PointTarget>& pts) {
+  const int nv = m.nv();
+  constexpr double kPrior = 0.01;   // m or rad: the scale of a correction
+  constexpr double kTarget = 1e-7;  // m: how closely a target is met
+  VecX<double> dq = dq_start;
+  std::vector<bool> active(pts.size());
+  Vec2<double> pos[16], pos2[16];
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t i = 0; i < pts.size(); ++i) active[i] = pts[i].loaded;
+    if (pass == 1) {  // unloaded points that the correction put below the ground: held on it, carrying nothing
+      pointPositions(m, ws, q_fit + dq, pts, pos);
+      bool any = false;
+      for (size_t i = 0; i < pts.size(); ++i)
+        if (!pts[i].loaded && pos[i].y() - pts[i].radius < 0) {
+          active[i] = true, any = true, pts[i].weight = 1;
+          pts[i].centre = Vec2<double>(pos[i].x(), pts[i].radius);
+        }
+      if (!any) break;
+    }
+    for (int it = 0; it < 6; ++it) {
+      const VecX<double> q = q_fit + dq;
+      pointPositions(m, ws, q, pts, pos);
+      // rows: 2 per active point (x only for loaded points), then the prior
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> J(2 * static_cast<int>(pts.size()) + nv, nv);
+      VecX<double> r(2 * static_cast<int>(pts.size()) + nv);
+      J.setZero(), r.setZero();
+      for (int j = 0; j < nv; ++j) {
+        VecX<double> qj = q;
+        constexpr double h = 1e-7;
+        qj[j] += h;
+        pointPositions(m, ws, qj, pts, pos2);
+        for (size_t i = 0; i < pts.size(); ++i) {
+          if (!active[i]) continue;
+          const Vec2<double> d = (pos2[i] - pos[i]) / h;
+          if (pts[i].loaded) J(static_cast<int>(2 * i), j) = pts[i].weight * d.x() / kTarget;
+          J(static_cast<int>(2 * i + 1), j) = pts[i].weight * d.y() / kTarget;
+        }
+      }
+      for (size_t i = 0; i < pts.size(); ++i) {
+        if (!active[i]) continue;
+        if (pts[i].loaded) r[static_cast<int>(2 * i)] = pts[i].weight * (pos[i].x() - pts[i].centre.x()) / kTarget;
+        r[static_cast<int>(2 * i + 1)] = pts[i].weight * (pos[i].y() - pts[i].centre.y()) / kTarget;
+      }
+      const int off = 2 * static_cast<int>(pts.size());
+      for (int j = 0; j < nv; ++j) J(off + j, j) = 1 / kPrior, r[off + j] = dq[j] / kPrior;
+      const VecX<double> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+      dq += step;
+      if (step.cwiseAbs().maxCoeff() < 1e-10) break;
+    }
+  }
+  return q_fit + dq;
+}
+
+/// The slip velocity at which a point's friction is F_x / F_y of its normal force:
+/// mu(v) falls monotonically from mu_s at -v_s to -mu_s at v_s (contact.hpp).
+double slipVelocity(const ContactParams& c, double ratio) {
+  ratio = std::clamp(ratio, -0.999 * c.mu_static, 0.999 * c.mu_static);
+  double lo = -c.v_stiction, hi = c.v_stiction;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (frictionCoefficient(c, mid) > ratio ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// A foot's contact point this high above the ground in the fitted motion carries none of its load, m.
+constexpr double kTouching = 2e-3;
+/// The placement's corrections are low-passed at this cut-off, Hz (on the default gait it halved the
+/// reference's peak support force against no filter, docs/verifier.md).
+constexpr double kPlacementCutoff = 5.0;
+
+/// The reference of one model on the compliant ground: its coordinates (n x 9).
+Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std::vector<double>& t, const Eigen::MatrixXd& q_fit,
+                                 const Eigen::MatrixXd& ground, const ContactParams& c) {
+  const int n = static_cast<int>(t.size());
+  Workspace<double> ws(m);
+  // the feet's contact points: the first and last along the foot are its heel and toe
+  std::array<std::vector<PointTarget>, 2> feet;
+  for (int side = 0; side < 2; ++side)
+    for (const ContactPoint& p : m.body(seg.foot(side)).contacts) feet[static_cast<size_t>(side)].push_back({seg.foot(side), p.p_B, p.radius, false, Vec2<double>::Zero()});
+  // per sample and point: normal force (the lever rule between heel and toe), slip velocity per foot
+  std::array<Eigen::MatrixXd, 2> N;
+  std::array<std::vector<double>, 2> v;
+  for (int side = 0; side < 2; ++side) {
+    const auto si = static_cast<size_t>(side);
+    N[si].setZero(n, static_cast<int>(feet[si].size()));
+    v[si].assign(static_cast<size_t>(n), 0.0);
+  }
+  std::vector<Vec2<double>> pos(16);
+  for (int k = 0; k < n; ++k) {
+    const VecX<double> q = q_fit.row(k).transpose();
+    for (int side = 0; side < 2; ++side) {
+      const auto si = static_cast<size_t>(side);
+      const double Fx = ground(k, 3 * side), Fy = ground(k, 3 * side + 1), cop = ground(k, 3 * side + 2);
+      if (Fy <= 0 || feet[si].empty()) continue;
+      pointPositions(m, ws, q, feet[si], pos.data());
+      // the foot's points on the ground in the fitted motion carry its load; one held above it by more
+      // than kTouching (the toe while the heel strikes) does not
+      int heel = -1, toe = -1, lowest = 0;
+      for (int i = 0; i < static_cast<int>(feet[si].size()); ++i) {
+        const double hi = pos[static_cast<size_t>(i)].y() - feet[si][static_cast<size_t>(i)].radius;
+        if (hi < pos[static_cast<size_t>(lowest)].y() - feet[si][static_cast<size_t>(lowest)].radius) lowest = i;
+        if (hi > kTouching) continue;
+        if (heel < 0 || pos[static_cast<size_t>(i)].x() < pos[static_cast<size_t>(heel)].x()) heel = i;
+        if (toe < 0 || pos[static_cast<size_t>(i)].x() > pos[static_cast<size_t>(toe)].x()) toe = i;
+      }
+      if (heel < 0) heel = toe = lowest;
+      const double xh = pos[static_cast<size_t>(heel)].x(), xt = pos[static_cast<size_t>(toe)].x();
+      const double share_toe = xt - xh > 1e-6 ? std::clamp((cop - xh) / (xt - xh), 0.0, 1.0) : 0.5;
+      N[si](k, toe) += share_toe * Fy;
+      N[si](k, heel) += (1 - share_toe) * Fy;
+      v[si][static_cast<size_t>(k)] = slipVelocity(c, Fx / Fy);
+    }
+  }
+  // penetrations: k delta^e + c_d delta' = N (two passes for the damping term, delta' by differences)
+  std::array<Eigen::MatrixXd, 2> delta;
+  for (int side = 0; side < 2; ++side) {
+    const auto si = static_cast<size_t>(side);
+    delta[si].setZero(n, N[si].cols());
+    for (int pass = 0; pass < 3; ++pass) {
+      Eigen::MatrixXd next = delta[si];
+      for (int i = 0; i < N[si].cols(); ++i)
+        for (int k = 0; k < n; ++k) {
+          if (N[si](k, i) <= 0) {
+            next(k, i) = 0;
+            continue;
+          }
+          double rate = 0;
+          if (pass > 0) {
+            const int a = std::max(0, k - 1), b = std::min(n - 1, k + 1);
+            rate = (delta[si](b, i) - delta[si](a, i)) / (t[static_cast<size_t>(b)] - t[static_cast<size_t>(a)]);
+          }
+          const double damping = adamsStep(-delta[si](k, i), -c.depth, c.damping, 0.0, 0.0);
+          const double elastic = std::max(0.05 * N[si](k, i), N[si](k, i) - damping * rate);
+          next(k, i) = std::pow(elastic / c.stiffness, 1 / c.exponent);
+        }
+      delta[si] = next;
+    }
+  }
+  // the correction, sample by sample
+  Eigen::MatrixXd out = q_fit;
+  VecX<double> dq = VecX<double>::Zero(m.nv());
+  std::array<double, 2> slip{0, 0};
+  std::array<bool, 2> was_loaded{false, false};
+  for (int k = 0; k < n; ++k) {
+    const VecX<double> q = q_fit.row(k).transpose();
+    std::vector<PointTarget> pts;
+    for (int side = 0; side < 2; ++side) {
+      const auto si = static_cast<size_t>(side);
+      const bool loaded = ground(k, 3 * side + 1) > 0;
+      if (loaded && was_loaded[si] && k > 0)
+        slip[si] += 0.5 * (v[si][static_cast<size_t>(k)] + v[si][static_cast<size_t>(k - 1)]) * (t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)]);
+      if (!loaded) slip[si] = 0;
+      was_loaded[si] = loaded;
+      pointPositions(m, ws, q, feet[si], pos.data());
+      for (size_t i = 0; i < feet[si].size(); ++i) {
+        PointTarget p = feet[si][i];
+        p.loaded = N[si](k, static_cast<int>(i)) > 0;
+        p.weight = N[si](k, static_cast<int>(i)) / (N[si](k, static_cast<int>(i)) + kLoadScale);
+        p.centre = Vec2<double>(pos[i].x() + slip[si], p.radius - delta[si](k, static_cast<int>(i)));
+        pts.push_back(p);
+      }
+    }
+    const VecX<double> qc = placeOnGround(m, ws, q, dq, pts);
+    dq = qc - q;
+    out.row(k) = qc.transpose();
+  }
+  // the corrections low-passed (second-order Butterworth, forward and backward): points that start or
+  // stop carrying change the solution abruptly, and a motion-driven DAE turns a kink into a force spike
+  {
+    const double fs = (n - 1) / (t.back() - t.front());
+    for (int cidx = 0; cidx < m.nv(); ++cidx) {
+      std::vector<double> d(static_cast<size_t>(n));
+      for (int k = 0; k < n; ++k) d[static_cast<size_t>(k)] = out(k, cidx) - q_fit(k, cidx);
+      d = lowpassFiltFilt(d, fs, std::min(kPlacementCutoff, 0.4 * fs), 2);
+      for (int k = 0; k < n; ++k) out(k, cidx) = q_fit(k, cidx) + d[static_cast<size_t>(k)];
+    }
+  }
+  return out;
+}
+
+/// The ground reaction of each foot of a frame: the sum over the foot's contact points.
+void footForces(const System& sys, const SimFrame& f, const DaeModel& dm, int s, double out[4]) {
+  const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
+  for (int k = 0; k < 4; ++k) out[k] = 0;
+  size_t ci = 0;
+  for (size_t b = 0; b < dm.bodies.size(); ++b)
+    for (size_t k = 0; k < dm.bodies[b].contacts.size(); ++k, ++ci) {
+      if (static_cast<int>(b) / kBodiesPerModel != s) continue;
+      const int i = static_cast<int>(b) % kBodiesPerModel;
+      for (int side = 0; side < 2; ++side)
+        if (i == seg.foot(side)) out[2 * side] += f.contact_force[ci].x(), out[2 * side + 1] += f.contact_force[ci].y();
+    }
+}
+
+/// The DAE of the placed motion: every joint motion-driven, each upper body's pitch following it, each
+/// base tied to it by the support spring-damper, the straps' rest offsets following the two models'
+/// different placements.
+DaeModel placedDae(const System& sys, const GaitKinematics& kin, const std::array<Eigen::MatrixXd, 2>& qp, const VerifyOptions& opt) {
+  const int n = static_cast<int>(kin.t.size());
+  auto spline = [&](const Eigen::MatrixXd& q, int c, const std::string& what) {
+    return QuinticSpline(kin.t, std::vector<double>(q.col(c).data(), q.col(c).data() + n), false, what);
+  };
+  DaeModel dm = daeModel(sys, opt.contact);
+  for (int s = 0; s < 2; ++s) {
+    const auto su = static_cast<size_t>(s);
+    for (int j = 0; j < 6; ++j) {
+      DaeJoint& dj = dm.joints[static_cast<size_t>(6 * s + j)];
+      dj.drive = Drive::Motion;
+      dj.reference = spline(qp[su], kHipR + j, dj.name + " reference");
+    }
+    // residual support: the pitch follows the motion, the base a spring-damper to its path
+    DaeAngleDrive& ad = dm.angle_drives[su];
+    ad.drive = Drive::Motion;
+    ad.reference = spline(qp[su], kPitch, "pitch reference");
+    if (opt.support_omega > 0) {
+      DaeSupport& sp = dm.supports[su];
+      const double mass = model(sys, s).totalMass();
+      sp.drive = Drive::Motion;
+      sp.stiffness = mass * opt.support_omega * opt.support_omega;
+      sp.damping = 2 * opt.support_zeta * mass * opt.support_omega;
+      sp.x_ref = spline(qp[su], kBaseX, "base x reference");
+      sp.y_ref = spline(qp[su], kBaseY, "base y reference");
+    }
+  }
+  // the straps: the two models' placements differ (the exo sinks less under its smaller load), which
+  // would stretch the straps by what the rigid-ground inverse dynamics never saw; their rest offsets
+  // follow that difference, so that the straps pull as in the inverse dynamics:
+  //   o(t) = [p_E(q_E placed) - p_E(q_E)] - [p_H(q_H placed) - p_H(q_H)]
+  Workspace<double> wh(sys.human), we(sys.exo);
+  std::vector<std::vector<double>> ox(sys.straps.size(), std::vector<double>(static_cast<size_t>(n))), oy = ox;
+  auto at = [](const Model& mdl, Workspace<double>& w, const Eigen::MatrixXd& q, int k, int body, const Vec2<double>& p) {
+    const VecX<double> z = VecX<double>::Zero(mdl.nv());
+    forwardKinematics<double>(mdl, w, q.row(k).transpose(), z, z);
+    return pointPosition(w, body, p);
+  };
+  for (int k = 0; k < n; ++k)
+    for (size_t j = 0; j < sys.straps.size(); ++j) {
+      const Strap& st = sys.straps[j];
+      const Vec2<double> dE = at(sys.exo, we, qp[1], k, st.exo_body, st.p_E) - at(sys.exo, we, kin.q_e, k, st.exo_body, st.p_E);
+      const Vec2<double> dH = at(sys.human, wh, qp[0], k, st.human_body, st.p_H) - at(sys.human, wh, kin.q_h, k, st.human_body, st.p_H);
+      ox[j][static_cast<size_t>(k)] = dE.x() - dH.x(), oy[j][static_cast<size_t>(k)] = dE.y() - dH.y();
+    }
+  for (size_t j = 0; j < sys.straps.size(); ++j) {
+    dm.springs[j].offset_x = QuinticSpline(kin.t, ox[j], false, sys.straps[j].name + " placement offset");
+    dm.springs[j].offset_y = QuinticSpline(kin.t, oy[j], false, sys.straps[j].name + " placement offset");
+  }
+  return dm;
+}
+
+}  // namespace
+
+std::array<ResidualSupportStats, 2> supportStats(const SimResult& sim, int first, int last) {
+  std::array<ResidualSupportStats, 2> out;
+  for (int s = 0; s < 2; ++s) {
+    ResidualSupportStats& st = out[static_cast<size_t>(s)];
+    double f2 = 0, m2 = 0;
+    for (int k = first; k < last; ++k) {
+      const SimFrame& f = sim.frames[static_cast<size_t>(k)];
+      const double F = f.support_force[static_cast<size_t>(s)].norm(), M = std::abs(f.angle_moment[static_cast<size_t>(s)]);
+      st.peak_force = std::max(st.peak_force, F), st.peak_moment = std::max(st.peak_moment, M);
+      f2 += F * F, m2 += M * M;
+    }
+    const int cnt = std::max(1, last - first);
+    st.rms_force = std::sqrt(f2 / cnt), st.rms_moment = std::sqrt(m2 / cnt);
+  }
+  return out;
+}
+
+ReplayTorques replayTorques(const IdResult& id) {
+  ReplayTorques r;
+  r.t = id.t;
+  const int n = static_cast<int>(id.samples.size());
+  for (int s = 0; s < 2; ++s) r.tau[static_cast<size_t>(s)].resize(n, 6), r.ground[static_cast<size_t>(s)].setZero(n, 6);
+  for (int k = 0; k < n; ++k) {
+    const IdSample& x = id.samples[static_cast<size_t>(k)];
+    for (int j = 0; j < 6; ++j) r.tau[0](k, j) = x.tau_h[static_cast<size_t>(j)], r.tau[1](k, j) = x.tau_e[static_cast<size_t>(j)];
+    for (int side = 0; side < 2; ++side)
+      for (int s = 0; s < 2; ++s) {
+        const FootReaction& f = (s == 0 ? x.grf_h : x.grf_e)[static_cast<size_t>(side)];
+        if (f.loaded && f.F.y() > 0) r.ground[static_cast<size_t>(s)].row(k).segment<3>(3 * side) << f.F.x(), f.F.y(), f.cop_x;
+      }
+  }
+  return r;
+}
+
+ReplayTorques replayTorques(const CsvTable& table, const std::vector<double>& t) {
+  auto col = [&](const std::string& name) {
+    const int c = table.column(name);
+    if (c < 0) throw InputError(table.source + ": no column '" + name + "' (expected the columns of hexo id's id.csv)");
+    return static_cast<size_t>(c);
+  };
+  const size_t ct = col("time_s");
+  std::array<std::array<size_t, 6>, 2> ctau{};
+  std::array<std::array<size_t, 6>, 2> cground{};
+  for (int s = 0; s < 2; ++s) {
+    const std::string who = s == 0 ? "human" : "exo";
+    for (int j = 0; j < 6; ++j) ctau[static_cast<size_t>(s)][static_cast<size_t>(j)] = col(who + "_" + kJointNames[static_cast<size_t>(j)] + "_torque_Nm");
+    for (int side = 0; side < 2; ++side) {
+      const std::string base = "grf_" + who + "_" + (side == 0 ? "r" : "l");
+      cground[static_cast<size_t>(s)][static_cast<size_t>(3 * side)] = col(base + "_Fx_N");
+      cground[static_cast<size_t>(s)][static_cast<size_t>(3 * side + 1)] = col(base + "_Fy_N");
+      cground[static_cast<size_t>(s)][static_cast<size_t>(3 * side + 2)] = col(base + "_cop_x_m");
+    }
+  }
+  ReplayTorques r;
+  r.t = t;
+  const int n = static_cast<int>(t.size());
+  for (int s = 0; s < 2; ++s) r.tau[static_cast<size_t>(s)].resize(n, 6), r.ground[static_cast<size_t>(s)].setZero(n, 6);
+  size_t row = 0;
+  for (int k = 0; k < n; ++k) {
+    const double tk = t[static_cast<size_t>(k)];
+    while (row < table.rows.size() && table.rows[row][ct] < tk - 1e-6) ++row;
+    if (row == table.rows.size() || std::abs(table.rows[row][ct] - tk) > 1e-6)
+      throw InputError(table.source + ": no row at time " + fmt(tk) + " s (the motion's sample " + std::to_string(k + 1) +
+                       "); the torques must come from hexo id on the same gait, --samples and --cycle");
+    const std::vector<double>& x = table.rows[row];
+    for (int s = 0; s < 2; ++s) {
+      const auto su = static_cast<size_t>(s);
+      for (int j = 0; j < 6; ++j) r.tau[su](k, j) = x[ctau[su][static_cast<size_t>(j)]];
+      for (int side = 0; side < 2; ++side)
+        if (x[cground[su][static_cast<size_t>(3 * side + 1)]] > 0)
+          for (int c = 0; c < 3; ++c) r.ground[su](k, 3 * side + c) = x[cground[su][static_cast<size_t>(3 * side + c)]];
+    }
+  }
+  return r;
+}
+
+VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt) {
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  const int n = static_cast<int>(kin.t.size());
+  if (n < 4) throw InputError("verifier: the motion has " + std::to_string(n) + " samples; at least 4 are needed");
+  if (torques.t.size() != kin.t.size())
+    throw InputError("verifier: " + std::to_string(torques.t.size()) + " torque samples for a motion of " + std::to_string(n));
+  for (int k = 0; k < n; ++k)
+    if (std::abs(torques.t[static_cast<size_t>(k)] - kin.t[static_cast<size_t>(k)]) > 1e-9)
+      throw InputError("verifier: the torques' time " + std::to_string(torques.t[static_cast<size_t>(k)]) + " s (sample " + std::to_string(k + 1) +
+                       ") is not the motion's " + std::to_string(kin.t[static_cast<size_t>(k)]) + " s");
+  VerifyResult R;
+  R.given_torques = true;
+  R.t = kin.t;
+
+  // ---- 1. the motion placed on the compliant ground ----
+  std::array<Eigen::MatrixXd, 2> qp, qdp;
+  for (int s = 0; s < 2; ++s) {
+    const auto su = static_cast<size_t>(s);
+    const Eigen::MatrixXd &q = s == 0 ? kin.q_h : kin.q_e, &qd = s == 0 ? kin.qd_h : kin.qd_e;
+    qp[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, q, torques.ground[su], opt.contact);
+    qdp[su] = qd;  // plus the correction's rates (splined)
+    for (int c = 0; c < kNumCoords; ++c) {
+      std::vector<double> y(static_cast<size_t>(n));
+      for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = qp[su](k, c) - q(k, c);
+      const QuinticSpline dspl(kin.t, y, false, "placement");
+      for (int k = 0; k < n; ++k) qdp[su](k, c) += dspl.derivative(kin.t[static_cast<size_t>(k)], 1);
+      R.placement_change_max[su][static_cast<size_t>(c)] = Eigen::Map<const Eigen::VectorXd>(y.data(), n).cwiseAbs().maxCoeff();
+    }
+  }
+  R.ref_q_h = qp[0], R.ref_q_e = qp[1];
+
+  // ---- 2. the DAE along it: every joint motion-driven (what the contact model needs) ----
+  const DaeModel ref = placedDae(sys, kin, qp, opt);
+  std::vector<BodyState> init(ref.bodies.size());
+  for (int s = 0; s < 2; ++s) {
+    const Model& m = model(sys, s);
+    Workspace<double> ws(m);
+    const auto su = static_cast<size_t>(s);
+    toBodyStates(m, ws, qp[su].row(0).transpose(), qdp[su].row(0).transpose(), (s == 0 ? kin.qdd_h : kin.qdd_e).row(0).transpose(),
+                 &init[su * kBodiesPerModel]);
+  }
+  R.reference = simulate(ref, init, kin.t, opt.sim);
+  const int nr = static_cast<int>(R.reference.frames.size());
+  R.tau_dae_h.resize(nr, 6), R.tau_dae_e.resize(nr, 6), R.tau_ne_h.resize(nr, 6), R.tau_ne_e.resize(nr, 6);
+  R.support_moment.resize(nr, 2), R.support_force.resize(nr, 4);
+  for (int k = 0; k < nr; ++k) {
+    const SimFrame& f = R.reference.frames[static_cast<size_t>(k)];
+    for (int j = 0; j < 6; ++j) {
+      R.tau_dae_h(k, j) = f.joint_torque[static_cast<size_t>(j)];
+      R.tau_dae_e(k, j) = f.joint_torque[static_cast<size_t>(6 + j)];
+      R.tau_ne_h(k, j) = torques.tau[0](k, j);
+      R.tau_ne_e(k, j) = torques.tau[1](k, j);
+    }
+    for (int jj = 0; jj < 4; ++jj) {  // the replayed joints: how far the given torques are from what the DAE needs
+      const int j = kReplayedJoints[jj];
+      R.ne_vs_dae_max_abs_diff = std::max({R.ne_vs_dae_max_abs_diff, std::abs(R.tau_ne_h(k, j) - R.tau_dae_h(k, j)), std::abs(R.tau_ne_e(k, j) - R.tau_dae_e(k, j))});
+    }
+    R.support_moment.row(k) << f.angle_moment[0], f.angle_moment[1];
+    R.support_force.row(k) << f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y();
+    // the ground per foot, the DAE's against the inverse dynamics'
+    for (int s = 0; s < 2; ++s) {
+      double g[4];
+      footForces(sys, f, ref, s, g);
+      for (int side = 0; side < 2; ++side) {
+        const Vec2<double> id(torques.ground[static_cast<size_t>(s)](k, 3 * side), torques.ground[static_cast<size_t>(s)](k, 3 * side + 1));
+        const double d = (Vec2<double>(g[2 * side], g[2 * side + 1]) - id).norm();
+        double& peak = R.ground_diff_peak[static_cast<size_t>(s)][static_cast<size_t>(side)];
+        peak = std::max(peak, d);
+        R.ground_diff_rms[static_cast<size_t>(s)][static_cast<size_t>(side)] += d * d / nr;
+      }
+    }
+  }
+  for (auto& g : R.ground_diff_rms)
+    for (double& x : g) x = std::sqrt(x);
+  R.reference_support = supportStats(R.reference, 0, nr);
+  if (!R.reference.ok || nr < n) {
+    R.replay.ok = false;
+    R.replay.message = "not run: the reference failed";
+    for (auto& e : R.error)
+      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+    return R;
+  }
+
+  // ---- 3. the replay: hips and knees torque-driven by the given torques (the paper's cubic spline) ----
+  DaeModel rep = ref;
+  std::vector<double> t_knots = kin.t;  // a periodic gait closes its cycle
+  if (kin.period > 0) t_knots.push_back(kin.t.front() + kin.period);
+  for (int s = 0; s < 2; ++s)
+    for (int jj = 0; jj < 4; ++jj) {
+      if (!opt.replay_torque[static_cast<size_t>(s)][static_cast<size_t>(jj)]) continue;
+      DaeJoint& dj = rep.joints[static_cast<size_t>(6 * s + kReplayedJoints[jj])];
+      std::vector<double> y(t_knots.size());
+      for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = opt.torque_scale * torques.tau[static_cast<size_t>(s)](k, kReplayedJoints[jj]);
+      if (kin.period > 0) y.back() = y.front();
+      dj.drive = Drive::Torque;
+      dj.torque = CubicSpline(t_knots, std::move(y), CubicSpline::End::NotAKnot, dj.name + " torque");
+    }
+  SimOptions rep_opt = opt.sim;
+  rep_opt.exact_outputs = false;
+  R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, rep_opt);
+  compareReplay(sys, R);
+  R.replay_support = supportStats(R.replay, 0, static_cast<int>(R.replay.frames.size()));
+  R.within_guidance = R.replay.ok && R.replay_support[0].within_guidance() && R.replay_support[1].within_guidance();
+  return R;
+}
+
+}  // namespace hexo
