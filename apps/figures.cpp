@@ -409,7 +409,8 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
   // reference vs simulated angles (the paper's figs. 5 and 6)
   for (int s = 0; s < 2; ++s) {
     Figure fig(std::string(s == 0 ? "Wearer" : "Exo") + ": reference and replayed hip and knee angles", 2, 2, 960, 640);
-    fig.note = "reference: the motion-driven DAE; replay: the Newton-Euler torques driving the joints, no feedback; shaded: double support";
+    fig.note = r.given_torques ? "reference: the given motion placed on the contact model; replay: the given torques driving hips and knees, no feedback; shaded: double support"
+                               : "reference: the motion-driven DAE; replay: the Newton-Euler torques driving the joints, no feedback; shaded: double support";
     const Eigen::MatrixXd& ref = s == 0 ? r.ref_q_h : r.ref_q_e;
     const Eigen::MatrixXd& sim = s == 0 ? r.sim_q_h : r.sim_q_e;
     for (int j = 0; j < 4; ++j) {
@@ -463,10 +464,14 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
     }
     out.push_back(save(dir, "angle_errors", fig));
   }
-  // residual support in the reference, against OpenSim's guidance for residuals
+  // residual support against OpenSim's guidance for residuals: in the reference (the verifier's own
+  // torques), in the replay (given torques: what held the replayed body)
   {
-    Figure fig("Residual support in the reference", 2, 1, 960, 620);
-    fig.note = "the pitch moments and base forces that held the motion-driven reference on its path; red: OpenSim's residual guidance";
+    const bool replay = r.given_torques;
+    const size_t ns = replay ? std::min(r.replay.frames.size(), n) : n;
+    Figure fig(replay ? "Residual support in the replay" : "Residual support in the reference", 2, 1, 960, 620);
+    fig.note = replay ? "the pitch moments and base forces that held the replay's upper bodies to the motion; red: OpenSim's residual guidance"
+                      : "the pitch moments and base forces that held the motion-driven reference on its path; red: OpenSim's residual guidance";
     Axes& mo = fig.at(0, 0);
     Axes& fo = fig.at(1, 0);
     mo.title = "upper-body pitch moment", mo.ylabel = "moment (N m)";
@@ -474,13 +479,17 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
     for (Axes* ax : {&mo, &fo}) ax->xlim = std::pair(t.front(), t.back()), shadeSupport(*ax, t, support, 0, last);
     mo.hline(kGuideMoment, "guidance, 75 N m"), mo.hline(-kGuideMoment, "");
     fo.hline(kGuideForce, "guidance, 20 N");
-    for (int s = 0; s < 2; ++s) {
+    for (int s = 0; s < 2 && ns > 1; ++s) {
       const plot::Color c = s == 0 ? colors::human : colors::exo;
       const Dash d = s == 0 ? Dash::Solid : Dash::Dashed;
-      mo.line(s == 0 ? "wearer" : "exo", t, column(0, last, [&](size_t k) { return r.support_moment(static_cast<Eigen::Index>(k), s); }), c, d);
-      fo.line(s == 0 ? "wearer" : "exo", t, column(0, last, [&](size_t k) {
+      const auto su = static_cast<size_t>(s);
+      mo.line(s == 0 ? "wearer" : "exo", slice(t, 0, ns - 1), column(0, ns - 1, [&](size_t k) {
+                return replay ? r.replay.frames[k].angle_moment[su] : r.support_moment(static_cast<Eigen::Index>(k), s);
+              }),
+              c, d);
+      fo.line(s == 0 ? "wearer" : "exo", slice(t, 0, ns - 1), column(0, ns - 1, [&](size_t k) {
                 const auto i = static_cast<Eigen::Index>(k);
-                return std::hypot(r.support_force(i, 2 * s), r.support_force(i, 2 * s + 1));
+                return replay ? r.replay.frames[k].support_force[su].norm() : std::hypot(r.support_force(i, 2 * s), r.support_force(i, 2 * s + 1));
               }),
               c, d);
     }
@@ -489,7 +498,8 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
   // the replayed torques (Newton-Euler on the reference), the DAE's constraint torques dotted over them
   {
     Figure fig("Replayed hip and knee torques", 2, 2, 960, 640);
-    fig.note = "solid/dashed: Newton-Euler torques on the reference motion (what the replay applies); dotted: the torques the DAE's motion constraints needed";
+    fig.note = r.given_torques ? "solid/dashed: the given torques (what the replay applies); dotted: the torques the DAE needs along the placed motion"
+                               : "solid/dashed: Newton-Euler torques on the reference motion (what the replay applies); dotted: the torques the DAE's motion constraints needed";
     const int jcol[4] = {0, 1, 3, 4};  // hip_r, knee_r, hip_l, knee_l among the six joints
     for (int j = 0; j < 4; ++j) {
       Axes& ax = fig.at(j / 2, j % 2);

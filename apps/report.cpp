@@ -346,6 +346,8 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
 void prepareVerify(const CommonOptions& o, const VerifyCli& v, Prepared& p) {
   checkVerifyInput(o, v, p);
   if (o.cycle != "all") p.kin = sliceKinematics(p.kin, cycleOf(p, o.cycle));
+  // an id.csv is input: checked (its columns, its rows at the motion's times) before anything is written
+  if (v.torques != "id" && v.torques != "reference") replayTorques(readIdCsv(v.torques), p.kin.t);
 }
 
 VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v) {

@@ -137,6 +137,12 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
       // lever rule: with each centre of pressure on its foot's rolling point, the shares that put the
       // total's centre of pressure x_c = M_O / F_y between them,  fv x_t + (1 - fv) x_l = x_c
       fv = fa = std::clamp((M_O / F.y() - x_roll[l]) / (x_roll[t] - x_roll[l]), 0.0, 1.0);
+      // the trailing foot hands its load over by toe-off: its share at most 1 - smoothstep(u), so that
+      // it carries nothing when it leaves the ground. The lever rule alone left it about 200 N there
+      // on the default gait (the motion's centre of pressure had not yet reached the leading foot), and
+      // every joint torque of that leg jumped by up to 50 N m at toe-off; what the cap moves to the
+      // leading foot the centres of pressure' common shift below balances (docs/inverse_dynamics.md)
+      fv = fa = std::min(fv, 1 - u * u * (3 - 2 * u));
     }
     grf[t].F = Vec2<double>(fa * F.x(), fv * F.y());
     grf[l].F = F - grf[t].F;

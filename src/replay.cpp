@@ -9,9 +9,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <numbers>
 
 namespace hexo {
 
@@ -25,87 +27,6 @@ using detail::toBodyStates;
 
 constexpr int kReplayedJoints[4] = {0, 1, 3, 4};  // hip_r, knee_r, hip_l, knee_l among a model's six joints
 
-/// The reference on the compliant ground (docs/verifier.md). The inverse dynamics assumes a rigid
-/// ground; Table 3's contact carries a load only where a point sinks in and, through friction, pushes
-/// horizontally only where it slips. For one model and one sample, the coordinates q + dq closest to
-/// the fitted q (least squares, every coordinate weighted alike, 1 cm or 1 rad = 1) that put each
-/// loaded contact point where the contact model gives the inverse dynamics' reaction:
-///   N_heel + N_toe = F_y,f,  N_heel x_heel + N_toe x_toe = F_y,f cop_f     (each foot's heel and toe)
-///   k delta_i^e + c delta_i' = N_i:   sphere bottom at y = -delta_i
-///   mu(v_f) = F_x,f / F_y,f:          sphere centre at x = x_i(q) + U_f,  U_f = integral of v_f over the stance
-/// and no unloaded point below the ground. Gauss-Newton on the point positions (finite differences
-/// of the forward kinematics), warm-started from the previous sample.
-struct PointTarget {
-  int body = 0;
-  Vec2<double> p_B = Vec2<double>::Zero();
-  double radius = 0;
-  bool loaded = false;
-  Vec2<double> centre = Vec2<double>::Zero();  // target of the sphere's centre (loaded points)
-  double weight = 1;                           // of its rows: N / (N + kLoadScale), so that points enter and leave smoothly
-};
-constexpr double kLoadScale = 50.0;  // N
-
-void pointPositions(const Model& m, Workspace<double>& ws, const VecX<double>& q, const std::vector<PointTarget>& pts, Vec2<double>* out) {
-  const VecX<double> z = VecX<double>::Zero(m.nv());
-  forwardKinematics<double>(m, ws, q, z, z);
-  for (size_t i = 0; i < pts.size(); ++i) out[i] = pointPosition(ws, pts[i].body, pts[i].p_B);
-}
-
-/// One sample's correction: returns q + dq.
-VecX<double> placeOnGround(const Model& m, Workspace<double>& ws, const VecX<double>& q_fit, const VecX<double>& dq_start,
-                           std::vector<PointTarget>& pts) {
-  const int nv = m.nv();
-  constexpr double kPrior = 0.01;   // m or rad: the scale of a correction
-  constexpr double kTarget = 1e-7;  // m: how closely a target is met
-  VecX<double> dq = dq_start;
-  std::vector<bool> active(pts.size());
-  Vec2<double> pos[16], pos2[16];
-  for (int pass = 0; pass < 2; ++pass) {
-    for (size_t i = 0; i < pts.size(); ++i) active[i] = pts[i].loaded;
-    if (pass == 1) {  // unloaded points that the correction put below the ground: held on it, carrying nothing
-      pointPositions(m, ws, q_fit + dq, pts, pos);
-      bool any = false;
-      for (size_t i = 0; i < pts.size(); ++i)
-        if (!pts[i].loaded && pos[i].y() - pts[i].radius < 0) {
-          active[i] = true, any = true, pts[i].weight = 1;
-          pts[i].centre = Vec2<double>(pos[i].x(), pts[i].radius);
-        }
-      if (!any) break;
-    }
-    for (int it = 0; it < 6; ++it) {
-      const VecX<double> q = q_fit + dq;
-      pointPositions(m, ws, q, pts, pos);
-      // rows: 2 per active point (x only for loaded points), then the prior
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> J(2 * static_cast<int>(pts.size()) + nv, nv);
-      VecX<double> r(2 * static_cast<int>(pts.size()) + nv);
-      J.setZero(), r.setZero();
-      for (int j = 0; j < nv; ++j) {
-        VecX<double> qj = q;
-        constexpr double h = 1e-7;
-        qj[j] += h;
-        pointPositions(m, ws, qj, pts, pos2);
-        for (size_t i = 0; i < pts.size(); ++i) {
-          if (!active[i]) continue;
-          const Vec2<double> d = (pos2[i] - pos[i]) / h;
-          if (pts[i].loaded) J(static_cast<int>(2 * i), j) = pts[i].weight * d.x() / kTarget;
-          J(static_cast<int>(2 * i + 1), j) = pts[i].weight * d.y() / kTarget;
-        }
-      }
-      for (size_t i = 0; i < pts.size(); ++i) {
-        if (!active[i]) continue;
-        if (pts[i].loaded) r[static_cast<int>(2 * i)] = pts[i].weight * (pos[i].x() - pts[i].centre.x()) / kTarget;
-        r[static_cast<int>(2 * i + 1)] = pts[i].weight * (pos[i].y() - pts[i].centre.y()) / kTarget;
-      }
-      const int off = 2 * static_cast<int>(pts.size());
-      for (int j = 0; j < nv; ++j) J(off + j, j) = 1 / kPrior, r[off + j] = dq[j] / kPrior;
-      const VecX<double> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
-      dq += step;
-      if (step.cwiseAbs().maxCoeff() < 1e-10) break;
-    }
-  }
-  return q_fit + dq;
-}
-
 /// The slip velocity at which a point's friction is F_x / F_y of its normal force:
 /// mu(v) falls monotonically from mu_s at -v_s to -mu_s at v_s (contact.hpp).
 double slipVelocity(const ContactParams& c, double ratio) {
@@ -118,118 +39,65 @@ double slipVelocity(const ContactParams& c, double ratio) {
   return 0.5 * (lo + hi);
 }
 
-/// A foot's contact point this high above the ground in the fitted motion carries none of its load, m.
-constexpr double kTouching = 2e-3;
-/// The placement's corrections are low-passed at this cut-off, Hz (on the default gait it halved the
-/// reference's peak support force against no filter, docs/verifier.md).
-constexpr double kPlacementCutoff = 5.0;
+/// Heights (sphere bottoms) of a model's contact points in the pose q, and which foot each is on
+/// (-1: neither).
+void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, const VecX<double>& q, std::vector<double>& h,
+                    std::vector<int>& foot) {
+  const VecX<double> z = VecX<double>::Zero(m.nv());
+  forwardKinematics<double>(m, ws, q, z, z);
+  h.clear(), foot.clear();
+  for (int i = 0; i < m.nb(); ++i)
+    for (const ContactPoint& p : m.body(i).contacts) {
+      h.push_back(pointPosition(ws, i, p.p_B).y() - p.radius);
+      foot.push_back(i == seg.foot_r ? 0 : (i == seg.foot_l ? 1 : -1));
+    }
+}
 
-/// The reference of one model on the compliant ground: its coordinates (n x 9).
+/// The motion of one model on the compliant ground (docs/verifier.md, "The motion on the contact
+/// model"). The inverse dynamics assumes a rigid ground; Table 3's contact carries a load only where
+/// a point sinks in, and through its friction pushes horizontally only where the point slips. The
+/// model is moved rigidly by a smooth shift of its base, per sample:
+///   sink s:   sum over the loaded feet's points of k max(0, s - h_i)^e = F_y   (the total vertical reaction)
+///   slip u:   du/dt = v,  mu(v) = F_x / F_y                                     (the total horizontal one)
+/// which leaves every joint angle as it was. What this leaves unmatched (each foot's share and centre
+/// of pressure, a swinging foot that the sink puts on the ground) is what the check measures.
+
 Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std::vector<double>& t, const Eigen::MatrixXd& q_fit,
-                                 const Eigen::MatrixXd& ground, const ContactParams& c) {
+                                 const Eigen::MatrixXd& ground, const ContactParams& c, bool slip) {
   const int n = static_cast<int>(t.size());
   Workspace<double> ws(m);
-  // the feet's contact points: the first and last along the foot are its heel and toe
-  std::array<std::vector<PointTarget>, 2> feet;
-  for (int side = 0; side < 2; ++side)
-    for (const ContactPoint& p : m.body(seg.foot(side)).contacts) feet[static_cast<size_t>(side)].push_back({seg.foot(side), p.p_B, p.radius, false, Vec2<double>::Zero()});
-  // per sample and point: normal force (the lever rule between heel and toe), slip velocity per foot
-  std::array<Eigen::MatrixXd, 2> N;
-  std::array<std::vector<double>, 2> v;
-  for (int side = 0; side < 2; ++side) {
-    const auto si = static_cast<size_t>(side);
-    N[si].setZero(n, static_cast<int>(feet[si].size()));
-    v[si].assign(static_cast<size_t>(n), 0.0);
-  }
-  std::vector<Vec2<double>> pos(16);
-  for (int k = 0; k < n; ++k) {
-    const VecX<double> q = q_fit.row(k).transpose();
-    for (int side = 0; side < 2; ++side) {
-      const auto si = static_cast<size_t>(side);
-      const double Fx = ground(k, 3 * side), Fy = ground(k, 3 * side + 1), cop = ground(k, 3 * side + 2);
-      if (Fy <= 0 || feet[si].empty()) continue;
-      pointPositions(m, ws, q, feet[si], pos.data());
-      // the foot's points on the ground in the fitted motion carry its load; one held above it by more
-      // than kTouching (the toe while the heel strikes) does not
-      int heel = -1, toe = -1, lowest = 0;
-      for (int i = 0; i < static_cast<int>(feet[si].size()); ++i) {
-        const double hi = pos[static_cast<size_t>(i)].y() - feet[si][static_cast<size_t>(i)].radius;
-        if (hi < pos[static_cast<size_t>(lowest)].y() - feet[si][static_cast<size_t>(lowest)].radius) lowest = i;
-        if (hi > kTouching) continue;
-        if (heel < 0 || pos[static_cast<size_t>(i)].x() < pos[static_cast<size_t>(heel)].x()) heel = i;
-        if (toe < 0 || pos[static_cast<size_t>(i)].x() > pos[static_cast<size_t>(toe)].x()) toe = i;
-      }
-      if (heel < 0) heel = toe = lowest;
-      const double xh = pos[static_cast<size_t>(heel)].x(), xt = pos[static_cast<size_t>(toe)].x();
-      const double share_toe = xt - xh > 1e-6 ? std::clamp((cop - xh) / (xt - xh), 0.0, 1.0) : 0.5;
-      N[si](k, toe) += share_toe * Fy;
-      N[si](k, heel) += (1 - share_toe) * Fy;
-      v[si][static_cast<size_t>(k)] = slipVelocity(c, Fx / Fy);
-    }
-  }
-  // penetrations: k delta^e + c_d delta' = N (two passes for the damping term, delta' by differences)
-  std::array<Eigen::MatrixXd, 2> delta;
-  for (int side = 0; side < 2; ++side) {
-    const auto si = static_cast<size_t>(side);
-    delta[si].setZero(n, N[si].cols());
-    for (int pass = 0; pass < 3; ++pass) {
-      Eigen::MatrixXd next = delta[si];
-      for (int i = 0; i < N[si].cols(); ++i)
-        for (int k = 0; k < n; ++k) {
-          if (N[si](k, i) <= 0) {
-            next(k, i) = 0;
-            continue;
-          }
-          double rate = 0;
-          if (pass > 0) {
-            const int a = std::max(0, k - 1), b = std::min(n - 1, k + 1);
-            rate = (delta[si](b, i) - delta[si](a, i)) / (t[static_cast<size_t>(b)] - t[static_cast<size_t>(a)]);
-          }
-          const double damping = adamsStep(-delta[si](k, i), -c.depth, c.damping, 0.0, 0.0);
-          const double elastic = std::max(0.05 * N[si](k, i), N[si](k, i) - damping * rate);
-          next(k, i) = std::pow(elastic / c.stiffness, 1 / c.exponent);
-        }
-      delta[si] = next;
-    }
-  }
-  // the correction, sample by sample
   Eigen::MatrixXd out = q_fit;
-  VecX<double> dq = VecX<double>::Zero(m.nv());
-  std::array<double, 2> slip{0, 0};
-  std::array<bool, 2> was_loaded{false, false};
+  std::vector<double> h, h2;
+  std::vector<int> foot, foot2;
+  double u = 0, v_prev = 0;
   for (int k = 0; k < n; ++k) {
-    const VecX<double> q = q_fit.row(k).transpose();
-    std::vector<PointTarget> pts;
-    for (int side = 0; side < 2; ++side) {
-      const auto si = static_cast<size_t>(side);
-      const bool loaded = ground(k, 3 * side + 1) > 0;
-      if (loaded && was_loaded[si] && k > 0)
-        slip[si] += 0.5 * (v[si][static_cast<size_t>(k)] + v[si][static_cast<size_t>(k - 1)]) * (t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)]);
-      if (!loaded) slip[si] = 0;
-      was_loaded[si] = loaded;
-      pointPositions(m, ws, q, feet[si], pos.data());
-      for (size_t i = 0; i < feet[si].size(); ++i) {
-        PointTarget p = feet[si][i];
-        p.loaded = N[si](k, static_cast<int>(i)) > 0;
-        p.weight = N[si](k, static_cast<int>(i)) / (N[si](k, static_cast<int>(i)) + kLoadScale);
-        p.centre = Vec2<double>(pos[i].x() + slip[si], p.radius - delta[si](k, static_cast<int>(i)));
-        pts.push_back(p);
+    VecX<double> q = q_fit.row(k).transpose();
+    const double Fx = ground(k, 0) + ground(k, 3), Fy = ground(k, 1) + ground(k, 4);
+    const std::array<bool, 2> loaded{ground(k, 1) > 0, ground(k, 4) > 0};
+    contactHeights(m, seg, ws, q, h, foot);
+    // sink: bisection, the load grows with s
+    double sink = 0;
+    if (Fy > 0) {
+      double lo = 1e300;
+      for (size_t i = 0; i < h.size(); ++i)
+        if (foot[i] >= 0 && loaded[static_cast<size_t>(foot[i])]) lo = std::min(lo, h[i]);
+      if (lo < 1e300) {
+        double hi = lo + std::pow(Fy / c.stiffness, 1 / c.exponent);
+        for (int it = 0; it < 60; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          double load = 0;
+          for (size_t i = 0; i < h.size(); ++i)
+            if (foot[i] >= 0 && loaded[static_cast<size_t>(foot[i])] && h[i] < mid) load += c.stiffness * std::pow(mid - h[i], c.exponent);
+          (load < Fy ? lo : hi) = mid;
+        }
+        sink = 0.5 * (lo + hi);
       }
     }
-    const VecX<double> qc = placeOnGround(m, ws, q, dq, pts);
-    dq = qc - q;
-    out.row(k) = qc.transpose();
-  }
-  // the corrections low-passed (second-order Butterworth, forward and backward): points that start or
-  // stop carrying change the solution abruptly, and a motion-driven DAE turns a kink into a force spike
-  {
-    const double fs = (n - 1) / (t.back() - t.front());
-    for (int cidx = 0; cidx < m.nv(); ++cidx) {
-      std::vector<double> d(static_cast<size_t>(n));
-      for (int k = 0; k < n; ++k) d[static_cast<size_t>(k)] = out(k, cidx) - q_fit(k, cidx);
-      d = lowpassFiltFilt(d, fs, std::min(kPlacementCutoff, 0.4 * fs), 2);
-      for (int k = 0; k < n; ++k) out(k, cidx) = q_fit(k, cidx) + d[static_cast<size_t>(k)];
-    }
+    const double v = slip && Fy > 0 ? slipVelocity(c, Fx / Fy) : 0.0;
+    if (k > 0) u += 0.5 * (v + v_prev) * (t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)]);
+    v_prev = v;
+    q[kBaseX] += u, q[kBaseY] -= sink;
+    out.row(k) = q.transpose();
   }
   return out;
 }
@@ -401,7 +269,7 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
   for (int s = 0; s < 2; ++s) {
     const auto su = static_cast<size_t>(s);
     const Eigen::MatrixXd &q = s == 0 ? kin.q_h : kin.q_e, &qd = s == 0 ? kin.qd_h : kin.qd_e;
-    qp[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, q, torques.ground[su], opt.contact);
+    qp[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, q, torques.ground[su], opt.contact, opt.placement_slip);
     qdp[su] = qd;  // plus the correction's rates (splined)
     for (int c = 0; c < kNumCoords; ++c) {
       std::vector<double> y(static_cast<size_t>(n));

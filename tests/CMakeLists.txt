@@ -11,6 +11,7 @@ add_executable(hexo_tests
   test_signal.cpp
   test_dae.cpp
   test_verify.cpp
+  test_replay.cpp
   test_opensim.cpp
   test_inputs.cpp
   test_opensim_io.cpp

@@ -79,6 +79,33 @@ sed '5s/^\([^,]*\),/0.0001,/' gait.csv > shuffled.csv
 "$hexo" id --gait shuffled.csv --out bad2 2> err.txt; check "time not increasing" 2 $?
 contains "names the row and the time column" err.txt "column 'time'"
 
+# hexo verify's default: hexo id's torques on hexo id's (fitted) motion, replayed (docs/verifier.md,
+# "Replaying hexo id's torques"): today the replay leaves the bands and its support exceeds the guidance
+"$hexo" verify --samples 100 --no-figures --out verify_id > verify_id.txt; check "verify (hexo id's torques): outside the bands, as measured (docs/verifier.md)" 1 $?
+contains "says whose torques it replays" verify_id.txt "torques: hexo id's, computed here with the same options"
+contains "reports the residual support against the guidance" verify_id.txt "against OpenSim's guidance (20 N, 75 N m): EXCEEDED"
+contains "says when the replay left the bands" verify_id.txt "the replay left the paper's bands at t ="
+contains "summary: not within the guidance" verify_id/summary.json '"within_guidance": false'
+contains "summary: the guidance's numbers" verify_id/summary.json '"peak_moment_over_guidance"'
+contains "summary: the placement" verify_id/summary.json '"placement_change_max"'
+contains "summary: each foot's ground force against the torques'" verify_id/summary.json '"ground_reference_vs_torques"'
+contains "summary warns" verify_id/summary.json "exceeds OpenSim's guidance"
+# the same torques through an id.csv: the same placement and the same torque differences
+"$hexo" id --samples 100 --no-figures --out id_for_verify > /dev/null
+"$hexo" verify --samples 100 --no-figures --torques id_for_verify/id.csv --out verify_file > /dev/null; check "verify --torques id.csv runs to the end (exit 1 as above)" 1 $?
+python3 - verify_id/summary.json verify_file/summary.json <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+da = a["replayed_vs_needed_torque_max_abs_diff_Nm"]; db = b["replayed_vs_needed_torque_max_abs_diff_Nm"]
+pa = a["placement_change_max"]["human"]["base_y_mm"]; pb = b["placement_change_max"]["human"]["base_y_mm"]
+ok = abs(da - db) < 1e-3 * da and abs(pa - pb) < 1e-6 and b["parameters"]["torques"].endswith("id_for_verify/id.csv")
+print(("ok" if ok else "FAIL") + f": --torques id.csv: torque differences {db:.6g} N m against {da:.6g}, sink {pb:.6g} mm against {pa:.6g}")
+sys.exit(0 if ok else 1)
+PY
+[ $? = 0 ] || fails=$((fails + 1))
+"$hexo" verify --samples 60 --no-figures --torques id_for_verify/id.csv --out verify_file60 2> err.txt; check "an id.csv of other samples" 2 $?
+contains "names the file and the time" err.txt "id_for_verify/id.csv: no row at time"
+
 "$hexo" verify --torques reference --fit none --replay exo --samples 60 --out verify > verify.txt; check "verify (exo replay) within the bands" 0 $?
 contains "summary says within the bands" verify/summary.json '"within_paper_bands": true'
 contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torque_max_abs_diff_Nm"
@@ -321,6 +348,9 @@ missing column 'KneeR' (mapped to knee_r by --column)|id --gait gait.csv --colum
 --pelvis-to-hip: gait.csv is not an OpenSim motion file|id --gait gait.csv --pelvis-to-hip 0 0
 --cycle left: default (OpenSim subject01 right cycle, 6-harmonic Fourier fit): cycle selection: the gait is periodic|verify --cycle left
 --strap-stiffness: value 1e8 is out of range; expected a finite number in [0, 1e+07]|verify --strap-stiffness 1e8
+--split: it acts on the inverse dynamics whose torques hexo verify replays with --torques id; with --torques reference it would change nothing|verify --torques reference --split linear
+--wrong-mass-link: it acts on the verifier's own Newton-Euler torques (--torques reference); with --torques id it would change nothing|verify --wrong-mass-link H_thigh_r
+--torques: nosuch.csv is neither id, reference nor a readable file|verify --torques nosuch.csv
 m_mass.urdf: link 'H_thigh_r' <inertial>: mass 1e+300 kg; expected a segment's mass, 0.001 to 1000 kg|id --model m_mass.urdf
 m_origin.urdf: joint 'H_knee_r': origin xyz="0 -1e+300 0" has a coordinate beyond +-10 m|id --model m_origin.urdf
 m_stiff.urdf: <hexo:strap name="strap_shank_l">: stiffness="1e300" N/m; expected at most 1e+07 N/m|id --model m_stiff.urdf

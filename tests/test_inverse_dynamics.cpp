@@ -347,7 +347,7 @@ TEST_CASE("double support by the lever rule: each centre of pressure on its foot
   CHECK(r.max_residual_moment < 1e-9);
   InverseDynamics id(sys, o);
   IdSample s = id.makeSample();
-  int inside = 0, ds = 0;
+  int inside = 0, ds = 0, capped = 0;
   for (size_t k = 0; k < r.samples.size(); ++k) {
     if (!kin.support[k].doubleSupport()) continue;
     ++ds;
@@ -355,17 +355,47 @@ TEST_CASE("double support by the lever rule: each centre of pressure on its foot
     const int t = kin.support[k].trailing;
     const double share = s.grf_h[t].F.y() / (s.grf_h[0].F.y() + s.grf_h[1].F.y());
     CHECK(s.grf_h[t].F.x() / (s.grf_h[0].F.x() + s.grf_h[1].F.x()) == Approx(share).margin(1e-9));  // anterior share = vertical
-    if (share > 1e-6 && share < 1 - 1e-6) {  // not clamped: no offset of the centres of pressure
+    // the trailing foot hands its load over by toe-off: its share at most 1 - smoothstep(u)
+    const double u = kin.support[k].ds_fraction, cap = 1 - u * u * (3 - 2 * u);
+    CHECK(share <= cap + 1e-9);
+    if (share >= cap - 1e-9 && share > 1e-6) ++capped;
+    if (share > 1e-6 && share < 1 - 1e-6 && share < cap - 1e-6) {  // neither clamped nor capped: no offset of the centres of pressure
       ++inside;
       for (int side = 0; side < 2; ++side)
         CHECK(s.grf_h[side].cop_x == Approx(id.rollingPointX(sys.human, sys.human_seg, id.humanWorkspace(), side)).margin(1e-9));
     }
   }
   CHECK(ds == Approx(280).margin(2));
-  // measured: 119 of the 280 samples unclamped; in the others the moment balance puts the total's
-  // centre of pressure outside the span between the feet's rolling points (the default gait's
-  // angles on Table 2's legs do not close double support: docs/verifier.md)
-  CHECK(inside >= 100);
+  // measured: before the hand-over cap, 119 of the 280 samples were decided by the lever rule alone
+  // (the others clamped: the moment balance put the total's centre of pressure outside the span
+  // between the feet's rolling points); with it, the cap decides every sample the clamp does not
+  // (the motion's centre of pressure reaches the leading foot late), and the centres of pressure
+  // then shift together to balance the moment (the totals above)
+  INFO(inside << " samples decided by the lever rule alone, " << capped << " by the cap");
+  CHECK(inside + capped >= 250);
+}
+
+TEST_CASE("the lever rule's trailing foot carries nothing when it leaves the ground: no jump at toe-off", "[id][support]") {
+  // Without the hand-over cap the lever rule left about 200 N on the trailing foot at the last sample
+  // of double support, and the next sample put it on the other foot: the knee torque jumped by 50 N m.
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  IdOptions o;
+  o.split = SplitMethod::Lever;
+  const IdResult r = inverseDynamics(sys, kin, o);
+  const double weight = sys.human.totalMass() * 9.81;
+  int toe_offs = 0;
+  for (size_t k = 0; k + 1 < r.samples.size(); ++k) {
+    if (!kin.support[k].doubleSupport() || kin.support[k + 1].doubleSupport()) continue;
+    ++toe_offs;
+    const int t = kin.support[k].trailing;
+    INFO("toe-off at sample " << k << ": trailing foot " << r.samples[k].grf_h[static_cast<size_t>(t)].F.y() << " N");
+    CHECK(r.samples[k].grf_h[static_cast<size_t>(t)].F.y() < 0.01 * weight);
+    // and the stance knee's torque goes on without a jump (the samples are 1.2 ms apart)
+    const int knee = t == 0 ? 4 : 1;  // the other leg's knee: hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l
+    CHECK(std::abs(r.samples[k + 1].tau_h[static_cast<size_t>(knee)] - r.samples[k].tau_h[static_cast<size_t>(knee)]) < 2.0);
+  }
+  CHECK(toe_offs == 2);
 }
 
 TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][alloc]") {

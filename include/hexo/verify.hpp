@@ -52,6 +52,9 @@ struct VerifyOptions {
   // the others keep following their reference angle
   std::array<std::array<bool, 4>, 2> replay_torque{{{true, true, true, true}, {true, true, true, true}}};
   ReplaySupport replay_support = ReplaySupport::Same;
+  // verifyTorques: the placed motion slips at the velocity its friction needs (false: sink only, for
+  // tests that compare the DAE with the recursion on the same motion)
+  bool placement_slip = true;
 };
 
 /// A replay whose residual support departs from what it applied in the reference by more than this
