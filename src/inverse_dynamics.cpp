@@ -2,6 +2,8 @@
 #include <hexo/io.hpp>
 #include <hexo/bounds.hpp>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -15,10 +17,53 @@ double renAnteriorShare(double u) {
   return k1 * std::exp(-std::pow(2 * (u - 1.0 / 3.0), 2)) - 2 * k2 * u;
 }
 
-InverseDynamics::InverseDynamics(const System& sys, IdOptions opt) : sys_(sys), opt_(opt), wh_(sys.human), we_(sys.exo) {
+const char* exoModeName(ExoMode m) {
+  switch (m) {
+    case ExoMode::Transparent: return "transparent";
+    case ExoMode::Passive: return "passive";
+    case ExoMode::Assist: return "assist";
+    case ExoMode::Kinematic: break;
+  }
+  return "kinematic";
+}
+
+namespace {
+/// The exo joints whose torque the force modes prescribe, and the rows of InverseDynamics::J_.
+constexpr int kDrivenJoints[4] = {kHipR, kKneeR, kHipL, kKneeL};
+int drivenRow(int idx_v) {
+  for (int r = 0; r < 4; ++r)
+    if (kDrivenJoints[r] == idx_v) return r;
+  return -1;
+}
+}  // namespace
+
+InverseDynamics::InverseDynamics(const System& sys, IdOptions opt)
+    : sys_(sys), opt_(opt), wh_(sys.human), we_(sys.exo), J_(4, 2 * static_cast<Eigen::Index>(sys.straps.size())),
+      F_(2 * static_cast<Eigen::Index>(sys.straps.size())), strap_point_(sys.straps.size(), Vec2<double>::Zero()) {
   checkCoordinateLayout(sys.human, sys.human_seg);
   checkCoordinateLayout(sys.exo, sys.exo_seg);
   if (!(opt_.cop_blend > 0)) throw InputError("COP blend height must be > 0");
+  const char* mode = exoModeName(opt_.exo_mode);
+  if (opt_.exo_mode != ExoMode::Assist && (opt_.assist_hip != 0 || opt_.assist_knee != 0))
+    throw InputError(std::string("assist shares given with exo mode '") + mode + "'; they act only in mode 'assist'");
+  for (double a : {opt_.assist_hip, opt_.assist_knee})
+    if (!(std::isfinite(a) && a >= -1 && a <= 2)) throw InputError("assist share " + fmt(a) + "; expected a finite share in [-1, 2] of the wearer's torque");
+  if (opt_.exo_mode == ExoMode::Passive || opt_.exo_mode == ExoMode::Assist) {
+    if (!opt_.straps) throw InputError(std::string("exo mode '") + mode + "' solves the strap forces; it cannot go without the straps");
+    // each strap's stretch follows from its force and stiffness; each driven joint needs a strap below it
+    bool reached[4] = {false, false, false, false};
+    for (const Strap& st : sys.straps) {
+      if (!(st.stiffness > 0))
+        throw InputError("strap '" + st.name + "': stiffness " + fmt(st.stiffness) + " N/m; exo mode '" + mode +
+                         "' needs a stiffness > 0 to give the stretch of the strap force it solves");
+      for (int k = st.exo_body; k >= 0; k = sys.exo.dyn(k).parent)
+        if (sys.exo.dyn(k).joint == JointType::Revolute && drivenRow(sys.exo.dyn(k).idx_v) >= 0) reached[drivenRow(sys.exo.dyn(k).idx_v)] = true;
+    }
+    for (int r = 0; r < 4; ++r)
+      if (!reached[r])
+        throw InputError(std::string("exo mode '") + mode + "': no strap sits below the exo's " + kJointNames[static_cast<size_t>(kDrivenJoints[r] - kHipR)] +
+                         " joint, so no strap force can set its torque");
+  }
 }
 
 IdSample InverseDynamics::makeSample() const {
@@ -201,6 +246,81 @@ void InverseDynamics::feasible(const Model& m, const Segments& seg, const Worksp
   f.free_moment = 0;  // a planar foot has no free moment about z: it is a shift of its centre of pressure
 }
 
+void InverseDynamics::wearerAlone(const SupportState& support, const Vec3<double>* lumbar, const Vec3<double>& pitch_h,
+                                  const std::array<FootReaction, 2>* measured_h, IdSample& out) {
+  // the wearer in the same motion without the exo: no strap, no belt, no load share
+  clearExternalForces(wh_);
+  torso_com_shift_.setZero();
+  if (lumbar && sys_.torso && opt_.torso_motion) applyTorso(*lumbar, pitch_h[1], pitch_h[2]);
+  backwardPass(sys_.human, wh_);
+  std::array<FootReaction, 2> grf;
+  if (measured_h) {
+    for (int side = 0; side < 2; ++side)
+      if ((*measured_h)[static_cast<size_t>(side)].loaded)
+        addWorldForceAfterPass<double>(sys_.human, wh_, sys_.human_seg.foot(side), (*measured_h)[static_cast<size_t>(side)].F,
+                                       Vec2<double>((*measured_h)[static_cast<size_t>(side)].cop_x, 0.0),
+                                       (*measured_h)[static_cast<size_t>(side)].free_moment);
+  } else {
+    distribute(sys_.human, sys_.human_seg, wh_, support, grf, opt_.pivot_height, torso_com_shift_);
+  }
+  for (int j = 0; j < 6; ++j) out.tau_h_alone[static_cast<size_t>(j)] = wh_.tau[kHipR + j];
+}
+
+void InverseDynamics::solveStraps(IdSample& out) {
+  // ExoMode Passive / Assist, after the exo's passes with its own ground reactions (we_.tau = tau_0).
+  // A strap force F_i on exo body b at the point p_i changes the torque of every joint j between b and
+  // the root by  d tau_j = -s_j (p_i - o_j) x F_i  (o_j the joint's axis, s_j its sign; rnea.hpp (3)-(4)),
+  // so the driven joints' torques are  tau = tau_0 + J F,  J (4 x 2n). The mode asks tau = tau*:
+  //   passive  tau*_j = 0;   assist  tau*_j = share_j tau_h,alone,j  (the wearer's torque without the exo).
+  // Four equations for 2n unknowns: the least total strap force that meets them (minimum norm),
+  //   F = J^T (J J^T)^-1 (tau* - tau_0).
+  // The belt B takes what the straps put on the exo's base back to the wearer's upper body, so that the
+  // exo's feet still carry exactly the exo's own load (what they carry in Transparent):
+  //   B = -(net wrench of the strap forces about the exo's base origin), on the exo; -B on the wearer.
+  const size_t n = sys_.straps.size();
+  J_.setZero();
+  for (size_t i = 0; i < n; ++i) {
+    const Strap& st = sys_.straps[i];
+    const Vec2<double> p = 0.5 * (pointPosition(we_, st.exo_body, st.p_E) + pointPosition(wh_, st.human_body, st.p_H));
+    strap_point_[i] = p;
+    for (int k = st.exo_body; k >= 0; k = sys_.exo.dyn(k).parent) {
+      const BodyDynamics& b = sys_.exo.dyn(k);
+      const int r = b.joint == JointType::Revolute ? drivenRow(b.idx_v) : -1;
+      if (r < 0) continue;
+      const Vec2<double> arm = p - we_.X_W[static_cast<size_t>(k)].p;  // -s (arm x F) = -s (arm_x F_y - arm_y F_x)
+      J_(r, static_cast<Eigen::Index>(2 * i)) = b.axis * arm.y();
+      J_(r, static_cast<Eigen::Index>(2 * i + 1)) = -b.axis * arm.x();
+    }
+  }
+  Eigen::Vector4d e;
+  for (int r = 0; r < 4; ++r) {
+    const size_t j = static_cast<size_t>(kDrivenJoints[r] - kHipR);
+    const double share = j % 3 == 0 ? opt_.assist_hip : opt_.assist_knee;
+    const double target = opt_.exo_mode == ExoMode::Assist ? share * out.tau_h_alone[j] : 0.0;
+    e[r] = target - we_.tau[kDrivenJoints[r]];
+  }
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();  // J J^T, written out: a product of dynamic-size matrices may allocate
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      for (Eigen::Index m = 0; m < J_.cols(); ++m) A(r, c) += J_(r, m) * J_(c, m);
+  const Eigen::Vector4d lambda = A.ldlt().solve(e);
+  for (Eigen::Index m = 0; m < J_.cols(); ++m) F_[m] = J_.col(m).dot(lambda);
+  const Vec3<double> base0 = we_.tau.head<3>();
+  for (size_t i = 0; i < n; ++i) {
+    const Strap& st = sys_.straps[i];
+    const Vec2<double> F(F_[static_cast<Eigen::Index>(2 * i)], F_[static_cast<Eigen::Index>(2 * i + 1)]);
+    out.straps[i].F_E = F;
+    out.straps[i].stretch = -F / st.stiffness;  // quasi-static: F_E = -k Delta (the damper's share left out)
+    addWorldForceAfterPass<double>(sys_.exo, we_, st.exo_body, F, strap_point_[i]);
+    addWorldForce<double>(wh_, st.human_body, Vec2<double>(-F), strap_point_[i]);
+  }
+  out.belt = we_.tau.head<3>() - base0;
+  const int ub = sys_.exo_seg.upper_body;
+  const Vec2<double> o = we_.X_W[static_cast<size_t>(ub)].p;
+  addWorldForceAfterPass<double>(sys_.exo, we_, ub, Vec2<double>(out.belt[0], out.belt[1]), o, out.belt[2]);
+  addWorldForce<double>(wh_, sys_.human_seg.upper_body, Vec2<double>(-out.belt[0], -out.belt[1]), o, -out.belt[2]);
+}
+
 void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
                               const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
                               const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
@@ -208,17 +328,30 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
                               const Vec3<double>* lumbar) {
   forwardKinematics<double>(sys_.human, wh_, q_h, qd_h, qdd_h);
   forwardKinematics<double>(sys_.exo, we_, q_e, qd_e, qdd_e);
+  const ExoMode mode = opt_.exo_mode;
+  const Vec3<double> pitch_h(q_h[kPitch], qd_h[kPitch], qdd_h[kPitch]);
+  if (opt_.wearer_alone || mode == ExoMode::Assist) wearerAlone(support, lumbar, pitch_h, measured_h, out);
+  else out.tau_h_alone.fill(0.0);
   clearExternalForces(wh_);
   clearExternalForces(we_);
-  applyStraps(out);
+  out.belt.setZero();
+  if (mode == ExoMode::Kinematic) {
+    applyStraps(out);
+  } else {
+    for (StrapReaction& sr : out.straps) sr = StrapReaction{};  // Transparent: nothing; Passive/Assist: solved below
+  }
   if (opt_.load_share == LoadShare::Paper) applyLoadShare();
   torso_com_shift_.setZero();
   if (lumbar && sys_.torso && opt_.torso_motion) applyTorso(*lumbar, qd_h[kPitch], qdd_h[kPitch]);
-  // pass 1: what the ground must carry
-  backwardPass(sys_.human, wh_);
+  // the exo first: in Passive/Assist its torques with its own ground reactions set the strap forces,
+  // which then load the wearer (solveStraps)
   backwardPass(sys_.exo, we_);
-  out.base_load_h = wh_.tau.head<3>();
   out.base_load_e = we_.tau.head<3>();
+  distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero());
+  if (mode == ExoMode::Passive || mode == ExoMode::Assist) solveStraps(out);
+  // the wearer: what the ground must carry, then its reactions
+  backwardPass(sys_.human, wh_);
+  out.base_load_h = wh_.tau.head<3>();
   if (measured_h) {
     out.grf_h = *measured_h;
     for (int side = 0; side < 2; ++side)
@@ -228,7 +361,6 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
   } else {
     distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h, opt_.pivot_height, torso_com_shift_);
   }
-  distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero());
   // the ground reactions entered the torques above, each by a walk from its foot to the root
   // (addWorldForceAfterPass: the recursion is linear in the external forces)
   for (int j = 0; j < 6; ++j) {

@@ -414,6 +414,44 @@ System System::withStraps(double stiffness, double damping) const {
   return s;
 }
 
+System System::withExoDesign(double mass_scale, const Vec2<double>& hip_offset, const Vec2<double>& knee_offset) const {
+  if (!(std::isfinite(mass_scale) && mass_scale > 0 && mass_scale <= 10))
+    throw InputError("exo mass scale " + num(mass_scale) + "; expected a finite factor in (0, 10]");
+  for (const Vec2<double>* d : {&hip_offset, &knee_offset})
+    if (!(std::isfinite(d->x()) && std::isfinite(d->y()) && d->norm() <= 0.1))
+      throw InputError("exo joint-axis offset (" + num(d->x() * 1000) + ", " + num(d->y() * 1000) + ") mm; expected at most 100 mm");
+  // the standing pose's frames: a world offset d seen from body k's frame is R_W,k^T d
+  Workspace<double> ws(exo);
+  const VecX<double> z = VecX<double>::Zero(exo.nv());
+  forwardKinematics<double>(exo, ws, z, z, z);
+  std::vector<Body> b = exo.bodies();
+  for (Body& x : b) x.inertia.mass *= mass_scale, x.inertia.I_com *= mass_scale;
+  // an axis moved by d: the child's joint placement in its parent gains R_W,parent^T d, and the joint below
+  // loses R_W,child^T d in the child's frame (so it stays where it was when standing)
+  auto move = [&](int body, int below, const Vec2<double>& d) {
+    const int parent = exo.body(body).parent;
+    b[static_cast<size_t>(body)].X_parent_joint.p += ws.X_W[static_cast<size_t>(parent)].rotateInv(d);
+    b[static_cast<size_t>(below)].X_parent_joint.p -= ws.X_W[static_cast<size_t>(body)].rotateInv(d);
+  };
+  for (int side = 0; side < 2; ++side) {
+    const int thigh = side == 0 ? exo_seg.thigh_r : exo_seg.thigh_l, shank = side == 0 ? exo_seg.shank_r : exo_seg.shank_l;
+    move(thigh, shank, hip_offset);
+    move(shank, exo_seg.foot(side), knee_offset);
+  }
+  System s = *this;
+  s.exo = Model(std::move(b), exo.name(), exo.gravity());
+  // rest offsets in the new standing pose, as the loader takes them
+  Workspace<double> wh(s.human), we(s.exo);
+  const VecX<double> zh = VecX<double>::Zero(s.human.nv());
+  forwardKinematics<double>(s.human, wh, zh, zh, zh);
+  forwardKinematics<double>(s.exo, we, z, z, z);
+  for (Strap& st : s.straps) {
+    const Vec2<double> d_W = pointPosition(we, st.exo_body, st.p_E) - pointPosition(wh, st.human_body, st.p_H);
+    st.r0_H = wh.X_W[static_cast<size_t>(st.human_body)].rotateInv(d_W);
+  }
+  return s;
+}
+
 std::string defaultModelPath() {
   namespace fs = std::filesystem;
   if (const char* env = std::getenv("HEXO_MODEL_DIR"); env && *env) return (fs::path(env) / "human_exo.urdf").string();

@@ -42,6 +42,16 @@ enum class LoadShare {
   Paper   // eqs. 20-22: the exo thighs also carry the wearer's upper-body mass, split by dL/dR
 };
 
+/// What the exo's motors do, and so what the straps carry (docs/design_studies.md, "Assistance modes").
+enum class ExoMode {
+  Kinematic,    // default, the paper's route: the straps' stretch comes from the two models' motions (exo delay,
+                // joint-axis misalignment), their force is F_E = -k Delta - c dDelta/dt; the exo's motors carry the rest
+  Transparent,  // the exo's motors carry the exo's own dynamics: straps and belt carry nothing
+  Passive,      // the exo's hip and knee motors give no torque: the straps hold its legs, the belt takes their net
+                // load back to the wearer's upper body
+  Assist        // the exo's hip and knee motors give a share of the wearer's torque in the same gait without the exo
+};
+
 struct IdOptions {
   SplitMethod split = SplitMethod::Ren;
   HorizontalSplit horizontal = HorizontalSplit::Share;
@@ -57,7 +67,13 @@ struct IdOptions {
   // (IdSample::residual_*, as OpenSim's pelvis residuals), never in an impossible centre of pressure.
   bool feasible_grf = true;
   double mu = 0.3;             // the paper's Table 3 friction coefficient
+  ExoMode exo_mode = ExoMode::Kinematic;
+  double assist_hip = 0, assist_knee = 0;  // ExoMode::Assist: the exo's share of the wearer's hip and knee torque without the exo
+  bool wearer_alone = false;   // also compute the wearer's torques without the exo (IdSample::tau_h_alone); Assist always does
 };
+
+/// The name of an exo mode as the command line spells it ("kinematic", "transparent", "passive", "assist").
+const char* exoModeName(ExoMode m);
 
 struct FootReaction {
   Vec2<double> F = Vec2<double>::Zero();  // ground on foot, world frame, N
@@ -81,6 +97,12 @@ struct IdSample {
   Vec3<double> base_load_h = Vec3<double>::Zero(), base_load_e = Vec3<double>::Zero();  // W before the ground reactions
   std::array<FootReaction, 2> grf_h, grf_e;  // [right, left]
   std::vector<StrapReaction> straps;         // one per System::straps
+  // ExoMode Passive/Assist: the wrench the wearer's upper body applies to the exo's through the belt
+  // [Fx, Fy (world, N), Mz (N m) about the exo's base origin]; the wearer gets minus it. Zero otherwise.
+  Vec3<double> belt = Vec3<double>::Zero();
+  // IdOptions::wearer_alone (or Assist): the wearer's torques in the same gait without the exo (no strap, no belt,
+  // no load share), N m; zero otherwise
+  std::array<double, 6> tau_h_alone{};
 };
 
 class InverseDynamics {
@@ -105,6 +127,9 @@ class InverseDynamics {
 
  private:
   void applyStraps(IdSample& out);
+  void wearerAlone(const SupportState& support, const Vec3<double>* lumbar, const Vec3<double>& pitch_h,
+                   const std::array<FootReaction, 2>* measured_h, IdSample& out);
+  void solveStraps(IdSample& out);
   void applyLoadShare();
   void applyTorso(const Vec3<double>& lumbar, double w_U, double a_U);
   void feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const;
@@ -115,6 +140,11 @@ class InverseDynamics {
   IdOptions opt_;
   Workspace<double> wh_, we_;
   Vec2<double> torso_com_shift_ = Vec2<double>::Zero();  // m_T (p_T(lambda) - p_T(lambda_0)) / m: the wearer's COM moved by the torso
+  // ExoMode Passive/Assist, sized at construction (compute() allocates nothing): the hip and knee torques'
+  // sensitivity to the strap forces, J (4 x 2 n_straps), the solved forces (2 n_straps) and each strap's point
+  Eigen::MatrixXd J_;
+  VecX<double> F_;
+  std::vector<Vec2<double>> strap_point_;
 };
 
 /// Ren et al. (2008) trailing-foot share of the vertical and anterior force at fraction u in [0, 1].

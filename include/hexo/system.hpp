@@ -61,6 +61,15 @@ struct System {
 
   /// A copy with every strap's stiffness (and damping, if >= 0) replaced.
   System withStraps(double stiffness, double damping = -1) const;
+
+  /// A copy with the exo redesigned (docs/design_studies.md, "Design parameters"): every exo body's mass
+  /// and inertia times `mass_scale`; the exo's hip axes moved by `hip_offset` and its knee axes by
+  /// `knee_offset` from the wearer's (m, x forward and y up in the standing pose). Moving an axis moves
+  /// only that axis: the next joint down stays where it was in the standing pose, so a segment then runs
+  /// from the moved axis to the unmoved one. Each strap's rest offset is taken again in the standing
+  /// pose, so a standing wearer still loads no strap. Throws InputError for a scale outside (0, 10] or
+  /// an offset beyond 0.1 m.
+  System withExoDesign(double mass_scale, const Vec2<double>& hip_offset, const Vec2<double>& knee_offset) const;
 };
 
 /// Loads the system from a URDF with hexo extension elements (docs/model.md):
