@@ -115,6 +115,29 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->check(finiteIn(-1e6, 1e6));
 }
 
+/// hexo id's exo modes and design parameters (docs/design_studies.md).
+void addExoDesign(CLI::App& app, CommonOptions& o) {
+  app.add_option("--exo-mode", o.exo_mode,
+                 "What the exo's motors do and so what the straps carry: kinematic (the paper's route: the straps' stretch from the two "
+                 "models' motions, --exo-delay and the axis offsets; the default), transparent (the motors carry the exo, the straps "
+                 "nothing), passive (no hip or knee torque: the straps hold the exo's legs, the belt takes their load to the wearer's "
+                 "pelvis), assist (the hips and knees give --assist's share of the wearer's torque without the exo); in the last three "
+                 "the exo moves with the wearer (no delay) and the strap forces are solved, their stretch is force / stiffness")
+      ->check(CLI::IsMember({"kinematic", "transparent", "passive", "assist"}))
+      ->capture_default_str();
+  app.add_option("--assist", o.assist, "With --exo-mode assist: the exo's share of the wearer's hip and knee torque, hip=S,knee=S (each in [-1, 2]; "
+                                       "one left out is 0)");
+  app.add_option("--exo-mass-scale", o.exo_mass_scale, "Every exo segment's mass and inertia times this factor")
+      ->check(finiteIn(0.01, 10.0))
+      ->capture_default_str();
+  app.add_option("--exo-hip-offset", o.exo_hip_offset, "The exo's hip axes off the wearer's (mm, 'x y': forward, up, standing)")
+      ->expected(2)
+      ->check(finiteIn(-100.0, 100.0));
+  app.add_option("--exo-knee-offset", o.exo_knee_offset, "The exo's knee axes off the wearer's (mm, 'x y': forward, up, standing)")
+      ->expected(2)
+      ->check(finiteIn(-100.0, 100.0));
+}
+
 void addVerify(CLI::App& app, VerifyCli& v) {
   app.add_option("--rtol", v.rtol, "IDA relative tolerance")->check(finiteIn(1e-12, 1e-3))->capture_default_str();
   app.add_option("--max-step", v.max_step, "IDA's largest step (s); it also bounds the replayed torque splines' knot spacing")
@@ -165,6 +188,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   id->add_option("--compare", cmd.id.compare,
                  "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
                  "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
+  addExoDesign(*id, cmd.id);
   cmd.verify.samples = 250;
   // the verifier's reference and its checks are calibrated on the recorded angles with the rolling base
   // path; with the fitted motion the residual support corrects the replay (docs/motion_fit.md)
@@ -183,6 +207,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     return 2;
   }
   cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : Command::Which::None);
+  cmd.id.exo_delay_given = id->count("--exo-delay") > 0;
   return -1;
 }
 
@@ -240,11 +265,50 @@ Prepared prepare(const CommonOptions& o) {
   return prepareRun(o, std::move(sys), readGaitOf(o), std::move(model_path));
 }
 
+std::array<double, 2> parseAssist(const std::string& spec) {
+  std::array<double, 2> share{0, 0};
+  std::istringstream in(spec);
+  std::string item;
+  const std::string expect = "; expected hip=SHARE,knee=SHARE with each share a number in [-1, 2]";
+  while (std::getline(in, item, ',')) {
+    const auto eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    if (eq == std::string::npos || (key != "hip" && key != "knee")) throw InputError("--assist '" + spec + "': '" + item + "'" + expect);
+    const std::string val = item.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(val.c_str(), &end);
+    if (val.empty() || end != val.c_str() + val.size() || !std::isfinite(v) || v < -1 || v > 2)
+      throw InputError("--assist '" + spec + "': " + key + " share '" + val + "'" + expect);
+    share[key == "hip" ? 0 : 1] = v;
+  }
+  return share;
+}
+
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path) {
   if (o.strap_k >= 0 || o.strap_c >= 0) {
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
   }
+  if (o.exo_mass_scale != 1.0 || !o.exo_hip_offset.empty() || !o.exo_knee_offset.empty()) {
+    auto mm = [](const std::vector<double>& v) { return v.size() == 2 ? Vec2<double>(v[0] / 1000, v[1] / 1000) : Vec2<double>::Zero(); };
+    sys = sys.withExoDesign(o.exo_mass_scale, mm(o.exo_hip_offset), mm(o.exo_knee_offset));
+  }
+  const ExoMode exo_mode = o.exo_mode == "transparent" ? ExoMode::Transparent
+                           : o.exo_mode == "passive"   ? ExoMode::Passive
+                           : o.exo_mode == "assist"    ? ExoMode::Assist
+                                                       : ExoMode::Kinematic;
+  if (!o.assist.empty() && exo_mode != ExoMode::Assist) throw InputError("--assist '" + o.assist + "' needs --exo-mode assist");
+  if (exo_mode == ExoMode::Assist && o.assist.empty()) throw InputError("--exo-mode assist needs --assist hip=SHARE,knee=SHARE");
+  const std::array<double, 2> assist = o.assist.empty() ? std::array<double, 2>{0, 0} : parseAssist(o.assist);
+  if (exo_mode != ExoMode::Kinematic && o.exo_delay_given && o.exo_delay != 0)
+    throw InputError("--exo-delay " + fmt(o.exo_delay) + " s with --exo-mode " + o.exo_mode +
+                     ": in that mode the exo moves with the wearer and its strap forces are solved; the delay acts only with --exo-mode kinematic");
+  if ((exo_mode == ExoMode::Passive || exo_mode == ExoMode::Assist) && o.no_straps)
+    throw InputError("--no-straps with --exo-mode " + o.exo_mode + ": that mode solves the strap forces");
+  for (const Strap& st : sys.straps)
+    if ((exo_mode == ExoMode::Passive || exo_mode == ExoMode::Assist) && !(st.stiffness > 0))
+      throw InputError("--exo-mode " + o.exo_mode + ": strap '" + st.name + "' has stiffness " + fmt(st.stiffness) +
+                       " N/m; its stretch is force / stiffness, so give --strap-stiffness > 0");
   if (!o.grf.empty() && gait.periodic) throw InputError("--grf needs a recorded --gait, not the periodic default gait");
   MeasuredReactions grf;
   if (!o.grf.empty()) {
@@ -260,7 +324,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     gait.has_events = true;
   }
   GaitOptions go;
-  go.exo_delay = o.exo_delay;
+  go.exo_delay = exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0;
   go.contact_height = o.contact_height;
   go.input_cutoff = o.input_cutoff;
   using FitMode = MotionFitOptions::Mode;
@@ -274,6 +338,10 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     throw InputError("--pivot-height needs --ds-horizontal pivot");
   id.load_share = o.load_share == "paper" ? LoadShare::Paper : LoadShare::None;
   id.straps = !o.no_straps;
+  id.exo_mode = exo_mode;
+  id.assist_hip = assist[0], id.assist_knee = assist[1];
+  id.wearer_alone = true;  // the wearer without the exo: the baseline of summary.json's energetics
+  InverseDynamics{sys, id};  // the remaining checks of the options, before any output
   GaitKinematics kin = gaitKinematics(sys, gait, go);
   std::vector<std::string> warnings;
   if (id.horizontal == HorizontalSplit::TowardPivot) {

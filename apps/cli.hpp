@@ -6,6 +6,7 @@
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/system.hpp>
 
+#include <array>
 #include <iosfwd>
 #include <limits>
 #include <string>
@@ -42,7 +43,16 @@ struct CommonOptions {
   bool no_figures = false;
   double frame_time = std::numeric_limits<double>::quiet_NaN();  // --frame-time (s); NaN: the middle of the range
   std::string compare;  // hexo id --compare: reference joint moments drawn under hexo's
+  // hexo id's exo modes and design parameters (docs/design_studies.md)
+  std::string exo_mode = "kinematic";  // --exo-mode
+  std::string assist;                  // --assist hip=S,knee=S
+  double exo_mass_scale = 1.0;         // --exo-mass-scale
+  std::vector<double> exo_hip_offset, exo_knee_offset;  // --exo-hip-offset, --exo-knee-offset (mm, x forward, y up)
+  bool exo_delay_given = false;        // --exo-delay was on the command line
 };
+
+/// The shares of `--assist hip=S,knee=S` (either may be left out: 0). Throws InputError naming the option.
+std::array<double, 2> parseAssist(const std::string& spec);
 
 struct VerifyCli {
   double rtol = 1e-8;

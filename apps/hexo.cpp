@@ -102,7 +102,7 @@ int runId(const CommonOptions& o) {
   // of id.csv (and of its cycle's file), so that no result of the whole gait is held in memory.
   InverseDynamics id(p.sys, p.id);
   IdSample s = id.makeSample();
-  IdAccumulators acc(cycles.size());  // the torque ranges and physical checks over the rows written
+  IdAccumulators acc(cycles.size(), &p.kin);  // the torque ranges and physical checks over the rows written
   std::ostream& csv = out.open("id.csv");
   idCsvHeader(csv, p.sys);
   std::vector<std::ostream*> cycle_csv;
@@ -212,6 +212,7 @@ int runId(const CommonOptions& o) {
                 h["max_Nm"].get<double>(), h["min_Nm_per_kg"].get<double>(), h["max_Nm_per_kg"].get<double>(), e["min_Nm"].get<double>(),
                 e["max_Nm"].get<double>());
   }
+  energeticsTable(summary["energetics"]);
   const json& pc = summary["physical_checks"];
   for (const char* who : {"human", "exo"})
     std::printf("  %-5s base residual: peak %.1f N, %.1f N m (OpenSim's guidance %.0f N, %.0f N m)%s\n", who,

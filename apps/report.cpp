@@ -1,5 +1,7 @@
 #include "report.hpp"
 
+#include <cstdio>
+
 #include <hexo/io.hpp>
 #include <hexo/verify.hpp>
 
@@ -33,7 +35,12 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
   return {{"model", p.model_path},
           {"gait", p.gait.name},
           {"samples", p.kin.t.size()},
-          {"exo_delay_s", o.exo_delay},
+          {"exo_delay_s", p.id.exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0},
+          {"exo_mode", exoModeName(p.id.exo_mode)},
+          {"assist_share", {{"hip", p.id.assist_hip}, {"knee", p.id.assist_knee}}},
+          {"exo_design", {{"mass_scale", o.exo_mass_scale}, {"exo_mass_kg", p.sys.exo.totalMass()},
+                          {"hip_offset_mm", o.exo_hip_offset.size() == 2 ? o.exo_hip_offset : std::vector<double>{0, 0}},
+                          {"knee_offset_mm", o.exo_knee_offset.size() == 2 ? o.exo_knee_offset : std::vector<double>{0, 0}}}},
           {"split", o.split},
           {"ds_horizontal", o.ds_horizontal},
           {"virtual_pivot", pivot},
@@ -194,10 +201,74 @@ void IdAccumulators::add(size_t k, const IdSample& s, const IdRows& sel) {
   if (k >= sel.rows.first && k <= sel.rows.last) range.add(s), checks.add(s);
   for (size_t c = 0; c < sel.cycles.size(); ++c)
     if (k >= sel.cycles[c].rows.first && k <= sel.cycles[c].rows.last) cycle_range[c].add(s);
+  if (!kin) return;
+  if (k >= sel.rows.first && k <= sel.rows.last) energy.add(*kin, k, s);
+  for (size_t c = 0; c < sel.cycles.size(); ++c)
+    if (k >= sel.cycles[c].rows.first && k <= sel.cycles[c].rows.last) cycle_energy[c].add(*kin, k, s);
 }
 
-IdAccumulators accumulate(const IdResult& r, const IdRows& sel) {
-  IdAccumulators acc(sel.cycles.size());
+void EnergeticsAcc::add(const GaitKinematics& kin, size_t k, const IdSample& s) {
+  std::array<double, 6> qd_h{}, qd_e{};
+  for (int j = 0; j < 6; ++j) {
+    qd_h[static_cast<size_t>(j)] = kin.qd_h(static_cast<Eigen::Index>(k), kHipR + j);
+    qd_e[static_cast<size_t>(j)] = kin.qd_e(static_cast<Eigen::Index>(k), kHipR + j);
+  }
+  human.add(kin.t[k], s.tau_h, qd_h);
+  exo.add(kin.t[k], s.tau_e, qd_e);
+  alone.add(kin.t[k], s.tau_h_alone, qd_h);
+  max_belt = std::max(max_belt, s.belt.head<2>().norm());
+}
+
+json EnergeticsAcc::toJson(double human_mass, double exo_mass, double period) const {
+  EnergeticsAccumulator acc[3] = {human, exo, alone};
+  if (period > 0)
+    for (EnergeticsAccumulator& a : acc) a.closeCycle(period);
+  auto table = [](const std::array<JointEnergetics, 6>& r, double mass) {
+    json t;
+    for (size_t j = 0; j < 6; ++j)
+      t[kJointNames[j]] = {{"peak_torque_Nm", r[j].peak_torque},     {"rms_torque_Nm", r[j].rms_torque},
+                           {"peak_power_W", r[j].peak_power},        {"positive_work_J", r[j].positive_work},
+                           {"negative_work_J", r[j].negative_work},  {"positive_work_J_per_kg", r[j].positive_work / mass},
+                           {"negative_work_J_per_kg", r[j].negative_work / mass}};
+    return t;
+  };
+  const auto h = acc[0].result(), e = acc[1].result(), a = acc[2].result();
+  json change;
+  for (size_t j = 0; j < 6; ++j) {
+    auto pct = [](double d, double base) { return base > 0 ? json(100 * d / base) : json(nullptr); };
+    change[kJointNames[j]] = {{"peak_torque_Nm", h[j].peak_torque - a[j].peak_torque},
+                              {"peak_torque_percent", pct(h[j].peak_torque - a[j].peak_torque, a[j].peak_torque)},
+                              {"positive_work_J", h[j].positive_work - a[j].positive_work},
+                              {"positive_work_percent", pct(h[j].positive_work - a[j].positive_work, a[j].positive_work)}};
+  }
+  return {{"samples", human.samples()},
+          {"cycle_closed", period > 0},
+          {"human", table(h, human_mass)},
+          {"exo", table(e, exo_mass)},
+          {"human_without_exo", table(a, human_mass)},
+          {"human_change_vs_without_exo", change},
+          {"max_belt_force_N", max_belt}};
+}
+
+void energeticsTable(const json& en) {
+  if (en.is_null()) return;
+  std::printf("  per joint %-22s wearer                               exo                        wearer vs without the exo\n"
+              "             peak N m  RMS N m  +work J  -work J     peak N m  +work J  -work J     peak torque, positive work\n",
+              en["cycle_closed"].get<bool>() ? "over the cycle:" : "over the written rows:");
+  for (size_t j = 0; j < 6; ++j) {
+    const json &h = en["human"][kJointNames[j]], &e = en["exo"][kJointNames[j]], &c = en["human_change_vs_without_exo"][kJointNames[j]];
+    auto pct = [](const json& v) { return v.is_null() ? std::string("") : " (" + fmt(std::round(v.get<double>())) + " %)"; };
+    std::printf("    %-8s %9.1f %8.1f %8.2f %8.2f %12.1f %8.2f %8.2f   %+8.1f N m%s, %+.2f J%s\n", kJointNames[j], h["peak_torque_Nm"].get<double>(),
+                h["rms_torque_Nm"].get<double>(), h["positive_work_J"].get<double>(), h["negative_work_J"].get<double>(),
+                e["peak_torque_Nm"].get<double>(), e["positive_work_J"].get<double>(), e["negative_work_J"].get<double>(),
+                c["peak_torque_Nm"].get<double>(), pct(c["peak_torque_percent"]).c_str(), c["positive_work_J"].get<double>(),
+                pct(c["positive_work_percent"]).c_str());
+  }
+  std::printf("    largest belt force %.1f N\n", en["max_belt_force_N"].get<double>());
+}
+
+IdAccumulators accumulate(const IdResult& r, const IdRows& sel, const GaitKinematics* kin) {
+  IdAccumulators acc(sel.cycles.size(), kin);
   for (size_t k = 0; k < r.samples.size(); ++k) acc.add(k, r.samples[k], sel);
   return acc;
 }
@@ -221,6 +292,10 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
     warnings.push_back("the pivot point estimated from this gait's single support is not within 1 m above the centre of mass (the "
                        "real trial's: 0.28 m); its double-support forces may be far off: check the recording or give --pivot-height");
   summary["physical_checks"] = acc.checks.report(p, warnings);
+  // per joint: torque, power and work over the written rows (a periodic gait written whole: its cycle closed)
+  const double hm = p.sys.human.totalMass(), em = p.sys.exo.totalMass();
+  const bool whole_cycle = p.kin.period > 0 && rows.first == 0 && rows.last + 1 == p.kin.t.size();
+  summary["energetics"] = acc.kin ? acc.energy.toJson(hm, em, whole_cycle ? p.kin.period : 0.0) : json(nullptr);
   summary["events"] = eventsCheck(o, p, warnings);
   summary["warnings"] = warnings;
   if (o.cycle == "each") {
@@ -228,7 +303,8 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
     for (size_t c = 0; c < cycles.size(); ++c)
       list.push_back({{"side", cycles[c].side}, {"index", cycles[c].index}, {"file", cycles[c].file()},
                       {"time_range_s", {p.kin.t[cycles[c].rows.first], p.kin.t[cycles[c].rows.last]}},
-                      {"torque_range", acc.cycle_range[c].toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())}});
+                      {"torque_range", acc.cycle_range[c].toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())},
+                      {"energetics", acc.kin ? acc.cycle_energy[c].toJson(hm, em, 0.0) : json(nullptr)}});
     summary["cycles"] = list;
   }
   summary["parameters"]["compare"] = o.compare.empty() ? json(nullptr) : json(o.compare);
@@ -237,7 +313,7 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
 }
 
 json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, const IdRows& sel, double wall_time_s) {
-  return idSummary(o, p, accumulate(r, sel), sel, wall_time_s);
+  return idSummary(o, p, accumulate(r, sel, &p.kin), sel, wall_time_s);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 
 #include "cli.hpp"
 
+#include <hexo/energetics.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/verify.hpp>
 
@@ -95,6 +96,19 @@ IdRows idRows(const CommonOptions& o, const Prepared& p);
 /// warning when detected ones are implausible (summary.json's events).
 nlohmann::json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::string>& warnings);
 
+/// Per joint of wearer, exo and the wearer without the exo (IdSample::tau_h_alone): torque, power and
+/// work over the samples added (hexo/energetics.hpp), and the largest belt force.
+struct EnergeticsAcc {
+  EnergeticsAccumulator human, exo, alone;
+  double max_belt = 0;  // N
+  void add(const GaitKinematics& kin, size_t k, const IdSample& s);
+  /// summary.json's energetics; `period` > 0 closes a periodic gait's cycle (EnergeticsAccumulator::closeCycle).
+  nlohmann::json toJson(double human_mass, double exo_mass, double period) const;
+};
+
+/// The console table of summary.json's energetics (nothing for null).
+void energeticsTable(const nlohmann::json& energetics);
+
 /// What `hexo id` gathers over the samples as it streams them (the written rows' torque ranges and
 /// physical checks, each cycle's torque range, the largest base residual over all samples).
 struct IdAccumulators {
@@ -102,12 +116,15 @@ struct IdAccumulators {
   PhysicalChecks checks;
   std::vector<TorqueRange> cycle_range;  // per IdRows::cycles
   double max_residual_force = 0, max_residual_moment = 0;
-  IdAccumulators(size_t cycles = 0) : cycle_range(cycles) {}
+  const GaitKinematics* kin = nullptr;   // when given: the energetics below
+  EnergeticsAcc energy;                  // over the written rows
+  std::vector<EnergeticsAcc> cycle_energy;  // per IdRows::cycles
+  IdAccumulators(size_t cycles = 0, const GaitKinematics* k = nullptr) : cycle_range(cycles), kin(k), cycle_energy(cycles) {}
   /// Adds sample k (of every sample, in order).
   void add(size_t k, const IdSample& s, const IdRows& rows);
 };
 /// The same, from the results of the whole gait at once.
-IdAccumulators accumulate(const IdResult& r, const IdRows& rows);
+IdAccumulators accumulate(const IdResult& r, const IdRows& rows, const GaitKinematics* kin = nullptr);
 
 /// summary.json of `hexo id` (its `warnings`: the preparation's, the pivot's, the physical checks'
 /// and the events'), without the pictures.

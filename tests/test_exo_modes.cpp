@@ -3,13 +3,16 @@
 // the bare recursion, the zero-stiffness run of the paper's route, and closed-form strap stretches.
 #include "alloc_counter.hpp"
 
+#include <hexo/energetics.hpp>
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/rnea.hpp>
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 using namespace hexo;
 
@@ -234,4 +237,34 @@ TEST_CASE("no heap allocation in a passive or assisting inverse-dynamics sample"
   bool any_double = false;
   for (size_t n = 0; n < x.size(); ++n) any_double = any_double || kin.support[n * 7].doubleSupport();
   CHECK(any_double);  // double support's split ran too
+}
+
+TEST_CASE("joint work: tau = A sin(w t), qd = B cos(w t) over a period gives W+ = A B / w, W- = -A B / w", "[id][energetics]") {
+  // P = A B sin(w t) cos(w t) = (A B / 2) sin(2 w t): two positive and two negative half-waves of area A B / (2 w)
+  const double A = 40, B = 3, T = 1.2, w = 2 * std::numbers::pi / T;
+  const int n = 1000;  // a multiple of 4: the samples hit the peaks
+  EnergeticsAccumulator acc;
+  for (int k = 0; k < n; ++k) {
+    const double t = T * k / n;
+    std::array<double, 6> tau{}, qd{};
+    tau.fill(A * std::sin(w * t));
+    qd.fill(B * std::cos(w * t));
+    tau[5] = 2.0, qd[5] = 0.5;  // constant power 1 W: W+ = T exactly
+    acc.add(t, tau, qd);
+  }
+  acc.closeCycle(T);
+  const auto r = acc.result();
+  // the trapezoidal rule on a half-wave of 250 intervals is low by (pi / 250)^2 / 12 = 1.3e-5 of it
+  const double trapezoid = std::pow(std::numbers::pi / 250, 2) / 12;
+  CHECK(r[0].positive_work == Approx(A * B / w * (1 - trapezoid)).epsilon(1e-7));
+  CHECK(r[0].negative_work == Approx(-A * B / w * (1 - trapezoid)).epsilon(1e-7));
+  CHECK(r[0].peak_torque == Approx(A).epsilon(1e-12));
+  CHECK(r[0].rms_torque == Approx(A / std::sqrt(2.0)).epsilon(1e-12));  // exact for equally spaced samples over a period
+  CHECK(r[0].peak_power == Approx(A * B / 2).epsilon(1e-12));
+  CHECK(r[5].positive_work == Approx(T).epsilon(1e-12));
+  CHECK(r[5].negative_work == 0);
+  // one interval crossing zero: the triangles on each side of the crossing
+  const auto wk = intervalWork(2.0, 3.0, -1.0);  // zero at 1.5: +3 * 1.5 / 2, -1 * 0.5 / 2
+  CHECK(wk[0] == Approx(2.25));
+  CHECK(wk[1] == Approx(-0.25));
 }
