@@ -1,11 +1,13 @@
 // hexo: command-line front end.
 //   hexo id      inverse dynamics of human and exo over a gait, written as CSV
 //   hexo verify  forward verification of those torques on a SUNDIALS IDA model (docs/verifier.md)
+//   hexo sweep   the inverse dynamics over combinations of design parameters (apps/sweep.cpp, docs/design_studies.md)
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
 #include "figures.hpp"
 #include "report.hpp"
+#include "sweep.hpp"
 
 #include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
@@ -330,6 +332,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
 
 int main(int argc, char** argv) {
   hexo::OutputDir::cleanUpOnInterrupt();  // Ctrl-C leaves no empty results folder, no lock
+  if (argc >= 2 && std::string(argv[1]) == "sweep") return hexo::cli::sweepMain(argc, argv, std::cout, std::cerr);  // apps/sweep.cpp
   hexo::cli::Command cmd;
   const int rc = hexo::cli::parseCommandLine(argc, argv, cmd, std::cout, std::cerr);
   if (rc >= 0) return rc;

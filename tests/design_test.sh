@@ -64,5 +64,59 @@ sys.exit(0 if abs(d['exo_mass_kg'] - 24) < 1e-9 and d['knee_offset_mm'] == [20, 
 "$hexo" id $id --exo-hip-offset 200 0 --out bad 2> err.txt; check "hip offset beyond 100 mm" 2 $?
 contains "names the option" err.txt "exo-hip-offset"
 
+# ---- hexo sweep ----
+sw="--vary strap-stiffness=0:4000:3 --vary exo-mode=kinematic,passive"
+fixed="-- --samples 60 --fit none"
+"$hexo" sweep --out whole.csv $sw --threads 2 $fixed > sweep.txt 2> progress.txt; check "a sweep with a failing case ends with code 1" 1 $?
+contains "the progress line" progress.txt "6/6 cases"
+[ "$(($(wc -l < whole.csv) - 1))" = 6 ]; check "one row per case" 0 $?
+pycheck "the failing case is a row with its error, the others have results" "
+import csv, sys
+r = {int(x['case']): x for x in csv.DictReader(open('whole.csv'))}
+bad = r[1]  # stiffness 0, passive
+ok = bad['status'] == 'bad input' and 'stiffness 0' in bad['error'] and bad['human_hip_r_peak_torque_Nm'] == ''
+ok = ok and all(r[k]['status'] == 'ok' and float(r[k]['human_hip_r_peak_torque_Nm']) > 10 for k in (0, 2, 3, 4, 5))
+ok = ok and r[3]['strap-stiffness'] == '2000' and r[3]['exo-mode'] == 'passive'
+sys.exit(0 if ok else 1)"
+"$hexo" id --samples 60 --fit none --no-figures --strap-stiffness 2000 --exo-mode passive --out case3 > /dev/null; check "case 3 by hexo id" 0 $?
+pycheck "case 3's row is hexo id's summary" "
+import csv, json, sys
+r = {int(x['case']): x for x in csv.DictReader(open('whole.csv'))}[3]
+e = json.load(open('case3/summary.json'))['energetics']
+ok = all(abs(float(r['human_' + j + '_positive_work_J']) - e['human'][j]['positive_work_J']) < 1e-12 and
+         abs(float(r['exo_' + j + '_peak_torque_Nm']) - e['exo'][j]['peak_torque_Nm']) < 1e-12 for j in ('hip_r', 'knee_l', 'ankle_r'))
+sys.exit(0 if ok else 1)"
+"$hexo" sweep --out s1.csv $sw --shard 1/2 $fixed > /dev/null 2>&1; check "shard 1/2 (cases 0, 2, 4)" 0 $?
+"$hexo" sweep --out s2.csv $sw --shard 2/2 $fixed > /dev/null 2>&1; check "shard 2/2 (cases 1, 3, 5; 1 fails)" 1 $?
+"$hexo" sweep merge --out merged.csv s2.csv s1.csv > merge.txt; check "merge the shards" 0 $?
+"$hexo" sweep merge --out whole_sorted.csv whole.csv > /dev/null; check "merge the whole sweep" 0 $?
+nowall() { python3 -c "
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+i = rows[0].index('wall_time_s')
+for r in rows: print(','.join(r[:i] + r[i + 1:]))" "$1"; }
+cmp -s <(nowall merged.csv) <(nowall whole_sorted.csv); check "two shards merged equal the whole sweep (but for wall times)" 0 $?
+"$hexo" sweep merge --out part.csv s1.csv > merge.txt; check "a merge that misses cases ends with code 1" 1 $?
+contains "names the missing cases" merge.txt "missing 3: 1 3 5"
+# resume: the first shard's file, plus a row cut short by an interruption, then the whole sweep
+cp s1.csv resumed.csv
+printf '1,6,ok,,0.1,0,pass' >> resumed.csv
+"$hexo" sweep --out resumed.csv $sw $fixed > resume.txt 2>&1; check "an existing file needs --resume or --force" 2 $?
+contains "names --resume" resume.txt "resume"
+"$hexo" sweep --out resumed.csv $sw --resume $fixed > resume.txt 2>&1; check "--resume" 1 $?
+contains "skips the cases done" resume.txt "3 already in resumed.csv, 3 to run"
+"$hexo" sweep merge --out resumed_sorted.csv resumed.csv > /dev/null; check "the resumed file has every case" 0 $?
+cmp -s <(nowall resumed_sorted.csv) <(nowall whole_sorted.csv); check "resumed equals the whole sweep, nothing duplicated or lost" 0 $?
+"$hexo" sweep --out other.csv --vary strap-stiffness=1000 --resume -- --samples 60 --fit none > /dev/null 2>&1
+cp other.csv other2.csv
+"$hexo" sweep --out other2.csv $sw --resume $fixed 2> err.txt > /dev/null; check "--resume into another sweep's file" 2 $?
+contains "says it is another sweep" err.txt "another sweep"
+"$hexo" sweep --out bad.csv --vary strap-stiffness=1,-5 $fixed 2> err.txt; check "a bad value in --vary" 2 $?
+contains "names the --vary" err.txt "vary strap-stiffness=-5"
+[ ! -e bad.csv ]; check "no file on bad input" 0 $?
+"$hexo" sweep --out bad.csv --vary strap-stiffness=1 -- --out x 2> err.txt; check "an option that does nothing in a sweep" 2 $?
+"$hexo" sweep --out bad.csv --vary strap-stiffness=1 --shard 3/2 $fixed 2> err.txt; check "a bad shard" 2 $?
+contains "names --shard" err.txt "shard '3/2'"
+
 echo "$fails failure(s)"
 [ "$fails" = 0 ]

@@ -1,0 +1,45 @@
+// hexo sweep: the inverse dynamics over every combination of a list of design parameters, in parallel,
+// one CSV row per case (docs/design_studies.md). Each case is a pure function of its options, so a
+// sweep splits into deterministic shards (--shard i/n) that `hexo sweep merge` joins.
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace hexo::cli {
+
+/// One swept parameter: a `hexo id` option (without its dashes) or `speed-scale` (the gait's times
+/// divided by it), with the values it takes, as text (a two-number option's value is "x y").
+struct SweepParam {
+  std::string name;
+  std::vector<std::string> values;
+};
+
+/// `NAME=V1,V2,...` or `NAME=START:STOP:COUNT` (COUNT values from START to STOP, both included).
+/// Throws InputError naming the specification.
+SweepParam parseVary(const std::string& spec);
+
+/// The sweep: its parameters (the last varies fastest) and the fixed `hexo id` options of every case.
+struct Sweep {
+  std::vector<SweepParam> params;
+  std::vector<std::string> fixed;  // hexo id options, as on its command line
+  std::size_t cases() const;
+  /// Case k's value of each parameter, in params' order.
+  std::vector<std::string> values(std::size_t k) const;
+  /// Case k's `hexo id` options (fixed ones, then the parameters'), and its speed scale.
+  std::vector<std::string> idArgs(std::size_t k, double* speed_scale) const;
+};
+
+/// The CSV header of a sweep's rows (the strap names come from the model of the fixed options).
+std::string sweepHeader(const Sweep& s);
+/// Case k as one CSV row (with its line end): results, or status "error" and the message. `wall_time_s`
+/// is the only field that depends on anything but the case's options.
+std::string runSweepCase(const Sweep& s, std::size_t k);
+
+/// `hexo sweep ...` and `hexo sweep merge ...` (argv[1] == "sweep"): exit code 0 every case done, 1 some
+/// cases failed (their rows say why), 2 bad input, 3 the sweep could not write its rows.
+int sweepMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+
+}  // namespace hexo::cli
