@@ -85,7 +85,7 @@ std::vector<std::string> resultColumns(const std::vector<std::string>& straps) {
         c.push_back(std::string(who) + "_" + j + "_" + q);
   for (const char* j : kJointNames)
     for (const char* q : {"peak_torque_change_Nm", "positive_work_change_J"}) c.push_back(std::string("human_") + j + "_" + q);
-  for (const std::string& s : straps) c.push_back("strap_" + s + "_max_force_N");
+  for (const std::string& s : straps) c.push_back((s.rfind("strap", 0) == 0 ? s : "strap_" + s) + "_max_force_N");
   c.insert(c.end(), {"max_belt_force_N", "human_max_residual_N", "exo_max_residual_N", "exo_mass_kg"});
   return c;
 }
@@ -246,26 +246,18 @@ int runSweep(const Sweep& s, const std::string& out_path, unsigned threads, cons
   out << "hexo sweep: " << s.cases() << " cases" << (shard.count > 1 ? ", shard " + std::to_string(shard.index + 1) + "/" + std::to_string(shard.count) + ": " + std::to_string(in_shard) : "")
       << (in_shard != todo.size() ? ", " + std::to_string(in_shard - todo.size()) + " already in " + out_path : "") << ", " << todo.size() << " to run on "
       << threads << " thread" << (threads > 1 ? "s" : "") << "\n";
-  std::atomic<size_t> next{0};
   std::mutex m;
   size_t finished = 0, failed = 0;
   bool write_failed = false;
   Progress progress(err, todo.size());
   const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < todo.size();) {
-      const std::string row = runSweepCase(s, todo[i]);
-      std::lock_guard<std::mutex> lock(m);
-      csv << row << std::flush;  // each row whole and on disk before the next: an interruption loses no finished case
-      write_failed = write_failed || !csv;
-      failed += csvFields(row)[2] != "ok";
-      progress.done(++finished);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  runSweepCases(s, todo, threads, [&](size_t, const std::string& row) {
+    std::lock_guard<std::mutex> lock(m);
+    csv << row << std::flush;  // each row whole and on disk before the next: an interruption loses no finished case
+    write_failed = write_failed || !csv;
+    failed += csvFields(row)[2] != "ok";
+    progress.done(++finished);
+  });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (write_failed) {
     err << "hexo sweep: writing " << out_path << " failed\n";
@@ -379,6 +371,19 @@ std::vector<std::string> Sweep::idArgs(size_t k, double* speed_scale) const {
       if (!part.empty()) args.push_back(part);
   }
   return args;
+}
+
+void runSweepCases(const Sweep& s, const std::vector<size_t>& cases, unsigned threads,
+                   const std::function<void(size_t, const std::string&)>& done) {
+  // a shared counter hands out the cases: each thread takes the next one when it has finished its last
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < cases.size();) done(cases[i], runSweepCase(s, cases[i]));
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < std::max(1u, threads); ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
 }
 
 std::string sweepHeader(const Sweep& s) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -37,6 +38,10 @@ std::string sweepHeader(const Sweep& s);
 /// Case k as one CSV row (with its line end): results, or status "error" and the message. `wall_time_s`
 /// is the only field that depends on anything but the case's options.
 std::string runSweepCase(const Sweep& s, std::size_t k);
+
+/// Runs `cases` on `threads` threads; `done(k, row)` hears each case as it ends, from the thread that ran it.
+void runSweepCases(const Sweep& s, const std::vector<std::size_t>& cases, unsigned threads,
+                   const std::function<void(std::size_t, const std::string&)>& done);
 
 /// `hexo sweep ...` and `hexo sweep merge ...` (argv[1] == "sweep"): exit code 0 every case done, 1 some
 /// cases failed (their rows say why), 2 bad input, 3 the sweep could not write its rows.
