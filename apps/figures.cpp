@@ -283,6 +283,30 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
     }
     out.push_back(save(dir, "straps", fig));
   }
+  // joint power, P = tau qd (docs/design_studies.md): wearer, the wearer in the same gait without the exo, and exo
+  {
+    Figure fig("Joint power (right leg)", 1, 3, 960, 360);
+    fig.note = "P = torque x joint angular velocity; positive: the joint does work; grey dashed: the wearer without the exo; shaded: double support";
+    bool alone = false;
+    for (size_t k = a; k <= b && !alone; ++k)
+      for (double v : r.samples[k].tau_h_alone) alone = alone || v != 0;
+    for (int j = 0; j < 3; ++j) {
+      Axes& ax = fig.at(0, j);
+      ax.title = std::string(kJointNames[static_cast<size_t>(j)]).substr(0, std::string(kJointNames[static_cast<size_t>(j)]).size() - 2);
+      ax.ylabel = j == 0 ? "power (W)" : "", ax.xlabel = "time (s)";
+      ax.xlim = std::pair(t[a], t[b]);
+      shadeSupport(ax, t, kin.support, a, b);
+      const int c = kHipR + j;
+      auto power = [&](auto tau, const Eigen::MatrixXd& qd) {
+        return column(a, b, [&](size_t k) { return tau(k) * qd(static_cast<Eigen::Index>(k), c); });
+      };
+      const auto js = static_cast<size_t>(j);
+      if (alone) ax.line("wearer without the exo", ts, power([&](size_t k) { return r.samples[k].tau_h_alone[js]; }, kin.qd_h), colors::reference, Dash::Dashed);
+      ax.line("wearer", ts, power([&](size_t k) { return r.samples[k].tau_h[js]; }, kin.qd_h), colors::human);
+      ax.line("exo", ts, power([&](size_t k) { return r.samples[k].tau_e[js]; }, kin.qd_e), colors::exo);
+    }
+    out.push_back(save(dir, "joint_power", fig));
+  }
   // ground reactions per foot
   {
     Figure fig("Ground reaction per foot", 2, 1, 960, 620);
