@@ -19,11 +19,14 @@ from . import _core
 __all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "read_gait", "default_gait", "gait_from_arrays",
            "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
 
+_COMMON_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
+                   "no_straps", "contact_height", "fit", "grf", "input_cutoff", "cycle")
 #: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
-ID_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
-              "no_straps", "contact_height", "fit", "grf", "input_cutoff", "cycle")
+#: (with the exo modes and design parameters, docs/design_studies.md: exo_mode="passive", assist="hip=0.3,knee=0.2",
+#: exo_mass_scale, exo_hip_offset=(x, y) and exo_knee_offset=(x, y) in mm)
+ID_OPTIONS = _COMMON_OPTIONS + ("exo_mode", "assist", "exo_mass_scale", "exo_hip_offset", "exo_knee_offset")
 #: keyword arguments of verify(): the options of ``hexo verify`` that act on a model and gait already loaded
-VERIFY_OPTIONS = ID_OPTIONS + ("rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
+VERIFY_OPTIONS = _COMMON_OPTIONS + ("rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
                                "torque_scale", "wrong_mass_link", "wrong_mass_factor", "id_no_straps")
 #: keyword arguments of read_gait(): the options of ``hexo id`` that act on reading a recording
 GAIT_OPTIONS = ("pelvis_to_hip", "ignore_pelvis_path", "columns", "angle_unit", "time_column")

@@ -290,3 +290,21 @@ def test_verify_bad_options_raise_the_cli_message(hexo_cli, tmp_path):
     assert str(e.value) == p.stderr.splitlines()[0]
     with pytest.raises(ValueError, match="--cycle each: hexo verify verifies one cycle"):
         hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), cycle="each")
+
+
+def test_exo_modes_as_on_the_command_line(hexo_cli, tmp_path):
+    """The exo modes and design options (docs/design_studies.md) map as on the command line."""
+    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--samples", 200, "--fit", "none", "--exo-mode", "assist", "--assist", "hip=0.3,knee=0.2",
+                      "--exo-mass-scale", 1.5, "--exo-knee-offset", 20, 0, "--no-figures")
+    assert rc == 0, err
+    result = hexo.inverse_dynamics(hexo.load_system(), hexo.default_gait(samples=200), fit="none", exo_mode="assist",
+                                   assist="hip=0.3,knee=0.2", exo_mass_scale=1.5, exo_knee_offset=(20, 0))
+    assert_equals_csv(result, tmp_path / "cli")
+    cli = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    for s in (cli, result.summary):
+        s.pop("wall_time_s")
+        s["parameters"].pop("model")
+    assert result.summary == cli
+    assert result.summary["energetics"]["exo"]["hip_r"]["peak_torque_Nm"] > 1
+    with pytest.raises(hexo.InputError, match="exo_mode"):
+        hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), exo_mode="passive")
