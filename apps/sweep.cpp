@@ -335,7 +335,7 @@ SweepParam parseVary(const std::string& spec) {
       throw InputError("--vary '" + spec + "': a range is START:STOP:COUNT with numbers and COUNT an integer in [2, 10000]");
     for (int i = 0; i < static_cast<int>(n); ++i) p.values.push_back(fmt(a + (b - a) * i / (n - 1)));
   } else {
-    p.values = splitOn(v, ',');
+    p.values = splitOn(v, v.find(';') != std::string::npos ? ';' : ',');  // ';' for values that hold commas (assist's)
     for (const std::string& x : p.values)
       if (x.empty()) throw InputError("--vary '" + spec + "': an empty value in the list");
   }
@@ -405,7 +405,11 @@ std::string runSweepCase(const Sweep& s, size_t k) {
     if (std::string e = parseSubcommandOptions("id", args, cmd); !e.empty()) throw InputError(e);
     const CommonOptions& o = cmd.id;
     std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
-    System sys = loadSystem(model_path);
+    System sys = [&] {
+      static std::mutex m;  // the URDF parser sets its library's global log level
+      std::lock_guard<std::mutex> lock(m);
+      return loadSystem(model_path);
+    }();
     if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty())) throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
     Gait gait = readGaitOf(o);
     // gait speed by time scaling: the same angles, their times divided by the scale
@@ -476,7 +480,7 @@ int sweepMain(int argc, const char* const* argv, std::ostream& out, std::ostream
     app.add_option("files", inputs, "The shards' CSV files")->required()->check(CLI::ExistingFile);
   } else {
     app.add_option("--vary", vary,
-                   "A parameter and its values: NAME=V1,V2,... or NAME=START:STOP:COUNT; NAME is a hexo id option without its dashes "
+                   "A parameter and its values: NAME=V1,V2,... (or V1;V2;... for values with commas) or NAME=START:STOP:COUNT; NAME is a hexo id option without its dashes "
                    "(strap-stiffness, strap-damping, exo-mass-scale, exo-mode, assist, exo-delay, exo-hip-offset 'x y' in mm, ...) or "
                    "speed-scale (the gait's times divided by it); repeat per parameter, the last varies fastest")
         ->required();

@@ -18,7 +18,8 @@ struct SweepParam {
   std::vector<std::string> values;
 };
 
-/// `NAME=V1,V2,...` or `NAME=START:STOP:COUNT` (COUNT values from START to STOP, both included).
+/// `NAME=V1,V2,...` (`V1;V2;...` when the values hold commas) or `NAME=START:STOP:COUNT` (COUNT values
+/// from START to STOP, both included).
 /// Throws InputError naming the specification.
 SweepParam parseVary(const std::string& spec);
 

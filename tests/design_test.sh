@@ -111,6 +111,12 @@ cmp -s <(nowall resumed_sorted.csv) <(nowall whole_sorted.csv); check "resumed e
 cp other.csv other2.csv
 "$hexo" sweep --out other2.csv $sw --resume $fixed 2> err.txt > /dev/null; check "--resume into another sweep's file" 2 $?
 contains "says it is another sweep" err.txt "another sweep"
+"$hexo" sweep --out assist.csv --vary "assist=hip=0.1,knee=0.1;hip=0.3,knee=0.2" -- --samples 60 --fit none --exo-mode assist > /dev/null 2>&1
+check "a sweep over assist shares (values with commas)" 0 $?
+pycheck "each assist case has its share" "
+import csv, sys
+r = list(csv.DictReader(open('assist.csv')))
+sys.exit(0 if sorted(x['assist'] for x in r) == ['hip=0.1,knee=0.1', 'hip=0.3,knee=0.2'] and all(x['status'] == 'ok' for x in r) else 1)"
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1,-5 $fixed 2> err.txt; check "a bad value in --vary" 2 $?
 contains "names the --vary" err.txt "vary strap-stiffness=-5"
 [ ! -e bad.csv ]; check "no file on bad input" 0 $?
