@@ -268,3 +268,78 @@ TEST_CASE("joint work: tau = A sin(w t), qd = B cos(w t) over a period gives W+ 
   CHECK(wk[0] == Approx(2.25));
   CHECK(wk[1] == Approx(-0.25));
 }
+
+namespace {
+/// The power balance of one model in sample k (an identity of its equations of motion, independent of how
+/// the forces were found): what the joints and the base residual put in, q_dot^T tau, plus the power of every
+/// external force, equals the rate of its mechanical energy,  d/dt (T + V) = sum_i v_i^T I_i a_i - sum_i m_i g . c_dot_i.
+/// Returns the left side minus the right side, and the energy rate in `rate`.
+struct WorldForce {
+  int body;
+  Vec2<double> F, p;
+  double Mz;
+};
+double powerImbalance(const Model& m, const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const Vec3<double>& residual,
+                      const std::array<double, 6>& tau, const std::vector<WorldForce>& ext, double& rate) {
+  Workspace<double> ws(m);
+  forwardKinematics<double>(m, ws, q, qd, qdd);
+  rate = 0;
+  for (int i = 0; i < m.nb(); ++i) {
+    const auto k = static_cast<size_t>(i);
+    const Inertia2& I = m.body(i).inertia;
+    rate += ws.v[k].dot(I.matrix() * ws.a[k]) - I.mass * m.gravity().dot(pointVelocity(ws, i, I.com));
+  }
+  double in = residual[0] * qd[kBaseX] + residual[1] * qd[kBaseY] + residual[2] * qd[kPitch];
+  for (int j = 0; j < 6; ++j) in += tau[static_cast<size_t>(j)] * qd[kHipR + j];
+  for (const WorldForce& f : ext) {
+    const Vec2<double> p_B = ws.X_W[static_cast<size_t>(f.body)].applyInv(f.p);
+    in += f.F.dot(pointVelocity(ws, f.body, p_B)) + f.Mz * ws.v[static_cast<size_t>(f.body)][0];
+  }
+  return in - rate;
+}
+}  // namespace
+
+TEST_CASE("exo modes: the power balance of wearer and exo holds with the solved strap and belt forces", "[id][exo_mode][energy]") {
+  // (with the belt's sign flipped on the exo the imbalance is 285 W: the check can fail)
+  const System& sys = shipped();
+  const GaitKinematics& kin = alignedKinematics();
+  for (ExoMode mode : {ExoMode::Passive, ExoMode::Assist}) {
+    INFO("mode " << exoModeName(mode));
+    InverseDynamics id(sys, mode == ExoMode::Assist ? modeOptions(mode, 0.3, 0.2) : modeOptions(mode));
+    IdSample s = id.makeSample();
+    double worst = 0, peak_rate = 0, strap_power = 0;
+    for (size_t k = 0; k < kin.t.size(); k += 3) {
+      id.compute(kin, k, s);
+      const auto i = static_cast<Eigen::Index>(k);
+      const VecX<double> qh = kin.q_h.row(i).transpose(), vh = kin.qd_h.row(i).transpose(), ah = kin.qdd_h.row(i).transpose();
+      const VecX<double> qe = kin.q_e.row(i).transpose(), ve = kin.qd_e.row(i).transpose(), ae = kin.qdd_e.row(i).transpose();
+      // the forces on each model: straps at the midpoint of their attachment points, the belt at the exo's base origin, the ground
+      Workspace<double> wh(sys.human), we(sys.exo);
+      forwardKinematics<double>(sys.human, wh, qh, vh, ah);
+      forwardKinematics<double>(sys.exo, we, qe, ve, ae);
+      std::vector<WorldForce> on_h, on_e;
+      for (size_t n = 0; n < sys.straps.size(); ++n) {
+        const Strap& st = sys.straps[n];
+        const Vec2<double> p = 0.5 * (pointPosition(we, st.exo_body, st.p_E) + pointPosition(wh, st.human_body, st.p_H));
+        on_e.push_back({st.exo_body, s.straps[n].F_E, p, 0});
+        on_h.push_back({st.human_body, -s.straps[n].F_E, p, 0});
+        strap_power += std::abs(s.straps[n].F_E.dot(pointVelocity(we, st.exo_body, we.X_W[static_cast<size_t>(st.exo_body)].applyInv(p))));
+      }
+      const Vec2<double> o = we.X_W[static_cast<size_t>(sys.exo_seg.upper_body)].p;
+      on_e.push_back({sys.exo_seg.upper_body, s.belt.head<2>(), o, s.belt[2]});
+      on_h.push_back({sys.human_seg.upper_body, -s.belt.head<2>(), o, -s.belt[2]});
+      for (int side = 0; side < 2; ++side) {
+        const FootReaction &gh = s.grf_h[static_cast<size_t>(side)], &ge = s.grf_e[static_cast<size_t>(side)];
+        if (gh.loaded) on_h.push_back({sys.human_seg.foot(side), gh.F, Vec2<double>(gh.cop_x, 0), gh.free_moment});
+        if (ge.loaded) on_e.push_back({sys.exo_seg.foot(side), ge.F, Vec2<double>(ge.cop_x, 0), ge.free_moment});
+      }
+      double rh = 0, re = 0;
+      worst = std::max({worst, std::abs(powerImbalance(sys.human, qh, vh, ah, s.residual_h, s.tau_h, on_h, rh)),
+                        std::abs(powerImbalance(sys.exo, qe, ve, ae, s.residual_e, s.tau_e, on_e, re))});
+      peak_rate = std::max({peak_rate, std::abs(rh), std::abs(re)});
+    }
+    CHECK(peak_rate > 50);     // W: the check has energy flows to balance
+    CHECK(strap_power > 100);  // W, summed: the straps do work on the exo
+    CHECK(worst < 1e-9 * peak_rate);
+  }
+}
