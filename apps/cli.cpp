@@ -127,6 +127,12 @@ void addExoDesign(CLI::App& app, CommonOptions& o) {
       ->capture_default_str();
   app.add_option("--assist", o.assist, "With --exo-mode assist: the exo's share of the wearer's hip and knee torque, hip=S,knee=S (each in [-1, 2]; "
                                        "one left out is 0)");
+  app.add_option("--exo-load", o.exo_load,
+                 "In the modes other than kinematic, who carries the exo's own weight and inertia: feet (the exo's feet, its load split "
+                 "between them as the wearer's; the wearer's ground reactions stay those without the exo) or wearer (the exo's feet carry "
+                 "nothing: the belt takes its whole load to the wearer's pelvis, and the wearer's feet carry the exo too)")
+      ->check(CLI::IsMember({"feet", "wearer"}))
+      ->capture_default_str();
   app.add_option("--exo-mass-scale", o.exo_mass_scale, "Every exo segment's mass and inertia times this factor")
       ->check(finiteIn(0.01, 10.0))
       ->capture_default_str();
@@ -299,6 +305,8 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
                                                        : ExoMode::Kinematic;
   if (!o.assist.empty() && exo_mode != ExoMode::Assist) throw InputError("--assist '" + o.assist + "' needs --exo-mode assist");
   if (exo_mode == ExoMode::Assist && o.assist.empty()) throw InputError("--exo-mode assist needs --assist hip=SHARE,knee=SHARE");
+  if (o.exo_load != "feet" && exo_mode == ExoMode::Kinematic)
+    throw InputError("--exo-load " + o.exo_load + " needs --exo-mode transparent, passive or assist (in kinematic the exo's feet carry its load)");
   const std::array<double, 2> assist = o.assist.empty() ? std::array<double, 2>{0, 0} : parseAssist(o.assist);
   if (exo_mode != ExoMode::Kinematic && o.exo_delay_given && o.exo_delay != 0)
     throw InputError("--exo-delay " + fmt(o.exo_delay) + " s with --exo-mode " + o.exo_mode +
@@ -340,6 +348,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   id.straps = !o.no_straps;
   id.exo_mode = exo_mode;
   id.assist_hip = assist[0], id.assist_knee = assist[1];
+  id.exo_load = o.exo_load == "wearer" ? ExoLoad::Wearer : ExoLoad::Feet;
   id.wearer_alone = true;  // the wearer without the exo: the baseline of summary.json's energetics
   InverseDynamics{sys, id};  // the remaining checks of the options, before any output
   GaitKinematics kin = gaitKinematics(sys, gait, go);

@@ -46,6 +46,7 @@ struct CommonOptions {
   // hexo id's exo modes and design parameters (docs/design_studies.md)
   std::string exo_mode = "kinematic";  // --exo-mode
   std::string assist;                  // --assist hip=S,knee=S
+  std::string exo_load = "feet";       // --exo-load feet|wearer
   double exo_mass_scale = 1.0;         // --exo-mass-scale
   std::vector<double> exo_hip_offset, exo_knee_offset;  // --exo-hip-offset, --exo-knee-offset (mm, x forward, y up)
   bool exo_delay_given = false;        // --exo-delay was on the command line

@@ -37,6 +37,7 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"samples", p.kin.t.size()},
           {"exo_delay_s", p.id.exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0},
           {"exo_mode", exoModeName(p.id.exo_mode)},
+          {"exo_load", p.id.exo_load == ExoLoad::Wearer ? "wearer" : "feet"},
           {"assist_share", {{"hip", p.id.assist_hip}, {"knee", p.id.assist_knee}}},
           {"exo_design", {{"mass_scale", o.exo_mass_scale}, {"exo_mass_kg", p.sys.exo.totalMass()},
                           {"hip_offset_mm", o.exo_hip_offset.size() == 2 ? o.exo_hip_offset : std::vector<double>{0, 0}},

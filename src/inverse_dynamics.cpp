@@ -48,6 +48,8 @@ InverseDynamics::InverseDynamics(const System& sys, IdOptions opt)
     throw InputError(std::string("assist shares given with exo mode '") + mode + "'; they act only in mode 'assist'");
   for (double a : {opt_.assist_hip, opt_.assist_knee})
     if (!(std::isfinite(a) && a >= -1 && a <= 2)) throw InputError("assist share " + fmt(a) + "; expected a finite share in [-1, 2] of the wearer's torque");
+  if (opt_.exo_mode == ExoMode::Kinematic && opt_.exo_load != ExoLoad::Feet)
+    throw InputError("the exo's load on the wearer acts only in the exo modes other than 'kinematic' (there the exo's feet carry it)");
   if (opt_.exo_mode == ExoMode::Passive || opt_.exo_mode == ExoMode::Assist) {
     if (!opt_.straps) throw InputError(std::string("exo mode '") + mode + "' solves the strap forces; it cannot go without the straps");
     // each strap's stretch follows from its force and stiffness; each driven joint needs a strap below it
@@ -274,9 +276,7 @@ void InverseDynamics::solveStraps(IdSample& out) {
   //   passive  tau*_j = 0;   assist  tau*_j = share_j tau_h,alone,j  (the wearer's torque without the exo).
   // Four equations for 2n unknowns: the least total strap force that meets them (minimum norm),
   //   F = J^T (J J^T)^-1 (tau* - tau_0).
-  // The belt B takes what the straps put on the exo's base back to the wearer's upper body, so that the
-  // exo's feet still carry exactly the exo's own load (what they carry in Transparent):
-  //   B = -(net wrench of the strap forces about the exo's base origin), on the exo; -B on the wearer.
+  // The belt then balances the exo's base (applyBelt).
   const size_t n = sys_.straps.size();
   J_.setZero();
   for (size_t i = 0; i < n; ++i) {
@@ -314,7 +314,16 @@ void InverseDynamics::solveStraps(IdSample& out) {
     addWorldForceAfterPass<double>(sys_.exo, we_, st.exo_body, F, strap_point_[i]);
     addWorldForce<double>(wh_, st.human_body, Vec2<double>(-F), strap_point_[i]);
   }
-  out.belt = we_.tau.head<3>() - base0;
+  applyBelt(out, opt_.exo_load == ExoLoad::Feet ? base0 : Vec3<double>::Zero());
+}
+
+void InverseDynamics::applyBelt(IdSample& out, const Vec3<double>& base_before) {
+  // The belt B (the exo's hip frame on the wearer's pelvis), on the exo's base origin o; the wearer gets -B.
+  // we_.tau.head<3>() is what the world would have to apply to the exo's base, so
+  //   ExoLoad::Feet:    B = tau_base - tau_base before the straps: the straps' net wrench taken back, and the exo's
+  //                     feet carry exactly its own load (what they carry in Transparent);
+  //   ExoLoad::Wearer:  B = tau_base: the belt carries all the exo's feet do not, which is all of it.
+  out.belt = we_.tau.head<3>() - base_before;
   const int ub = sys_.exo_seg.upper_body;
   const Vec2<double> o = we_.X_W[static_cast<size_t>(ub)].p;
   addWorldForceAfterPass<double>(sys_.exo, we_, ub, Vec2<double>(out.belt[0], out.belt[1]), o, out.belt[2]);
@@ -347,8 +356,13 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
   // which then load the wearer (solveStraps)
   backwardPass(sys_.exo, we_);
   out.base_load_e = we_.tau.head<3>();
-  distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero());
+  if (mode != ExoMode::Kinematic && opt_.exo_load == ExoLoad::Wearer) {
+    for (FootReaction& f : out.grf_e) f = FootReaction{};  // its feet carry nothing
+  } else {
+    distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero());
+  }
   if (mode == ExoMode::Passive || mode == ExoMode::Assist) solveStraps(out);
+  else if (mode == ExoMode::Transparent && opt_.exo_load == ExoLoad::Wearer) applyBelt(out, Vec3<double>::Zero());
   // the wearer: what the ground must carry, then its reactions
   backwardPass(sys_.human, wh_);
   out.base_load_h = wh_.tau.head<3>();

@@ -54,6 +54,14 @@ contains "says where the delay acts" err.txt "acts only with --exo-mode kinemati
 contains "names the strap option" err.txt "strap-stiffness"
 [ ! -e bad ]; check "no output folder on bad input" 0 $?
 "$hexo" verify --exo-mode passive --out bad 2> err.txt; check "hexo verify has no --exo-mode" 2 $?
+"$hexo" id $id --exo-load wearer --out bad 2> err.txt; check "--exo-load wearer in the kinematic mode" 2 $?
+contains "names the modes it acts in" err.txt "needs --exo-mode transparent, passive or assist"
+"$hexo" id $id --exo-mode passive --exo-load wearer --out on_wearer > /dev/null; check "passive, the exo on the wearer" 0 $?
+pycheck "the exo's feet carry nothing" "
+import csv, sys
+r = list(csv.DictReader(open('on_wearer/id.csv')))
+cols = [c for c in r[0] if c.startswith('grf_exo_')]
+sys.exit(0 if cols and all(float(x[c]) == 0 for x in r for c in cols) else 1)"
 
 # ---- design parameters ----
 "$hexo" id $id --exo-mass-scale 2 --exo-knee-offset 20 0 --out design > /dev/null; check "exo mass scale and knee offset" 0 $?

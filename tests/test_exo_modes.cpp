@@ -31,9 +31,10 @@ const GaitKinematics& alignedKinematics() {
   }();
   return kin;
 }
-IdOptions modeOptions(ExoMode m, double hip = 0, double knee = 0) {
+IdOptions modeOptions(ExoMode m, double hip = 0, double knee = 0, ExoLoad load = ExoLoad::Feet) {
   IdOptions o;
   o.exo_mode = m;
+  o.exo_load = load;
   o.assist_hip = hip, o.assist_knee = knee;
   o.wearer_alone = true;
   return o;
@@ -84,9 +85,12 @@ TEST_CASE("exo modes: wearer + exo torques equal one combined body's, and passiv
     forwardKinematics<double>(sys.exo, we, kin.q_e.row(37).transpose(), kin.qd_e.row(37).transpose(), kin.qdd_e.row(37).transpose());
     REQUIRE((wh.X_W[static_cast<size_t>(sys.human_seg.shank_l)].p - we.X_W[static_cast<size_t>(sys.exo_seg.shank_l)].p).norm() < 1e-12);
   }
-  for (ExoMode mode : {ExoMode::Kinematic, ExoMode::Transparent, ExoMode::Passive, ExoMode::Assist}) {
-    INFO("mode " << exoModeName(mode));
-    InverseDynamics id(sys, modeOptions(mode, mode == ExoMode::Assist ? 0.3 : 0, mode == ExoMode::Assist ? 0.2 : 0));
+  for (int variant = 0; variant < 7; ++variant) {
+    const ExoMode mode = variant < 4 ? std::array{ExoMode::Kinematic, ExoMode::Transparent, ExoMode::Passive, ExoMode::Assist}[static_cast<size_t>(variant)]
+                                     : std::array{ExoMode::Transparent, ExoMode::Passive, ExoMode::Assist}[static_cast<size_t>(variant - 4)];
+    const ExoLoad load = variant < 4 ? ExoLoad::Feet : ExoLoad::Wearer;
+    INFO("mode " << exoModeName(mode) << (load == ExoLoad::Wearer ? ", the wearer carries the exo" : ""));
+    InverseDynamics id(sys, modeOptions(mode, mode == ExoMode::Assist ? 0.3 : 0, mode == ExoMode::Assist ? 0.2 : 0, load));
     IdSample s = id.makeSample();
     double worst_sum = 0, worst_passive = 0, peak = 0, max_strap = 0;
     for (size_t k = 0; k < kin.t.size(); ++k) {
@@ -108,6 +112,33 @@ TEST_CASE("exo modes: wearer + exo torques equal one combined body's, and passiv
     }
     if (mode == ExoMode::Transparent) CHECK(max_strap == 0);
   }
+}
+
+TEST_CASE("exo load on the wearer: the exo's feet carry nothing, the wearer's feet carry its weight too", "[id][exo_mode]") {
+  // over a periodic cycle the body's momentum returns, so the mean vertical force on it (ground and base
+  // residual) is its weight; with the exo on the wearer it grows by the exo's weight
+  const System& sys = shipped();
+  const GaitKinematics& kin = alignedKinematics();
+  double mean[2] = {0, 0}, exo_ground = 0, exo_residual = 0;
+  for (int w = 0; w < 2; ++w) {
+    InverseDynamics id(sys, modeOptions(ExoMode::Passive, 0, 0, w ? ExoLoad::Wearer : ExoLoad::Feet));
+    IdSample s = id.makeSample();
+    for (size_t k = 0; k < kin.t.size(); ++k) {
+      id.compute(kin, k, s);
+      mean[w] += (s.grf_h[0].F.y() + s.grf_h[1].F.y() + s.residual_h[1]) / static_cast<double>(kin.t.size());
+      if (w) {
+        for (const FootReaction& f : s.grf_e) exo_ground = std::max(exo_ground, f.F.norm());
+        exo_residual = std::max(exo_residual, s.residual_e.norm());
+      }
+    }
+  }
+  const double g = -sys.human.gravity().y();
+  // the periodic splines' accelerations average to zero over the samples within about 1e-3 of g
+  CHECK(mean[0] == Approx(sys.human.totalMass() * g).epsilon(2e-3));
+  CHECK(mean[1] - mean[0] == Approx(sys.exo.totalMass() * g).epsilon(2e-3));
+  CHECK(exo_ground == 0);
+  CHECK(exo_residual < 1e-9);
+  CHECK_THROWS_WITH(InverseDynamics(sys, modeOptions(ExoMode::Kinematic, 0, 0, ExoLoad::Wearer)), Catch::Matchers::Contains("other than 'kinematic'"));
 }
 
 TEST_CASE("exo mode transparent: the wearer's torques are those without any strap force", "[id][exo_mode]") {
@@ -303,9 +334,11 @@ TEST_CASE("exo modes: the power balance of wearer and exo holds with the solved 
   // (with the belt's sign flipped on the exo the imbalance is 285 W: the check can fail)
   const System& sys = shipped();
   const GaitKinematics& kin = alignedKinematics();
-  for (ExoMode mode : {ExoMode::Passive, ExoMode::Assist}) {
-    INFO("mode " << exoModeName(mode));
-    InverseDynamics id(sys, mode == ExoMode::Assist ? modeOptions(mode, 0.3, 0.2) : modeOptions(mode));
+  for (int variant = 0; variant < 4; ++variant) {
+    const ExoMode mode = variant % 2 ? ExoMode::Assist : ExoMode::Passive;
+    const ExoLoad load = variant < 2 ? ExoLoad::Feet : ExoLoad::Wearer;
+    INFO("mode " << exoModeName(mode) << (load == ExoLoad::Wearer ? ", the wearer carries the exo" : ""));
+    InverseDynamics id(sys, mode == ExoMode::Assist ? modeOptions(mode, 0.3, 0.2, load) : modeOptions(mode, 0, 0, load));
     IdSample s = id.makeSample();
     double worst = 0, peak_rate = 0, strap_power = 0;
     for (size_t k = 0; k < kin.t.size(); k += 3) {

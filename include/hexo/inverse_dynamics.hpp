@@ -52,6 +52,14 @@ enum class ExoMode {
   Assist        // the exo's hip and knee motors give a share of the wearer's torque in the same gait without the exo
 };
 
+/// Who carries the exo's own load (weight and inertia) in the modes other than Kinematic.
+enum class ExoLoad {
+  Feet,   // default: the exo's feet, its base load split between them as the wearer's; straps and belt carry only
+          // what the mode asks of the exo's hips and knees, so the wearer's ground reactions are those without the exo
+  Wearer  // the exo's feet carry nothing (its foot plates ride on the wearer's shoes): the belt carries the exo's whole
+          // base load to the wearer's upper body, and the wearer's feet carry the exo too
+};
+
 struct IdOptions {
   SplitMethod split = SplitMethod::Ren;
   HorizontalSplit horizontal = HorizontalSplit::Share;
@@ -68,6 +76,7 @@ struct IdOptions {
   bool feasible_grf = true;
   double mu = 0.3;             // the paper's Table 3 friction coefficient
   ExoMode exo_mode = ExoMode::Kinematic;
+  ExoLoad exo_load = ExoLoad::Feet;  // not Kinematic: who carries the exo's own load
   double assist_hip = 0, assist_knee = 0;  // ExoMode::Assist: the exo's share of the wearer's hip and knee torque without the exo
   bool wearer_alone = false;   // also compute the wearer's torques without the exo (IdSample::tau_h_alone); Assist always does
 };
@@ -97,7 +106,7 @@ struct IdSample {
   Vec3<double> base_load_h = Vec3<double>::Zero(), base_load_e = Vec3<double>::Zero();  // W before the ground reactions
   std::array<FootReaction, 2> grf_h, grf_e;  // [right, left]
   std::vector<StrapReaction> straps;         // one per System::straps
-  // ExoMode Passive/Assist: the wrench the wearer's upper body applies to the exo's through the belt
+  // ExoMode Passive/Assist (and Transparent with ExoLoad::Wearer): the wrench the wearer's upper body applies to the exo's through the belt
   // [Fx, Fy (world, N), Mz (N m) about the exo's base origin]; the wearer gets minus it. Zero otherwise.
   Vec3<double> belt = Vec3<double>::Zero();
   // IdOptions::wearer_alone (or Assist): the wearer's torques in the same gait without the exo (no strap, no belt,
@@ -130,6 +139,7 @@ class InverseDynamics {
   void wearerAlone(const SupportState& support, const Vec3<double>* lumbar, const Vec3<double>& pitch_h,
                    const std::array<FootReaction, 2>* measured_h, IdSample& out);
   void solveStraps(IdSample& out);
+  void applyBelt(IdSample& out, const Vec3<double>& base_before);
   void applyLoadShare();
   void applyTorso(const Vec3<double>& lumbar, double w_U, double a_U);
   void feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const;

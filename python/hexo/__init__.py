@@ -24,7 +24,7 @@ _COMMON_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds
 #: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
 #: (with the exo modes and design parameters, docs/design_studies.md: exo_mode="passive", assist="hip=0.3,knee=0.2",
 #: exo_mass_scale, exo_hip_offset=(x, y) and exo_knee_offset=(x, y) in mm)
-ID_OPTIONS = _COMMON_OPTIONS + ("exo_mode", "assist", "exo_mass_scale", "exo_hip_offset", "exo_knee_offset")
+ID_OPTIONS = _COMMON_OPTIONS + ("exo_mode", "assist", "exo_load", "exo_mass_scale", "exo_hip_offset", "exo_knee_offset")
 #: keyword arguments of verify(): the options of ``hexo verify`` that act on a model and gait already loaded
 VERIFY_OPTIONS = _COMMON_OPTIONS + ("rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
                                "torque_scale", "wrong_mass_link", "wrong_mass_factor", "id_no_straps")
