@@ -8,6 +8,7 @@
 #include "figures.hpp"
 #include "report.hpp"
 #include "sweep.hpp"
+#include "sweep_plot.hpp"
 
 #include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
@@ -332,6 +333,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
 
 int main(int argc, char** argv) {
   hexo::OutputDir::cleanUpOnInterrupt();  // Ctrl-C leaves no empty results folder, no lock
+  if (argc >= 3 && std::string(argv[1]) == "sweep" && std::string(argv[2]) == "plot") return hexo::cli::sweepPlotMain(argc, argv, std::cout, std::cerr);
   if (argc >= 2 && std::string(argv[1]) == "sweep") return hexo::cli::sweepMain(argc, argv, std::cout, std::cerr);  // apps/sweep.cpp
   hexo::cli::Command cmd;
   const int rc = hexo::cli::parseCommandLine(argc, argv, cmd, std::cout, std::cerr);

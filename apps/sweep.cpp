@@ -55,6 +55,8 @@ std::string csvField(std::string s) {
   return q + "\"";
 }
 
+}  // namespace
+
 /// Splits one CSV line into its fields (csvField's quoting).
 std::vector<std::string> csvFields(const std::string& line) {
   std::vector<std::string> f(1);
@@ -76,6 +78,7 @@ std::vector<std::string> csvFields(const std::string& line) {
   return f;
 }
 
+namespace {
 /// The per-case results after the parameters: names in the header's order.
 std::vector<std::string> resultColumns(const std::vector<std::string>& straps) {
   std::vector<std::string> c;

@@ -34,6 +34,11 @@ struct Sweep {
   std::vector<std::string> idArgs(std::size_t k, double* speed_scale) const;
 };
 
+/// The fields of one line of a sweep's CSV (fields with commas or quotes are quoted, quotes doubled).
+std::vector<std::string> csvFields(const std::string& line);
+/// The first result column of a sweep's CSV: the parameters sit between wall_time_s and it.
+inline constexpr const char* kFirstResultColumn = "human_hip_r_peak_torque_Nm";
+
 /// The CSV header of a sweep's rows (the strap names come from the model of the fixed options).
 std::string sweepHeader(const Sweep& s);
 /// Case k as one CSV row (with its line end): results, or status "error" and the message. `wall_time_s`

@@ -132,5 +132,15 @@ contains "names the --vary" err.txt "vary strap-stiffness=-5"
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 --shard 3/2 $fixed 2> err.txt; check "a bad shard" 2 $?
 contains "names --shard" err.txt "shard '3/2'"
 
+# the summary plot
+"$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y human_hip_r_positive_work_J,exo_knee_r_peak_torque_Nm --out plot.png > plot.txt
+check "hexo sweep plot" 0 $?
+[ "$(head -c 8 plot.png | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ]; check "writes a PNG" 0 $?
+contains "leaves out the case that did not run" plot.txt "5 cases, 2 lines"
+"$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y nothing_J --out plot2.png 2> err.txt; check "an unknown result column" 2 $?
+contains "names it and the columns there are" err.txt "--y nothing_J: not a result column"
+"$hexo" sweep plot whole_sorted.csv --x exo-mode --y human_hip_r_positive_work_J --out plot2.png 2> err.txt; check "a parameter that is not a number" 2 $?
+contains "names the value" err.txt "value 'kinematic'"
+
 echo "$fails failure(s)"
 [ "$fails" = 0 ]
