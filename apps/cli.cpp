@@ -199,7 +199,8 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
       err << "argument " << i << " is empty; expected an option or a value\nRun with --help for more information.\n";
       return 2;
     }
-  CLI::App app{"hexo: dynamics of a person walking in a lower-limb exoskeleton"};
+  CLI::App app{"hexo: dynamics of a person walking in a lower-limb exoskeleton (and hexo sweep, hexo sweep merge, hexo sweep plot: "
+               "design studies over many cases, docs/design_studies.md; hexo sweep --help)"};
   app.require_subcommand(1);
   CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
   addCommon(*id, cmd.id);

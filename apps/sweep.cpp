@@ -470,7 +470,8 @@ int sweepMain(int argc, const char* const* argv, std::ostream& out, std::ostream
   const bool merge = !own.empty() && own[0] == "merge";
   CLI::App app{merge ? "hexo sweep merge: join the CSV files of a sweep's shards (rows sorted by case)"
                      : "hexo sweep: the inverse dynamics of every combination of the --vary parameters, in parallel; one CSV row per case. "
-                       "hexo id's options for every case go after '--'. Exit code 0 all cases done, 1 some failed (their rows say why), 2 bad input"};
+                       "hexo id's options for every case go after '--'. Exit code 0 all cases done, 1 some failed (their rows say why), 2 bad input. "
+                       "Also hexo sweep merge --help (join shards) and hexo sweep plot --help (outputs against a parameter)"};
   app.name(merge ? "hexo sweep merge" : "hexo sweep");
   std::string out_path;
   std::vector<std::string> vary, inputs;
