@@ -109,7 +109,14 @@ std::string joinRow(const std::vector<std::string>& f) {
   return r + "\n";
 }
 
-constexpr size_t kLeadColumns = 5;  // case, cases, status, error, wall_time_s
+constexpr size_t kLeadColumns = 6;  // case, cases, status, error, wall_time_s, id_options
+
+/// The fixed hexo id options of a sweep as its rows record them (id_options).
+std::string joinedOptions(const Sweep& s) {
+  std::string j;
+  for (const std::string& a : s.fixed) j += (j.empty() ? "" : " ") + a;
+  return j;
+}
 
 /// Checks a sweep's options before any case runs: every case's hexo id options parse (a bad value names
 /// its --vary), and none is one that does nothing in a sweep. Throws InputError.
@@ -191,6 +198,9 @@ std::vector<bool> casesDone(const std::filesystem::path& path, const std::string
     if (f.size() < kLeadColumns + s.params.size() || !toNumber(f[0], k) || k < 0 || k >= static_cast<double>(s.cases()))
       throw InputError("--resume: " + path.string() + ": line '" + text.substr(pos, std::min<size_t>(60, end - pos)) + "' is not a row of this sweep");
     const size_t c = static_cast<size_t>(k);
+    if (f[5] != joinedOptions(s))
+      throw InputError("--resume: " + path.string() + ": case " + f[0] + " ran with the hexo id options '" + f[5] + "', this sweep's are '" +
+                       joinedOptions(s) + "': another sweep");
     const std::vector<std::string> v = s.values(c);
     for (size_t i = 0; i < v.size(); ++i)
       if (f[kLeadColumns + i] != v[i])
@@ -279,6 +289,7 @@ int runMerge(const std::string& out_path, const std::vector<std::string>& inputs
   std::string header;
   std::map<size_t, std::string> rows;
   size_t total = 0;
+  std::string options, options_from;  // the hexo id options every row must share
   for (const std::string& path : inputs) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError("hexo sweep merge: cannot read " + path);
@@ -299,6 +310,10 @@ int runMerge(const std::string& out_path, const std::vector<std::string>& inputs
         throw InputError("hexo sweep merge: " + path + ": line " + std::to_string(n) + " is not a sweep row");
       if (total && static_cast<size_t>(c) != total) throw InputError("hexo sweep merge: " + path + ": line " + std::to_string(n) + " counts another number of cases");
       total = static_cast<size_t>(c);
+      if (options.empty()) options = f[5], options_from = path;
+      if (f[5] != options)
+        throw InputError("hexo sweep merge: " + path + ": case " + f[0] + " ran with the hexo id options '" + f[5] + "', " + options_from +
+                         "'s with '" + options + "': not one sweep");
       auto without_time = [](std::vector<std::string> v) { v[4].clear(); return v; };
       const auto [it, fresh] = rows.emplace(static_cast<size_t>(k), line + "\n");
       if (!fresh && without_time(csvFields(it->second.substr(0, it->second.size() - 1))) != without_time(f))
@@ -390,7 +405,7 @@ void runSweepCases(const Sweep& s, const std::vector<size_t>& cases, unsigned th
 }
 
 std::string sweepHeader(const Sweep& s) {
-  std::vector<std::string> h{"case", "cases", "status", "error", "wall_time_s"};
+  std::vector<std::string> h{"case", "cases", "status", "error", "wall_time_s", "id_options"};
   for (const SweepParam& p : s.params) h.push_back(p.name);
   for (const std::string& c : resultColumns(strapNames(s))) h.push_back(c);
   return joinRow(h);
@@ -398,7 +413,7 @@ std::string sweepHeader(const Sweep& s) {
 
 std::string runSweepCase(const Sweep& s, size_t k) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::string> f{std::to_string(k), std::to_string(s.cases()), "ok", "", ""};
+  std::vector<std::string> f{std::to_string(k), std::to_string(s.cases()), "ok", "", "", joinedOptions(s)};
   for (const std::string& v : s.values(k)) f.push_back(v);
   std::vector<std::string> results;
   try {

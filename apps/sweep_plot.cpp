@@ -35,7 +35,7 @@ void plotSweep(const std::string& csv_path, const std::string& x, const std::vec
   const std::vector<std::string> header = csvFields(line);
   const auto first_result = std::find(header.begin(), header.end(), kFirstResultColumn);
   if (first_result == header.end()) throw InputError("hexo sweep plot: " + csv_path + " has no result columns");
-  const size_t p0 = 5, p1 = static_cast<size_t>(first_result - header.begin());  // the parameters: [p0, p1)
+  const size_t p0 = 6, p1 = static_cast<size_t>(first_result - header.begin());  // the parameters: [p0, p1)
   auto column = [&](const std::string& name, bool parameter) -> size_t {
     const auto it = std::find(header.begin() + static_cast<long>(parameter ? p0 : p1), parameter ? first_result : header.end(), name);
     if (it == (parameter ? first_result : header.end())) {

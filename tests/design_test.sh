@@ -125,6 +125,12 @@ pycheck "each assist case has its share" "
 import csv, sys
 r = list(csv.DictReader(open('assist.csv')))
 sys.exit(0 if sorted(x['assist'] for x in r) == ['hip=0.1,knee=0.1', 'hip=0.3,knee=0.2'] and all(x['status'] == 'ok' for x in r) else 1)"
+cp s1.csv other3.csv
+"$hexo" sweep --out other3.csv $sw --resume -- --samples 61 --fit none 2> err.txt > /dev/null; check "--resume with other hexo id options" 2 $?
+contains "names the options" err.txt "ran with the hexo id options '--samples 60 --fit none'"
+"$hexo" sweep --out s2b.csv $sw --shard 2/2 -- --samples 61 --fit none > /dev/null 2>&1
+"$hexo" sweep merge --out mixed.csv s1.csv s2b.csv 2> err.txt > /dev/null; check "merging shards run with other hexo id options" 2 $?
+contains "says they are not one sweep" err.txt "not one sweep"
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1,-5 $fixed 2> err.txt; check "a bad value in --vary" 2 $?
 contains "names the --vary" err.txt "vary strap-stiffness=-5"
 [ ! -e bad.csv ]; check "no file on bad input" 0 $?
