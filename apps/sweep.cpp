@@ -89,7 +89,7 @@ std::vector<std::string> resultColumns(const std::vector<std::string>& straps) {
   for (const char* j : kJointNames)
     for (const char* q : {"peak_torque_change_Nm", "positive_work_change_J"}) c.push_back(std::string("human_") + j + "_" + q);
   for (const std::string& s : straps) c.push_back((s.rfind("strap", 0) == 0 ? s : "strap_" + s) + "_max_force_N");
-  c.insert(c.end(), {"max_belt_force_N", "human_max_residual_N", "exo_max_residual_N", "exo_mass_kg"});
+  c.insert(c.end(), {"max_belt_force_N", "human_max_residual_N", "exo_max_residual_N", "exo_mass_kg", "mean_speed_m_per_s"});
   return c;
 }
 
@@ -462,6 +462,7 @@ std::string runSweepCase(const Sweep& s, size_t k) {
     results.push_back(fmt(acc.checks.fmax[0]));
     results.push_back(fmt(acc.checks.fmax[1]));
     results.push_back(fmt(p.sys.exo.totalMass()));
+    results.push_back(fmt(p.kin.speed));
   } catch (const std::exception& e) {
     f[2] = dynamic_cast<const InputError*>(&e) ? "bad input" : "failed";
     f[3] = e.what();

@@ -138,6 +138,16 @@ contains "names the --vary" err.txt "vary strap-stiffness=-5"
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 --shard 3/2 $fixed 2> err.txt; check "a bad shard" 2 $?
 contains "names --shard" err.txt "shard '3/2'"
 
+# gait speed by time scaling: the same angles in half the time, the same path: twice the speed
+"$hexo" sweep --out speed.csv --vary speed-scale=1,2 -- --samples 60 --fit none --exo-mode transparent > /dev/null 2>&1; check "speed-scale" 0 $?
+pycheck "speed-scale 2 walks twice as fast" "
+import csv, sys
+r = {x['speed-scale']: x for x in csv.DictReader(open('speed.csv'))}
+v1, v2 = float(r['1']['mean_speed_m_per_s']), float(r['2']['mean_speed_m_per_s'])
+sys.exit(0 if v1 > 0.5 and abs(v2 / v1 - 2) < 1e-9 else 1)"
+"$hexo" sweep --out bad.csv --vary speed-scale=0.1 $fixed 2> err.txt; check "a speed scale out of range" 2 $?
+contains "names it" err.txt "speed-scale: value '0.1'"
+
 # the summary plot
 "$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y human_hip_r_positive_work_J,exo_knee_r_peak_torque_Nm --out plot.png > plot.txt
 check "hexo sweep plot" 0 $?
