@@ -50,6 +50,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/gait.cpp
   src/motion_fit.cpp
   src/inverse_dynamics.cpp
+  src/energetics.cpp
   src/io.cpp
   src/tables.cpp
   src/opensim_io.cpp
@@ -92,7 +93,7 @@ if(HEXO_BUILD_APPS OR HEXO_BUILD_PYTHON)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
   # the option parsing, input checks and summary, apart so that the fuzzer and the Python package link them
-  add_library(hexo_cli_options STATIC apps/cli.cpp apps/report.cpp)
+  add_library(hexo_cli_options STATIC apps/cli.cpp apps/report.cpp apps/sweep.cpp)
   target_link_libraries(hexo_cli_options PUBLIC hexo nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11)
   set_target_properties(hexo_cli_options PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(hexo_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
@@ -104,9 +105,9 @@ if(HEXO_BUILD_APPS)
   target_link_libraries(hexo_figures PUBLIC hexo hexo_pictures nlohmann_json::nlohmann_json)
   target_include_directories(hexo_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)
   target_compile_options(hexo_figures PRIVATE ${HEXO_WARNINGS})
-  add_executable(hexo_cli apps/hexo.cpp)
+  add_executable(hexo_cli apps/hexo.cpp apps/sweep_plot.cpp)
   set_target_properties(hexo_cli PROPERTIES OUTPUT_NAME hexo)
-  target_link_libraries(hexo_cli PRIVATE hexo_cli_options hexo hexo_figures nlohmann_json::nlohmann_json)
+  target_link_libraries(hexo_cli PRIVATE hexo_cli_options hexo hexo_figures nlohmann_json::nlohmann_json CLI11::CLI11)
   target_compile_options(hexo_cli PRIVATE ${HEXO_WARNINGS})
   install(TARGETS hexo_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

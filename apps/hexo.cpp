@@ -1,11 +1,14 @@
 // hexo: command-line front end.
 //   hexo id      inverse dynamics of human and exo over a gait, written as CSV
 //   hexo verify  forward verification of those torques on a SUNDIALS IDA model (docs/verifier.md)
+//   hexo sweep   the inverse dynamics over combinations of design parameters (apps/sweep.cpp, docs/design_studies.md)
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
 #include "figures.hpp"
 #include "report.hpp"
+#include "sweep.hpp"
+#include "sweep_plot.hpp"
 
 #include <hexo/bounds.hpp>
 #include <hexo/gait.hpp>
@@ -102,7 +105,7 @@ int runId(const CommonOptions& o) {
   // of id.csv (and of its cycle's file), so that no result of the whole gait is held in memory.
   InverseDynamics id(p.sys, p.id);
   IdSample s = id.makeSample();
-  IdAccumulators acc(cycles.size());  // the torque ranges and physical checks over the rows written
+  IdAccumulators acc(cycles.size(), &p.kin);  // the torque ranges and physical checks over the rows written
   std::ostream& csv = out.open("id.csv");
   idCsvHeader(csv, p.sys);
   std::vector<std::ostream*> cycle_csv;
@@ -212,6 +215,7 @@ int runId(const CommonOptions& o) {
                 h["max_Nm"].get<double>(), h["min_Nm_per_kg"].get<double>(), h["max_Nm_per_kg"].get<double>(), e["min_Nm"].get<double>(),
                 e["max_Nm"].get<double>());
   }
+  energeticsTable(summary["energetics"]);
   const json& pc = summary["physical_checks"];
   for (const char* who : {"human", "exo"})
     std::printf("  %-5s base residual: peak %.1f N, %.1f N m (OpenSim's guidance %.0f N, %.0f N m)%s\n", who,
@@ -353,6 +357,8 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
 
 int main(int argc, char** argv) {
   hexo::OutputDir::cleanUpOnInterrupt();  // Ctrl-C leaves no empty results folder, no lock
+  if (argc >= 3 && std::string(argv[1]) == "sweep" && std::string(argv[2]) == "plot") return hexo::cli::sweepPlotMain(argc, argv, std::cout, std::cerr);
+  if (argc >= 2 && std::string(argv[1]) == "sweep") return hexo::cli::sweepMain(argc, argv, std::cout, std::cerr);  // apps/sweep.cpp
   hexo::cli::Command cmd;
   const int rc = hexo::cli::parseCommandLine(argc, argv, cmd, std::cout, std::cerr);
   if (rc >= 0) return rc;

@@ -1,0 +1,162 @@
+#!/usr/bin/env bash
+# hexo id's exo modes and design parameters, and hexo sweep (docs/design_studies.md): exit codes, messages
+# that name the option, and results checked against runs that do not use the code under test.
+# Usage: design_test.sh HEXO_BINARY WORK_DIR
+set -u
+hexo="$1"
+work="$2"
+rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
+fails=0
+check() {  # check NAME EXPECTED_RC ACTUAL_RC
+  if [ "$2" != "$3" ]; then echo "FAIL: $1: exit code $3, expected $2"; fails=$((fails + 1)); else echo "ok: $1"; fi
+}
+contains() {  # contains NAME FILE TEXT
+  if grep -q -- "$3" "$2"; then echo "ok: $1"; else echo "FAIL: $1: '$3' not in $(cat "$2")"; fails=$((fails + 1)); fi
+}
+pycheck() {  # pycheck NAME PYTHON_EXPRESSION_EXITING_0_ON_SUCCESS
+  if python3 -c "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fails=$((fails + 1)); fi
+}
+id="--samples 120 --fit none --no-figures"
+
+# ---- exo modes ----
+"$hexo" id $id --exo-mode passive --out passive > passive.txt; check "passive" 0 $?
+contains "the console table has the energetics" passive.txt "wearer vs without the exo"
+pycheck "passive: the exo's hips and knees give no torque, the wearer's hips work more than without the exo" "
+import json, sys
+e = json.load(open('passive/summary.json'))['energetics']
+ok = all(e['exo'][j]['peak_torque_Nm'] < 1e-9 for j in ('hip_r', 'knee_r', 'hip_l', 'knee_l'))
+ok = ok and e['human_change_vs_without_exo']['hip_r']['positive_work_J'] > 0 and e['cycle_closed']
+sys.exit(0 if ok else 1)"
+
+"$hexo" id $id --exo-mode transparent --out transparent > /dev/null; check "transparent" 0 $?
+"$hexo" id $id --exo-delay 0 --strap-stiffness 0 --strap-damping 0 --out loose > /dev/null; check "the paper's route with loose straps" 0 $?
+pycheck "transparent: the wearer's torques are those of straps that carry nothing" "
+import csv, sys
+a = list(csv.DictReader(open('transparent/id.csv'))); b = list(csv.DictReader(open('loose/id.csv')))
+cols = [c for c in a[0] if c.startswith('human_') and c.endswith('_torque_Nm')]
+worst = max(abs(float(x[c]) - float(y[c])) for x, y in zip(a, b) for c in cols)
+sys.exit(0 if len(a) == len(b) == 120 and len(cols) == 6 and worst < 1e-9 else 1)"
+
+"$hexo" id $id --exo-mode assist --assist hip=0.3,knee=0.2 --out assist > /dev/null; check "assist" 0 $?
+pycheck "assist: the exo's hip torque is 0.3 of the wearer's with the transparent exo" "
+import csv, sys
+a = list(csv.DictReader(open('assist/id.csv'))); t = list(csv.DictReader(open('transparent/id.csv')))
+worst = max(abs(float(x['exo_hip_r_torque_Nm']) - 0.3 * float(y['human_hip_r_torque_Nm'])) for x, y in zip(a, t))
+sys.exit(0 if worst < 1e-9 else 1)"
+
+"$hexo" id $id --assist hip=0.3 --out bad 2> err.txt; check "--assist without the assist mode" 2 $?
+contains "names --exo-mode assist" err.txt "needs --exo-mode assist"
+"$hexo" id $id --exo-mode assist --assist hip=0.3,ankle=1 --out bad 2> err.txt; check "--assist with an unknown joint" 2 $?
+contains "names the item" err.txt "'ankle=1'"
+"$hexo" id $id --exo-mode passive --exo-delay 0.02 --out bad 2> err.txt; check "--exo-delay with a force mode" 2 $?
+contains "says where the delay acts" err.txt "acts only with --exo-mode kinematic"
+"$hexo" id $id --exo-mode passive --strap-stiffness 0 --out bad 2> err.txt; check "passive with slack straps" 2 $?
+contains "names the strap option" err.txt "strap-stiffness"
+[ ! -e bad ]; check "no output folder on bad input" 0 $?
+"$hexo" verify --exo-mode passive --out bad 2> err.txt; check "hexo verify has no --exo-mode" 2 $?
+"$hexo" id $id --exo-load wearer --out bad 2> err.txt; check "--exo-load wearer in the kinematic mode" 2 $?
+contains "names the modes it acts in" err.txt "needs --exo-mode transparent, passive or assist"
+"$hexo" id $id --exo-mode passive --exo-load wearer --out on_wearer > /dev/null; check "passive, the exo on the wearer" 0 $?
+pycheck "the exo's feet carry nothing" "
+import csv, sys
+r = list(csv.DictReader(open('on_wearer/id.csv')))
+cols = [c for c in r[0] if c.startswith('grf_exo_')]
+sys.exit(0 if cols and all(float(x[c]) == 0 for x in r for c in cols) else 1)"
+
+# ---- design parameters ----
+"$hexo" id $id --exo-mass-scale 2 --exo-knee-offset 20 0 --out design > /dev/null; check "exo mass scale and knee offset" 0 $?
+pycheck "summary.json records the design" "
+import json, sys
+d = json.load(open('design/summary.json'))['parameters']['exo_design']
+sys.exit(0 if abs(d['exo_mass_kg'] - 24) < 1e-9 and d['knee_offset_mm'] == [20, 0] else 1)"
+"$hexo" id $id --exo-hip-offset 200 0 --out bad 2> err.txt; check "hip offset beyond 100 mm" 2 $?
+contains "names the option" err.txt "exo-hip-offset"
+
+# ---- hexo sweep ----
+sw="--vary strap-stiffness=0:4000:3 --vary exo-mode=kinematic,passive"
+fixed="-- --samples 60 --fit none"
+"$hexo" sweep --out whole.csv $sw --threads 2 $fixed > sweep.txt 2> progress.txt; check "a sweep with a failing case ends with code 1" 1 $?
+contains "the progress line" progress.txt "6/6 cases"
+[ "$(($(wc -l < whole.csv) - 1))" = 6 ]; check "one row per case" 0 $?
+pycheck "the failing case is a row with its error, the others have results" "
+import csv, sys
+r = {int(x['case']): x for x in csv.DictReader(open('whole.csv'))}
+bad = r[1]  # stiffness 0, passive
+ok = bad['status'] == 'bad input' and 'stiffness 0' in bad['error'] and bad['human_hip_r_peak_torque_Nm'] == ''
+ok = ok and all(r[k]['status'] == 'ok' and float(r[k]['human_hip_r_peak_torque_Nm']) > 10 for k in (0, 2, 3, 4, 5))
+ok = ok and r[3]['strap-stiffness'] == '2000' and r[3]['exo-mode'] == 'passive'
+sys.exit(0 if ok else 1)"
+"$hexo" id --samples 60 --fit none --no-figures --strap-stiffness 2000 --exo-mode passive --out case3 > /dev/null; check "case 3 by hexo id" 0 $?
+pycheck "case 3's row is hexo id's summary" "
+import csv, json, sys
+r = {int(x['case']): x for x in csv.DictReader(open('whole.csv'))}[3]
+e = json.load(open('case3/summary.json'))['energetics']
+ok = all(abs(float(r['human_' + j + '_positive_work_J']) - e['human'][j]['positive_work_J']) < 1e-12 and
+         abs(float(r['exo_' + j + '_peak_torque_Nm']) - e['exo'][j]['peak_torque_Nm']) < 1e-12 for j in ('hip_r', 'knee_l', 'ankle_r'))
+sys.exit(0 if ok else 1)"
+"$hexo" sweep --out s1.csv $sw --shard 1/2 $fixed > /dev/null 2>&1; check "shard 1/2 (cases 0, 2, 4)" 0 $?
+"$hexo" sweep --out s2.csv $sw --shard 2/2 $fixed > /dev/null 2>&1; check "shard 2/2 (cases 1, 3, 5; 1 fails)" 1 $?
+"$hexo" sweep merge --out merged.csv s2.csv s1.csv > merge.txt; check "merge the shards" 0 $?
+"$hexo" sweep merge --out whole_sorted.csv whole.csv > /dev/null; check "merge the whole sweep" 0 $?
+nowall() { python3 -c "
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+i = rows[0].index('wall_time_s')
+for r in rows: print(','.join(r[:i] + r[i + 1:]))" "$1"; }
+cmp -s <(nowall merged.csv) <(nowall whole_sorted.csv); check "two shards merged equal the whole sweep (but for wall times)" 0 $?
+"$hexo" sweep merge --out part.csv s1.csv > merge.txt; check "a merge that misses cases ends with code 1" 1 $?
+contains "names the missing cases" merge.txt "missing 3: 1 3 5"
+# resume: the first shard's file, plus a row cut short by an interruption, then the whole sweep
+cp s1.csv resumed.csv
+printf '1,6,ok,,0.1,0,pass' >> resumed.csv
+"$hexo" sweep --out resumed.csv $sw $fixed > resume.txt 2>&1; check "an existing file needs --resume or --force" 2 $?
+contains "names --resume" resume.txt "resume"
+"$hexo" sweep --out resumed.csv $sw --resume $fixed > resume.txt 2>&1; check "--resume" 1 $?
+contains "skips the cases done" resume.txt "3 already in resumed.csv, 3 to run"
+"$hexo" sweep merge --out resumed_sorted.csv resumed.csv > /dev/null; check "the resumed file has every case" 0 $?
+cmp -s <(nowall resumed_sorted.csv) <(nowall whole_sorted.csv); check "resumed equals the whole sweep, nothing duplicated or lost" 0 $?
+"$hexo" sweep --out other.csv --vary strap-stiffness=1000 --resume -- --samples 60 --fit none > /dev/null 2>&1
+cp other.csv other2.csv
+"$hexo" sweep --out other2.csv $sw --resume $fixed 2> err.txt > /dev/null; check "--resume into another sweep's file" 2 $?
+contains "says it is another sweep" err.txt "another sweep"
+"$hexo" sweep --out assist.csv --vary "assist=hip=0.1,knee=0.1;hip=0.3,knee=0.2" -- --samples 60 --fit none --exo-mode assist > /dev/null 2>&1
+check "a sweep over assist shares (values with commas)" 0 $?
+pycheck "each assist case has its share" "
+import csv, sys
+r = list(csv.DictReader(open('assist.csv')))
+sys.exit(0 if sorted(x['assist'] for x in r) == ['hip=0.1,knee=0.1', 'hip=0.3,knee=0.2'] and all(x['status'] == 'ok' for x in r) else 1)"
+cp s1.csv other3.csv
+"$hexo" sweep --out other3.csv $sw --resume -- --samples 61 --fit none 2> err.txt > /dev/null; check "--resume with other hexo id options" 2 $?
+contains "names the options" err.txt "ran with the hexo id options '--samples 60 --fit none'"
+"$hexo" sweep --out s2b.csv $sw --shard 2/2 -- --samples 61 --fit none > /dev/null 2>&1
+"$hexo" sweep merge --out mixed.csv s1.csv s2b.csv 2> err.txt > /dev/null; check "merging shards run with other hexo id options" 2 $?
+contains "says they are not one sweep" err.txt "not one sweep"
+"$hexo" sweep --out bad.csv --vary strap-stiffness=1,-5 $fixed 2> err.txt; check "a bad value in --vary" 2 $?
+contains "names the --vary" err.txt "vary strap-stiffness=-5"
+[ ! -e bad.csv ]; check "no file on bad input" 0 $?
+"$hexo" sweep --out bad.csv --vary strap-stiffness=1 -- --out x 2> err.txt; check "an option that does nothing in a sweep" 2 $?
+"$hexo" sweep --out bad.csv --vary strap-stiffness=1 --shard 3/2 $fixed 2> err.txt; check "a bad shard" 2 $?
+contains "names --shard" err.txt "shard '3/2'"
+
+# gait speed by time scaling: the same angles in half the time, the same path: twice the speed
+"$hexo" sweep --out speed.csv --vary speed-scale=1,2 -- --samples 60 --fit none --exo-mode transparent > /dev/null 2>&1; check "speed-scale" 0 $?
+pycheck "speed-scale 2 walks twice as fast" "
+import csv, sys
+r = {x['speed-scale']: x for x in csv.DictReader(open('speed.csv'))}
+v1, v2 = float(r['1']['mean_speed_m_per_s']), float(r['2']['mean_speed_m_per_s'])
+sys.exit(0 if v1 > 0.5 and abs(v2 / v1 - 2) < 1e-9 else 1)"
+"$hexo" sweep --out bad.csv --vary speed-scale=0.1 $fixed 2> err.txt; check "a speed scale out of range" 2 $?
+contains "names it" err.txt "speed-scale: value '0.1'"
+
+# the summary plot
+"$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y human_hip_r_positive_work_J,exo_knee_r_peak_torque_Nm --out plot.png > plot.txt
+check "hexo sweep plot" 0 $?
+[ "$(head -c 8 plot.png | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ]; check "writes a PNG" 0 $?
+contains "leaves out the case that did not run" plot.txt "5 cases, 2 lines"
+"$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y nothing_J --out plot2.png 2> err.txt; check "an unknown result column" 2 $?
+contains "names it and the columns there are" err.txt "--y nothing_J: not a result column"
+"$hexo" sweep plot whole_sorted.csv --x exo-mode --y human_hip_r_positive_work_J --out plot2.png 2> err.txt; check "a parameter that is not a number" 2 $?
+contains "names the value" err.txt "value 'kinematic'"
+
+echo "$fails failure(s)"
+[ "$fails" = 0 ]
