@@ -56,6 +56,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/bounds.cpp
   src/dae.cpp
   src/verify.cpp
+  src/subject_model.cpp
 )
 add_library(hexo::hexo ALIAS hexo)
 target_include_directories(hexo PUBLIC
@@ -91,7 +92,7 @@ if(HEXO_BUILD_APPS OR HEXO_BUILD_PYTHON)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
   # the option parsing, input checks and summary, apart so that the fuzzer and the Python package link them
-  add_library(hexo_cli_options STATIC apps/cli.cpp apps/report.cpp)
+  add_library(hexo_cli_options STATIC apps/cli.cpp apps/report.cpp apps/model_cmd.cpp)
   target_link_libraries(hexo_cli_options PUBLIC hexo nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11)
   set_target_properties(hexo_cli_options PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(hexo_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)

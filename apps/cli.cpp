@@ -73,7 +73,8 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "events from them: its ground reactions come from its contact model")
       ->check(CLI::ExistingFile);
   app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
-                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
+                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty "
+                 "(default: the model's <hexo:pelvis>, if it has one)")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
   app.add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
@@ -172,6 +173,8 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);
   addVerify(*ver, cmd.verify_only);
+  CLI::App* mod = app.add_subcommand("model", "A subject's human-exo model (URDF) from stature and body mass, or from a subject file");
+  addModelOptions(*mod, cmd.model);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -182,7 +185,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     app.exit(e, out, err);
     return 2;
   }
-  cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : Command::Which::None);
+  cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : (*mod ? Command::Which::Model : Command::Which::None));
   return -1;
 }
 
@@ -197,6 +200,14 @@ std::string parseSubcommandOptions(const std::string& subcommand, const std::vec
   if (hint != std::string::npos) msg.erase(hint);
   while (!msg.empty() && msg.back() == '\n') msg.pop_back();
   return msg.empty() ? "bad options" : msg;
+}
+
+CommonOptions withModelPelvis(const CommonOptions& o, const System& sys) {
+  CommonOptions r = o;
+  if (!sys.pelvis_to_hip || !o.pelvis_to_hip.empty() || o.ignore_pelvis_path || o.gait.empty()) return r;
+  const std::string ext = std::filesystem::path(o.gait).extension().string();
+  if (ext == ".mot" || ext == ".sto") r.pelvis_to_hip = {sys.pelvis_to_hip->x(), sys.pelvis_to_hip->y()};
+  return r;
 }
 
 Gait readGaitOf(const CommonOptions& o) {
@@ -226,7 +237,8 @@ Gait readGaitOf(const CommonOptions& o) {
   }
   if (gait.pelvis_translation && o.pelvis_to_hip.empty() && !o.ignore_pelvis_path)
     throw InputError(o.gait + ": the recording has the pelvis's path (pelvis_tx, pelvis_ty), but where the model's hip axis sits in "
-                     "the pelvis frame is not known: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 -0.0677), or "
+                     "the pelvis frame is not known to the model or the command line: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 "
+                     "-0.0677), a model that carries it (<hexo:pelvis>: hexo model --subject with a subject file from an .osim), or "
                      "--ignore-pelvis-path to place the body from the angles and the feet alone");
   if (o.ignore_pelvis_path && !o.pelvis_to_hip.empty()) throw InputError("--ignore-pelvis-path and --pelvis-to-hip exclude each other");
   return gait;
@@ -237,7 +249,7 @@ Prepared prepare(const CommonOptions& o) {
   System sys = loadSystem(model_path);
   if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
     throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-  return prepareRun(o, std::move(sys), readGaitOf(o), std::move(model_path));
+  return prepareRun(o, std::move(sys), readGaitOf(withModelPelvis(o, sys)), std::move(model_path));
 }
 
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path) {

@@ -2,6 +2,8 @@
 // output is written. Apart from main() so that the option parsing can be fuzzed (fuzz/fuzz_options.cpp).
 #pragma once
 
+#include "model_cmd.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/system.hpp>
@@ -60,9 +62,10 @@ struct VerifyCli {
 
 /// One parsed command line.
 struct Command {
-  enum class Which { None, Id, Verify } which = Which::None;
+  enum class Which { None, Id, Verify, Model } which = Which::None;
   CommonOptions id, verify;  // the options of each subcommand
   VerifyCli verify_only;
+  ModelCli model;  // hexo model (apps/model_cmd.hpp)
 };
 
 /// Parses argv. Returns -1 when the command should run, otherwise the exit code (0 after --help,
@@ -83,6 +86,9 @@ Prepared prepare(const CommonOptions& o);
 /// The gait of the options: the default one (--samples) or the recording (--gait, --pelvis-to-hip,
 /// --column, --angle-unit, --time-column). Throws InputError.
 Gait readGaitOf(const CommonOptions& o);
+/// `o` with the model's own pelvis-to-hip offset (<hexo:pelvis>) when the command line gives none and
+/// the recording is an OpenSim motion file whose path is used; otherwise `o` unchanged.
+CommonOptions withModelPelvis(const CommonOptions& o, const System& sys);
 /// prepare()'s steps after reading: the strap options, measured ground reactions (--grf), the gait's
 /// kinematics, the inverse-dynamics options; on a model and a gait already read (throws InputError).
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path);

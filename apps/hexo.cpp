@@ -1,6 +1,7 @@
 // hexo: command-line front end.
 //   hexo id      inverse dynamics of human and exo over a gait, written as CSV
 //   hexo verify  forward verification of those torques on a SUNDIALS IDA model (docs/verifier.md)
+//   hexo model   a subject's human-exo URDF from stature and mass, or a subject file (docs/model.md)
 // Exit codes: 0 success (verify: every hip and knee error within the paper's bands), 1 verify: an
 // error outside the bands, 2 bad input (file, option), 3 computation failed (partial results kept).
 #include "cli.hpp"
@@ -154,7 +155,8 @@ int runId(const CommonOptions& o) {
   }
   const std::filesystem::path dir(o.out);
   if (o.sto) {
-    const Vec2<double> hip = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
+    const std::vector<double> p2h = withModelPelvis(o, p.sys).pelvis_to_hip;  // the option's, else the model's
+    const Vec2<double> hip = p2h.size() == 2 ? Vec2<double>(p2h[0], p2h[1]) : Vec2<double>::Zero();
     out.write("id_moments.sto", idMomentsSto(sto));
     out.write("id_motion.mot", idMotionMot(p.kin, hip, rows.first, rows.last));
     out.write("id_grf.mot", idGrfMot(sto, false));
@@ -335,6 +337,7 @@ int main(int argc, char** argv) {
   try {
     if (cmd.which == hexo::cli::Command::Which::Id) return runId(cmd.id);
     if (cmd.which == hexo::cli::Command::Which::Verify) return runVerify(cmd.verify, cmd.verify_only);
+    if (cmd.which == hexo::cli::Command::Which::Model) return hexo::cli::runModel(cmd.model, std::cout);
   } catch (const InputError& e) {
     std::cerr << "hexo: error: " << e.what() << "\n";
     return 2;

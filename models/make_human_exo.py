@@ -96,6 +96,13 @@ def subject_segments(path):
             sys.exit(f"{path}: 'torso': mass must be > 0 and below the upper body's, I > 0")
         segs["torso"] = dict(mass=t["mass"], I=t["I"], lumbar=tuple(t["lumbar"]), com=tuple(t["com"]),
                              lumped_angle=t.get("lumped_angle", 0.0))
+    # optional: where the hip axis sits in the pelvis frame of the subject's recordings (an OpenSim
+    # model's femur joint), so that a motion file's pelvis_tx/ty place the model's base
+    if "pelvis_to_hip" in d:
+        p = d["pelvis_to_hip"]
+        if not (isinstance(p, list) and len(p) == 2 and all(isinstance(v, (int, float)) and abs(v) <= 1 for v in p)):
+            sys.exit(f"{path}: 'pelvis_to_hip' must be [x, y] in m, each within 1 m")
+        segs["pelvis_to_hip"] = (float(p[0]), float(p[1]))
     return segs, d.get("name", "subject")
 
 
@@ -195,6 +202,9 @@ def main():
         out.append(f'  <hexo:torso link="H_upper_body" mass="{f(t["mass"])}" inertia="{f(t["I"])}" '
                    f'lumbar="{f(t["lumbar"][0])} {f(t["lumbar"][1])}" com="{f(t["com"][0])} {f(t["com"][1])}" '
                    f'lumped_angle="{f(t["lumped_angle"])}"/>\n')
+    if "pelvis_to_hip" in h:
+        px, py = h["pelvis_to_hip"]
+        out.append(f'  <hexo:pelvis link="H_upper_body" hip="{f(px)} {f(py)}"/>\n')
     out.append('</robot>\n')
     print("".join(out), end="")
 

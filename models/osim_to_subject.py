@@ -229,7 +229,7 @@ def subject(path, sole_depth, heel_x, toe_x):
         "source": f"{path.split('/')[-1]} (OpenSim model '{name}'), read by models/osim_to_subject.py",
         "notes": [
             "upper body: pelvis and torso lumped at lumbar extension 0, frame on the hip axis, pelvis frame orientation; the hip axis is "
-            f"({r(hip_axis[0])}, {r(hip_axis[1])}) in the pelvis frame (--pelvis-to-hip with the model's motion files)",
+            f"({r(hip_axis[0])}, {r(hip_axis[1])}) in the pelvis frame (pelvis_to_hip: the model carries it for the motion files)",
             f"knee: the moving knee centre taken at full extension ({r(knee[0])}, {r(knee[1])})",
             f"foot: talus, calcaneus and toes welded; heel and toe contact points on a sole {sole_depth} m below the ankle (not in the .osim)",
             f"torso: inside upper_body, lumped at lumbar extension 0",
@@ -240,6 +240,7 @@ def subject(path, sole_depth, heel_x, toe_x):
         "foot": {"mass": r(m_f), "com": [r(c_f[0]), r(c_f[1])], "I": r(I_f), "heel": [heel_x, -sole_depth], "toe": [toe_x, -sole_depth]},
         "torso": {"mass": r(torso[0]), "I": r(torso[2]), "lumbar": [r(lumbar[0]), r(lumbar[1])], "com": [r(torso_com[0]), r(torso_com[1])],
                   "lumped_angle": 0.0},
+        "pelvis_to_hip": [r(hip_axis[0]), r(hip_axis[1])],
     }
 
 

@@ -290,4 +290,5 @@
   <hexo:strap name="strap_thigh_r" human_link="H_thigh_r" exo_link="E_thigh_r" stiffness="3000" damping="50"/>
   <hexo:strap name="strap_shank_r" human_link="H_shank_r" exo_link="E_shank_r" stiffness="3000" damping="50"/>
   <hexo:torso link="H_upper_body" mass="33.0685" inertia="1.61178" lumbar="-0.0308 0.1512" com="-0.0324 0.3455" lumped_angle="0"/>
+  <hexo:pelvis link="H_upper_body" hip="-0.0724 -0.0677"/>
 </robot>

@@ -336,7 +336,7 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
 
   BuiltModel human = buildModel(*urdf, systems["human"], ctx);
   BuiltModel exo = buildModel(*urdf, systems["exo"], ctx);
-  System sys{std::move(human.model), std::move(exo.model), human.seg, exo.seg, {}, std::nullopt, source};
+  System sys{std::move(human.model), std::move(exo.model), human.seg, exo.seg, {}, std::nullopt, source, std::nullopt};
 
   // Reference standing pose: every coordinate zero for both models.
   Workspace<double> wh(sys.human), we(sys.exo);
@@ -395,6 +395,20 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
         ctx.fail(el, std::string("lumped_angle=\"") + la + "\"; expected an angle in rad within +-1.6");
     }
     sys.torso = t;
+  }
+
+  // the hip axis in the pelvis frame of the wearer's recordings, when the model knows it
+  for (const TiXmlElement* e = robot->FirstChildElement("hexo:pelvis"); e; e = e->NextSiblingElement("hexo:pelvis")) {
+    const std::string el = "<hexo:pelvis>";
+    if (sys.pelvis_to_hip) ctx.fail(el, "appears twice");
+    const char* link = e->Attribute("link");
+    const Body& ub = sys.human.body(sys.human_seg.upper_body);
+    if (!link || link != ub.name) ctx.fail(el, "link must name the human's upper body ('" + ub.name + "')");
+    if (!e->Attribute("hip")) ctx.fail(el, "missing attribute 'hip'");
+    const Vec2<double> hip = parsePoint(e->Attribute("hip"), ctx, el, "hip");
+    if (!(std::abs(hip.x()) <= 1 && std::abs(hip.y()) <= 1))
+      ctx.fail(el, std::string("hip=\"") + e->Attribute("hip") + "\"; expected the hip axis within 1 m of the pelvis origin");
+    sys.pelvis_to_hip = hip;
   }
   return sys;
 }

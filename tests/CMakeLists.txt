@@ -15,6 +15,7 @@ add_executable(hexo_tests
   test_inputs.cpp
   test_opensim_io.cpp
   test_motion_fit.cpp
+  test_subject_model.cpp
   alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)

@@ -204,6 +204,17 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   # a pelvis path without the hip axis's place in the pelvis frame: an input error, not kilonewton-metres
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --out no_offset 2> err.txt; check "pelvis path without --pelvis-to-hip" 2 $?
   contains "names the option" err.txt "give --pelvis-to-hip X Y"
+  # a model that carries the offset (<hexo:pelvis>, from the .osim) needs no --pelvis-to-hip; one from
+  # height and mass does not know it
+  if [ -n "$models" ] && [ -f "$models/subject01_exo.urdf" ]; then
+    "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --input-cutoff 6 --out id_torso_model > /dev/null
+    check "a model that carries the pelvis offset, without --pelvis-to-hip" 0 $?
+    cmp -s id_torso/id.csv id_torso_model/id.csv; check "the same results as with --pelvis-to-hip" 0 $?
+  fi
+  "$hexo" model --height 1.8034 --mass 72.6 --out winter_trial.urdf > /dev/null
+  "$hexo" id --model winter_trial.urdf --gait "$trial/IK/subject01_walk_IK.mot" --out no_offset_winter 2> err.txt
+  check "pelvis path, a model from height and mass, no --pelvis-to-hip" 2 $?
+  contains "says neither knows it" err.txt "not known to the model or the command line"
   "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --ignore-pelvis-path --out ignored > ignored.txt; check "--ignore-pelvis-path" 0 $?
   contains "the motion is fitted to the feet" ignored.txt "motion fitted to the model"
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
@@ -471,6 +482,49 @@ if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/sub
   cmp -s cmp/torques_exo.png right_cycle/torques_exo.png; check "and not in the exo's" 0 $?
 else
   echo "FAIL: the OpenSim trial is missing ($data)"; fails=$((fails + 1))
+fi
+
+# hexo model: a subject's model from stature and body mass (Winter 2009), loaded by hexo id
+"$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf > model.txt; check "hexo model --height --mass" 0 $?
+contains "says what it wrote" model.txt "wearer 72.6 kg"
+"$hexo" id --model winter.urdf --no-figures --out winter_id > /dev/null; check "hexo id on the model hexo model wrote" 0 $?
+# peaks per kg of an adult's walking (hip about -0.8..0.6, knee -0.9..0.5, ankle -1.8..0.3 N m/kg, the
+# kinematics issue's list), up to 1.5 times those magnitudes (the shipped model's ankle reaches -2.5:
+# its push-off on the foot's tip, docs/motion_fit.md), and each joint moving
+python3 - winter_id/summary.json <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))["torque_range"]["human"]
+bounds = {"hip": (-1.2, 0.9), "knee": (-1.35, 0.75), "ankle": (-2.7, 0.45)}
+bad = [f"{j}: {v['min_Nm_per_kg']:.2f} .. {v['max_Nm_per_kg']:.2f}" for j, v in p.items()
+       if not (bounds[j[:-2]][0] <= v["min_Nm_per_kg"] and v["max_Nm_per_kg"] <= bounds[j[:-2]][1]
+               and v["max_Nm_per_kg"] - v["min_Nm_per_kg"] > 0.4)]
+print("FAIL: the Winter model's moments per kg are not an adult's: " + "; ".join(bad) if bad else "ok: the Winter model's moments per kg are an adult's")
+sys.exit(1 if bad else 0)
+PY
+[ $? = 0 ] || fails=$((fails + 1))
+"$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf 2> err.txt; check "hexo model does not replace a file without --force" 2 $?
+contains "names --force" err.txt "give --force"
+"$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf --force > /dev/null; check "hexo model --force" 0 $?
+"$hexo" model --height 3.1 --mass 72.6 --out tall.urdf 2> err.txt; check "hexo model: a stature beyond a human's" 2 $?
+contains "names the option, the value and the range" err.txt "\-\-height 3.1: expected a stature in m within \[1, 2.5\]"
+"$hexo" model --height 1.8 --mass 12 --out light.urdf 2> err.txt; check "hexo model: a body mass below a human's" 2 $?
+contains "names the option, the value and the range" err.txt "\-\-mass 12: expected a body mass in kg within \[25, 300\]"
+"$hexo" model --height abc --mass 70 --out x.urdf 2> err.txt; check "hexo model: a stature that is no number" 2 $?
+contains "names the option and the value" err.txt "\-\-height: 'abc' is not a finite number"
+"$hexo" model --height 1.8 --mass 70 2> err.txt; check "hexo model without --out" 2 $?
+contains "names --out" err.txt "\-\-out is required"
+"$hexo" model --height 1.8 --out x.urdf 2> err.txt; check "hexo model without --mass" 2 $?
+contains "names --mass" err.txt "\-\-mass is required"
+[ ! -e tall.urdf ] && [ ! -e light.urdf ] && [ ! -e x.urdf ]; check "no model file on bad input" 0 $?
+if [ -n "$models" ] && [ -f "$models/subject01.json" ]; then
+  # the subject-file route writes what models/make_human_exo.py writes, line for line but the comment
+  "$hexo" model --subject "$models/subject01.json" --out subject.urdf > subject.txt; check "hexo model --subject" 0 $?
+  cmp -s <(sed 2d subject.urdf) <(sed 2d "$models/subject01_exo.urdf"); check "hexo model --subject writes make_human_exo.py's model" 0 $?
+  contains "says the model carries the pelvis offset" subject.txt "hip axis in the recordings' pelvis frame: -0.0724 -0.0677 m"
+  "$hexo" model --subject "$models/subject01.json" --height 1.8 --out both.urdf 2> err.txt; check "hexo model --subject with --height" 2 $?
+  printf '{"upper_body": {"mass": 40}}' > bad_subject.json
+  "$hexo" model --subject bad_subject.json --out bad_subject.urdf 2> err.txt; check "hexo model: an incomplete subject file" 2 $?
+  contains "names the file, the segment and the entry" err.txt "bad_subject.json: segment 'upper_body' needs 'com'"
 fi
 
 echo "$fails failed"

@@ -87,8 +87,14 @@ check("make_human_exo.py takes it", r.returncode == 0)
 out = os.path.join(work, "run")
 subprocess.run(["rm", "-rf", out])
 r = subprocess.run([hexo, "id", "--model", urdf, "--gait", os.path.join(data, "opensim_gait10dof_subject01_walk", "IK", "subject01_walk_IK.mot"),
-                    "--pelvis-to-hip", "-0.0724", "-0.0677", "--input-cutoff", "6", "--out", out], capture_output=True, text=True)
-check("hexo id runs on it, with the torso turning", r.returncode == 0 and "torso: the recorded lumbar angle turns" in r.stdout, r.stderr)
+                    "--input-cutoff", "6", "--out", out], capture_output=True, text=True)
+# no --pelvis-to-hip: the model carries the .osim's hip joint in the pelvis frame (<hexo:pelvis>)
+check("hexo id runs on it without --pelvis-to-hip, with the torso turning", r.returncode == 0 and "torso: the recorded lumbar angle turns" in r.stdout, r.stderr)
+import re  # noqa: E402
+m = re.search(r'<hexo:pelvis link="H_upper_body" hip="(\S+) (\S+)"/>', open(urdf).read())
+# SOURCE.md lists the femur joint in the pelvis frame as (-0.0724, -0.0677), to 4 digits
+check("the model carries the .osim's pelvis-to-hip offset", m is not None and abs(float(m[1]) + 0.0724) <= 1e-4 and abs(float(m[2]) + 0.0677) <= 1e-4,
+      m[0] if m else "no <hexo:pelvis>")
 
 # a model without a torso
 nt = os.path.join(work, "no_torso.osim")

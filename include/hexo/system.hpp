@@ -58,6 +58,9 @@ struct System {
   std::vector<Strap> straps;
   std::optional<Torso> torso;  // the wearer's, if the model describes it
   std::string source;  // where it was loaded from
+  // where the hip axis sits in the pelvis frame of the wearer's recordings (<hexo:pelvis>, written for a
+  // model made from an OpenSim model): places the base from a motion file's pelvis_tx/ty
+  std::optional<Vec2<double>> pelvis_to_hip;
 
   /// A copy with every strap's stiffness (and damping, if >= 0) replaced.
   System withStraps(double stiffness, double damping = -1) const;
@@ -67,6 +70,7 @@ struct System {
 ///   <hexo:system name="human|exo" upper_body=".." thigh_r=".." shank_r=".." foot_r=".." thigh_l=".." shank_l=".." foot_l=".."/>
 ///   <hexo:strap name=".." human_link=".." exo_link=".." stiffness="N/m" damping="N s/m" [human_point="x y"] [exo_point="x y"]/>
 ///   optionally <hexo:torso link="(the human upper body)" mass="kg" inertia="kg m^2" lumbar="x y" com="x y" [lumped_angle="rad"]/>
+///   optionally <hexo:pelvis link="(the human upper body)" hip="x y"/>: the hip axis in the recordings' pelvis frame (m)
 /// Throws InputError naming the file and the element on any problem.
 System loadSystem(const std::string& urdf_path);
 System loadSystemFromString(const std::string& urdf_xml, const std::string& source_name);
