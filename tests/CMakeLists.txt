@@ -54,8 +54,13 @@ if(HEXO_BUILD_APPS)
   add_test(NAME osim_to_subject COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/osim_test.py ${PROJECT_SOURCE_DIR}
                                         ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/osim_test)
   set_tests_properties(osim_to_subject PROPERTIES SKIP_RETURN_CODE 77)
+  # A cycle-normalised recording built from the shared trial, a model from stature and body mass only,
+  # against OpenSim's inverse dynamics (docs/validation.md, "A cycle-normalised recording").
+  add_test(NAME cycle_normalised_winter COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cycle_normalised_test.py ${PROJECT_SOURCE_DIR}
+                                                ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cycle_normalised)
+  set_tests_properties(cycle_normalised_winter PROPERTIES SKIP_RETURN_CODE 77)
   if(HEXO_SANITIZE)
-    set_tests_properties(cli osim_to_subject PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+    set_tests_properties(cli osim_to_subject cycle_normalised_winter PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
   endif()
 endif()
 
