@@ -21,13 +21,6 @@ std::string torsoMotion(const Prepared& p, bool id) {
   return "the recorded lumbar angle turns the model's torso about its lumbar joint";
 }
 
-// the hip axis in a motion file's pelvis frame, and where it came from (null: not used)
-static json pelvisToHip(const CommonOptions& o, const Prepared& p) {
-  const std::vector<double> v = withModelPelvis(o, p.sys).pelvis_to_hip;
-  if (v.size() != 2 || !p.gait.has_base) return nullptr;
-  return {{"x", v[0]}, {"y", v[1]}, {"from", o.pelvis_to_hip.empty() ? "the model's <hexo:pelvis>" : "--pelvis-to-hip"}};
-}
-
 json parameters(const CommonOptions& o, const Prepared& p, bool id) {
   json straps = json::array();
   for (const Strap& s : p.sys.straps)
@@ -53,7 +46,6 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"column_map", o.columns},
           {"angle_unit", o.angle_unit},
           {"time_column", o.time_column.empty() ? std::string("time") : o.time_column},
-          {"pelvis_to_hip_m", pelvisToHip(o, p)},
           {"torso_motion", torsoMotion(p, id)}};
 }
 

@@ -19,6 +19,8 @@
 #include <pybind11/stl.h>
 
 #include <chrono>
+#include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -33,12 +35,46 @@ struct PySystem {
   std::string path;
 };
 
+/// The command line's picture and output options act on files the Python API does not write: refused
+/// rather than ignored (they arrive only past python/hexo/__init__.py, which names them itself).
+void refuseFileOptions(const cli::CommonOptions& o, const char* function) {
+  const char* given = o.no_figures ? "--no-figures" : !std::isnan(o.frame_time) ? "--frame-time" : !o.compare.empty() ? "--compare"
+                      : o.sto ? "--sto" : o.force ? "--force" : o.out != cli::CommonOptions{}.out ? "--out" : nullptr;
+  if (given)
+    throw InputError(std::string(function) + ": " + given + " is an option of the command line's pictures and files; the Python API draws "
+                     "no pictures and writes no files (its results are arrays)");
+}
+
 /// The options of `hexo id` from its command-line arguments (throws InputError with CLI11's message).
 cli::CommonOptions idOptions(const std::vector<std::string>& args) {
   cli::Command cmd;
   const std::string msg = cli::parseSubcommandOptions("id", args, cmd);
   if (!msg.empty()) throw InputError(msg);
+  refuseFileOptions(cmd.id, "hexo");
   return cmd.id;
+}
+
+/// `hexo model` (apps/model_cmd.hpp): the model of stature and mass (NaN: not given) or of a subject
+/// file, loaded; with `out`, also written there as the command line writes it (its printout returned).
+py::tuple subjectModelPy(double height, double mass, const std::string& subject, const std::string& out, bool force) {
+  cli::ModelCli m;
+  m.height = height, m.mass = mass, m.subject = subject, m.out = out, m.force = force;
+  std::string text;
+  std::string path = out;
+  if (out.empty())
+    path = subject.empty() ? "hexo model --height " + fmt(height) + " --mass " + fmt(mass) : "hexo model --subject " + subject;
+  PySystem sys;
+  {
+    py::gil_scoped_release nogil;
+    const std::string urdf = cli::modelUrdf(m);
+    if (!out.empty()) {
+      std::ostringstream os;
+      cli::runModel(m, os);
+      text = os.str();
+    }
+    sys = PySystem{loadSystemFromString(urdf, path), path};
+  }
+  return py::make_tuple(std::move(sys), text);
 }
 
 PySystem loadSystemPy(const std::vector<std::string>& args) {
@@ -52,6 +88,13 @@ Gait readGaitPy(const std::vector<std::string>& args) {
   const cli::CommonOptions o = idOptions(args);
   py::gil_scoped_release nogil;
   return cli::readGaitOf(o);
+}
+
+/// The same, with the model's own pelvis-to-hip offset when the arguments give none (<hexo:pelvis>).
+Gait readGaitForPy(const PySystem& s, const std::vector<std::string>& args) {
+  const cli::CommonOptions o = idOptions(args);
+  py::gil_scoped_release nogil;
+  return cli::readGaitOf(cli::withModelPelvis(o, s.sys));
 }
 
 /// A gait from arrays, through the CSV reader's checks: `header` names the columns of `values`
@@ -97,6 +140,7 @@ py::tuple verifyPy(const PySystem& s, const Gait& gait, const std::vector<std::s
   cli::Command cmd;
   const std::string msg = cli::parseSubcommandOptions("verify", args, cmd);
   if (!msg.empty()) throw InputError(msg);
+  refuseFileOptions(cmd.verify, "hexo.verify()");
   const cli::CommonOptions& o = cmd.verify;
   const cli::VerifyCli& v = cmd.verify_only;
   std::string csv, summary;
@@ -150,7 +194,9 @@ PYBIND11_MODULE(_core, m) {
 
   m.attr("angle_names") = std::vector<std::string>(kAngleNames.begin(), kAngleNames.end());
   m.def("load_system", &loadSystemPy, py::arg("args"));
+  m.def("subject_model", &subjectModelPy, py::arg("height"), py::arg("mass"), py::arg("subject"), py::arg("out"), py::arg("force"));
   m.def("read_gait", &readGaitPy, py::arg("args"));
+  m.def("read_gait_for", &readGaitForPy, py::arg("system"), py::arg("args"));
   m.def("gait_from_arrays", &gaitFromArrays, py::arg("header"), py::arg("values"), py::arg("name"));
   m.def("inverse_dynamics", &inverseDynamicsPy, py::arg("system"), py::arg("gait"), py::arg("args"));
   m.def("verify", &verifyPy, py::arg("system"), py::arg("gait"), py::arg("args"));

@@ -16,7 +16,7 @@ import numpy as np
 from ._core import Gait, InputError, System, angle_names
 from . import _core
 
-__all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "read_gait", "default_gait", "gait_from_arrays",
+__all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
            "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
 
 #: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
@@ -27,6 +27,8 @@ VERIFY_OPTIONS = ID_OPTIONS + ("rtol", "max_step", "replay", "support_omega", "r
                                "torque_scale", "wrong_mass_link", "wrong_mass_factor", "id_no_straps")
 #: keyword arguments of read_gait(): the options of ``hexo id`` that act on reading a recording
 GAIT_OPTIONS = ("pelvis_to_hip", "ignore_pelvis_path", "columns", "angle_unit", "time_column")
+#: options of the command line that act on the pictures and files it writes, which the Python API does not
+_FILE_OPTIONS = ("no_figures", "frame_time", "compare", "out", "force", "sto")
 
 _PACKAGED_MODEL = os.path.join(os.path.dirname(__file__), "models", "human_exo.urdf")
 
@@ -44,6 +46,10 @@ def _args(options: Mapping[str, Any], allowed: Iterable[str], function: str) -> 
     allowed = tuple(allowed)
     args: list[str] = []
     for key, value in options.items():
+        if key in _FILE_OPTIONS:
+            raise InputError(f"{function}(): {key!r} is an option of the command line's pictures and files (hexo id writes them "
+                             "into --out); the Python API draws no pictures and writes no files: its results are arrays to plot "
+                             "(examples/opensim_comparison.py)")
         if key not in allowed:
             raise InputError(f"{function}(): unknown option {key!r}; expected one of {', '.join(allowed)}")
         flag = "--" + key.replace("_", "-")
@@ -66,24 +72,52 @@ def _args(options: Mapping[str, Any], allowed: Iterable[str], function: str) -> 
     return args
 
 
-def load_system(path: str | os.PathLike | None = None) -> System:
-    """The model of a URDF with hexo's extensions; ``None``: the shipped models/human_exo.urdf."""
+def load_system(path: str | os.PathLike | None = None, *, height: float | None = None, mass: float | None = None,
+                subject: str | os.PathLike | None = None) -> System:
+    """The model of a URDF with hexo's extensions; ``None``: the shipped models/human_exo.urdf.
+
+    Or, instead of a path, a subject's model as ``hexo model`` makes it (docs/model.md), without a
+    file: ``height`` (m) and ``mass`` (kg) scaled by Winter (2009), or ``subject``, a subject file.
+    """
+    if height is not None or mass is not None or subject is not None:
+        if path is not None:
+            raise InputError("load_system(): give a path, or height and mass, or subject; not both")
+        return _subject_model(height, mass, subject, "", False)[0]
     if path is None:
         path = _PACKAGED_MODEL if not os.environ.get("HEXO_MODEL_DIR") and os.path.exists(_PACKAGED_MODEL) else ""
     return _core.load_system(["--model", os.fspath(path)] if path else [])
 
 
+def _subject_model(height, mass, subject, out, force):
+    h = float("nan") if height is None else float(_number(height))
+    m = float("nan") if mass is None else float(_number(mass))
+    if subject is not None and (height is not None or mass is not None):
+        raise InputError("--subject gives the whole wearer; give it without --height and --mass")
+    return _core.subject_model(h, m, "" if subject is None else os.fspath(subject), os.fspath(out), bool(force))
+
+
+def write_model(out: str | os.PathLike, *, height: float | None = None, mass: float | None = None,
+                subject: str | os.PathLike | None = None, force: bool = False) -> System:
+    """``hexo model``: writes the URDF of a subject's model to ``out`` (``height`` in m and ``mass`` in kg,
+    Winter 2009; or ``subject``, a subject file; ``force`` replaces an existing file) and returns it loaded."""
+    if not os.fspath(out):
+        raise InputError("write_model(): out is empty; expected the URDF file to write")
+    return _subject_model(height, mass, subject, out, force)[0]
+
+
 def read_gait(path: str | os.PathLike, pelvis_to_hip=None, columns=None, angle_unit=None, time_column=None,
-              ignore_pelvis_path=False) -> Gait:
+              ignore_pelvis_path=False, system: System | None = None) -> Gait:
     """A recorded gait: an OpenSim motion file (.mot, .sto) or a hexo gait CSV, as ``hexo id --gait``.
 
     pelvis_to_hip: (x, y) m, the hip axis in the pelvis frame, for the base path of a motion file
-    (a motion file with pelvis_tx/ty needs it, or ignore_pelvis_path=True); columns: {angle: column} or ["angle=[-]column"], as ``--column``; angle_unit: "auto", "deg" or
+    (a motion file with pelvis_tx/ty needs it, or ignore_pelvis_path=True, or a ``system`` whose model
+    carries it, ``<hexo:pelvis>``: hexo model --subject from an .osim); columns: {angle: column} or ["angle=[-]column"], as ``--column``; angle_unit: "auto", "deg" or
     "rad"; time_column: the time column's name.
     """
     opts = dict(pelvis_to_hip=pelvis_to_hip, ignore_pelvis_path=ignore_pelvis_path, columns=columns, angle_unit=angle_unit,
                 time_column=time_column)
-    return _core.read_gait(["--gait", os.fspath(path)] + _args(opts, GAIT_OPTIONS, "read_gait"))
+    args = ["--gait", os.fspath(path)] + _args(opts, GAIT_OPTIONS, "read_gait")
+    return _core.read_gait(args) if system is None else _core.read_gait_for(system, args)
 
 
 def default_gait(samples: int = 1000) -> Gait:

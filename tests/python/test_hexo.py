@@ -290,3 +290,68 @@ def test_verify_bad_options_raise_the_cli_message(hexo_cli, tmp_path):
     assert str(e.value) == p.stderr.splitlines()[0]
     with pytest.raises(ValueError, match="--cycle each: hexo verify verifies one cycle"):
         hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), cycle="each")
+
+
+@pytest.mark.parametrize("option", [dict(no_figures=True), dict(frame_time=0.3), dict(compare="reference.sto"), dict(out="results"),
+                                    dict(force=True), dict(sto=True)])
+def test_picture_and_file_options_are_refused_not_ignored(option):
+    """The command line's picture and output options have nothing to act on in the package: a ValueError
+    that says so, for inverse_dynamics and verify, and at the extension's own level too."""
+    system, gait = hexo.load_system(), hexo.default_gait(samples=100)
+    (key,) = option
+    for function in (hexo.inverse_dynamics, hexo.verify):
+        with pytest.raises(ValueError, match=f"'{key}' is an option of the command line's pictures and files") as e:
+            function(system, gait, **option)
+        assert isinstance(e.value, hexo.InputError)
+    flag = "--" + key.replace("_", "-")
+    args = [flag] if isinstance(option[key], bool) else [flag, str(option[key])]
+    with pytest.raises(hexo.InputError, match=f"{flag} is an option of the command line's pictures and files"):
+        hexo._core.inverse_dynamics(system, gait, args)
+    # (--compare and --sto are hexo id's only: hexo verify's own parser names them as unexpected)
+    with pytest.raises(hexo.InputError, match=flag if key in ("compare", "sto") else f"{flag} is an option of the command line's pictures"):
+        hexo._core.verify(system, gait, args)
+
+
+def test_a_model_from_height_and_mass_is_the_cli_s(hexo_cli, tmp_path):
+    """load_system(height=, mass=) and write_model() are hexo model's, file and results."""
+    p = subprocess.run([hexo_cli, "model", "--height", "1.8034", "--mass", "72.6", "--out", str(tmp_path / "cli.urdf")],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    written = hexo.write_model(tmp_path / "py.urdf", height=1.8034, mass=72.6)
+    assert (tmp_path / "py.urdf").read_bytes() == (tmp_path / "cli.urdf").read_bytes()
+    assert written.path == str(tmp_path / "py.urdf")
+    with pytest.raises(ValueError, match="exists; give --force"):
+        hexo.write_model(tmp_path / "py.urdf", height=1.8034, mass=72.6)
+    hexo.write_model(tmp_path / "py.urdf", height=1.8034, mass=72.6, force=True)
+    system = hexo.load_system(height=1.8034, mass=72.6)
+    assert system.human_mass_kg == pytest.approx(72.6, rel=1e-12)
+    assert system.exo_mass_kg == pytest.approx(12.0, rel=1e-12)
+    assert not system.has_torso
+    # the same inverse dynamics as the command line on the file
+    rc, err = run_cli(hexo_cli, tmp_path / "run", "--model", tmp_path / "cli.urdf", "--samples", 200)
+    assert rc == 0, err
+    result = hexo.inverse_dynamics(system, hexo.default_gait(samples=200))
+    assert_equals_csv(result, tmp_path / "run")
+    # bad input: the command line's messages
+    with pytest.raises(ValueError, match=r"--height 3.1: expected a stature in m within \[1, 2.5\]"):
+        hexo.load_system(height=3.1, mass=70)
+    with pytest.raises(ValueError, match=r"--mass 12: expected a body mass in kg within \[25, 300\]"):
+        hexo.load_system(height=1.8, mass=12)
+    with pytest.raises(ValueError, match="--mass is required"):
+        hexo.load_system(height=1.8)
+    with pytest.raises(ValueError, match="not both"):
+        hexo.load_system(tmp_path / "cli.urdf", height=1.8, mass=70)
+
+
+def test_a_subject_file_model_carries_its_pelvis_offset(trial, models):
+    """hexo model --subject from Python; a model with <hexo:pelvis> places a motion file's pelvis path."""
+    system = hexo.load_system(subject=models / "subject01.json")
+    assert system.has_torso
+    shipped = hexo.load_system(models / "subject01_exo.urdf")
+    assert system.human_mass_kg == shipped.human_mass_kg
+    mot = trial / "IK" / "subject01_walk_IK.mot"
+    with pytest.raises(ValueError, match="not known to the model or the command line"):
+        hexo.read_gait(mot)
+    by_model = hexo.read_gait(mot, system=shipped)
+    by_option = hexo.read_gait(mot, pelvis_to_hip=(-0.0724, -0.0677))
+    assert np.array_equal(by_model.base_m, by_option.base_m) and by_model.base_m.shape[0] == len(by_model)
