@@ -125,8 +125,24 @@ json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::str
   const std::string source = !o.grf.empty() ? "the force plates (20 N)" : !o.events.empty() ? "--events" : p.gait.has_events ? "the gait's own"
                                                                                                                            : "the feet's heights (detected)";
   std::vector<SampleRange> cycles;
-  if (p.kin.period > 0) cycles.push_back({0, p.kin.t.size() - 1});
-  else cycles = gaitCycles(p.kin, 0);
+  if (p.kin.period > 0) {
+    cycles.push_back({0, p.kin.t.size() - 1});
+  } else if (!o.events.empty() && !p.kin.t.empty()) {
+    // given events: the cycles run between the given right strikes (each at the first sample at or after
+    // it), so a recording that starts at a strike, as a cycle-normalised one does, shows its cycle
+    EventTimes ev;
+    for (const std::string& spec : o.events) parseEventSpec(spec, p.gait.t.front(), p.gait.t.back() - p.gait.t.front(), ev);
+    std::vector<size_t> strikes;
+    for (double ts : ev.times[0]) {
+      const auto it = std::lower_bound(p.kin.t.begin(), p.kin.t.end(), ts - 1e-9);
+      if (it != p.kin.t.end()) strikes.push_back(static_cast<size_t>(it - p.kin.t.begin()));
+    }
+    std::sort(strikes.begin(), strikes.end());
+    for (size_t i = 1; i < strikes.size(); ++i)
+      if (strikes[i] > strikes[i - 1]) cycles.push_back({strikes[i - 1], strikes[i]});
+  } else {
+    cycles = gaitCycles(p.kin, 0);
+  }
   json list = json::array();
   bool odd = false;
   for (const SampleRange& c : cycles) {

@@ -123,7 +123,7 @@ if r.returncode != 0:
     sys.exit(1)
 print(r.stdout)
 check("the motion fit converged", "NOT converged" not in r.stdout)
-check("the given events are used", "gait events from --events" in r.stdout)
+check("the given events are used, the cycle's double supports printed", "gait events from --events: double support 14 % 14 % of the cycle from 0 s" in r.stdout)
 
 # ---- against OpenSim's inverse dynamics of the same cycle ----------------------------------------
 oh, orows = cmp.read_sto(sto)
