@@ -6,7 +6,8 @@ recording"). Usage:
 
 The recording is built here from the shared trial, as published and normative gait data come:
 OpenSim's IK angles low-passed as OpenSim's ID tool did (3rd-order Butterworth at 6 Hz, forward and
-backward), one right cycle (the force plates' heel strikes, 0.6183 to 1.8533 s) resampled to
+backward), the right cycle (the force plates' heel strikes, 0.6183 to 1.8533 s), and the left one
+(1.2467 to 2.46 s), each resampled to
 0, 1, ..., 100 % of the cycle, the pelvis tilt and the six joint angles only (no pelvis path, no
 lumbar angle), the force plates' events as % of the cycle (`--events`). The model is
 `hexo model --height 1.8034 --mass 72.6` (the trial's subject, SOURCE.md), nothing else of the
@@ -81,72 +82,82 @@ if not (os.path.exists(mot) and os.path.exists(sto)):
     sys.exit(1 if fails else 77)
 os.makedirs(work, exist_ok=True)
 
-# ---- the recording -----------------------------------------------------------------------------
+# ---- the recordings ----------------------------------------------------------------------------
 header, rows = cmp.read_sto(mot)
 col = {h: i for i, h in enumerate(header)}
 t = np.array([r[0] for r in rows])
 fs = (len(t) - 1) / (t[-1] - t[0])
-T0, T1 = 0.6183, 1.8533  # the right cycle: the force plates' right heel strikes (20 N), docs/validation.md
-T = T1 - T0
-pct = np.arange(101.0)
-tt = T0 + pct / 100 * T
 angles = [("pitch", "pelvis_tilt"), ("hip_r", "hip_flexion_r"), ("knee_r", "knee_angle_r"), ("ankle_r", "ankle_angle_r"),
           ("hip_l", "hip_flexion_l"), ("knee_l", "knee_angle_l"), ("ankle_l", "ankle_angle_l")]
-series = []
-for _, name in angles:
-    y = filtfilt(np.array([r[col[name]] for r in rows]), 6.0, fs)
-    # cubic (Catmull-Rom) resampling of the 60 Hz samples to the 101 cycle points
-    h = t[1] - t[0]
-    k = np.clip(np.floor((tt - t[0]) / h + 1e-9).astype(int), 1, len(t) - 3)
-    u = (tt - t[k]) / h
-    p0, p1, p2, p3 = y[k - 1], y[k], y[k + 1], y[k + 2]
-    series.append(0.5 * (2 * p1 + (p2 - p0) * u + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u ** 2 + (3 * p1 - p0 - 3 * p2 + p3) * u ** 3))
-gait = os.path.join(work, "cycle_normalised.csv")
-with open(gait, "w") as fh:
-    fh.write("time," + ",".join(a + "_deg" for a, _ in angles) + "\n")
-    for i in range(len(pct)):
-        fh.write(f"{pct[i] / 100 * T:.6f}," + ",".join(f"{s[i]:.6f}" for s in series) + "\n")
-# the force plates' events (20 N; docs/validation.md), as % of the cycle
-pc = lambda ts: ",".join(f"{(x - T0) / T * 100:.2f}%" for x in ts)
-events = ["--events", "right_strike=" + pc([T0, T1]), "--events", "right_off=" + pc([1.41]),
-          "--events", "left_strike=" + pc([1.2467]), "--events", "left_off=" + pc([0.7883])]
-
-# ---- the model from stature and body mass, and the inverse dynamics -----------------------------
-model = os.path.join(work, "winter.urdf")
-r = subprocess.run([hexo, "model", "--height", "1.8034", "--mass", "72.6", "--out", model, "--force"], capture_output=True, text=True)
-check("hexo model --height 1.8034 --mass 72.6", r.returncode == 0, r.stderr)
-out = os.path.join(work, "id")
-r = subprocess.run([hexo, "id", "--model", model, "--gait", gait, *events, "--no-straps", "--no-figures", "--out", out, "--force"],
-                   capture_output=True, text=True)
-check("hexo id on the cycle-normalised recording", r.returncode == 0, r.stderr)
-if r.returncode != 0:
-    sys.exit(1)
-print(r.stdout)
-check("the motion fit converged", "NOT converged" not in r.stdout)
-check("the given events are used, the cycle's double supports printed", "gait events from --events: double support 14 % 14 % of the cycle from 0 s" in r.stdout)
-
-# ---- against OpenSim's inverse dynamics of the same cycle ----------------------------------------
+filtered = {name: filtfilt(np.array([r[col[name]] for r in rows]), 6.0, fs) for _, name in angles}
 oh, orows = cmp.read_sto(sto)
 ocol = {h: i for i, h in enumerate(oh)}
 ots = [x[0] for x in orows]
-with open(os.path.join(out, "id.csv")) as fh:
-    res = list(csv.DictReader(fh))
+
+model = os.path.join(work, "winter.urdf")
+r = subprocess.run([hexo, "model", "--height", "1.8034", "--mass", "72.6", "--out", model, "--force"], capture_output=True, text=True)
+check("hexo model --height 1.8034 --mass 72.6", r.returncode == 0, r.stderr)
 mass = 72.6  # both bodies (the model's wearer: 0.678 + 2 (0.100 + 0.0465 + 0.0145) of it)
-# Measured here (docs/validation.md): r 0.766 (hip_r), 0.788 (hip_l), 0.816 (knee_r), 0.750 (knee_l),
-# 0.904 (ankle_r), 0.785 (ankle_l); RMS 0.22-0.41 N m/kg. The issue's target, r >= 0.9 at every joint,
-# is NOT met (the right ankle only); the test asserts what is met, a little under the measured values,
-# so that a loss shows.
+# Measured here (docs/validation.md), right / left cycle: r 0.766 / 0.820 (hip_r), 0.788 / 0.845 (hip_l),
+# 0.816 / 0.738 (knee_r), 0.750 / 0.890 (knee_l), 0.904 / 0.802 (ankle_r), 0.785 / 0.914 (ankle_l); RMS
+# 0.16-0.41 N m/kg. The issue's target, r >= 0.9 at every joint, is NOT met (the stance ankle only); the
+# test asserts what is met, a little under the measured values, so that a loss shows.
 floor_r, ceil_rms = {"hip": 0.74, "knee": 0.72, "ankle": 0.76}, 0.45
 worst = 1.0
-for joint, osim in (("hip", "hip_flexion"), ("knee", "knee_angle"), ("ankle", "ankle_angle")):
-    for side in "rl":
-        hx = np.array([float(x[f"human_{joint}_{side}_torque_Nm"]) / mass for x in res])
-        ox = np.array([cmp.interp(float(x["time_s"]) + T0, ots, [o[ocol[f"{osim}_{side}_moment"]] for o in orows]) / mass for x in res])
-        rr = float(np.corrcoef(hx, ox)[0, 1])
-        rms = float(np.sqrt(np.mean((hx - ox) ** 2)))
-        worst = min(worst, rr)
-        check(f"{joint}_{side}: r = {rr:.3f} >= {floor_r[joint]} (issue's target 0.9{': met' if rr >= 0.9 else ': not met'}), "
-              f"RMS {rms:.3f} N m/kg <= {ceil_rms}", rr >= floor_r[joint] and rms <= ceil_rms)
+
+
+def cycle(name, T0, T1, events, gait_file, events_line):
+    """One cycle T0..T1 (s of the trial) resampled to 0..100 %, `events` {event: [times]} given in %."""
+    global worst
+    T = T1 - T0
+    pct = np.arange(101.0)
+    tt = T0 + pct / 100 * T
+    series = []
+    for _, col_name in angles:
+        y = filtered[col_name]
+        # cubic (Catmull-Rom) resampling of the 60 Hz samples to the 101 cycle points
+        h = t[1] - t[0]
+        k = np.clip(np.floor((tt - t[0]) / h + 1e-9).astype(int), 1, len(t) - 3)
+        u = (tt - t[k]) / h
+        p0, p1, p2, p3 = y[k - 1], y[k], y[k + 1], y[k + 2]
+        series.append(0.5 * (2 * p1 + (p2 - p0) * u + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u ** 2 + (3 * p1 - p0 - 3 * p2 + p3) * u ** 3))
+    gait = os.path.join(work, gait_file)
+    with open(gait, "w") as fh:
+        fh.write("time," + ",".join(a + "_deg" for a, _ in angles) + "\n")
+        for i in range(len(pct)):
+            fh.write(f"{pct[i] / 100 * T:.6f}," + ",".join(f"{s[i]:.6f}" for s in series) + "\n")
+    args = []
+    for ev, times in events.items():
+        args += ["--events", ev + "=" + ",".join(f"{(x - T0) / T * 100:.2f}%" for x in times)]
+    out = os.path.join(work, "id_" + name)
+    r = subprocess.run([hexo, "id", "--model", model, "--gait", gait, *args, "--no-straps", "--no-figures", "--out", out, "--force"],
+                       capture_output=True, text=True)
+    check(f"{name} cycle: hexo id on the cycle-normalised recording", r.returncode == 0, r.stderr)
+    if r.returncode != 0:
+        return
+    print(r.stdout)
+    check(f"{name} cycle: the motion fit converged", "NOT converged" not in r.stdout)
+    check(f"{name} cycle: the given events are used", events_line in r.stdout, events_line)
+    # against OpenSim's inverse dynamics of the same cycle
+    with open(os.path.join(out, "id.csv")) as fh:
+        res = list(csv.DictReader(fh))
+    for joint, osim in (("hip", "hip_flexion"), ("knee", "knee_angle"), ("ankle", "ankle_angle")):
+        for side in "rl":
+            hx = np.array([float(x[f"human_{joint}_{side}_torque_Nm"]) / mass for x in res])
+            ox = np.array([cmp.interp(float(x["time_s"]) + T0, ots, [o[ocol[f"{osim}_{side}_moment"]] for o in orows]) / mass for x in res])
+            rr = float(np.corrcoef(hx, ox)[0, 1])
+            rms = float(np.sqrt(np.mean((hx - ox) ** 2)))
+            worst = min(worst, rr)
+            check(f"{name} cycle, {joint}_{side}: r = {rr:.3f} >= {floor_r[joint]} (issue's target 0.9{': met' if rr >= 0.9 else ': not met'}), "
+                  f"RMS {rms:.3f} N m/kg <= {ceil_rms}", rr >= floor_r[joint] and rms <= ceil_rms)
+
+
+# the force plates' events (20 N; docs/validation.md): the right cycle from the right heel strikes, the
+# left from the left ones; the printed double supports are those of the right foot's cycles
+cycle("right", 0.6183, 1.8533, {"right_strike": [0.6183, 1.8533], "right_off": [1.41], "left_strike": [1.2467], "left_off": [0.7883]},
+      "cycle_normalised.csv", "gait events from --events: double support 14 % 14 % of the cycle from 0 s")
+cycle("left", 1.2467, 2.46, {"left_strike": [1.2467, 2.46], "left_off": [2.0183], "right_strike": [1.8533], "right_off": [1.41]},
+      "cycle_normalised_left.csv", "gait events from --events:")
 print(f"lowest r {worst:.3f}; the issue asks r >= 0.9 at every joint: {'met' if worst >= 0.9 else 'NOT met'}")
 print(f"{fails} failed")
 sys.exit(1 if fails else 0)
