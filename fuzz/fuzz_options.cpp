@@ -31,6 +31,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   hexo::cli::Command cmd;
   std::ostringstream out, err;
   if (hexo::cli::parseCommandLine(static_cast<int>(args.size()), argv.data(), cmd, out, err) >= 0) return 0;
+  if (cmd.which == hexo::cli::Command::Which::Model) {
+    // hexo model: the wearer and its URDF, loaded back (nothing written)
+    try {
+      hexo::loadSystemFromString(hexo::cli::modelUrdf(cmd.model), "fuzz");
+    } catch (const hexo::InputError&) {
+    }
+    return 0;
+  }
   const bool verify = cmd.which == hexo::cli::Command::Which::Verify;
   hexo::cli::CommonOptions o = verify ? cmd.verify : cmd.id;
   // the checks do not depend on the sample count; fewer samples keep the fuzzer fast
