@@ -73,7 +73,8 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "events from them: its ground reactions come from its contact model")
       ->check(CLI::ExistingFile);
   app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
-                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
+                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty "
+                 "(default: the model's <hexo:pelvis>, if it has one)")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
   app.add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
@@ -215,6 +216,8 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);
   const std::vector<CLI::Option*> reference_only = addVerify(*ver, cmd.verify_only);
+  CLI::App* mod = app.add_subcommand("model", "A subject's human-exo model (URDF) from stature and body mass, or from a subject file");
+  addModelOptions(*mod, cmd.model);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -225,7 +228,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     app.exit(e, out, err);
     return 2;
   }
-  cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : Command::Which::None);
+  cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : (*mod ? Command::Which::Model : Command::Which::None));
   cmd.id.exo_delay_given = id->count("--exo-delay") > 0;
   if (cmd.which == Command::Which::Verify) {
     // each option acts in the verification it is given to, or is refused
@@ -260,6 +263,14 @@ std::string parseSubcommandOptions(const std::string& subcommand, const std::vec
   return msg.empty() ? "bad options" : msg;
 }
 
+CommonOptions withModelPelvis(const CommonOptions& o, const System& sys) {
+  CommonOptions r = o;
+  if (!sys.pelvis_to_hip || !o.pelvis_to_hip.empty() || o.ignore_pelvis_path || o.gait.empty()) return r;
+  const std::string ext = std::filesystem::path(o.gait).extension().string();
+  if (ext == ".mot" || ext == ".sto") r.pelvis_to_hip = {sys.pelvis_to_hip->x(), sys.pelvis_to_hip->y()};
+  return r;
+}
+
 Gait readGaitOf(const CommonOptions& o) {
   const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
   if (o.gait.empty() && !o.pelvis_to_hip.empty()) throw InputError("--pelvis-to-hip needs a recorded --gait");
@@ -287,7 +298,8 @@ Gait readGaitOf(const CommonOptions& o) {
   }
   if (gait.pelvis_translation && o.pelvis_to_hip.empty() && !o.ignore_pelvis_path)
     throw InputError(o.gait + ": the recording has the pelvis's path (pelvis_tx, pelvis_ty), but where the model's hip axis sits in "
-                     "the pelvis frame is not known: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 -0.0677), or "
+                     "the pelvis frame is not known to the model or the command line: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 "
+                     "-0.0677), a model that carries it (<hexo:pelvis>: hexo model --subject with a subject file from an .osim), or "
                      "--ignore-pelvis-path to place the body from the angles and the feet alone");
   if (o.ignore_pelvis_path && !o.pelvis_to_hip.empty()) throw InputError("--ignore-pelvis-path and --pelvis-to-hip exclude each other");
   return gait;
@@ -298,7 +310,7 @@ Prepared prepare(const CommonOptions& o) {
   System sys = loadSystem(model_path);
   if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
     throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-  return prepareRun(o, std::move(sys), readGaitOf(o), std::move(model_path));
+  return prepareRun(o, std::move(sys), readGaitOf(withModelPelvis(o, sys)), std::move(model_path));
 }
 
 std::array<double, 2> parseAssist(const std::string& spec) {
