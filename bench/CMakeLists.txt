@@ -8,3 +8,40 @@ if(TARGET hexo_figures)
   target_link_libraries(hexo_bench PRIVATE hexo_figures)
   target_compile_definitions(hexo_bench PRIVATE HEXO_BENCH_FIGURES=1)
 endif()
+
+# Pinocchio side by side (bench/pinocchio_side.cpp), when it is there: the PyPI wheel `pin` ships its
+# headers and libraries under site-packages/cmeel.prefix (HEXO_PINOCCHIO=1 bash scripts/setup.sh
+# installs it into .venv-pinocchio, apart from .venv: the wheel brings a NumPy of its own). Found by
+# path, not by Pinocchio's CMake package, which would look for its own urdfdom, Boost and coal. Its
+# file is compiled with hexo's flags but not its warnings (Pinocchio's headers are not warning-free).
+# Without it the benchmark says that the comparison was skipped.
+set(HEXO_PINOCCHIO_PREFIX "" CACHE PATH "Prefix of a Pinocchio install (include/, lib/); empty: .venv-pinocchio's wheel, if any")
+set(_pin_prefix "${HEXO_PINOCCHIO_PREFIX}")
+if(NOT _pin_prefix)
+  file(GLOB _pin_prefix "${PROJECT_SOURCE_DIR}/.venv-pinocchio/lib/python3*/site-packages/cmeel.prefix")
+endif()
+set(_pin_found FALSE)
+if(_pin_prefix)
+  list(GET _pin_prefix 0 _pin_prefix)
+  unset(_pin_include)
+  unset(_pin_parsers)
+  unset(_pin_default)
+  find_path(_pin_include pinocchio/algorithm/rnea.hpp PATHS "${_pin_prefix}/include" NO_DEFAULT_PATH NO_CACHE)
+  find_library(_pin_parsers pinocchio_parsers PATHS "${_pin_prefix}/lib" NO_DEFAULT_PATH NO_CACHE)
+  find_library(_pin_default pinocchio_default PATHS "${_pin_prefix}/lib" NO_DEFAULT_PATH NO_CACHE)
+  if(_pin_include AND _pin_parsers AND _pin_default)
+    set(_pin_found TRUE)
+  endif()
+endif()
+if(_pin_found)
+  message(STATUS "hexo_bench: Pinocchio side by side, from ${_pin_prefix}")
+  target_sources(hexo_bench PRIVATE pinocchio_side.cpp)
+  set_source_files_properties(pinocchio_side.cpp PROPERTIES COMPILE_OPTIONS "-w"
+    COMPILE_DEFINITIONS "BOOST_MPL_LIMIT_LIST_SIZE=30;BOOST_MPL_LIMIT_VECTOR_SIZE=30;BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS;BOOST_FUSION_INVOKE_MAX_ARITY=12")
+  target_include_directories(hexo_bench SYSTEM PRIVATE "${_pin_include}")
+  target_link_libraries(hexo_bench PRIVATE "${_pin_parsers}" "${_pin_default}")
+  set_target_properties(hexo_bench PROPERTIES BUILD_RPATH "${_pin_prefix}/lib")
+  target_compile_definitions(hexo_bench PRIVATE HEXO_BENCH_PINOCCHIO=1)
+else()
+  message(STATUS "hexo_bench: no Pinocchio found (HEXO_PINOCCHIO=1 bash scripts/setup.sh installs it): the side-by-side comparison is skipped")
+endif()

@@ -13,32 +13,19 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_common.hpp"
+
 #include <filesystem>
 
+#include <cstdio>
 #include <map>
-#include <random>
+#include <string>
+#include <vector>
 
 namespace {
 using namespace hexo;
-
-const System& shipped() {
-  static const System sys = loadSystem(defaultModelPath());
-  return sys;
-}
-
-/// Random states, made before timing.
-struct States {
-  std::vector<VecX<double>> q, v, a;
-  explicit States(int nv, int n = 64) {
-    std::mt19937 rng(1);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int k = 0; k < n; ++k) {
-      VecX<double> x(nv), y(nv), z(nv);
-      for (int i = 0; i < nv; ++i) x[i] = 0.5 * u(rng), y[i] = 2 * u(rng), z[i] = 10 * u(rng);
-      q.push_back(x), v.push_back(y), a.push_back(z);
-    }
-  }
-};
+using hexo_bench::shipped;
+using hexo_bench::States;
 
 /// The same model with its root welded to the world (upper body held still): q holds the six leg joints.
 Model fixedBase(const Model& m) {
@@ -261,4 +248,40 @@ void BM_VerifyPictures(benchmark::State& st) {
 BENCHMARK(BM_VerifyPictures)->Unit(benchmark::kMillisecond)->Iterations(5);
 #endif
 
-BENCHMARK_MAIN();
+// ---- main: the benchmarks, then hexo's recursion against Pinocchio's (bench/pinocchio_side.cpp)
+namespace {
+/// The console report, keeping each benchmark's time per iteration (the median when repeated) so
+/// that the ratio to Pinocchio can be printed at the end.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> ns;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      const std::string name = r.run_name.function_name;
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      if (r.run_type == Run::RT_Iteration && r.repetitions > 1) continue;  // the median stands for them
+      if (r.run_type == Run::RT_Aggregate && !median) continue;
+      ns[name] = r.GetAdjustedCPUTime() * 1e9 / benchmark::GetTimeUnitMultiplier(r.time_unit);
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter rep;
+  benchmark::RunSpecifiedBenchmarks(&rep);
+#if HEXO_BENCH_PINOCCHIO
+  const auto h = rep.ns.find("BM_RneaHumanExo"), p = rep.ns.find("BM_PinocchioRneaHumanExo");
+  if (h != rep.ns.end() && p != rep.ns.end())
+    std::printf("\nhexo against Pinocchio (CPU time, the same URDF and states; torques equal to %.1e N m): "
+                "BM_RneaHumanExo %.0f ns / BM_PinocchioRneaHumanExo %.0f ns = %.3f\n",
+                hexo_bench::pinocchioMaxTorqueDiff(), h->second, p->second, h->second / p->second);
+#else
+  std::printf("\nPinocchio side by side: skipped (this build found no Pinocchio; HEXO_PINOCCHIO=1 bash scripts/setup.sh installs it, bench/CMakeLists.txt)\n");
+#endif
+  benchmark::Shutdown();
+  return 0;
+}

@@ -16,6 +16,13 @@ if [ "$(id -u)" -eq 0 ]; then
 else
   echo "setup.sh: not root, skipping apt-get (the packages must already be installed)" >&2
 fi
+# optional (HEXO_PINOCCHIO=1): Pinocchio for the benchmark's side-by-side comparison (bench/CMakeLists.txt),
+# the PyPI wheel `pin` in a virtual environment of its own (it brings a NumPy 2 that Debian's pandas and
+# matplotlib in .venv cannot use; about 0.5 GB, and the benchmark takes about a minute longer to build)
+if [ "${HEXO_PINOCCHIO:-0}" = 1 ]; then
+  [ -x .venv-pinocchio/bin/python ] || /usr/bin/python3 -m venv .venv-pinocchio
+  .venv-pinocchio/bin/python -m pip install -q --disable-pip-version-check pin
+fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DHEXO_WARNINGS_AS_ERRORS=ON > /dev/null
 cmake --build build -j"$(nproc)"
 # Debian's Python (its NumPy and headers), whatever python3 comes first on the PATH
