@@ -1,6 +1,9 @@
 // Timings of the hot paths (Google Benchmark; never part of ctest). Run:
 //   ./build/bench/hexo_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <hexo/gait.hpp>
+#include <hexo/io.hpp>
+#include <hexo/motion_fit.hpp>
+#include <hexo/signal.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/rnea.hpp>
 #include <hexo/verify.hpp>
@@ -152,6 +155,99 @@ void BM_IdRecordingCycles(benchmark::State& st) {
   st.SetComplexityN(n);
 }
 BENCHMARK(BM_IdRecordingCycles)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+
+// ---- the stages of a cycle, one at a time (1000 samples of the default gait), so that the costliest
+// is visible: read (a gait CSV), splines (the seven angle splines, evaluated at the samples),
+// kinematics unfitted (the splines, the contacts and the base path: gaitKinematics without the fit),
+// fit (the motion fit alone, on that input), recursion (both models' two passes at every sample, no
+// external force), inverse dynamics without straps (the recursion and the ground split) and with
+// the shipped four (BM_IdCycleStraps/4). The split costs the difference of the last but one and
+// the recursion; the straps, the difference of the last two.
+std::filesystem::path defaultGaitCsv() {
+  static const std::filesystem::path file = [] {
+    const Gait g = defaultGait(1000);
+    const auto f = std::filesystem::temp_directory_path() / "hexo_bench_default_gait.csv";
+    std::string text = "time";
+    for (const char* name : kAngleNames) text += std::string(",") + name + "_rad";
+    text += "\n";
+    char buf[64];
+    for (size_t k = 0; k < g.t.size(); ++k) {
+      std::snprintf(buf, sizeof buf, "%.17g", g.t[k]);
+      text += buf;
+      for (int c = 0; c < kNumAngles; ++c) std::snprintf(buf, sizeof buf, ",%.17g", g.angles(static_cast<Eigen::Index>(k), c)), text += buf;
+      text += "\n";
+    }
+    writeFileAtomic(f, text);
+    return f;
+  }();
+  return file;
+}
+
+void BM_StageRead(benchmark::State& st) {
+  const std::string file = defaultGaitCsv().string();
+  for (auto _ : st) benchmark::DoNotOptimize(readGaitCsv(file).angles.data());
+}
+BENCHMARK(BM_StageRead)->Unit(benchmark::kMillisecond);
+
+void BM_StageSplines(benchmark::State& st) {
+  const Gait g = defaultGait(1000);
+  const auto n = static_cast<Eigen::Index>(g.t.size());
+  Eigen::MatrixXd out(n, 3 * kNumAngles);
+  for (auto _ : st) {
+    std::vector<std::vector<double>> ys(kNumAngles, std::vector<double>(g.t.size()));
+    for (int c = 0; c < kNumAngles; ++c)
+      for (Eigen::Index k = 0; k < n; ++k) ys[static_cast<size_t>(c)][static_cast<size_t>(k)] = g.angles(k, c);
+    const std::vector<CubicSpline> sp = sampledSplines(g.t, std::move(ys), g.period, std::vector<std::string>(kNumAngles, "angle"));
+    for (Eigen::Index k = 0; k < n; ++k)
+      for (int c = 0; c < kNumAngles; ++c) sp[static_cast<size_t>(c)].eval3AtKnot(static_cast<size_t>(k), out(k, 3 * c), out(k, 3 * c + 1), out(k, 3 * c + 2));
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_StageSplines)->Unit(benchmark::kMillisecond);
+
+GaitOptions unfitted() {
+  GaitOptions o;
+  o.fit.mode = MotionFitOptions::Mode::Off;
+  return o;
+}
+
+void BM_StageKinematicsUnfitted(benchmark::State& st) {
+  const Gait g = defaultGait(1000);
+  for (auto _ : st) benchmark::DoNotOptimize(gaitKinematics(shipped(), g, unfitted()).q_h.data());
+}
+BENCHMARK(BM_StageKinematicsUnfitted)->Unit(benchmark::kMillisecond);
+
+// the fit's input as gaitKinematics makes it (src/gait.cpp, step 3)
+void BM_StageFit(benchmark::State& st) {
+  const Gait g = defaultGait(static_cast<int>(st.range(0)));
+  const GaitKinematics kin = gaitKinematics(shipped(), g, unfitted());
+  std::vector<std::array<bool, 2>> contact;
+  for (const SupportState& s : kin.support) contact.push_back(s.contact);
+  const MotionFitInput in{g.t, kin.period, kin.q_h, kin.qd_h, kin.qdd_h, g.has_base, contact};
+  MotionFitOptions fo;
+  fo.blend = GaitOptions{}.rolling_blend;
+  int iterations = 0;
+  for (auto _ : st) {
+    const MotionFitResult r = fitMotion(shipped(), in, fo);
+    iterations = r.report.iterations;
+    benchmark::DoNotOptimize(r.q.data());
+  }
+  st.counters["gauss_newton_iterations"] = iterations;
+}
+BENCHMARK(BM_StageFit)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+
+void BM_StageRecursion(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  Workspace<double> wh(sys.human), we(sys.exo);
+  for (auto _ : st) {
+    for (Eigen::Index k = 0; k < kin.q_h.rows(); ++k) {
+      benchmark::DoNotOptimize(rnea<double>(sys.human, wh, kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose()).data());
+      benchmark::DoNotOptimize(rnea<double>(sys.exo, we, kin.q_e.row(k).transpose(), kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose()).data());
+    }
+  }
+}
+BENCHMARK(BM_StageRecursion)->Unit(benchmark::kMillisecond);
 
 // One whole verification (reference, Newton-Euler, replay of the exo) of one cycle.
 void BM_VerifyExo(benchmark::State& st) {
