@@ -6,6 +6,7 @@
 #include <hexo/rnea.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SparseCholesky>
 
 #include <algorithm>
 #include <array>
@@ -117,23 +118,116 @@ void pointJacobian(const Model& m, const Workspace<double>& ws, int body, const 
   }
 }
 
-/// Dense normal equations H z = g of a sum of squared residuals, one sparse row at a time.
+constexpr int kC = kNumCoords;  // 9 coordinates
+constexpr int kBand = 2 * kDeg + 1;  // the control points a control point shares a sample with, itself included
+using Mat9 = Eigen::Matrix<double, kC, kC>;
+
+/// The fit's normal equations H z = g, stored as their structure has them. The unknowns are the
+/// control points' 9 coordinates (unknown 9 i + c), then a few others (speed, belt, anchors). A
+/// sample's rows touch kTerms consecutive control points (cyclically for a periodic gait), so two
+/// control points meet in H only within kDeg of each other: H's control-point part is 9 x 9 blocks
+/// H_(i, i + o), o in [-kDeg, kDeg], kBand per control point (both triangles), 0.6 KB per knot
+/// against 9 nctrl doubles per row of a dense H. The other unknowns' rows are dense: E (against the
+/// control points) and X (among themselves). All of it lives in one array, h.
 struct Normal {
-  Eigen::MatrixXd H;
-  Eigen::VectorXd g;
-  explicit Normal(int n) : H(Eigen::MatrixXd::Zero(n, n)), g(Eigen::VectorXd::Zero(n)) {}
-  /// Adds the row r(z) with dr/dz_{idx[i]} = val[i].
-  /// Only the lower triangle of H is filled (the solve reads H as self-adjoint from it).
-  void add(const int* idx, const double* val, int count, double r) {
-    for (int a = 0; a < count; ++a) {
-      g[idx[a]] += val[a] * r;
-      for (int b = 0; b < count; ++b)
-        if (idx[b] <= idx[a]) H(idx[a], idx[b]) += val[a] * val[b];
+  int nctrl = 0, ne = 0;
+  bool periodic = false;
+  std::vector<double> h;  // [blocks (nctrl kBand x 81, column-major 9 x 9) | E (ne x 9 nctrl, column-major) | X (ne x ne)]
+  Eigen::VectorXd g;      // (9 nctrl + ne)
+  Normal() = default;
+  Normal(int nc, int n_extra, bool per)
+      : nctrl(nc), ne(n_extra), periodic(per), h(static_cast<size_t>(nc * kBand * kC * kC + n_extra * kC * nc + n_extra * n_extra), 0.0),
+        g(Eigen::VectorXd::Zero(kC * nc + n_extra)) {}
+  /// o with b = a + o (mod nctrl for a periodic gait), o in [-kDeg, kDeg]: the slot of block (a, b).
+  /// With few control points (periodic, nctrl <= 2 kDeg) two offsets reach the same b: the one
+  /// in [0, kDeg] is taken, and the other slot stays zero.
+  int offset(int a, int b) const {
+    int o = b - a;
+    if (periodic) {
+      o = ((o % nctrl) + nctrl) % nctrl;
+      if (o > kDeg) o -= nctrl;
     }
+    return o;
+  }
+  size_t blockAt(int a, int o) const { return static_cast<size_t>((a * kBand + o + kDeg) * kC * kC); }
+  Eigen::Map<Mat9> block(int a, int b) { return Eigen::Map<Mat9>(h.data() + blockAt(a, offset(a, b))); }
+  size_t eAt(int e, int col) const { return static_cast<size_t>(nctrl * kBand * kC * kC + e + ne * col); }
+  size_t xAt(int e, int e2) const { return static_cast<size_t>(nctrl * kBand * kC * kC + ne * kC * nctrl + e + ne * e2); }
+  double& E(int e, int col) { return h[eAt(e, col)]; }
+  double& X(int e, int e2) { return h[xAt(e, e2)]; }
+  /// The control point b = a + o, or -1 outside a recording's control points.
+  int neighbour(int a, int o) const {
+    const int b = a + o;
+    if (periodic) return ((b % nctrl) + nctrl) % nctrl;
+    return b >= 0 && b < nctrl ? b : -1;
+  }
+  /// H z.
+  Eigen::VectorXd multiply(const Eigen::VectorXd& z) const {
+    const int nc9 = kC * nctrl;
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(nc9 + ne);
+    for (int a = 0; a < nctrl; ++a)
+      for (int o = -kDeg; o <= kDeg; ++o) {
+        const int b = neighbour(a, o);
+        if (b < 0 || offset(a, b) != o) continue;
+        y.segment<kC>(kC * a).noalias() += Eigen::Map<const Mat9>(h.data() + blockAt(a, o)) * z.segment<kC>(kC * b);
+      }
+    if (ne > 0) {
+      const Eigen::Map<const Eigen::MatrixXd> Em(h.data() + eAt(0, 0), ne, nc9), Xm(h.data() + xAt(0, 0), ne, ne);
+      y.head(nc9).noalias() += Em.transpose() * z.tail(ne);
+      y.tail(ne).noalias() += Em * z.head(nc9) + Xm * z.tail(ne);
+    }
+    return y;
   }
 };
 
-constexpr int kC = kNumCoords;  // 9 coordinates
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: the lower triangle of H as a
+/// sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
+/// factorised (LDL^T, approximate minimum degree ordering) at every iteration.
+class NormalSolver {
+ public:
+  explicit NormalSolver(const Normal& N) {
+    const int nc9 = kC * N.nctrl, n = nc9 + N.ne;
+    std::vector<Eigen::Triplet<double, int>> trip;
+    std::vector<size_t> from;  // the entry's place in Normal::h, in the triplets' order
+    auto put = [&](int r, int c, size_t at) { trip.emplace_back(r, c, static_cast<double>(trip.size())), from.push_back(at); };
+    for (int a = 0; a < N.nctrl; ++a)
+      for (int o = -kDeg; o <= kDeg; ++o) {
+        const int b = N.neighbour(a, o);
+        if (b < 0 || N.offset(a, b) != o) continue;
+        for (int j = 0; j < kC; ++j)
+          for (int i = 0; i < kC; ++i)
+            if (kC * a + i >= kC * b + j) put(kC * a + i, kC * b + j, N.blockAt(a, o) + static_cast<size_t>(i + kC * j));
+      }
+    for (int e = 0; e < N.ne; ++e) {
+      for (int col = 0; col < nc9; ++col) put(nc9 + e, col, N.eAt(e, col));
+      for (int e2 = 0; e2 <= e; ++e2) put(nc9 + e, nc9 + e2, N.xAt(e, e2));
+    }
+    A_.resize(n, n);
+    A_.setFromTriplets(trip.begin(), trip.end());  // every (row, col) once: the values are the triplets' numbers
+    from_.resize(static_cast<size_t>(A_.nonZeros()));
+    for (Eigen::Index p = 0; p < A_.nonZeros(); ++p) from_[static_cast<size_t>(p)] = from[static_cast<size_t>(A_.valuePtr()[p])];
+    for (int k = 0; k < n; ++k) {
+      const int* first = A_.innerIndexPtr() + A_.outerIndexPtr()[k];
+      const int* last = A_.innerIndexPtr() + A_.outerIndexPtr()[k + 1];
+      diag_.push_back(static_cast<size_t>(std::lower_bound(first, last, k) - A_.innerIndexPtr()));
+    }
+    ldlt_.analyzePattern(A_);
+  }
+  /// dz, or an empty vector when the factorisation fails.
+  Eigen::VectorXd solve(const Normal& N) {
+    double* v = A_.valuePtr();
+    for (size_t p = 0; p < from_.size(); ++p) v[p] = N.h[from_[p]];
+    for (const size_t p : diag_) v[p] += 1e-9 * (std::abs(v[p]) + 1.0);
+    ldlt_.factorize(A_);
+    if (ldlt_.info() != Eigen::Success) return {};
+    return ldlt_.solve(N.g);
+  }
+
+ private:
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> A_;
+  std::vector<size_t> from_, diag_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double, Eigen::ColMajor, int>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+};
 
 class Fit {
  public:
@@ -214,13 +308,15 @@ class Fit {
     MotionFitResult res;
     int it = 0;
     bool converged = false;
+    Normal& N = N_;
+    NormalSolver solver(lin_);
     for (; it < opt_.max_iterations; ++it) {
-      Normal N = linearPart(z);
+      linearPart(z, N);
       contactPart(z, &N);
       dynamicPart(z, &N);
-      Eigen::MatrixXd A = N.H;
-      A.diagonal().array() += 1e-9 * (A.diagonal().array().abs() + 1.0);
-      const Eigen::VectorXd dz = -A.selfadjointView<Eigen::Lower>().ldlt().solve(N.g);
+      Eigen::VectorXd dz = solver.solve(N);
+      if (dz.size() == 0) break;  // not positive definite: not converged
+      dz = -dz;
       double step = 1, fn = f;
       Eigen::VectorXd zn = z;
       for (int ls = 0; ls < 20; ++ls, step *= 0.5) {
@@ -278,7 +374,7 @@ class Fit {
   ///   recorded base:  the same with the base's scales
   ///   free base:      base''(t_k) / sigma_base_acc (its value is the contact rows' to fix)
   void buildLinear() {
-    lin_H_ = Eigen::MatrixXd::Zero(nz_, nz_);
+    lin_ = Normal(nctrl_, nz_ - kC * nctrl_, periodic_);
     const double wn = 1.0 / std::sqrt(static_cast<double>(n_));
     int idx[kTerms];
     double val[kTerms];
@@ -298,17 +394,17 @@ class Fit {
       }
     }
   }
-  /// r = val . z (every linear row is zero at no correction)
+  /// r = val . z (every linear row is zero at no correction); idx[a] = ctrl(point[a], c), one coordinate c
   void addLinear(const int* idx, const double* val, int count) {
     for (int a = 0; a < count; ++a) {
-      for (int b = 0; b < count; ++b) lin_H_(idx[a], idx[b]) += val[a] * val[b];
+      for (int b = 0; b < count; ++b) lin_.block(idx[a] / kC, idx[b] / kC)(idx[a] % kC, idx[b] % kC) += val[a] * val[b];
     }
   }
-  Normal linearPart(const Eigen::VectorXd& z) const {
-    Normal N(nz_);
-    N.H = lin_H_;
-    N.g = lin_H_ * z;
-    return N;
+  /// N = the linear rows' normal equations at z (their H is constant: lin_'s, copied into N's storage)
+  void linearPart(const Eigen::VectorXd& z, Normal& N) const {
+    if (N.h.size() != lin_.h.size()) N = lin_;
+    else std::copy(lin_.h.begin(), lin_.h.end(), N.h.begin());
+    N.g = lin_.multiply(z);
   }
 
   /// Contact rows at z; with N, their Gauss-Newton normal equations are added; returns their cost.
@@ -327,26 +423,17 @@ class Fit {
     auto flush = [&]() {
       if (!N || kl < 0) return;
       const Blend& B = blends_[static_cast<size_t>(kl)];
-      for (int c = 0; c < kC; ++c)
-        for (int i = 0; i < kTerms; ++i) {
-          const int ga = ctrl(B.idx[i], c);
-          N->g[ga] += B.b[i] * gl[c];
-          for (int c2 = 0; c2 < kC; ++c2) {
-            if (M(c, c2) == 0) continue;
-            for (int i2 = 0; i2 < kTerms; ++i2) {
-              const int gb = ctrl(B.idx[i2], c2);
-              if (gb <= ga) N->H(ga, gb) += B.b[i] * B.b[i2] * M(c, c2);
-            }
-          }
-        }
+      const Mat9 M9 = M.template topLeftCorner<kC, kC>();
+      for (int i = 0; i < kTerms; ++i) {
+        N->g.segment<kC>(ctrl(B.idx[i], 0)) += B.b[i] * gl.template head<kC>();
+        for (int i2 = 0; i2 < kTerms; ++i2) N->block(B.idx[i], B.idx[i2]) += (B.b[i] * B.b[i2]) * M9;
+      }
       for (int e = 0; e < ne; ++e) {
-        const int ge = ext[e];
-        N->g[ge] += gl[kC + e];
-        for (int c = 0; c < kC; ++c)
-          if (M(kC + e, c) != 0)
-            for (int i = 0; i < kTerms; ++i) N->H(ge, ctrl(B.idx[i], c)) += B.b[i] * M(kC + e, c);  // extras come after every control point
-        for (int e2 = 0; e2 < ne; ++e2)
-          if (ext[e2] <= ge) N->H(ge, ext[e2]) += M(kC + e, kC + e2);
+        const int le = ext[e] - kC * nctrl_;  // the extras come after every control point
+        N->g[ext[e]] += gl[kC + e];
+        for (int i = 0; i < kTerms; ++i)
+          for (int c = 0; c < kC; ++c) N->E(le, ctrl(B.idx[i], c)) += B.b[i] * M(kC + e, c);
+        for (int e2 = 0; e2 < ne; ++e2) N->X(le, ext[e2] - kC * nctrl_) += M(kC + e, kC + e2);
       }
       kl = -1;
     };
@@ -489,8 +576,7 @@ class Fit {
     double cost = 0;
     VecX<double> q(kC), qd(kC), qdd(kC);
     Eigen::Matrix<double, 2, 27> dr;
-    int idx[kTerms * kC + 1];
-    double val[kTerms * kC + 1];
+    Eigen::Matrix<double, kC, kTerms> V;  // d r / d (control point b, coordinate c), one row at a time
     // every dyn_stride_-th sample: eight rows per knot interval are plenty for corrections that smooth
     for (int k = 0; k < n_; k += dyn_stride_) {
       k_ = k;
@@ -519,21 +605,27 @@ class Fit {
       const Blend& B = blends_[static_cast<size_t>(k)];
       for (int row = 0; row < 2; ++row) {
         if (r[row] == 0 && dr.row(row).isZero()) continue;  // a row turned off
-        int cnt = 0;
-        for (int c = 0; c < kC; ++c)
-          for (int b = 0; b < kTerms; ++b) {
-            idx[cnt] = ctrl(B.idx[b], c);
-            val[cnt++] = dr(row, c) * B.b[b] + dr(row, kC + c) * B.d1[b] + dr(row, 2 * kC + c) * B.d2[b];
-          }
-        if (speed_ >= 0) idx[cnt] = speed_, val[cnt++] = dr(row, kBaseX) * (in_.t[static_cast<size_t>(k)] - t0_) + dr(row, kC + kBaseX);
-        N->add(idx, val, cnt, r[row]);
+        for (int b = 0; b < kTerms; ++b)
+          for (int c = 0; c < kC; ++c) V(c, b) = dr(row, c) * B.b[b] + dr(row, kC + c) * B.d1[b] + dr(row, 2 * kC + c) * B.d2[b];
+        for (int b = 0; b < kTerms; ++b) {
+          N->g.segment<kC>(ctrl(B.idx[b], 0)) += V.col(b) * r[row];
+          for (int b2 = 0; b2 < kTerms; ++b2) N->block(B.idx[b], B.idx[b2]).noalias() += V.col(b) * V.col(b2).transpose();
+        }
+        if (speed_ >= 0) {
+          const int ls = speed_ - kC * nctrl_;
+          const double vs = dr(row, kBaseX) * (in_.t[static_cast<size_t>(k)] - t0_) + dr(row, kC + kBaseX);
+          N->g[speed_] += vs * r[row];
+          for (int b = 0; b < kTerms; ++b)
+            for (int c = 0; c < kC; ++c) N->E(ls, ctrl(B.idx[b], c)) += vs * V(c, b);
+          N->X(ls, ls) += vs * vs;
+        }
       }
     }
     return cost;
   }
 
   double cost(const Eigen::VectorXd& z) {
-    const double lin = z.dot(lin_H_ * z);
+    const double lin = z.dot(lin_.multiply(z));
     return lin + contactPart(z, nullptr) + dynamicPart(z, nullptr);
   }
 
@@ -632,7 +724,8 @@ class Fit {
   int k_ = 0;                     // dynamicRows: the sample
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
   std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
-  Eigen::MatrixXd lin_H_;
+  Normal lin_;  // the linear rows' normal equations (constant)
+  Normal N_;    // the iteration's
   double tol_ = 1e-4;  // the contact rows' scale of the current continuation stage
 };
 
