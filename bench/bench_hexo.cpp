@@ -6,6 +6,7 @@
 #include <hexo/signal.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/rnea.hpp>
+#include <hexo/rnea_batch.hpp>
 #include <hexo/verify.hpp>
 
 #include <hexo/plot.hpp>
@@ -56,6 +57,34 @@ BENCHMARK(BM_RneaHuman);
 // Both models: the full human-exo Newton-Euler (two recursions).
 void BM_RneaHumanExo(benchmark::State& st) { runRnea(st, {&shipped().human, &shipped().exo}); }
 BENCHMARK(BM_RneaHumanExo);
+
+// Both models as BM_RneaHumanExo (the same states), W samples a pass through the batch recursion
+// (include/hexo/rnea_batch.hpp); ns_per_sample is the time of a pass over W.
+template <int W> void BM_RneaHumanExoBatch(benchmark::State& st) {
+  const System& sys = shipped();
+  RneaBatch<W> bh(sys.human), be(sys.exo);
+  const States s(sys.human.nv());
+  const int nb = static_cast<int>(s.q.size()) / W, nv = sys.human.nv();
+  std::vector<Eigen::MatrixXd> q(static_cast<size_t>(nb), Eigen::MatrixXd(nv, W)), v = q, a = q;
+  for (int b = 0; b < nb; ++b)
+    for (int k = 0; k < W; ++k) {
+      const auto i = static_cast<size_t>(b * W + k), bi = static_cast<size_t>(b);
+      q[bi].col(k) = s.q[i], v[bi].col(k) = s.v[i], a[bi].col(k) = s.a[i];
+    }
+  Eigen::MatrixXd th(nv, W), te(nv, W);
+  size_t b = 0;
+  for (auto _ : st) {
+    bh.compute(q[b], v[b], a[b], th);
+    be.compute(q[b], v[b], a[b], te);
+    benchmark::DoNotOptimize(th.data());
+    benchmark::DoNotOptimize(te.data());
+    b = (b + 1) % q.size();
+  }
+  st.counters["ns_per_sample"] = benchmark::Counter(W, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 2);
+BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 4);
+BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 8);
 
 // One Newton-Euler call on the wearer's model with a fixed base.
 void BM_RneaHumanFixed(benchmark::State& st) {

@@ -533,6 +533,12 @@ class Fit {
     }
   }
 
+  /// The poses' part of the dynamic rows: the rolling point x_r, the centre of mass, the root's origin.
+  struct DynGeometry {
+    double xr = 0;
+    Vec2<double> com, origin;
+  };
+
   /// The ground reaction the motion implies, as one row per sample: the centre of pressure on the
   /// loaded feet's rolling point,
   ///   r = (M_O - x_r F_y) / (sigma_cop m g) / sqrt(n),
@@ -541,11 +547,24 @@ class Fit {
   /// blended by height, as InverseDynamics::rollingPointX), in double support moving from the
   /// trailing to the leading foot by a smoothstep. Jacobian by central differences in q, qd, qdd.
   /// Both dynamic rows of a sample, [centre of pressure, horizontal force], from one recursion.
-  Eigen::Vector2d dynamicRows(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const SupportState& st) {
+  Eigen::Vector2d dynamicRows(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const SupportState& st,
+                              DynGeometry* geometry = nullptr) {
+    rnea<double>(sys_.human, wd_, q, qd, qdd);
+    const DynGeometry g = dynGeometry(st);
+    if (geometry) *geometry = g;
+    return rowsOf(g);
+  }
+  /// The same at the poses of the last dynamicRows() (q unchanged, new rates): no joint transforms,
+  /// and the poses' quantities (x_r, c, the root's origin) taken as they were.
+  Eigen::Vector2d dynamicRowsAtPose(const VecX<double>& qd, const VecX<double>& qdd, const DynGeometry& g) {
+    forwardMotion<double>(sys_.human, wd_, qd, qdd);
+    clearExternalForces(wd_);
+    backwardPass(sys_.human, wd_);
+    return rowsOf(g);
+  }
+  /// What the rows take from the poses alone, after the recursion in wd_.
+  DynGeometry dynGeometry(const SupportState& st) const {
     const Model& m = sys_.human;
-    const VecX<double>& tau = rnea<double>(m, wd_, q, qd, qdd);
-    const Vec2<double> F(tau[kBaseX], tau[kBaseY]);
-    const double M_O = tau[kPitch] + cross2(wd_.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p, F);
     // the centre of pressure walks along the sole from heel to toe over the stance, at the stance's
     // fraction phi of its time: x_r = x(heel + phi (toe - heel)), heel and toe the foot's rearmost and
     // foremost contact points (a linear progression, as measured walking's is through most of stance)
@@ -563,10 +582,18 @@ class Fit {
     } else {
       xr = rolling(st.contact[0] ? 0 : 1);
     }
+    return {xr, centerOfMass(m, wd_), wd_.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p};
+  }
+  /// The rows from the recursion's base wrench in wd_ and the poses' quantities g.
+  Eigen::Vector2d rowsOf(const DynGeometry& g) const {
+    const VecX<double>& tau = wd_.tau;
+    const Vec2<double> F(tau[kBaseX], tau[kBaseY]);
+    const double M_O = tau[kPitch] + cross2(g.origin, F);
+    const double xr = g.xr;
+    const Vec2<double>& c = g.com;
     //   r_cop = (M_O - x_r F_y) / (sigma_cop m g) / sqrt(n)
     // and the horizontal force toward the virtual pivot point P = c + (0, h) above the centre of mass,
     //   r_F = (F_x - F_y (c_x - x_r) / (c_y + h)) / (sigma_force m g) / sqrt(n)
-    const Vec2<double> c = centerOfMass(m, wd_);
     return {opt_.sigma_cop > 0 ? (M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_ : 0.0,
             opt_.sigma_force > 0 ? (F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_ : 0.0};
   }
@@ -582,23 +609,26 @@ class Fit {
       k_ = k;
       for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
-      const Eigen::Vector2d r = dynamicRows(q, qd, qdd, st);
+      DynGeometry geom;
+      const Eigen::Vector2d r = dynamicRows(q, qd, qdd, st, &geom);
       cost += r.squaredNorm();
       if (!N) continue;
-      // the rows are linear in qdd (exact forward differences there), smooth in q and qd (central)
+      // the rows are linear in qdd (exact forward differences there), smooth in q and qd (central);
+      // the rates' differences first, at the poses of q (dynamicRowsAtPose), then q's
       VecX<double>* v[3] = {&q, &qd, &qdd};
-      for (int o = 0; o < 3; ++o)
+      for (int o : {1, 2, 0})
         for (int c = 0; c < kC; ++c) {
           const double h = o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0, x0 = (*v[o])[c];
+          auto rows = [&]() { return o == 0 ? dynamicRows(q, qd, qdd, st) : dynamicRowsAtPose(qd, qdd, geom); };
           (*v[o])[c] = x0 + h;
-          const Eigen::Vector2d rp = dynamicRows(q, qd, qdd, st);
+          const Eigen::Vector2d rp = rows();
           if (o == 2) {
             (*v[o])[c] = x0;
             dr.col(o * kC + c) = (rp - r) / h;
             continue;
           }
           (*v[o])[c] = x0 - h;
-          const Eigen::Vector2d rm = dynamicRows(q, qd, qdd, st);
+          const Eigen::Vector2d rm = rows();
           (*v[o])[c] = x0;
           dr.col(o * kC + c) = (rp - rm) / (2 * h);
         }

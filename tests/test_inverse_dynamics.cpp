@@ -8,6 +8,7 @@
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/rnea.hpp>
+#include <hexo/rnea_batch.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -391,6 +392,14 @@ TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][
       id.compute(q, v, a, qe, ve, ae, kin.support[5], s);  // double support
       id.compute(q, v, a, qe, ve, ae, kin.support[50], s, nullptr, &lumbar);  // the torso turning
     }
+    CHECK(guard.count() == 0);
+  }
+  // the batch recursion, four samples a pass, after its construction
+  {
+    RneaBatch<4> batch(sys.human);
+    Eigen::MatrixXd qb = q.replicate(1, 4), vb = v.replicate(1, 4), ab = a.replicate(1, 4), tb(q.size(), 4);
+    test::CountAllocations guard;
+    for (int k = 0; k < 10; ++k) batch.compute(qb, vb, ab, tb);
     CHECK(guard.count() == 0);
   }
   // the counter does count: a vector allocates

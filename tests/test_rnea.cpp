@@ -4,6 +4,8 @@
 
 #include <hexo/crba.hpp>
 #include <hexo/rnea.hpp>
+#include <hexo/rnea_batch.hpp>
+#include <hexo/system.hpp>
 
 #include <catch2/catch.hpp>
 #include <unsupported/Eigen/AutoDiff>
@@ -205,4 +207,30 @@ TEST_CASE("long double and double recursions agree", "[rnea][scalar]") {
   const VecX<long double> tl = rnea<long double>(model, wsl, q.cast<long double>(), qd.cast<long double>(),
                                                   qdd.cast<long double>());
   for (int i = 0; i < n; ++i) CHECK(std::abs(static_cast<double>(tl[i]) - t[i]) < 1e-12 * (1 + std::abs(t[i])));
+}
+
+TEST_CASE("the batch recursion (4 samples a pass) gives each sample the single call's torques", "[rnea][batch]") {
+  // random trees of each root kind and the shipped wearer's and exo's models; states of the
+  // scale of walking and beyond (|q| < 3 rad, |qd| < 5 rad/s, |qdd| < 20 rad/s^2)
+  std::vector<Model> models;
+  for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed}) models.push_back(test::makeRandomTree(11, root));
+  const System sys = loadSystem(HEXO_TEST_MODEL);
+  models.push_back(sys.human), models.push_back(sys.exo);
+  std::mt19937 rng(5);
+  for (const Model& model : models) {
+    const int n = model.nv();
+    Workspace<double> ws(model);
+    RneaBatch<4> batch(model);
+    Eigen::MatrixXd q(n, 4), qd(n, 4), qdd(n, 4), tau(n, 4);
+    for (int rep = 0; rep < 10; ++rep) {
+      for (int k = 0; k < 4; ++k) q.col(k) = randomVector(n, rng, 3.0), qd.col(k) = randomVector(n, rng, 5.0), qdd.col(k) = randomVector(n, rng, 20.0);
+      batch.compute(q, qd, qdd, tau);
+      for (int k = 0; k < 4; ++k) {
+        const VecX<double> qk = q.col(k), qdk = qd.col(k), qddk = qdd.col(k);
+        const VecX<double>& single = rnea<double>(model, ws, qk, qdk, qddk);
+        // round-off: each lane runs the double recursion's operations in its order
+        CHECK((tau.col(k) - single).cwiseAbs().maxCoeff() <= 1e-12 * (1 + single.cwiseAbs().maxCoeff()));
+      }
+    }
+  }
 }

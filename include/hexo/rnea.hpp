@@ -46,6 +46,45 @@ template <class S> struct Workspace {
   VecX<S> tau;                 // (nv) generalized forces; backwardPass()
 };
 
+namespace detail {
+/// Eqs. 1-2 for body k, whose joint transform X = X_parent[k] is already set: its velocity and
+/// acceleration from its parent's and its joint's rates.
+template <class S>
+inline void propagateMotion(const BodyDynamics& b, Workspace<S>& ws, size_t k, const Eigen::Ref<const VecX<S>>& qd,
+                            const Eigen::Ref<const VecX<S>>& qdd) {
+  const int j = b.idx_v;
+  const Transform2<S>& X = ws.X_parent[k];
+  if (b.joint == JointType::Planar) {
+    // v_0 = [thd; R^T pd];  a_0 = [thdd; R^T (pdd - thd x pd)]
+    const S w = qd[j + 2];
+    const Vec2<S> u = X.rotateInv(Vec2<S>(qd[j], qd[j + 1]));
+    const Vec2<S> ud = X.rotateInv(Vec2<S>(qdd[j] + w * qd[j + 1], qdd[j + 1] - w * qd[j]));
+    ws.v[k] = Vec3<S>(w, u.x(), u.y());
+    ws.a[k] = Vec3<S>(qdd[j + 2], ud.x(), ud.y());
+    return;
+  }
+  S w(0), vx(0), vy(0), aw(0), ax(0), ay(0);  // the parent's motion (zero for a root fixed to the world)
+  if (b.parent >= 0) {
+    const Vec3<S>&vp = ws.v[static_cast<size_t>(b.parent)], &ap = ws.a[static_cast<size_t>(b.parent)];
+    w = vp[0], vx = vp[1], vy = vp[2], aw = ap[0], ax = ap[1], ay = ap[2];
+  }
+  // (1) v_i = X_i v_parent + S qd: the linear part moved to the joint, then rotated into body i
+  const S vx_j = vx - w * X.p.y(), vy_j = vy + w * X.p.x();
+  const S ux = X.c * vx_j + X.s * vy_j, uy = -X.s * vx_j + X.c * vy_j;
+  // (2) a_i = X_i a_parent + S qdd + v_i x S qd,  with v_i x S qd = [0; qd_s uy; -qd_s ux]
+  const S ax_j = ax - aw * X.p.y(), ay_j = ay + aw * X.p.x();
+  const S bx = X.c * ax_j + X.s * ay_j, by = -X.s * ax_j + X.c * ay_j;
+  if (b.joint == JointType::Revolute) {
+    const S qd_s = S(b.axis) * qd[j];
+    ws.v[k] = Vec3<S>(w + qd_s, ux, uy);
+    ws.a[k] = Vec3<S>(aw + S(b.axis) * qdd[j], bx + qd_s * uy, by - qd_s * ux);
+  } else {
+    ws.v[k] = Vec3<S>(w, ux, uy);
+    ws.a[k] = Vec3<S>(aw, bx, by);
+  }
+}
+}  // namespace detail
+
 /// Poses, velocities and accelerations of every body (eqs. 1-2). Written out in scalars: with
 /// IEEE arithmetic the compiler may not drop the products with the zeros of S_i = [s; 0; 0], so
 /// the 3-vector forms cost about half as much again (305 against 195 ns for the wearer's model).
@@ -61,19 +100,8 @@ void forwardKinematics(const Model& model, Workspace<S>& ws, const Eigen::Ref<co
     const int j = b.idx_v;
     Transform2<S>& X = ws.X_parent[k];
     if (b.joint == JointType::Planar) {
-      // X_W_0 = Trans(x, y) Rz(theta);  v_0 = [thd; R^T pd];  a_0 = [thdd; R^T (pdd - thd x pd)]
-      X = Transform2<S>::fromAngle(q[j + 2], Vec2<S>(q[j], q[j + 1]));
-      const S w = qd[j + 2];
-      const Vec2<S> u = X.rotateInv(Vec2<S>(qd[j], qd[j + 1]));
-      const Vec2<S> ud = X.rotateInv(Vec2<S>(qdd[j] + w * qd[j + 1], qdd[j + 1] - w * qd[j]));
-      ws.v[k] = Vec3<S>(w, u.x(), u.y());
-      ws.a[k] = Vec3<S>(qdd[j + 2], ud.x(), ud.y());
+      X = Transform2<S>::fromAngle(q[j + 2], Vec2<S>(q[j], q[j + 1]));  // X_W_0 = Trans(x, y) Rz(theta)
     } else {
-      S w(0), vx(0), vy(0), aw(0), ax(0), ay(0);  // the parent's motion (zero for a root fixed to the world)
-      if (b.parent >= 0) {
-        const Vec3<S>&vp = ws.v[static_cast<size_t>(b.parent)], &ap = ws.a[static_cast<size_t>(b.parent)];
-        w = vp[0], vx = vp[1], vy = vp[2], aw = ap[0], ax = ap[1], ay = ap[2];
-      }
       if (b.joint == JointType::Revolute) {
         // X_i = X_parent_joint Rz(axis q): rotation (c0 cq - s0 sq, s0 cq + c0 sq), origin at the joint
         const S cq = cos(q[j]), sq = S(b.axis) * sin(q[j]);
@@ -83,23 +111,18 @@ void forwardKinematics(const Model& model, Workspace<S>& ws, const Eigen::Ref<co
         X.c = S(b.c), X.s = S(b.s);
       }
       X.p = Vec2<S>(S(b.px), S(b.py));
-      // (1) v_i = X_i v_parent + S qd: the linear part moved to the joint, then rotated into body i
-      const S vx_j = vx - w * X.p.y(), vy_j = vy + w * X.p.x();
-      const S ux = X.c * vx_j + X.s * vy_j, uy = -X.s * vx_j + X.c * vy_j;
-      // (2) a_i = X_i a_parent + S qdd + v_i x S qd,  with v_i x S qd = [0; qd_s uy; -qd_s ux]
-      const S ax_j = ax - aw * X.p.y(), ay_j = ay + aw * X.p.x();
-      const S bx = X.c * ax_j + X.s * ay_j, by = -X.s * ax_j + X.c * ay_j;
-      if (b.joint == JointType::Revolute) {
-        const S qd_s = S(b.axis) * qd[j];
-        ws.v[k] = Vec3<S>(w + qd_s, ux, uy);
-        ws.a[k] = Vec3<S>(aw + S(b.axis) * qdd[j], bx + qd_s * uy, by - qd_s * ux);
-      } else {
-        ws.v[k] = Vec3<S>(w, ux, uy);
-        ws.a[k] = Vec3<S>(aw, bx, by);
-      }
     }
+    detail::propagateMotion(b, ws, k, qd, qdd);
     ws.X_W[k] = b.parent >= 0 ? ws.X_W[static_cast<size_t>(b.parent)] * X : X;
   }
+}
+
+/// forwardKinematics() with new rates at the poses already in `ws` (the same q): eqs. 1-2 without
+/// the joint transforms, their sines and cosines.
+template <class S>
+void forwardMotion(const Model& model, Workspace<S>& ws, const Eigen::Ref<const VecX<S>>& qd, const Eigen::Ref<const VecX<S>>& qdd) {
+  HEXO_ASSERT(qd.size() == model.nv() && qdd.size() == model.nv(), "state size");
+  for (int i = 0; i < model.nb(); ++i) detail::propagateMotion(model.dyn(i), ws, static_cast<size_t>(i), qd, qdd);
 }
 
 /// Removes every external force from the workspace.
