@@ -161,6 +161,21 @@ struct Normal {
     if (periodic) return ((b % nctrl) + nctrl) % nctrl;
     return b >= 0 && b < nctrl ? b : -1;
   }
+  /// Completes H when the rows' blocks were added in one triangle only: a pair of control points
+  /// (a, b) may have had its terms put into block (a, b) or into (b, a) (as its transpose), so
+  /// both become their sum, H_ab = S_ab + S_ba^T and H_ba = H_ab^T; then adds `full` (both triangles
+  /// already, as lin_).
+  void finish(const Normal& full) {
+    for (int a = 0; a < nctrl; ++a)
+      for (int o = -kDeg; o <= kDeg; ++o) {
+        const int b = neighbour(a, o);
+        if (b < 0 || b <= a || offset(a, b) != o) continue;
+        Eigen::Map<Mat9> ab(h.data() + blockAt(a, o)), ba(h.data() + blockAt(b, offset(b, a)));
+        const Mat9 t = ab + ba.transpose();
+        ab = t, ba = t.transpose();
+      }
+    for (size_t i = 0; i < h.size(); ++i) h[i] += full.h[i];
+  }
   /// H z.
   Eigen::VectorXd multiply(const Eigen::VectorXd& z) const {
     const int nc9 = kC * nctrl;
@@ -314,6 +329,7 @@ class Fit {
       linearPart(z, N);
       contactPart(z, &N);
       dynamicPart(z, &N);
+      N.finish(lin_);
       Eigen::VectorXd dz = solver.solve(N);
       if (dz.size() == 0) break;  // not positive definite: not converged
       dz = -dz;
@@ -400,10 +416,11 @@ class Fit {
       for (int b = 0; b < count; ++b) lin_.block(idx[a] / kC, idx[b] / kC)(idx[a] % kC, idx[b] % kC) += val[a] * val[b];
     }
   }
-  /// N = the linear rows' normal equations at z (their H is constant: lin_'s, copied into N's storage)
+  /// N's start at z: H empty (the other rows' blocks come in one triangle; Normal::finish adds the
+  /// linear rows' constant H, lin_'s, after them) and g the linear rows' gradient.
   void linearPart(const Eigen::VectorXd& z, Normal& N) const {
     if (N.h.size() != lin_.h.size()) N = lin_;
-    else std::copy(lin_.h.begin(), lin_.h.end(), N.h.begin());
+    std::fill(N.h.begin(), N.h.end(), 0.0);
     N.g = lin_.multiply(z);
   }
 
@@ -426,7 +443,7 @@ class Fit {
       const Mat9 M9 = M.template topLeftCorner<kC, kC>();
       for (int i = 0; i < kTerms; ++i) {
         N->g.segment<kC>(ctrl(B.idx[i], 0)) += B.b[i] * gl.template head<kC>();
-        for (int i2 = 0; i2 < kTerms; ++i2) N->block(B.idx[i], B.idx[i2]) += (B.b[i] * B.b[i2]) * M9;
+        for (int i2 = 0; i2 <= i; ++i2) N->block(B.idx[i], B.idx[i2]) += (B.b[i] * B.b[i2]) * M9;  // one triangle (Normal::finish)
       }
       for (int e = 0; e < ne; ++e) {
         const int le = ext[e] - kC * nctrl_;  // the extras come after every control point
@@ -639,7 +656,7 @@ class Fit {
           for (int c = 0; c < kC; ++c) V(c, b) = dr(row, c) * B.b[b] + dr(row, kC + c) * B.d1[b] + dr(row, 2 * kC + c) * B.d2[b];
         for (int b = 0; b < kTerms; ++b) {
           N->g.segment<kC>(ctrl(B.idx[b], 0)) += V.col(b) * r[row];
-          for (int b2 = 0; b2 < kTerms; ++b2) N->block(B.idx[b], B.idx[b2]).noalias() += V.col(b) * V.col(b2).transpose();
+          for (int b2 = 0; b2 <= b; ++b2) N->block(B.idx[b], B.idx[b2]).noalias() += V.col(b) * V.col(b2).transpose();  // one triangle
         }
         if (speed_ >= 0) {
           const int ls = speed_ - kC * nctrl_;
