@@ -532,8 +532,9 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   FitMode mode = opt.fit.mode == FitMode::Auto ? (gait.has_base ? FitMode::Off : FitMode::Full) : opt.fit.mode;
   if (mode == FitMode::Off)
     out.fit.message = opt.fit.mode == FitMode::Auto ? "the recording gives the base path, used as recorded (--fit auto)" : "--fit none";
-  // the fit solves one dense system over the whole recording: bounded, so that a long one cannot
-  // take the machine's memory (windowed fitting of long recordings is not there yet)
+  // the fit solves one system over the whole recording (banded, so its memory grows with the
+  // recording's length): bounded, so that a long one cannot take minutes (windowed fitting of long
+  // recordings is not there yet)
   const double span = gait.periodic ? gait.period : gait.t.back() - gait.t.front();
   const double longest = kMaxFitKnots * opt.fit.knot_spacing;
   if (mode != FitMode::Off && span > longest) {

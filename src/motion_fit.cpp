@@ -126,18 +126,25 @@ using Mat9 = Eigen::Matrix<double, kC, kC>;
 /// control points' 9 coordinates (unknown 9 i + c), then a few others (speed, belt, anchors). A
 /// sample's rows touch kTerms consecutive control points (cyclically for a periodic gait), so two
 /// control points meet in H only within kDeg of each other: H's control-point part is 9 x 9 blocks
-/// H_(i, i + o), o in [-kDeg, kDeg], kBand per control point (both triangles), 0.6 KB per knot
-/// against 9 nctrl doubles per row of a dense H. The other unknowns' rows are dense: E (against the
-/// control points) and X (among themselves). All of it lives in one array, h.
+/// H_(i, i + o), o in [-kDeg, kDeg], kBand per control point (both triangles), 7 KB per knot
+/// against 9 nctrl doubles per row of a dense H. Each other unknown e couples to the control points
+/// its rows touch, a run of reach[e] = {first, count} of them (an anchor: its stance's; the speed
+/// and a belt: all): its row E_e holds 9 count numbers. Among themselves they are dense (X). All of
+/// it lives in one array, h.
 struct Normal {
   int nctrl = 0, ne = 0;
   bool periodic = false;
-  std::vector<double> h;  // [blocks (nctrl kBand x 81, column-major 9 x 9) | E (ne x 9 nctrl, column-major) | X (ne x ne)]
+  std::vector<std::pair<int, int>> reach;  // (ne) the control points each other unknown touches: first, count (cyclic when periodic)
+  std::vector<size_t> e_at;                // (ne + 1) where each E_e starts in h
+  std::vector<double> h;  // [blocks (nctrl kBand x 81, column-major 9 x 9) | E_0 | E_1 | ... (9 count each) | X (ne x ne)]
   Eigen::VectorXd g;      // (9 nctrl + ne)
   Normal() = default;
-  Normal(int nc, int n_extra, bool per)
-      : nctrl(nc), ne(n_extra), periodic(per), h(static_cast<size_t>(nc * kBand * kC * kC + n_extra * kC * nc + n_extra * n_extra), 0.0),
-        g(Eigen::VectorXd::Zero(kC * nc + n_extra)) {}
+  Normal(int nc, std::vector<std::pair<int, int>> r, bool per)
+      : nctrl(nc), ne(static_cast<int>(r.size())), periodic(per), reach(std::move(r)), g(Eigen::VectorXd::Zero(kC * nc + ne)) {
+    e_at.push_back(static_cast<size_t>(nctrl * kBand * kC * kC));
+    for (const auto& [first, count] : reach) e_at.push_back(e_at.back() + static_cast<size_t>(kC * count));
+    h.assign(e_at.back() + static_cast<size_t>(ne * ne), 0.0);
+  }
   /// o with b = a + o (mod nctrl for a periodic gait), o in [-kDeg, kDeg]: the slot of block (a, b).
   /// With few control points (periodic, nctrl <= 2 kDeg) two offsets reach the same b: the one
   /// in [0, kDeg] is taken, and the other slot stays zero.
@@ -151,8 +158,20 @@ struct Normal {
   }
   size_t blockAt(int a, int o) const { return static_cast<size_t>((a * kBand + o + kDeg) * kC * kC); }
   Eigen::Map<Mat9> block(int a, int b) { return Eigen::Map<Mat9>(h.data() + blockAt(a, offset(a, b))); }
-  size_t eAt(int e, int col) const { return static_cast<size_t>(nctrl * kBand * kC * kC + e + ne * col); }
-  size_t xAt(int e, int e2) const { return static_cast<size_t>(nctrl * kBand * kC * kC + ne * kC * nctrl + e + ne * e2); }
+  /// The place of H(extra e, unknown col of a control point) in h; the point must be within e's reach.
+  size_t eAt(int e, int col) const {
+    const auto& [first, count] = reach[static_cast<size_t>(e)];
+    int i = col / kC - first;
+    if (periodic) i = ((i % nctrl) + nctrl) % nctrl;
+    HEXO_ASSERT(i >= 0 && i < count, "motion fit: a row reaches beyond its extra unknown's control points");
+    return e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * i + col % kC);
+  }
+  /// The control point of E_e's j-th 9 numbers.
+  int reached(int e, int j) const {
+    const int p = reach[static_cast<size_t>(e)].first + j;
+    return periodic ? p % nctrl : p;
+  }
+  size_t xAt(int e, int e2) const { return e_at.back() + static_cast<size_t>(e + ne * e2); }
   double& E(int e, int col) { return h[eAt(e, col)]; }
   double& X(int e, int e2) { return h[xAt(e, e2)]; }
   /// The control point b = a + o, or -1 outside a recording's control points.
@@ -186,11 +205,14 @@ struct Normal {
         if (b < 0 || offset(a, b) != o) continue;
         y.segment<kC>(kC * a).noalias() += Eigen::Map<const Mat9>(h.data() + blockAt(a, o)) * z.segment<kC>(kC * b);
       }
-    if (ne > 0) {
-      const Eigen::Map<const Eigen::MatrixXd> Em(h.data() + eAt(0, 0), ne, nc9), Xm(h.data() + xAt(0, 0), ne, ne);
-      y.head(nc9).noalias() += Em.transpose() * z.tail(ne);
-      y.tail(ne).noalias() += Em * z.head(nc9) + Xm * z.tail(ne);
-    }
+    for (int e = 0; e < ne; ++e)
+      for (int j = 0; j < reach[static_cast<size_t>(e)].second; ++j) {
+        const int p = reached(e, j);
+        const Eigen::Map<const Eigen::Matrix<double, kC, 1>> Ej(h.data() + e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * j));
+        y.segment<kC>(kC * p) += Ej * z[nc9 + e];
+        y[nc9 + e] += Ej.dot(z.segment<kC>(kC * p));
+      }
+    if (ne > 0) y.tail(ne).noalias() += Eigen::Map<const Eigen::MatrixXd>(h.data() + xAt(0, 0), ne, ne) * z.tail(ne);
     return y;
   }
 };
@@ -214,7 +236,8 @@ class NormalSolver {
             if (kC * a + i >= kC * b + j) put(kC * a + i, kC * b + j, N.blockAt(a, o) + static_cast<size_t>(i + kC * j));
       }
     for (int e = 0; e < N.ne; ++e) {
-      for (int col = 0; col < nc9; ++col) put(nc9 + e, col, N.eAt(e, col));
+      for (int j = 0; j < N.reach[static_cast<size_t>(e)].second; ++j)
+        for (int c = 0; c < kC; ++c) put(nc9 + e, kC * N.reached(e, j) + c, N.eAt(e, kC * N.reached(e, j) + c));
       for (int e2 = 0; e2 <= e; ++e2) put(nc9 + e, nc9 + e2, N.xAt(e, e2));
     }
     A_.resize(n, n);
@@ -308,6 +331,21 @@ class Fit {
         throw InputError("motion fit: no foot is loaded at t = " + fmt(in.t[static_cast<size_t>(k)]) + " s (walking has one on the ground)");
     blends_.reserve(static_cast<size_t>(n_));
     for (int k = 0; k < n_; ++k) blends_.push_back(blend(t0_, h_, segments_, periodic_, in.t[static_cast<size_t>(k)]));
+    // the control points each other unknown's rows touch (Normal::reach): the speed and a belt all
+    // of them; an anchor its stance's samples' (all of them for a periodic gait, whose stances may
+    // run over the cycle's end)
+    if (speed_ >= 0) reach_.push_back({0, nctrl_});
+    if (belt_ >= 0) reach_.push_back({0, nctrl_});
+    for (const Stance& st : runs_) {
+      int first = 0, last = nctrl_ - 1;
+      if (!periodic_) {
+        first = blends_[static_cast<size_t>(st.samples.front().first)].idx[0];
+        last = blends_[static_cast<size_t>(st.samples.back().first)].idx[kTerms - 1];
+      }
+      const auto nc = sys.human.body(sys.human_seg.foot(st.side)).contacts.size();
+      for (size_t j = 0; j < nc; ++j) reach_.push_back({first, last - first + 1});
+    }
+    HEXO_ASSERT(static_cast<int>(reach_.size()) == nz_ - kC * nctrl_, "motion fit: extra unknowns");
     buildLinear();
   }
 
@@ -390,7 +428,7 @@ class Fit {
   ///   recorded base:  the same with the base's scales
   ///   free base:      base''(t_k) / sigma_base_acc (its value is the contact rows' to fix)
   void buildLinear() {
-    lin_ = Normal(nctrl_, nz_ - kC * nctrl_, periodic_);
+    lin_ = Normal(nctrl_, reach_, periodic_);
     const double wn = 1.0 / std::sqrt(static_cast<double>(n_));
     int idx[kTerms];
     double val[kTerms];
@@ -688,18 +726,28 @@ class Fit {
         v = (in_.q(n_ - 1, kBaseX) - in_.q(0, kBaseX)) / tn;
         z[speed_] = v;
       }
-      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nctrl_, nctrl_);
+      // least squares of the base path's spline to the estimate: a banded system (sparse LDL^T)
+      const Normal shape(nctrl_, {}, periodic_);  // its offsets: A's entries (i, i + o), o in [-kDeg, kDeg]
+      std::vector<double> band(static_cast<size_t>(nctrl_ * kBand), 0.0);
       Eigen::MatrixXd b = Eigen::MatrixXd::Zero(nctrl_, 2);
       for (int k = 0; k < n_; ++k) {
         const Blend& B = blends_[static_cast<size_t>(k)];
         const double target[2] = {in_.q(k, kBaseX) - v * (in_.t[static_cast<size_t>(k)] - t0_), in_.q(k, kBaseY)};
         for (int r = 0; r < kTerms; ++r) {
           for (int c = 0; c < 2; ++c) b(B.idx[r], c) += B.b[r] * target[c];
-          for (int s = 0; s < kTerms; ++s) A(B.idx[r], B.idx[s]) += B.b[r] * B.b[s];
+          for (int s = 0; s < kTerms; ++s) band[static_cast<size_t>(B.idx[r] * kBand + shape.offset(B.idx[r], B.idx[s]) + kDeg)] += B.b[r] * B.b[s];
         }
       }
-      A.diagonal().array() += 1e-9;
-      const Eigen::MatrixXd sol = A.ldlt().solve(b);
+      std::vector<Eigen::Triplet<double, int>> trip;
+      for (int i = 0; i < nctrl_; ++i)
+        for (int o = -kDeg; o <= kDeg; ++o) {
+          const int j = shape.neighbour(i, o);
+          if (j >= 0 && shape.offset(i, j) == o) trip.emplace_back(i, j, band[static_cast<size_t>(i * kBand + o + kDeg)] + (o == 0 ? 1e-9 : 0.0));
+        }
+      Eigen::SparseMatrix<double, Eigen::ColMajor, int> A(nctrl_, nctrl_);
+      A.setFromTriplets(trip.begin(), trip.end());
+      const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double, Eigen::ColMajor, int>> ldlt(A);
+      const Eigen::MatrixXd sol = ldlt.solve(b);
       for (int i = 0; i < nctrl_; ++i) z[ctrl(i, kBaseX)] = sol(i, 0), z[ctrl(i, kBaseY)] = sol(i, 1);
     }
     const VecX<double> zero = VecX<double>::Zero(kC);
@@ -771,6 +819,7 @@ class Fit {
   int k_ = 0;                     // dynamicRows: the sample
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
   std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
+  std::vector<std::pair<int, int>> reach_;  // Normal::reach of the unknowns after the control points
   Normal lin_;  // the linear rows' normal equations (constant)
   Normal N_;    // the iteration's
   double tol_ = 1e-4;  // the contact rows' scale of the current continuation stage

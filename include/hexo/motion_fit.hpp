@@ -32,10 +32,12 @@
 
 namespace hexo {
 
-/// The most knot intervals the fit takes. Its normal equations are dense, 9 unknowns per knot, and
-/// it holds three such matrices at once (the priors', the iteration's, the factorised one): 250
-/// knots, 10 s at the default spacing, are 2 300 unknowns and about 130 MB at the peak.
-inline constexpr int kMaxFitKnots = 250;
+/// The most knot intervals the fit takes: 1 250, 50 s at the default spacing (11 300 unknowns).
+/// Its normal equations are stored by their B-spline structure (src/motion_fit.cpp, Normal), so
+/// their memory grows linearly with the knots, about 90 KB a knot with the factorisation
+/// (measured: a 49 s recording peaked at 205 MB, 90 MB of it without the fit); the bound keeps a
+/// fit within about a minute of CPU (docs/performance.md).
+inline constexpr int kMaxFitKnots = 1250;
 
 struct MotionFitOptions {
   /// Auto: Full for a gait without a recorded base path, Off for one with it (measured: on the shared
