@@ -4,6 +4,7 @@
 #include <hexo/errors.hpp>
 #include <hexo/io.hpp>
 #include <hexo/rnea.hpp>
+#include <hexo/pack.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
@@ -119,6 +120,28 @@ void pointJacobian(const Model& m, const Workspace<double>& ws, int body, const 
 }
 
 constexpr int kC = kNumCoords;  // 9 coordinates
+
+/// The dynamic rows' Jacobian by differences: in (o =) 0 q, 1 qd, 2 qdd, coordinate c, step +-h
+/// (central in q and qd, forward in qdd, in which the rows are linear; each + is followed by its -).
+/// The rates' come first and each kind fills whole packs of kLanes evaluations, spare lanes (sign
+/// 0) at the unperturbed state: the rates' 27 and a spare in 7 packs of 4, q's 18 and two in 5.
+constexpr int kLanes = 4;
+using P = Pack<kLanes>;
+struct Diff {
+  int o, c, sign;
+};
+constexpr double diffStep(int o) { return o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0; }
+constexpr std::array<Diff, 48> makeDiffs() {
+  std::array<Diff, 48> d{};
+  size_t i = 0;
+  for (int c = 0; c < kC; ++c) d[i++] = {1, c, +1}, d[i++] = {1, c, -1};  // qd: 18
+  for (int c = 0; c < kC; ++c) d[i++] = {2, c, +1};                        // qdd: 9, and a spare lane to fill the pack
+  d[i++] = {2, 0, 0};
+  for (int c = 0; c < kC; ++c) d[i++] = {0, c, +1}, d[i++] = {0, c, -1};  // q: 18, and two spare lanes
+  d[i++] = {0, 0, 0}, d[i++] = {0, 0, 0};
+  return d;
+}
+constexpr std::array<Diff, 48> kDiffs = makeDiffs();
 constexpr int kBand = 2 * kDeg + 1;  // the control points a control point shares a sample with, itself included
 using Mat9 = Eigen::Matrix<double, kC, kC>;
 
@@ -270,7 +293,8 @@ class NormalSolver {
 class Fit {
  public:
   Fit(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt)
-      : sys_(sys), in_(in), opt_(opt), ws_(sys.human), n_(static_cast<int>(in.t.size())), periodic_(in.period > 0), wd_(sys.human) {
+      : sys_(sys), in_(in), opt_(opt), ws_(sys.human), n_(static_cast<int>(in.t.size())), periodic_(in.period > 0), wd_(sys.human), wp_(sys.human),
+        qP_(kC), qdP_(kC), qddP_(kC) {
     support_ = supportStates(in.t, in.contact, in.period);
     weight_ = sys.human.totalMass() * std::abs(sys.human.gravity().y());
     const double dt = (in.t.back() - in.t.front()) / (n_ - 1);
@@ -589,9 +613,9 @@ class Fit {
   }
 
   /// The poses' part of the dynamic rows: the rolling point x_r, the centre of mass, the root's origin.
-  struct DynGeometry {
-    double xr = 0;
-    Vec2<double> com, origin;
+  template <class T> struct DynGeometry {
+    T xr{0};
+    Vec2<T> com, origin;
   };
 
   /// The ground reaction the motion implies, as one row per sample: the centre of pressure on the
@@ -602,55 +626,62 @@ class Fit {
   /// blended by height, as InverseDynamics::rollingPointX), in double support moving from the
   /// trailing to the leading foot by a smoothstep. Jacobian by central differences in q, qd, qdd.
   /// Both dynamic rows of a sample, [centre of pressure, horizontal force], from one recursion.
-  Eigen::Vector2d dynamicRows(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const SupportState& st,
-                              DynGeometry* geometry = nullptr) {
-    rnea<double>(sys_.human, wd_, q, qd, qdd);
-    const DynGeometry g = dynGeometry(st);
+  /// T = Pack<W> runs W such evaluations at once (the Jacobian's differences), lane by lane the
+  /// double evaluation's arithmetic.
+  template <class T>
+  std::array<T, 2> dynamicRows(Workspace<T>& ws, const VecX<T>& q, const VecX<T>& qd, const VecX<T>& qdd, const SupportState& st,
+                               DynGeometry<T>* geometry = nullptr) const {
+    rnea<T>(sys_.human, ws, q, qd, qdd);
+    const DynGeometry<T> g = dynGeometry(ws, st);
     if (geometry) *geometry = g;
-    return rowsOf(g);
+    return rowsOf(ws, g);
   }
-  /// The same at the poses of the last dynamicRows() (q unchanged, new rates): no joint transforms,
-  /// and the poses' quantities (x_r, c, the root's origin) taken as they were.
-  Eigen::Vector2d dynamicRowsAtPose(const VecX<double>& qd, const VecX<double>& qdd, const DynGeometry& g) {
-    forwardMotion<double>(sys_.human, wd_, qd, qdd);
-    clearExternalForces(wd_);
-    backwardPass(sys_.human, wd_);
-    return rowsOf(g);
+  /// The same at the poses of the last evaluation in ws (q unchanged, new rates): no joint
+  /// transforms, and the poses' quantities (x_r, c, the root's origin) taken as they were.
+  template <class T>
+  std::array<T, 2> dynamicRowsAtPose(Workspace<T>& ws, const VecX<T>& qd, const VecX<T>& qdd, const DynGeometry<T>& g) const {
+    forwardMotion<T>(sys_.human, ws, qd, qdd);
+    clearExternalForces(ws);
+    backwardPass(sys_.human, ws);
+    return rowsOf(ws, g);
   }
-  /// What the rows take from the poses alone, after the recursion in wd_.
-  DynGeometry dynGeometry(const SupportState& st) const {
+  /// What the rows take from the poses alone, after the recursion in ws.
+  template <class T> DynGeometry<T> dynGeometry(const Workspace<T>& ws, const SupportState& st) const {
     const Model& m = sys_.human;
     // the centre of pressure walks along the sole from heel to toe over the stance, at the stance's
     // fraction phi of its time: x_r = x(heel + phi (toe - heel)), heel and toe the foot's rearmost and
     // foremost contact points (a linear progression, as measured walking's is through most of stance)
-    auto rolling = [&](int side) {
+    auto rolling = [&](int side) -> T {
       const int foot = sys_.human_seg.foot(side);
       const double phi = std::clamp(phase_[static_cast<size_t>(2 * k_ + side)], 0.0, 1.0);
       const Vec2<double>& heel = heel_[static_cast<size_t>(side)];
       const Vec2<double>& toe = toe_[static_cast<size_t>(side)];
-      return pointPosition(wd_, foot, Vec2<double>(heel + phi * (toe - heel))).x();
+      return pointPosition(ws, foot, Vec2<T>(Vec2<double>(heel + phi * (toe - heel)).template cast<T>())).x();
     };
-    double xr;
+    DynGeometry<T> g;
     if (st.doubleSupport()) {
       const double u = st.ds_fraction, lead = u * u * (3 - 2 * u);
-      xr = (1 - lead) * rolling(st.trailing) + lead * rolling(1 - st.trailing);
+      g.xr = (1 - lead) * rolling(st.trailing) + lead * rolling(1 - st.trailing);
     } else {
-      xr = rolling(st.contact[0] ? 0 : 1);
+      g.xr = rolling(st.contact[0] ? 0 : 1);
     }
-    return {xr, centerOfMass(m, wd_), wd_.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p};
+    g.com = centerOfMass(m, ws);
+    g.origin = ws.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p;
+    return g;
   }
-  /// The rows from the recursion's base wrench in wd_ and the poses' quantities g.
-  Eigen::Vector2d rowsOf(const DynGeometry& g) const {
-    const VecX<double>& tau = wd_.tau;
-    const Vec2<double> F(tau[kBaseX], tau[kBaseY]);
-    const double M_O = tau[kPitch] + cross2(g.origin, F);
-    const double xr = g.xr;
-    const Vec2<double>& c = g.com;
+  /// The rows from the recursion's base wrench in ws and the poses' quantities g.
+  template <class T> std::array<T, 2> rowsOf(const Workspace<T>& ws, const DynGeometry<T>& g) const {
+    const VecX<T>& tau = ws.tau;
+    const Vec2<T> F(tau[kBaseX], tau[kBaseY]);
+    const T M_O = tau[kPitch] + cross2(g.origin, F);
+    const T& xr = g.xr;
+    const Vec2<T>& c = g.com;
     //   r_cop = (M_O - x_r F_y) / (sigma_cop m g) / sqrt(n)
     // and the horizontal force toward the virtual pivot point P = c + (0, h) above the centre of mass,
     //   r_F = (F_x - F_y (c_x - x_r) / (c_y + h)) / (sigma_force m g) / sqrt(n)
-    return {opt_.sigma_cop > 0 ? (M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_ : 0.0,
-            opt_.sigma_force > 0 ? (F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_ : 0.0};
+    return {opt_.sigma_cop > 0 ? T((M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_) : T(0.0),
+            opt_.sigma_force > 0 ? T((F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_)
+                                 : T(0.0)};
   }
 
   double dynamicPart(const Eigen::VectorXd& z, Normal* N) {
@@ -664,29 +695,44 @@ class Fit {
       k_ = k;
       for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
-      DynGeometry geom;
-      const Eigen::Vector2d r = dynamicRows(q, qd, qdd, st, &geom);
+      DynGeometry<double> geom;
+      const std::array<double, 2> rv = dynamicRows<double>(wd_, q, qd, qdd, st, &geom);
+      const Eigen::Vector2d r(rv[0], rv[1]);
       cost += r.squaredNorm();
       if (!N) continue;
-      // the rows are linear in qdd (exact forward differences there), smooth in q and qd (central);
-      // the rates' differences first, at the poses of q (dynamicRowsAtPose), then q's
+      // the rows are linear in qdd (exact forward differences there), smooth in q and qd (central):
+      // 45 evaluations at the states kDiffs lists, kLanes at a time; the rates' first, at the poses
+      // of q (dynamicRowsAtPose on the pack workspace placed at q), then q's
       VecX<double>* v[3] = {&q, &qd, &qdd};
-      for (int o : {1, 2, 0})
-        for (int c = 0; c < kC; ++c) {
-          const double h = o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0, x0 = (*v[o])[c];
-          auto rows = [&]() { return o == 0 ? dynamicRows(q, qd, qdd, st) : dynamicRowsAtPose(qd, qdd, geom); };
-          (*v[o])[c] = x0 + h;
-          const Eigen::Vector2d rp = rows();
-          if (o == 2) {
-            (*v[o])[c] = x0;
-            dr.col(o * kC + c) = (rp - r) / h;
-            continue;
-          }
-          (*v[o])[c] = x0 - h;
-          const Eigen::Vector2d rm = rows();
-          (*v[o])[c] = x0;
-          dr.col(o * kC + c) = (rp - rm) / (2 * h);
+      std::array<std::array<double, 2>, kDiffs.size()> rd;  // rows at each difference's state
+      for (int c = 0; c < kC; ++c) qP_[c] = q[c];
+      forwardKinematics<P>(sys_.human, wp_, qP_, qP_, qP_);  // the poses of q in every lane (rates replaced below)
+      DynGeometry<P> geomP;
+      geomP.xr = geom.xr, geomP.com = geom.com.cast<P>(), geomP.origin = geom.origin.cast<P>();
+      for (size_t first = 0; first < kDiffs.size(); first += kLanes) {
+        const bool at_pose = kDiffs[first].o != 0;  // kDiffs: the rates' differences, then q's, each kind a whole number of packs
+        for (int c = 0; c < kC; ++c) qP_[c] = q[c], qdP_[c] = qd[c], qddP_[c] = qdd[c];
+        VecX<P>* vp[3] = {&qP_, &qdP_, &qddP_};
+        for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l) {
+          const Diff& d = kDiffs[first + static_cast<size_t>(l)];
+          if (d.sign == 0 || (d.o != 0) != at_pose) continue;  // a spare lane: the unperturbed state
+          const double x0 = (*v[d.o])[d.c];
+          (*vp[d.o])[d.c][l] = d.sign > 0 ? x0 + diffStep(d.o) : x0 - diffStep(d.o);
         }
+        const std::array<P, 2> rp = at_pose ? dynamicRowsAtPose<P>(wp_, qdP_, qddP_, geomP) : dynamicRows<P>(wp_, qP_, qdP_, qddP_, st);
+        for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l) rd[first + static_cast<size_t>(l)] = {rp[0][l], rp[1][l]};
+      }
+      for (size_t i = 0; i < kDiffs.size(); ++i) {
+        const Diff& d = kDiffs[i];
+        if (d.sign <= 0) continue;
+        const Eigen::Vector2d rplus(rd[i][0], rd[i][1]);
+        if (d.o == 2) {
+          dr.col(d.o * kC + d.c) = (rplus - r) / diffStep(d.o);
+        } else {
+          const Eigen::Vector2d rminus(rd[i + 1][0], rd[i + 1][1]);  // kDiffs: each + followed by its -
+          dr.col(d.o * kC + d.c) = (rplus - rminus) / (2 * diffStep(d.o));
+        }
+      }
       const Blend& B = blends_[static_cast<size_t>(k)];
       for (int row = 0; row < 2; ++row) {
         if (r[row] == 0 && dr.row(row).isZero()) continue;  // a row turned off
@@ -811,6 +857,8 @@ class Fit {
   std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights)
   VecX<double> pose_ = VecX<double>::Zero(kC);  // pose()'s buffer
   Workspace<double> wd_;          // the dynamic rows' recursion
+  Workspace<P> wp_;               // the same on packs (their Jacobian's differences)
+  VecX<P> qP_, qdP_, qddP_;       // its state
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
