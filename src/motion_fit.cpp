@@ -510,8 +510,10 @@ class Fit {
       for (int e = 0; e < ne; ++e) {
         const int le = ext[e] - kC * nctrl_;  // the extras come after every control point
         N->g[ext[e]] += gl[kC + e];
-        for (int i = 0; i < kTerms; ++i)
-          for (int c = 0; c < kC; ++c) N->E(le, ctrl(B.idx[i], c)) += B.b[i] * M(kC + e, c);
+        for (int i = 0; i < kTerms; ++i) {
+          double* Ei = &N->E(le, ctrl(B.idx[i], 0));  // the point's 9 numbers are contiguous
+          for (int c = 0; c < kC; ++c) Ei[c] += B.b[i] * M(kC + e, c);
+        }
         for (int e2 = 0; e2 < ne; ++e2) N->X(le, ext[e2] - kC * nctrl_) += M(kC + e, kC + e2);
       }
       kl = -1;
@@ -536,8 +538,9 @@ class Fit {
         if (e == ne) ext[ne++] = i;
         jr[kC + e] += w * d / tol_;
       }
-      M.noalias() += jr * jr.transpose();
-      gl += jr * rr;
+      const int used = kC + ne;  // jr is zero beyond the extras met so far
+      M.topLeftCorner(used, used).noalias() += jr.head(used) * jr.head(used).transpose();
+      gl.head(used) += jr.head(used) * rr;
     };
     // the speed term of a periodic free base: d x / d speed = t_k + s - t0
     auto speedExtra = [&](int k, double shift, double Jx) -> std::pair<int, double> {
@@ -746,8 +749,10 @@ class Fit {
           const int ls = speed_ - kC * nctrl_;
           const double vs = dr(row, kBaseX) * (in_.t[static_cast<size_t>(k)] - t0_) + dr(row, kC + kBaseX);
           N->g[speed_] += vs * r[row];
-          for (int b = 0; b < kTerms; ++b)
-            for (int c = 0; c < kC; ++c) N->E(ls, ctrl(B.idx[b], c)) += vs * V(c, b);
+          for (int b = 0; b < kTerms; ++b) {
+            double* Eb = &N->E(ls, ctrl(B.idx[b], 0));  // the point's 9 numbers are contiguous
+            for (int c = 0; c < kC; ++c) Eb[c] += vs * V(c, b);
+          }
           N->X(ls, ls) += vs * vs;
         }
       }
