@@ -1,8 +1,12 @@
 // Timings of the hot paths (Google Benchmark; never part of ctest). Run:
 //   ./build/bench/hexo_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <hexo/gait.hpp>
+#include <hexo/io.hpp>
+#include <hexo/motion_fit.hpp>
+#include <hexo/signal.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/rnea.hpp>
+#include <hexo/rnea_batch.hpp>
 #include <hexo/verify.hpp>
 
 #include <hexo/plot.hpp>
@@ -13,32 +17,19 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench_common.hpp"
+
 #include <filesystem>
 
+#include <cstdio>
 #include <map>
-#include <random>
+#include <string>
+#include <vector>
 
 namespace {
 using namespace hexo;
-
-const System& shipped() {
-  static const System sys = loadSystem(defaultModelPath());
-  return sys;
-}
-
-/// Random states, made before timing.
-struct States {
-  std::vector<VecX<double>> q, v, a;
-  explicit States(int nv, int n = 64) {
-    std::mt19937 rng(1);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int k = 0; k < n; ++k) {
-      VecX<double> x(nv), y(nv), z(nv);
-      for (int i = 0; i < nv; ++i) x[i] = 0.5 * u(rng), y[i] = 2 * u(rng), z[i] = 10 * u(rng);
-      q.push_back(x), v.push_back(y), a.push_back(z);
-    }
-  }
-};
+using hexo_bench::shipped;
+using hexo_bench::States;
 
 /// The same model with its root welded to the world (upper body held still): q holds the six leg joints.
 Model fixedBase(const Model& m) {
@@ -66,6 +57,34 @@ BENCHMARK(BM_RneaHuman);
 // Both models: the full human-exo Newton-Euler (two recursions).
 void BM_RneaHumanExo(benchmark::State& st) { runRnea(st, {&shipped().human, &shipped().exo}); }
 BENCHMARK(BM_RneaHumanExo);
+
+// Both models as BM_RneaHumanExo (the same states), W samples a pass through the batch recursion
+// (include/hexo/rnea_batch.hpp); ns_per_sample is the time of a pass over W.
+template <int W> void BM_RneaHumanExoBatch(benchmark::State& st) {
+  const System& sys = shipped();
+  RneaBatch<W> bh(sys.human), be(sys.exo);
+  const States s(sys.human.nv());
+  const int nb = static_cast<int>(s.q.size()) / W, nv = sys.human.nv();
+  std::vector<Eigen::MatrixXd> q(static_cast<size_t>(nb), Eigen::MatrixXd(nv, W)), v = q, a = q;
+  for (int b = 0; b < nb; ++b)
+    for (int k = 0; k < W; ++k) {
+      const auto i = static_cast<size_t>(b * W + k), bi = static_cast<size_t>(b);
+      q[bi].col(k) = s.q[i], v[bi].col(k) = s.v[i], a[bi].col(k) = s.a[i];
+    }
+  Eigen::MatrixXd th(nv, W), te(nv, W);
+  size_t b = 0;
+  for (auto _ : st) {
+    bh.compute(q[b], v[b], a[b], th);
+    be.compute(q[b], v[b], a[b], te);
+    benchmark::DoNotOptimize(th.data());
+    benchmark::DoNotOptimize(te.data());
+    b = (b + 1) % q.size();
+  }
+  st.counters["ns_per_sample"] = benchmark::Counter(W, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 2);
+BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 4);
+BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 8);
 
 // One Newton-Euler call on the wearer's model with a fixed base.
 void BM_RneaHumanFixed(benchmark::State& st) {
@@ -166,6 +185,99 @@ void BM_IdRecordingCycles(benchmark::State& st) {
 }
 BENCHMARK(BM_IdRecordingCycles)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
 
+// ---- the stages of a cycle, one at a time (1000 samples of the default gait), so that the costliest
+// is visible: read (a gait CSV), splines (the seven angle splines, evaluated at the samples),
+// kinematics unfitted (the splines, the contacts and the base path: gaitKinematics without the fit),
+// fit (the motion fit alone, on that input), recursion (both models' two passes at every sample, no
+// external force), inverse dynamics without straps (the recursion and the ground split) and with
+// the shipped four (BM_IdCycleStraps/4). The split costs the difference of the last but one and
+// the recursion; the straps, the difference of the last two.
+std::filesystem::path defaultGaitCsv() {
+  static const std::filesystem::path file = [] {
+    const Gait g = defaultGait(1000);
+    const auto f = std::filesystem::temp_directory_path() / "hexo_bench_default_gait.csv";
+    std::string text = "time";
+    for (const char* name : kAngleNames) text += std::string(",") + name + "_rad";
+    text += "\n";
+    char buf[64];
+    for (size_t k = 0; k < g.t.size(); ++k) {
+      std::snprintf(buf, sizeof buf, "%.17g", g.t[k]);
+      text += buf;
+      for (int c = 0; c < kNumAngles; ++c) std::snprintf(buf, sizeof buf, ",%.17g", g.angles(static_cast<Eigen::Index>(k), c)), text += buf;
+      text += "\n";
+    }
+    writeFileAtomic(f, text);
+    return f;
+  }();
+  return file;
+}
+
+void BM_StageRead(benchmark::State& st) {
+  const std::string file = defaultGaitCsv().string();
+  for (auto _ : st) benchmark::DoNotOptimize(readGaitCsv(file).angles.data());
+}
+BENCHMARK(BM_StageRead)->Unit(benchmark::kMillisecond);
+
+void BM_StageSplines(benchmark::State& st) {
+  const Gait g = defaultGait(1000);
+  const auto n = static_cast<Eigen::Index>(g.t.size());
+  Eigen::MatrixXd out(n, 3 * kNumAngles);
+  for (auto _ : st) {
+    std::vector<std::vector<double>> ys(kNumAngles, std::vector<double>(g.t.size()));
+    for (int c = 0; c < kNumAngles; ++c)
+      for (Eigen::Index k = 0; k < n; ++k) ys[static_cast<size_t>(c)][static_cast<size_t>(k)] = g.angles(k, c);
+    const std::vector<CubicSpline> sp = sampledSplines(g.t, std::move(ys), g.period, std::vector<std::string>(kNumAngles, "angle"));
+    for (Eigen::Index k = 0; k < n; ++k)
+      for (int c = 0; c < kNumAngles; ++c) sp[static_cast<size_t>(c)].eval3AtKnot(static_cast<size_t>(k), out(k, 3 * c), out(k, 3 * c + 1), out(k, 3 * c + 2));
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_StageSplines)->Unit(benchmark::kMillisecond);
+
+GaitOptions unfitted() {
+  GaitOptions o;
+  o.fit.mode = MotionFitOptions::Mode::Off;
+  return o;
+}
+
+void BM_StageKinematicsUnfitted(benchmark::State& st) {
+  const Gait g = defaultGait(1000);
+  for (auto _ : st) benchmark::DoNotOptimize(gaitKinematics(shipped(), g, unfitted()).q_h.data());
+}
+BENCHMARK(BM_StageKinematicsUnfitted)->Unit(benchmark::kMillisecond);
+
+// the fit's input as gaitKinematics makes it (src/gait.cpp, step 3)
+void BM_StageFit(benchmark::State& st) {
+  const Gait g = defaultGait(static_cast<int>(st.range(0)));
+  const GaitKinematics kin = gaitKinematics(shipped(), g, unfitted());
+  std::vector<std::array<bool, 2>> contact;
+  for (const SupportState& s : kin.support) contact.push_back(s.contact);
+  const MotionFitInput in{g.t, kin.period, kin.q_h, kin.qd_h, kin.qdd_h, g.has_base, contact};
+  MotionFitOptions fo;
+  fo.blend = GaitOptions{}.rolling_blend;
+  int iterations = 0;
+  for (auto _ : st) {
+    const MotionFitResult r = fitMotion(shipped(), in, fo);
+    iterations = r.report.iterations;
+    benchmark::DoNotOptimize(r.q.data());
+  }
+  st.counters["gauss_newton_iterations"] = iterations;
+}
+BENCHMARK(BM_StageFit)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+
+void BM_StageRecursion(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  Workspace<double> wh(sys.human), we(sys.exo);
+  for (auto _ : st) {
+    for (Eigen::Index k = 0; k < kin.q_h.rows(); ++k) {
+      benchmark::DoNotOptimize(rnea<double>(sys.human, wh, kin.q_h.row(k).transpose(), kin.qd_h.row(k).transpose(), kin.qdd_h.row(k).transpose()).data());
+      benchmark::DoNotOptimize(rnea<double>(sys.exo, we, kin.q_e.row(k).transpose(), kin.qd_e.row(k).transpose(), kin.qdd_e.row(k).transpose()).data());
+    }
+  }
+}
+BENCHMARK(BM_StageRecursion)->Unit(benchmark::kMillisecond);
+
 // One whole verification (reference, Newton-Euler, replay of the exo) of one cycle.
 void BM_VerifyExo(benchmark::State& st) {
   const System& sys = shipped();
@@ -261,4 +373,40 @@ void BM_VerifyPictures(benchmark::State& st) {
 BENCHMARK(BM_VerifyPictures)->Unit(benchmark::kMillisecond)->Iterations(5);
 #endif
 
-BENCHMARK_MAIN();
+// ---- main: the benchmarks, then hexo's recursion against Pinocchio's (bench/pinocchio_side.cpp)
+namespace {
+/// The console report, keeping each benchmark's time per iteration (the median when repeated) so
+/// that the ratio to Pinocchio can be printed at the end.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  std::map<std::string, double> ns;
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      const std::string name = r.run_name.function_name;
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      if (r.run_type == Run::RT_Iteration && r.repetitions > 1) continue;  // the median stands for them
+      if (r.run_type == Run::RT_Aggregate && !median) continue;
+      ns[name] = r.GetAdjustedCPUTime() * 1e9 / benchmark::GetTimeUnitMultiplier(r.time_unit);
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter rep;
+  benchmark::RunSpecifiedBenchmarks(&rep);
+#if HEXO_BENCH_PINOCCHIO
+  const auto h = rep.ns.find("BM_RneaHumanExo"), p = rep.ns.find("BM_PinocchioRneaHumanExo");
+  if (h != rep.ns.end() && p != rep.ns.end())
+    std::printf("\nhexo against Pinocchio (CPU time, the same URDF and states; torques equal to %.1e N m): "
+                "BM_RneaHumanExo %.0f ns / BM_PinocchioRneaHumanExo %.0f ns = %.3f\n",
+                hexo_bench::pinocchioMaxTorqueDiff(), h->second, p->second, h->second / p->second);
+#else
+  std::printf("\nPinocchio side by side: skipped (this build found no Pinocchio; HEXO_PINOCCHIO=1 bash scripts/setup.sh installs it, bench/CMakeLists.txt)\n");
+#endif
+  benchmark::Shutdown();
+  return 0;
+}

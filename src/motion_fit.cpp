@@ -4,8 +4,10 @@
 #include <hexo/errors.hpp>
 #include <hexo/io.hpp>
 #include <hexo/rnea.hpp>
+#include <hexo/pack.hpp>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SparseCholesky>
 
 #include <algorithm>
 #include <array>
@@ -117,28 +119,182 @@ void pointJacobian(const Model& m, const Workspace<double>& ws, int body, const 
   }
 }
 
-/// Dense normal equations H z = g of a sum of squared residuals, one sparse row at a time.
+constexpr int kC = kNumCoords;  // 9 coordinates
+
+/// The dynamic rows' Jacobian by differences: in (o =) 0 q, 1 qd, 2 qdd, coordinate c, step +-h
+/// (central in q and qd, forward in qdd, in which the rows are linear; each + is followed by its -).
+/// The rates' come first and each kind fills whole packs of kLanes evaluations, spare lanes (sign
+/// 0) at the unperturbed state: the rates' 27 and a spare in 7 packs of 4, q's 18 and two in 5.
+constexpr int kLanes = 4;
+using P = Pack<kLanes>;
+struct Diff {
+  int o, c, sign;
+};
+constexpr double diffStep(int o) { return o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0; }
+constexpr std::array<Diff, 48> makeDiffs() {
+  std::array<Diff, 48> d{};
+  size_t i = 0;
+  for (int c = 0; c < kC; ++c) d[i++] = {1, c, +1}, d[i++] = {1, c, -1};  // qd: 18
+  for (int c = 0; c < kC; ++c) d[i++] = {2, c, +1};                        // qdd: 9, and a spare lane to fill the pack
+  d[i++] = {2, 0, 0};
+  for (int c = 0; c < kC; ++c) d[i++] = {0, c, +1}, d[i++] = {0, c, -1};  // q: 18, and two spare lanes
+  d[i++] = {0, 0, 0}, d[i++] = {0, 0, 0};
+  return d;
+}
+constexpr std::array<Diff, 48> kDiffs = makeDiffs();
+constexpr int kBand = 2 * kDeg + 1;  // the control points a control point shares a sample with, itself included
+using Mat9 = Eigen::Matrix<double, kC, kC>;
+
+/// The fit's normal equations H z = g, stored as their structure has them. The unknowns are the
+/// control points' 9 coordinates (unknown 9 i + c), then a few others (speed, belt, anchors). A
+/// sample's rows touch kTerms consecutive control points (cyclically for a periodic gait), so two
+/// control points meet in H only within kDeg of each other: H's control-point part is 9 x 9 blocks
+/// H_(i, i + o), o in [-kDeg, kDeg], kBand per control point (both triangles), 7 KB per knot
+/// against 9 nctrl doubles per row of a dense H. Each other unknown e couples to the control points
+/// its rows touch, a run of reach[e] = {first, count} of them (an anchor: its stance's; the speed
+/// and a belt: all): its row E_e holds 9 count numbers. Among themselves they are dense (X). All of
+/// it lives in one array, h.
 struct Normal {
-  Eigen::MatrixXd H;
-  Eigen::VectorXd g;
-  explicit Normal(int n) : H(Eigen::MatrixXd::Zero(n, n)), g(Eigen::VectorXd::Zero(n)) {}
-  /// Adds the row r(z) with dr/dz_{idx[i]} = val[i].
-  /// Only the lower triangle of H is filled (the solve reads H as self-adjoint from it).
-  void add(const int* idx, const double* val, int count, double r) {
-    for (int a = 0; a < count; ++a) {
-      g[idx[a]] += val[a] * r;
-      for (int b = 0; b < count; ++b)
-        if (idx[b] <= idx[a]) H(idx[a], idx[b]) += val[a] * val[b];
+  int nctrl = 0, ne = 0;
+  bool periodic = false;
+  std::vector<std::pair<int, int>> reach;  // (ne) the control points each other unknown touches: first, count (cyclic when periodic)
+  std::vector<size_t> e_at;                // (ne + 1) where each E_e starts in h
+  std::vector<double> h;  // [blocks (nctrl kBand x 81, column-major 9 x 9) | E_0 | E_1 | ... (9 count each) | X (ne x ne)]
+  Eigen::VectorXd g;      // (9 nctrl + ne)
+  Normal() = default;
+  Normal(int nc, std::vector<std::pair<int, int>> r, bool per)
+      : nctrl(nc), ne(static_cast<int>(r.size())), periodic(per), reach(std::move(r)), g(Eigen::VectorXd::Zero(kC * nc + ne)) {
+    e_at.push_back(static_cast<size_t>(nctrl * kBand * kC * kC));
+    for (const auto& [first, count] : reach) e_at.push_back(e_at.back() + static_cast<size_t>(kC * count));
+    h.assign(e_at.back() + static_cast<size_t>(ne * ne), 0.0);
+  }
+  /// o with b = a + o (mod nctrl for a periodic gait), o in [-kDeg, kDeg]: the slot of block (a, b).
+  /// With few control points (periodic, nctrl <= 2 kDeg) two offsets reach the same b: the one
+  /// in [0, kDeg] is taken, and the other slot stays zero.
+  int offset(int a, int b) const {
+    int o = b - a;
+    if (periodic) {
+      o = ((o % nctrl) + nctrl) % nctrl;
+      if (o > kDeg) o -= nctrl;
     }
+    return o;
+  }
+  size_t blockAt(int a, int o) const { return static_cast<size_t>((a * kBand + o + kDeg) * kC * kC); }
+  Eigen::Map<Mat9> block(int a, int b) { return Eigen::Map<Mat9>(h.data() + blockAt(a, offset(a, b))); }
+  /// The place of H(extra e, unknown col of a control point) in h; the point must be within e's reach.
+  size_t eAt(int e, int col) const {
+    const auto& [first, count] = reach[static_cast<size_t>(e)];
+    int i = col / kC - first;
+    if (periodic) i = ((i % nctrl) + nctrl) % nctrl;
+    HEXO_ASSERT(i >= 0 && i < count, "motion fit: a row reaches beyond its extra unknown's control points");
+    return e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * i + col % kC);
+  }
+  /// The control point of E_e's j-th 9 numbers.
+  int reached(int e, int j) const {
+    const int p = reach[static_cast<size_t>(e)].first + j;
+    return periodic ? p % nctrl : p;
+  }
+  size_t xAt(int e, int e2) const { return e_at.back() + static_cast<size_t>(e + ne * e2); }
+  double& E(int e, int col) { return h[eAt(e, col)]; }
+  double& X(int e, int e2) { return h[xAt(e, e2)]; }
+  /// The control point b = a + o, or -1 outside a recording's control points.
+  int neighbour(int a, int o) const {
+    const int b = a + o;
+    if (periodic) return ((b % nctrl) + nctrl) % nctrl;
+    return b >= 0 && b < nctrl ? b : -1;
+  }
+  /// Completes H when the rows' blocks were added in one triangle only: a pair of control points
+  /// (a, b) may have had its terms put into block (a, b) or into (b, a) (as its transpose), so
+  /// both become their sum, H_ab = S_ab + S_ba^T and H_ba = H_ab^T; then adds `full` (both triangles
+  /// already, as lin_).
+  void finish(const Normal& full) {
+    for (int a = 0; a < nctrl; ++a)
+      for (int o = -kDeg; o <= kDeg; ++o) {
+        const int b = neighbour(a, o);
+        if (b < 0 || b <= a || offset(a, b) != o) continue;
+        Eigen::Map<Mat9> ab(h.data() + blockAt(a, o)), ba(h.data() + blockAt(b, offset(b, a)));
+        const Mat9 t = ab + ba.transpose();
+        ab = t, ba = t.transpose();
+      }
+    for (size_t i = 0; i < h.size(); ++i) h[i] += full.h[i];
+  }
+  /// H z.
+  Eigen::VectorXd multiply(const Eigen::VectorXd& z) const {
+    const int nc9 = kC * nctrl;
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(nc9 + ne);
+    for (int a = 0; a < nctrl; ++a)
+      for (int o = -kDeg; o <= kDeg; ++o) {
+        const int b = neighbour(a, o);
+        if (b < 0 || offset(a, b) != o) continue;
+        y.segment<kC>(kC * a).noalias() += Eigen::Map<const Mat9>(h.data() + blockAt(a, o)) * z.segment<kC>(kC * b);
+      }
+    for (int e = 0; e < ne; ++e)
+      for (int j = 0; j < reach[static_cast<size_t>(e)].second; ++j) {
+        const int p = reached(e, j);
+        const Eigen::Map<const Eigen::Matrix<double, kC, 1>> Ej(h.data() + e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * j));
+        y.segment<kC>(kC * p) += Ej * z[nc9 + e];
+        y[nc9 + e] += Ej.dot(z.segment<kC>(kC * p));
+      }
+    if (ne > 0) y.tail(ne).noalias() += Eigen::Map<const Eigen::MatrixXd>(h.data() + xAt(0, 0), ne, ne) * z.tail(ne);
+    return y;
   }
 };
 
-constexpr int kC = kNumCoords;  // 9 coordinates
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: the lower triangle of H as a
+/// sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
+/// factorised (LDL^T, approximate minimum degree ordering) at every iteration.
+class NormalSolver {
+ public:
+  explicit NormalSolver(const Normal& N) {
+    const int nc9 = kC * N.nctrl, n = nc9 + N.ne;
+    std::vector<Eigen::Triplet<double, int>> trip;
+    std::vector<size_t> from;  // the entry's place in Normal::h, in the triplets' order
+    auto put = [&](int r, int c, size_t at) { trip.emplace_back(r, c, static_cast<double>(trip.size())), from.push_back(at); };
+    for (int a = 0; a < N.nctrl; ++a)
+      for (int o = -kDeg; o <= kDeg; ++o) {
+        const int b = N.neighbour(a, o);
+        if (b < 0 || N.offset(a, b) != o) continue;
+        for (int j = 0; j < kC; ++j)
+          for (int i = 0; i < kC; ++i)
+            if (kC * a + i >= kC * b + j) put(kC * a + i, kC * b + j, N.blockAt(a, o) + static_cast<size_t>(i + kC * j));
+      }
+    for (int e = 0; e < N.ne; ++e) {
+      for (int j = 0; j < N.reach[static_cast<size_t>(e)].second; ++j)
+        for (int c = 0; c < kC; ++c) put(nc9 + e, kC * N.reached(e, j) + c, N.eAt(e, kC * N.reached(e, j) + c));
+      for (int e2 = 0; e2 <= e; ++e2) put(nc9 + e, nc9 + e2, N.xAt(e, e2));
+    }
+    A_.resize(n, n);
+    A_.setFromTriplets(trip.begin(), trip.end());  // every (row, col) once: the values are the triplets' numbers
+    from_.resize(static_cast<size_t>(A_.nonZeros()));
+    for (Eigen::Index p = 0; p < A_.nonZeros(); ++p) from_[static_cast<size_t>(p)] = from[static_cast<size_t>(A_.valuePtr()[p])];
+    for (int k = 0; k < n; ++k) {
+      const int* first = A_.innerIndexPtr() + A_.outerIndexPtr()[k];
+      const int* last = A_.innerIndexPtr() + A_.outerIndexPtr()[k + 1];
+      diag_.push_back(static_cast<size_t>(std::lower_bound(first, last, k) - A_.innerIndexPtr()));
+    }
+    ldlt_.analyzePattern(A_);
+  }
+  /// dz, or an empty vector when the factorisation fails.
+  Eigen::VectorXd solve(const Normal& N) {
+    double* v = A_.valuePtr();
+    for (size_t p = 0; p < from_.size(); ++p) v[p] = N.h[from_[p]];
+    for (const size_t p : diag_) v[p] += 1e-9 * (std::abs(v[p]) + 1.0);
+    ldlt_.factorize(A_);
+    if (ldlt_.info() != Eigen::Success) return {};
+    return ldlt_.solve(N.g);
+  }
+
+ private:
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> A_;
+  std::vector<size_t> from_, diag_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double, Eigen::ColMajor, int>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+};
 
 class Fit {
  public:
   Fit(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt)
-      : sys_(sys), in_(in), opt_(opt), ws_(sys.human), n_(static_cast<int>(in.t.size())), periodic_(in.period > 0), wd_(sys.human) {
+      : sys_(sys), in_(in), opt_(opt), ws_(sys.human), n_(static_cast<int>(in.t.size())), periodic_(in.period > 0), wd_(sys.human), wp_(sys.human),
+        qP_(kC), qdP_(kC), qddP_(kC) {
     support_ = supportStates(in.t, in.contact, in.period);
     weight_ = sys.human.totalMass() * std::abs(sys.human.gravity().y());
     const double dt = (in.t.back() - in.t.front()) / (n_ - 1);
@@ -199,6 +355,21 @@ class Fit {
         throw InputError("motion fit: no foot is loaded at t = " + fmt(in.t[static_cast<size_t>(k)]) + " s (walking has one on the ground)");
     blends_.reserve(static_cast<size_t>(n_));
     for (int k = 0; k < n_; ++k) blends_.push_back(blend(t0_, h_, segments_, periodic_, in.t[static_cast<size_t>(k)]));
+    // the control points each other unknown's rows touch (Normal::reach): the speed and a belt all
+    // of them; an anchor its stance's samples' (all of them for a periodic gait, whose stances may
+    // run over the cycle's end)
+    if (speed_ >= 0) reach_.push_back({0, nctrl_});
+    if (belt_ >= 0) reach_.push_back({0, nctrl_});
+    for (const Stance& st : runs_) {
+      int first = 0, last = nctrl_ - 1;
+      if (!periodic_) {
+        first = blends_[static_cast<size_t>(st.samples.front().first)].idx[0];
+        last = blends_[static_cast<size_t>(st.samples.back().first)].idx[kTerms - 1];
+      }
+      const auto nc = sys.human.body(sys.human_seg.foot(st.side)).contacts.size();
+      for (size_t j = 0; j < nc; ++j) reach_.push_back({first, last - first + 1});
+    }
+    HEXO_ASSERT(static_cast<int>(reach_.size()) == nz_ - kC * nctrl_, "motion fit: extra unknowns");
     buildLinear();
   }
 
@@ -214,13 +385,16 @@ class Fit {
     MotionFitResult res;
     int it = 0;
     bool converged = false;
+    Normal& N = N_;
+    NormalSolver solver(lin_);
     for (; it < opt_.max_iterations; ++it) {
-      Normal N = linearPart(z);
+      linearPart(z, N);
       contactPart(z, &N);
       dynamicPart(z, &N);
-      Eigen::MatrixXd A = N.H;
-      A.diagonal().array() += 1e-9 * (A.diagonal().array().abs() + 1.0);
-      const Eigen::VectorXd dz = -A.selfadjointView<Eigen::Lower>().ldlt().solve(N.g);
+      N.finish(lin_);
+      Eigen::VectorXd dz = solver.solve(N);
+      if (dz.size() == 0) break;  // not positive definite: not converged
+      dz = -dz;
       double step = 1, fn = f;
       Eigen::VectorXd zn = z;
       for (int ls = 0; ls < 20; ++ls, step *= 0.5) {
@@ -278,7 +452,7 @@ class Fit {
   ///   recorded base:  the same with the base's scales
   ///   free base:      base''(t_k) / sigma_base_acc (its value is the contact rows' to fix)
   void buildLinear() {
-    lin_H_ = Eigen::MatrixXd::Zero(nz_, nz_);
+    lin_ = Normal(nctrl_, reach_, periodic_);
     const double wn = 1.0 / std::sqrt(static_cast<double>(n_));
     int idx[kTerms];
     double val[kTerms];
@@ -298,17 +472,18 @@ class Fit {
       }
     }
   }
-  /// r = val . z (every linear row is zero at no correction)
+  /// r = val . z (every linear row is zero at no correction); idx[a] = ctrl(point[a], c), one coordinate c
   void addLinear(const int* idx, const double* val, int count) {
     for (int a = 0; a < count; ++a) {
-      for (int b = 0; b < count; ++b) lin_H_(idx[a], idx[b]) += val[a] * val[b];
+      for (int b = 0; b < count; ++b) lin_.block(idx[a] / kC, idx[b] / kC)(idx[a] % kC, idx[b] % kC) += val[a] * val[b];
     }
   }
-  Normal linearPart(const Eigen::VectorXd& z) const {
-    Normal N(nz_);
-    N.H = lin_H_;
-    N.g = lin_H_ * z;
-    return N;
+  /// N's start at z: H empty (the other rows' blocks come in one triangle; Normal::finish adds the
+  /// linear rows' constant H, lin_'s, after them) and g the linear rows' gradient.
+  void linearPart(const Eigen::VectorXd& z, Normal& N) const {
+    if (N.h.size() != lin_.h.size()) N = lin_;
+    std::fill(N.h.begin(), N.h.end(), 0.0);
+    N.g = lin_.multiply(z);
   }
 
   /// Contact rows at z; with N, their Gauss-Newton normal equations are added; returns their cost.
@@ -327,26 +502,19 @@ class Fit {
     auto flush = [&]() {
       if (!N || kl < 0) return;
       const Blend& B = blends_[static_cast<size_t>(kl)];
-      for (int c = 0; c < kC; ++c)
-        for (int i = 0; i < kTerms; ++i) {
-          const int ga = ctrl(B.idx[i], c);
-          N->g[ga] += B.b[i] * gl[c];
-          for (int c2 = 0; c2 < kC; ++c2) {
-            if (M(c, c2) == 0) continue;
-            for (int i2 = 0; i2 < kTerms; ++i2) {
-              const int gb = ctrl(B.idx[i2], c2);
-              if (gb <= ga) N->H(ga, gb) += B.b[i] * B.b[i2] * M(c, c2);
-            }
-          }
-        }
+      const Mat9 M9 = M.template topLeftCorner<kC, kC>();
+      for (int i = 0; i < kTerms; ++i) {
+        N->g.segment<kC>(ctrl(B.idx[i], 0)) += B.b[i] * gl.template head<kC>();
+        for (int i2 = 0; i2 <= i; ++i2) N->block(B.idx[i], B.idx[i2]) += (B.b[i] * B.b[i2]) * M9;  // one triangle (Normal::finish)
+      }
       for (int e = 0; e < ne; ++e) {
-        const int ge = ext[e];
-        N->g[ge] += gl[kC + e];
-        for (int c = 0; c < kC; ++c)
-          if (M(kC + e, c) != 0)
-            for (int i = 0; i < kTerms; ++i) N->H(ge, ctrl(B.idx[i], c)) += B.b[i] * M(kC + e, c);  // extras come after every control point
-        for (int e2 = 0; e2 < ne; ++e2)
-          if (ext[e2] <= ge) N->H(ge, ext[e2]) += M(kC + e, kC + e2);
+        const int le = ext[e] - kC * nctrl_;  // the extras come after every control point
+        N->g[ext[e]] += gl[kC + e];
+        for (int i = 0; i < kTerms; ++i) {
+          double* Ei = &N->E(le, ctrl(B.idx[i], 0));  // the point's 9 numbers are contiguous
+          for (int c = 0; c < kC; ++c) Ei[c] += B.b[i] * M(kC + e, c);
+        }
+        for (int e2 = 0; e2 < ne; ++e2) N->X(le, ext[e2] - kC * nctrl_) += M(kC + e, kC + e2);
       }
       kl = -1;
     };
@@ -370,8 +538,9 @@ class Fit {
         if (e == ne) ext[ne++] = i;
         jr[kC + e] += w * d / tol_;
       }
-      M.noalias() += jr * jr.transpose();
-      gl += jr * rr;
+      const int used = kC + ne;  // jr is zero beyond the extras met so far
+      M.topLeftCorner(used, used).noalias() += jr.head(used) * jr.head(used).transpose();
+      gl.head(used) += jr.head(used) * rr;
     };
     // the speed term of a periodic free base: d x / d speed = t_k + s - t0
     auto speedExtra = [&](int k, double shift, double Jx) -> std::pair<int, double> {
@@ -446,6 +615,12 @@ class Fit {
     }
   }
 
+  /// The poses' part of the dynamic rows: the rolling point x_r, the centre of mass, the root's origin.
+  template <class T> struct DynGeometry {
+    T xr{0};
+    Vec2<T> com, origin;
+  };
+
   /// The ground reaction the motion implies, as one row per sample: the centre of pressure on the
   /// loaded feet's rolling point,
   ///   r = (M_O - x_r F_y) / (sigma_cop m g) / sqrt(n),
@@ -454,34 +629,62 @@ class Fit {
   /// blended by height, as InverseDynamics::rollingPointX), in double support moving from the
   /// trailing to the leading foot by a smoothstep. Jacobian by central differences in q, qd, qdd.
   /// Both dynamic rows of a sample, [centre of pressure, horizontal force], from one recursion.
-  Eigen::Vector2d dynamicRows(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const SupportState& st) {
+  /// T = Pack<W> runs W such evaluations at once (the Jacobian's differences), lane by lane the
+  /// double evaluation's arithmetic.
+  template <class T>
+  std::array<T, 2> dynamicRows(Workspace<T>& ws, const VecX<T>& q, const VecX<T>& qd, const VecX<T>& qdd, const SupportState& st,
+                               DynGeometry<T>* geometry = nullptr) const {
+    rnea<T>(sys_.human, ws, q, qd, qdd);
+    const DynGeometry<T> g = dynGeometry(ws, st);
+    if (geometry) *geometry = g;
+    return rowsOf(ws, g);
+  }
+  /// The same at the poses of the last evaluation in ws (q unchanged, new rates): no joint
+  /// transforms, and the poses' quantities (x_r, c, the root's origin) taken as they were.
+  template <class T>
+  std::array<T, 2> dynamicRowsAtPose(Workspace<T>& ws, const VecX<T>& qd, const VecX<T>& qdd, const DynGeometry<T>& g) const {
+    forwardMotion<T>(sys_.human, ws, qd, qdd);
+    clearExternalForces(ws);
+    backwardPass(sys_.human, ws);
+    return rowsOf(ws, g);
+  }
+  /// What the rows take from the poses alone, after the recursion in ws.
+  template <class T> DynGeometry<T> dynGeometry(const Workspace<T>& ws, const SupportState& st) const {
     const Model& m = sys_.human;
-    const VecX<double>& tau = rnea<double>(m, wd_, q, qd, qdd);
-    const Vec2<double> F(tau[kBaseX], tau[kBaseY]);
-    const double M_O = tau[kPitch] + cross2(wd_.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p, F);
     // the centre of pressure walks along the sole from heel to toe over the stance, at the stance's
     // fraction phi of its time: x_r = x(heel + phi (toe - heel)), heel and toe the foot's rearmost and
     // foremost contact points (a linear progression, as measured walking's is through most of stance)
-    auto rolling = [&](int side) {
+    auto rolling = [&](int side) -> T {
       const int foot = sys_.human_seg.foot(side);
       const double phi = std::clamp(phase_[static_cast<size_t>(2 * k_ + side)], 0.0, 1.0);
       const Vec2<double>& heel = heel_[static_cast<size_t>(side)];
       const Vec2<double>& toe = toe_[static_cast<size_t>(side)];
-      return pointPosition(wd_, foot, Vec2<double>(heel + phi * (toe - heel))).x();
+      return pointPosition(ws, foot, Vec2<T>(Vec2<double>(heel + phi * (toe - heel)).template cast<T>())).x();
     };
-    double xr;
+    DynGeometry<T> g;
     if (st.doubleSupport()) {
       const double u = st.ds_fraction, lead = u * u * (3 - 2 * u);
-      xr = (1 - lead) * rolling(st.trailing) + lead * rolling(1 - st.trailing);
+      g.xr = (1 - lead) * rolling(st.trailing) + lead * rolling(1 - st.trailing);
     } else {
-      xr = rolling(st.contact[0] ? 0 : 1);
+      g.xr = rolling(st.contact[0] ? 0 : 1);
     }
+    g.com = centerOfMass(m, ws);
+    g.origin = ws.X_W[static_cast<size_t>(sys_.human_seg.upper_body)].p;
+    return g;
+  }
+  /// The rows from the recursion's base wrench in ws and the poses' quantities g.
+  template <class T> std::array<T, 2> rowsOf(const Workspace<T>& ws, const DynGeometry<T>& g) const {
+    const VecX<T>& tau = ws.tau;
+    const Vec2<T> F(tau[kBaseX], tau[kBaseY]);
+    const T M_O = tau[kPitch] + cross2(g.origin, F);
+    const T& xr = g.xr;
+    const Vec2<T>& c = g.com;
     //   r_cop = (M_O - x_r F_y) / (sigma_cop m g) / sqrt(n)
     // and the horizontal force toward the virtual pivot point P = c + (0, h) above the centre of mass,
     //   r_F = (F_x - F_y (c_x - x_r) / (c_y + h)) / (sigma_force m g) / sqrt(n)
-    const Vec2<double> c = centerOfMass(m, wd_);
-    return {opt_.sigma_cop > 0 ? (M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_ : 0.0,
-            opt_.sigma_force > 0 ? (F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_ : 0.0};
+    return {opt_.sigma_cop > 0 ? T((M_O - xr * F.y()) / (opt_.sigma_cop * weight_) * wn_dyn_) : T(0.0),
+            opt_.sigma_force > 0 ? T((F.x() - F.y() * (c.x() - xr) / (c.y() + opt_.pivot_height)) / (opt_.sigma_force * weight_) * wn_dyn_)
+                                 : T(0.0)};
   }
 
   double dynamicPart(const Eigen::VectorXd& z, Normal* N) {
@@ -489,51 +692,76 @@ class Fit {
     double cost = 0;
     VecX<double> q(kC), qd(kC), qdd(kC);
     Eigen::Matrix<double, 2, 27> dr;
-    int idx[kTerms * kC + 1];
-    double val[kTerms * kC + 1];
+    Eigen::Matrix<double, kC, kTerms> V;  // d r / d (control point b, coordinate c), one row at a time
     // every dyn_stride_-th sample: eight rows per knot interval are plenty for corrections that smooth
     for (int k = 0; k < n_; k += dyn_stride_) {
       k_ = k;
       for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
-      const Eigen::Vector2d r = dynamicRows(q, qd, qdd, st);
+      DynGeometry<double> geom;
+      const std::array<double, 2> rv = dynamicRows<double>(wd_, q, qd, qdd, st, &geom);
+      const Eigen::Vector2d r(rv[0], rv[1]);
       cost += r.squaredNorm();
       if (!N) continue;
-      // the rows are linear in qdd (exact forward differences there), smooth in q and qd (central)
+      // the rows are linear in qdd (exact forward differences there), smooth in q and qd (central):
+      // 45 evaluations at the states kDiffs lists, kLanes at a time; the rates' first, at the poses
+      // of q (dynamicRowsAtPose on the pack workspace placed at q), then q's
       VecX<double>* v[3] = {&q, &qd, &qdd};
-      for (int o = 0; o < 3; ++o)
-        for (int c = 0; c < kC; ++c) {
-          const double h = o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0, x0 = (*v[o])[c];
-          (*v[o])[c] = x0 + h;
-          const Eigen::Vector2d rp = dynamicRows(q, qd, qdd, st);
-          if (o == 2) {
-            (*v[o])[c] = x0;
-            dr.col(o * kC + c) = (rp - r) / h;
-            continue;
-          }
-          (*v[o])[c] = x0 - h;
-          const Eigen::Vector2d rm = dynamicRows(q, qd, qdd, st);
-          (*v[o])[c] = x0;
-          dr.col(o * kC + c) = (rp - rm) / (2 * h);
+      std::array<std::array<double, 2>, kDiffs.size()> rd;  // rows at each difference's state
+      for (int c = 0; c < kC; ++c) qP_[c] = q[c];
+      forwardKinematics<P>(sys_.human, wp_, qP_, qP_, qP_);  // the poses of q in every lane (rates replaced below)
+      DynGeometry<P> geomP;
+      geomP.xr = geom.xr, geomP.com = geom.com.cast<P>(), geomP.origin = geom.origin.cast<P>();
+      for (size_t first = 0; first < kDiffs.size(); first += kLanes) {
+        const bool at_pose = kDiffs[first].o != 0;  // kDiffs: the rates' differences, then q's, each kind a whole number of packs
+        for (int c = 0; c < kC; ++c) qP_[c] = q[c], qdP_[c] = qd[c], qddP_[c] = qdd[c];
+        VecX<P>* vp[3] = {&qP_, &qdP_, &qddP_};
+        for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l) {
+          const Diff& d = kDiffs[first + static_cast<size_t>(l)];
+          if (d.sign == 0 || (d.o != 0) != at_pose) continue;  // a spare lane: the unperturbed state
+          const double x0 = (*v[d.o])[d.c];
+          (*vp[d.o])[d.c][l] = d.sign > 0 ? x0 + diffStep(d.o) : x0 - diffStep(d.o);
         }
+        const std::array<P, 2> rp = at_pose ? dynamicRowsAtPose<P>(wp_, qdP_, qddP_, geomP) : dynamicRows<P>(wp_, qP_, qdP_, qddP_, st);
+        for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l) rd[first + static_cast<size_t>(l)] = {rp[0][l], rp[1][l]};
+      }
+      for (size_t i = 0; i < kDiffs.size(); ++i) {
+        const Diff& d = kDiffs[i];
+        if (d.sign <= 0) continue;
+        const Eigen::Vector2d rplus(rd[i][0], rd[i][1]);
+        if (d.o == 2) {
+          dr.col(d.o * kC + d.c) = (rplus - r) / diffStep(d.o);
+        } else {
+          const Eigen::Vector2d rminus(rd[i + 1][0], rd[i + 1][1]);  // kDiffs: each + followed by its -
+          dr.col(d.o * kC + d.c) = (rplus - rminus) / (2 * diffStep(d.o));
+        }
+      }
       const Blend& B = blends_[static_cast<size_t>(k)];
       for (int row = 0; row < 2; ++row) {
         if (r[row] == 0 && dr.row(row).isZero()) continue;  // a row turned off
-        int cnt = 0;
-        for (int c = 0; c < kC; ++c)
+        for (int b = 0; b < kTerms; ++b)
+          for (int c = 0; c < kC; ++c) V(c, b) = dr(row, c) * B.b[b] + dr(row, kC + c) * B.d1[b] + dr(row, 2 * kC + c) * B.d2[b];
+        for (int b = 0; b < kTerms; ++b) {
+          N->g.segment<kC>(ctrl(B.idx[b], 0)) += V.col(b) * r[row];
+          for (int b2 = 0; b2 <= b; ++b2) N->block(B.idx[b], B.idx[b2]).noalias() += V.col(b) * V.col(b2).transpose();  // one triangle
+        }
+        if (speed_ >= 0) {
+          const int ls = speed_ - kC * nctrl_;
+          const double vs = dr(row, kBaseX) * (in_.t[static_cast<size_t>(k)] - t0_) + dr(row, kC + kBaseX);
+          N->g[speed_] += vs * r[row];
           for (int b = 0; b < kTerms; ++b) {
-            idx[cnt] = ctrl(B.idx[b], c);
-            val[cnt++] = dr(row, c) * B.b[b] + dr(row, kC + c) * B.d1[b] + dr(row, 2 * kC + c) * B.d2[b];
+            double* Eb = &N->E(ls, ctrl(B.idx[b], 0));  // the point's 9 numbers are contiguous
+            for (int c = 0; c < kC; ++c) Eb[c] += vs * V(c, b);
           }
-        if (speed_ >= 0) idx[cnt] = speed_, val[cnt++] = dr(row, kBaseX) * (in_.t[static_cast<size_t>(k)] - t0_) + dr(row, kC + kBaseX);
-        N->add(idx, val, cnt, r[row]);
+          N->X(ls, ls) += vs * vs;
+        }
       }
     }
     return cost;
   }
 
   double cost(const Eigen::VectorXd& z) {
-    const double lin = z.dot(lin_H_ * z);
+    const double lin = z.dot(lin_.multiply(z));
     return lin + contactPart(z, nullptr) + dynamicPart(z, nullptr);
   }
 
@@ -549,18 +777,28 @@ class Fit {
         v = (in_.q(n_ - 1, kBaseX) - in_.q(0, kBaseX)) / tn;
         z[speed_] = v;
       }
-      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nctrl_, nctrl_);
+      // least squares of the base path's spline to the estimate: a banded system (sparse LDL^T)
+      const Normal shape(nctrl_, {}, periodic_);  // its offsets: A's entries (i, i + o), o in [-kDeg, kDeg]
+      std::vector<double> band(static_cast<size_t>(nctrl_ * kBand), 0.0);
       Eigen::MatrixXd b = Eigen::MatrixXd::Zero(nctrl_, 2);
       for (int k = 0; k < n_; ++k) {
         const Blend& B = blends_[static_cast<size_t>(k)];
         const double target[2] = {in_.q(k, kBaseX) - v * (in_.t[static_cast<size_t>(k)] - t0_), in_.q(k, kBaseY)};
         for (int r = 0; r < kTerms; ++r) {
           for (int c = 0; c < 2; ++c) b(B.idx[r], c) += B.b[r] * target[c];
-          for (int s = 0; s < kTerms; ++s) A(B.idx[r], B.idx[s]) += B.b[r] * B.b[s];
+          for (int s = 0; s < kTerms; ++s) band[static_cast<size_t>(B.idx[r] * kBand + shape.offset(B.idx[r], B.idx[s]) + kDeg)] += B.b[r] * B.b[s];
         }
       }
-      A.diagonal().array() += 1e-9;
-      const Eigen::MatrixXd sol = A.ldlt().solve(b);
+      std::vector<Eigen::Triplet<double, int>> trip;
+      for (int i = 0; i < nctrl_; ++i)
+        for (int o = -kDeg; o <= kDeg; ++o) {
+          const int j = shape.neighbour(i, o);
+          if (j >= 0 && shape.offset(i, j) == o) trip.emplace_back(i, j, band[static_cast<size_t>(i * kBand + o + kDeg)] + (o == 0 ? 1e-9 : 0.0));
+        }
+      Eigen::SparseMatrix<double, Eigen::ColMajor, int> A(nctrl_, nctrl_);
+      A.setFromTriplets(trip.begin(), trip.end());
+      const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double, Eigen::ColMajor, int>> ldlt(A);
+      const Eigen::MatrixXd sol = ldlt.solve(b);
       for (int i = 0; i < nctrl_; ++i) z[ctrl(i, kBaseX)] = sol(i, 0), z[ctrl(i, kBaseY)] = sol(i, 1);
     }
     const VecX<double> zero = VecX<double>::Zero(kC);
@@ -624,6 +862,8 @@ class Fit {
   std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights)
   VecX<double> pose_ = VecX<double>::Zero(kC);  // pose()'s buffer
   Workspace<double> wd_;          // the dynamic rows' recursion
+  Workspace<P> wp_;               // the same on packs (their Jacobian's differences)
+  VecX<P> qP_, qdP_, qddP_;       // its state
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
@@ -632,7 +872,9 @@ class Fit {
   int k_ = 0;                     // dynamicRows: the sample
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
   std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
-  Eigen::MatrixXd lin_H_;
+  std::vector<std::pair<int, int>> reach_;  // Normal::reach of the unknowns after the control points
+  Normal lin_;  // the linear rows' normal equations (constant)
+  Normal N_;    // the iteration's
   double tol_ = 1e-4;  // the contact rows' scale of the current continuation stage
 };
 
