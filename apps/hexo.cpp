@@ -233,52 +233,17 @@ int runId(const CommonOptions& o) {
 }
 
 
-int runVerify(const CommonOptions& o, const VerifyCli& v) {
-  const auto t0 = std::chrono::steady_clock::now();
-  Prepared p = prepare(o);  // all input is checked before anything is written
-  prepareVerify(o, v, p);
-  checkFrameTime(o, p.kin.t.front(), p.kin.t.back());
-  OutputDir out(o.out, o.force);
-  const VerifyOptions vo = verifyOptions(o, v);
-  std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
-            << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s")
-            << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques)
-            << "\n  reference (" << (v.torques == "reference" ? "all joints motion-driven" : "the motion placed on the contact model, all joints motion-driven")
-            << ") ..." << std::flush;
-  const VerifyRun run = runVerification(v, p, vo, &std::cout);
+/// The console report of a verification (what summary.json holds, in words); returns the exit code.
+int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyRun& run, const VerifyReport& report,
+                      const std::filesystem::path& dir, bool figures, double pictures_s, double wall) {
   const VerifyResult& r = run.result;
   const json& solver_check = run.solver_check;
   const double solver_change = run.solver_change;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  VerifyReport report = verifyReport(o, v, p, vo, run, wall);
-  json& summary = report.summary;
-  const json& support = summary["residual_support"];
+  const json& support = report.summary["residual_support"];
   const std::string& reason = report.reason;
   const bool partial = report.partial, reference_done = report.reference_done;
   const double ground_share = report.ground_share;
-  const std::vector<std::string>& warnings = report.warnings;
   const bool same_support = vo.replay_support == ReplaySupport::Same;
-  const std::filesystem::path dir(o.out);
-  if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
-  out.write("summary.json", summary.dump(2) + "\n");
-  out.commit();  // the results are in place (and the folder still held) if a picture fails
-  double pictures_s = 0;
-  if (!o.no_figures) {
-    const auto tp = std::chrono::steady_clock::now();
-    const auto pics = figures::verifyFigures(dir, p.sys, p.kin, r, o.frame_time);
-    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
-    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
-    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
-    std::vector<std::string> data{"summary.json"};
-    if (!r.t.empty()) data.insert(data.begin(), "verify.csv");
-    figures::writeIndexHtml(dir, "hexo verify: " + p.gait.name, summary, warnings, pics, data);
-    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
-  }
-  if (summary["partial"].get<bool>() && r.ok()) {
-    std::cerr << "hexo: " << reason << " (results kept, marked partial)\n";
-    return 3;
-  }
-
   if (reference_done && r.given_torques) {
     double base = 0, joints = 0;
     for (const auto& pc : r.placement_change_max) {
@@ -346,13 +311,58 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   if (partial) std::printf("    (not reported: the run did not end; %s)\n", reason.c_str());
   std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
               dir.string().c_str());
-  if (!o.no_figures) std::printf("  pictures and index.html in %.2f s\n", pictures_s);
+  if (figures) std::printf("  pictures and index.html in %.2f s\n", pictures_s);
   if (partial) {
     std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
               << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";
     return 3;
   }
   return r.within_paper_bands ? 0 : 1;
+}
+
+
+/// hexo verify's stages: read and check the input, run the verification (runVerification: hexo id's
+/// torques or the verifier's own, replayed), write its results, draw them, report them.
+int runVerify(const CommonOptions& o, const VerifyCli& v) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Prepared p = prepare(o);  // all input is checked before anything is written
+  prepareVerify(o, v, p);
+  checkFrameTime(o, p.kin.t.front(), p.kin.t.back());
+  OutputDir out(o.out, o.force);
+  const VerifyOptions vo = verifyOptions(o, v);
+  std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
+            << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s")
+            << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques)
+            << "\n  reference (" << (v.torques == "reference" ? "all joints motion-driven" : "the motion placed on the contact model, all joints motion-driven")
+            << ") ..." << std::flush;
+  const VerifyRun run = runVerification(v, p, vo, &std::cout);
+  const VerifyResult& r = run.result;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  VerifyReport report = verifyReport(o, v, p, vo, run, wall);
+  json& summary = report.summary;
+  const std::string& reason = report.reason;
+  const std::vector<std::string>& warnings = report.warnings;
+  const std::filesystem::path dir(o.out);
+  if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();  // the results are in place (and the folder still held) if a picture fails
+  double pictures_s = 0;
+  if (!o.no_figures) {
+    const auto tp = std::chrono::steady_clock::now();
+    const auto pics = figures::verifyFigures(dir, p.sys, p.kin, r, o.frame_time);
+    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+    std::vector<std::string> data{"summary.json"};
+    if (!r.t.empty()) data.insert(data.begin(), "verify.csv");
+    figures::writeIndexHtml(dir, "hexo verify: " + p.gait.name, summary, warnings, pics, data);
+    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
+  }
+  if (summary["partial"].get<bool>() && r.ok()) {
+    std::cerr << "hexo: " << reason << " (results kept, marked partial)\n";
+    return 3;
+  }
+  return printVerification(v, vo, run, report, dir, !o.no_figures, pictures_s, wall);
 }
 
 }  // namespace

@@ -302,6 +302,24 @@ void BM_VerifyBoth(benchmark::State& st) {
 }
 BENCHMARK(BM_VerifyBoth)->Arg(100)->Arg(250)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// hexo verify's default: hexo id's torques (lever split, pivot point, the fitted motion: computed
+// once, outside the timing) replayed: the placement, the DAE along it, the replay.
+void BM_VerifyIdTorques(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(static_cast<int>(st.range(0))));
+  IdOptions io;
+  io.split = SplitMethod::Lever;
+  io.horizontal = HorizontalSplit::TowardPivot;
+  const std::array<double, 2> h = virtualPivotHeights(sys, kin, io);
+  io.pivot_height = h[0], io.pivot_height_exo = h[1];
+  const ReplayTorques torques = replayTorques(inverseDynamics(sys, kin, io));
+  for (auto _ : st) {
+    const VerifyResult r = verifyTorques(sys, kin, torques, VerifyOptions{});
+    benchmark::DoNotOptimize(r.max_abs_error_deg);
+  }
+}
+BENCHMARK(BM_VerifyIdTorques)->Arg(250)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 }  // namespace
 
 // ---- pictures (docs/pictures.md); the files go to a scratch folder under the system's temp dir
