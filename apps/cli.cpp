@@ -216,6 +216,9 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);
   const std::vector<CLI::Option*> reference_only = addVerify(*ver, cmd.verify_only);
+  ver->add_flag("--sto", cmd.verify.sto,
+                "Also write the reference's and the replay's motions as OpenSim motion files (verify_reference.mot, "
+                "verify_replay.mot: pelvis_tilt, the hip axis's path as pelvis_tx/ty, the joint angles in degrees)");
   CLI::App* mod = app.add_subcommand("model", "A subject's human-exo model (URDF) from stature and body mass, or from a subject file");
   addModelOptions(*mod, cmd.model);
   try {

@@ -344,6 +344,17 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   const std::vector<std::string>& warnings = report.warnings;
   const std::filesystem::path dir(o.out);
   if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
+  if (o.sto && !r.t.empty()) {
+    // --sto: both motions as OpenSim motion files (the hip axis's path as pelvis_tx/ty: no pelvis-to-hip offset)
+    auto motion = [&](const Eigen::MatrixXd& qh, const Eigen::MatrixXd& qe) {
+      GaitKinematics k;
+      k.t.assign(r.t.begin(), r.t.begin() + qh.rows());
+      k.q_h = qh, k.q_e = qe;
+      return idMotionMot(k);
+    };
+    out.write("verify_reference.mot", motion(r.ref_q_h, r.ref_q_e));
+    if (r.sim_q_h.rows() > 0) out.write("verify_replay.mot", motion(r.sim_q_h, r.sim_q_e));
+  }
   out.write("summary.json", summary.dump(2) + "\n");
   out.commit();  // the results are in place (and the folder still held) if a picture fails
   double pictures_s = 0;
@@ -355,6 +366,8 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
     std::vector<std::string> data{"summary.json"};
     if (!r.t.empty()) data.insert(data.begin(), "verify.csv");
+    if (o.sto && !r.t.empty()) data.push_back("verify_reference.mot");
+    if (o.sto && r.sim_q_h.rows() > 0) data.push_back("verify_replay.mot");
     figures::writeIndexHtml(dir, "hexo verify: " + p.gait.name, summary, warnings, pics, data);
     writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
   }

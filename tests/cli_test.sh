@@ -33,8 +33,33 @@ contains "ground reactions in a _grf.mot's layout" sto/id_grf.mot "ground_force_
 # id.csv: the support phase as a code beside the text, no empty cell (an unloaded foot's centre of pressure is 0)
 [ "$(head -1 sto/id.csv | cut -d, -f1-3)" = "time_s,support,support_code" ]; check "support_code beside support" 0 $?
 ! grep -q ',,\|,$' sto/id.csv; check "no empty cell in id.csv" 0 $?
-"$hexo" verify --torques reference --fit none --sto --out verify_sto 2> err.txt; check "hexo verify has no --sto" 2 $?
-contains "names the option" err.txt "sto"
+# hexo verify --sto: the reference's and the replay's motions as OpenSim motion files, the angles
+# those of verify.csv, and hexo's own reader takes them back
+"$hexo" verify --torques reference --fit none --samples 60 --sto --no-figures --out verify_sto > /dev/null; check "hexo verify --sto" 0 $?
+python3 - verify_sto <<'PY'
+import csv, sys
+d = sys.argv[1]
+def mot(path):
+    lines = open(path).read().splitlines()
+    end = lines.index("endheader")
+    names = lines[end + 1].split("\t")
+    return names, [[float(x) for x in l.split("\t")] for l in lines[end + 2:]]
+rows = list(csv.DictReader(open(f"{d}/verify.csv")))
+worst = 0.0
+for run in ("ref", "sim"):
+    names, vals = mot(f"{d}/verify_{'reference' if run == 'ref' else 'replay'}.mot")
+    assert len(vals) == len(rows), (run, len(vals), len(rows))
+    for who, prefix in (("human", ""), ("exo", "exo_")):
+        for j, osim in (("hip_r", "hip_flexion_r"), ("knee_r", "knee_angle_r"), ("hip_l", "hip_flexion_l"), ("knee_l", "knee_angle_l")):
+            c = names.index(prefix + osim)
+            for r, v in zip(rows, vals):
+                worst = max(worst, abs(float(r[f"{who}_{j}_{run}_deg"]) - v[c]))
+ok = worst < 1e-6
+print(("ok" if ok else "FAIL") + f": verify_reference.mot and verify_replay.mot hold verify.csv's angles (largest difference {worst:.2g} deg)")
+sys.exit(0 if ok else 1)
+PY
+[ $? = 0 ] || fails=$((fails + 1))
+"$hexo" id --gait verify_sto/verify_replay.mot --pelvis-to-hip 0 0 --fit none --no-figures --out verify_sto_back > /dev/null; check "hexo reads the replay's motion file back" 0 $?
 
 cp good/id.csv before.csv
 "$hexo" id --out good 2> err.txt; check "existing results are not replaced without --force" 2 $?
