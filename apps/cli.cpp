@@ -73,7 +73,8 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "events from them: its ground reactions come from its contact model")
       ->check(CLI::ExistingFile);
   app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
-                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty")
+                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty "
+                 "(default: the model's <hexo:pelvis>, if it has one)")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
   app.add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
@@ -113,6 +114,35 @@ void addCommon(CLI::App& app, CommonOptions& o) {
   app.add_flag("--no-figures", o.no_figures, "Write no pictures and no index.html (plots, renders, animation)");
   app.add_option("--frame-time", o.frame_time, "Time of the single rendered frame, frame.png (s; default: the middle of the written range)")
       ->check(finiteIn(-1e6, 1e6));
+}
+
+/// hexo id's exo modes and design parameters (docs/design_studies.md).
+void addExoDesign(CLI::App& app, CommonOptions& o) {
+  app.add_option("--exo-mode", o.exo_mode,
+                 "What the exo's motors do and so what the straps carry: kinematic (the paper's route: the straps' stretch from the two "
+                 "models' motions, --exo-delay and the axis offsets; the default), transparent (the motors carry the exo, the straps "
+                 "nothing), passive (no hip or knee torque: the straps hold the exo's legs, the belt takes their load to the wearer's "
+                 "pelvis), assist (the hips and knees give --assist's share of the wearer's torque without the exo); in the last three "
+                 "the exo moves with the wearer (no delay) and the strap forces are solved, their stretch is force / stiffness")
+      ->check(CLI::IsMember({"kinematic", "transparent", "passive", "assist"}))
+      ->capture_default_str();
+  app.add_option("--assist", o.assist, "With --exo-mode assist: the exo's share of the wearer's hip and knee torque, hip=S,knee=S (each in [-1, 2]; "
+                                       "one left out is 0)");
+  app.add_option("--exo-load", o.exo_load,
+                 "In the modes other than kinematic, who carries the exo's own weight and inertia: feet (the exo's feet, its load split "
+                 "between them as the wearer's; the wearer's ground reactions stay those without the exo) or wearer (the exo's feet carry "
+                 "nothing: the belt takes its whole load to the wearer's pelvis, and the wearer's feet carry the exo too)")
+      ->check(CLI::IsMember({"feet", "wearer"}))
+      ->capture_default_str();
+  app.add_option("--exo-mass-scale", o.exo_mass_scale, "Every exo segment's mass and inertia times this factor")
+      ->check(finiteIn(0.01, 10.0))
+      ->capture_default_str();
+  app.add_option("--exo-hip-offset", o.exo_hip_offset, "The exo's hip axes off the wearer's (mm, 'x y': forward, up, standing)")
+      ->expected(2)
+      ->check(finiteIn(-100.0, 100.0));
+  app.add_option("--exo-knee-offset", o.exo_knee_offset, "The exo's knee axes off the wearer's (mm, 'x y': forward, up, standing)")
+      ->expected(2)
+      ->check(finiteIn(-100.0, 100.0));
 }
 
 /// The options that act only when hexo verify replays its own Newton-Euler torques (--torques reference).
@@ -170,7 +200,8 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
       err << "argument " << i << " is empty; expected an option or a value\nRun with --help for more information.\n";
       return 2;
     }
-  CLI::App app{"hexo: dynamics of a person walking in a lower-limb exoskeleton"};
+  CLI::App app{"hexo: dynamics of a person walking in a lower-limb exoskeleton (and hexo sweep, hexo sweep merge, hexo sweep plot: "
+               "design studies over many cases, docs/design_studies.md; hexo sweep --help)"};
   app.require_subcommand(1);
   CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
   addCommon(*id, cmd.id);
@@ -180,10 +211,13 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   id->add_option("--compare", cmd.id.compare,
                  "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
                  "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
+  addExoDesign(*id, cmd.id);
   cmd.verify.samples = 250;
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
   addCommon(*ver, cmd.verify);
   const std::vector<CLI::Option*> reference_only = addVerify(*ver, cmd.verify_only);
+  CLI::App* mod = app.add_subcommand("model", "A subject's human-exo model (URDF) from stature and body mass, or from a subject file");
+  addModelOptions(*mod, cmd.model);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -194,7 +228,8 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     app.exit(e, out, err);
     return 2;
   }
-  cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : Command::Which::None);
+  cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : (*mod ? Command::Which::Model : Command::Which::None));
+  cmd.id.exo_delay_given = id->count("--exo-delay") > 0;
   if (cmd.which == Command::Which::Verify) {
     // each option acts in the verification it is given to, or is refused
     const std::string& torques = cmd.verify_only.torques;
@@ -228,6 +263,14 @@ std::string parseSubcommandOptions(const std::string& subcommand, const std::vec
   return msg.empty() ? "bad options" : msg;
 }
 
+CommonOptions withModelPelvis(const CommonOptions& o, const System& sys) {
+  CommonOptions r = o;
+  if (!sys.pelvis_to_hip || !o.pelvis_to_hip.empty() || o.ignore_pelvis_path || o.gait.empty()) return r;
+  const std::string ext = std::filesystem::path(o.gait).extension().string();
+  if (ext == ".mot" || ext == ".sto") r.pelvis_to_hip = {sys.pelvis_to_hip->x(), sys.pelvis_to_hip->y()};
+  return r;
+}
+
 Gait readGaitOf(const CommonOptions& o) {
   const Vec2<double> hip_offset = o.pelvis_to_hip.size() == 2 ? Vec2<double>(o.pelvis_to_hip[0], o.pelvis_to_hip[1]) : Vec2<double>::Zero();
   if (o.gait.empty() && !o.pelvis_to_hip.empty()) throw InputError("--pelvis-to-hip needs a recorded --gait");
@@ -255,7 +298,8 @@ Gait readGaitOf(const CommonOptions& o) {
   }
   if (gait.pelvis_translation && o.pelvis_to_hip.empty() && !o.ignore_pelvis_path)
     throw InputError(o.gait + ": the recording has the pelvis's path (pelvis_tx, pelvis_ty), but where the model's hip axis sits in "
-                     "the pelvis frame is not known: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 -0.0677), or "
+                     "the pelvis frame is not known to the model or the command line: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 "
+                     "-0.0677), a model that carries it (<hexo:pelvis>: hexo model --subject with a subject file from an .osim), or "
                      "--ignore-pelvis-path to place the body from the angles and the feet alone");
   if (o.ignore_pelvis_path && !o.pelvis_to_hip.empty()) throw InputError("--ignore-pelvis-path and --pelvis-to-hip exclude each other");
   return gait;
@@ -266,7 +310,26 @@ Prepared prepare(const CommonOptions& o) {
   System sys = loadSystem(model_path);
   if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
     throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-  return prepareRun(o, std::move(sys), readGaitOf(o), std::move(model_path));
+  return prepareRun(o, std::move(sys), readGaitOf(withModelPelvis(o, sys)), std::move(model_path));
+}
+
+std::array<double, 2> parseAssist(const std::string& spec) {
+  std::array<double, 2> share{0, 0};
+  std::istringstream in(spec);
+  std::string item;
+  const std::string expect = "; expected hip=SHARE,knee=SHARE with each share a number in [-1, 2]";
+  while (std::getline(in, item, ',')) {
+    const auto eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    if (eq == std::string::npos || (key != "hip" && key != "knee")) throw InputError("--assist '" + spec + "': '" + item + "'" + expect);
+    const std::string val = item.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(val.c_str(), &end);
+    if (val.empty() || end != val.c_str() + val.size() || !std::isfinite(v) || v < -1 || v > 2)
+      throw InputError("--assist '" + spec + "': " + key + " share '" + val + "'" + expect);
+    share[key == "hip" ? 0 : 1] = v;
+  }
+  return share;
 }
 
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path) {
@@ -274,6 +337,28 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
   }
+  if (o.exo_mass_scale != 1.0 || !o.exo_hip_offset.empty() || !o.exo_knee_offset.empty()) {
+    auto mm = [](const std::vector<double>& v) { return v.size() == 2 ? Vec2<double>(v[0] / 1000, v[1] / 1000) : Vec2<double>::Zero(); };
+    sys = sys.withExoDesign(o.exo_mass_scale, mm(o.exo_hip_offset), mm(o.exo_knee_offset));
+  }
+  const ExoMode exo_mode = o.exo_mode == "transparent" ? ExoMode::Transparent
+                           : o.exo_mode == "passive"   ? ExoMode::Passive
+                           : o.exo_mode == "assist"    ? ExoMode::Assist
+                                                       : ExoMode::Kinematic;
+  if (!o.assist.empty() && exo_mode != ExoMode::Assist) throw InputError("--assist '" + o.assist + "' needs --exo-mode assist");
+  if (exo_mode == ExoMode::Assist && o.assist.empty()) throw InputError("--exo-mode assist needs --assist hip=SHARE,knee=SHARE");
+  if (o.exo_load != "feet" && exo_mode == ExoMode::Kinematic)
+    throw InputError("--exo-load " + o.exo_load + " needs --exo-mode transparent, passive or assist (in kinematic the exo's feet carry its load)");
+  const std::array<double, 2> assist = o.assist.empty() ? std::array<double, 2>{0, 0} : parseAssist(o.assist);
+  if (exo_mode != ExoMode::Kinematic && o.exo_delay_given && o.exo_delay != 0)
+    throw InputError("--exo-delay " + fmt(o.exo_delay) + " s with --exo-mode " + o.exo_mode +
+                     ": in that mode the exo moves with the wearer and its strap forces are solved; the delay acts only with --exo-mode kinematic");
+  if ((exo_mode == ExoMode::Passive || exo_mode == ExoMode::Assist) && o.no_straps)
+    throw InputError("--no-straps with --exo-mode " + o.exo_mode + ": that mode solves the strap forces");
+  for (const Strap& st : sys.straps)
+    if ((exo_mode == ExoMode::Passive || exo_mode == ExoMode::Assist) && !(st.stiffness > 0))
+      throw InputError("--exo-mode " + o.exo_mode + ": strap '" + st.name + "' has stiffness " + fmt(st.stiffness) +
+                       " N/m; its stretch is force / stiffness, so give --strap-stiffness > 0");
   if (!o.grf.empty() && gait.periodic) throw InputError("--grf needs a recorded --gait, not the periodic default gait");
   MeasuredReactions grf;
   if (!o.grf.empty()) {
@@ -289,7 +374,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     gait.has_events = true;
   }
   GaitOptions go;
-  go.exo_delay = o.exo_delay;
+  go.exo_delay = exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0;
   go.contact_height = o.contact_height;
   go.input_cutoff = o.input_cutoff;
   using FitMode = MotionFitOptions::Mode;
@@ -303,6 +388,11 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     throw InputError("--pivot-height needs --ds-horizontal pivot");
   id.load_share = o.load_share == "paper" ? LoadShare::Paper : LoadShare::None;
   id.straps = !o.no_straps;
+  id.exo_mode = exo_mode;
+  id.assist_hip = assist[0], id.assist_knee = assist[1];
+  id.exo_load = o.exo_load == "wearer" ? ExoLoad::Wearer : ExoLoad::Feet;
+  id.wearer_alone = true;  // the wearer without the exo: the baseline of summary.json's energetics
+  InverseDynamics{sys, id};  // the remaining checks of the options, before any output
   GaitKinematics kin = gaitKinematics(sys, gait, go);
   std::vector<std::string> warnings;
   if (id.horizontal == HorizontalSplit::TowardPivot) {

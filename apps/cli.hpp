@@ -2,10 +2,13 @@
 // output is written. Apart from main() so that the option parsing can be fuzzed (fuzz/fuzz_options.cpp).
 #pragma once
 
+#include "model_cmd.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/system.hpp>
 
+#include <array>
 #include <iosfwd>
 #include <limits>
 #include <string>
@@ -42,7 +45,17 @@ struct CommonOptions {
   bool no_figures = false;
   double frame_time = std::numeric_limits<double>::quiet_NaN();  // --frame-time (s); NaN: the middle of the range
   std::string compare;  // hexo id --compare: reference joint moments drawn under hexo's
+  // hexo id's exo modes and design parameters (docs/design_studies.md)
+  std::string exo_mode = "kinematic";  // --exo-mode
+  std::string assist;                  // --assist hip=S,knee=S
+  std::string exo_load = "feet";       // --exo-load feet|wearer
+  double exo_mass_scale = 1.0;         // --exo-mass-scale
+  std::vector<double> exo_hip_offset, exo_knee_offset;  // --exo-hip-offset, --exo-knee-offset (mm, x forward, y up)
+  bool exo_delay_given = false;        // --exo-delay was on the command line
 };
+
+/// The shares of `--assist hip=S,knee=S` (either may be left out: 0). Throws InputError naming the option.
+std::array<double, 2> parseAssist(const std::string& spec);
 
 struct VerifyCli {
   // --torques: whose hip and knee torques the replay drives: "id" (hexo id's pipeline on the same input
@@ -64,9 +77,10 @@ struct VerifyCli {
 
 /// One parsed command line.
 struct Command {
-  enum class Which { None, Id, Verify } which = Which::None;
+  enum class Which { None, Id, Verify, Model } which = Which::None;
   CommonOptions id, verify;  // the options of each subcommand
   VerifyCli verify_only;
+  ModelCli model;  // hexo model (apps/model_cmd.hpp)
 };
 
 /// Parses argv. Returns -1 when the command should run, otherwise the exit code (0 after --help,
@@ -87,6 +101,9 @@ Prepared prepare(const CommonOptions& o);
 /// The gait of the options: the default one (--samples) or the recording (--gait, --pelvis-to-hip,
 /// --column, --angle-unit, --time-column). Throws InputError.
 Gait readGaitOf(const CommonOptions& o);
+/// `o` with the model's own pelvis-to-hip offset (<hexo:pelvis>) when the command line gives none and
+/// the recording is an OpenSim motion file whose path is used; otherwise `o` unchanged.
+CommonOptions withModelPelvis(const CommonOptions& o, const System& sys);
 /// prepare()'s steps after reading: the strap options, measured ground reactions (--grf), the gait's
 /// kinematics, the inverse-dynamics options; on a model and a gait already read (throws InputError).
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path);

@@ -8,6 +8,12 @@ if(TARGET hexo_figures)
   target_link_libraries(hexo_bench PRIVATE hexo_figures)
   target_compile_definitions(hexo_bench PRIVATE HEXO_BENCH_FIGURES=1)
 endif()
+# hexo sweep's cases per second on 1 and 2 threads (it needs the command line's sweep, apps/sweep.cpp)
+if(TARGET hexo_cli_options)
+  add_executable(hexo_bench_sweep bench_sweep.cpp)
+  target_link_libraries(hexo_bench_sweep PRIVATE hexo_cli_options hexo benchmark::benchmark)
+  target_compile_options(hexo_bench_sweep PRIVATE ${HEXO_WARNINGS})
+endif()
 
 # Pinocchio side by side (bench/pinocchio_side.cpp), when it is there: the PyPI wheel `pin` ships its
 # headers and libraries under site-packages/cmeel.prefix (HEXO_PINOCCHIO=1 bash scripts/setup.sh

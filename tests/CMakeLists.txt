@@ -11,10 +11,13 @@ add_executable(hexo_tests
   test_signal.cpp
   test_dae.cpp
   test_verify.cpp
+  test_replay.cpp
   test_opensim.cpp
   test_inputs.cpp
   test_opensim_io.cpp
   test_motion_fit.cpp
+  test_exo_modes.cpp
+  test_subject_model.cpp
   alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
@@ -44,6 +47,9 @@ if(HEXO_BUILD_APPS)
   add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_test
                                 ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_SOURCE_DIR}/models)
   set_tests_properties(cli PROPERTIES TIMEOUT 300)
+  # exo modes, design parameters and hexo sweep (docs/design_studies.md)
+  add_test(NAME cli_design COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/design_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/design_test)
+  set_tests_properties(cli_design PROPERTIES TIMEOUT 300)
   # the shared data set that the cli test's OpenSim part needs: a skip when it is absent (and a
   # failure in CI, CI=true, which has it), so that a cli pass without it does not read as complete
   add_test(NAME cli_opensim_data COMMAND bash -c "if [ -f \"$1\" ]; then exit 0; fi; echo \"SKIP: no shared data at $1\"; [ \"$CI\" = true ] && exit 1; exit 77"
@@ -53,8 +59,13 @@ if(HEXO_BUILD_APPS)
   add_test(NAME osim_to_subject COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/osim_test.py ${PROJECT_SOURCE_DIR}
                                         ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/osim_test)
   set_tests_properties(osim_to_subject PROPERTIES SKIP_RETURN_CODE 77)
+  # A cycle-normalised recording built from the shared trial, a model from stature and body mass only,
+  # against OpenSim's inverse dynamics (docs/validation.md, "A cycle-normalised recording").
+  add_test(NAME cycle_normalised_winter COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cycle_normalised_test.py ${PROJECT_SOURCE_DIR}
+                                                ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cycle_normalised)
+  set_tests_properties(cycle_normalised_winter PROPERTIES SKIP_RETURN_CODE 77)
   if(HEXO_SANITIZE)
-    set_tests_properties(cli osim_to_subject PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+    set_tests_properties(cli osim_to_subject cycle_normalised_winter PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
   endif()
 endif()
 

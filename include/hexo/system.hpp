@@ -58,15 +58,28 @@ struct System {
   std::vector<Strap> straps;
   std::optional<Torso> torso;  // the wearer's, if the model describes it
   std::string source;  // where it was loaded from
+  // where the hip axis sits in the pelvis frame of the wearer's recordings (<hexo:pelvis>, written for a
+  // model made from an OpenSim model): places the base from a motion file's pelvis_tx/ty
+  std::optional<Vec2<double>> pelvis_to_hip;
 
   /// A copy with every strap's stiffness (and damping, if >= 0) replaced.
   System withStraps(double stiffness, double damping = -1) const;
+
+  /// A copy with the exo redesigned (docs/design_studies.md, "Design parameters"): every exo body's mass
+  /// and inertia times `mass_scale`; the exo's hip axes moved by `hip_offset` and its knee axes by
+  /// `knee_offset` from the wearer's (m, x forward and y up in the standing pose). Moving an axis moves
+  /// only that axis: the next joint down stays where it was in the standing pose, so a segment then runs
+  /// from the moved axis to the unmoved one. Each strap's rest offset is taken again in the standing
+  /// pose, so a standing wearer still loads no strap. Throws InputError for a scale outside (0, 10] or
+  /// an offset beyond 0.1 m.
+  System withExoDesign(double mass_scale, const Vec2<double>& hip_offset, const Vec2<double>& knee_offset) const;
 };
 
 /// Loads the system from a URDF with hexo extension elements (docs/model.md):
 ///   <hexo:system name="human|exo" upper_body=".." thigh_r=".." shank_r=".." foot_r=".." thigh_l=".." shank_l=".." foot_l=".."/>
 ///   <hexo:strap name=".." human_link=".." exo_link=".." stiffness="N/m" damping="N s/m" [human_point="x y"] [exo_point="x y"]/>
 ///   optionally <hexo:torso link="(the human upper body)" mass="kg" inertia="kg m^2" lumbar="x y" com="x y" [lumped_angle="rad"]/>
+///   optionally <hexo:pelvis link="(the human upper body)" hip="x y"/>: the hip axis in the recordings' pelvis frame (m)
 /// Throws InputError naming the file and the element on any problem.
 System loadSystem(const std::string& urdf_path);
 System loadSystemFromString(const std::string& urdf_xml, const std::string& source_name);
