@@ -341,6 +341,12 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   if (exo_mode != ExoMode::Kinematic && o.exo_delay_given && o.exo_delay != 0)
     throw InputError("--exo-delay " + fmt(o.exo_delay) + " s with --exo-mode " + o.exo_mode +
                      ": in that mode the exo moves with the wearer and its strap forces are solved; the delay acts only with --exo-mode kinematic");
+  // the strap's spring and damper: in the solved modes the stiffness only gives the stretch, the damper nothing
+  if (exo_mode != ExoMode::Kinematic && o.strap_c >= 0)
+    throw InputError("--strap-damping with --exo-mode " + o.exo_mode + ": there the strap forces are solved and the stretch is force / stiffness; "
+                     "the damping acts only with --exo-mode kinematic");
+  if (exo_mode == ExoMode::Transparent && o.strap_k >= 0)
+    throw InputError("--strap-stiffness with --exo-mode transparent: the straps carry nothing there; the stiffness acts in the other modes");
   if ((exo_mode == ExoMode::Passive || exo_mode == ExoMode::Assist) && o.no_straps)
     throw InputError("--no-straps with --exo-mode " + o.exo_mode + ": that mode solves the strap forces");
   for (const Strap& st : sys.straps)

@@ -50,6 +50,9 @@ contains "names --exo-mode assist" err.txt "needs --exo-mode assist"
 contains "names the item" err.txt "'ankle=1'"
 "$hexo" id $id --exo-mode passive --exo-delay 0.02 --out bad 2> err.txt; check "--exo-delay with a force mode" 2 $?
 contains "says where the delay acts" err.txt "acts only with --exo-mode kinematic"
+"$hexo" id $id --exo-mode passive --strap-damping 10 --out bad 2> err.txt; check "--strap-damping where it does nothing" 2 $?
+contains "says where it acts" err.txt "the damping acts only with --exo-mode kinematic"
+"$hexo" id $id --exo-mode transparent --strap-stiffness 1000 --out bad 2> err.txt; check "--strap-stiffness with the transparent exo" 2 $?
 "$hexo" id $id --exo-mode passive --strap-stiffness 0 --out bad 2> err.txt; check "passive with slack straps" 2 $?
 contains "names the strap option" err.txt "strap-stiffness"
 [ ! -e bad ]; check "no output folder on bad input" 0 $?
