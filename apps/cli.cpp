@@ -408,6 +408,15 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
       try {
         const std::array<double, 2> h = virtualPivotHeights(sys, kin, id);
         id.pivot_height = h[0], id.pivot_height_exo = h[1];
+        // the wearer without the exo (summary.json's energetics baseline) aims at its own pivot point: the one of
+        // the same gait with straps and belt that carry nothing
+        IdOptions alone = id;
+        alone.exo_mode = ExoMode::Transparent, alone.exo_load = ExoLoad::Feet, alone.assist_hip = alone.assist_knee = 0;
+        try {
+          id.pivot_height_alone = virtualPivotHeights(sys, kin, alone)[0];
+        } catch (const InputError&) {
+          // too few leaning samples without the straps' load: the wearer alone aims where the coupled run does
+        }
       } catch (const InputError& e) {
         // too little single support to place it (a short recording): the literature's height instead
         id.pivot_height = id.pivot_height_exo = MotionFitOptions{}.pivot_height;

@@ -193,7 +193,9 @@ int runId(const CommonOptions& o) {
             << "  torso: " << torsoMotion(p, true) << "\n"
             << (p.id.horizontal == HorizontalSplit::TowardPivot
                     ? "  double support's forces aim " + fmt(std::round(p.id.pivot_height * 1000) / 1000) + " m above the wearer's centre of mass, " +
-                          fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n"
+                          (p.id.exo_mode != ExoMode::Kinematic && p.id.exo_load == ExoLoad::Wearer
+                               ? std::string("the exo's feet carry nothing\n")
+                               : fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n")
                     : "")
             << motionFitLine(p.kin.fit);
   {

@@ -31,7 +31,8 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
   json pivot = nullptr;  // --ds-horizontal pivot: where double support's forces aim
   if (p.id.horizontal == HorizontalSplit::TowardPivot)
     pivot = {{"human_m_above_com", p.id.pivot_height},
-             {"exo_m_above_com", p.id.pivot_height_exo},
+             {"human_without_exo_m_above_com", std::isnan(p.id.pivot_height_alone) ? p.id.pivot_height : p.id.pivot_height_alone},
+             {"exo_m_above_com", p.id.exo_mode != ExoMode::Kinematic && p.id.exo_load == ExoLoad::Wearer ? json(nullptr) : json(p.id.pivot_height_exo)},
              {"from", std::isnan(o.pivot_height) ? "the gait's single support (virtualPivotHeights)" : "--pivot-height"}};
   return {{"model", p.model_path},
           {"gait", p.gait.name},

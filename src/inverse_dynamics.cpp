@@ -269,7 +269,8 @@ void InverseDynamics::wearerAlone(const SupportState& support, const Vec3<double
                                        Vec2<double>((*measured_h)[static_cast<size_t>(side)].cop_x, 0.0),
                                        (*measured_h)[static_cast<size_t>(side)].free_moment);
   } else {
-    distribute(sys_.human, sys_.human_seg, wh_, support, grf, opt_.pivot_height, torso_com_shift_);
+    distribute(sys_.human, sys_.human_seg, wh_, support, grf, std::isnan(opt_.pivot_height_alone) ? opt_.pivot_height : opt_.pivot_height_alone,
+               torso_com_shift_);
   }
   for (int j = 0; j < 6; ++j) out.tau_h_alone[static_cast<size_t>(j)] = wh_.tau[kHipR + j];
 }
@@ -446,7 +447,10 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
     }
   }
   constexpr int kMinSamples = 10;
-  for (int who = 0; who < 2; ++who)
+  // with the exo on the wearer (ExoLoad::Wearer) the exo's feet carry nothing: it has no pivot point, 0 is returned for it
+  const bool exo_unloaded = opt.exo_mode != ExoMode::Kinematic && opt.exo_load == ExoLoad::Wearer;
+  if (exo_unloaded) num[1] = 0, den[1] = 1;
+  for (int who = 0; who < (exo_unloaded ? 1 : 2); ++who)
     if (used[who] < kMinSamples)
       throw InputError(std::string("virtual pivot point: the gait has ") + std::to_string(used[who]) + " single-support samples where the " +
                        (who == 0 ? "wearer's" : "exo's") + " ground force leans by more than 1 %; at least " + std::to_string(kMinSamples) +

@@ -65,6 +65,11 @@ import csv, sys
 r = list(csv.DictReader(open('on_wearer/id.csv')))
 cols = [c for c in r[0] if c.startswith('grf_exo_')]
 sys.exit(0 if cols and all(float(x[c]) == 0 for x in r for c in cols) else 1)"
+pycheck "the exo on the wearer: the wearer's pivot point estimated, the exo has none" "
+import json, sys
+d = json.load(open('on_wearer/summary.json'))
+v = d['parameters']['virtual_pivot']
+sys.exit(0 if v['exo_m_above_com'] is None and v['human_m_above_com'] != 0.2 and not any('pivot' in w for w in d['warnings']) else 1)"
 
 # ---- design parameters ----
 "$hexo" id $id --exo-mass-scale 2 --exo-knee-offset 20 0 --out design > /dev/null; check "exo mass scale and knee offset" 0 $?

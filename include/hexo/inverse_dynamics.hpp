@@ -19,6 +19,7 @@
 
 #include <array>
 #include <iosfwd>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,8 @@ struct IdOptions {
   ExoLoad exo_load = ExoLoad::Feet;  // not Kinematic: who carries the exo's own load
   double assist_hip = 0, assist_knee = 0;  // ExoMode::Assist: the exo's share of the wearer's hip and knee torque without the exo
   bool wearer_alone = false;   // also compute the wearer's torques without the exo (IdSample::tau_h_alone); Assist always does
+  // m above the wearer's centre of mass, the pivot point of the wearer without the exo (TowardPivot); NaN: pivot_height
+  double pivot_height_alone = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The name of an exo mode as the command line spells it ("kinematic", "transparent", "passive", "assist").
@@ -186,6 +189,7 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
 /// a major mechanical challenge for walking", J Theor Biol 264:1-7); in single support the motion
 /// alone fixes the reaction, so this is measured from the kinematics, without force plates.
 /// Throws InputError naming the gait when it has too few single-support samples with a horizontal force.
+/// With ExoLoad::Wearer (not Kinematic) the exo's feet carry nothing and its height is returned as 0.
 std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {});
 
 /// Reads an OpenSim ground-reaction file (`_grf.mot`: ground_force_v{x,y}, ground_force_p{x,y},
