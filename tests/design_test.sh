@@ -50,6 +50,9 @@ contains "names --exo-mode assist" err.txt "needs --exo-mode assist"
 contains "names the item" err.txt "'ankle=1'"
 "$hexo" id $id --exo-mode passive --exo-delay 0.02 --out bad 2> err.txt; check "--exo-delay with a force mode" 2 $?
 contains "says where the delay acts" err.txt "acts only with --exo-mode kinematic"
+"$hexo" id $id --exo-mode passive --strap-damping 10 --out bad 2> err.txt; check "--strap-damping where it does nothing" 2 $?
+contains "says where it acts" err.txt "the damping acts only with --exo-mode kinematic"
+"$hexo" id $id --exo-mode transparent --strap-stiffness 1000 --out bad 2> err.txt; check "--strap-stiffness with the transparent exo" 2 $?
 "$hexo" id $id --exo-mode passive --strap-stiffness 0 --out bad 2> err.txt; check "passive with slack straps" 2 $?
 contains "names the strap option" err.txt "strap-stiffness"
 [ ! -e bad ]; check "no output folder on bad input" 0 $?
@@ -62,6 +65,11 @@ import csv, sys
 r = list(csv.DictReader(open('on_wearer/id.csv')))
 cols = [c for c in r[0] if c.startswith('grf_exo_')]
 sys.exit(0 if cols and all(float(x[c]) == 0 for x in r for c in cols) else 1)"
+pycheck "the exo on the wearer: the wearer's pivot point estimated, the exo has none" "
+import json, sys
+d = json.load(open('on_wearer/summary.json'))
+v = d['parameters']['virtual_pivot']
+sys.exit(0 if v['exo_m_above_com'] is None and v['human_m_above_com'] != 0.2 and not any('pivot' in w for w in d['warnings']) else 1)"
 
 # ---- design parameters ----
 "$hexo" id $id --exo-mass-scale 2 --exo-knee-offset 20 0 --out design > /dev/null; check "exo mass scale and knee offset" 0 $?
