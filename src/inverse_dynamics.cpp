@@ -42,6 +42,7 @@ InverseDynamics::InverseDynamics(const System& sys, IdOptions opt)
       F_(2 * static_cast<Eigen::Index>(sys.straps.size())), strap_point_(sys.straps.size(), Vec2<double>::Zero()) {
   checkCoordinateLayout(sys.human, sys.human_seg);
   checkCoordinateLayout(sys.exo, sys.exo_seg);
+  for (int i = 0; i < 6; ++i) row_[static_cast<size_t>(i)].setZero(i < 3 ? sys.human.nv() : sys.exo.nv());
   if (!(opt_.cop_blend > 0)) throw InputError("COP blend height must be > 0");
   const char* mode = exoModeName(opt_.exo_mode);
   if (opt_.exo_mode != ExoMode::Assist && (opt_.assist_hip != 0 || opt_.assist_knee != 0))
@@ -396,8 +397,9 @@ void InverseDynamics::compute(const GaitKinematics& kin, size_t k, IdSample& out
   const auto i = static_cast<Eigen::Index>(k);
   const bool has_lumbar = kin.lumbar.rows() == static_cast<Eigen::Index>(kin.t.size());
   const Vec3<double> lumbar = has_lumbar ? Vec3<double>(kin.lumbar.row(i).transpose()) : Vec3<double>::Zero();
-  compute(kin.q_h.row(i).transpose(), kin.qd_h.row(i).transpose(), kin.qdd_h.row(i).transpose(), kin.q_e.row(i).transpose(),
-          kin.qd_e.row(i).transpose(), kin.qdd_e.row(i).transpose(), kin.support[k], out, measured_h, has_lumbar ? &lumbar : nullptr);
+  const Eigen::MatrixXd* src[6] = {&kin.q_h, &kin.qd_h, &kin.qdd_h, &kin.q_e, &kin.qd_e, &kin.qdd_e};
+  for (size_t j = 0; j < 6; ++j) row_[j] = src[j]->row(i).transpose();  // sizes fixed at construction: no allocation
+  compute(row_[0], row_[1], row_[2], row_[3], row_[4], row_[5], kin.support[k], out, measured_h, has_lumbar ? &lumbar : nullptr);
 }
 
 IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {

@@ -421,6 +421,7 @@ TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][
       id.compute(q, v, a, qe, ve, ae, kin.support[50], s);
       id.compute(q, v, a, qe, ve, ae, kin.support[5], s);  // double support
       id.compute(q, v, a, qe, ve, ae, kin.support[50], s, nullptr, &lumbar);  // the torso turning
+      id.compute(kin, 50, s);  // a sample of the gait, as inverseDynamics() calls it (its rows are strided)
     }
     CHECK(guard.count() == 0);
   }

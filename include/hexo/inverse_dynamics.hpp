@@ -154,6 +154,10 @@ class InverseDynamics {
   IdOptions opt_;
   Workspace<double> wh_, we_;
   Vec2<double> torso_com_shift_ = Vec2<double>::Zero();  // m_T (p_T(lambda) - p_T(lambda_0)) / m: the wearer's COM moved by the torso
+  // one gait sample's coordinates, rates and accelerations of both models, copied out of the gait's
+  // (row-major access to column-major) matrices into storage made at construction: compute(kin, k)
+  // allocates nothing either
+  std::array<VecX<double>, 6> row_;
   // ExoMode Passive/Assist, sized at construction (compute() allocates nothing): the hip and knee torques'
   // sensitivity to the strap forces, J (4 x 2 n_straps), the solved forces (2 n_straps) and each strap's point
   Eigen::MatrixXd J_;
