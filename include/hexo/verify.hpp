@@ -77,7 +77,7 @@ inline constexpr std::array<const char*, 4> kVerifiedJoints = {"hip_r", "knee_r"
 inline constexpr std::array<int, 4> kVerifiedCoords = {kHipR, kKneeR, kHipL, kKneeL};
 
 // ---------------------------------------------------------------------------------------------
-// Replaying the torques of the inverse dynamics (issue: one motion, one set of torques).
+// Replaying the torques of the inverse dynamics (one motion, one set of torques).
 //
 //  reference: the motion the inverse dynamics ran on (the fitted, contact-consistent kinematics);
 //  replay:    the DAE of human + exo with the hips and knees torque-driven by the inverse dynamics'
@@ -158,11 +158,12 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
 /// R.within_paper_bands, R.first_outside_bands_s), from R.replay and R.ref_q_*.
 void compareReplay(const System& sys, VerifyResult& R);
 
-/// Replays `torques` along the motion `kin` they were computed on (docs/verifier.md, "Replaying the
-/// torques of hexo id"):
-///  1. the motion placed on the compliant ground: the smallest change of the coordinates that puts
-///     each loaded contact point where Table 3's contact gives the inverse dynamics' ground reaction
-///     (sunk by its penetration, slipping at the velocity its friction needs), low-passed;
+/// Replays `torques` along the motion `kin` they were computed on (docs/verifier.md, "Replaying
+/// hexo id's torques"):
+///  1. the motion placed on the compliant ground: each model moved rigidly, sunk so that Table 3's
+///     contact at the loaded feet carries the inverse dynamics' vertical reaction and slipping at
+///     the velocity its friction law needs for their F_x / F_y; the joint angles unchanged; the
+///     straps' rest offsets following the two models' different placements;
 ///  2. the reference: the DAE with every joint motion-driven along it (R.reference; its joint torques
 ///     R.tau_dae_* are what the contact model needs, against the given torques R.tau_ne_*);
 ///  3. the replay: hips and knees torque-driven by the given torques (cubic splines), ankles by their
