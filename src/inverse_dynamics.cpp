@@ -177,7 +177,9 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
     if (s.contact[side]) x_roll[side] = rollingPointX(m, seg, ws, side);
   if (s.doubleSupport()) {
     // eq. 27 in double support: F = F_trail + F_lead, trailing share by the split method
-    const int t = s.trailing, l = 1 - t;
+    // a double support without a known trailing foot (a standing pose): the right foot's share is
+    // then the lever rule's like any other
+    const int t = s.trailing == 1 ? 1 : 0, l = 1 - t;
     const double u = s.ds_fraction;
     double fv = opt_.split == SplitMethod::Linear ? 1 - u : renVerticalShare(u);
     double fa = opt_.split == SplitMethod::Linear ? 1 - u : renAnteriorShare(u);
