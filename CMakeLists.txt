@@ -51,6 +51,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/motion_fit.cpp
   src/inverse_dynamics.cpp
   src/energetics.cpp
+  src/assist_profile.cpp
   src/io.cpp
   src/tables.cpp
   src/opensim_io.cpp
@@ -94,7 +95,7 @@ if(HEXO_BUILD_APPS OR HEXO_BUILD_PYTHON)
   find_package(CLI11 REQUIRED)
   find_package(nlohmann_json REQUIRED)
   # the option parsing, input checks and summary, apart so that the fuzzer and the Python package link them
-  add_library(hexo_cli_options STATIC apps/cli.cpp apps/report.cpp apps/sweep.cpp apps/model_cmd.cpp)
+  add_library(hexo_cli_options STATIC apps/cli.cpp apps/report.cpp apps/sweep.cpp apps/model_cmd.cpp apps/exo_options.cpp)
   target_link_libraries(hexo_cli_options PUBLIC hexo nlohmann_json::nlohmann_json PRIVATE CLI11::CLI11)
   set_target_properties(hexo_cli_options PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_include_directories(hexo_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps)

@@ -1,4 +1,5 @@
 #include "cli.hpp"
+#include "exo_options.hpp"
 
 #include <hexo/bounds.hpp>
 #include <hexo/io.hpp>
@@ -116,6 +117,21 @@ void addCommon(CLI::App& app, CommonOptions& o) {
       ->check(finiteIn(-1e6, 1e6));
 }
 
+/// hexo id's per-link exo masses, strap positions and assist torque profile (docs/design_studies.md).
+void addExoDesignMore(CLI::App& app, CommonOptions& o) {
+  app.add_option("--assist-profile", o.assist_profile,
+                 "With --exo-mode assist, instead of --assist: the exo's hip and knee torques over the cycle from a CSV file (first column "
+                 "cycle_percent or time_s, then hip_r, knee_r, hip_l, knee_l with _Nm or _Nm_per_kg; docs/design_studies.md)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--assist-scale", o.assist_scale, "The --assist-profile's torques times this factor")->check(finiteIn(-1.0, 2.0))->capture_default_str();
+  app.add_option("--exo-link-mass", o.exo_link_mass,
+                 "Exo link masses (kg), LINK=KG,...: upper_body, thigh, shank, foot (both sides) or thigh_r, shank_l, ...; each in [" +
+                     fmt(kMinExoLinkMass) + ", " + fmt(kMaxExoLinkMass) + "], its inertia scaled with it (after --exo-mass-scale, which the other links keep)");
+  app.add_option("--strap-position", o.strap_position,
+                 "Strap attachment points, STRAP=MM,...: the strap (strap_thigh_r or thigh_r, ...) at MM mm from its segment's proximal "
+                 "joint along the segment, on the wearer's and the exo's segment alike");
+}
+
 /// hexo id's exo modes and design parameters (docs/design_studies.md).
 void addExoDesign(CLI::App& app, CommonOptions& o) {
   app.add_option("--exo-mode", o.exo_mode,
@@ -143,6 +159,7 @@ void addExoDesign(CLI::App& app, CommonOptions& o) {
   app.add_option("--exo-knee-offset", o.exo_knee_offset, "The exo's knee axes off the wearer's (mm, 'x y': forward, up, standing)")
       ->expected(2)
       ->check(finiteIn(-100.0, 100.0));
+  addExoDesignMore(app, o);  // per-link masses, strap positions, the assist profile (apps/exo_options.cpp)
 }
 
 /// The options that act only when hexo verify replays its own Newton-Euler torques (--torques reference).
@@ -233,6 +250,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   }
   cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : (*mod ? Command::Which::Model : Command::Which::None));
   cmd.id.exo_delay_given = id->count("--exo-delay") > 0;
+  cmd.id.assist_scale_given = id->count("--assist-scale") > 0;
   if (cmd.which == Command::Which::Verify) {
     // each option acts in the verification it is given to, or is refused
     const std::string& torques = cmd.verify_only.torques;
@@ -344,12 +362,20 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     auto mm = [](const std::vector<double>& v) { return v.size() == 2 ? Vec2<double>(v[0] / 1000, v[1] / 1000) : Vec2<double>::Zero(); };
     sys = sys.withExoDesign(o.exo_mass_scale, mm(o.exo_hip_offset), mm(o.exo_knee_offset));
   }
+  if (!o.exo_link_mass.empty()) sys = withExoLinkMasses(sys, o.exo_link_mass);
+  if (!o.strap_position.empty()) sys = withStrapPositions(sys, o.strap_position);
   const ExoMode exo_mode = o.exo_mode == "transparent" ? ExoMode::Transparent
                            : o.exo_mode == "passive"   ? ExoMode::Passive
                            : o.exo_mode == "assist"    ? ExoMode::Assist
                                                        : ExoMode::Kinematic;
   if (!o.assist.empty() && exo_mode != ExoMode::Assist) throw InputError("--assist '" + o.assist + "' needs --exo-mode assist");
-  if (exo_mode == ExoMode::Assist && o.assist.empty()) throw InputError("--exo-mode assist needs --assist hip=SHARE,knee=SHARE");
+  if (!o.assist_profile.empty() && exo_mode != ExoMode::Assist) throw InputError("--assist-profile " + o.assist_profile + " needs --exo-mode assist");
+  if (exo_mode == ExoMode::Assist && o.assist.empty() && o.assist_profile.empty())
+    throw InputError("--exo-mode assist needs --assist hip=SHARE,knee=SHARE or --assist-profile FILE");
+  if (!o.assist.empty() && !o.assist_profile.empty())
+    throw InputError("--assist '" + o.assist + "' and --assist-profile " + o.assist_profile + ": the exo's torques come from one; give one");
+  if (o.assist_scale_given && o.assist_profile.empty())
+    throw InputError("--assist-scale " + fmt(o.assist_scale) + " scales the torques of --assist-profile; give the profile");
   if (o.exo_load != "feet" && exo_mode == ExoMode::Kinematic)
     throw InputError("--exo-load " + o.exo_load + " needs --exo-mode transparent, passive or assist (in kinematic the exo's feet carry its load)");
   const std::array<double, 2> assist = o.assist.empty() ? std::array<double, 2>{0, 0} : parseAssist(o.assist);
@@ -403,6 +429,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   id.wearer_alone = true;  // the wearer without the exo: the baseline of summary.json's energetics
   InverseDynamics{sys, id};  // the remaining checks of the options, before any output
   GaitKinematics kin = gaitKinematics(sys, gait, go);
+  id.assist_torque = assistProfileTorques(o, sys, kin);  // --assist-profile at the samples (empty without it)
   std::vector<std::string> warnings;
   if (id.horizontal == HorizontalSplit::TowardPivot) {
     if (!std::isnan(o.pivot_height)) {
@@ -415,6 +442,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
         // the same gait with straps and belt that carry nothing
         IdOptions alone = id;
         alone.exo_mode = ExoMode::Transparent, alone.exo_load = ExoLoad::Feet, alone.assist_hip = alone.assist_knee = 0;
+        alone.assist_torque.clear();
         try {
           id.pivot_height_alone = virtualPivotHeights(sys, kin, alone)[0];
         } catch (const InputError&) {

@@ -52,6 +52,11 @@ struct CommonOptions {
   double exo_mass_scale = 1.0;         // --exo-mass-scale
   std::vector<double> exo_hip_offset, exo_knee_offset;  // --exo-hip-offset, --exo-knee-offset (mm, x forward, y up)
   bool exo_delay_given = false;        // --exo-delay was on the command line
+  std::string assist_profile;          // --assist-profile FILE (hexo/assist_profile.hpp)
+  double assist_scale = 1.0;           // --assist-scale: the profile's torques times this
+  bool assist_scale_given = false;
+  std::string exo_link_mass;           // --exo-link-mass KEY=KG,... (apps/exo_options.hpp)
+  std::string strap_position;          // --strap-position NAME=MM,...
 };
 
 /// The shares of `--assist hip=S,knee=S` (either may be left out: 0). Throws InputError naming the option.

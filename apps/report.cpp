@@ -27,7 +27,10 @@ std::string torsoMotion(const Prepared& p, bool id) {
 json parameters(const CommonOptions& o, const Prepared& p, bool id) {
   json straps = json::array();
   for (const Strap& s : p.sys.straps)
-    straps.push_back({{"name", s.name}, {"stiffness_N_per_m", s.stiffness}, {"damping_Ns_per_m", s.damping}});
+    straps.push_back({{"name", s.name}, {"stiffness_N_per_m", s.stiffness}, {"damping_Ns_per_m", s.damping},
+                      {"human_point_m", {s.p_H.x(), s.p_H.y()}}, {"exo_point_m", {s.p_E.x(), s.p_E.y()}}});
+  json link_mass;  // every exo link's mass as used (after --exo-mass-scale and --exo-link-mass)
+  for (const Body& b : p.sys.exo.bodies()) link_mass[b.name] = b.inertia.mass;
   json pivot = nullptr;  // --ds-horizontal pivot: where double support's forces aim
   if (p.id.horizontal == HorizontalSplit::TowardPivot)
     pivot = {{"human_m_above_com", p.id.pivot_height},
@@ -41,7 +44,8 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"exo_mode", exoModeName(p.id.exo_mode)},
           {"exo_load", p.id.exo_load == ExoLoad::Wearer ? "wearer" : "feet"},
           {"assist_share", {{"hip", p.id.assist_hip}, {"knee", p.id.assist_knee}}},
-          {"exo_design", {{"mass_scale", o.exo_mass_scale}, {"exo_mass_kg", p.sys.exo.totalMass()},
+          {"assist_profile", o.assist_profile.empty() ? json(nullptr) : json{{"file", o.assist_profile}, {"scale", o.assist_scale}}},
+          {"exo_design", {{"mass_scale", o.exo_mass_scale}, {"exo_mass_kg", p.sys.exo.totalMass()}, {"link_mass_kg", link_mass},
                           {"hip_offset_mm", o.exo_hip_offset.size() == 2 ? o.exo_hip_offset : std::vector<double>{0, 0}},
                           {"knee_offset_mm", o.exo_knee_offset.size() == 2 ? o.exo_knee_offset : std::vector<double>{0, 0}}}},
           {"split", o.split},

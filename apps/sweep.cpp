@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <ostream>
@@ -80,7 +81,20 @@ std::vector<std::string> csvFields(const std::string& line) {
 
 namespace {
 /// The per-case results after the parameters: names in the header's order.
-std::vector<std::string> resultColumns(const std::vector<std::string>& straps) {
+/// The columns a verifying sweep (--verify) adds after the inverse dynamics' results.
+const char* const kVerifyColumns[] = {"verify_human_hip_max_error_deg", "verify_human_knee_max_error_deg", "verify_exo_hip_max_error_deg",
+                                      "verify_exo_knee_max_error_deg", "verify_human_support_peak_force_N", "verify_human_support_peak_moment_Nm",
+                                      "verify_exo_support_peak_force_N", "verify_exo_support_peak_moment_Nm", "verify_within_guidance",
+                                      "verify_within_paper_bands"};
+
+/// A sweep's own parameters: the gait's speed, and the forward model's contact (Table 3), which act
+/// only in a verifying sweep.
+const char* const kContactParams[] = {"contact-stiffness", "contact-exponent", "contact-damping", "contact-mu"};
+bool isContactParam(const std::string& name) {
+  return std::find(std::begin(kContactParams), std::end(kContactParams), name) != std::end(kContactParams);
+}
+
+std::vector<std::string> resultColumns(const std::vector<std::string>& straps, bool verify) {
   std::vector<std::string> c;
   for (const char* who : {"human", "exo"})
     for (const char* j : kJointNames)
@@ -90,6 +104,7 @@ std::vector<std::string> resultColumns(const std::vector<std::string>& straps) {
     for (const char* q : {"peak_torque_change_Nm", "positive_work_change_J"}) c.push_back(std::string("human_") + j + "_" + q);
   for (const std::string& s : straps) c.push_back((s.rfind("strap", 0) == 0 ? s : "strap_" + s) + "_max_force_N");
   c.insert(c.end(), {"max_belt_force_N", "human_max_residual_N", "exo_max_residual_N", "exo_mass_kg", "mean_speed_m_per_s"});
+  if (verify) c.insert(c.end(), std::begin(kVerifyColumns), std::end(kVerifyColumns));
   return c;
 }
 
@@ -134,29 +149,51 @@ void checkSweep(const Sweep& s) {
   for (const SweepParam& p : s.params) {
     if (std::find(seen.begin(), seen.end(), p.name) != seen.end()) throw InputError("--vary " + p.name + " given twice");
     seen.push_back(p.name);
+    if (isContactParam(p.name) && !s.verify)
+      throw InputError("--vary " + p.name + ": a contact parameter of the forward model, which only a verifying sweep runs; add --verify");
+    const std::string option = p.name.substr(0, p.name.find('.'));  // OPTION.KEY: one item of --OPTION
     for (const std::string& a : s.fixed)
-      if (a == "--" + p.name) throw InputError("--vary " + p.name + " and --" + p.name + " after '--': give one");
+      if (a == "--" + option)
+        throw InputError("--vary " + p.name + " and --" + option + " after '--': give one (" +
+                         (option == p.name ? "" : "the other items of --" + option + " as --vary " + option + ".KEY=VALUE") + ")");
   }
   // every value of each parameter, with the others at their first values
+  std::vector<std::string> first;
+  for (const SweepParam& p : s.params) first.push_back(p.values.front());
   for (size_t i = 0; i < s.params.size(); ++i)
     for (const std::string& v : s.params[i].values) {
-      if (s.params[i].name == "speed-scale") {
-        double x = 0;
-        if (!toNumber(v, x) || !(x >= 0.25 && x <= 4))
-          throw InputError("--vary speed-scale: value '" + v + "'; expected a number in [0.25, 4] (the gait's times are divided by it)");
+      const std::string& name = s.params[i].name;
+      if (isSweepOwnParam(name)) {
+        // the sweep's own: the speed scale, the contact of Table 3 (its units: N/mm^e, N s/mm)
+        struct Bound { const char* name; double lo, hi; const char* what; };
+        static const Bound bounds[] = {{"speed-scale", 0.25, 4, "the gait's times are divided by it"},
+                                       {"contact-stiffness", 1, 1e4, "N/mm^e; Table 3: 100"},
+                                       {"contact-exponent", 1, 3, "Table 3: 1.5"},
+                                       {"contact-damping", 0, 100, "N s/mm; Table 3: 1"},
+                                       {"contact-mu", 0.05, 2, "both friction coefficients; Table 3: 0.3"}};
+        for (const Bound& b : bounds) {
+          double x = 0;
+          if (name == b.name && (!toNumber(v, x) || !(x >= b.lo && x <= b.hi)))
+            throw InputError("--vary " + name + ": value '" + v + "'; expected a number in [" + fmt(b.lo) + ", " + fmt(b.hi) + "] (" + b.what + ")");
+        }
         continue;
       }
-      std::vector<std::string> args = s.fixed;
-      args.push_back("--" + s.params[i].name);
-      for (const std::string& part : splitOn(v, ' '))
-        if (!part.empty()) args.push_back(part);
+      std::vector<std::string> values = first;
+      values[i] = v;
       Command cmd;
-      if (std::string e = parseSubcommandOptions("id", args, cmd); !e.empty())
-        throw InputError("--vary " + s.params[i].name + "=" + v + ": " + e);
+      if (std::string e = parseSubcommandOptions("id", s.idArgsOf(values, nullptr), cmd); !e.empty())
+        throw InputError("--vary " + name + "=" + v + ": " + e);
+      if (s.verify && cmd.id.exo_mode != "kinematic")
+        throw InputError("--vary " + name + "=" + v + ": --verify replays the paper's route (--exo-mode kinematic) only: the forward model's "
+                         "straps are springs stretched by the two models' motions and it has no belt, so the strap forces that exo mode " +
+                         cmd.id.exo_mode + " solves have no element there");
     }
   Command cmd;
   if (std::string e = parseSubcommandOptions("id", s.fixed, cmd); !e.empty()) throw InputError("hexo sweep, the hexo id options after '--': " + e);
   if (cmd.id.cycle == "each") throw InputError("--cycle each: a sweep reports one range of rows per case; give right, left or all");
+  if (s.verify && cmd.id.exo_mode != "kinematic")
+    throw InputError("--exo-mode " + cmd.id.exo_mode + " with --verify: the forward verification replays the paper's route (kinematic) only; "
+                     "its straps are springs and it has no belt");
 }
 
 struct Shard {
@@ -375,19 +412,32 @@ std::vector<std::string> Sweep::values(size_t k) const {
   return v;
 }
 
-std::vector<std::string> Sweep::idArgs(size_t k, double* speed_scale) const {
+bool isSweepOwnParam(const std::string& name) { return name == "speed-scale" || isContactParam(name); }
+
+std::vector<std::string> Sweep::idArgs(size_t k, double* speed_scale) const { return idArgsOf(values(k), speed_scale); }
+
+std::vector<std::string> Sweep::idArgsOf(const std::vector<std::string>& v, double* speed_scale) const {
   std::vector<std::string> args = fixed;
-  const std::vector<std::string> v = values(k);
   if (speed_scale) *speed_scale = 1;
+  std::vector<std::pair<std::string, std::string>> keyed;  // OPTION.KEY parameters: --OPTION KEY=V,KEY=W
   for (size_t i = 0; i < params.size(); ++i) {
     if (params[i].name == "speed-scale") {
       if (speed_scale) toNumber(v[i], *speed_scale);
+      continue;
+    }
+    if (isContactParam(params[i].name)) continue;  // the verification's (runSweepCase)
+    if (const auto dot = params[i].name.find('.'); dot != std::string::npos) {
+      const std::string option = params[i].name.substr(0, dot), item = params[i].name.substr(dot + 1) + "=" + v[i];
+      auto it = std::find_if(keyed.begin(), keyed.end(), [&](const auto& o) { return o.first == option; });
+      if (it == keyed.end()) keyed.emplace_back(option, item);
+      else it->second += "," + item;
       continue;
     }
     args.push_back("--" + params[i].name);
     for (const std::string& part : splitOn(v[i], ' '))
       if (!part.empty()) args.push_back(part);
   }
+  for (const auto& [option, items] : keyed) args.insert(args.end(), {"--" + option, items});
   return args;
 }
 
@@ -407,9 +457,59 @@ void runSweepCases(const Sweep& s, const std::vector<size_t>& cases, unsigned th
 std::string sweepHeader(const Sweep& s) {
   std::vector<std::string> h{"case", "cases", "status", "error", "wall_time_s", "id_options"};
   for (const SweepParam& p : s.params) h.push_back(p.name);
-  for (const std::string& c : resultColumns(strapNames(s))) h.push_back(c);
+  for (const std::string& c : resultColumns(strapNames(s), s.verify)) h.push_back(c);
   return joinRow(h);
 }
+
+namespace {
+/// Case k's verification (Sweep::verify): hexo verify's defaults (VerifyCli{}) on the case's prepared input,
+/// the forward model's contact from the case's contact parameters. Returns the kVerifyColumns' values, or
+/// sets `failure` to why the verification did not end.
+std::vector<std::string> verifyCase(const Sweep& s, size_t k, const CommonOptions& o, Prepared p, std::string& failure) {
+  const VerifyCli v;
+  prepareVerify(o, v, p);
+  VerifyOptions vo = verifyOptions(o, v);
+  // Table 3's units: k in N/mm^e, c_max in N s/mm;  F = k (1000 x)^e for a depth x in m
+  const std::vector<std::string> val = s.values(k);
+  double k_mm = 100, e = vo.contact.exponent, c_mm = vo.contact.damping / 1000;
+  for (size_t i = 0; i < s.params.size(); ++i) {
+    double x = 0;
+    toNumber(val[i], x);
+    const std::string& n = s.params[i].name;
+    if (n == "contact-stiffness") k_mm = x;
+    else if (n == "contact-exponent") e = x;
+    else if (n == "contact-damping") c_mm = x;
+    else if (n == "contact-mu") vo.contact.mu_static = vo.contact.mu_dynamic = x;
+  }
+  vo.contact.stiffness = k_mm * std::pow(1000.0, e), vo.contact.exponent = e, vo.contact.damping = 1000 * c_mm;
+  const VerifyRun run = runVerification(v, p, vo);
+  const VerifyResult& r = run.result;
+  if (!r.ok()) {
+    const SimResult& bad = r.reference.ok ? r.replay : r.reference;
+    failure = std::string("the verification's ") + (r.reference.ok ? "replay" : "reference") + " failed at t = " + fmt(bad.failed_at) + " s: " + bad.message;
+    return {};
+  }
+  std::vector<std::string> out;
+  for (size_t who = 0; who < 2; ++who)
+    for (size_t j : {size_t{0}, size_t{1}}) {  // hip (hip_r, hip_l), knee (knee_r, knee_l): the largest |error|
+      double m = 0;
+      for (size_t side : {j, j + 2}) m = std::max({m, std::abs(r.error[who][side].min), std::abs(r.error[who][side].max)});
+      out.push_back(fmt(m));
+    }
+  for (size_t who = 0; who < 2; ++who) {
+    out.push_back(fmt(r.replay_support[who].peak_force));
+    out.push_back(fmt(r.replay_support[who].peak_moment));
+  }
+  out.push_back(r.within_guidance ? "true" : "false");
+  out.push_back(r.within_paper_bands ? "true" : "false");
+  for (const std::string& x : out)
+    if (x == "nan" || x == "inf" || x == "-inf") {
+      failure = "the verification gave a non-finite result";
+      return {};
+    }
+  return out;
+}
+}  // namespace
 
 std::string runSweepCase(const Sweep& s, size_t k) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -463,12 +563,23 @@ std::string runSweepCase(const Sweep& s, size_t k) {
     results.push_back(fmt(acc.checks.fmax[1]));
     results.push_back(fmt(p.sys.exo.totalMass()));
     results.push_back(fmt(p.kin.speed));
+    if (s.verify) {
+      // hexo verify's default verification of the case (its torques: hexo id's on the same input and options)
+      std::string failure;
+      const std::vector<std::string> v = verifyCase(s, k, o, std::move(p), failure);
+      if (!failure.empty()) {
+        f[2] = "failed", f[3] = failure;
+        results.insert(results.end(), std::size(kVerifyColumns), "");
+      } else {
+        results.insert(results.end(), v.begin(), v.end());
+      }
+    }
   } catch (const std::exception& e) {
     f[2] = dynamic_cast<const InputError*>(&e) ? "bad input" : "failed";
     f[3] = e.what();
     results.clear();
   }
-  if (results.empty()) results.assign(resultColumns(strapNames(s)).size(), "");
+  if (results.empty()) results.assign(resultColumns(strapNames(s), s.verify).size(), "");
   f[4] = fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   f.insert(f.end(), results.begin(), results.end());
   return joinRow(f);
@@ -493,7 +604,7 @@ int sweepMain(int argc, const char* const* argv, std::ostream& out, std::ostream
   std::vector<std::string> vary, inputs;
   unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   std::string shard = "1/1";
-  bool resume = false, force = false;
+  bool resume = false, force = false, verify = false;
   app.add_option("--out", out_path, merge ? "The merged CSV" : "The CSV of the cases (one row per case, written as each ends)")->required();
   app.add_flag("--force", force, "Replace the file --out if it exists");
   if (merge) {
@@ -501,13 +612,19 @@ int sweepMain(int argc, const char* const* argv, std::ostream& out, std::ostream
   } else {
     app.add_option("--vary", vary,
                    "A parameter and its values: NAME=V1,V2,... (or V1;V2;... for values with commas) or NAME=START:STOP:COUNT; NAME is a hexo id option without its dashes "
-                   "(strap-stiffness, strap-damping, exo-mass-scale, exo-mode, assist, exo-delay, exo-hip-offset 'x y' in mm, ...) or "
-                   "speed-scale (the gait's times divided by it); repeat per parameter, the last varies fastest")
+                   "(strap-stiffness, strap-damping, exo-mass-scale, exo-mode, assist, assist-scale, exo-delay, exo-hip-offset 'x y' in mm, ...), "
+                   "OPTION.KEY for one item of a KEY=VALUE option (exo-link-mass.thigh, strap-position.shank_r, assist.hip), "
+                   "speed-scale (the gait's times divided by it) or, with --verify, contact-stiffness, contact-exponent, contact-damping, "
+                   "contact-mu; repeat per parameter, the last varies fastest")
         ->required();
     app.add_option("--threads", threads, "Cases run at once (default: every core)")->check(CLI::Range(1u, 1024u))->capture_default_str();
     app.add_option("--shard", shard, "I/N: run only the cases k with k mod N = I - 1 (a deterministic slice; join with hexo sweep merge)")
         ->capture_default_str();
     app.add_flag("--resume", resume, "Keep the cases already in --out and run the others (after an interruption)");
+    app.add_flag("--verify", verify,
+                 "Also run hexo verify's default verification of each case (hexo id's torques replayed on the forward model, about 1 s a "
+                 "case): its largest hip and knee errors, the replay's residual support peaks and within_guidance as columns; the contact "
+                 "parameters contact-stiffness (N/mm^e), contact-exponent, contact-damping (N s/mm) and contact-mu can then be varied");
   }
   std::vector<std::string> rev(own.rbegin(), own.rend() - (merge ? 1 : 0));
   try {
@@ -527,6 +644,7 @@ int sweepMain(int argc, const char* const* argv, std::ostream& out, std::ostream
     Sweep s;
     for (const std::string& v : vary) s.params.push_back(parseVary(v));
     s.fixed = fixed;
+    s.verify = verify;
     if (s.cases() > 10000000) throw InputError("the sweep has " + std::to_string(s.cases()) + " cases; at most 10 000 000");
     return runSweep(s, out_path, threads, parseShard(shard), resume, force, out, err);
   } catch (const InputError& e) {

@@ -24,15 +24,26 @@ struct SweepParam {
 SweepParam parseVary(const std::string& spec);
 
 /// The sweep: its parameters (the last varies fastest) and the fixed `hexo id` options of every case.
+/// A parameter is a `hexo id` option, `OPTION.KEY` for one item of a KEY=VALUE,... option (the case
+/// gets `--OPTION KEY=V,...` with every such parameter's item: `exo-link-mass.thigh`,
+/// `strap-position.strap_shank_r`, `assist.hip`), `speed-scale`, or with `verify` a contact parameter
+/// of the forward model (`contact-stiffness` N/mm^e, `contact-exponent`, `contact-damping` N s/mm,
+/// `contact-mu`: Table 3's units and defaults 100, 1.5, 1, 0.3).
 struct Sweep {
   std::vector<SweepParam> params;
   std::vector<std::string> fixed;  // hexo id options, as on its command line
+  bool verify = false;             // --verify: each case also runs hexo verify's default verification
   std::size_t cases() const;
   /// Case k's value of each parameter, in params' order.
   std::vector<std::string> values(std::size_t k) const;
   /// Case k's `hexo id` options (fixed ones, then the parameters'), and its speed scale.
   std::vector<std::string> idArgs(std::size_t k, double* speed_scale) const;
+  /// The same for given values of the parameters (in params' order).
+  std::vector<std::string> idArgsOf(const std::vector<std::string>& values, double* speed_scale) const;
 };
+
+/// Whether a parameter is one of the sweep's own (not a hexo id option): speed-scale and the contact parameters.
+bool isSweepOwnParam(const std::string& name);
 
 /// The fields of one line of a sweep's CSV (fields with commas or quotes are quoted, quotes doubled).
 std::vector<std::string> csvFields(const std::string& line);

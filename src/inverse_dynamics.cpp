@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 namespace hexo {
 
@@ -49,6 +50,13 @@ InverseDynamics::InverseDynamics(const System& sys, IdOptions opt)
     throw InputError(std::string("assist shares given with exo mode '") + mode + "'; they act only in mode 'assist'");
   for (double a : {opt_.assist_hip, opt_.assist_knee})
     if (!(std::isfinite(a) && a >= -1 && a <= 2)) throw InputError("assist share " + fmt(a) + "; expected a finite share in [-1, 2] of the wearer's torque");
+  if (!opt_.assist_torque.empty() && opt_.exo_mode != ExoMode::Assist)
+    throw InputError(std::string("an assist torque profile given with exo mode '") + mode + "'; it acts only in mode 'assist'");
+  if (!opt_.assist_torque.empty() && (opt_.assist_hip != 0 || opt_.assist_knee != 0))
+    throw InputError("an assist torque profile and assist shares: give one");
+  for (const std::array<double, 4>& row : opt_.assist_torque)
+    for (double v : row)
+      if (!std::isfinite(v)) throw InputError("assist torque profile: a torque " + fmt(v) + " N m; expected finite torques");
   if (opt_.exo_mode == ExoMode::Kinematic && opt_.exo_load != ExoLoad::Feet)
     throw InputError("the exo's load on the wearer acts only in the exo modes other than 'kinematic' (there the exo's feet carry it)");
   if (opt_.exo_mode == ExoMode::Passive || opt_.exo_mode == ExoMode::Assist) {
@@ -306,7 +314,10 @@ void InverseDynamics::solveStraps(IdSample& out) {
   for (int r = 0; r < 4; ++r) {
     const size_t j = static_cast<size_t>(kDrivenJoints[r] - kHipR);
     const double share = j % 3 == 0 ? opt_.assist_hip : opt_.assist_knee;
-    const double target = opt_.exo_mode == ExoMode::Assist ? share * out.tau_h_alone[j] : 0.0;
+    // assist: the share of the wearer's torque without the exo, or the profile's torque at this sample
+    const double target = opt_.exo_mode != ExoMode::Assist ? 0.0
+                          : opt_.assist_torque.empty() ? share * out.tau_h_alone[j]
+                                                       : opt_.assist_torque[static_cast<size_t>(sample_)][static_cast<size_t>(r)];
     e[r] = target - we_.tau[kDrivenJoints[r]];
   }
   Eigen::Matrix4d A = Eigen::Matrix4d::Zero();  // J J^T, written out: a product of dynamic-size matrices may allocate
@@ -345,6 +356,16 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
                               const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
                               const SupportState& support, IdSample& out, const std::array<FootReaction, 2>* measured_h,
                               const Vec3<double>* lumbar) {
+  if (!opt_.assist_torque.empty()) throw std::logic_error("InverseDynamics: an assist torque profile is per gait sample: call compute(kin, k)");
+  computeAt(q_h, qd_h, qdd_h, q_e, qd_e, qdd_e, support, out, measured_h, lumbar, -1);
+}
+
+void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
+                                const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
+                                const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
+                                const SupportState& support, IdSample& out, const std::array<FootReaction, 2>* measured_h,
+                                const Vec3<double>* lumbar, long sample) {
+  sample_ = sample;
   forwardKinematics<double>(sys_.human, wh_, q_h, qd_h, qdd_h);
   forwardKinematics<double>(sys_.exo, we_, q_e, qd_e, qdd_e);
   const ExoMode mode = opt_.exo_mode;
@@ -401,7 +422,11 @@ void InverseDynamics::compute(const GaitKinematics& kin, size_t k, IdSample& out
   const Vec3<double> lumbar = has_lumbar ? Vec3<double>(kin.lumbar.row(i).transpose()) : Vec3<double>::Zero();
   const Eigen::MatrixXd* src[6] = {&kin.q_h, &kin.qd_h, &kin.qdd_h, &kin.q_e, &kin.qd_e, &kin.qdd_e};
   for (size_t j = 0; j < 6; ++j) row_[j] = src[j]->row(i).transpose();  // sizes fixed at construction: no allocation
-  compute(row_[0], row_[1], row_[2], row_[3], row_[4], row_[5], kin.support[k], out, measured_h, has_lumbar ? &lumbar : nullptr);
+  if (!opt_.assist_torque.empty() && opt_.assist_torque.size() != kin.t.size())
+    throw std::logic_error("InverseDynamics: the assist torque profile has " + std::to_string(opt_.assist_torque.size()) +
+                           " samples, the kinematics " + std::to_string(kin.t.size()));
+  computeAt(row_[0], row_[1], row_[2], row_[3], row_[4], row_[5], kin.support[k], out, measured_h, has_lumbar ? &lumbar : nullptr,
+            static_cast<long>(k));
 }
 
 IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {

@@ -38,6 +38,19 @@ std::string num(double x) {
   return os.str();
 }
 
+/// Each strap's rest offset, the attachment points' displacement in the standing pose in the human
+/// segment's frame (as the loader takes it): a standing wearer loads no strap.
+void restOffsets(System& s) {
+  Workspace<double> wh(s.human), we(s.exo);
+  const VecX<double> zh = VecX<double>::Zero(s.human.nv()), ze = VecX<double>::Zero(s.exo.nv());
+  forwardKinematics<double>(s.human, wh, zh, zh, zh);
+  forwardKinematics<double>(s.exo, we, ze, ze, ze);
+  for (Strap& st : s.straps) {
+    const Vec2<double> d_W = pointPosition(we, st.exo_body, st.p_E) - pointPosition(wh, st.human_body, st.p_H);
+    st.r0_H = wh.X_W[static_cast<size_t>(st.human_body)].rotateInv(d_W);
+  }
+}
+
 /// A position read from the model (an origin, a centre of mass, a contact point): finite and
 /// within bounds::kMaxLength of its frame's origin in every coordinate.
 void checkPosition(const urdf::Vector3& p, const Ctx& ctx, const std::string& element, const std::string& what) {
@@ -454,15 +467,49 @@ System System::withExoDesign(double mass_scale, const Vec2<double>& hip_offset, 
   }
   System s = *this;
   s.exo = Model(std::move(b), exo.name(), exo.gravity());
-  // rest offsets in the new standing pose, as the loader takes them
-  Workspace<double> wh(s.human), we(s.exo);
-  const VecX<double> zh = VecX<double>::Zero(s.human.nv());
-  forwardKinematics<double>(s.human, wh, zh, zh, zh);
-  forwardKinematics<double>(s.exo, we, z, z, z);
-  for (Strap& st : s.straps) {
-    const Vec2<double> d_W = pointPosition(we, st.exo_body, st.p_E) - pointPosition(wh, st.human_body, st.p_H);
-    st.r0_H = wh.X_W[static_cast<size_t>(st.human_body)].rotateInv(d_W);
-  }
+  restOffsets(s);
+  return s;
+}
+
+double System::segmentLength(const Model& m, int b) {
+  for (int k = 0; k < m.nb(); ++k)
+    if (m.body(k).parent == b) return m.body(k).X_parent_joint.p.norm();
+  return 0;
+}
+
+System System::withExoLinkMass(int body, double mass) const {
+  if (body < 0 || body >= exo.nb()) throw InputError("exo link index " + std::to_string(body) + " outside the exo model");
+  const Body& old = exo.body(body);
+  if (!(std::isfinite(mass) && mass >= kMinExoLinkMass && mass <= kMaxExoLinkMass))
+    throw InputError("exo link '" + old.name + "': mass " + num(mass) + " kg; expected " + num(kMinExoLinkMass) + " to " + num(kMaxExoLinkMass) + " kg");
+  std::vector<Body> b = exo.bodies();
+  // the same shape: I_com scales with the mass (radius of gyration kept)
+  b[static_cast<size_t>(body)].inertia.I_com *= mass / old.inertia.mass;
+  b[static_cast<size_t>(body)].inertia.mass = mass;
+  System s = *this;
+  s.exo = Model(std::move(b), exo.name(), exo.gravity());
+  return s;
+}
+
+System System::withStrapPosition(size_t i, double along) const {
+  if (i >= straps.size()) throw InputError("strap index " + std::to_string(i) + " outside the model's " + std::to_string(straps.size()) + " straps");
+  System s = *this;
+  Strap& st = s.straps[i];
+  const double L = std::min(segmentLength(human, st.human_body), segmentLength(exo, st.exo_body));
+  if (!(L > 0)) throw InputError("strap '" + st.name + "': its segments have no joint below them, so no line to place it on");
+  const double lo = kStrapJointClearance, hi = L - kStrapJointClearance;
+  if (!(std::isfinite(along) && along >= lo && along <= hi))
+    throw InputError("strap '" + st.name + "': " + num(along * 1000) + " mm along the segment; expected " + num(lo * 1000) + " to " + num(hi * 1000) +
+                     " mm from its proximal joint (a cuff at least " + num(lo * 1000) + " mm from either joint of the shorter of the wearer's and the exo's segment)");
+  // on each segment's line from its joint (the body frame's origin) to the joint below:  p = along u
+  auto onLine = [&](const Model& m, int b) {
+    for (int k = 0; k < m.nb(); ++k)
+      if (m.body(k).parent == b) return Vec2<double>(along * m.body(k).X_parent_joint.p.normalized());
+    return Vec2<double>(Vec2<double>::Zero());
+  };
+  st.p_H = onLine(human, st.human_body);
+  st.p_E = onLine(exo, st.exo_body);
+  restOffsets(s);
   return s;
 }
 

@@ -17,6 +17,7 @@ add_executable(hexo_tests
   test_opensim_io.cpp
   test_motion_fit.cpp
   test_exo_modes.cpp
+  test_exo_design.cpp
   test_subject_model.cpp
   alloc_counter.cpp
 )

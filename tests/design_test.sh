@@ -166,5 +166,92 @@ contains "names it and the columns there are" err.txt "--y nothing_J: not a resu
 "$hexo" sweep plot whole_sorted.csv --x exo-mode --y human_hip_r_positive_work_J --out plot2.png 2> err.txt; check "a parameter that is not a number" 2 $?
 contains "names the value" err.txt "value 'kinematic'"
 
+# ---- assist torque profile (--assist-profile) ----
+printf '# a constant profile\ncycle_percent,hip_r_Nm,knee_r_Nm,hip_l_Nm,knee_l_Nm\n0,10,-5,10,-5\n25,10,-5,10,-5\n50,10,-5,10,-5\n75,10,-5,10,-5\n' > constant.csv
+"$hexo" id $id --exo-mode assist --assist-profile constant.csv --out profile > /dev/null; check "assist profile" 0 $?
+pycheck "a constant profile: the exo's hips give 10 N m and its knees -5 N m, the wearer the rest of the passive run's" "
+import csv, sys
+a = list(csv.DictReader(open('profile/id.csv'))); p = list(csv.DictReader(open('passive/id.csv')))
+ok = len(a) == len(p) == 120
+for x, y in zip(a, p):
+    for j, c in (('hip_r', 10), ('knee_r', -5), ('hip_l', 10), ('knee_l', -5)):
+        ok = ok and abs(float(x['exo_' + j + '_torque_Nm']) - c) < 1e-9
+        ok = ok and abs(float(x['human_' + j + '_torque_Nm']) - (float(y['human_' + j + '_torque_Nm']) - c)) < 1e-9
+sys.exit(0 if ok else 1)"
+pycheck "summary.json records the profile" "
+import json, sys
+d = json.load(open('profile/summary.json'))['parameters']
+sys.exit(0 if d['assist_profile'] == {'file': 'constant.csv', 'scale': 1.0} else 1)"
+"$hexo" id $id --assist-profile constant.csv --out bad 2> err.txt; check "--assist-profile without the assist mode" 2 $?
+contains "names --exo-mode assist" err.txt "needs --exo-mode assist"
+"$hexo" id $id --exo-mode assist --assist-scale 2 --assist hip=0.1 --out bad 2> err.txt; check "--assist-scale without a profile" 2 $?
+contains "says what it scales" err.txt "scales the torques of --assist-profile"
+printf 'cycle_percent,hip_r_Nm,knee_r_Nm\n0,1,1\n20,1,1\n40,1,1500\n60,1,1\n' > big.csv
+"$hexo" id $id --exo-mode assist --assist-profile big.csv --out bad 2> err.txt; check "a profile torque beyond the bounds" 2 $?
+contains "names file, line, column and value" err.txt "big.csv: line 4: knee_r_Nm = 1500; expected within +-1000 N m"
+printf 'cycle_percent,hip_torque\n0,1\n20,1\n40,1\n60,1\n' > col.csv
+"$hexo" id $id --exo-mode assist --assist-profile col.csv --out bad 2> err.txt; check "a profile column of another name" 2 $?
+contains "names the column" err.txt "col.csv: column 2 is 'hip_torque'"
+printf 'time_s,hip_r_Nm\n0,1\n0.2,1\n0.4,1\n0.6,1\n' > short.csv
+"$hexo" id $id --exo-mode assist --assist-profile short.csv --out bad 2> err.txt; check "a time profile that does not cover the gait" 2 $?
+contains "names the time not covered" err.txt "short.csv: time_s covers 0 to 0.6 s, but the gait has a sample at"
+"$hexo" sweep --out scale.csv --vary assist-scale=0,0.5 -- --samples 120 --fit none --exo-mode assist --assist-profile constant.csv > /dev/null 2>&1
+check "a sweep over the profile's scale" 0 $?
+pycheck "scale 0 is the passive exo, scale 0.5 gives the exo's hips 5 N m" "
+import csv, json, sys
+r = {x['assist-scale']: x for x in csv.DictReader(open('scale.csv'))}
+e = json.load(open('passive/summary.json'))['energetics']
+ok = all(abs(float(r['0']['human_' + j + '_positive_work_J']) - e['human'][j]['positive_work_J']) < 1e-9 for j in ('hip_r', 'knee_r', 'hip_l'))
+ok = ok and abs(float(r['0']['exo_hip_r_peak_torque_Nm'])) < 1e-9 and abs(float(r['0.5']['exo_hip_r_peak_torque_Nm']) - 5) < 1e-9
+sys.exit(0 if ok else 1)"
+
+# ---- per-link exo masses and strap positions ----
+"$hexo" id $id --exo-link-mass thigh=80 --out bad 2> err.txt; check "an exo link mass beyond the bounds" 2 $?
+contains "names option, link and value" err.txt "exo-link-mass 'thigh=80': thigh = 80 kg; expected 0.01 to 50 kg"
+"$hexo" id $id --strap-position shank_r=5 --out bad 2> err.txt; check "a strap on a joint" 2 $?
+contains "names option, strap and value" err.txt "strap-position 'shank_r=5': shank_r = 5 mm; expected 30 to"
+"$hexo" id $id --exo-mode passive --strap-position shank_r=250 --exo-link-mass foot=1 --out placed > /dev/null; check "strap position and link mass" 0 $?
+"$hexo" sweep --out keyed.csv --vary exo-link-mass.thigh=1,3 --vary strap-position.shank_r=120,250 -- --samples 120 --fit none --exo-mode passive \
+    > /dev/null 2>&1; check "a sweep over one link's mass and one strap's position" 0 $?
+pycheck "the exo's mass follows its thigh masses (12 kg with 2.1 kg thighs), a case equals hexo id's run" "
+import csv, json, sys
+r = {(x['exo-link-mass.thigh'], x['strap-position.shank_r']): x for x in csv.DictReader(open('keyed.csv'))}
+ok = len(r) == 4 and all(abs(float(r[(m, s)]['exo_mass_kg']) - (12 - 4.2 + 2 * float(m))) < 1e-9 for m in ('1', '3') for s in ('120', '250'))
+sys.exit(0 if ok else 1)"
+"$hexo" id $id --exo-mode passive --strap-position shank_r=250 --exo-link-mass thigh=3 --out keyed_case > /dev/null; check "hexo id with the case's options" 0 $?
+pycheck "a keyed sweep case equals hexo id with the same option" "
+import csv, json, sys
+r = {(x['exo-link-mass.thigh'], x['strap-position.shank_r']): x for x in csv.DictReader(open('keyed.csv'))}[('3', '250')]
+e = json.load(open('keyed_case/summary.json'))['energetics']
+ok = all(abs(float(r['human_' + j + '_peak_torque_Nm']) - e['human'][j]['peak_torque_Nm']) < 1e-12 for j in ('hip_r', 'knee_r', 'knee_l'))
+ok = ok and r['strap_shank_r_max_force_N'] != '' and float(r['strap_shank_r_max_force_N']) > 0
+sys.exit(0 if ok else 1)"
+"$hexo" sweep --out bad.csv --vary exo-link-mass.thigh=1 -- --samples 60 --exo-link-mass shank=1 2> err.txt; check "a keyed parameter and its option after --" 2 $?
+contains "names both" err.txt "vary exo-link-mass.thigh and --exo-link-mass after '--'"
+
+# ---- a verifying sweep (--verify): two cases, about 1 s each ----
+"$hexo" sweep --out verify.csv --verify --threads 2 --vary contact-stiffness=100,200 -- --samples 250 --fit none > /dev/null 2>&1
+check "a verifying sweep" 0 $?
+"$hexo" verify --samples 250 --fit none --no-figures --out verified > /dev/null; check "hexo verify on the same input (outside the bands: 1)" 1 $?
+pycheck "the case at Table 3's stiffness is hexo verify's own run; the other differs" "
+import csv, json, sys
+r = {x['contact-stiffness']: x for x in csv.DictReader(open('verify.csv'))}
+d = json.load(open('verified/summary.json'))
+err = d['angle_error_deg']; rep = d['residual_support']
+def worst(who, j): return max(abs(err[who][j + s][m]) for s in ('_r', '_l') for m in ('min', 'max'))
+a = r['100']
+ok = all(abs(float(a['verify_' + w + '_' + j + '_max_error_deg']) - worst(w, j)) < 1e-9 for w in ('human', 'exo') for j in ('hip', 'knee'))
+ok = ok and all(abs(float(a['verify_' + w + '_support_peak_force_N']) - rep[w]['replay']['peak_force_N']) < 1e-9 for w in ('human', 'exo'))
+ok = ok and a['verify_within_guidance'] == ('true' if rep['human']['replay']['within_guidance'] and rep['exo']['replay']['within_guidance'] else 'false')
+ok = ok and a['verify_within_paper_bands'] == ('true' if d['within_paper_bands'] else 'false')
+ok = ok and float(r['200']['verify_human_hip_max_error_deg']) != float(a['verify_human_hip_max_error_deg'])
+sys.exit(0 if ok else 1)"
+"$hexo" sweep --out bad.csv --vary contact-mu=0.5 $fixed 2> err.txt; check "a contact parameter without --verify" 2 $?
+contains "says it needs --verify" err.txt "add --verify"
+"$hexo" sweep --out bad.csv --verify --vary contact-exponent=5 $fixed 2> err.txt; check "a contact parameter out of range" 2 $?
+contains "names it" err.txt "contact-exponent: value '5'; expected a number in \[1, 3\]"
+"$hexo" sweep --out bad.csv --verify --vary exo-mode=kinematic,passive $fixed 2> err.txt; check "--verify with a solved exo mode" 2 $?
+contains "says why" err.txt "exo-mode=passive: --verify replays the paper's route"
+
 echo "$fails failure(s)"
 [ "$fails" = 0 ]

@@ -80,6 +80,9 @@ struct IdOptions {
   ExoMode exo_mode = ExoMode::Kinematic;
   ExoLoad exo_load = ExoLoad::Feet;  // not Kinematic: who carries the exo's own load
   double assist_hip = 0, assist_knee = 0;  // ExoMode::Assist: the exo's share of the wearer's hip and knee torque without the exo
+  // ExoMode::Assist with a torque profile (hexo/assist_profile.hpp) instead of the shares: the exo's hip_r, knee_r, hip_l, knee_l
+  // torque at each sample of the kinematics (N m), read by compute(kin, k); empty: the shares
+  std::vector<std::array<double, 4>> assist_torque;
   bool wearer_alone = false;   // also compute the wearer's torques without the exo (IdSample::tau_h_alone); Assist always does
   // m above the wearer's centre of mass, the pivot point of the wearer without the exo (TowardPivot); NaN: pivot_height
   double pivot_height_alone = std::numeric_limits<double>::quiet_NaN();
@@ -122,7 +125,8 @@ class InverseDynamics {
  public:
   InverseDynamics(const System& sys, IdOptions opt = {});
   IdSample makeSample() const;
-  /// One sample. q/qd/qdd are the 9 coordinates of each model. Allocation-free.
+  /// One sample. q/qd/qdd are the 9 coordinates of each model. Allocation-free. (An assist torque
+  /// profile, IdOptions::assist_torque, is per gait sample: it needs compute(kin, k).)
   void compute(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
                const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
                const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e,
@@ -143,6 +147,10 @@ class InverseDynamics {
   void wearerAlone(const SupportState& support, const Vec3<double>* lumbar, const Vec3<double>& pitch_h,
                    const std::array<FootReaction, 2>* measured_h, IdSample& out);
   void solveStraps(IdSample& out);
+  void computeAt(const Eigen::Ref<const VecX<double>>& q_h, const Eigen::Ref<const VecX<double>>& qd_h,
+                 const Eigen::Ref<const VecX<double>>& qdd_h, const Eigen::Ref<const VecX<double>>& q_e,
+                 const Eigen::Ref<const VecX<double>>& qd_e, const Eigen::Ref<const VecX<double>>& qdd_e, const SupportState& support,
+                 IdSample& out, const std::array<FootReaction, 2>* measured_h, const Vec3<double>* lumbar, long sample);
   void applyBelt(IdSample& out, const Vec3<double>& base_before);
   void applyLoadShare();
   void applyTorso(const Vec3<double>& lumbar, double w_U, double a_U);
@@ -163,6 +171,7 @@ class InverseDynamics {
   Eigen::MatrixXd J_;
   VecX<double> F_;
   std::vector<Vec2<double>> strap_point_;
+  long sample_ = -1;  // the gait sample compute(kin, k) is at (IdOptions::assist_torque's row); -1: none
 };
 
 /// Ren et al. (2008) trailing-foot share of the vertical and anterior force at fraction u in [0, 1].

@@ -52,6 +52,13 @@ struct Torso {
   double lumped_angle = 0;                      // rad: the lumbar angle at which the upper body's inertia holds the torso
 };
 
+/// The bounds on an exo link's mass (System::withExoLinkMass), kg: a link outside them is not worn.
+inline constexpr double kMinExoLinkMass = 0.01, kMaxExoLinkMass = 50.0;
+/// The least distance of a strap's centre from either joint of its segment (System::withStrapPosition), m: a
+/// cuff has a width, and one on a joint's axis has no lever arm about it (the solved modes' strap forces
+/// would grow without bound).
+inline constexpr double kStrapJointClearance = 0.03;
+
 struct System {
   Model human, exo;
   Segments human_seg, exo_seg;
@@ -73,6 +80,18 @@ struct System {
   /// pose, so a standing wearer still loads no strap. Throws InputError for a scale outside (0, 10] or
   /// an offset beyond 0.1 m.
   System withExoDesign(double mass_scale, const Vec2<double>& hip_offset, const Vec2<double>& knee_offset) const;
+
+  /// A copy with exo body `body`'s mass set to `mass` (kg) and its inertia about its centre of mass
+  /// scaled with it (the same shape: the same radius of gyration). Throws InputError for a mass outside
+  /// [kMinExoLinkMass, kMaxExoLinkMass].
+  System withExoLinkMass(int body, double mass) const;
+  /// A copy with strap `i` attached `along` (m) from the proximal joint of its human and of its exo
+  /// segment, each on its segment's line from that joint to the joint below (the cuff at one place on
+  /// the leg); every strap's rest offset is taken again in the standing pose. Throws InputError when
+  /// `along` is outside [kStrapJointClearance, the shorter of the two segments' lengths - kStrapJointClearance].
+  System withStrapPosition(size_t i, double along) const;
+  /// The distance from body `b`'s joint to the joint of the body below it (m; 0 for a body with none).
+  static double segmentLength(const Model& m, int b);
 };
 
 /// Loads the system from a URDF with hexo extension elements (docs/model.md):
