@@ -44,9 +44,14 @@ add_test(NAME models_match_generator COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mo
 
 # The command-line tool (exit codes, messages, output files).
 if(HEXO_BUILD_APPS)
-  add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_test
-                                ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_SOURCE_DIR}/models)
-  set_tests_properties(cli PROPERTIES TIMEOUT 300)
+  # in three parts that ctest -j runs side by side (under the sanitizers the whole took over 3 minutes):
+  # 1 the commands and hexo verify, 2 the OpenSim files and the solver options, 3 bad input, outputs,
+  # pictures and hexo model
+  foreach(part 1 2 3)
+    add_test(NAME cli_${part} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cli_test_${part}
+                                      ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_SOURCE_DIR}/models ${part})
+    set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
+  endforeach()
   # exo modes, design parameters and hexo sweep (docs/design_studies.md)
   add_test(NAME cli_design COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/design_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/design_test)
   set_tests_properties(cli_design PROPERTIES TIMEOUT 300 ENVIRONMENT "${HEXO_TEST_ENV}")  # the plots: fontconfig's leaks (lsan.supp)
@@ -65,7 +70,7 @@ if(HEXO_BUILD_APPS)
                                                 ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cycle_normalised)
   set_tests_properties(cycle_normalised_winter PROPERTIES SKIP_RETURN_CODE 77)
   if(HEXO_SANITIZE)
-    set_tests_properties(cli osim_to_subject cycle_normalised_winter PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+    set_tests_properties(cli_1 cli_2 cli_3 osim_to_subject cycle_normalised_winter PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
   endif()
 endif()
 

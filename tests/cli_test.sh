@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
 # The command-line tool: exit codes, messages that name the problem, no output left on bad input,
 # an existing results folder kept unless --force, a gait file round trip.
-# Usage: cli_test.sh HEXO_BINARY WORK_DIR [SHARED_DATA_DIR [MODELS_DIR]]
+# Usage: cli_test.sh HEXO_BINARY WORK_DIR [SHARED_DATA_DIR [MODELS_DIR [PART]]]
+# PART 1, 2 or 3 runs one third (ctest runs them side by side); without it, all three. Each part
+# starts from the default run and the gait file made of it.
 set -u
 hexo="$1"
 work="$2"
 data="${3:-}"
 models="${4:-}"
+only="${5:-}"
+part() { [ -z "$only" ] || [ "$only" = "$1" ]; }
+trial="$data/opensim_gait10dof_subject01_walk"  # the shared real trial (parts 2 and 3)
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 fails=0
 check() {  # check NAME EXPECTED_RC ACTUAL_RC
@@ -22,6 +27,13 @@ contains "help lists the exo delay and its default" help.txt "exo-delay FLOAT:FL
 "$hexo" id --out good > /dev/null; check "default run" 0 $?
 [ -s good/id.csv ] && [ -s good/summary.json ]; check "default run writes id.csv and summary.json" 0 $?
 [ "$(ls -A good | grep -c '\.tmp')" = 0 ]; check "no temporary files left" 0 $?
+# a gait file made from the default run: time, pitch and the wearer's six angles (one cycle, read as a
+# plain recording: no events, contacts from the feet's heights)
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; print "time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg"; next }
+         { printf "%s,%s,%s,%s,%s,%s,%s,%s\n", $c["time_s"], $c["pitch_deg"], $c["human_hip_r_deg"], $c["human_knee_r_deg"], $c["human_ankle_r_deg"], $c["human_hip_l_deg"], $c["human_knee_l_deg"], $c["human_ankle_l_deg"] }' \
+    good/id.csv > gait.csv
+
+if part 1; then
 
 [ ! -e good/id_moments.sto ]; check "no OpenSim files without --sto" 0 $?
 "$hexo" id --samples 100 --sto --out sto > /dev/null; check "--sto" 0 $?
@@ -74,11 +86,6 @@ printf 'time,pitch_deg,hip_r_deg\n0,0,0\n' > bad.csv
 contains "names the column" err.txt "knee_r_deg"
 [ ! -e bad_out ]; check "no output folder on bad input" 0 $?
 
-# a gait file made from the default run: time, pitch and the wearer's six angles (one cycle, read as a
-# plain recording: no events, contacts from the feet's heights)
-awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; print "time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg"; next }
-         { printf "%s,%s,%s,%s,%s,%s,%s,%s\n", $c["time_s"], $c["pitch_deg"], $c["human_hip_r_deg"], $c["human_knee_r_deg"], $c["human_ankle_r_deg"], $c["human_hip_l_deg"], $c["human_knee_l_deg"], $c["human_ankle_l_deg"] }' \
-    good/id.csv > gait.csv
 "$hexo" id --gait gait.csv --out from_file > /dev/null; check "gait file" 0 $?
 rows=$(($(wc -l < from_file/id.csv) - 1))
 [ "$rows" = 1000 ]; check "one output row per gait sample ($rows)" 0 $?
@@ -174,8 +181,10 @@ contains "summary: the support corrected the replay" verify_exo_mass/summary.jso
 "$hexo" verify --torques reference --fit none --samples 60 --replay-support recorded --out verify_recorded > /dev/null; check "full replay with the support recorded (open loop): outside the bands" 1 $?
 contains "summary: recorded, no change given" verify_recorded/summary.json '"replay_change": null'
 
+fi
+
+if part 2; then
 # OpenSim files of a real recording, with force plates (skipped without the shared data)
-trial="$data/opensim_gait10dof_subject01_walk"
 if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
       --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --out opensim > /dev/null; check "OpenSim motion and force files" 0 $?
@@ -315,6 +324,25 @@ if grep -q 'WARNING: the pivot point estimated' pivot.txt; then echo "FAIL: the 
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
 contains "says it is periodic" err.txt "periodic"
 
+# --compare draws OpenSim's moments into the wearer's torque plot of the right cycle above (pictures)
+if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
+      --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --cycle right \
+      --compare "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" --out cmp > /dev/null
+  check "--compare with OpenSim's inverse dynamics" 0 $?
+  contains "summary names the reference" cmp/summary.json '"compare": ".*subject01_walk_ID.sto"'
+  ! cmp -s cmp/torques_human.png right_cycle/torques_human.png; check "the reference is drawn in the wearer's torque plot" 0 $?
+  cmp -s cmp/torques_exo.png right_cycle/torques_exo.png; check "and not in the exo's" 0 $?
+else
+  echo "FAIL: the OpenSim trial is missing ($data)"; fails=$((fails + 1))
+fi
+fi
+
+if part 3; then
+if [ -n "$only" ]; then  # the two verification folders of part 1 that this part reads (their checks are there)
+  "$hexo" verify --torques reference --fit none --replay exo --samples 60 --out verify > /dev/null
+  "$hexo" verify --torques reference --fit none --samples 100 --out verify_both > /dev/null
+fi
 # Bad files for the table below: finite but absurd model quantities (hexo/bounds.hpp), a model
 # nested 50 000 deep (it overflowed the XML parser's stack), a gait with two columns of one name,
 # one whose base path alternates 0 and 1e300
@@ -527,17 +555,6 @@ printf 'time,foo\n0,1\n1,2\n' > nomoments.csv
 contains "names the expected columns" err.txt "hip_flexion_r_moment"
 [ ! -e cmp_bad ]; check "no output folder on a bad --compare" 0 $?
 "$hexo" id --compare nomoments.csv --no-figures --out cmp_bad 2> err.txt; check "--compare with --no-figures" 2 $?
-if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
-  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
-      --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --cycle right \
-      --compare "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" --out cmp > /dev/null
-  check "--compare with OpenSim's inverse dynamics" 0 $?
-  contains "summary names the reference" cmp/summary.json '"compare": ".*subject01_walk_ID.sto"'
-  ! cmp -s cmp/torques_human.png right_cycle/torques_human.png; check "the reference is drawn in the wearer's torque plot" 0 $?
-  cmp -s cmp/torques_exo.png right_cycle/torques_exo.png; check "and not in the exo's" 0 $?
-else
-  echo "FAIL: the OpenSim trial is missing ($data)"; fails=$((fails + 1))
-fi
 
 # hexo model: a subject's model from stature and body mass (Winter 2009), loaded by hexo id
 "$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf > model.txt; check "hexo model --height --mass" 0 $?
@@ -580,6 +597,8 @@ if [ -n "$models" ] && [ -f "$models/subject01.json" ]; then
   printf '{"upper_body": {"mass": 40}}' > bad_subject.json
   "$hexo" model --subject bad_subject.json --out bad_subject.urdf 2> err.txt; check "hexo model: an incomplete subject file" 2 $?
   contains "names the file, the segment and the entry" err.txt "bad_subject.json: segment 'upper_body' needs 'com'"
+fi
+
 fi
 
 echo "$fails failed"
