@@ -86,8 +86,11 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "cycle); hexo verify verifies one cycle (right or left)")
       ->check(CLI::IsMember({"all", "right", "left", "each"}))
       ->capture_default_str();
-  app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
-      ->check(finiteIn(0.0, 1000.0))
+  app.add_option("--input-cutoff", o.input_cutoff,
+                 "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; auto = 6 Hz, "
+                 "OpenSim's ID default, for a recording, none for the smooth default gait)")
+      ->check(CLI::Validator(
+          [](std::string& text) { return text == "auto" ? std::string() : finiteIn(0.0, 1000.0)(text); }, "auto or FLOAT in [0 - 1000]"))
       ->capture_default_str();
   app.add_option("--column", o.columns,
                  "For a recorded --gait: which column holds an angle, ANGLE=COLUMN or ANGLE=-COLUMN to flip its sign "
@@ -289,13 +292,14 @@ Gait readGaitOf(const CommonOptions& o) {
   if (!o.gait.empty()) bounds::checkGait(gait);
   // the low-pass runs at the recording's mean sampling rate (gaitKinematics); its cut-off must be
   // below half of it
-  if (o.gait.empty() && o.input_cutoff > 0)
+  const double cutoff = o.input_cutoff == "auto" ? 0.0 : std::stod(o.input_cutoff);  // a number (the option's check)
+  if (o.gait.empty() && cutoff > 0)
     throw InputError("--input-cutoff filters a recorded --gait; the default gait is a smooth series, never filtered");
-  if (o.input_cutoff > 0 && !gait.periodic && gait.t.size() >= 2) {
+  if (cutoff > 0 && !gait.periodic && gait.t.size() >= 2) {
     const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
     auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
-    if (!(o.input_cutoff < fs / 2))
-      throw InputError("--input-cutoff " + fmt(o.input_cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
+    if (!(cutoff < fs / 2))
+      throw InputError("--input-cutoff " + fmt(cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
                        std::to_string(gait.t.size()) + " samples over " + r3(gait.t.back() - gait.t.front()) +
                        " s); expected a cut-off below half of it, " + r3(fs / 2) + " Hz");
   }
@@ -333,6 +337,17 @@ std::array<double, 2> parseAssist(const std::string& spec) {
     share[key == "hip" ? 0 : 1] = v;
   }
   return share;
+}
+
+double inputCutoff(const CommonOptions& o, const Gait& gait) {
+  if (o.input_cutoff != "auto") return std::stod(o.input_cutoff);
+  if (gait.periodic || gait.t.size() < 2) return 0.0;
+  // Raw recordings need it: the shared trial's 60 Hz angles with their own pelvis path leave a base
+  // residual of 916 N unfiltered and 0 N (370 N m) at 6 Hz; fitted unfiltered (--fit full) the fit
+  // changed the hip by 76 deg and left 14.7 kN (docs/motion_fit.md)
+  constexpr double kOpenSimCutoff = 6.0;  // Hz, OpenSim's inverse dynamics tool's low-pass
+  const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
+  return kOpenSimCutoff <= 0.4 * fs ? kOpenSimCutoff : 0.0;
 }
 
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path) {
@@ -385,7 +400,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   GaitOptions go;
   go.exo_delay = exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0;
   go.contact_height = o.contact_height;
-  go.input_cutoff = o.input_cutoff;
+  go.input_cutoff = inputCutoff(o, gait);
   using FitMode = MotionFitOptions::Mode;
   go.fit.mode = o.fit == "full" ? FitMode::Full : o.fit == "contact" ? FitMode::Contact : o.fit == "none" ? FitMode::Off : FitMode::Auto;
   IdOptions id;
@@ -428,7 +443,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
       }
     }
   }
-  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf), std::move(warnings)};
+  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf), std::move(warnings), go.input_cutoff};
 }
 
 void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared& p) {

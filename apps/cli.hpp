@@ -35,7 +35,9 @@ struct CommonOptions {
   std::vector<std::string> events;  // --events EVENT=T,...
   std::vector<double> pelvis_to_hip;
   bool ignore_pelvis_path = false;
-  double input_cutoff = 0;
+  /// --input-cutoff: a cut-off in Hz (0: none) or "auto": OpenSim's 6 Hz for a recording, none for
+  /// the periodic default gait (inputCutoff())
+  std::string input_cutoff = "auto";
   std::string cycle = "all";
   std::vector<std::string> columns;  // --column ANGLE=[-]COLUMN
   std::string angle_unit = "auto";
@@ -96,7 +98,11 @@ struct Prepared {
   std::string model_path;
   MeasuredReactions grf;  // empty: the base load is split between the feet
   std::vector<std::string> warnings;  // what the command prints (and counts in its summary) as WARNING
+  double input_cutoff = 0;  // the low-pass the recording went through (Hz; 0: none), --input-cutoff resolved
 };
+/// --input-cutoff resolved for a gait: its number, or for "auto" OpenSim's 6 Hz when the gait is a
+/// recording sampled above 15 Hz (the cut-off at most 0.4 of the rate), else 0 (no filter).
+double inputCutoff(const CommonOptions& o, const Gait& gait);
 Prepared prepare(const CommonOptions& o);
 /// The gait of the options: the default one (--samples) or the recording (--gait, --pelvis-to-hip,
 /// --column, --angle-unit, --time-column). Throws InputError.

@@ -197,6 +197,9 @@ int runId(const CommonOptions& o) {
                                ? std::string("the exo's feet carry nothing\n")
                                : fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n")
                     : "")
+            << (p.input_cutoff > 0 ? "  recording low-passed at " + fmt(p.input_cutoff) + " Hz (zero-lag Butterworth, --input-cutoff " + o.input_cutoff +
+                                         (o.input_cutoff == "auto" ? ": OpenSim's inverse dynamics default; 0 for none" : "") + ")\n"
+                                   : "")
             << motionFitLine(p.kin.fit);
   {
     const json& ev = summary["events"];

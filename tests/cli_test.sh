@@ -465,12 +465,12 @@ PY
 "$hexo" verify --torques reference --fit none --samples 40 --replay exo --strap-stiffness 1e7 --out stiff > /dev/null 2> err.txt
 rc=$?; [ "$rc" = 0 ] || [ "$rc" = 1 ]; check "verify with the largest strap stiffness allowed runs (exit $rc)" 0 $?
 
-# a result that is absurd (2e-5 s samples whose hip angle jumps by 340 deg each: accelerations of
+# a result that is absurd (unfiltered, 2e-5 s samples whose hip angle jumps by 340 deg each: accelerations of
 # 1e10 rad/s^2) is not written as a result: exit 3, the reason, summary partial, no torque ranges
 python3 -c "
 print('time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg')
 for k in range(40): print(f'{k * 2e-5:.5f},0,{170 if k % 2 else -170},-5,2,-10,-20,0')" > spiky.csv
-"$hexo" id --gait spiky.csv --out spiky > /dev/null 2> err.txt; check "an absurd inverse-dynamics result" 3 $?
+"$hexo" id --gait spiky.csv --input-cutoff 0 --out spiky > /dev/null 2> err.txt; check "an absurd inverse-dynamics result" 3 $?
 contains "names the sample, the value and the bound" err.txt "human_hip_r_torque_Nm = .* N m (beyond +-1e+06 N m)"
 contains "summary: partial" spiky/summary.json '"partial": true'
 contains "summary: the reason" spiky/summary.json '"reason": "sample 1 (t = 0 s): human_hip_r_torque_Nm'

@@ -175,7 +175,7 @@ def inverse_dynamics(system: System, gait: Gait, **options) -> IdResult:
     """``hexo id`` on a model and a gait. Keyword arguments: :data:`ID_OPTIONS`, the options of
     ``hexo id`` with ``_`` for ``-`` and the same defaults (exo_delay=0.010 s, split="lever",
     ds_horizontal="pivot", load_share="none", no_straps=False, contact_height=0.010 m, fit="auto",
-    input_cutoff=0 Hz, cycle="all", grf=None: a path to an OpenSim _grf.mot, ...).
+    input_cutoff="auto" (6 Hz for a recording, none for the default gait), cycle="all", grf=None: a path to an OpenSim _grf.mot, ...).
     With cycle="right"/"left" the rows are that cycle's, as in id.csv."""
     names, values, support, summary = _core.inverse_dynamics(system, gait, _args(options, ID_OPTIONS, "inverse_dynamics"))
     out = IdResult()
