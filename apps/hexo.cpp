@@ -83,6 +83,21 @@ std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, con
   return what;
 }
 
+/// The motion fit failed where the fitted motion needs more than the wearer's weight from the
+/// residual at sample k: the feet no longer carry the body, so the torques are not a result (a raw
+/// 60 Hz recording fitted unfiltered left 14.7 kN with the hip changed by 76 deg). Empty if it did not.
+std::string fitFailure(const System& sys, const GaitKinematics& kin, const IdSample& s) {
+  if (!kin.fit.applied) return {};
+  const double weight = sys.human.totalMass() * sys.human.gravity().norm(), force = std::hypot(s.residual_h[0], s.residual_h[1]);
+  if (force <= weight) return {};
+  double worst = 0;
+  for (double c : kin.fit.max_change) worst = std::max(worst, c);
+  return "the wearer's base residual is " + fmt(std::round(force)) + " N, more than the wearer's weight (" + fmt(std::round(weight)) +
+         " N): the fitted motion (" + (kin.fit.converged ? "converged" : "NOT converged") + ", angles changed by up to " +
+         fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet; a noisy recording needs its low-pass "
+         "(--input-cutoff), a recording the model does not fit --fit none";
+}
+
 /// --frame-time must fall inside the range the command writes.
 void checkFrameTime(const CommonOptions& o, double t0, double t1) {
   if (!std::isnan(o.frame_time) && (o.frame_time < t0 - 1e-9 || o.frame_time > t1 + 1e-9))
@@ -119,7 +134,7 @@ int runId(const CommonOptions& o) {
   std::vector<size_t> fig_rows;
   for (size_t k = 0; k < n; ++k) {
     id.compute(p.kin, k, s, p.grf.empty() ? nullptr : &p.grf[k]);
-    if (const std::string bad = badValue(p.sys, p.kin, k, s); !bad.empty()) {
+    if (std::string bad = badValue(p.sys, p.kin, k, s); !bad.empty() || !(bad = fitFailure(p.sys, p.kin, s)).empty()) {
       // nothing that reads as a result: the rows before the bad sample, a summary that says why
       const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(p.kin.t[k]) + " s): " + bad;
       json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},

@@ -324,6 +324,14 @@ if grep -q 'WARNING: the pivot point estimated' pivot.txt; then echo "FAIL: the 
 "$hexo" id --cycle left --out periodic 2> err.txt; check "cycle selection on the periodic default gait" 2 $?
 contains "says it is periodic" err.txt "periodic"
 
+# a fitted motion the feet cannot carry is not a result: the raw 60 Hz trial fitted without its
+# low-pass needs 3.6 kN from the base residual (14.7 kN at its peak) with the hip changed by 76 deg
+if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --fit full --input-cutoff 0 --no-figures \
+      --out fit_failed > /dev/null 2> err.txt; check "a failed motion fit: exit 3" 3 $?
+  contains "says the feet do not carry it and what to try" err.txt "more than the wearer's weight .*(--input-cutoff)"
+  contains "summary: partial" fit_failed/summary.json '"partial": true'
+fi
 # --compare draws OpenSim's moments into the wearer's torque plot of the right cycle above (pictures)
 if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
