@@ -54,8 +54,10 @@ if(HEXO_BUILD_APPS)
     set_tests_properties(cli_${part} PROPERTIES TIMEOUT 300)
   endforeach()
   # exo modes, design parameters and hexo sweep (docs/design_studies.md)
-  add_test(NAME cli_design COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/design_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/design_test)
-  set_tests_properties(cli_design PROPERTIES TIMEOUT 300 ENVIRONMENT "${HEXO_TEST_ENV}")  # the plots: fontconfig's leaks (lsan.supp)
+  # (in two parts that ctest -j runs side by side: the verifying sweep runs the forward model)
+  add_test(NAME cli_design COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/design_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/design_test main)
+  add_test(NAME cli_design_verify COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/design_test.sh $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/design_test_verify verify)
+  set_tests_properties(cli_design cli_design_verify PROPERTIES TIMEOUT 300 ENVIRONMENT "${HEXO_TEST_ENV}")  # the plots: fontconfig's leaks (lsan.supp)
   # the shared data set that the cli test's OpenSim part needs: a skip when it is absent (and a
   # failure in CI, CI=true, which has it), so that a cli pass without it does not read as complete
   add_test(NAME cli_opensim_data COMMAND bash -c "if [ -f \"$1\" ]; then exit 0; fi; echo \"SKIP: no shared data at $1\"; [ \"$CI\" = true ] && exit 1; exit 77"

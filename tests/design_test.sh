@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # hexo id's exo modes and design parameters, and hexo sweep (docs/design_studies.md): exit codes, messages
 # that name the option, and results checked against runs that do not use the code under test.
-# Usage: design_test.sh HEXO_BINARY WORK_DIR
+# Usage: design_test.sh HEXO_BINARY WORK_DIR [PART]: PART main (all but the verifying sweep), verify (the
+# verifying sweep only, which runs the forward model: the slowest part under the sanitizers) or all (the default)
 set -u
 hexo="$1"
 work="$2"
+part="${3:-all}"
 rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 fails=0
 check() {  # check NAME EXPECTED_RC ACTUAL_RC
@@ -18,6 +20,7 @@ pycheck() {  # pycheck NAME PYTHON_EXPRESSION_EXITING_0_ON_SUCCESS
 }
 id="--samples 120 --fit none --no-figures"
 
+if [ "$part" != verify ]; then
 # ---- exo modes ----
 "$hexo" id $id --exo-mode passive --out passive > passive.txt; check "passive" 0 $?
 contains "the console table has the energetics" passive.txt "wearer vs without the exo"
@@ -229,6 +232,10 @@ sys.exit(0 if ok else 1)"
 "$hexo" sweep --out bad.csv --vary exo-link-mass.thigh=1 -- --samples 60 --exo-link-mass shank=1 2> err.txt; check "a keyed parameter and its option after --" 2 $?
 contains "names both" err.txt "vary exo-link-mass.thigh and --exo-link-mass after '--'"
 
+fi
+
+if [ "$part" != main ]; then
+fixed="-- --samples 60 --fit none"
 # ---- a verifying sweep (--verify): two cases, about 1 s each ----
 "$hexo" sweep --out verify.csv --verify --threads 2 --vary contact-stiffness=100,200 -- --samples 250 --fit none > /dev/null 2>&1
 check "a verifying sweep" 0 $?
@@ -252,6 +259,7 @@ contains "says it needs --verify" err.txt "add --verify"
 contains "names it" err.txt "contact-exponent: value '5'; expected a number in \[1, 3\]"
 "$hexo" sweep --out bad.csv --verify --vary exo-mode=kinematic,passive $fixed 2> err.txt; check "--verify with a solved exo mode" 2 $?
 contains "says why" err.txt "exo-mode=passive: --verify replays the paper's route"
+fi
 
 echo "$fails failure(s)"
 [ "$fails" = 0 ]

@@ -158,7 +158,7 @@ TEST_CASE("assist profile in the inverse dynamics: zero is passive, a constant t
   CHECK_THROWS_WITH(InverseDynamics(sys, cst), Contains("give one"));
 }
 
-TEST_CASE("exo link mass: the link's mass as given, its inertia scaled with it; bounds", "[id][exo_design]") {
+TEST_CASE("exo link mass: the link's mass as given, its inertia scaled with it, and the bounds", "[id][exo_design]") {
   const System& sys = shipped();
   const int thigh = sys.exo_seg.thigh_r;
   const Body& before = sys.exo.body(thigh);
