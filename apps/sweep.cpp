@@ -152,6 +152,9 @@ void checkSweep(const Sweep& s) {
     if (isContactParam(p.name) && !s.verify)
       throw InputError("--vary " + p.name + ": a contact parameter of the forward model, which only a verifying sweep runs; add --verify");
     const std::string option = p.name.substr(0, p.name.find('.'));  // OPTION.KEY: one item of --OPTION
+    if (option != p.name)
+      for (const SweepParam& q : s.params)
+        if (q.name == option) throw InputError("--vary " + p.name + " and --vary " + option + ": give the items of --" + option + " one way");
     for (const std::string& a : s.fixed)
       if (a == "--" + option)
         throw InputError("--vary " + p.name + " and --" + option + " after '--': give one (" +

@@ -231,6 +231,15 @@ ok = ok and r['strap_shank_r_max_force_N'] != '' and float(r['strap_shank_r_max_
 sys.exit(0 if ok else 1)"
 "$hexo" sweep --out bad.csv --vary exo-link-mass.thigh=1 -- --samples 60 --exo-link-mass shank=1 2> err.txt; check "a keyed parameter and its option after --" 2 $?
 contains "names both" err.txt "vary exo-link-mass.thigh and --exo-link-mass after '--'"
+"$hexo" sweep --out bad.csv --vary assist=hip=0.1 --vary assist.knee=0.2 -- --samples 60 --exo-mode assist 2> err.txt; check "an option varied whole and by item" 2 $?
+contains "says to give it one way" err.txt "give the items of --assist one way"
+"$hexo" sweep --out items.csv --vary assist.hip=0,0.3 --vary assist.knee=0.2 -- --samples 60 --fit none --exo-mode assist > /dev/null 2>&1
+check "a sweep over the items of --assist" 0 $?
+pycheck "the items joined into one --assist" "
+import csv, sys
+r = {x['assist.hip']: x for x in csv.DictReader(open('items.csv'))}
+sys.exit(0 if set(r) == {'0', '0.3'} and all(x['status'] == 'ok' for x in r.values()) and abs(float(r['0']['exo_hip_r_peak_torque_Nm'])) < 1e-9
+         and float(r['0']['exo_knee_r_peak_torque_Nm']) > 1 and float(r['0.3']['exo_hip_r_peak_torque_Nm']) > 1 else 1)"
 
 fi
 
