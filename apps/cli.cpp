@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <cstdlib>
 #include <ostream>
 #include <sstream>
@@ -443,8 +444,10 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   id.exo_load = o.exo_load == "wearer" ? ExoLoad::Wearer : ExoLoad::Feet;
   id.wearer_alone = true;  // the wearer without the exo: the baseline of summary.json's energetics
   InverseDynamics{sys, id};  // the remaining checks of the options, before any output
+  // --assist-profile: the file read and checked before the motion fit, its torques at the samples after it
+  const std::optional<AssistProfile> profile = o.assist_profile.empty() ? std::nullopt : std::optional(readAssistProfile(o.assist_profile));
   GaitKinematics kin = gaitKinematics(sys, gait, go);
-  id.assist_torque = assistProfileTorques(o, sys, kin);  // --assist-profile at the samples (empty without it)
+  if (profile) id.assist_torque = assistProfileTorques(o, *profile, sys, kin);
   std::vector<std::string> warnings;
   if (id.horizontal == HorizontalSplit::TowardPivot) {
     if (!std::isnan(o.pivot_height)) {

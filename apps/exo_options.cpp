@@ -88,9 +88,8 @@ System withStrapPositions(const System& sys, const std::string& spec) {
   return s;
 }
 
-std::vector<std::array<double, 4>> assistProfileTorques(const CommonOptions& o, const System& sys, const GaitKinematics& kin) {
-  if (o.assist_profile.empty()) return {};
-  const AssistProfile prof = readAssistProfile(o.assist_profile);
+std::vector<std::array<double, 4>> assistProfileTorques(const CommonOptions& o, const AssistProfile& prof, const System& sys,
+                                                        const GaitKinematics& kin) {
   double start = 0, length = 0;
   if (prof.cycle_percent) {
     if (kin.period > 0) {

@@ -4,6 +4,8 @@
 
 #include "cli.hpp"
 
+#include <hexo/assist_profile.hpp>
+
 #include <hexo/gait.hpp>
 #include <hexo/system.hpp>
 
@@ -25,8 +27,10 @@ System withExoLinkMasses(const System& sys, const std::string& spec);
 /// segment from the proximal joint. Throws InputError naming the option, the item and the value.
 System withStrapPositions(const System& sys, const std::string& spec);
 
-/// The exo's hip_r, knee_r, hip_l, knee_l torques of --assist-profile (times --assist-scale) at the samples of `kin`;
-/// empty without a profile. A cycle_percent profile needs a cycle: the periodic default gait's, or --cycle right|left.
-std::vector<std::array<double, 4>> assistProfileTorques(const CommonOptions& o, const System& sys, const GaitKinematics& kin);
+/// The exo's hip_r, knee_r, hip_l, knee_l torques of --assist-profile `prof` (read by readAssistProfile, times
+/// --assist-scale) at the samples of `kin`. A cycle_percent profile needs a cycle: the periodic default gait's, or
+/// --cycle right|left. Throws InputError.
+std::vector<std::array<double, 4>> assistProfileTorques(const CommonOptions& o, const AssistProfile& prof, const System& sys,
+                                                        const GaitKinematics& kin);
 
 }  // namespace hexo::cli
