@@ -311,6 +311,26 @@ def test_exo_modes_as_on_the_command_line(hexo_cli, tmp_path):
         hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), exo_mode="passive")
 
 
+def test_assist_profile_link_masses_and_strap_positions_as_on_the_command_line(hexo_cli, tmp_path):
+    """--assist-profile, --exo-link-mass and --strap-position (docs/design_studies.md) map as on the command line."""
+    profile = tmp_path / "profile.csv"
+    profile.write_text("cycle_percent,hip_r_Nm,knee_l_Nm_per_kg\n0,10,0.1\n25,10,0.1\n50,10,0.1\n75,10,0.1\n")
+    options = ["--exo-mode", "assist", "--assist-profile", profile, "--assist-scale", 0.5, "--exo-link-mass", "thigh=3,foot_l=0.6",
+               "--strap-position", "shank_r=250"]
+    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--samples", 200, "--fit", "none", "--no-figures", *options)
+    assert rc == 0, err
+    system, gait = hexo.load_system(), hexo.default_gait(samples=200)
+    result = hexo.inverse_dynamics(system, gait, fit="none", exo_mode="assist", assist_profile=str(profile), assist_scale=0.5,
+                                   exo_link_mass="thigh=3,foot_l=0.6", strap_position="shank_r=250")
+    assert_equals_csv(result, tmp_path / "cli")
+    assert np.allclose(result["exo_hip_r_torque_Nm"], 5, rtol=0, atol=1e-9)  # 10 N m x 0.5
+    assert np.allclose(result["exo_hip_l_torque_Nm"], 0, rtol=0, atol=1e-9)  # no column: no torque
+    design = result.summary["parameters"]["exo_design"]
+    assert abs(design["exo_mass_kg"] - (12 - 2 * 2.1 + 2 * 3 - 0.4 + 0.6)) < 1e-9
+    with pytest.raises(hexo.InputError, match="strap-position 'shank_r=5': shank_r = 5 mm; expected 30 to"):
+        hexo.inverse_dynamics(system, gait, fit="none", strap_position="shank_r=5")
+
+
 @pytest.mark.parametrize("option", [dict(no_figures=True), dict(frame_time=0.3), dict(compare="reference.sto"), dict(out="results"),
                                     dict(force=True), dict(sto=True)])
 def test_picture_and_file_options_are_refused_not_ignored(option):
