@@ -96,26 +96,14 @@ Figure torqueFigure(const std::string& who, double mass, const Eigen::Ref<const 
   return fig;
 }
 
-/// The ground reaction of the contact points of one foot in a DAE frame: the force and its centre of pressure.
+/// The ground reaction of each foot in a DAE frame: the force and its centre of pressure.
 std::array<render::Reaction, 4> frameReactions(const System& sys, const SimFrame& fr) {
+  const FrameGround g = frameGround(sys, fr);
   std::array<render::Reaction, 4> out{};
-  std::array<double, 4> moment{};
-  size_t ci = 0;
-  for (int s = 0; s < 2; ++s) {
-    const Model& m = s == 0 ? sys.human : sys.exo;
-    const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
-    for (int b = 0; b < m.nb(); ++b)
-      for (size_t p = 0; p < m.body(b).contacts.size(); ++p, ++ci)
-        for (int side = 0; side < 2; ++side)
-          if (b == seg.foot(side) && ci < fr.contact_force.size()) {
-            const size_t f = static_cast<size_t>(2 * s + side);
-            out[f].F += fr.contact_force[ci];
-            moment[f] += fr.contact_force[ci].y() * fr.contact_point[ci].x();
-          }
-  }
   for (size_t f = 0; f < 4; ++f) {
+    out[f].F = g.foot[f];
     out[f].loaded = out[f].F.y() > 1.0;  // N: less is a foot skimming the ground
-    out[f].cop_x = out[f].loaded ? moment[f] / out[f].F.y() : 0;
+    out[f].cop_x = out[f].loaded ? g.cop_x[f] : 0;
   }
   return out;
 }

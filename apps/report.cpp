@@ -337,30 +337,6 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdResult& r, con
 }
 
 namespace {
-/// Ground force [Fx, Fy] in one frame of the DAE, its contact points summed (in body order; the
-/// ground is y = 0, so the tangential force is Fx): on each model [human, exo], all its contact
-/// points, and on each foot [human r, human l, exo r, exo l].
-struct GroundForces {
-  std::array<Vec2<double>, 2> model{Vec2<double>::Zero(), Vec2<double>::Zero()};
-  std::array<Vec2<double>, 4> foot{Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero()};
-};
-GroundForces groundForces(const System& sys, const SimFrame& fr) {
-  GroundForces out;
-  size_t ci = 0;
-  for (int s = 0; s < 2; ++s) {
-    const Model& m = s == 0 ? sys.human : sys.exo;
-    const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
-    for (int b = 0; b < m.nb(); ++b)
-      for (size_t p = 0; p < m.body(b).contacts.size(); ++p, ++ci) {
-        out.model[static_cast<size_t>(s)] += fr.contact_force[ci];
-        for (int side = 0; side < 2; ++side)
-          if (b == seg.foot(side)) out.foot[static_cast<size_t>(2 * s + side)] += fr.contact_force[ci];
-      }
-  }
-  return out;
-}
-
-
 /// The first non-finite value among a verification's results, as "what at t = .. s", or empty.
 std::string nonFiniteVerify(const VerifyResult& r) {
   const std::pair<const char*, const Eigen::MatrixXd*> tables[] = {
@@ -420,7 +396,7 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
     for (int c = 0; c < 4; ++c) os << "," << fmt(r.support_force(k, c));
     os << "," << fmt(r.ref_q_h(k, kBaseX)) << "," << fmt(r.ref_q_h(k, kBaseY)) << "," << fmt(r.ref_q_e(k, kBaseX)) << "," << fmt(r.ref_q_e(k, kBaseY));
     const SimFrame& ref = r.reference.frames[output_frame[static_cast<size_t>(k)]];
-    const GroundForces gr = groundForces(sys, ref);
+    const FrameGround gr = frameGround(sys, ref);
     os << "," << fmt(gr.model[0].y()) << "," << fmt(gr.model[1].y());
     const SimFrame* rep = static_cast<size_t>(k) < r.replay.frames.size() ? &r.replay.frames[static_cast<size_t>(k)] : nullptr;
     auto pair = [&](const Vec2<double>* v) {
@@ -428,7 +404,7 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
       else os << ",,";
     };
     for (size_t j = 0; j < sys.straps.size(); ++j) pair(&ref.spring_force[j]), pair(rep ? &rep->spring_force[j] : nullptr);
-    const GroundForces gs = rep ? groundForces(sys, *rep) : GroundForces{};
+    const FrameGround gs = rep ? frameGround(sys, *rep) : FrameGround{};
     for (size_t i = 0; i < 4; ++i) pair(&gr.foot[i]), pair(rep ? &gs.foot[i] : nullptr);
     for (int s = 0; s < 2; ++s) os << "," << (rep ? fmt(rep->angle_moment[static_cast<size_t>(s)]) : "");
     for (int s = 0; s < 2; ++s) pair(rep ? &rep->support_force[static_cast<size_t>(s)] : nullptr);
@@ -510,7 +486,7 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
   int ground_n = 0;
   for (const SimFrame& f : r.reference.frames)
     if (f.is_output) {
-      const GroundForces gf = groundForces(p.sys, f);
+      const FrameGround gf = frameGround(p.sys, f);
       ground_sum += gf.model[0].y() + gf.model[1].y(), ++ground_n;
     }
   const double weight = (p.sys.human.totalMass() + p.sys.exo.totalMass()) * std::abs(p.sys.human.gravity().y());

@@ -5,12 +5,8 @@
 #include <hexo/io.hpp>
 #include <hexo/verify.hpp>
 
-#include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <numbers>
@@ -19,7 +15,6 @@ namespace hexo {
 
 namespace {
 
-using detail::channel;
 using detail::fromBodyStates;
 using detail::kBodiesPerModel;
 using detail::model;
@@ -100,20 +95,6 @@ Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std:
     out.row(k) = q.transpose();
   }
   return out;
-}
-
-/// The ground reaction of each foot of a frame: the sum over the foot's contact points.
-void footForces(const System& sys, const SimFrame& f, const DaeModel& dm, int s, double out[4]) {
-  const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
-  for (int k = 0; k < 4; ++k) out[k] = 0;
-  size_t ci = 0;
-  for (size_t b = 0; b < dm.bodies.size(); ++b)
-    for (size_t k = 0; k < dm.bodies[b].contacts.size(); ++k, ++ci) {
-      if (static_cast<int>(b) / kBodiesPerModel != s) continue;
-      const int i = static_cast<int>(b) % kBodiesPerModel;
-      for (int side = 0; side < 2; ++side)
-        if (i == seg.foot(side)) out[2 * side] += f.contact_force[ci].x(), out[2 * side + 1] += f.contact_force[ci].y();
-    }
 }
 
 /// The DAE of the placed motion: every joint motion-driven, each upper body's pitch following it, each
@@ -310,12 +291,11 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
     R.support_moment.row(k) << f.angle_moment[0], f.angle_moment[1];
     R.support_force.row(k) << f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y();
     // the ground per foot, the DAE's against the inverse dynamics'
+    const FrameGround g = frameGround(sys, f);
     for (int s = 0; s < 2; ++s) {
-      double g[4];
-      footForces(sys, f, ref, s, g);
       for (int side = 0; side < 2; ++side) {
         const Vec2<double> id(torques.ground[static_cast<size_t>(s)](k, 3 * side), torques.ground[static_cast<size_t>(s)](k, 3 * side + 1));
-        const double d = (Vec2<double>(g[2 * side], g[2 * side + 1]) - id).norm();
+        const double d = (g.foot[static_cast<size_t>(2 * s + side)] - id).norm();
         double& peak = R.ground_diff_peak[static_cast<size_t>(s)][static_cast<size_t>(side)];
         peak = std::max(peak, d);
         R.ground_diff_rms[static_cast<size_t>(s)][static_cast<size_t>(side)] += d * d / nr;

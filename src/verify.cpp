@@ -58,6 +58,28 @@ void newtonEuler(const System& id_sys, const SimFrame& f, const DaeModel& dm, bo
 
 }  // namespace
 
+FrameGround frameGround(const System& sys, const SimFrame& f) {
+  FrameGround out;
+  std::array<double, 4> moment{};  // sum(Fn_i x_i) per foot, N m
+  size_t ci = 0;                   // contact points in daeModel's order: bodies in order, each body's points in order
+  for (int s = 0; s < 2; ++s) {
+    const Model& m = model(sys, s);
+    const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
+    for (int b = 0; b < m.nb(); ++b)
+      for (size_t p = 0; p < m.body(b).contacts.size() && ci < f.contact_force.size(); ++p, ++ci) {
+        out.model[static_cast<size_t>(s)] += f.contact_force[ci];
+        for (int side = 0; side < 2; ++side)
+          if (b == seg.foot(side)) {
+            const auto foot = static_cast<size_t>(2 * s + side);
+            out.foot[foot] += f.contact_force[ci];
+            moment[foot] += f.contact_force[ci].y() * f.contact_point[ci].x();
+          }
+      }
+  }
+  for (size_t foot = 0; foot < 4; ++foot) out.cop_x[foot] = out.foot[foot].y() != 0 ? moment[foot] / out.foot[foot].y() : 0.0;
+  return out;
+}
+
 DaeModel daeModel(const System& sys, const ContactParams& contact) {
   DaeModel d;
   d.contact = contact;

@@ -59,15 +59,9 @@ bool midSwing(const GaitKinematics& kin, size_t k, int side) {
 /// Frames where no swinging foot touches the ground in the DAE (the placement's sink can put a foot
 /// that the fitted motion swings a millimetre above the ground on it).
 bool followed(const System& sys, const GaitKinematics& kin, const SimFrame& f, size_t k) {
-  size_t ci = 0;
-  for (int s = 0; s < 2; ++s) {
-    const Model& m = s == 0 ? sys.human : sys.exo;
-    const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
-    for (int b = 0; b < m.nb(); ++b)
-      for (size_t p = 0; p < m.body(b).contacts.size(); ++p, ++ci)
-        for (int side = 0; side < 2; ++side)
-          if (b == seg.foot(side) && !kin.support[k].contact[static_cast<size_t>(side)] && f.contact_force[ci].norm() > 0) return false;
-  }
+  const FrameGround g = frameGround(sys, f);
+  for (size_t foot = 0; foot < 4; ++foot)
+    if (!kin.support[k].contact[foot % 2] && g.foot[foot].norm() > 0) return false;
   return true;
 }
 }  // namespace

@@ -151,6 +151,17 @@ struct VerifyResult {
 /// (human 6, then exo 6), angle drives on the two upper bodies, one spring per strap.
 DaeModel daeModel(const System& sys, const ContactParams& contact);
 
+/// The ground's forces on one frame of a daeModel(sys, ...) run, its contact points summed (ground
+/// y = 0, so a force is [Ft, Fn] = [Fx, Fy]): per model [human, exo], and per foot [human r, human l,
+/// exo r, exo l] with the centre of pressure x_cop = sum(Fn_i x_i) / sum(Fn_i) (0 for a foot with no
+/// normal force).
+struct FrameGround {
+  std::array<Vec2<double>, 2> model{Vec2<double>::Zero(), Vec2<double>::Zero()};
+  std::array<Vec2<double>, 4> foot{Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero()};
+  std::array<double, 4> cop_x{};
+};
+FrameGround frameGround(const System& sys, const SimFrame& f);
+
 VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt = {});
 
 /// The replay's coordinates, hip and knee errors against the reference, their verdict against the
