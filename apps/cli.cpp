@@ -452,4 +452,57 @@ void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared
     throw InputError("--wrong-mass-link: the model has no link named '" + v.wrong_mass_link + "'");
 }
 
+namespace {
+/// A non-finite or absurd value in sample k of the inverse dynamics (a torque or moment beyond
+/// bounds::kMaxResultTorque, a force beyond bounds::kMaxResultForce), as "<column> = <value> ...", or empty.
+std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  std::string what;
+  auto bad = [&](double v, double bound, const std::string& name, const char* unit) {
+    if (std::abs(v) <= bound) return false;
+    what = name + " = " + fmt(v) + " " + unit + (std::isfinite(v) ? " (beyond +-" + fmt(bound) + " " + unit + ")" : " (not finite)");
+    return true;
+  };
+  const double T = bounds::kMaxResultTorque, F = bounds::kMaxResultForce;
+  bool b = false;
+  for (int c = 0; c < kNumCoords && !b; ++c)
+    b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
+        bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
+  for (size_t j = 0; j < 6 && !b; ++j)
+    b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
+        bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
+  for (int i = 0; i < 3 && !b; ++i)
+    b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
+        bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
+  for (size_t side = 0; side < 2 && !b; ++side)
+    for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
+      b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
+          bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
+  for (size_t j = 0; j < s.straps.size() && !b; ++j)
+    b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
+        bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
+  return what;
+}
+
+
+/// The motion fit failed where the fitted motion needs more than the wearer's weight from the
+/// residual at sample k: the feet no longer carry the body, so the torques are not a result (a raw
+/// 60 Hz recording fitted unfiltered left 14.7 kN with the hip changed by 76 deg). Empty if it did not.
+std::string fitFailure(const System& sys, const GaitKinematics& kin, const IdSample& s) {
+  if (!kin.fit.applied) return {};
+  const double weight = sys.human.totalMass() * sys.human.gravity().norm(), force = std::hypot(s.residual_h[0], s.residual_h[1]);
+  if (force <= weight) return {};
+  double worst = 0;
+  for (double c : kin.fit.max_change) worst = std::max(worst, c);
+  return "the wearer's base residual is " + fmt(std::round(force)) + " N, more than the wearer's weight (" + fmt(std::round(weight)) +
+         " N): the fitted motion (" + (kin.fit.converged ? "converged" : "NOT converged") + ", angles changed by up to " +
+         fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet; a noisy recording needs its low-pass "
+         "(--input-cutoff), a recording the model does not fit --fit none";
+}
+}  // namespace
+
+std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  std::string bad = badValue(sys, kin, k, s);
+  return bad.empty() ? fitFailure(sys, kin, s) : bad;
+}
+
 }  // namespace hexo::cli

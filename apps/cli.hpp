@@ -100,6 +100,11 @@ struct Prepared {
   std::vector<std::string> warnings;  // what the command prints (and counts in its summary) as WARNING
   double input_cutoff = 0;  // the low-pass the recording went through (Hz; 0: none), --input-cutoff resolved
 };
+/// The last check of a sample of hexo id's results before it is written or returned (docs/design.md,
+/// "Errors"): a non-finite or absurd value (a torque or moment beyond bounds::kMaxResultTorque, a force
+/// beyond bounds::kMaxResultForce), or a fitted motion whose wearer needs more than their weight from
+/// the base residual, as a reason naming the column and value; empty if the sample is a result.
+std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s);
 /// --input-cutoff resolved for a gait: its number, or for "auto" OpenSim's 6 Hz when the gait is a
 /// recording sampled above 15 Hz (the cut-off at most 0.4 of the rate), else 0 (no filter).
 double inputCutoff(const CommonOptions& o, const Gait& gait);
