@@ -168,15 +168,12 @@ void compareReplay(const System& sys, VerifyResult& R) {
     }
 }
 
-VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt) {
-  checkCoordinateLayout(sys.human, sys.human_seg);
-  checkCoordinateLayout(sys.exo, sys.exo_seg);
-  const bool periodic = kin.period > 0;
-  VerifyResult R;
-  std::vector<double> t_out = kin.t;
-  if (periodic) t_out.push_back(kin.t.front() + kin.period);
+namespace {
 
-  // ---- 1. reference: everything motion-driven ----
+/// Stage 1 of verify(): the reference DAE, every joint and each upper body's pitch motion-driven along
+/// the gait, each base tied to its path by the support spring-damper.
+DaeModel referenceDae(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt) {
+  const bool periodic = kin.period > 0;
   DaeModel ref = daeModel(sys, opt.contact);
   for (int s = 0; s < 2; ++s) {
     const Eigen::MatrixXd& q = s == 0 ? kin.q_h : kin.q_e;
@@ -206,41 +203,56 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
       sp.y_ref = QuinticSpline(tx, y, periodic, "base y reference");
     }
   }
-  // start from the gait's first sample, lowered so that the stance foot carries the weight
-  std::vector<BodyState> init(ref.bodies.size());
-  {
-    Workspace<double> wh(sys.human), we(sys.exo);
-    VecX<double> qh = kin.q_h.row(0).transpose(), qe = kin.q_e.row(0).transpose();
-    // each model on its own feet: its lowest contact point pressed in by the static penetration
-    // that carries its weight on one point, k delta^e = m g
-    for (int s = 0; s < 2; ++s) {
-      const Model& mdl = model(sys, s);
-      Workspace<double>& w = s == 0 ? wh : we;
-      VecX<double>& q = s == 0 ? qh : qe;
-      const VecX<double> z = VecX<double>::Zero(mdl.nv());
-      forwardKinematics<double>(mdl, w, q, z, z);
-      double hmin = 1e300;
-      for (int i = 0; i < mdl.nb(); ++i)
-        for (const ContactPoint& c : mdl.body(i).contacts) hmin = std::min(hmin, pointPosition(w, i, c.p_B).y() - c.radius);
-      const double delta = std::pow(mdl.totalMass() * std::abs(mdl.gravity().y()) / opt.contact.stiffness, 1 / opt.contact.exponent);
-      q[kBaseY] -= hmin + delta;
-    }
-    toBodyStates(sys.human, wh, qh, kin.qd_h.row(0).transpose(), kin.qdd_h.row(0).transpose(), &init[0]);
-    toBodyStates(sys.exo, we, qe, kin.qd_e.row(0).transpose(), kin.qdd_e.row(0).transpose(), &init[kBodiesPerModel]);
+  return ref;
+}
+
+/// The reference's start: the gait's first sample, each model lowered so that its lowest contact
+/// point is pressed in by the static penetration that carries its weight on one point,
+/// k delta^e = m g.
+std::vector<BodyState> loadedStart(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt, size_t nbodies) {
+  std::vector<BodyState> init(nbodies);
+  Workspace<double> wh(sys.human), we(sys.exo);
+  VecX<double> qh = kin.q_h.row(0).transpose(), qe = kin.q_e.row(0).transpose();
+  for (int s = 0; s < 2; ++s) {
+    const Model& mdl = model(sys, s);
+    Workspace<double>& w = s == 0 ? wh : we;
+    VecX<double>& q = s == 0 ? qh : qe;
+    const VecX<double> z = VecX<double>::Zero(mdl.nv());
+    forwardKinematics<double>(mdl, w, q, z, z);
+    double hmin = 1e300;
+    for (int i = 0; i < mdl.nb(); ++i)
+      for (const ContactPoint& c : mdl.body(i).contacts) hmin = std::min(hmin, pointPosition(w, i, c.p_B).y() - c.radius);
+    const double delta = std::pow(mdl.totalMass() * std::abs(mdl.gravity().y()) / opt.contact.stiffness, 1 / opt.contact.exponent);
+    q[kBaseY] -= hmin + delta;
   }
-  // The reference is recorded at every solver step too: its torques feed the replay's splines, and
-  // the steps follow the fast contact transients that a fixed sample grid would alias.
-  SimOptions ref_opt = opt.sim;
-  ref_opt.record_steps = true;
-  R.reference = simulate(ref, init, t_out, ref_opt);
+  toBodyStates(sys.human, wh, qh, kin.qd_h.row(0).transpose(), kin.qdd_h.row(0).transpose(), &init[0]);
+  toBodyStates(sys.exo, we, qe, kin.qd_e.row(0).transpose(), kin.qdd_e.row(0).transpose(), &init[kBodiesPerModel]);
+  return init;
+}
+
+/// What the replay is driven by, sampled on the reference's frames: per time, the 8 replayed torques
+/// [human hip_r, knee_r, hip_l, knee_l, exo the same], the 2 support moments and the 4 support forces.
+struct ReferenceDrive {
+  std::vector<double> t;
+  std::vector<std::array<double, 14>> value;
+  /// Column c over the samples, times scale, through the paper's cubic spline (ADAMS' CUBSPL).
+  CubicSpline spline(int c, double scale, const std::string& what) const {
+    std::vector<double> y(t.size());
+    for (size_t k = 0; k < t.size(); ++k) y[k] = scale * value[k][static_cast<size_t>(c)];
+    return CubicSpline(t, y, CubicSpline::End::NotAKnot, what);
+  }
+};
+
+/// Stage 2 of verify(): the Newton-Euler torques of every reference frame (with the link mass of
+/// opt.id_mass_link scaled, if any), the reference's tables at the output frames (R.t, R.ref_q_*,
+/// R.tau_*, R.support_*, the NE-vs-DAE differences), and the drive samples for the replay.
+ReferenceDrive newtonEulerOnReference(const System& sys, const DaeModel& ref, const VerifyOptions& opt, VerifyResult& R) {
   int nr = 0;
   for (const SimFrame& f : R.reference.frames) nr += f.is_output ? 1 : 0;
   R.ref_q_h.resize(nr, kNumCoords), R.ref_q_e.resize(nr, kNumCoords);
   R.tau_dae_h.resize(nr, 6), R.tau_dae_e.resize(nr, 6), R.tau_ne_h.resize(nr, 6), R.tau_ne_e.resize(nr, 6);
   R.support_moment.resize(nr, 2);
   R.support_force.resize(nr, 4);
-
-  // ---- 2. Newton-Euler on the reference ----
   System id_sys = sys;
   if (!opt.id_mass_link.empty()) {
     const bool human = sys.human.find(opt.id_mass_link) >= 0;
@@ -248,9 +260,7 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     (human ? id_sys.human : id_sys.exo) = (human ? sys.human : sys.exo).withMassScaled(opt.id_mass_link, opt.id_mass_factor);
   }
   Workspace<double> wh(id_sys.human), we(id_sys.exo);
-  // every frame: torque samples for the replay (time, 8 torques, 2 support moments)
-  std::vector<double> ts;
-  std::vector<std::array<double, 14>> drive;
+  ReferenceDrive drive;
   int row = 0;
   for (const SimFrame& f : R.reference.frames) {
     VecX<double> th(6), te(6);
@@ -266,10 +276,10 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     // drive samples at least 10 us apart: IDA's first steps are far shorter, and a spline through
     // samples that close turns round-off into wild oscillations
     const bool last = &f == &R.reference.frames.back();
-    if (ts.empty() || f.t >= ts.back() + 1e-5 || (last && f.t > ts.back())) {
-      ts.push_back(f.t);
-      drive.push_back({th[0], th[1], th[3], th[4], te[0], te[1], te[3], te[4], f.angle_moment[0], f.angle_moment[1],
-                       f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y()});
+    if (drive.t.empty() || f.t >= drive.t.back() + 1e-5 || (last && f.t > drive.t.back())) {
+      drive.t.push_back(f.t);
+      drive.value.push_back({th[0], th[1], th[3], th[4], te[0], te[1], te[3], te[4], f.angle_moment[0], f.angle_moment[1],
+                             f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y()});
     }
     if (!f.is_output) continue;
     R.t.push_back(f.t);
@@ -288,20 +298,13 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     R.tau_ne_e.row(row) = te.transpose();
     ++row;
   }
-  if (!R.reference.ok || nr < 4) {
-    R.replay.ok = false;
-    R.replay.message = "not run: the reference failed";
-    for (auto& e : R.error)
-      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
-    return R;
-  }
-  auto driveSpline = [&](int c, double scale, const std::string& what) {
-    std::vector<double> y(ts.size());
-    for (size_t k = 0; k < ts.size(); ++k) y[k] = scale * drive[k][static_cast<size_t>(c)];
-    return CubicSpline(ts, y, CubicSpline::End::NotAKnot, what);  // the paper's CUBSPL
-  };
+  return drive;
+}
 
-  // ---- 3. replay: hips and knees torque-driven, ankles motion-driven, the support the reference's ----
+/// Stage 3 of verify(): the replay DAE, the reference's with the chosen hips and knees driven by the
+/// Newton-Euler torques (times opt.torque_scale), ankles still by their angles; the support the
+/// reference's elements (ReplaySupport::Same) or what they applied there, as functions of time.
+DaeModel replayDae(const DaeModel& ref, const ReferenceDrive& drive, const VerifyOptions& opt) {
   DaeModel rep = ref;
   const int torque_joints[4] = {0, 1, 3, 4};  // hip_r, knee_r, hip_l, knee_l within a model
   for (int s = 0; s < 2; ++s) {
@@ -309,30 +312,25 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
       if (!opt.replay_torque[static_cast<size_t>(s)][static_cast<size_t>(jj)]) continue;
       DaeJoint& dj = rep.joints[static_cast<size_t>(6 * s + torque_joints[jj])];
       dj.drive = Drive::Torque;
-      dj.torque = driveSpline(4 * s + jj, opt.torque_scale, dj.name + " torque");
+      dj.torque = drive.spline(4 * s + jj, opt.torque_scale, dj.name + " torque");
     }
     if (opt.replay_support == ReplaySupport::Same) continue;  // the reference's elements, unchanged
     DaeAngleDrive& ad = rep.angle_drives[static_cast<size_t>(s)];
     ad.drive = Drive::Torque;
-    ad.moment = driveSpline(8 + s, 1.0, "support moment");
+    ad.moment = drive.spline(8 + s, 1.0, "support moment");
     DaeSupport& sp = rep.supports[static_cast<size_t>(s)];
     sp.drive = Drive::Torque;
-    sp.fx = driveSpline(10 + 2 * s, 1.0, "support force x");
-    sp.fy = driveSpline(11 + 2 * s, 1.0, "support force y");
+    sp.fx = drive.spline(10 + 2 * s, 1.0, "support force x");
+    sp.fy = drive.spline(11 + 2 * s, 1.0, "support force y");
   }
-  // The replay's frames give the angles, which IDA's state has as they are, and the support's
-  // moments and forces, compared with the reference's to about a newton: IDA's multipliers, to its
-  // Newton tolerance (atol x multiplier_atol_scale = 1e-4 N m), are left as they are
-  // (SimOptions::exact_outputs), which saves an exact solve per sample (the largest departure on
-  // the default gait was the same to three digits either way)
-  SimOptions rep_opt = opt.sim;
-  rep_opt.exact_outputs = false;
-  R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, rep_opt);
-  compareReplay(sys, R);
-  // how far the residual support in the replay departed from what it applied in the reference, also
-  // relative to what it applied at its peak there (per model: an exo error moves the exo's support,
-  // which is a fifth of the wearer's)
-  const int ns = static_cast<int>(R.replay.frames.size());
+  return rep;
+}
+
+/// Stage 5 of verify(): how far the residual support in the replay departed from what it applied in
+/// the reference, also relative to what it applied at its peak there (per model: an exo error moves
+/// the exo's support, which is a fifth of the wearer's); R.support_change_*, R.support_corrected.
+void supportChange(const VerifyOptions& opt, VerifyResult& R) {
+  const int ns = static_cast<int>(R.replay.frames.size()), nr = static_cast<int>(R.support_force.rows());
   std::array<double, 2> change_moment{0, 0}, change_force{0, 0};  // [human, exo] support departures
   if (opt.replay_support == ReplaySupport::Same)
     for (int k = 0; k < ns; ++k) {
@@ -357,6 +355,44 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
     if (peak_force > 0) R.support_change_relative = std::max(R.support_change_relative, change_force[su] / peak_force);
   }
   R.support_corrected = R.support_change_relative > kSupportCorrectedFraction;
+}
+
+}  // namespace
+
+VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt) {
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  VerifyResult R;
+  std::vector<double> t_out = kin.t;
+  if (kin.period > 0) t_out.push_back(kin.t.front() + kin.period);
+  // 1. the reference, everything motion-driven, recorded at every solver step too: its torques feed
+  //    the replay's splines, and the steps follow the fast contact transients that a fixed sample
+  //    grid would alias
+  const DaeModel ref = referenceDae(sys, kin, opt);
+  SimOptions ref_opt = opt.sim;
+  ref_opt.record_steps = true;
+  R.reference = simulate(ref, loadedStart(sys, kin, opt, ref.bodies.size()), t_out, ref_opt);
+  // 2. Newton-Euler on the reference
+  const ReferenceDrive drive = newtonEulerOnReference(sys, ref, opt, R);
+  if (!R.reference.ok || R.t.size() < 4) {
+    R.replay.ok = false;
+    R.replay.message = "not run: the reference failed";
+    for (auto& e : R.error)
+      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+    return R;
+  }
+  // 3. the replay: hips and knees torque-driven, ankles motion-driven, the support the reference's.
+  //    Its frames give the angles, which IDA's state has as they are, and the support's moments and
+  //    forces, compared with the reference's to about a newton: IDA's multipliers, to its Newton
+  //    tolerance (atol x multiplier_atol_scale = 1e-4 N m), are left as they are
+  //    (SimOptions::exact_outputs), which saves an exact solve per sample (the largest departure on
+  //    the default gait was the same to three digits either way)
+  SimOptions rep_opt = opt.sim;
+  rep_opt.exact_outputs = false;
+  R.replay = simulate(replayDae(ref, drive, opt), R.reference.frames[0].bodies, R.t, rep_opt);
+  // 4. the replay against the reference; 5. what the support corrected
+  compareReplay(sys, R);
+  supportChange(opt, R);
   return R;
 }
 
