@@ -230,49 +230,52 @@ ReplayTorques replayTorques(const CsvTable& table, const std::vector<double>& t)
   return r;
 }
 
-VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt) {
-  checkCoordinateLayout(sys.human, sys.human_seg);
-  checkCoordinateLayout(sys.exo, sys.exo_seg);
-  const int n = static_cast<int>(kin.t.size());
-  if (n < 4) throw InputError("verifier: the motion has " + std::to_string(n) + " samples; at least 4 are needed");
-  if (torques.t.size() != kin.t.size())
-    throw InputError("verifier: " + std::to_string(torques.t.size()) + " torque samples for a motion of " + std::to_string(n));
-  for (int k = 0; k < n; ++k)
-    if (std::abs(torques.t[static_cast<size_t>(k)] - kin.t[static_cast<size_t>(k)]) > 1e-9)
-      throw InputError("verifier: the torques' time " + std::to_string(torques.t[static_cast<size_t>(k)]) + " s (sample " + std::to_string(k + 1) +
-                       ") is not the motion's " + std::to_string(kin.t[static_cast<size_t>(k)]) + " s");
-  VerifyResult R;
-  R.given_torques = true;
-  R.t = kin.t;
+namespace {
 
-  // ---- 1. the motion placed on the compliant ground ----
-  std::array<Eigen::MatrixXd, 2> qp, qdp;
+/// The given motion placed on the contact model (contactReference), per model [human, exo]: the
+/// placed coordinates and their rates (the recorded rates plus the placement's, splined).
+struct PlacedMotion {
+  std::array<Eigen::MatrixXd, 2> q, qd;
+};
+
+/// Stage 1 of verifyTorques(): the motion placed on the compliant ground; R.ref_q_*, R.placement_change_max.
+PlacedMotion placeMotion(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt, VerifyResult& R) {
+  const int n = static_cast<int>(kin.t.size());
+  PlacedMotion p;
   for (int s = 0; s < 2; ++s) {
     const auto su = static_cast<size_t>(s);
     const Eigen::MatrixXd &q = s == 0 ? kin.q_h : kin.q_e, &qd = s == 0 ? kin.qd_h : kin.qd_e;
-    qp[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, q, torques.ground[su], opt.contact, opt.placement_slip);
-    qdp[su] = qd;  // plus the correction's rates (splined)
+    p.q[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, q, torques.ground[su], opt.contact, opt.placement_slip);
+    p.qd[su] = qd;  // plus the correction's rates (splined)
     for (int c = 0; c < kNumCoords; ++c) {
       std::vector<double> y(static_cast<size_t>(n));
-      for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = qp[su](k, c) - q(k, c);
+      for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = p.q[su](k, c) - q(k, c);
       const QuinticSpline dspl(kin.t, y, false, "placement");
-      for (int k = 0; k < n; ++k) qdp[su](k, c) += dspl.derivative(kin.t[static_cast<size_t>(k)], 1);
+      for (int k = 0; k < n; ++k) p.qd[su](k, c) += dspl.derivative(kin.t[static_cast<size_t>(k)], 1);
       R.placement_change_max[su][static_cast<size_t>(c)] = Eigen::Map<const Eigen::VectorXd>(y.data(), n).cwiseAbs().maxCoeff();
     }
   }
-  R.ref_q_h = qp[0], R.ref_q_e = qp[1];
+  R.ref_q_h = p.q[0], R.ref_q_e = p.q[1];
+  return p;
+}
 
-  // ---- 2. the DAE along it: every joint motion-driven (what the contact model needs) ----
-  const DaeModel ref = placedDae(sys, kin, qp, opt);
-  std::vector<BodyState> init(ref.bodies.size());
+/// The placed motion's first sample as the DAE's body states.
+std::vector<BodyState> placedStart(const System& sys, const GaitKinematics& kin, const PlacedMotion& p, size_t nbodies) {
+  std::vector<BodyState> init(nbodies);
   for (int s = 0; s < 2; ++s) {
     const Model& m = model(sys, s);
     Workspace<double> ws(m);
     const auto su = static_cast<size_t>(s);
-    toBodyStates(m, ws, qp[su].row(0).transpose(), qdp[su].row(0).transpose(), (s == 0 ? kin.qdd_h : kin.qdd_e).row(0).transpose(),
+    toBodyStates(m, ws, p.q[su].row(0).transpose(), p.qd[su].row(0).transpose(), (s == 0 ? kin.qdd_h : kin.qdd_e).row(0).transpose(),
                  &init[su * kBodiesPerModel]);
   }
-  R.reference = simulate(ref, init, kin.t, opt.sim);
+  return init;
+}
+
+/// Stage 2's tables, from the reference's frames: the torques the DAE needed beside the given ones,
+/// the support, the ground per foot against the given one (R.tau_*, R.support_*, R.ne_vs_dae_max_abs_diff,
+/// R.ground_diff_*, R.reference_support).
+void referenceTables(const System& sys, const ReplayTorques& torques, VerifyResult& R) {
   const int nr = static_cast<int>(R.reference.frames.size());
   R.tau_dae_h.resize(nr, 6), R.tau_dae_e.resize(nr, 6), R.tau_ne_h.resize(nr, 6), R.tau_ne_e.resize(nr, 6);
   R.support_moment.resize(nr, 2), R.support_force.resize(nr, 4);
@@ -305,17 +308,14 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
   for (auto& g : R.ground_diff_rms)
     for (double& x : g) x = std::sqrt(x);
   R.reference_support = supportStats(R.reference, 0, nr);
-  if (!R.reference.ok || nr < n) {
-    R.replay.ok = false;
-    R.replay.message = "not run: the reference failed";
-    for (auto& e : R.error)
-      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
-    return R;
-  }
+}
 
-  // ---- 3. the replay: hips and knees torque-driven by the given torques (the paper's cubic spline) ----
+/// Stage 3 of verifyTorques(): the reference DAE with the chosen hips and knees driven by the given
+/// torques (times opt.torque_scale) through the paper's cubic spline; a periodic gait closes its cycle.
+DaeModel givenTorqueDae(const DaeModel& ref, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt) {
+  const int n = static_cast<int>(kin.t.size());
   DaeModel rep = ref;
-  std::vector<double> t_knots = kin.t;  // a periodic gait closes its cycle
+  std::vector<double> t_knots = kin.t;
   if (kin.period > 0) t_knots.push_back(kin.t.front() + kin.period);
   for (int s = 0; s < 2; ++s)
     for (int jj = 0; jj < 4; ++jj) {
@@ -327,9 +327,43 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
       dj.drive = Drive::Torque;
       dj.torque = CubicSpline(t_knots, std::move(y), CubicSpline::End::NotAKnot, dj.name + " torque");
     }
+  return rep;
+}
+
+}  // namespace
+
+VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt) {
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  const int n = static_cast<int>(kin.t.size());
+  if (n < 4) throw InputError("verifier: the motion has " + std::to_string(n) + " samples; at least 4 are needed");
+  if (torques.t.size() != kin.t.size())
+    throw InputError("verifier: " + std::to_string(torques.t.size()) + " torque samples for a motion of " + std::to_string(n));
+  for (int k = 0; k < n; ++k)
+    if (std::abs(torques.t[static_cast<size_t>(k)] - kin.t[static_cast<size_t>(k)]) > 1e-9)
+      throw InputError("verifier: the torques' time " + std::to_string(torques.t[static_cast<size_t>(k)]) + " s (sample " + std::to_string(k + 1) +
+                       ") is not the motion's " + std::to_string(kin.t[static_cast<size_t>(k)]) + " s");
+  VerifyResult R;
+  R.given_torques = true;
+  R.t = kin.t;
+  // 1. the motion placed on the compliant ground
+  const PlacedMotion placed = placeMotion(sys, kin, torques, opt, R);
+  // 2. the DAE along it: every joint motion-driven (what the contact model needs)
+  const DaeModel ref = placedDae(sys, kin, placed.q, opt);
+  R.reference = simulate(ref, placedStart(sys, kin, placed, ref.bodies.size()), kin.t, opt.sim);
+  referenceTables(sys, torques, R);
+  if (!R.reference.ok || static_cast<int>(R.reference.frames.size()) < n) {
+    R.replay.ok = false;
+    R.replay.message = "not run: the reference failed";
+    for (auto& e : R.error)
+      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+    return R;
+  }
+  // 3. the replay: hips and knees torque-driven by the given torques
   SimOptions rep_opt = opt.sim;
   rep_opt.exact_outputs = false;
-  R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, rep_opt);
+  R.replay = simulate(givenTorqueDae(ref, kin, torques, opt), R.reference.frames[0].bodies, R.t, rep_opt);
+  // 4. the replay against the reference, and what held the upper bodies
   compareReplay(sys, R);
   R.replay_support = supportStats(R.replay, 0, static_cast<int>(R.replay.frames.size()));
   R.within_guidance = R.replay.ok && R.replay_support[0].within_guidance() && R.replay_support[1].within_guidance();
