@@ -225,6 +225,10 @@ int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyR
       for (int j = kHipR; j < kNumCoords; ++j) joints = std::max(joints, pc[static_cast<size_t>(j)]);
     }
     std::printf("  placed on the contact model: the base moved by at most %.1f mm, the joints by %.2f deg\n", 1e3 * base, kRad2Deg * joints);
+    if (std::abs(r.placement_advance_speed[0]) > 0.05)  // m/s
+      std::printf("    (it advances at %.2f m/s: the given motion's stance feet move at that speed, as on a treadmill's belt, and on the "
+                  "contact model's fixed ground they must not slide)\n",
+                  r.placement_advance_speed[0]);
     std::printf("  replayed torques vs what the contact model needs along the motion: max |diff| %.1f N m (hips and knees)\n",
                 r.ne_vs_dae_max_abs_diff);
     std::printf("  ground per foot, the contact model's against the torques' (peak / rms N): human right %.0f / %.0f, left %.0f / %.0f;"

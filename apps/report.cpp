@@ -595,7 +595,8 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
     for (int s = 0; s < 2; ++s) {
       const char* who = s == 0 ? "human" : "exo";
       const auto& pc = r.placement_change_max[static_cast<size_t>(s)];
-      placement[who] = {{"base_x_mm", 1e3 * pc[kBaseX]}, {"base_y_mm", 1e3 * pc[kBaseY]}, {"pitch_deg", kRad2Deg * pc[kPitch]}};
+      placement[who] = {{"base_x_mm", 1e3 * pc[kBaseX]}, {"base_y_mm", 1e3 * pc[kBaseY]}, {"pitch_deg", kRad2Deg * pc[kPitch]},
+                        {"advance_m_per_s", r.placement_advance_speed[static_cast<size_t>(s)]}};
       for (int j = 0; j < 6; ++j) placement[who][std::string(kJointNames[static_cast<size_t>(j)]) + "_deg"] = kRad2Deg * pc[static_cast<size_t>(kHipR + j)];
       for (int side = 0; side < 2; ++side)
         ground[who][side == 0 ? "right" : "left"] = {{"peak_N", r.ground_diff_peak[static_cast<size_t>(s)][static_cast<size_t>(side)]},

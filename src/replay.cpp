@@ -34,16 +34,18 @@ double slipVelocity(const ContactParams& c, double ratio) {
   return 0.5 * (lo + hi);
 }
 
-/// Heights (sphere bottoms) of a model's contact points in the pose q, and which foot each is on
-/// (-1: neither).
-void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, const VecX<double>& q, std::vector<double>& h,
-                    std::vector<int>& foot) {
+/// Heights h and forward velocities vx of a model's contact points in the state (q, qd) (the
+/// material point at each sphere's bottom: its centre's vx + w r, as the DAE's contact slips), and
+/// which foot each is on (-1: neither).
+void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, const VecX<double>& q, const VecX<double>& qd,
+                    std::vector<double>& h, std::vector<double>& vx, std::vector<int>& foot) {
   const VecX<double> z = VecX<double>::Zero(m.nv());
-  forwardKinematics<double>(m, ws, q, z, z);
-  h.clear(), foot.clear();
+  forwardKinematics<double>(m, ws, q, qd, z);
+  h.clear(), vx.clear(), foot.clear();
   for (int i = 0; i < m.nb(); ++i)
     for (const ContactPoint& p : m.body(i).contacts) {
       h.push_back(pointPosition(ws, i, p.p_B).y() - p.radius);
+      vx.push_back(pointVelocity(ws, i, p.p_B).x() + ws.v[static_cast<size_t>(i)][0] * p.radius);
       foot.push_back(i == seg.foot_r ? 0 : (i == seg.foot_l ? 1 : -1));
     }
 }
@@ -53,24 +55,34 @@ void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, 
 /// a point sinks in, and through its friction pushes horizontally only where the point slips. The
 /// model is moved rigidly by a smooth shift of its base, per sample:
 ///   sink s:   sum over the loaded feet's points of k max(0, s - h_i)^e = F_y   (the total vertical reaction)
-///   slip u:   du/dt = v,  mu(v) = F_x / F_y                                     (the total horizontal one)
+///   slip u:   du/dt = v - v_f,  mu(v) = F_x / F_y                               (the total horizontal one)
+/// where v_f is the loaded points' own forward velocity in the given motion, weighted by their loads
+/// (0 for a motion whose stance feet do not slide, as the fitted one's; a recorded motion's feet
+/// slide by cm/s, which on the contact model is kinetic friction the base support then has to cancel:
+/// about 250 N on the shared trial)
 /// which leaves every joint angle as it was. What this leaves unmatched (each foot's share and centre
 /// of pressure, a swinging foot that the sink puts on the ground) is what the check measures.
 
-Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std::vector<double>& t, const Eigen::MatrixXd& q_fit,
-                                 const Eigen::MatrixXd& ground, const ContactParams& c, bool slip) {
+Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std::vector<double>& t, const std::vector<SupportState>& support,
+                                 const Eigen::MatrixXd& q_fit, const Eigen::MatrixXd& qd_fit, const Eigen::MatrixXd& ground, const ContactParams& c,
+                                 bool slip) {
   const int n = static_cast<int>(t.size());
   Workspace<double> ws(m);
   Eigen::MatrixXd out = q_fit;
-  std::vector<double> h, h2;
-  std::vector<int> foot, foot2;
+  std::vector<double> h, vx;
+  std::vector<int> foot;
   double u = 0, v_prev = 0;
   for (int k = 0; k < n; ++k) {
     VecX<double> q = q_fit.row(k).transpose();
     const double Fx = ground(k, 0) + ground(k, 3), Fy = ground(k, 1) + ground(k, 4);
-    const std::array<bool, 2> loaded{ground(k, 1) > 0, ground(k, 4) > 0};
-    contactHeights(m, seg, ws, q, h, foot);
-    // sink: bisection, the load grows with s
+    // the feet on the ground: those the gait's phases put there, and any the inverse dynamics loaded
+    const std::array<bool, 2> loaded{ground(k, 1) > 0 || support[static_cast<size_t>(k)].contact[0],
+                                     ground(k, 4) > 0 || support[static_cast<size_t>(k)].contact[1]};
+    contactHeights(m, seg, ws, q, qd_fit.row(k).transpose(), h, vx, foot);
+    // sink: bisection, the load grows with s; the points of every foot on the ground carry load (as
+    // in the DAE), whether or not the inverse dynamics gave that foot a share: counting only the
+    // feet with a share made the sink jump where one turned from 0 to a newton (the default gait's
+    // start: the base then rose 2 mm in 5 ms and the ground let go for 60 ms)
     double sink = 0;
     if (Fy > 0) {
       double lo = 1e300;
@@ -88,7 +100,13 @@ Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std:
         sink = 0.5 * (lo + hi);
       }
     }
-    const double v = slip && Fy > 0 ? slipVelocity(c, Fx / Fy) : 0.0;
+    double v_f = 0, w_f = 0;  // the loaded points' load-weighted forward velocity
+    for (size_t i = 0; i < h.size(); ++i)
+      if (foot[i] >= 0 && loaded[static_cast<size_t>(foot[i])] && h[i] < sink) {
+        const double w = std::pow(sink - h[i], c.exponent);
+        v_f += w * vx[i], w_f += w;
+      }
+    const double v = slip && Fy > 0 ? slipVelocity(c, Fx / Fy) - (w_f > 0 ? v_f / w_f : 0.0) : 0.0;
     if (k > 0) u += 0.5 * (v + v_prev) * (t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)]);
     v_prev = v;
     q[kBaseX] += u, q[kBaseY] -= sink;
@@ -245,7 +263,8 @@ PlacedMotion placeMotion(const System& sys, const GaitKinematics& kin, const Rep
   for (int s = 0; s < 2; ++s) {
     const auto su = static_cast<size_t>(s);
     const Eigen::MatrixXd &q = s == 0 ? kin.q_h : kin.q_e, &qd = s == 0 ? kin.qd_h : kin.qd_e;
-    p.q[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, q, torques.ground[su], opt.contact, opt.placement_slip);
+    p.q[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, kin.support, q, qd, torques.ground[su],
+                               opt.contact, opt.placement_slip);
     p.qd[su] = qd;  // plus the correction's rates (splined)
     for (int c = 0; c < kNumCoords; ++c) {
       std::vector<double> y(static_cast<size_t>(n));
@@ -256,6 +275,12 @@ PlacedMotion placeMotion(const System& sys, const GaitKinematics& kin, const Rep
     }
   }
   R.ref_q_h = p.q[0], R.ref_q_e = p.q[1];
+  const double duration = kin.t.back() - kin.t.front();
+  for (int s = 0; s < 2; ++s) {
+    const auto su = static_cast<size_t>(s);
+    const Eigen::MatrixXd& q = s == 0 ? kin.q_h : kin.q_e;
+    R.placement_advance_speed[su] = ((p.q[su](n - 1, kBaseX) - q(n - 1, kBaseX)) - (p.q[su](0, kBaseX) - q(0, kBaseX))) / duration;
+  }
   return p;
 }
 

@@ -141,6 +141,7 @@ struct VerifyResult {
   // ground; tau_ne_* are the given torques, tau_dae_* what the contact model needs along it
   bool given_torques = false;
   std::array<std::array<double, kNumCoords>, 2> placement_change_max{};  // [human, exo] per coordinate: largest |placed - given|, m or rad
+  std::array<double, 2> placement_advance_speed{};  // [human, exo] m/s: the placement's mean forward speed (a treadmill's belt: the stance feet's own speed)
   std::array<std::array<double, 2>, 2> ground_diff_peak{}, ground_diff_rms{};  // [human, exo][right, left]: |reference's - given| ground force, N
   std::array<ResidualSupportStats, 2> reference_support, replay_support;  // what held each upper body in the reference and the replay
   bool within_guidance = false;  // the replay's residual support within OpenSim's guidance for both models
