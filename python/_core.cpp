@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,11 @@ Gait gaitFromArrays(const std::vector<std::string>& header, const Eigen::Ref<con
   return gaitFromCsv(t);
 }
 
+/// A result that is not one (cli::resultProblem): what `hexo id` ends with exit 3 for.
+struct ComputationError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// `hexo id` on a model and a gait: the id.csv columns (names, values, the support text) and summary.json.
 py::tuple inverseDynamicsPy(const PySystem& s, const Gait& gait, const std::vector<std::string>& args) {
   const cli::CommonOptions o = idOptions(args);
@@ -128,6 +134,10 @@ py::tuple inverseDynamicsPy(const PySystem& s, const Gait& gait, const std::vect
     const cli::Prepared p = cli::prepareRun(o, s.sys, gait, s.path);
     const cli::IdRows rows = cli::idRows(o, p);
     const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
+    for (size_t k = 0; k < r.samples.size(); ++k)  // the command line's last check, over every sample
+      if (const std::string bad = cli::resultProblem(p.sys, p.kin, k, r.samples[k]); !bad.empty())
+        throw ComputationError("hexo.inverse_dynamics(): the inverse dynamics gave an absurd result at sample " + std::to_string(k + 1) +
+                               " (t = " + fmt(p.kin.t[k]) + " s): " + bad);
     table = idTable(p.sys, p.kin, r, rows.rows.first, rows.rows.last);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary = cli::idSummary(o, p, r, rows, wall).dump();
@@ -164,6 +174,8 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "hexo's C++ library (see the hexo package for the API)";
   // bad input: a ValueError carrying the command line's message (the file, element, column or option)
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  // a result that is not one (non-finite, absurd, a failed motion fit): a RuntimeError with the reason
+  py::register_exception<ComputationError>(m, "ComputationError", PyExc_RuntimeError);
 
   py::class_<PySystem>(m, "System", "A human and exoskeleton model (hexo.load_system)")
       .def_property_readonly("path", [](const PySystem& s) { return s.path; }, "the URDF it was loaded from")

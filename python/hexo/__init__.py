@@ -3,7 +3,9 @@
 The C++ library underneath; the options are those of ``hexo id`` (same names with ``_`` for ``-``,
 same defaults, same checks and messages), and the results are the columns of ``id.csv`` as NumPy
 arrays, units in the names. Bad input raises :class:`InputError`, a :class:`ValueError` with the
-command line's message. See docs/python.md.
+command line's message; a result that is not one (a non-finite or absurd value, a motion fit that
+failed: what ``hexo id`` ends with exit 3) raises :class:`ComputationError`, a :class:`RuntimeError`
+with the reason. See docs/python.md.
 """
 from __future__ import annotations
 
@@ -13,10 +15,10 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from ._core import Gait, InputError, System, angle_names
+from ._core import ComputationError, Gait, InputError, System, angle_names
 from . import _core
 
-__all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
+__all__ = ["InputError", "ComputationError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
            "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
 
 _COMMON_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",

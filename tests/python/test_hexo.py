@@ -92,6 +92,20 @@ def test_shared_trial_equals_cli(hexo_cli, trial, models, tmp_path):
     assert result["grf_human_r_Fy_N"][0] > 20
 
 
+def test_a_result_that_is_not_one_raises_as_the_cli_exits_3(hexo_cli, trial, tmp_path):
+    # the raw 60 Hz trial fitted without its low-pass: the wearer needs more than their weight from the
+    # base residual (the command line's exit 3, tests/cli_test.sh)
+    ik = trial / "IK" / "subject01_walk_IK.mot"
+    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--gait", ik, "--pelvis-to-hip", -0.0724, -0.0677, "--fit", "full", "--input-cutoff", 0)
+    assert rc == 3, err
+    gait = hexo.read_gait(ik, **TRIAL_OPTIONS)
+    with pytest.raises(hexo.ComputationError, match="more than the wearer's weight") as e:
+        hexo.inverse_dynamics(hexo.load_system(), gait, fit="full", input_cutoff=0)
+    assert isinstance(e.value, RuntimeError)
+    # with the default low-pass the same call is a result
+    assert hexo.inverse_dynamics(hexo.load_system(), gait, fit="full").summary["parameters"]["input_cutoff_Hz"] == 6
+
+
 def test_arrays_give_what_the_same_numbers_in_a_file_give(tmp_path):
     base = hexo.default_gait(samples=200)
     t, deg = base.time_s, np.degrees(base.angles_rad)
