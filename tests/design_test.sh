@@ -262,6 +262,14 @@ ok = ok and a['verify_within_guidance'] == ('true' if rep['human']['replay']['wi
 ok = ok and a['verify_within_paper_bands'] == ('true' if d['within_paper_bands'] else 'false')
 ok = ok and float(r['200']['verify_human_hip_max_error_deg']) != float(a['verify_human_hip_max_error_deg'])
 sys.exit(0 if ok else 1)"
+"$hexo" sweep --out soft.csv --verify --vary contact-stiffness=1 -- --samples 100 --fit none > /dev/null 2>&1
+check "a verification that does not end fails its case (exit 1)" 1 $?
+pycheck "its row says why, keeps the inverse dynamics' results and leaves the verification's empty" "
+import csv, sys
+(r,) = list(csv.DictReader(open('soft.csv')))
+ok = r['status'] == 'failed' and 'the verification' in r['error'] and 'fell through the floor' in r['error']
+ok = ok and float(r['human_hip_r_peak_torque_Nm']) > 10 and r['verify_human_hip_max_error_deg'] == '' and r['verify_within_guidance'] == ''
+sys.exit(0 if ok else 1)"
 "$hexo" sweep --out bad.csv --vary contact-mu=0.5 $fixed 2> err.txt; check "a contact parameter without --verify" 2 $?
 contains "says it needs --verify" err.txt "add --verify"
 "$hexo" sweep --out bad.csv --verify --vary contact-exponent=5 $fixed 2> err.txt; check "a contact parameter out of range" 2 $?
