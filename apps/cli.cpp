@@ -308,12 +308,12 @@ Gait readGaitOf(const CommonOptions& o) {
   return gait;
 }
 
-Prepared prepare(const CommonOptions& o) {
+Prepared prepare(const CommonOptions& o, bool store_kinematics) {
   std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
   System sys = loadSystem(model_path);
   if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
     throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-  return prepareRun(o, std::move(sys), readGaitOf(withModelPelvis(o, sys)), std::move(model_path));
+  return prepareRun(o, std::move(sys), readGaitOf(withModelPelvis(o, sys)), std::move(model_path), store_kinematics);
 }
 
 std::array<double, 2> parseAssist(const std::string& spec) {
@@ -335,7 +335,7 @@ std::array<double, 2> parseAssist(const std::string& spec) {
   return share;
 }
 
-Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path) {
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics) {
   if (o.strap_k >= 0 || o.strap_c >= 0) {
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
@@ -386,6 +386,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   go.exo_delay = exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0;
   go.contact_height = o.contact_height;
   go.input_cutoff = o.input_cutoff;
+  go.stored = store_kinematics;
   using FitMode = MotionFitOptions::Mode;
   go.fit.mode = o.fit == "full" ? FitMode::Full : o.fit == "contact" ? FitMode::Contact : o.fit == "none" ? FitMode::Off : FitMode::Auto;
   IdOptions id;

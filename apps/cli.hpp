@@ -97,7 +97,9 @@ struct Prepared {
   MeasuredReactions grf;  // empty: the base load is split between the feet
   std::vector<std::string> warnings;  // what the command prints (and counts in its summary) as WARNING
 };
-Prepared prepare(const CommonOptions& o);
+/// `store_kinematics` false: p.kin keeps what its coordinates are computed from instead of every
+/// sample's (GaitKinematics::source; hexo id, which streams its samples).
+Prepared prepare(const CommonOptions& o, bool store_kinematics = true);
 /// The gait of the options: the default one (--samples) or the recording (--gait, --pelvis-to-hip,
 /// --column, --angle-unit, --time-column). Throws InputError.
 Gait readGaitOf(const CommonOptions& o);
@@ -106,7 +108,7 @@ Gait readGaitOf(const CommonOptions& o);
 CommonOptions withModelPelvis(const CommonOptions& o, const System& sys);
 /// prepare()'s steps after reading: the strap options, measured ground reactions (--grf), the gait's
 /// kinematics, the inverse-dynamics options; on a model and a gait already read (throws InputError).
-Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path);
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics = true);
 
 /// The options of one subcommand ("id" or "verify") from a list of arguments (no program name, no
 /// subcommand), parsed and checked as on the command line. Returns an empty string, or CLI11's

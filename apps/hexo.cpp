@@ -91,7 +91,9 @@ void checkFrameTime(const CommonOptions& o, double t0, double t1) {
 
 int runId(const CommonOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  Prepared p = prepare(o);  // all input is checked before anything is written
+  // all input is checked before anything is written; the coordinates are evaluated block by block
+  // below, not stored (docs/performance.md, "Memory")
+  Prepared p = prepare(o, false);
   const IdRows sel = idRows(o, p);
   const SampleRange rows = sel.rows;
   const std::vector<CycleOut>& cycles = sel.cycles;  // --cycle each
@@ -117,9 +119,15 @@ int runId(const CommonOptions& o) {
   const size_t fig_step = std::max<size_t>(1, (rows.last - rows.first + 1) / 4000 + 1);
   IdResult fig;
   std::vector<size_t> fig_rows;
-  for (size_t k = 0; k < n; ++k) {
-    id.compute(p.kin, k, s, p.grf.empty() ? nullptr : &p.grf[k]);
-    if (const std::string bad = badValue(p.sys, p.kin, k, s); !bad.empty()) {
+  constexpr size_t kBlock = 1024;
+  GaitKinematics block;  // the samples [k - i, ...) with their coordinates (GaitKinematics::rows)
+  for (size_t k = 0, i = 0; k < n; ++k, ++i) {
+    if (k % kBlock == 0) {
+      p.kin.rows(k, std::min(kBlock, n - k), block);
+      acc.kin = &block, acc.kin_first = k, i = 0;
+    }
+    id.compute(block, i, s, p.grf.empty() ? nullptr : &p.grf[k]);
+    if (const std::string bad = badValue(p.sys, block, i, s); !bad.empty()) {
       // nothing that reads as a result: the rows before the bad sample, a summary that says why
       const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(p.kin.t[k]) + " s): " + bad;
       json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
@@ -133,12 +141,12 @@ int runId(const CommonOptions& o) {
       return 3;
     }
     acc.add(k, s, sel);
-    if (k >= rows.first && k <= rows.last) idCsvRow(csv, p.kin, k, s);
+    if (k >= rows.first && k <= rows.last) idCsvRow(csv, block, i, s);
     if (o.sto && k >= rows.first && k <= rows.last) sto.t.push_back(p.kin.t[k]), sto.samples.push_back(s);
     if (!o.no_figures && k >= rows.first && k <= rows.last && (k - rows.first) % fig_step == 0)
       fig.t.push_back(p.kin.t[k]), fig.samples.push_back(s), fig_rows.push_back(k);
     for (size_t c = 0; c < cycles.size(); ++c)
-      if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) idCsvRow(*cycle_csv[c], p.kin, k, s);
+      if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) idCsvRow(*cycle_csv[c], block, i, s);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -161,7 +169,8 @@ int runId(const CommonOptions& o) {
     const std::vector<double> p2h = withModelPelvis(o, p.sys).pelvis_to_hip;  // the option's, else the model's
     const Vec2<double> hip = p2h.size() == 2 ? Vec2<double>(p2h[0], p2h[1]) : Vec2<double>::Zero();
     out.write("id_moments.sto", idMomentsSto(sto));
-    out.write("id_motion.mot", idMotionMot(p.kin, hip, rows.first, rows.last));
+    p.kin.rows(rows.first, rows.last - rows.first + 1, block);  // the written rows' coordinates
+    out.write("id_motion.mot", idMotionMot(block, hip));
     out.write("id_grf.mot", idGrfMot(sto, false));
     out.write("id_grf_exo.mot", idGrfMot(sto, true));
   }

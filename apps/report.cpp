@@ -20,7 +20,7 @@ using json = nlohmann::json;
 std::string torsoMotion(const Prepared& p, bool id) {
   if (!p.sys.torso) return "none: the model has no <hexo:torso>, the upper body is rigid";
   if (!id) return "none: the forward model's upper body is one rigid body (the torso at its lumped angle)";
-  if (p.kin.lumbar.rows() == 0) return "none: the recording has no lumbar angle (lumbar_extension, or --column lumbar=...), the upper body is rigid";
+  if (!p.kin.hasLumbar()) return "none: the recording has no lumbar angle (lumbar_extension, or --column lumbar=...), the upper body is rigid";
   return "the recorded lumbar angle turns the model's torso about its lumbar joint";
 }
 
@@ -221,9 +221,9 @@ void IdAccumulators::add(size_t k, const IdSample& s, const IdRows& sel) {
   for (size_t c = 0; c < sel.cycles.size(); ++c)
     if (k >= sel.cycles[c].rows.first && k <= sel.cycles[c].rows.last) cycle_range[c].add(s);
   if (!kin) return;
-  if (k >= sel.rows.first && k <= sel.rows.last) energy.add(*kin, k, s);
+  if (k >= sel.rows.first && k <= sel.rows.last) energy.add(*kin, k - kin_first, s);
   for (size_t c = 0; c < sel.cycles.size(); ++c)
-    if (k >= sel.cycles[c].rows.first && k <= sel.cycles[c].rows.last) cycle_energy[c].add(*kin, k, s);
+    if (k >= sel.cycles[c].rows.first && k <= sel.cycles[c].rows.last) cycle_energy[c].add(*kin, k - kin_first, s);
 }
 
 void EnergeticsAcc::add(const GaitKinematics& kin, size_t k, const IdSample& s) {

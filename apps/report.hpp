@@ -117,6 +117,7 @@ struct IdAccumulators {
   std::vector<TorqueRange> cycle_range;  // per IdRows::cycles
   double max_residual_force = 0, max_residual_moment = 0;
   const GaitKinematics* kin = nullptr;   // when given: the energetics below
+  size_t kin_first = 0;                  // the sample kin's first row is (a block of a kinematics not stored: GaitKinematics::rows)
   EnergeticsAcc energy;                  // over the written rows
   std::vector<EnergeticsAcc> cycle_energy;  // per IdRows::cycles
   IdAccumulators(size_t cycles = 0, const GaitKinematics* k = nullptr) : cycle_range(cycles), kin(k), cycle_energy(cycles) {}

@@ -250,6 +250,137 @@ Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip, const 
   return readGaitCsv(path, map);
 }
 
+/// What a gait's coordinates are computed from (GaitKinematics::source): sample k's, to the bit what
+/// gaitKinematics tabulates when it stores them (it fills its tables from here).
+class KinematicsSource {
+ public:
+  std::vector<CubicSpline> angles;  // the seven of kAngleNames, then the lumbar angle when recorded; knot k is sample k
+  /// The base path before the fit: none yet (zero), a periodic gait's harmonics about its mean speed,
+  /// a spline of the smoothed path (evaluated at the samples' times), or the recorded path's spline
+  /// (at its knots).
+  enum class Base { Zero, Harmonics, Smoothed, Recorded } base = Base::Zero;
+  Fourier6 fx, fy;                  // Harmonics: x - speed (t - t0) and y, over the phase (t - t0) / period
+  double base_speed = 0;            // Harmonics: m/s
+  std::vector<CubicSpline> path;    // Smoothed, Recorded: x, y
+  MotionCorrection correction;      // the motion fit's (empty: not fitted)
+  double t0 = 0, period = 0, exo_delay = 0;
+  bool periodic = false;
+
+  size_t size() const { return periodic ? angles[0].knots() - 1 : angles[0].knots(); }
+  double time(size_t k) const { return angles[0].knot(k); }
+  bool lumbar() const { return angles.size() > kNumAngles; }
+
+  /// The wearer's q, qd and qdd (9 each) at sample k before the fit.
+  void recorded(size_t k, double* q, double* qd, double* qdd) const {
+    for (int c = 0; c < kNumAngles; ++c) angles[static_cast<size_t>(c)].eval3AtKnot(k, q[kPitch + c], qd[kPitch + c], qdd[kPitch + c]);
+    switch (base) {
+      case Base::Zero:
+        for (int c : {kBaseX, kBaseY}) q[c] = qd[c] = qdd[c] = 0;
+        break;
+      case Base::Harmonics: {
+        // x = v t + periodic part, derivatives per unit phase divided by the period (smoothBasePath)
+        const double T = period, tk = time(k) - t0, phi = tk / T;
+        double y, yd, ydd;
+        fx.eval3(phi, y, yd, ydd);
+        q[kBaseX] = base_speed * tk + y, qd[kBaseX] = base_speed + yd / T, qdd[kBaseX] = ydd / (T * T);
+        fy.eval3(phi, y, yd, ydd);
+        q[kBaseY] = y, qd[kBaseY] = yd / T, qdd[kBaseY] = ydd / (T * T);
+        break;
+      }
+      case Base::Smoothed:
+        for (int c : {kBaseX, kBaseY}) path[static_cast<size_t>(c)].eval3(time(k), q[c], qd[c], qdd[c]);
+        break;
+      case Base::Recorded:
+        for (int c : {kBaseX, kBaseY}) path[static_cast<size_t>(c)].eval3AtKnot(k, q[c], qd[c], qdd[c]);  // t is knot k
+        break;
+    }
+  }
+  /// The wearer's at sample k, fitted.
+  void human(size_t k, double* q, double* qd, double* qdd) const {
+    recorded(k, q, qd, qdd);
+    correction.apply(time(k), q, qd, qdd);
+  }
+  /// Sample k: [q, qd, qdd] of the wearer (h) and of the exo (e); the lumbar angle's three when recorded.
+  void sample(size_t k, double (&h)[3][kNumCoords], double (&e)[3][kNumCoords], double* lumbar3) const {
+    human(k, h[0], h[1], h[2]);
+    // the exo's pelvis and upper body are belted to the wearer's: the same base and pitch; its joint
+    // angles are the wearer's at t - delay (clamped at the start of a recording), with the fit's
+    // corrections there
+    for (int o = 0; o < 3; ++o)
+      for (int c : {kBaseX, kBaseY, kPitch}) e[o][c] = h[o][c];
+    const double t = time(k), te = periodic ? t - exo_delay : std::max(t0, t - exo_delay);
+    double d[kNumCoords], dd[kNumCoords], ddd[kNumCoords];
+    correction.eval3(te, d, dd, ddd);  // zero when not fitted
+    const bool fitted = !correction.empty();
+    for (int c = 1; c < kNumAngles; ++c) {
+      const int qc = kPitch + c;
+      double y, yd, ydd;
+      angles[static_cast<size_t>(c)].eval3(te, y, yd, ydd);
+      if (fitted) y = y + d[qc], yd = yd + dd[qc], ydd = ydd + ddd[qc];
+      e[0][qc] = y, e[1][qc] = yd, e[2][qc] = ydd;
+    }
+    if (lumbar3 && lumbar()) angles[kNumAngles].eval3AtKnot(k, lumbar3[0], lumbar3[1], lumbar3[2]);
+  }
+};
+
+bool GaitKinematics::hasLumbar() const { return source ? source->lumbar() : lumbar.rows() > 0; }
+
+void GaitKinematics::sample(size_t k, std::array<VecX<double>, 6>& rows, Vec3<double>& lumbar3) const {
+  lumbar3.setZero();
+  if (!source) {
+    const auto i = static_cast<Eigen::Index>(k);
+    const Eigen::MatrixXd* src[6] = {&q_h, &qd_h, &qdd_h, &q_e, &qd_e, &qdd_e};
+    for (size_t j = 0; j < 6; ++j) rows[j] = src[j]->row(i).transpose();  // sized beforehand: no allocation
+    if (lumbar.rows() > 0) lumbar3 = lumbar.row(i).transpose();
+    return;
+  }
+  double h[3][kNumCoords], e[3][kNumCoords];
+  source->sample(k, h, e, lumbar3.data());
+  for (int o = 0; o < 3; ++o)
+    for (int c = 0; c < kNumCoords; ++c) rows[static_cast<size_t>(o)][c] = h[o][c], rows[static_cast<size_t>(3 + o)][c] = e[o][c];
+}
+
+namespace {
+/// out's tables sized for `count` samples (storage kept when it fits); lumbar when `lumbar`.
+void sizeTables(GaitKinematics& out, Eigen::Index count, bool lumbar) {
+  for (Eigen::MatrixXd* m : {&out.q_h, &out.qd_h, &out.qdd_h, &out.q_e, &out.qd_e, &out.qdd_e}) m->resize(count, kNumCoords);
+  out.lumbar.resize(lumbar ? count : 0, 3);
+}
+/// Row i of out's tables: sample k of src.
+void fillRow(const KinematicsSource& src, size_t k, GaitKinematics& out, Eigen::Index i) {
+  double h[3][kNumCoords], e[3][kNumCoords], l[3];
+  src.sample(k, h, e, l);
+  Eigen::MatrixXd* th[3] = {&out.q_h, &out.qd_h, &out.qdd_h};
+  Eigen::MatrixXd* te[3] = {&out.q_e, &out.qd_e, &out.qdd_e};
+  for (int o = 0; o < 3; ++o)
+    for (int c = 0; c < kNumCoords; ++c) (*th[o])(i, c) = h[o][c], (*te[o])(i, c) = e[o][c];
+  if (src.lumbar())
+    for (int c = 0; c < 3; ++c) out.lumbar(i, c) = l[c];
+}
+/// Row i of out's tables from sample k of kin (stored or not).
+void copySample(const GaitKinematics& kin, size_t k, GaitKinematics& out, Eigen::Index i) {
+  if (kin.source) return fillRow(*kin.source, k, out, i);
+  const auto ki = static_cast<Eigen::Index>(k);
+  out.q_h.row(i) = kin.q_h.row(ki), out.qd_h.row(i) = kin.qd_h.row(ki), out.qdd_h.row(i) = kin.qdd_h.row(ki);
+  out.q_e.row(i) = kin.q_e.row(ki), out.qd_e.row(i) = kin.qd_e.row(ki), out.qdd_e.row(i) = kin.qdd_e.row(ki);
+  if (kin.lumbar.rows() > 0) out.lumbar.row(i) = kin.lumbar.row(ki);
+}
+}  // namespace
+
+void GaitKinematics::rows(size_t first, size_t count, GaitKinematics& out) const {
+  if (first + count > t.size() || first + count < first) throw InputError("samples " + std::to_string(first) + " to " +
+                                                                          std::to_string(first + count) + " are out of the recording");
+  const auto b = t.begin() + static_cast<std::ptrdiff_t>(first), e = b + static_cast<std::ptrdiff_t>(count);
+  out.t.assign(b, e);
+  out.support.assign(support.begin() + static_cast<std::ptrdiff_t>(first), support.begin() + static_cast<std::ptrdiff_t>(first + count));
+  sizeTables(out, static_cast<Eigen::Index>(count), hasLumbar());
+  for (size_t i = 0; i < count; ++i) copySample(*this, first + i, out, static_cast<Eigen::Index>(i));
+  out.speed = speed;
+  out.period = first == 0 && count == t.size() ? period : 0;
+  out.fit = fit;
+  out.source.reset();
+}
+
 namespace {
 
 /// Lowest point (bottom of a contact sphere) of each foot, relative to the base origin.
@@ -273,11 +404,6 @@ void footPoints(const System& sys, Workspace<double>& ws, FootPoints& fp) {
   }
 }
 
-void fillJoint(Eigen::MatrixXd& q, Eigen::MatrixXd& qd, Eigen::MatrixXd& qdd, int k, int col, double y, double yd,
-               double ydd) {
-  q(k, col) = y, qd(k, col) = yd, qdd(k, col) = ydd;
-}
-
 /// Foot contact flags [right, left] per sample from the gait's events.
 std::vector<std::array<bool, 2>> contactsFromEvents(const Gait& gait) {
   const GaitEvents& e = gait.events;
@@ -294,17 +420,20 @@ std::vector<std::array<bool, 2>> contactsFromEvents(const Gait& gait) {
   return c;
 }
 
-/// Foot contact flags from the feet's heights above the ground (q_h with its base path).
-std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const std::vector<double>& t, const Eigen::MatrixXd& q_h,
+/// Foot contact flags from the feet's heights above the ground (the unfitted poses with their base path).
+std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const std::vector<double>& t, const KinematicsSource& src,
                                                      double height, double min_time) {
   Workspace<double> ws(sys.human);
   const VecX<double> z = VecX<double>::Zero(kNumCoords);
-  std::vector<std::array<bool, 2>> c(static_cast<size_t>(q_h.rows()));
+  std::vector<std::array<bool, 2>> c(t.size());
   FootPoints fp{};
-  for (int k = 0; k < q_h.rows(); ++k) {
-    forwardKinematics<double>(sys.human, ws, q_h.row(k).transpose(), z, z);
+  VecX<double> q(kNumCoords);
+  double qd[kNumCoords], qdd[kNumCoords];
+  for (size_t k = 0; k < t.size(); ++k) {
+    src.recorded(k, q.data(), qd, qdd);
+    forwardKinematics<double>(sys.human, ws, q, z, z);
     footPoints(sys, ws, fp);
-    auto& ck = c[static_cast<size_t>(k)];
+    auto& ck = c[k];
     ck = {fp.lowest[0].y() < height, fp.lowest[1].y() < height};
     if (!ck[0] && !ck[1]) ck[fp.lowest[0].y() <= fp.lowest[1].y() ? 0 : 1] = true;  // never airborne in walking
   }
@@ -340,7 +469,7 @@ struct RawBasePath {
 /// With support states, each loaded foot has its own soft minimum and the feet are weighted W_f: 1 in
 /// single support, moving from the trailing to the leading foot by a smoothstep over double support.
 /// Without (support == nullptr), both feet's points are pooled, so the lower foot carries the body.
-RawBasePath rollingBasePath(const System& sys, const Gait& gait, const Eigen::MatrixXd& q_h,
+RawBasePath rollingBasePath(const System& sys, const Gait& gait, const KinematicsSource& src,
                             const std::vector<SupportState>* support, double eps) {
   const int n = static_cast<int>(gait.t.size());
   const int m = gait.periodic ? n + 1 : n;
@@ -348,8 +477,10 @@ RawBasePath rollingBasePath(const System& sys, const Gait& gait, const Eigen::Ma
   Workspace<double> ws(sys.human);
   const VecX<double> z = VecX<double>::Zero(kNumCoords);
   FootPoints prev{}, cur{};
+  VecX<double> q(kNumCoords);
+  double qd[kNumCoords], qdd[kNumCoords];
   for (int k = 0; k < m; ++k) {
-    VecX<double> q = q_h.row(k % n).transpose();
+    src.recorded(static_cast<size_t>(k % n), q.data(), qd, qdd);  // the angles; the base at the origin
     q[kBaseX] = q[kBaseY] = 0;
     forwardKinematics<double>(sys.human, ws, q, z, z);
     footPoints(sys, ws, cur);
@@ -391,10 +522,10 @@ RawBasePath rollingBasePath(const System& sys, const Gait& gait, const Eigen::Ma
   return out;
 }
 
-/// Low-pass of the base path with its derivatives, into out.q_h/qd_h/qdd_h columns x and y:
-/// a periodic gait keeps the joint angles' 6 harmonics (about the mean speed), others a 4th-order
-/// zero-lag Butterworth at opt.base_cutoff.
-void smoothBasePath(const Gait& gait, const RawBasePath& raw, const GaitOptions& opt, GaitKinematics& out) {
+/// Low-pass of the base path with its derivatives, as src's base and out's speed: a periodic gait
+/// keeps the joint angles' 6 harmonics (about the mean speed), others a 4th-order zero-lag
+/// Butterworth at opt.base_cutoff, splined.
+void smoothBasePath(const Gait& gait, const RawBasePath& raw, const GaitOptions& opt, KinematicsSource& src, GaitKinematics& out) {
   const int n = static_cast<int>(gait.t.size());
   if (gait.periodic) {
     const double T = gait.period;
@@ -406,29 +537,17 @@ void smoothBasePath(const Gait& gait, const RawBasePath& raw, const GaitOptions&
       xs[static_cast<size_t>(k)] = raw.x[static_cast<size_t>(k)] - out.speed * (gait.t[static_cast<size_t>(k)] - gait.t[0]);
       ys[static_cast<size_t>(k)] = raw.y[static_cast<size_t>(k)];
     }
-    const Fourier6 fx = Fourier6::fit(xs), fy = Fourier6::fit(ys);
-    for (int k = 0; k < n; ++k) {
-      const double tk = gait.t[static_cast<size_t>(k)] - gait.t[0], phi = tk / T;
-      double y, yd, ydd;
-      fx.eval3(phi, y, yd, ydd);
-      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, out.speed * tk + y, out.speed + yd / T, ydd / (T * T));
-      fy.eval3(phi, y, yd, ydd);
-      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, y, yd / T, ydd / (T * T));
-    }
+    src.fx = Fourier6::fit(xs), src.fy = Fourier6::fit(ys);
+    src.base_speed = out.speed;
+    src.base = KinematicsSource::Base::Harmonics;
     return;
   }
   const double fs = (n - 1) / (gait.t.back() - gait.t.front());
   const std::vector<double> fx = lowpassFiltFilt(raw.x, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
   const std::vector<double> fy = lowpassFiltFilt(raw.y, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
-  const CubicSpline sx(gait.t, fx, CubicSpline::End::NotAKnot, gait.name + " base x");
-  const CubicSpline sy(gait.t, fy, CubicSpline::End::NotAKnot, gait.name + " base y");
-  for (int k = 0; k < n; ++k) {
-    double y, yd, ydd;
-    sx.eval3(gait.t[static_cast<size_t>(k)], y, yd, ydd);
-    fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX, y, yd, ydd);
-    sy.eval3(gait.t[static_cast<size_t>(k)], y, yd, ydd);
-    fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseY, y, yd, ydd);
-  }
+  src.path = {CubicSpline(gait.t, fx, CubicSpline::End::NotAKnot, gait.name + " base x"),
+              CubicSpline(gait.t, fy, CubicSpline::End::NotAKnot, gait.name + " base y")};
+  src.base = KinematicsSource::Base::Smoothed;
   out.speed = (fx.back() - fx.front()) / (gait.t.back() - gait.t.front());
 }
 
@@ -445,7 +564,10 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   GaitKinematics out;
   out.t = gait.t;
   out.period = gait.periodic ? gait.period : 0;
-  for (Eigen::MatrixXd* m : {&out.q_h, &out.qd_h, &out.qdd_h, &out.q_e, &out.qd_e, &out.qdd_e}) m->setZero(n, kNumCoords);
+  // what every sample's coordinates are computed from (KinematicsSource): tabulated at the end, or kept
+  auto source = std::make_shared<KinematicsSource>();
+  KinematicsSource& src = *source;
+  src.t0 = gait.t.front(), src.period = out.period, src.exo_delay = opt.exo_delay, src.periodic = gait.periodic;
 
   // 1. Angle splines (after the optional low-pass of a recording). A periodic gait closes the loop
   //    with the first sample one period later.
@@ -468,31 +590,20 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     channels.push_back(prepared(gait.lumbar));
     names.push_back(gait.name + " column lumbar");
   }
-  const std::vector<CubicSpline> splines = sampledSplines(gait.t, std::move(channels), out.period, names);  // one shared system
-  for (int k = 0; k < n; ++k) {
-    const double t = gait.t[static_cast<size_t>(k)];
-    // the exo lags: its joint angles are the human's at t - delay (clamped at the start of a recording)
-    const double te = gait.periodic ? t - opt.exo_delay : std::max(gait.t.front(), t - opt.exo_delay);
-    for (int c = 0; c < kNumAngles; ++c) {
-      double y, yd, ydd;
-      splines[static_cast<size_t>(c)].eval3AtKnot(static_cast<size_t>(k), y, yd, ydd);  // t is knot k
-      fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kPitch + c, y, yd, ydd);
-      // the exo's upper body is belted to the wearer's: same pitch, no delay
-      if (c > 0) splines[static_cast<size_t>(c)].eval3(te, y, yd, ydd);
-      fillJoint(out.q_e, out.qd_e, out.qdd_e, k, kPitch + c, y, yd, ydd);
-    }
-  }
-
-  if (splines.size() > kNumAngles) {
-    const CubicSpline& s = splines[kNumAngles];  // the lumbar angle
-    out.lumbar.resize(n, 3);
-    for (int k = 0; k < n; ++k) s.eval3AtKnot(static_cast<size_t>(k), out.lumbar(k, 0), out.lumbar(k, 1), out.lumbar(k, 2));
-  }
+  src.angles = sampledSplines(gait.t, std::move(channels), out.period, names);  // one shared system
 
   // 2. Contacts, then the base path (docs/inverse_dynamics.md): a measured one as given, or the feet
   //    rolling on the ground. Without events, a first pass with both feet always eligible finds the
   //    contacts from the feet's heights.
   std::vector<std::array<bool, 2>> contact;
+  double q[kNumCoords], qd[kNumCoords], qdd[kNumCoords];
+  // the wearer's mean forward speed over the recording, from its first and last samples
+  auto meanSpeed = [&]() {
+    src.human(static_cast<size_t>(n - 1), q, qd, qdd);
+    const double x1 = q[kBaseX];
+    src.human(0, q, qd, qdd);
+    return (x1 - q[kBaseX]) / (gait.t.back() - gait.t.front());
+  };
   if (gait.has_base) {
     if (gait.base.rows() != n || gait.base.cols() != 2) throw InputError(gait.name + ": base path table has the wrong shape");
     std::vector<std::vector<double>> xy(2, std::vector<double>(static_cast<size_t>(n)));
@@ -500,17 +611,12 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
       for (int k = 0; k < n; ++k) xy[static_cast<size_t>(c)][static_cast<size_t>(k)] = gait.base(k, c);
       xy[static_cast<size_t>(c)] = prepared(std::move(xy[static_cast<size_t>(c)]));
     }
-    const std::vector<CubicSpline> path = sampledSplines(gait.t, std::move(xy), out.period, {gait.name + " base_x", gait.name + " base_y"});
-    for (int c : {0, 1})
-      for (int k = 0; k < n; ++k) {
-        double y0, y1, y2;
-        path[static_cast<size_t>(c)].eval3AtKnot(static_cast<size_t>(k), y0, y1, y2);  // t is knot k
-        fillJoint(out.q_h, out.qd_h, out.qdd_h, k, kBaseX + c, y0, y1, y2);
-      }
-    out.speed = (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (gait.t.back() - gait.t.front());
+    src.path = sampledSplines(gait.t, std::move(xy), out.period, {gait.name + " base_x", gait.name + " base_y"});
+    src.base = KinematicsSource::Base::Recorded;
+    out.speed = meanSpeed();
     contact = !gait.contact.empty() ? gait.contact
               : gait.has_events   ? contactsFromEvents(gait)
-                                  : contactsFromHeights(sys, gait.t, out.q_h, opt.contact_height, opt.min_contact_time);
+                                  : contactsFromHeights(sys, gait.t, src, opt.contact_height, opt.min_contact_time);
     out.support = supportStates(gait.t, contact, out.period);
   } else {
     if (!gait.contact.empty()) {
@@ -518,16 +624,16 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     } else if (gait.has_events) {
       contact = contactsFromEvents(gait);
     } else {
-      smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, nullptr, opt.rolling_blend), opt, out);
-      contact = contactsFromHeights(sys, gait.t, out.q_h, opt.contact_height, opt.min_contact_time);
+      smoothBasePath(gait, rollingBasePath(sys, gait, src, nullptr, opt.rolling_blend), opt, src, out);
+      contact = contactsFromHeights(sys, gait.t, src, opt.contact_height, opt.min_contact_time);
     }
     out.support = supportStates(gait.t, contact, out.period);
-    smoothBasePath(gait, rollingBasePath(sys, gait, out.q_h, &out.support, opt.rolling_blend), opt, out);
+    smoothBasePath(gait, rollingBasePath(sys, gait, src, &out.support, opt.rolling_blend), opt, src, out);
   }
 
   // 3. The motion fitted to the model: loaded feet on the ground without sliding, swing feet above it,
   //    the angles changed as little as that needs (include/hexo/motion_fit.hpp). The exo's joints
-  //    take the same corrections at their delayed time.
+  //    take the same corrections at their delayed time (KinematicsSource::sample).
   using FitMode = MotionFitOptions::Mode;
   FitMode mode = opt.fit.mode == FitMode::Auto ? (gait.has_base ? FitMode::Off : FitMode::Full) : opt.fit.mode;
   if (mode == FitMode::Off)
@@ -545,36 +651,24 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     out.fit.message = why + " (not fitted)";
   }
   if (mode != FitMode::Off) {
-    MotionFitInput in{gait.t, out.period, out.q_h, out.qd_h, out.qdd_h, gait.has_base, contact};
+    // the unfitted motion evaluated sample by sample, not tabulated
+    MotionFitInput in{gait.t, out.period, {}, {}, {}, gait.has_base, contact};
+    in.recorded = [&src](int k, double* qk, double* qdk, double* qddk) { src.recorded(static_cast<size_t>(k), qk, qdk, qddk); };
     MotionFitOptions fo = opt.fit;
     fo.blend = opt.rolling_blend;
     if (mode == FitMode::Contact) fo.sigma_cop = fo.sigma_force = 0;
     MotionFitResult fit = fitMotion(sys, in, fo);
-    out.q_h = std::move(fit.q), out.qd_h = std::move(fit.qd), out.qdd_h = std::move(fit.qdd);
-    out.speed = out.period > 0 && !gait.has_base ? fit.speed : (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (gait.t.back() - gait.t.front());
-    for (int k = 0; k < n; ++k) {
-      const double t = gait.t[static_cast<size_t>(k)];
-      const double te = gait.periodic ? t - opt.exo_delay : std::max(gait.t.front(), t - opt.exo_delay);
-      for (int c = kPitch; c < kNumCoords; ++c) {
-        if (c == kPitch) {
-          fillJoint(out.q_e, out.qd_e, out.qdd_e, k, c, out.q_h(k, c), out.qd_h(k, c), out.qdd_h(k, c));
-          continue;
-        }
-        double y, yd, ydd, d, dd, ddd;
-        splines[static_cast<size_t>(c - kPitch)].eval3(te, y, yd, ydd);
-        fit.correction.eval3(c, te, d, dd, ddd);
-        fillJoint(out.q_e, out.qd_e, out.qdd_e, k, c, y + d, yd + dd, ydd + ddd);
-      }
-    }
+    src.correction = std::move(fit.correction);
+    out.speed = out.period > 0 && !gait.has_base ? fit.speed : meanSpeed();
     out.fit = fit.report;
   }
-  // the exo's pelvis is belted to the wearer's: same base position
-  for (int c : {kBaseX, kBaseY}) {
-    out.q_e.col(c) = out.q_h.col(c);
-    out.qd_e.col(c) = out.qd_h.col(c);
-    out.qdd_e.col(c) = out.qdd_h.col(c);
-  }
 
+  if (!opt.stored) {
+    out.source = std::move(source);
+    return out;
+  }
+  sizeTables(out, n, src.lumbar());
+  for (int k = 0; k < n; ++k) fillRow(src, static_cast<size_t>(k), out, k);
   return out;
 }
 
@@ -615,17 +709,13 @@ SampleRange gaitCycle(const GaitKinematics& kin, int side) {
 GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& rows) {
   GaitKinematics out;
   const auto m = static_cast<Eigen::Index>(rows.size());
-  for (Eigen::MatrixXd* q : {&out.q_h, &out.qd_h, &out.qdd_h, &out.q_e, &out.qd_e, &out.qdd_e}) q->resize(m, kNumCoords);
-  if (kin.lumbar.rows() > 0) out.lumbar.resize(m, 3);
+  sizeTables(out, m, kin.hasLumbar());
   for (Eigen::Index i = 0; i < m; ++i) {
     const size_t k = rows[static_cast<size_t>(i)];
     if (k >= kin.t.size()) throw InputError("sample " + std::to_string(k) + " is out of the recording");
-    const auto ki = static_cast<Eigen::Index>(k);
     out.t.push_back(kin.t[k]);
     out.support.push_back(kin.support[k]);
-    out.q_h.row(i) = kin.q_h.row(ki), out.qd_h.row(i) = kin.qd_h.row(ki), out.qdd_h.row(i) = kin.qdd_h.row(ki);
-    out.q_e.row(i) = kin.q_e.row(ki), out.qd_e.row(i) = kin.qd_e.row(ki), out.qdd_e.row(i) = kin.qdd_e.row(ki);
-    if (kin.lumbar.rows() > 0) out.lumbar.row(i) = kin.lumbar.row(ki);
+    copySample(kin, k, out, i);
   }
   out.speed = kin.speed;
   out.period = rows.size() == kin.t.size() ? kin.period : 0;
@@ -636,15 +726,11 @@ GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& ro
 GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows) {
   if (!(rows.first < rows.last && rows.last < kin.t.size())) throw InputError("sample range out of the recording");
   GaitKinematics out;
-  const auto first = static_cast<Eigen::Index>(rows.first), n = static_cast<Eigen::Index>(rows.last - rows.first + 1);
-  out.t.assign(kin.t.begin() + static_cast<std::ptrdiff_t>(rows.first), kin.t.begin() + static_cast<std::ptrdiff_t>(rows.last) + 1);
-  out.support.assign(kin.support.begin() + static_cast<std::ptrdiff_t>(rows.first),
-                     kin.support.begin() + static_cast<std::ptrdiff_t>(rows.last) + 1);
-  out.q_h = kin.q_h.middleRows(first, n), out.qd_h = kin.qd_h.middleRows(first, n), out.qdd_h = kin.qdd_h.middleRows(first, n);
-  out.q_e = kin.q_e.middleRows(first, n), out.qd_e = kin.qd_e.middleRows(first, n), out.qdd_e = kin.qdd_e.middleRows(first, n);
-  if (kin.lumbar.rows() > 0) out.lumbar = kin.lumbar.middleRows(first, n);
+  const auto n = static_cast<Eigen::Index>(rows.last - rows.first + 1);
+  kin.rows(rows.first, rows.last - rows.first + 1, out);
   out.speed = (out.q_h(n - 1, kBaseX) - out.q_h(0, kBaseX)) / (out.t.back() - out.t.front());
   out.period = 0;
+  out.fit = {};
   return out;
 }
 

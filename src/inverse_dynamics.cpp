@@ -396,11 +396,9 @@ void InverseDynamics::compute(const Eigen::Ref<const VecX<double>>& q_h, const E
 }
 
 void InverseDynamics::compute(const GaitKinematics& kin, size_t k, IdSample& out, const std::array<FootReaction, 2>* measured_h) {
-  const auto i = static_cast<Eigen::Index>(k);
-  const bool has_lumbar = kin.lumbar.rows() == static_cast<Eigen::Index>(kin.t.size());
-  const Vec3<double> lumbar = has_lumbar ? Vec3<double>(kin.lumbar.row(i).transpose()) : Vec3<double>::Zero();
-  const Eigen::MatrixXd* src[6] = {&kin.q_h, &kin.qd_h, &kin.qdd_h, &kin.q_e, &kin.qd_e, &kin.qdd_e};
-  for (size_t j = 0; j < 6; ++j) row_[j] = src[j]->row(i).transpose();  // sizes fixed at construction: no allocation
+  const bool has_lumbar = kin.hasLumbar();
+  Vec3<double> lumbar;
+  kin.sample(k, row_, lumbar);  // the tables' rows, or evaluated (not stored); sizes fixed at construction: no allocation
   compute(row_[0], row_[1], row_[2], row_[3], row_[4], row_[5], kin.support[k], out, measured_h, has_lumbar ? &lumbar : nullptr);
 }
 

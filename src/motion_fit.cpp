@@ -29,11 +29,6 @@ namespace {
 ///   N_p(x) = (x N_{p-1}(x) + (p + 1 - x) N_{p-1}(x - 1)) / p,   N_p'(x) = N_{p-1}(x) - N_{p-1}(x - 1).
 constexpr int kDeg = 5;
 constexpr int kTerms = kDeg + 1;
-double cardinal(int p, double x) {
-  if (x < 0 || x >= p + 1) return 0;
-  if (p == 0) return 1;
-  return (x * cardinal(p - 1, x) + (p + 1 - x) * cardinal(p - 1, x - 1)) / p;
-}
 
 struct Blend {
   int idx[kTerms];
@@ -50,12 +45,22 @@ Blend blend(double t0, double h, int segments, bool periodic, double t) {
     s = std::clamp(static_cast<int>(std::floor(u)), 0, segments - 1);
   }
   const double f = u - s;
+  // N_p's recursion from x = f + kDeg - r only ever takes N_p at x = (f + kDeg) - m for integers m
+  // (each x - 1 is exact): the table N[p][m], built upward by the recursion's formula, has each once
+  // (blends are evaluated where they are used, none stored per sample)
+  constexpr int kM = kTerms + kDeg + 2;
+  double N[kDeg + 1][kM];
+  const double xb = f + kDeg;
+  for (int p = 0; p <= kDeg; ++p)
+    for (int m = 0; m + p < kM; ++m) {
+      const double x = xb - m;
+      N[p][m] = x < 0 || x >= p + 1 ? 0.0 : p == 0 ? 1.0 : (x * N[p - 1][m] + (p + 1 - x) * N[p - 1][m + 1]) / p;
+    }
   Blend B;
   for (int r = 0; r < kTerms; ++r) {
-    const double x = f + kDeg - r;
-    B.b[r] = cardinal(kDeg, x);
-    B.d1[r] = (cardinal(kDeg - 1, x) - cardinal(kDeg - 1, x - 1)) / h;
-    B.d2[r] = (cardinal(kDeg - 2, x) - 2 * cardinal(kDeg - 2, x - 1) + cardinal(kDeg - 2, x - 2)) / (h * h);
+    B.b[r] = N[kDeg][r];
+    B.d1[r] = (N[kDeg - 1][r] - N[kDeg - 1][r + 1]) / h;
+    B.d2[r] = (N[kDeg - 2][r] - 2 * N[kDeg - 2][r + 1] + N[kDeg - 2][r + 2]) / (h * h);
     B.idx[r] = periodic ? (s + r) % segments : s + r;
   }
   return B;
@@ -100,6 +105,48 @@ std::vector<Stance> stances(const std::vector<double>& t, const std::vector<std:
     }
   }
   return out;
+}
+
+/// measureContact on the poses pose(k, q) gives (q of the 9 coordinates at sample k).
+template <class Pose>
+void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& pose, const std::vector<std::array<bool, 2>>& contact,
+                      double period, double speed, double belt_speed, MotionFitReport& rep) {
+  const Model& m = sys.human;
+  Workspace<double> ws(m);
+  const VecX<double> zero = VecX<double>::Zero(kNumCoords);
+  VecX<double> qk(kNumCoords);
+  rep.max_stance_height = rep.max_penetration = rep.max_slide = 0;
+  const int n = static_cast<int>(t.size());
+  for (int k = 0; k < n; ++k) {
+    pose(k, qk);
+    forwardKinematics<double>(m, ws, qk, zero, zero);
+    for (int side = 0; side < 2; ++side) {
+      const int foot = sys.human_seg.foot(side);
+      double hmin = 1e300;
+      for (const ContactPoint& c : m.body(foot).contacts) hmin = std::min(hmin, pointPosition(ws, foot, c.p_B).y() - c.radius);
+      rep.max_penetration = std::max(rep.max_penetration, -hmin);
+      if (contact[static_cast<size_t>(k)][static_cast<size_t>(side)]) rep.max_stance_height = std::max(rep.max_stance_height, std::abs(hmin));
+    }
+  }
+  // slide: how far each contact point travels forward (with the belt's motion taken out) over the
+  // samples of a stance where it is within 1 mm of the ground
+  for (const Stance& s : stances(t, contact, period)) {
+    const int foot = sys.human_seg.foot(s.side);
+    const auto& contacts = m.body(foot).contacts;
+    for (const ContactPoint& c : contacts) {
+      double lo = 1e300, hi = -1e300;
+      for (const auto& [k, shift] : s.samples) {
+        pose(k, qk);
+        qk[kBaseX] += speed * shift;
+        forwardKinematics<double>(m, ws, qk, zero, zero);
+        const Vec2<double> p = pointPosition(ws, foot, c.p_B);
+        if (p.y() - c.radius > 1e-3) continue;
+        const double x = p.x() + belt_speed * (t[static_cast<size_t>(k)] + shift - s.t_start);
+        lo = std::min(lo, x), hi = std::max(hi, x);
+      }
+      if (hi >= lo) rep.max_slide = std::max(rep.max_slide, hi - lo);
+    }
+  }
 }
 
 /// Bottom of a contact sphere of a foot (world) and its Jacobian with respect to the 9 coordinates of
@@ -353,8 +400,6 @@ class Fit {
     for (int k = 0; k < n_; ++k)
       if (!in.contact[static_cast<size_t>(k)][0] && !in.contact[static_cast<size_t>(k)][1])
         throw InputError("motion fit: no foot is loaded at t = " + fmt(in.t[static_cast<size_t>(k)]) + " s (walking has one on the ground)");
-    blends_.reserve(static_cast<size_t>(n_));
-    for (int k = 0; k < n_; ++k) blends_.push_back(blend(t0_, h_, segments_, periodic_, in.t[static_cast<size_t>(k)]));
     // the control points each other unknown's rows touch (Normal::reach): the speed and a belt all
     // of them; an anchor its stance's samples' (all of them for a periodic gait, whose stances may
     // run over the cycle's end)
@@ -363,8 +408,8 @@ class Fit {
     for (const Stance& st : runs_) {
       int first = 0, last = nctrl_ - 1;
       if (!periodic_) {
-        first = blends_[static_cast<size_t>(st.samples.front().first)].idx[0];
-        last = blends_[static_cast<size_t>(st.samples.back().first)].idx[kTerms - 1];
+        first = blendAt(st.samples.front().first).idx[0];
+        last = blendAt(st.samples.back().first).idx[kTerms - 1];
       }
       const auto nc = sys.human.body(sys.human_seg.foot(st.side)).contacts.size();
       for (size_t j = 0; j < nc; ++j) reach_.push_back({first, last - first + 1});
@@ -425,9 +470,27 @@ class Fit {
   int ctrl(int i, int c) const { return i * kC + c; }
   bool freeBase(int c) const { return c < kPitch && !in_.base_recorded; }
 
+  /// The basis functions at sample k (computed where they are used; the last one kept).
+  const Blend& blendAt(int k) const {
+    if (k != blend_k_) blend_ = blend(t0_, h_, segments_, periodic_, in_.t[static_cast<size_t>(k)]), blend_k_ = k;
+    return blend_;
+  }
+  /// The recorded coordinates of sample k: q, qd, qdd (9 each) from the input's tables or its
+  /// `recorded` (the last sample's kept: a pose asks for its 9 coordinates in turn).
+  const std::array<std::array<double, kC>, 3>& recordedAt(int k) const {
+    if (k == rec_k_) return rec_;
+    if (in_.q.rows() > 0) {
+      for (int c = 0; c < kC; ++c) rec_[0][c] = in_.q(k, c), rec_[1][c] = in_.qd(k, c), rec_[2][c] = in_.qdd(k, c);
+    } else {
+      in_.recorded(k, rec_[0].data(), rec_[1].data(), rec_[2].data());
+    }
+    rec_k_ = k;
+    return rec_;
+  }
+
   /// The coordinate c at sample k (time shift s), with its derivatives.
   void coord(const Eigen::VectorXd& z, int k, int c, double shift, double& y, double& yd, double& ydd) const {
-    const Blend& B = blends_[static_cast<size_t>(k)];
+    const Blend& B = blendAt(k);
     double d = 0, dd = 0, ddd = 0;
     for (int r = 0; r < kTerms; ++r) {
       const double cz = z[ctrl(B.idx[r], c)];
@@ -437,7 +500,8 @@ class Fit {
       y = d, yd = dd, ydd = ddd;
       if (c == kBaseX && speed_ >= 0) y += z[speed_] * (in_.t[static_cast<size_t>(k)] + shift - t0_), yd += z[speed_];
     } else {
-      y = in_.q(k, c) + d, yd = in_.qd(k, c) + dd, ydd = in_.qdd(k, c) + ddd;
+      const auto& rec = recordedAt(k);
+      y = rec[0][c] + d, yd = rec[1][c] + dd, ydd = rec[2][c] + ddd;
     }
   }
 
@@ -457,7 +521,7 @@ class Fit {
     int idx[kTerms];
     double val[kTerms];
     for (int k = 0; k < n_; ++k) {
-      const Blend& B = blends_[static_cast<size_t>(k)];
+      const Blend B = blendAt(k);
       for (int c = 0; c < kC; ++c) {
         const bool base = c < kPitch;
         const double s0 = base ? opt_.sigma_base : opt_.sigma_angle, s2 = base ? opt_.sigma_base_acc : opt_.sigma_angle_acc;
@@ -501,7 +565,7 @@ class Fit {
     int ext[kMaxLocal - kC], ne = 0, kl = -1;
     auto flush = [&]() {
       if (!N || kl < 0) return;
-      const Blend& B = blends_[static_cast<size_t>(kl)];
+      const Blend B = blendAt(kl);
       const Mat9 M9 = M.template topLeftCorner<kC, kC>();
       for (int i = 0; i < kTerms; ++i) {
         N->g.segment<kC>(ctrl(B.idx[i], 0)) += B.b[i] * gl.template head<kC>();
@@ -736,7 +800,7 @@ class Fit {
           dr.col(d.o * kC + d.c) = (rplus - rminus) / (2 * diffStep(d.o));
         }
       }
-      const Blend& B = blends_[static_cast<size_t>(k)];
+      const Blend B = blendAt(k);
       for (int row = 0; row < 2; ++row) {
         if (r[row] == 0 && dr.row(row).isZero()) continue;  // a row turned off
         for (int b = 0; b < kTerms; ++b)
@@ -774,7 +838,8 @@ class Fit {
       if (speed_ >= 0) {
         // the estimate's mean speed (it covers one period plus the next cycle's start in the wrap)
         const double tn = in_.t.back() - t0_;
-        v = (in_.q(n_ - 1, kBaseX) - in_.q(0, kBaseX)) / tn;
+        const double x_last = recordedAt(n_ - 1)[0][kBaseX], x_first = recordedAt(0)[0][kBaseX];
+        v = (x_last - x_first) / tn;
         z[speed_] = v;
       }
       // least squares of the base path's spline to the estimate: a banded system (sparse LDL^T)
@@ -782,8 +847,9 @@ class Fit {
       std::vector<double> band(static_cast<size_t>(nctrl_ * kBand), 0.0);
       Eigen::MatrixXd b = Eigen::MatrixXd::Zero(nctrl_, 2);
       for (int k = 0; k < n_; ++k) {
-        const Blend& B = blends_[static_cast<size_t>(k)];
-        const double target[2] = {in_.q(k, kBaseX) - v * (in_.t[static_cast<size_t>(k)] - t0_), in_.q(k, kBaseY)};
+        const Blend B = blendAt(k);
+        const auto& rec = recordedAt(k);
+        const double target[2] = {rec[0][kBaseX] - v * (in_.t[static_cast<size_t>(k)] - t0_), rec[0][kBaseY]};
         for (int r = 0; r < kTerms; ++r) {
           for (int c = 0; c < 2; ++c) b(B.idx[r], c) += B.b[r] * target[c];
           for (int s = 0; s < kTerms; ++s) band[static_cast<size_t>(B.idx[r] * kBand + shape.offset(B.idx[r], B.idx[s]) + kDeg)] += B.b[r] * B.b[s];
@@ -818,34 +884,45 @@ class Fit {
   }
 
   void finish(const Eigen::VectorXd& z, MotionFitResult& res) {
-    res.q.resize(n_, kC), res.qd.resize(n_, kC), res.qdd.resize(n_, kC);
-    for (int k = 0; k < n_; ++k)
-      for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, res.q(k, c), res.qd(k, c), res.qdd(k, c));
+    // the fitted motion as a table only when it came as one (a `recorded` one is corrected where it is used)
+    const bool tables = in_.q.rows() > 0;
+    if (tables) {
+      res.q.resize(n_, kC), res.qd.resize(n_, kC), res.qdd.resize(n_, kC);
+      for (int k = 0; k < n_; ++k)
+        for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, res.q(k, c), res.qd(k, c), res.qdd(k, c));
+    }
     Eigen::MatrixXd ctrl_m(nctrl_, kC);
     for (int i = 0; i < nctrl_; ++i)
       for (int c = 0; c < kC; ++c) ctrl_m(i, c) = z[ctrl(i, c)];
-    res.correction = MotionCorrection(t0_, periodic_ ? in_.period : in_.t.back() - t0_, segments_, periodic_, std::move(ctrl_m));
+    res.correction = MotionCorrection(t0_, periodic_ ? in_.period : in_.t.back() - t0_, segments_, periodic_, std::move(ctrl_m),
+                                      !in_.base_recorded, speed_ >= 0, speed_ >= 0 ? z[speed_] : 0.0);
     res.speed = speed_ >= 0 ? z[speed_] : 0.0;
     MotionFitReport& rep = res.report;
     rep.applied = true;
     rep.belt_speed = belt_ >= 0 ? z[belt_] : 0.0;
-    for (int c = 0; c < kNumAngles; ++c) {
-      double s2 = 0, mx = 0;
-      for (int k = 0; k < n_; ++k) {
-        const double d = res.q(k, kPitch + c) - in_.q(k, kPitch + c);
-        s2 += d * d, mx = std::max(mx, std::abs(d));
+    // the fitted pose of sample k (res.q's row)
+    auto fitted = [&](int k, VecX<double>& q) {
+      double yd, ydd;
+      for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], yd, ydd);
+    };
+    std::array<double, kNumAngles> s2{}, mx{};
+    double sb2 = 0, mxb = 0;
+    VecX<double> q(kC);
+    for (int k = 0; k < n_; ++k) {
+      fitted(k, q);
+      const auto& rec = recordedAt(k)[0];
+      for (size_t c = 0; c < kNumAngles; ++c) {
+        const double d = q[kPitch + static_cast<int>(c)] - rec[kPitch + c];
+        s2[c] += d * d, mx[c] = std::max(mx[c], std::abs(d));
       }
-      rep.rms_change[static_cast<size_t>(c)] = std::sqrt(s2 / n_), rep.max_change[static_cast<size_t>(c)] = mx;
-    }
-    if (in_.base_recorded) {
-      double s2 = 0, mx = 0;
-      for (int k = 0; k < n_; ++k) {
-        const double d = std::hypot(res.q(k, kBaseX) - in_.q(k, kBaseX), res.q(k, kBaseY) - in_.q(k, kBaseY));
-        s2 += d * d, mx = std::max(mx, d);
+      if (in_.base_recorded) {
+        const double d = std::hypot(q[kBaseX] - rec[kBaseX], q[kBaseY] - rec[kBaseY]);
+        sb2 += d * d, mxb = std::max(mxb, d);
       }
-      rep.rms_base_change = std::sqrt(s2 / n_), rep.max_base_change = mx;
     }
-    measureContact(sys_, in_.t, res.q, in_.contact, in_.period, res.speed, rep.belt_speed, rep);
+    for (size_t c = 0; c < kNumAngles; ++c) rep.rms_change[c] = std::sqrt(s2[c] / n_), rep.max_change[c] = mx[c];
+    if (in_.base_recorded) rep.rms_base_change = std::sqrt(sb2 / n_), rep.max_base_change = mxb;
+    measureContactOf(sys_, in_.t, fitted, in_.contact, in_.period, res.speed, rep.belt_speed, rep);
   }
 
   const System& sys_;
@@ -858,7 +935,10 @@ class Fit {
   int segments_ = 0, nctrl_ = 0, nz_ = 0;
   int speed_ = -1, belt_ = -1;
   std::vector<Stance> runs_;
-  std::vector<Blend> blends_;
+  mutable Blend blend_{};           // blendAt's last
+  mutable int blend_k_ = -1;
+  mutable std::array<std::array<double, kC>, 3> rec_{};  // recordedAt's last
+  mutable int rec_k_ = -1;
   std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights)
   VecX<double> pose_ = VecX<double>::Zero(kC);  // pose()'s buffer
   Workspace<double> wd_;          // the dynamic rows' recursion
@@ -880,8 +960,40 @@ class Fit {
 
 }  // namespace
 
-MotionCorrection::MotionCorrection(double t0, double span, int segments, bool periodic, Eigen::MatrixXd ctrl)
-    : t0_(t0), h_(span / segments), segments_(segments), periodic_(periodic), ctrl_(std::move(ctrl)) {}
+MotionCorrection::MotionCorrection(double t0, double span, int segments, bool periodic, Eigen::MatrixXd ctrl, bool free_base,
+                                   bool has_speed, double speed)
+    : t0_(t0), h_(span / segments), segments_(segments), periodic_(periodic), free_base_(free_base), has_speed_(has_speed), speed_(speed),
+      ctrl_(std::move(ctrl)) {}
+
+void MotionCorrection::eval3(double t, double* y, double* yd, double* ydd) const {
+  for (int c = 0; c < kC; ++c) y[c] = yd[c] = ydd[c] = 0;
+  if (empty()) return;
+  const Blend B = blend(t0_, h_, segments_, periodic_, t);
+  for (int c = 0; c < kC; ++c)
+    for (int r = 0; r < kTerms; ++r) {
+      const double cz = ctrl_(B.idx[r], c);
+      y[c] += B.b[r] * cz, yd[c] += B.d1[r] * cz, ydd[c] += B.d2[r] * cz;
+    }
+}
+
+// Fit::coord's arithmetic, in its order: the same numbers as the fit's result at its samples
+void MotionCorrection::apply(double t, double* q, double* qd, double* qdd) const {
+  if (empty()) return;
+  const Blend B = blend(t0_, h_, segments_, periodic_, t);
+  for (int c = 0; c < kC; ++c) {
+    double d = 0, dd = 0, ddd = 0;
+    for (int r = 0; r < kTerms; ++r) {
+      const double cz = ctrl_(B.idx[r], c);
+      d += B.b[r] * cz, dd += B.d1[r] * cz, ddd += B.d2[r] * cz;
+    }
+    if (free_base_ && c < kPitch) {
+      q[c] = d, qd[c] = dd, qdd[c] = ddd;
+      if (c == kBaseX && has_speed_) q[c] += speed_ * (t - t0_), qd[c] += speed_;
+    } else {
+      q[c] += d, qd[c] += dd, qdd[c] += ddd;
+    }
+  }
+}
 
 void MotionCorrection::eval3(int c, double t, double& y, double& yd, double& ydd) const {
   y = yd = ydd = 0;
@@ -895,7 +1007,9 @@ void MotionCorrection::eval3(int c, double t, double& y, double& yd, double& ydd
 
 MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt) {
   const int n = static_cast<int>(in.t.size());
-  if (n < 4 || in.q.rows() != n || in.q.cols() != kNumCoords || in.qd.rows() != n || in.qdd.rows() != n ||
+  const bool tables = in.q.rows() > 0 || !in.recorded;
+  if (n < 4 || (tables && (in.q.rows() != n || in.q.cols() != kNumCoords || in.qd.rows() != n || in.qdd.rows() != n ||
+                           in.qd.cols() != kNumCoords || in.qdd.cols() != kNumCoords)) ||
       static_cast<int>(in.contact.size()) != n)
     throw InputError("motion fit: the motion's tables do not match its " + std::to_string(n) + " samples");
   if (!(opt.knot_spacing > 0 && opt.sigma_angle > 0 && opt.sigma_angle_acc > 0 && opt.sigma_base > 0 && opt.sigma_base_acc > 0 &&
@@ -908,40 +1022,7 @@ MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const Mot
 void measureContact(const System& sys, const std::vector<double>& t, const Eigen::MatrixXd& q,
                     const std::vector<std::array<bool, 2>>& contact, double period, double speed, double belt_speed,
                     MotionFitReport& rep) {
-  const Model& m = sys.human;
-  Workspace<double> ws(m);
-  const VecX<double> zero = VecX<double>::Zero(kNumCoords);
-  rep.max_stance_height = rep.max_penetration = rep.max_slide = 0;
-  const int n = static_cast<int>(t.size());
-  for (int k = 0; k < n; ++k) {
-    forwardKinematics<double>(m, ws, q.row(k).transpose(), zero, zero);
-    for (int side = 0; side < 2; ++side) {
-      const int foot = sys.human_seg.foot(side);
-      double hmin = 1e300;
-      for (const ContactPoint& c : m.body(foot).contacts) hmin = std::min(hmin, pointPosition(ws, foot, c.p_B).y() - c.radius);
-      rep.max_penetration = std::max(rep.max_penetration, -hmin);
-      if (contact[static_cast<size_t>(k)][static_cast<size_t>(side)]) rep.max_stance_height = std::max(rep.max_stance_height, std::abs(hmin));
-    }
-  }
-  // slide: how far each contact point travels forward (with the belt's motion taken out) over the
-  // samples of a stance where it is within 1 mm of the ground
-  for (const Stance& s : stances(t, contact, period)) {
-    const int foot = sys.human_seg.foot(s.side);
-    const auto& contacts = m.body(foot).contacts;
-    for (const ContactPoint& c : contacts) {
-      double lo = 1e300, hi = -1e300;
-      for (const auto& [k, shift] : s.samples) {
-        VecX<double> qk = q.row(k).transpose();
-        qk[kBaseX] += speed * shift;
-        forwardKinematics<double>(m, ws, qk, zero, zero);
-        const Vec2<double> p = pointPosition(ws, foot, c.p_B);
-        if (p.y() - c.radius > 1e-3) continue;
-        const double x = p.x() + belt_speed * (t[static_cast<size_t>(k)] + shift - s.t_start);
-        lo = std::min(lo, x), hi = std::max(hi, x);
-      }
-      if (hi >= lo) rep.max_slide = std::max(rep.max_slide, hi - lo);
-    }
-  }
+  measureContactOf(sys, t, [&](int k, VecX<double>& qk) { qk = q.row(k).transpose(); }, contact, period, speed, belt_speed, rep);
 }
 
 }  // namespace hexo

@@ -89,8 +89,8 @@ void checkSamples(const std::vector<double>& x, const std::vector<double>& y, bo
 }  // namespace
 
 CubicSpline::CubicSpline(std::vector<double> x, std::vector<double> y, End end, const std::string& what)
-    : x_(std::move(x)), y_(std::move(y)), end_(end) {
-  checkSamples(x_, y_, end == End::Periodic, "a cubic spline", what);
+    : x_(std::make_shared<const std::vector<double>>(std::move(x))), y_(std::move(y)), end_(end) {
+  checkSamples(*x_, y_, end == End::Periodic, "a cubic spline", what);
   std::vector<CubicSpline*> one{this};
   solveSecondDerivatives(one, what);
 }
@@ -100,9 +100,10 @@ std::vector<CubicSpline> CubicSpline::several(const std::vector<double>& x, std:
   if (what.size() != ys.size()) throw InputError("splines: one name per series expected");
   std::vector<CubicSpline> out(ys.size());
   std::vector<CubicSpline*> all;
+  const auto knots = std::make_shared<const std::vector<double>>(x);
   for (size_t i = 0; i < ys.size(); ++i) {
-    out[i].x_ = x, out[i].y_ = std::move(ys[i]), out[i].end_ = end;
-    checkSamples(out[i].x_, out[i].y_, end == End::Periodic, "a cubic spline", what[i]);
+    out[i].x_ = knots, out[i].y_ = std::move(ys[i]), out[i].end_ = end;
+    checkSamples(*knots, out[i].y_, end == End::Periodic, "a cubic spline", what[i]);
     all.push_back(&out[i]);
   }
   if (!all.empty()) solveSecondDerivatives(all, what.front());
@@ -114,7 +115,7 @@ void CubicSpline::solveSecondDerivatives(const std::vector<CubicSpline*>& spline
   // Unknowns M_0..M_{n-1}; row i for interior knots:
   //   h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 [(y_{i+1}-y_i)/h_i - (y_i-y_{i-1})/h_{i-1}]
   // solved as a tridiagonal system (Thomas), cyclic for a periodic spline (Sherman-Morrison).
-  const std::vector<double>& xs = splines.front()->x_;
+  const std::vector<double>& xs = *splines.front()->x_;
   const End end = splines.front()->end_;
   const size_t n = xs.size();
   const int N = static_cast<int>(n);
@@ -160,8 +161,10 @@ void CubicSpline::solveSecondDerivatives(const std::vector<CubicSpline*>& spline
       for (CubicSpline* s : splines) {
         std::vector<double> rhs;
         for (int i = 0; i < m; ++i) rhs.push_back(6 * (slopes(s->y_, i) - slopes(s->y_, i == 0 ? m - 1 : i - 1)));
-        s->M_ = sys.solve(rhs);
-        s->M_.push_back(s->M_[0]);
+        const std::vector<double> inner = sys.solve(rhs);
+        s->M_.reserve(n);  // exactly: a long recording's splines are most of its memory
+        s->M_.assign(inner.begin(), inner.end());
+        s->M_.push_back(inner[0]);
       }
       break;
     }
@@ -177,6 +180,7 @@ bool closeLoop(std::vector<double>& t, std::vector<double>& y, double period, co
   if (!(period > 0)) return false;
   if (t.empty() || !(period > t.back() - t.front())) throw InputError(what + ": period must exceed the sampled time span");
   if (y.empty()) throw InputError(what + ": no samples");
+  t.reserve(t.size() + 1), y.reserve(y.size() + 1);  // exactly one more, not a doubled capacity
   t.push_back(t.front() + period);
   y.push_back(y.front());
   return true;
@@ -195,19 +199,21 @@ std::vector<CubicSpline> sampledSplines(std::vector<double> t, std::vector<std::
   const bool periodic = closeLoop(t, ys[0], period, what.empty() ? "spline" : what[0]);
   for (size_t i = 1; i < ys.size() && periodic; ++i) {
     if (ys[i].empty()) throw InputError((i < what.size() ? what[i] : "spline") + ": no samples");
+    ys[i].reserve(ys[i].size() + 1);
     ys[i].push_back(ys[i].front());
   }
   return CubicSpline::several(t, std::move(ys), periodic ? CubicSpline::End::Periodic : CubicSpline::End::NotAKnot, what);
 }
 
 void CubicSpline::eval3AtKnot(size_t i, double& y, double& yd, double& ydd) const {
-  HEXO_ASSERT(i < x_.size(), "knot index");
+  const std::vector<double>& x = *x_;
+  HEXO_ASSERT(i < x.size(), "knot index");
   y = y_[i], ydd = M_[i];
-  if (i + 1 < x_.size()) {
-    const double h = x_[i + 1] - x_[i];
+  if (i + 1 < x.size()) {
+    const double h = x[i + 1] - x[i];
     yd = (y_[i + 1] - y_[i]) / h - h * (2 * M_[i] + M_[i + 1]) / 6;
   } else {
-    const double h = x_[i] - x_[i - 1];
+    const double h = x[i] - x[i - 1];
     yd = (y_[i] - y_[i - 1]) / h + h * (M_[i - 1] + 2 * M_[i]) / 6;
   }
 }
@@ -226,11 +232,12 @@ size_t findInterval(const std::vector<double>& xs, bool periodic, double& x) {
 }
 }  // namespace
 
-size_t CubicSpline::interval(double& x) const { return findInterval(x_, end_ == End::Periodic, x); }
+size_t CubicSpline::interval(double& x) const { return findInterval(*x_, end_ == End::Periodic, x); }
 
 void CubicSpline::eval3(double x, double& y, double& yd, double& ydd) const {
   const size_t i = interval(x);
-  const double h = x_[i + 1] - x_[i], A = x_[i + 1] - x, B = x - x_[i];
+  const std::vector<double>& xs = *x_;
+  const double h = xs[i + 1] - xs[i], A = xs[i + 1] - x, B = x - xs[i];
   const double Mi = M_[i], Mj = M_[i + 1];
   const double ci = y_[i] / h - Mi * h / 6, cj = y_[i + 1] / h - Mj * h / 6;
   y = Mi * A * A * A / (6 * h) + Mj * B * B * B / (6 * h) + ci * A + cj * B;

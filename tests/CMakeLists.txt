@@ -18,6 +18,7 @@ add_executable(hexo_tests
   test_motion_fit.cpp
   test_exo_modes.cpp
   test_subject_model.cpp
+  test_kinematics_storage.cpp
   alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
@@ -66,6 +67,14 @@ if(HEXO_BUILD_APPS)
   set_tests_properties(cycle_normalised_winter PROPERTIES SKIP_RETURN_CODE 77)
   if(HEXO_SANITIZE)
     set_tests_properties(cli osim_to_subject cycle_normalised_winter PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+  endif()
+  # hexo id's peak memory per sample (docs/performance.md, "Memory"): the slope of its peak resident
+  # memory between two lengths of the default gait stays within 0.5 KiB (issue 15; before the
+  # kinematics were evaluated rather than stored it was 1.4). Not under the sanitizers, whose shadow
+  # memory and quarantine grow with every allocation.
+  if(NOT HEXO_SANITIZE)
+    add_test(NAME peak_memory_per_sample COMMAND python3 ${PROJECT_SOURCE_DIR}/bench/peak_memory.py $<TARGET_FILE:hexo_cli>
+                                                 10000 60000 --no-figures --max-kib-per-sample 0.5)
   endif()
 endif()
 

@@ -411,6 +411,9 @@ TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][
   InverseDynamics id(sys);
   IdSample s = id.makeSample();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(200));
+  GaitOptions not_stored;
+  not_stored.stored = false;  // its samples evaluated from the splines and the fit's correction
+  const GaitKinematics streamed = gaitKinematics(sys, defaultGait(200), not_stored);
   const Vec3<double> lumbar(0.05, 0.3, -2.0);
   const VecX<double> q = kin.q_h.row(50).transpose(), v = kin.qd_h.row(50).transpose(), a = kin.qdd_h.row(50).transpose();
   const VecX<double> qe = kin.q_e.row(50).transpose(), ve = kin.qd_e.row(50).transpose(), ae = kin.qdd_e.row(50).transpose();
@@ -422,6 +425,7 @@ TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][
       id.compute(q, v, a, qe, ve, ae, kin.support[5], s);  // double support
       id.compute(q, v, a, qe, ve, ae, kin.support[50], s, nullptr, &lumbar);  // the torso turning
       id.compute(kin, 50, s);  // a sample of the gait, as inverseDynamics() calls it (its rows are strided)
+      id.compute(streamed, 50, s);  // the same sample of kinematics not stored (GaitKinematics::source)
     }
     CHECK(guard.count() == 0);
   }

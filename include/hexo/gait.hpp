@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -136,17 +137,37 @@ struct GaitOptions {
                                     // OpenSim's ID uses 6 Hz, 3rd order, padded by half the signal)
   int input_order = 3;
   MotionFitOptions fit;             // the motion fitted to the model's feet and the ground (mode Auto by default)
+  bool stored = true;               // false: GaitKinematics keeps what its coordinates are computed from, not every
+                                    // sample's (GaitKinematics::source; a long recording's memory)
 };
+
+/// What a gait's coordinates are computed from (src/gait.cpp): the angle splines, the base path,
+/// the motion fit's correction, the exo's delay.
+class KinematicsSource;
 
 struct GaitKinematics {
   std::vector<double> t;                    // (n)
-  Eigen::MatrixXd q_h, qd_h, qdd_h;         // (n x 9) human coordinates
-  Eigen::MatrixXd q_e, qd_e, qdd_e;         // (n x 9) exo coordinates
+  Eigen::MatrixXd q_h, qd_h, qdd_h;         // (n x 9) human coordinates (0 rows when not stored(), see source)
+  Eigen::MatrixXd q_e, qd_e, qdd_e;         // (n x 9) exo coordinates (likewise)
   Eigen::MatrixXd lumbar;                   // (n x 3) lumbar angle, rate, acceleration (rad, rad/s, rad/s^2); 0 rows if not recorded
+                                            // (or not stored())
   std::vector<SupportState> support;        // (n) foot contacts, double-support hand-over
   double speed = 0;                         // m/s, mean forward speed of the base
   double period = 0;                        // s, 0 if not periodic
   MotionFitReport fit;                      // what fitting the motion to the model changed (fit.applied false: not fitted)
+  /// Set by gaitKinematics with GaitOptions::stored false: the tables of coordinates above are then
+  /// empty and every sample is evaluated, when it is asked for, from what it is computed from (a
+  /// few numbers per sample instead of 54; docs/performance.md, "Memory"). sample() and rows() give
+  /// the same numbers either way, to the bit.
+  std::shared_ptr<const KinematicsSource> source;
+  bool stored() const { return !source; }
+  bool hasLumbar() const;
+  /// Sample k's q_h, qd_h, qdd_h, q_e, qd_e, qdd_e (in that order; each sized 9 beforehand, so
+  /// that nothing is allocated) and its lumbar angle, rate and acceleration (zero if not recorded).
+  void sample(size_t k, std::array<VecX<double>, 6>& rows, Vec3<double>& lumbar) const;
+  /// The samples [first, first + count) as a kinematics of their own with its coordinates stored
+  /// (not periodic unless they are all of them); `out`'s storage is reused.
+  void rows(size_t first, size_t count, GaitKinematics& out) const;
 };
 
 /// The samples [first, last] of one gait cycle of a foot (0 right, 1 left): from its first heel
@@ -158,15 +179,16 @@ SampleRange gaitCycle(const GaitKinematics& kin, int side);
 /// Every complete cycle of a foot, in time order (the first is gaitCycle's); empty if there is none.
 /// Throws InputError for a periodic gait (it is one cycle already).
 std::vector<SampleRange> gaitCycles(const GaitKinematics& kin, int side);
-/// The given samples of a kinematics (in order), as a kinematics of their own: for pictures of a
-/// long recording, every m-th sample. Periodic stays periodic when every sample is kept.
+/// The given samples of a kinematics (in order), as a kinematics of their own (stored): for pictures
+/// of a long recording, every m-th sample. Periodic stays periodic when every sample is kept.
 GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& rows);
 /// The samples [first, last] of a recording's kinematics, as a kinematics of their own (not periodic).
 GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows);
 
 /// Splines the angles (periodic cubic splines for a periodic gait, not-a-knot otherwise),
 /// reconstructs the base path from the stance foot rolling on the ground, applies the exo
-/// delay, and marks foot contacts (from the events, or from the feet's heights).
+/// delay, and marks foot contacts (from the events, or from the feet's heights). With
+/// opt.stored false the coordinates are not tabulated (GaitKinematics::source).
 GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOptions& opt = {});
 
 }  // namespace hexo

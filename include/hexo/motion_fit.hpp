@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -82,9 +83,12 @@ struct MotionFitReport {
 struct MotionFitInput {
   std::vector<double> t;                 // (n)
   double period = 0;                     // s, > 0 for a periodic gait (t uniform over one period)
-  Eigen::MatrixXd q, qd, qdd;            // (n x 9) coordinates [x, y, pitch, joints], their rates and accelerations
+  Eigen::MatrixXd q, qd, qdd;            // (n x 9) coordinates [x, y, pitch, joints], their rates and accelerations (or `recorded`)
   bool base_recorded = false;            // q's base columns are a recording (corrected, with a belt speed) or an estimate (free)
   std::vector<std::array<bool, 2>> contact;  // (n) [right, left] loaded
+  /// When q, qd and qdd have 0 rows: sample k's q, qd and qdd (9 each), so that a long recording's
+  /// motion is evaluated from what it is computed from rather than stored (docs/performance.md, "Memory").
+  std::function<void(int k, double* q, double* qd, double* qdd)> recorded = {};
 };
 
 /// The fitted corrections: delta(t) of each of the 9 coordinates, a function of time (for the exo's
@@ -92,20 +96,31 @@ struct MotionFitInput {
 class MotionCorrection {
  public:
   MotionCorrection() = default;
-  MotionCorrection(double t0, double span, int segments, bool periodic, Eigen::MatrixXd ctrl);
+  /// `free_base`: the base path is the correction itself (not recorded); `speed` (with has_speed) its
+  /// forward speed term of a periodic gait, x = speed (t - t0) + delta_x(t).
+  MotionCorrection(double t0, double span, int segments, bool periodic, Eigen::MatrixXd ctrl, bool free_base = false,
+                   bool has_speed = false, double speed = 0);
   /// delta_c(t) and its first two time derivatives for coordinate c.
   void eval3(int c, double t, double& y, double& yd, double& ydd) const;
+  /// The same for all 9 coordinates at once (the same numbers, one evaluation of the basis).
+  void eval3(double t, double* y, double* yd, double* ydd) const;
+  /// The fitted coordinates at time t from the recorded ones there (q, qd, qdd of the 9, changed in
+  /// place): recorded + delta, a free base path delta itself with the speed term. At a sample t_k
+  /// this is, to the bit, what MotionFitResult::q holds there.
+  void apply(double t, double* q, double* qd, double* qdd) const;
   bool empty() const { return ctrl_.size() == 0; }
 
  private:
   double t0_ = 0, h_ = 1;
   int segments_ = 0;
-  bool periodic_ = false;
+  bool periodic_ = false, free_base_ = false, has_speed_ = false;
+  double speed_ = 0;
   Eigen::MatrixXd ctrl_;  // (control points x 9)
 };
 
 struct MotionFitResult {
-  Eigen::MatrixXd q, qd, qdd;  // (n x 9) the fitted motion
+  Eigen::MatrixXd q, qd, qdd;  // (n x 9) the fitted motion; 0 rows when the input came through MotionFitInput::recorded
+                               // (the fitted motion is then correction.apply() of it)
   MotionCorrection correction; // fitted q = recorded q + correction (free base: the correction is the base path itself)
   double speed = 0;            // m/s: periodic gait with a free base, the forward speed (x = speed t + periodic part)
   MotionFitReport report;

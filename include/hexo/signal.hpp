@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,8 @@ class CubicSpline {
   /// non-finite values, or a periodic spline whose ends differ.
   CubicSpline(std::vector<double> x, std::vector<double> y, End end = End::NotAKnot, const std::string& what = "spline");
   /// Splines through several series on the same knots, with one elimination of their common system
-  /// (each equal to its own constructor's to round-off); `what` names each series.
+  /// (each equal to its own constructor's to round-off; the knots are held once, shared); `what`
+  /// names each series.
   static std::vector<CubicSpline> several(const std::vector<double>& x, std::vector<std::vector<double>> ys, End end,
                                           const std::vector<std::string>& what);
 
@@ -35,16 +37,18 @@ class CubicSpline {
   /// The same at knot i (no search):  y = y_i, y' = (y_{i+1} - y_i)/h_i - h_i (2 M_i + M_{i+1})/6, y'' = M_i
   /// (the last knot uses the interval on its left).
   void eval3AtKnot(size_t i, double& y, double& yd, double& ydd) const;
-  size_t knots() const { return x_.size(); }
-  double xmin() const { return x_.front(); }
-  double xmax() const { return x_.back(); }
-  bool empty() const { return x_.empty(); }
+  size_t knots() const { return x_ ? x_->size() : 0; }
+  double knot(size_t i) const { return (*x_)[i]; }
+  double xmin() const { return x_->front(); }
+  double xmax() const { return x_->back(); }
+  bool empty() const { return knots() == 0; }
 
  private:
   double eval(double x, int order) const;
   size_t interval(double& x) const;
   static void solveSecondDerivatives(const std::vector<CubicSpline*>& splines, const std::string& what);
-  std::vector<double> x_, y_, M_;
+  std::shared_ptr<const std::vector<double>> x_;  // the knots (shared by CubicSpline::several's splines)
+  std::vector<double> y_, M_;
   End end_ = End::NotAKnot;
 };
 
