@@ -35,7 +35,9 @@ struct CommonOptions {
   std::vector<std::string> events;  // --events EVENT=T,...
   std::vector<double> pelvis_to_hip;
   bool ignore_pelvis_path = false;
-  double input_cutoff = 0;
+  /// --input-cutoff: a cut-off in Hz (0: none) or "auto": OpenSim's 6 Hz for a recording, none for
+  /// the periodic default gait (inputCutoff())
+  std::string input_cutoff = "auto";
   std::string cycle = "all";
   std::vector<std::string> columns;  // --column ANGLE=[-]COLUMN
   std::string angle_unit = "auto";
@@ -96,7 +98,16 @@ struct Prepared {
   std::string model_path;
   MeasuredReactions grf;  // empty: the base load is split between the feet
   std::vector<std::string> warnings;  // what the command prints (and counts in its summary) as WARNING
+  double input_cutoff = 0;  // the low-pass the recording went through (Hz; 0: none), --input-cutoff resolved
 };
+/// The last check of a sample of hexo id's results before it is written or returned (docs/design.md,
+/// "Errors"): a non-finite or absurd value (a torque or moment beyond bounds::kMaxResultTorque, a force
+/// beyond bounds::kMaxResultForce), or a fitted motion whose wearer needs more than their weight from
+/// the base residual, as a reason naming the column and value; empty if the sample is a result.
+std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s);
+/// --input-cutoff resolved for a gait: its number, or for "auto" OpenSim's 6 Hz when the gait is a
+/// recording sampled above 15 Hz (the cut-off at most 0.4 of the rate), else 0 (no filter).
+double inputCutoff(const CommonOptions& o, const Gait& gait);
 /// `store_kinematics` false: p.kin keeps what its coordinates are computed from instead of every
 /// sample's (GaitKinematics::source; hexo id, which streams its samples).
 Prepared prepare(const CommonOptions& o, bool store_kinematics = true);

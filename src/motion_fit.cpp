@@ -470,10 +470,15 @@ class Fit {
   int ctrl(int i, int c) const { return i * kC + c; }
   bool freeBase(int c) const { return c < kPitch && !in_.base_recorded; }
 
-  /// The basis functions at sample k (computed where they are used; the last one kept).
+  /// The basis functions at sample k (computed where they are used; the last two kept: the contact
+  /// rows' sums of a sample are spread after the next sample's pose is made).
   const Blend& blendAt(int k) const {
-    if (k != blend_k_) blend_ = blend(t0_, h_, segments_, periodic_, in_.t[static_cast<size_t>(k)]), blend_k_ = k;
-    return blend_;
+    for (int i = 0; i < 2; ++i)
+      if (blend_k_[i] == k) return blend_[i];
+    const int i = blend_next_;
+    blend_next_ = 1 - i;
+    blend_[i] = blend(t0_, h_, segments_, periodic_, in_.t[static_cast<size_t>(k)]), blend_k_[i] = k;
+    return blend_[i];
   }
   /// The recorded coordinates of sample k: q, qd, qdd (9 each) from the input's tables or its
   /// `recorded` (the last sample's kept: a pose asks for its 9 coordinates in turn).
@@ -935,8 +940,8 @@ class Fit {
   int segments_ = 0, nctrl_ = 0, nz_ = 0;
   int speed_ = -1, belt_ = -1;
   std::vector<Stance> runs_;
-  mutable Blend blend_{};           // blendAt's last
-  mutable int blend_k_ = -1;
+  mutable Blend blend_[2]{};        // blendAt's last two, of samples blend_k_
+  mutable int blend_k_[2] = {-1, -1}, blend_next_ = 0;
   mutable std::array<std::array<double, kC>, 3> rec_{};  // recordedAt's last
   mutable int rec_k_ = -1;
   std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights)

@@ -3,7 +3,9 @@
 The C++ library underneath; the options are those of ``hexo id`` (same names with ``_`` for ``-``,
 same defaults, same checks and messages), and the results are the columns of ``id.csv`` as NumPy
 arrays, units in the names. Bad input raises :class:`InputError`, a :class:`ValueError` with the
-command line's message. See docs/python.md.
+command line's message; a result that is not one (a non-finite or absurd value, a motion fit that
+failed: what ``hexo id`` ends with exit 3) raises :class:`ComputationError`, a :class:`RuntimeError`
+with the reason. See docs/python.md.
 """
 from __future__ import annotations
 
@@ -13,10 +15,10 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from ._core import Gait, InputError, System, angle_names
+from ._core import ComputationError, Gait, InputError, System, angle_names
 from . import _core
 
-__all__ = ["InputError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
+__all__ = ["InputError", "ComputationError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
            "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
 
 _COMMON_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
@@ -175,7 +177,7 @@ def inverse_dynamics(system: System, gait: Gait, **options) -> IdResult:
     """``hexo id`` on a model and a gait. Keyword arguments: :data:`ID_OPTIONS`, the options of
     ``hexo id`` with ``_`` for ``-`` and the same defaults (exo_delay=0.010 s, split="lever",
     ds_horizontal="pivot", load_share="none", no_straps=False, contact_height=0.010 m, fit="auto",
-    input_cutoff=0 Hz, cycle="all", grf=None: a path to an OpenSim _grf.mot, ...).
+    input_cutoff="auto" (6 Hz for a recording, none for the default gait), cycle="all", grf=None: a path to an OpenSim _grf.mot, ...).
     With cycle="right"/"left" the rows are that cycle's, as in id.csv."""
     names, values, support, summary = _core.inverse_dynamics(system, gait, _args(options, ID_OPTIONS, "inverse_dynamics"))
     out = IdResult()
