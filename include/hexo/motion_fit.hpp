@@ -35,9 +35,9 @@ namespace hexo {
 
 /// The most knot intervals the fit takes: 1 250, 50 s at the default spacing (11 300 unknowns).
 /// Its normal equations are stored by their B-spline structure (src/motion_fit.cpp, Normal), so
-/// their memory grows linearly with the knots, about 90 KB a knot with the factorisation
-/// (measured: a 49 s recording peaked at 205 MB, 90 MB of it without the fit); the bound keeps a
-/// fit within about a minute of CPU (docs/performance.md).
+/// their memory grows linearly with the knots, about 90 KB a knot with the factorisation (the
+/// samples' own memory is apart: docs/performance.md, "Memory"); the bound keeps a fit within
+/// about a minute of CPU (docs/performance.md).
 inline constexpr int kMaxFitKnots = 1250;
 
 struct MotionFitOptions {
