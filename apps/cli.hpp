@@ -113,7 +113,9 @@ std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k
 /// --input-cutoff resolved for a gait: its number, or for "auto" OpenSim's 6 Hz when the gait is a
 /// recording sampled above 15 Hz (the cut-off at most 0.4 of the rate), else 0 (no filter).
 double inputCutoff(const CommonOptions& o, const Gait& gait);
-Prepared prepare(const CommonOptions& o);
+/// `store_kinematics` false: p.kin keeps what its coordinates are computed from instead of every
+/// sample's (GaitKinematics::source; hexo id, which streams its samples).
+Prepared prepare(const CommonOptions& o, bool store_kinematics = true);
 /// The gait of the options: the default one (--samples) or the recording (--gait, --pelvis-to-hip,
 /// --column, --angle-unit, --time-column). Throws InputError.
 Gait readGaitOf(const CommonOptions& o);
@@ -122,7 +124,7 @@ Gait readGaitOf(const CommonOptions& o);
 CommonOptions withModelPelvis(const CommonOptions& o, const System& sys);
 /// prepare()'s steps after reading: the strap options, measured ground reactions (--grf), the gait's
 /// kinematics, the inverse-dynamics options; on a model and a gait already read (throws InputError).
-Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path);
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics = true);
 
 /// The options of one subcommand ("id" or "verify") from a list of arguments (no program name, no
 /// subcommand), parsed and checked as on the command line. Returns an empty string, or CLI11's
