@@ -50,6 +50,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/gait.cpp
   src/motion_fit.cpp
   src/inverse_dynamics.cpp
+  src/rnea_batch.cpp
   src/energetics.cpp
   src/io.cpp
   src/tables.cpp

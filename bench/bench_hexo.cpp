@@ -84,7 +84,6 @@ template <int W> void BM_RneaHumanExoBatch(benchmark::State& st) {
 }
 BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 2);
 BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 4);
-BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 8);
 
 // One Newton-Euler call on the wearer's model with a fixed base.
 void BM_RneaHumanFixed(benchmark::State& st) {

@@ -10,7 +10,9 @@
 #include <catch2/catch.hpp>
 #include <unsupported/Eigen/AutoDiff>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 using namespace hexo;
 using hexo::test::randomVector;
@@ -209,9 +211,55 @@ TEST_CASE("long double and double recursions agree", "[rnea][scalar]") {
   for (int i = 0; i < n; ++i) CHECK(std::abs(static_cast<double>(tl[i]) - t[i]) < 1e-12 * (1 + std::abs(t[i])));
 }
 
-TEST_CASE("the batch recursion (4 samples a pass) gives each sample the single call's torques", "[rnea][batch]") {
+TEST_CASE("sinCos: sin and cos within a few ulp of libm's, the packs' lanes the double's", "[rnea][sincos]") {
+  // the joint transforms' sines and cosines (sincos.hpp); libm's are within 1 ulp of the exact
+  // values, fdlibm's kernels within 1 ulp: the two within 2.5e-16 of each other (|sin| <= 1)
+  std::mt19937 rng(12);
+  double worst = 0;
+  for (double range : {1.0, 4.0, 40.0, 1e3, 1e5}) {
+    std::uniform_real_distribution<double> u(-range, range);
+    for (int k = 0; k < 20000; ++k) {
+      Pack<4> x, s, c;
+      for (int i = 0; i < 4; ++i) x[i] = u(rng);
+      sinCos(x, s, c);
+      for (int i = 0; i < 4; ++i) {
+        double sd = 0, cd = 0;
+        sinCos(x[i], sd, cd);
+        worst = std::max({worst, std::abs(sd - std::sin(x[i])), std::abs(cd - std::cos(x[i]))});
+        CHECK((s[i] == sd && c[i] == cd));  // a lane computes what the double computes
+      }
+    }
+  }
+  CHECK(worst <= 2.5e-16);
+  CHECK(worst > 0);  // not libm itself
+  // the quadrants' boundaries and signs, exactly where they are exact
+  double s = 1, c = 1;
+  sinCos(0.0, s, c);
+  CHECK((s == 0 && c == 1));
+  for (int n = -8; n <= 8; ++n) {
+    const double x = n * std::numbers::pi / 2;
+    sinCos(x, s, c);
+    CHECK(std::abs(s - std::sin(x)) <= 2.5e-16);
+    CHECK(std::abs(c - std::cos(x)) <= 2.5e-16);
+  }
+  // beyond the kernel's range, and a non-finite angle: libm's values
+  for (double x : {2e5, -3.7e9, 1e300}) {
+    sinCos(x, s, c);
+    CHECK((s == std::sin(x) && c == std::cos(x)));
+  }
+  sinCos(std::nan(""), s, c);
+  CHECK((std::isnan(s) && std::isnan(c)));
+  Pack<4> x(0.5), ps, pc;
+  x[2] = 1e7;
+  sinCos(x, ps, pc);
+  CHECK((ps[2] == std::sin(1e7) && pc[2] == std::cos(1e7) && ps[1] == ps[0]));
+}
+
+TEMPLATE_TEST_CASE_SIG("the batch recursion (2 or 4 samples a pass) gives each sample the single call's torques", "[rnea][batch]",
+                       ((int W), W), 2, 4) {
   // random trees of each root kind and the shipped wearer's and exo's models; states of the
-  // scale of walking and beyond (|q| < 3 rad, |qd| < 5 rad/s, |qdd| < 20 rad/s^2)
+  // scale of walking and beyond (|q| < 3 rad, |qd| < 5 rad/s, |qdd| < 20 rad/s^2). W = 2 and 4 run
+  // the pass of src/rnea_batch.cpp (its x86-64-v3 clone, AVX2 and FMA, on a CPU that has them)
   std::vector<Model> models;
   for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed}) models.push_back(test::makeRandomTree(11, root));
   const System sys = loadSystem(HEXO_TEST_MODEL);
@@ -220,12 +268,12 @@ TEST_CASE("the batch recursion (4 samples a pass) gives each sample the single c
   for (const Model& model : models) {
     const int n = model.nv();
     Workspace<double> ws(model);
-    RneaBatch<4> batch(model);
-    Eigen::MatrixXd q(n, 4), qd(n, 4), qdd(n, 4), tau(n, 4);
+    RneaBatch<W> batch(model);
+    Eigen::MatrixXd q(n, W), qd(n, W), qdd(n, W), tau(n, W);
     for (int rep = 0; rep < 10; ++rep) {
-      for (int k = 0; k < 4; ++k) q.col(k) = randomVector(n, rng, 3.0), qd.col(k) = randomVector(n, rng, 5.0), qdd.col(k) = randomVector(n, rng, 20.0);
+      for (int k = 0; k < W; ++k) q.col(k) = randomVector(n, rng, 3.0), qd.col(k) = randomVector(n, rng, 5.0), qdd.col(k) = randomVector(n, rng, 20.0);
       batch.compute(q, qd, qdd, tau);
-      for (int k = 0; k < 4; ++k) {
+      for (int k = 0; k < W; ++k) {
         const VecX<double> qk = q.col(k), qdk = qd.col(k), qddk = qdd.col(k);
         const VecX<double>& single = rnea<double>(model, ws, qk, qdk, qddk);
         // round-off: each lane runs the double recursion's operations in its order

@@ -20,7 +20,11 @@
 #pragma once
 
 #include <hexo/model.hpp>
+#include <hexo/pack.hpp>
 
+#include <algorithm>
+#include <cstring>
+#include <type_traits>
 #include <vector>
 
 namespace hexo {
@@ -33,7 +37,9 @@ template <class S> struct Workspace {
         a(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
         f_ext(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
         f(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
-        tau(VecX<S>::Zero(model.nv())) {}
+        tau(VecX<S>::Zero(model.nv())),
+        sin_q(VecX<S>::Zero((model.nq() + 3) / 4 * 4)),
+        cos_q(VecX<S>::Zero((model.nq() + 3) / 4 * 4)) {}
 
   // ---- kinematics, filled by forwardKinematics() ----
   std::vector<Transform2<S>> X_parent;  // (nb) X_parent_i(q)
@@ -44,9 +50,37 @@ template <class S> struct Workspace {
   std::vector<Vec3<S>> f_ext;  // (nb) external force on body i, body coordinates; set by addWorldForce()
   std::vector<Vec3<S>> f;      // (nb) force of the parent on body i through joint i, body coordinates; backwardPass()
   VecX<S> tau;                 // (nv) generalized forces; backwardPass()
+  // ---- scratch of forwardKinematics() ----
+  VecX<S> sin_q, cos_q;  // (nq, padded to a multiple of 4) sin and cos of every coordinate of q (a planar root's x, y too: unused)
 };
 
 namespace detail {
+/// sin_q, cos_q = sin q, cos q for every coordinate, before the recursion: they do not depend on
+/// it, and apart from it they run four at a time on Pack<4> (pack.hpp; on double), each lane the
+/// bits of one sinCos (sincos.hpp). Inside the loop over the bodies, a libm call per joint made
+/// the compiler save every register around it and was 30 % of a call.
+template <class S> void sinCosAll(const Eigen::Ref<const VecX<S>>& q, VecX<S>& sin_q, VecX<S>& cos_q) {
+  if constexpr (std::is_same_v<S, double>) {
+    // sin_q and cos_q are padded to whole packs (Workspace): the last pack is stored whole too
+    constexpr int L = 4;
+    const int n = static_cast<int>(q.size());
+    Pack<L> x, s, c;
+    for (int i0 = 0; i0 < n; i0 += L) {
+      if (i0 + L <= n) {
+        std::memcpy(&x.v, q.data() + i0, sizeof x.v);
+      } else {
+        x = Pack<L>(0.0);
+        for (int l = 0; i0 + l < n; ++l) x[l] = q[i0 + l];
+      }
+      sinCos(x, s, c);
+      std::memcpy(sin_q.data() + i0, &s.v, sizeof s.v);
+      std::memcpy(cos_q.data() + i0, &c.v, sizeof c.v);
+    }
+  } else {
+    for (Eigen::Index i = 0; i < q.size(); ++i) sinCos(q[i], sin_q[i], cos_q[i]);
+  }
+}
+
 /// Eqs. 1-2 for body k, whose joint transform X = X_parent[k] is already set: its velocity and
 /// acceleration from its parent's and its joint's rates.
 template <class S>
@@ -92,19 +126,20 @@ template <class S>
 void forwardKinematics(const Model& model, Workspace<S>& ws, const Eigen::Ref<const VecX<S>>& q,
                        const Eigen::Ref<const VecX<S>>& qd, const Eigen::Ref<const VecX<S>>& qdd) {
   HEXO_ASSERT(q.size() == model.nq() && qd.size() == model.nv() && qdd.size() == model.nv(), "state size");
-  using std::cos;
-  using std::sin;
+  detail::sinCosAll<S>(q, ws.sin_q, ws.cos_q);
   for (int i = 0; i < model.nb(); ++i) {
     const BodyDynamics& b = model.dyn(i);
     const auto k = static_cast<size_t>(i);
     const int j = b.idx_v;
     Transform2<S>& X = ws.X_parent[k];
     if (b.joint == JointType::Planar) {
-      X = Transform2<S>::fromAngle(q[j + 2], Vec2<S>(q[j], q[j + 1]));  // X_W_0 = Trans(x, y) Rz(theta)
+      // X_W_0 = Trans(x, y) Rz(theta)
+      X.c = ws.cos_q[j + 2], X.s = ws.sin_q[j + 2];
+      X.p = Vec2<S>(q[j], q[j + 1]);
     } else {
       if (b.joint == JointType::Revolute) {
         // X_i = X_parent_joint Rz(axis q): rotation (c0 cq - s0 sq, s0 cq + c0 sq), origin at the joint
-        const S cq = cos(q[j]), sq = S(b.axis) * sin(q[j]);
+        const S cq = ws.cos_q[j], sq = S(b.axis) * ws.sin_q[j];
         X.c = S(b.c) * cq - S(b.s) * sq;
         X.s = S(b.s) * cq + S(b.c) * sq;
       } else {
@@ -186,7 +221,17 @@ template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>&
     const auto k = static_cast<size_t>(i);
     const Vec3<S>& f = ws.f[k];
     detail::addJointForce(b, ws.X_W[k], f, ws.tau);  // (4) tau_i = S^T f_i
-    if (b.parent >= 0) ws.f[static_cast<size_t>(b.parent)] += ws.X_parent[k].forceToParent(f);
+    if (b.parent >= 0) {
+      // (3) f_parent += X_i^T f_i (Transform2::forceToParent), component by component: a Vec3
+      // temporary went through the stack in two halves and the 16-byte reload waited for both
+      // stores (a third of the backward pass)
+      const Transform2<S>& X = ws.X_parent[k];
+      const S fx = X.c * f[1] - X.s * f[2], fy = X.s * f[1] + X.c * f[2];
+      Vec3<S>& fp = ws.f[static_cast<size_t>(b.parent)];
+      fp[0] += f[0] + X.p.x() * fy - X.p.y() * fx;
+      fp[1] += fx;
+      fp[2] += fy;
+    }
   }
   return ws.tau;
 }

@@ -7,6 +7,24 @@
 
 namespace hexo {
 
+namespace detail {
+/// rnea<Pack<W>>() for W = 2 and 4, compiled twice (src/rnea_batch.cpp): for the x86-64 baseline
+/// (SSE2: two lanes an instruction) and for x86-64-v3 (AVX2 and FMA: four), the one this CPU runs
+/// chosen when the program loads (GCC's function multiversioning, `target_clones`; one baseline
+/// build with other compilers). The v3 clone fuses products and sums: its lanes equal the single
+/// call's to round-off, the baseline's to the bit.
+const VecX<Pack<2>>& rneaPass(const Model& model, Workspace<Pack<2>>& ws, const VecX<Pack<2>>& q, const VecX<Pack<2>>& qd,
+                              const VecX<Pack<2>>& qdd);
+const VecX<Pack<4>>& rneaPass(const Model& model, Workspace<Pack<4>>& ws, const VecX<Pack<4>>& q, const VecX<Pack<4>>& qd,
+                              const VecX<Pack<4>>& qdd);
+/// Any other W: the header's instance, at the baseline.
+template <int W>
+const VecX<Pack<W>>& rneaPass(const Model& model, Workspace<Pack<W>>& ws, const VecX<Pack<W>>& q, const VecX<Pack<W>>& qd,
+                              const VecX<Pack<W>>& qdd) {
+  return rnea<Pack<W>>(model, ws, q, qd, qdd);
+}
+}  // namespace detail
+
 /// tau_k = rnea(q_k, qd_k, qdd_k) for the W samples k of a block. Allocates nothing after
 /// construction (the workspace and the packed states are its own).
 template <int W> class RneaBatch {
@@ -22,7 +40,7 @@ template <int W> class RneaBatch {
                 "batch state size");
     for (int i = 0; i < nv; ++i)
       for (int k = 0; k < W; ++k) q_[i][k] = q(i, k), qd_[i][k] = qd(i, k), qdd_[i][k] = qdd(i, k);
-    const VecX<Pack<W>>& t = rnea<Pack<W>>(*model_, ws_, q_, qd_, qdd_);
+    const VecX<Pack<W>>& t = detail::rneaPass(*model_, ws_, q_, qd_, qdd_);
     for (int i = 0; i < nv; ++i)
       for (int k = 0; k < W; ++k) tau(i, k) = t[i][k];
   }
