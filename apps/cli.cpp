@@ -86,8 +86,11 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "cycle); hexo verify verifies one cycle (right or left)")
       ->check(CLI::IsMember({"all", "right", "left", "each"}))
       ->capture_default_str();
-  app.add_option("--input-cutoff", o.input_cutoff, "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; OpenSim's ID uses 6)")
-      ->check(finiteIn(0.0, 1000.0))
+  app.add_option("--input-cutoff", o.input_cutoff,
+                 "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; auto = 6 Hz, "
+                 "OpenSim's ID default, for a recording, none for the smooth default gait)")
+      ->check(CLI::Validator(
+          [](std::string& text) { return text == "auto" ? std::string() : finiteIn(0.0, 1000.0)(text); }, "auto or FLOAT in [0 - 1000]"))
       ->capture_default_str();
   app.add_option("--column", o.columns,
                  "For a recorded --gait: which column holds an angle, ANGLE=COLUMN or ANGLE=-COLUMN to flip its sign "
@@ -289,13 +292,14 @@ Gait readGaitOf(const CommonOptions& o) {
   if (!o.gait.empty()) bounds::checkGait(gait);
   // the low-pass runs at the recording's mean sampling rate (gaitKinematics); its cut-off must be
   // below half of it
-  if (o.gait.empty() && o.input_cutoff > 0)
+  const double cutoff = o.input_cutoff == "auto" ? 0.0 : std::stod(o.input_cutoff);  // a number (the option's check)
+  if (o.gait.empty() && cutoff > 0)
     throw InputError("--input-cutoff filters a recorded --gait; the default gait is a smooth series, never filtered");
-  if (o.input_cutoff > 0 && !gait.periodic && gait.t.size() >= 2) {
+  if (cutoff > 0 && !gait.periodic && gait.t.size() >= 2) {
     const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
     auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
-    if (!(o.input_cutoff < fs / 2))
-      throw InputError("--input-cutoff " + fmt(o.input_cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
+    if (!(cutoff < fs / 2))
+      throw InputError("--input-cutoff " + fmt(cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
                        std::to_string(gait.t.size()) + " samples over " + r3(gait.t.back() - gait.t.front()) +
                        " s); expected a cut-off below half of it, " + r3(fs / 2) + " Hz");
   }
@@ -333,6 +337,17 @@ std::array<double, 2> parseAssist(const std::string& spec) {
     share[key == "hip" ? 0 : 1] = v;
   }
   return share;
+}
+
+double inputCutoff(const CommonOptions& o, const Gait& gait) {
+  if (o.input_cutoff != "auto") return std::stod(o.input_cutoff);
+  if (gait.periodic || gait.t.size() < 2) return 0.0;
+  // Raw recordings need it: the shared trial's 60 Hz angles with their own pelvis path leave a base
+  // residual of 916 N unfiltered and 0 N (370 N m) at 6 Hz; fitted unfiltered (--fit full) the fit
+  // changed the hip by 76 deg and left 14.7 kN (docs/motion_fit.md)
+  constexpr double kOpenSimCutoff = 6.0;  // Hz, OpenSim's inverse dynamics tool's low-pass
+  const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
+  return kOpenSimCutoff <= 0.4 * fs ? kOpenSimCutoff : 0.0;
 }
 
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path) {
@@ -385,7 +400,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   GaitOptions go;
   go.exo_delay = exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0;
   go.contact_height = o.contact_height;
-  go.input_cutoff = o.input_cutoff;
+  go.input_cutoff = inputCutoff(o, gait);
   using FitMode = MotionFitOptions::Mode;
   go.fit.mode = o.fit == "full" ? FitMode::Full : o.fit == "contact" ? FitMode::Contact : o.fit == "none" ? FitMode::Off : FitMode::Auto;
   IdOptions id;
@@ -428,13 +443,66 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
       }
     }
   }
-  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf), std::move(warnings)};
+  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf), std::move(warnings), go.input_cutoff};
 }
 
 void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared& p) {
   if (o.cycle == "each") throw InputError("--cycle each: hexo verify verifies one cycle; give --cycle right or --cycle left");
   if (!v.wrong_mass_link.empty() && p.sys.human.find(v.wrong_mass_link) < 0 && p.sys.exo.find(v.wrong_mass_link) < 0)
     throw InputError("--wrong-mass-link: the model has no link named '" + v.wrong_mass_link + "'");
+}
+
+namespace {
+/// A non-finite or absurd value in sample k of the inverse dynamics (a torque or moment beyond
+/// bounds::kMaxResultTorque, a force beyond bounds::kMaxResultForce), as "<column> = <value> ...", or empty.
+std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  std::string what;
+  auto bad = [&](double v, double bound, const std::string& name, const char* unit) {
+    if (std::abs(v) <= bound) return false;
+    what = name + " = " + fmt(v) + " " + unit + (std::isfinite(v) ? " (beyond +-" + fmt(bound) + " " + unit + ")" : " (not finite)");
+    return true;
+  };
+  const double T = bounds::kMaxResultTorque, F = bounds::kMaxResultForce;
+  bool b = false;
+  for (int c = 0; c < kNumCoords && !b; ++c)
+    b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
+        bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
+  for (size_t j = 0; j < 6 && !b; ++j)
+    b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
+        bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
+  for (int i = 0; i < 3 && !b; ++i)
+    b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
+        bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
+  for (size_t side = 0; side < 2 && !b; ++side)
+    for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
+      b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
+          bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
+  for (size_t j = 0; j < s.straps.size() && !b; ++j)
+    b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
+        bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
+  return what;
+}
+
+
+/// The motion fit failed where the fitted motion needs more than the wearer's weight from the
+/// residual at sample k: the feet no longer carry the body, so the torques are not a result (a raw
+/// 60 Hz recording fitted unfiltered left 14.7 kN with the hip changed by 76 deg). Empty if it did not.
+std::string fitFailure(const System& sys, const GaitKinematics& kin, const IdSample& s) {
+  if (!kin.fit.applied) return {};
+  const double weight = sys.human.totalMass() * sys.human.gravity().norm(), force = std::hypot(s.residual_h[0], s.residual_h[1]);
+  if (force <= weight) return {};
+  double worst = 0;
+  for (double c : kin.fit.max_change) worst = std::max(worst, c);
+  return "the wearer's base residual is " + fmt(std::round(force)) + " N, more than the wearer's weight (" + fmt(std::round(weight)) +
+         " N): the fitted motion (" + (kin.fit.converged ? "converged" : "NOT converged") + ", angles changed by up to " +
+         fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet; a noisy recording needs its low-pass "
+         "(--input-cutoff), a recording the model does not fit --fit none";
+}
+}  // namespace
+
+std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
+  std::string bad = badValue(sys, kin, k, s);
+  return bad.empty() ? fitFailure(sys, kin, s) : bad;
 }
 
 }  // namespace hexo::cli

@@ -5,12 +5,8 @@
 #include <hexo/io.hpp>
 #include <hexo/verify.hpp>
 
-#include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <numbers>
@@ -19,7 +15,6 @@ namespace hexo {
 
 namespace {
 
-using detail::channel;
 using detail::fromBodyStates;
 using detail::kBodiesPerModel;
 using detail::model;
@@ -39,16 +34,18 @@ double slipVelocity(const ContactParams& c, double ratio) {
   return 0.5 * (lo + hi);
 }
 
-/// Heights (sphere bottoms) of a model's contact points in the pose q, and which foot each is on
-/// (-1: neither).
-void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, const VecX<double>& q, std::vector<double>& h,
-                    std::vector<int>& foot) {
+/// Heights h and forward velocities vx of a model's contact points in the state (q, qd) (the
+/// material point at each sphere's bottom: its centre's vx + w r, as the DAE's contact slips), and
+/// which foot each is on (-1: neither).
+void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, const VecX<double>& q, const VecX<double>& qd,
+                    std::vector<double>& h, std::vector<double>& vx, std::vector<int>& foot) {
   const VecX<double> z = VecX<double>::Zero(m.nv());
-  forwardKinematics<double>(m, ws, q, z, z);
-  h.clear(), foot.clear();
+  forwardKinematics<double>(m, ws, q, qd, z);
+  h.clear(), vx.clear(), foot.clear();
   for (int i = 0; i < m.nb(); ++i)
     for (const ContactPoint& p : m.body(i).contacts) {
       h.push_back(pointPosition(ws, i, p.p_B).y() - p.radius);
+      vx.push_back(pointVelocity(ws, i, p.p_B).x() + ws.v[static_cast<size_t>(i)][0] * p.radius);
       foot.push_back(i == seg.foot_r ? 0 : (i == seg.foot_l ? 1 : -1));
     }
 }
@@ -58,24 +55,34 @@ void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, 
 /// a point sinks in, and through its friction pushes horizontally only where the point slips. The
 /// model is moved rigidly by a smooth shift of its base, per sample:
 ///   sink s:   sum over the loaded feet's points of k max(0, s - h_i)^e = F_y   (the total vertical reaction)
-///   slip u:   du/dt = v,  mu(v) = F_x / F_y                                     (the total horizontal one)
+///   slip u:   du/dt = v - v_f,  mu(v) = F_x / F_y                               (the total horizontal one)
+/// where v_f is the loaded points' own forward velocity in the given motion, weighted by their loads
+/// (0 for a motion whose stance feet do not slide, as the fitted one's; a recorded motion's feet
+/// slide by cm/s, which on the contact model is kinetic friction the base support then has to cancel:
+/// about 250 N on the shared trial)
 /// which leaves every joint angle as it was. What this leaves unmatched (each foot's share and centre
 /// of pressure, a swinging foot that the sink puts on the ground) is what the check measures.
 
-Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std::vector<double>& t, const Eigen::MatrixXd& q_fit,
-                                 const Eigen::MatrixXd& ground, const ContactParams& c, bool slip) {
+Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std::vector<double>& t, const std::vector<SupportState>& support,
+                                 const Eigen::MatrixXd& q_fit, const Eigen::MatrixXd& qd_fit, const Eigen::MatrixXd& ground, const ContactParams& c,
+                                 bool slip) {
   const int n = static_cast<int>(t.size());
   Workspace<double> ws(m);
   Eigen::MatrixXd out = q_fit;
-  std::vector<double> h, h2;
-  std::vector<int> foot, foot2;
+  std::vector<double> h, vx;
+  std::vector<int> foot;
   double u = 0, v_prev = 0;
   for (int k = 0; k < n; ++k) {
     VecX<double> q = q_fit.row(k).transpose();
     const double Fx = ground(k, 0) + ground(k, 3), Fy = ground(k, 1) + ground(k, 4);
-    const std::array<bool, 2> loaded{ground(k, 1) > 0, ground(k, 4) > 0};
-    contactHeights(m, seg, ws, q, h, foot);
-    // sink: bisection, the load grows with s
+    // the feet on the ground: those the gait's phases put there, and any the inverse dynamics loaded
+    const std::array<bool, 2> loaded{ground(k, 1) > 0 || support[static_cast<size_t>(k)].contact[0],
+                                     ground(k, 4) > 0 || support[static_cast<size_t>(k)].contact[1]};
+    contactHeights(m, seg, ws, q, qd_fit.row(k).transpose(), h, vx, foot);
+    // sink: bisection, the load grows with s; the points of every foot on the ground carry load (as
+    // in the DAE), whether or not the inverse dynamics gave that foot a share: counting only the
+    // feet with a share made the sink jump where one turned from 0 to a newton (the default gait's
+    // start: the base then rose 2 mm in 5 ms and the ground let go for 60 ms)
     double sink = 0;
     if (Fy > 0) {
       double lo = 1e300;
@@ -93,27 +100,19 @@ Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std:
         sink = 0.5 * (lo + hi);
       }
     }
-    const double v = slip && Fy > 0 ? slipVelocity(c, Fx / Fy) : 0.0;
+    double v_f = 0, w_f = 0;  // the loaded points' load-weighted forward velocity
+    for (size_t i = 0; i < h.size(); ++i)
+      if (foot[i] >= 0 && loaded[static_cast<size_t>(foot[i])] && h[i] < sink) {
+        const double w = std::pow(sink - h[i], c.exponent);
+        v_f += w * vx[i], w_f += w;
+      }
+    const double v = slip && Fy > 0 ? slipVelocity(c, Fx / Fy) - (w_f > 0 ? v_f / w_f : 0.0) : 0.0;
     if (k > 0) u += 0.5 * (v + v_prev) * (t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)]);
     v_prev = v;
     q[kBaseX] += u, q[kBaseY] -= sink;
     out.row(k) = q.transpose();
   }
   return out;
-}
-
-/// The ground reaction of each foot of a frame: the sum over the foot's contact points.
-void footForces(const System& sys, const SimFrame& f, const DaeModel& dm, int s, double out[4]) {
-  const Segments& seg = s == 0 ? sys.human_seg : sys.exo_seg;
-  for (int k = 0; k < 4; ++k) out[k] = 0;
-  size_t ci = 0;
-  for (size_t b = 0; b < dm.bodies.size(); ++b)
-    for (size_t k = 0; k < dm.bodies[b].contacts.size(); ++k, ++ci) {
-      if (static_cast<int>(b) / kBodiesPerModel != s) continue;
-      const int i = static_cast<int>(b) % kBodiesPerModel;
-      for (int side = 0; side < 2; ++side)
-        if (i == seg.foot(side)) out[2 * side] += f.contact_force[ci].x(), out[2 * side + 1] += f.contact_force[ci].y();
-    }
 }
 
 /// The DAE of the placed motion: every joint motion-driven, each upper body's pitch following it, each
@@ -249,49 +248,59 @@ ReplayTorques replayTorques(const CsvTable& table, const std::vector<double>& t)
   return r;
 }
 
-VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt) {
-  checkCoordinateLayout(sys.human, sys.human_seg);
-  checkCoordinateLayout(sys.exo, sys.exo_seg);
-  const int n = static_cast<int>(kin.t.size());
-  if (n < 4) throw InputError("verifier: the motion has " + std::to_string(n) + " samples; at least 4 are needed");
-  if (torques.t.size() != kin.t.size())
-    throw InputError("verifier: " + std::to_string(torques.t.size()) + " torque samples for a motion of " + std::to_string(n));
-  for (int k = 0; k < n; ++k)
-    if (std::abs(torques.t[static_cast<size_t>(k)] - kin.t[static_cast<size_t>(k)]) > 1e-9)
-      throw InputError("verifier: the torques' time " + std::to_string(torques.t[static_cast<size_t>(k)]) + " s (sample " + std::to_string(k + 1) +
-                       ") is not the motion's " + std::to_string(kin.t[static_cast<size_t>(k)]) + " s");
-  VerifyResult R;
-  R.given_torques = true;
-  R.t = kin.t;
+namespace {
 
-  // ---- 1. the motion placed on the compliant ground ----
-  std::array<Eigen::MatrixXd, 2> qp, qdp;
+/// The given motion placed on the contact model (contactReference), per model [human, exo]: the
+/// placed coordinates and their rates (the recorded rates plus the placement's, splined).
+struct PlacedMotion {
+  std::array<Eigen::MatrixXd, 2> q, qd;
+};
+
+/// Stage 1 of verifyTorques(): the motion placed on the compliant ground; R.ref_q_*, R.placement_change_max.
+PlacedMotion placeMotion(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt, VerifyResult& R) {
+  const int n = static_cast<int>(kin.t.size());
+  PlacedMotion p;
   for (int s = 0; s < 2; ++s) {
     const auto su = static_cast<size_t>(s);
     const Eigen::MatrixXd &q = s == 0 ? kin.q_h : kin.q_e, &qd = s == 0 ? kin.qd_h : kin.qd_e;
-    qp[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, q, torques.ground[su], opt.contact, opt.placement_slip);
-    qdp[su] = qd;  // plus the correction's rates (splined)
+    p.q[su] = contactReference(model(sys, s), s == 0 ? sys.human_seg : sys.exo_seg, kin.t, kin.support, q, qd, torques.ground[su],
+                               opt.contact, opt.placement_slip);
+    p.qd[su] = qd;  // plus the correction's rates (splined)
     for (int c = 0; c < kNumCoords; ++c) {
       std::vector<double> y(static_cast<size_t>(n));
-      for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = qp[su](k, c) - q(k, c);
+      for (int k = 0; k < n; ++k) y[static_cast<size_t>(k)] = p.q[su](k, c) - q(k, c);
       const QuinticSpline dspl(kin.t, y, false, "placement");
-      for (int k = 0; k < n; ++k) qdp[su](k, c) += dspl.derivative(kin.t[static_cast<size_t>(k)], 1);
+      for (int k = 0; k < n; ++k) p.qd[su](k, c) += dspl.derivative(kin.t[static_cast<size_t>(k)], 1);
       R.placement_change_max[su][static_cast<size_t>(c)] = Eigen::Map<const Eigen::VectorXd>(y.data(), n).cwiseAbs().maxCoeff();
     }
   }
-  R.ref_q_h = qp[0], R.ref_q_e = qp[1];
+  R.ref_q_h = p.q[0], R.ref_q_e = p.q[1];
+  const double duration = kin.t.back() - kin.t.front();
+  for (int s = 0; s < 2; ++s) {
+    const auto su = static_cast<size_t>(s);
+    const Eigen::MatrixXd& q = s == 0 ? kin.q_h : kin.q_e;
+    R.placement_advance_speed[su] = ((p.q[su](n - 1, kBaseX) - q(n - 1, kBaseX)) - (p.q[su](0, kBaseX) - q(0, kBaseX))) / duration;
+  }
+  return p;
+}
 
-  // ---- 2. the DAE along it: every joint motion-driven (what the contact model needs) ----
-  const DaeModel ref = placedDae(sys, kin, qp, opt);
-  std::vector<BodyState> init(ref.bodies.size());
+/// The placed motion's first sample as the DAE's body states.
+std::vector<BodyState> placedStart(const System& sys, const GaitKinematics& kin, const PlacedMotion& p, size_t nbodies) {
+  std::vector<BodyState> init(nbodies);
   for (int s = 0; s < 2; ++s) {
     const Model& m = model(sys, s);
     Workspace<double> ws(m);
     const auto su = static_cast<size_t>(s);
-    toBodyStates(m, ws, qp[su].row(0).transpose(), qdp[su].row(0).transpose(), (s == 0 ? kin.qdd_h : kin.qdd_e).row(0).transpose(),
+    toBodyStates(m, ws, p.q[su].row(0).transpose(), p.qd[su].row(0).transpose(), (s == 0 ? kin.qdd_h : kin.qdd_e).row(0).transpose(),
                  &init[su * kBodiesPerModel]);
   }
-  R.reference = simulate(ref, init, kin.t, opt.sim);
+  return init;
+}
+
+/// Stage 2's tables, from the reference's frames: the torques the DAE needed beside the given ones,
+/// the support, the ground per foot against the given one (R.tau_*, R.support_*, R.ne_vs_dae_max_abs_diff,
+/// R.ground_diff_*, R.reference_support).
+void referenceTables(const System& sys, const ReplayTorques& torques, VerifyResult& R) {
   const int nr = static_cast<int>(R.reference.frames.size());
   R.tau_dae_h.resize(nr, 6), R.tau_dae_e.resize(nr, 6), R.tau_ne_h.resize(nr, 6), R.tau_ne_e.resize(nr, 6);
   R.support_moment.resize(nr, 2), R.support_force.resize(nr, 4);
@@ -310,12 +319,11 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
     R.support_moment.row(k) << f.angle_moment[0], f.angle_moment[1];
     R.support_force.row(k) << f.support_force[0].x(), f.support_force[0].y(), f.support_force[1].x(), f.support_force[1].y();
     // the ground per foot, the DAE's against the inverse dynamics'
+    const FrameGround g = frameGround(sys, f);
     for (int s = 0; s < 2; ++s) {
-      double g[4];
-      footForces(sys, f, ref, s, g);
       for (int side = 0; side < 2; ++side) {
         const Vec2<double> id(torques.ground[static_cast<size_t>(s)](k, 3 * side), torques.ground[static_cast<size_t>(s)](k, 3 * side + 1));
-        const double d = (Vec2<double>(g[2 * side], g[2 * side + 1]) - id).norm();
+        const double d = (g.foot[static_cast<size_t>(2 * s + side)] - id).norm();
         double& peak = R.ground_diff_peak[static_cast<size_t>(s)][static_cast<size_t>(side)];
         peak = std::max(peak, d);
         R.ground_diff_rms[static_cast<size_t>(s)][static_cast<size_t>(side)] += d * d / nr;
@@ -325,17 +333,14 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
   for (auto& g : R.ground_diff_rms)
     for (double& x : g) x = std::sqrt(x);
   R.reference_support = supportStats(R.reference, 0, nr);
-  if (!R.reference.ok || nr < n) {
-    R.replay.ok = false;
-    R.replay.message = "not run: the reference failed";
-    for (auto& e : R.error)
-      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
-    return R;
-  }
+}
 
-  // ---- 3. the replay: hips and knees torque-driven by the given torques (the paper's cubic spline) ----
+/// Stage 3 of verifyTorques(): the reference DAE with the chosen hips and knees driven by the given
+/// torques (times opt.torque_scale) through the paper's cubic spline; a periodic gait closes its cycle.
+DaeModel givenTorqueDae(const DaeModel& ref, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt) {
+  const int n = static_cast<int>(kin.t.size());
   DaeModel rep = ref;
-  std::vector<double> t_knots = kin.t;  // a periodic gait closes its cycle
+  std::vector<double> t_knots = kin.t;
   if (kin.period > 0) t_knots.push_back(kin.t.front() + kin.period);
   for (int s = 0; s < 2; ++s)
     for (int jj = 0; jj < 4; ++jj) {
@@ -347,9 +352,43 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
       dj.drive = Drive::Torque;
       dj.torque = CubicSpline(t_knots, std::move(y), CubicSpline::End::NotAKnot, dj.name + " torque");
     }
+  return rep;
+}
+
+}  // namespace
+
+VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const ReplayTorques& torques, const VerifyOptions& opt) {
+  checkCoordinateLayout(sys.human, sys.human_seg);
+  checkCoordinateLayout(sys.exo, sys.exo_seg);
+  const int n = static_cast<int>(kin.t.size());
+  if (n < 4) throw InputError("verifier: the motion has " + std::to_string(n) + " samples; at least 4 are needed");
+  if (torques.t.size() != kin.t.size())
+    throw InputError("verifier: " + std::to_string(torques.t.size()) + " torque samples for a motion of " + std::to_string(n));
+  for (int k = 0; k < n; ++k)
+    if (std::abs(torques.t[static_cast<size_t>(k)] - kin.t[static_cast<size_t>(k)]) > 1e-9)
+      throw InputError("verifier: the torques' time " + std::to_string(torques.t[static_cast<size_t>(k)]) + " s (sample " + std::to_string(k + 1) +
+                       ") is not the motion's " + std::to_string(kin.t[static_cast<size_t>(k)]) + " s");
+  VerifyResult R;
+  R.given_torques = true;
+  R.t = kin.t;
+  // 1. the motion placed on the compliant ground
+  const PlacedMotion placed = placeMotion(sys, kin, torques, opt, R);
+  // 2. the DAE along it: every joint motion-driven (what the contact model needs)
+  const DaeModel ref = placedDae(sys, kin, placed.q, opt);
+  R.reference = simulate(ref, placedStart(sys, kin, placed, ref.bodies.size()), kin.t, opt.sim);
+  referenceTables(sys, torques, R);
+  if (!R.reference.ok || static_cast<int>(R.reference.frames.size()) < n) {
+    R.replay.ok = false;
+    R.replay.message = "not run: the reference failed";
+    for (auto& e : R.error)
+      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+    return R;
+  }
+  // 3. the replay: hips and knees torque-driven by the given torques
   SimOptions rep_opt = opt.sim;
   rep_opt.exact_outputs = false;
-  R.replay = simulate(rep, R.reference.frames[0].bodies, R.t, rep_opt);
+  R.replay = simulate(givenTorqueDae(ref, kin, torques, opt), R.reference.frames[0].bodies, R.t, rep_opt);
+  // 4. the replay against the reference, and what held the upper bodies
   compareReplay(sys, R);
   R.replay_support = supportStats(R.replay, 0, static_cast<int>(R.replay.frames.size()));
   R.within_guidance = R.replay.ok && R.replay_support[0].within_guidance() && R.replay_support[1].within_guidance();

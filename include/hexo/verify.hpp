@@ -141,6 +141,7 @@ struct VerifyResult {
   // ground; tau_ne_* are the given torques, tau_dae_* what the contact model needs along it
   bool given_torques = false;
   std::array<std::array<double, kNumCoords>, 2> placement_change_max{};  // [human, exo] per coordinate: largest |placed - given|, m or rad
+  std::array<double, 2> placement_advance_speed{};  // [human, exo] m/s: the placement's mean forward speed (a treadmill's belt: the stance feet's own speed)
   std::array<std::array<double, 2>, 2> ground_diff_peak{}, ground_diff_rms{};  // [human, exo][right, left]: |reference's - given| ground force, N
   std::array<ResidualSupportStats, 2> reference_support, replay_support;  // what held each upper body in the reference and the replay
   bool within_guidance = false;  // the replay's residual support within OpenSim's guidance for both models
@@ -150,6 +151,17 @@ struct VerifyResult {
 /// Builds the DAE of a System: human bodies 0..6, exo bodies 7..13, joints in the models' order
 /// (human 6, then exo 6), angle drives on the two upper bodies, one spring per strap.
 DaeModel daeModel(const System& sys, const ContactParams& contact);
+
+/// The ground's forces on one frame of a daeModel(sys, ...) run, its contact points summed (ground
+/// y = 0, so a force is [Ft, Fn] = [Fx, Fy]): per model [human, exo], and per foot [human r, human l,
+/// exo r, exo l] with the centre of pressure x_cop = sum(Fn_i x_i) / sum(Fn_i) (0 for a foot with no
+/// normal force).
+struct FrameGround {
+  std::array<Vec2<double>, 2> model{Vec2<double>::Zero(), Vec2<double>::Zero()};
+  std::array<Vec2<double>, 4> foot{Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero(), Vec2<double>::Zero()};
+  std::array<double, 4> cop_x{};
+};
+FrameGround frameGround(const System& sys, const SimFrame& f);
 
 VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOptions& opt = {});
 
