@@ -1,7 +1,7 @@
 // A pack of W doubles that behaves as one scalar: the recursion's templates (rnea.hpp) instantiated
-// on it run W independent samples in one pass (rneaBatch). Every operation is lane by lane, one
-// operation of the compiler's vector extension that becomes SIMD instructions (SSE2 at the project's
-// flags: two lanes per instruction; four in the batch's AVX2 clone, src/rnea_batch.cpp); sin and cos call
+// on it run W independent samples in one pass (rneaBatch). Every operation is lane by lane, in
+// loops of fixed length that the compiler turns into SIMD instructions (SSE2 at the project's
+// flags: two lanes per instruction; AVX2 in the batch's clone, src/rnea_batch.cpp); sin and cos call
 // the scalar functions lane by lane, sinCos (the recursion's) runs sincos.hpp's kernel on all lanes
 // at once. Each lane
 // computes exactly what the double recursion computes, in the same order (IEEE, no reassociation):
@@ -12,40 +12,27 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cmath>
 
 namespace hexo {
 
-namespace detail {
-/// W doubles as one vector of GCC's and Clang's vector extension (a size that depends on a template
-/// parameter is not taken by the attribute, hence one specialization per width). Aligned to 16
-/// bytes, not to their size: Eigen's allocator (VecX<Pack<W>>) and operator new promise 16, and an
-/// AVX2 load of a 32-byte vector assumed aligned to 32 faulted on them.
-template <int W> struct PackVector;
-template <> struct PackVector<1> { typedef double type __attribute__((vector_size(8))); };
-template <> struct PackVector<2> { typedef double type __attribute__((vector_size(16))); };
-template <> struct PackVector<4> { typedef double type __attribute__((vector_size(32), aligned(16))); };
-}  // namespace detail
-
 template <int W> struct Pack {
-  static_assert(W == 1 || W == 2 || W == 4, "a pack of 1, 2 or 4 lanes");  // 8 spilled: 16 AVX2 registers hold 8 such packs
-  // GCC's and Clang's vector extension: every operator below is one operation on the whole vector
-  // (two SSE2 instructions for four lanes at the baseline, one AVX2 instruction in the AVX2 clone,
-  // src/rnea_batch.cpp), whatever the compiler's loop and SLP vectorizers make of the code around it
-  // (a std::array of lanes was split into scalars in parts of the recursion).
-  using Vector = typename detail::PackVector<W>::type;
-  Vector v{};
+  static_assert(W == 1 || W == 2 || W == 4, "a pack of 1, 2 or 4 lanes");
+  // a std::array of lanes, each operator a loop over them that GCC's vectorizers make SIMD (GCC's
+  // vector extension instead, tried: the fit's packs, src/motion_fit.cpp, at the baseline's SSE2
+  // ran 30 % slower, the 256-bit vectors split by the compiler through memory)
+  alignas(16) std::array<double, W> v{};
 
   Pack() = default;
-  Pack(double x) : v(Vector{} + x) {}  // NOLINT(google-explicit-constructor): a constant, as S(1.0) in the templates
-  // lane i (the vector types alias their element type)
-  double& operator[](int i) { return reinterpret_cast<double*>(&v)[i]; }
-  double operator[](int i) const { return v[i]; }
+  Pack(double x) { v.fill(x); }  // NOLINT(google-explicit-constructor): a constant, as S(1.0) in the templates
+  double& operator[](int i) { return v[static_cast<size_t>(i)]; }
+  double operator[](int i) const { return v[static_cast<size_t>(i)]; }
 
-#define HEXO_PACK_ASSIGN(op)                \
-  Pack& operator op(const Pack & o) {       \
-    v op o.v;                               \
-    return *this;                           \
+#define HEXO_PACK_ASSIGN(op)                                                    \
+  Pack& operator op(const Pack & o) {                                           \
+    for (int i = 0; i < W; ++i) v[static_cast<size_t>(i)] op o.v[static_cast<size_t>(i)]; \
+    return *this;                                                               \
   }
   HEXO_PACK_ASSIGN(+=)
   HEXO_PACK_ASSIGN(-=)
@@ -54,33 +41,33 @@ template <int W> struct Pack {
 #undef HEXO_PACK_ASSIGN
 };
 
-namespace detail {
-template <int W> inline Pack<W> packOf(const typename Pack<W>::Vector& v) {
-  Pack<W> r;
-  r.v = v;
-  return r;
-}
-}  // namespace detail
-
-#define HEXO_PACK_BINARY(op)                                                                                          \
-  template <int W> inline Pack<W> operator op(const Pack<W>& a, const Pack<W>& b) { return detail::packOf<W>(a.v op b.v); } \
-  template <int W> inline Pack<W> operator op(const Pack<W>& a, double b) { return detail::packOf<W>(a.v op b); }          \
-  template <int W> inline Pack<W> operator op(double a, const Pack<W>& b) { return detail::packOf<W>(a op b.v); }
+#define HEXO_PACK_BINARY(op)                                                          \
+  template <int W> inline Pack<W> operator op(const Pack<W>& a, const Pack<W>& b) {   \
+    Pack<W> r;                                                                        \
+    for (int i = 0; i < W; ++i) r.v[static_cast<size_t>(i)] = a.v[static_cast<size_t>(i)] op b.v[static_cast<size_t>(i)]; \
+    return r;                                                                         \
+  }                                                                                   \
+  template <int W> inline Pack<W> operator op(const Pack<W>& a, double b) { return a op Pack<W>(b); } \
+  template <int W> inline Pack<W> operator op(double a, const Pack<W>& b) { return Pack<W>(a) op b; }
 HEXO_PACK_BINARY(+)
 HEXO_PACK_BINARY(-)
 HEXO_PACK_BINARY(*)
 HEXO_PACK_BINARY(/)
 #undef HEXO_PACK_BINARY
 
-template <int W> inline Pack<W> operator-(const Pack<W>& a) { return detail::packOf<W>(-a.v); }
+template <int W> inline Pack<W> operator-(const Pack<W>& a) {
+  Pack<W> r;
+  for (int i = 0; i < W; ++i) r.v[static_cast<size_t>(i)] = -a.v[static_cast<size_t>(i)];
+  return r;
+}
 template <int W> inline Pack<W> sin(const Pack<W>& a) {
   Pack<W> r;
-  for (int i = 0; i < W; ++i) r[i] = std::sin(a[i]);
+  for (int i = 0; i < W; ++i) r.v[static_cast<size_t>(i)] = std::sin(a.v[static_cast<size_t>(i)]);
   return r;
 }
 template <int W> inline Pack<W> cos(const Pack<W>& a) {
   Pack<W> r;
-  for (int i = 0; i < W; ++i) r[i] = std::cos(a[i]);
+  for (int i = 0; i < W; ++i) r.v[static_cast<size_t>(i)] = std::cos(a.v[static_cast<size_t>(i)]);
   return r;
 }
 

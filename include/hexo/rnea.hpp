@@ -67,14 +67,14 @@ template <class S> void sinCosAll(const Eigen::Ref<const VecX<S>>& q, VecX<S>& s
     Pack<L> x, s, c;
     for (int i0 = 0; i0 < n; i0 += L) {
       if (i0 + L <= n) {
-        std::memcpy(&x.v, q.data() + i0, sizeof x.v);
+        std::memcpy(x.v.data(), q.data() + i0, sizeof x.v);
       } else {
         x = Pack<L>(0.0);
         for (int l = 0; i0 + l < n; ++l) x[l] = q[i0 + l];
       }
       sinCos(x, s, c);
-      std::memcpy(sin_q.data() + i0, &s.v, sizeof s.v);
-      std::memcpy(cos_q.data() + i0, &c.v, sizeof c.v);
+      std::memcpy(sin_q.data() + i0, s.v.data(), sizeof s.v);
+      std::memcpy(cos_q.data() + i0, c.v.data(), sizeof c.v);
     }
   } else {
     for (Eigen::Index i = 0; i < q.size(); ++i) sinCos(q[i], sin_q[i], cos_q[i]);
