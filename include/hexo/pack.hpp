@@ -1,10 +1,14 @@
 // A pack of W doubles that behaves as one scalar: the recursion's templates (rnea.hpp) instantiated
 // on it run W independent samples in one pass (rneaBatch). Every operation is lane by lane, in
 // loops of fixed length that the compiler turns into SIMD instructions (SSE2 at the project's
-// flags: two lanes per instruction); sin and cos call the scalar functions lane by lane. Each lane
+// flags: two lanes per instruction; AVX2 in the batch's clone, src/rnea_batch.cpp); sin and cos call
+// the scalar functions lane by lane, sinCos (the recursion's) runs sincos.hpp's kernel on all lanes
+// at once. Each lane
 // computes exactly what the double recursion computes, in the same order (IEEE, no reassociation):
 // results equal the single call's to the last bit wherever the compiler contracts no differently.
 #pragma once
+
+#include <hexo/sincos.hpp>
 
 #include <Eigen/Core>
 
@@ -14,7 +18,10 @@
 namespace hexo {
 
 template <int W> struct Pack {
-  static_assert(W >= 1);
+  static_assert(W == 1 || W == 2 || W == 4, "a pack of 1, 2 or 4 lanes");
+  // a std::array of lanes, each operator a loop over them that GCC's vectorizers make SIMD (GCC's
+  // vector extension instead, tried: the fit's packs, src/motion_fit.cpp, at the baseline's SSE2
+  // ran 30 % slower, the 256-bit vectors split by the compiler through memory)
   alignas(16) std::array<double, W> v{};
 
   Pack() = default;
@@ -62,6 +69,17 @@ template <int W> inline Pack<W> cos(const Pack<W>& a) {
   Pack<W> r;
   for (int i = 0; i < W; ++i) r.v[static_cast<size_t>(i)] = std::cos(a.v[static_cast<size_t>(i)]);
   return r;
+}
+
+/// Both at once: sincos.hpp's branch-free kernel on the packs (each of its steps one operation over
+/// the lanes, so it vectorizes); a lane beyond the kernel's range goes to libm.
+template <int W> inline void sinCos(const Pack<W>& x, Pack<W>& s, Pack<W>& c) {
+  detail::sinCosKernel(x, s, c);
+  bool far = false;
+  for (int i = 0; i < W; ++i) far |= !(std::abs(x[i]) <= detail::kSinCosMax);
+  if (far)
+    for (int i = 0; i < W; ++i)
+      if (!(std::abs(x[i]) <= detail::kSinCosMax)) s[i] = std::sin(x[i]), c[i] = std::cos(x[i]);
 }
 
 }  // namespace hexo
