@@ -363,7 +363,7 @@ double inputCutoff(const CommonOptions& o, const Gait& gait) {
   if (gait.periodic || gait.t.size() < 2) return 0.0;
   // Raw recordings need it: the shared trial's 60 Hz angles with their own pelvis path leave a base
   // residual of 916 N unfiltered and 0 N (370 N m) at 6 Hz; fitted unfiltered (--fit full) the fit
-  // changed the hip by 76 deg and left 14.7 kN (docs/motion_fit.md)
+  // changed the hip by 76 deg and left 14.7 kN (docs/validation.md, docs/design.md "Errors")
   constexpr double kOpenSimCutoff = 6.0;  // Hz, OpenSim's inverse dynamics tool's low-pass
   const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
   return kOpenSimCutoff <= 0.4 * fs ? kOpenSimCutoff : 0.0;

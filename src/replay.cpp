@@ -57,10 +57,10 @@ void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, 
 ///   sink s:   sum over the loaded feet's points of k max(0, s - h_i)^e = F_y   (the total vertical reaction)
 ///   slip u:   du/dt = v - v_f,  mu(v) = F_x / F_y                               (the total horizontal one)
 /// where v_f is the loaded points' own forward velocity in the given motion, weighted by their loads
-/// (0 for a motion whose stance feet do not slide, as the fitted one's; a recorded motion's feet
-/// slide by cm/s, which on the contact model is kinetic friction the base support then has to cancel:
-/// about 250 N on the shared trial)
-/// which leaves every joint angle as it was. What this leaves unmatched (each foot's share and centre
+/// (0 for a motion whose stance feet do not slide, as the fitted one's; a treadmill recording's feet
+/// move with the belt, 1.16 m/s on the shared trial, which on the contact model's fixed ground is
+/// kinetic friction that the base support then had to cancel, about 250 N through every stance).
+/// This leaves every joint angle as it was. What it leaves unmatched (each foot's share and centre
 /// of pressure, a swinging foot that the sink puts on the ground) is what the check measures.
 
 Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std::vector<double>& t, const std::vector<SupportState>& support,
