@@ -5,8 +5,10 @@
 #include <hexo/dae.hpp>
 #include <hexo/rnea.hpp>
 #include <hexo/system.hpp>
+#include <hexo/verify.hpp>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -57,6 +59,25 @@ inline QuinticSpline channel(const std::vector<double>& t, const Eigen::MatrixXd
   std::vector<double> y(t.size());
   for (size_t k = 0; k < t.size(); ++k) y[k] = q(static_cast<int>(k), col);
   return sampledQuintic(t, std::move(y), period, what);
+}
+
+/// Both verifications after a reference that failed: the replay not run, its errors NaN (not a result).
+inline void markReplayNotRun(VerifyResult& R) {
+  R.replay.ok = false;
+  R.replay.message = "not run: the reference failed";
+  for (auto& e : R.error)
+    for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+}
+
+/// The replay's solver options: the run's, with IDA's multipliers left as they are at the output
+/// frames (SimOptions::exact_outputs false). The replay's frames give the angles, which IDA's state
+/// has as they are, and the support's moments and forces, compared with the reference's to about a
+/// newton: the multipliers, to IDA's Newton tolerance (atol x multiplier_atol_scale = 1e-4 N m),
+/// save an exact solve per sample (the largest departure on the default gait was the same to three
+/// digits either way).
+inline SimOptions replayOptions(SimOptions sim) {
+  sim.exact_outputs = false;
+  return sim;
 }
 
 }  // namespace hexo::detail

@@ -17,7 +17,9 @@ namespace {
 
 using detail::fromBodyStates;
 using detail::kBodiesPerModel;
+using detail::markReplayNotRun;
 using detail::model;
+using detail::replayOptions;
 using detail::toBodyStates;
 
 constexpr int kReplayedJoints[4] = {0, 1, 3, 4};  // hip_r, knee_r, hip_l, knee_l among a model's six joints
@@ -378,16 +380,11 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
   R.reference = simulate(ref, placedStart(sys, kin, placed, ref.bodies.size()), kin.t, opt.sim);
   referenceTables(sys, torques, R);
   if (!R.reference.ok || static_cast<int>(R.reference.frames.size()) < n) {
-    R.replay.ok = false;
-    R.replay.message = "not run: the reference failed";
-    for (auto& e : R.error)
-      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+    markReplayNotRun(R);
     return R;
   }
   // 3. the replay: hips and knees torque-driven by the given torques
-  SimOptions rep_opt = opt.sim;
-  rep_opt.exact_outputs = false;
-  R.replay = simulate(givenTorqueDae(ref, kin, torques, opt), R.reference.frames[0].bodies, R.t, rep_opt);
+  R.replay = simulate(givenTorqueDae(ref, kin, torques, opt), R.reference.frames[0].bodies, R.t, replayOptions(opt.sim));
   // 4. the replay against the reference, and what held the upper bodies
   compareReplay(sys, R);
   R.replay_support = supportStats(R.replay, 0, static_cast<int>(R.replay.frames.size()));

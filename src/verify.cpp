@@ -14,7 +14,9 @@ namespace {
 using detail::channel;
 using detail::fromBodyStates;
 using detail::kBodiesPerModel;
+using detail::markReplayNotRun;
 using detail::model;
+using detail::replayOptions;
 using detail::toBodyStates;
 
 /// Newton-Euler torques on one frame of the DAE, with its contact, strap and support forces.
@@ -375,21 +377,11 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
   // 2. Newton-Euler on the reference
   const ReferenceDrive drive = newtonEulerOnReference(sys, ref, opt, R);
   if (!R.reference.ok || R.t.size() < 4) {
-    R.replay.ok = false;
-    R.replay.message = "not run: the reference failed";
-    for (auto& e : R.error)
-      for (AngleError& a : e) a.min = a.max = a.rms = std::numeric_limits<double>::quiet_NaN();
+    markReplayNotRun(R);
     return R;
   }
-  // 3. the replay: hips and knees torque-driven, ankles motion-driven, the support the reference's.
-  //    Its frames give the angles, which IDA's state has as they are, and the support's moments and
-  //    forces, compared with the reference's to about a newton: IDA's multipliers, to its Newton
-  //    tolerance (atol x multiplier_atol_scale = 1e-4 N m), are left as they are
-  //    (SimOptions::exact_outputs), which saves an exact solve per sample (the largest departure on
-  //    the default gait was the same to three digits either way)
-  SimOptions rep_opt = opt.sim;
-  rep_opt.exact_outputs = false;
-  R.replay = simulate(replayDae(ref, drive, opt), R.reference.frames[0].bodies, R.t, rep_opt);
+  // 3. the replay: hips and knees torque-driven, ankles motion-driven, the support the reference's
+  R.replay = simulate(replayDae(ref, drive, opt), R.reference.frames[0].bodies, R.t, replayOptions(opt.sim));
   // 4. the replay against the reference; 5. what the support corrected
   compareReplay(sys, R);
   supportChange(opt, R);
