@@ -1,6 +1,8 @@
 // The assist torque profile (hexo/assist_profile.hpp, IdOptions::assist_torque), per-link exo masses
 // and strap positions (System::withExoLinkMass, withStrapPosition), against hand-computed cases and
 // the modes they must reduce to.
+#include "shipped.hpp"
+
 #include <hexo/assist_profile.hpp>
 #include <hexo/errors.hpp>
 #include <hexo/gait.hpp>
@@ -18,10 +20,7 @@ using namespace hexo;
 using Catch::Matchers::Contains;
 
 namespace {
-const System& shipped() {
-  static const System sys = loadSystem(HEXO_TEST_MODEL);
-  return sys;
-}
+using hexo::test::shipped;
 GaitKinematics aligned(const System& sys) {
   GaitOptions go;
   go.exo_delay = 0;

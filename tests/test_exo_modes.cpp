@@ -2,6 +2,7 @@
 // against oracles that do not use the strap solve: one combined body of wearer and exo computed by
 // the bare recursion, the zero-stiffness run of the paper's route, and closed-form strap stretches.
 #include "alloc_counter.hpp"
+#include "shipped.hpp"
 
 #include <hexo/energetics.hpp>
 #include <hexo/gait.hpp>
@@ -17,10 +18,7 @@
 using namespace hexo;
 
 namespace {
-const System& shipped() {
-  static const System sys = loadSystem(HEXO_TEST_MODEL);
-  return sys;
-}
+using hexo::test::shipped;
 /// The default gait with the exo moving exactly as the wearer (no delay): the joints coincide.
 const GaitKinematics& alignedKinematics() {
   static const GaitKinematics kin = [] {

@@ -2,6 +2,7 @@
 // the toe) against the floating base with ground reactions, the double-support split, and no
 // heap allocation in the recursion or a whole sample.
 #include "alloc_counter.hpp"
+#include "shipped.hpp"
 #include "fixtures.hpp"
 
 #include <hexo/dh.hpp>
@@ -28,10 +29,7 @@ IdOptions unclipped() {
   return o;
 }
 
-const System& shipped() {
-  static const System sys = loadSystem(HEXO_TEST_MODEL);
-  return sys;
-}
+using hexo::test::shipped;
 /// Linear and angular momentum (about the world origin) of a model.
 Vec3<double> momentum(const Model& m, const Workspace<double>& ws) {
   Vec3<double> h = Vec3<double>::Zero();

@@ -2,6 +2,8 @@
 // evaluated from what it is computed from gives, to the bit, what the stored tables hold, on each
 // kind of base path (a periodic gait's harmonics, a smoothed rolling path, a recorded one), with
 // and without the motion fit, with a lumbar angle and an input filter (docs/performance.md, "Memory").
+#include "shipped.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 
@@ -14,10 +16,7 @@
 using namespace hexo;
 
 namespace {
-const System& shipped() {
-  static const System sys = loadSystem(HEXO_TEST_MODEL);
-  return sys;
-}
+using hexo::test::shipped;
 
 /// The default cycle repeated twice as a plain recording of n samples per cycle (no events, no base
 /// path: contacts from the feet's heights, the base from the feet rolling), with a lumbar angle.

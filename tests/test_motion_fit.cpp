@@ -1,6 +1,8 @@
 // The motion fitted to the model (include/hexo/motion_fit.hpp, docs/motion_fit.md): every property
 // is measured here from forward kinematics and the recursion's own wrench, not from the fit's
 // residuals, and against OpenSim's inverse dynamics of the subject whose angles the default gait is.
+#include "shipped.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
@@ -17,10 +19,7 @@ using namespace hexo;
 namespace fs = std::filesystem;
 
 namespace {
-const System& shipped() {
-  static const System sys = loadSystem(HEXO_TEST_MODEL);
-  return sys;
-}
+using hexo::test::shipped;
 GaitOptions mode(MotionFitOptions::Mode m) {
   GaitOptions o;
   o.fit.mode = m;

@@ -2,6 +2,8 @@
 // against something independent. The DAE along the placed motion is an independent formulation
 // (absolute coordinates, Lagrange multipliers, penalty contact); where it and the recursion see the
 // same forces (the straps, a swinging leg) their torques must agree.
+#include "shipped.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/tables.hpp>
@@ -14,10 +16,7 @@
 using namespace hexo;
 
 namespace {
-const System& shipped() {
-  static const System sys = loadSystem(HEXO_TEST_MODEL);
-  return sys;
-}
+using hexo::test::shipped;
 /// hexo id's defaults: the fitted motion, the lever split, double support's forces toward the
 /// virtual pivot point estimated from the gait.
 IdOptions cliDefaults(const GaitKinematics& kin) {

@@ -1,6 +1,8 @@
 // The forward verifier on the shipped model and default gait: the Newton-Euler torques on the
 // DAE reference equal the torques its motion constraints needed; the full replay and the exo
 // replay (wearer following the reference) reproduce the hip and knee angles; wrong torques fail.
+#include "shipped.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/verify.hpp>
@@ -10,10 +12,7 @@
 using namespace hexo;
 
 namespace {
-const System& shipped() {
-  static const System sys = loadSystem(HEXO_TEST_MODEL);
-  return sys;
-}
+using hexo::test::shipped;
 /// The default gait's kinematics as these tests were calibrated on: the recorded angles with the
 /// rolling base path, without the motion fit (GaitOptions::fit). With the fitted motion the
 /// thresholds below (the wrong-torque errors and support departures) no longer all hold; that is
