@@ -5,7 +5,13 @@
 #include <atomic>
 #include <cstddef>
 
-#if defined(__SANITIZE_ADDRESS__)
+// (GCC defines __SANITIZE_ADDRESS__ under -fsanitize=address; clang 14 answers __has_feature)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define HEXO_TEST_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(HEXO_TEST_ASAN)
 // AddressSanitizer owns malloc: no interposition, and the counter reports itself unavailable
 namespace hexo::test {
 std::size_t allocationCount() { return 0; }

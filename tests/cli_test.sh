@@ -289,7 +289,7 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
 elif [ "${CI:-}" = true ]; then
   echo "FAIL: OpenSim files: no shared data at '$data', and CI has it"; fails=$((fails + 1))
 else
-  echo "SKIP: OpenSim files (no shared data at '$data'); the cli_opensim entry of ctest shows it as skipped"
+  echo "SKIP: OpenSim files (no shared data at '$data'); the cli_opensim_data entry of ctest shows it as skipped"
 fi
 
 # --solver-check: the verification again with a finer solver; the summary says how far the errors moved
@@ -331,6 +331,8 @@ if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
       --out fit_failed > /dev/null 2> err.txt; check "a failed motion fit: exit 3" 3 $?
   contains "says the feet do not carry it and what to try" err.txt "more than the wearer's weight .*(--input-cutoff)"
   contains "summary: partial" fit_failed/summary.json '"partial": true'
+elif [ "${CI:-}" = true ]; then
+  echo "FAIL: a failed motion fit: no shared data at '$data', and CI has it"; fails=$((fails + 1))
 fi
 # --compare draws OpenSim's moments into the wearer's torque plot of the right cycle above (pictures)
 if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
@@ -341,8 +343,10 @@ if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/sub
   contains "summary names the reference" cmp/summary.json '"compare": ".*subject01_walk_ID.sto"'
   ! cmp -s cmp/torques_human.png right_cycle/torques_human.png; check "the reference is drawn in the wearer's torque plot" 0 $?
   cmp -s cmp/torques_exo.png right_cycle/torques_exo.png; check "and not in the exo's" 0 $?
+elif [ "${CI:-}" = true ]; then
+  echo "FAIL: --compare: no shared data at '$data', and CI has it"; fails=$((fails + 1))
 else
-  echo "FAIL: the OpenSim trial is missing ($data)"; fails=$((fails + 1))
+  echo "SKIP: --compare (no shared data at '$data'); the cli_opensim_data entry of ctest shows it as skipped"
 fi
 fi
 

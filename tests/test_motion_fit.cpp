@@ -1,6 +1,7 @@
 // The motion fitted to the model (include/hexo/motion_fit.hpp, docs/motion_fit.md): every property
 // is measured here from forward kinematics and the recursion's own wrench, not from the fit's
 // residuals, and against OpenSim's inverse dynamics of the subject whose angles the default gait is.
+#include "shared_data.hpp"
 #include "shipped.hpp"
 
 #include <hexo/gait.hpp>
@@ -132,13 +133,11 @@ TEST_CASE("the fitted default gait implies ground reactions the feet can give", 
   CHECK(off_foot[0] > loaded[0] / 10);  // the recorded angles' motion does put it off the foot
 }
 
-TEST_CASE("the fitted default gait's moments follow OpenSim's of the subject whose angles they are", "[fit][opensim]") {
+TEST_CASE("the fitted default gait's moments follow OpenSim's of the subject whose angles they are", "[fit][opensim][data]") {
   // The default gait is OpenSim subject01's right cycle from 0.6183 s (T = 1.235 s); OpenSim's ID of
   // that trial (real force plates, the subject's own model) is an outside oracle. Per kg of each body.
-  const char* env = std::getenv("HEXO_SHARED_DATA");
-  const fs::path file = fs::path(env && *env ? env : HEXO_TEST_SHARED_DATA) / "opensim_gait10dof_subject01_walk" / "ID" / "Results" /
-                        "subject01_walk_ID.sto";
-  REQUIRE(fs::exists(file));  // the shared data is part of the project's test set
+  const fs::path file = hexo::test::trialDir() / "ID" / "Results" / "subject01_walk_ID.sto";
+  if (!hexo::test::haveSharedFile(file)) return;
   const StorageTable osim = readStorage(file.string());
   const System& sys = shipped();
   const double hs = 0.6183, m_osim = 72.6, m = sys.human.totalMass();  // the right heel strike (SOURCE.md, 20 N)

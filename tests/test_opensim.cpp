@@ -3,6 +3,8 @@
 // (filtered and differentiated as OpenSim does), its measured ground reactions and a planar model
 // with the scaled model's segment values (listed in the data's SOURCE.md), must reproduce OpenSim's
 // hip, knee and ankle moments. A missing data folder shows as a skip under ctest and fails in CI (haveTrial).
+#include "shared_data.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
@@ -29,23 +31,7 @@ fs::path ikFile(const fs::path& dir) { return dir / "IK" / "subject01_walk_IK.mo
 fs::path grfFile(const fs::path& dir) { return dir / "ExperimentalData" / "subject01_walk_grf.mot"; }
 fs::path idFile(const fs::path& dir) { return dir / "ID" / "Results" / "subject01_walk_ID.sto"; }
 
-/// True if the shared trial is there; otherwise says so (the test is then skipped).
-/// Whether the trial's files are there. A missing data set is never a pass: under ctest (which
-/// sets HEXO_SKIP_RETURN_CODE for these tests, tagged [data]) the process ends with that code and
-/// ctest reports the test as skipped; in CI (CI=true), which has the data, and when run directly,
-/// the test fails.
-bool haveTrial(const fs::path& dir) {
-  if (fs::exists(ikFile(dir))) return true;
-  const char* ci = std::getenv("CI");
-  if (ci && std::string(ci) == "true") FAIL("shared gait data not found at " << dir.string() << ": CI has the data, a skip fails there");
-  if (const char* code = std::getenv("HEXO_SKIP_RETURN_CODE"); code && *code) {
-    std::printf("SKIP: shared gait data not found at %s (set HEXO_SHARED_DATA to its folder)\n", dir.string().c_str());
-    std::fflush(stdout);
-    std::_Exit(std::atoi(code));
-  }
-  FAIL("shared gait data not found at " << dir.string() << " (set HEXO_SHARED_DATA to its folder; ctest reports this as a skip)");
-  return false;
-}
+bool haveTrial(const fs::path& dir) { return hexo::test::haveSharedFile(ikFile(dir)); }
 
 /// The motion, the force plates' reactions and OpenSim's inverse dynamics of the trial.
 struct TrialTables {
@@ -55,10 +41,7 @@ TrialTables readTrial(const fs::path& dir) {
   return {readStorage(ikFile(dir).string()), readStorage(grfFile(dir).string()), readStorage(idFile(dir).string())};
 }
 
-fs::path dataDir() {
-  if (const char* e = std::getenv("HEXO_SHARED_DATA"); e && *e) return fs::path(e) / "opensim_gait10dof_subject01_walk";
-  return fs::path(HEXO_TEST_SHARED_DATA) / "opensim_gait10dof_subject01_walk";
-}
+fs::path dataDir() { return hexo::test::trialDir(); }
 
 Body body(const std::string& name, int parent, Vec2<double> joint, double m, Vec2<double> com, double I) {
   Body b;

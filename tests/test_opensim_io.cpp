@@ -1,5 +1,7 @@
 // OpenSim Storage output of `hexo id` (src/opensim_io.cpp) read back by hexo's own readers
 // (parseStorage, gaitFromStorage, readGrfMot), and the id table's support code and unloaded feet.
+#include "shared_data.hpp"
+
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
@@ -19,10 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path trialDir() {
-  if (const char* e = std::getenv("HEXO_SHARED_DATA"); e && *e) return fs::path(e) / "opensim_gait10dof_subject01_walk";
-  return fs::path(HEXO_TEST_SHARED_DATA) / "opensim_gait10dof_subject01_walk";
-}
+using hexo::test::trialDir;
 
 struct Run {
   System sys;
@@ -133,9 +132,9 @@ TEST_CASE("the OpenSim files of hexo id read back: the default gait", "[opensim_
   checkRoundTrip(run, Vec2<double>(-0.0724, -0.0677), "default_offset");
 }
 
-TEST_CASE("the OpenSim files of hexo id read back: the real trial with its force plates", "[opensim_io]") {
+TEST_CASE("the OpenSim files of hexo id read back: the real trial with its force plates", "[opensim_io][data]") {
   const fs::path dir = trialDir();
-  REQUIRE(fs::exists(dir / "IK" / "subject01_walk_IK.mot"));  // the shared trial must be there
+  if (!hexo::test::haveSharedFile(dir / "IK" / "subject01_walk_IK.mot")) return;
   const Vec2<double> hip(-0.0724, -0.0677);
   Run run{loadSystem(HEXO_TEST_SUBJECT_MODEL), {}, {}};
   Gait gait = readGaitMot((dir / "IK" / "subject01_walk_IK.mot").string(), &hip);
