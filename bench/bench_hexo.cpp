@@ -21,6 +21,7 @@
 
 #include <filesystem>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -263,6 +264,24 @@ void BM_StageFit(benchmark::State& st) {
   st.counters["gauss_newton_iterations"] = iterations;
 }
 BENCHMARK(BM_StageFit)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+
+// The motion fit's correction at 1000 times of a 20-interval periodic spline: one evaluation of the
+// quintic B-spline basis (src/motion_fit.cpp, blend) and 54 products per call, the cost the fit pays
+// each time it evaluates a sample's basis (docs/performance.md, "The motion fit after the memory change").
+void BM_MotionCorrectionApply(benchmark::State& st) {
+  const int segments = 20, n = 1000;
+  Eigen::MatrixXd ctrl(segments, 9);
+  for (Eigen::Index i = 0; i < ctrl.size(); ++i) ctrl.data()[i] = 1e-3 * std::sin(0.37 * static_cast<double>(i));
+  const MotionCorrection corr(0.0, 1.0, segments, true, ctrl);
+  double q[9] = {}, qd[9] = {}, qdd[9] = {};
+  for (auto _ : st) {
+    for (int k = 0; k < n; ++k) corr.apply(k * (1.0 / n), q, qd, qdd);
+    benchmark::DoNotOptimize(q);
+    benchmark::DoNotOptimize(qdd);
+  }
+  st.SetItemsProcessed(st.iterations() * n);
+}
+BENCHMARK(BM_MotionCorrectionApply)->Unit(benchmark::kMicrosecond);
 
 void BM_StageRecursion(benchmark::State& st) {
   const System& sys = shipped();
