@@ -20,6 +20,13 @@ check() {  # check NAME EXPECTED_RC ACTUAL_RC
 contains() {  # contains NAME FILE TEXT
   if grep -q -- "$3" "$2"; then echo "ok: $1"; else echo "FAIL: $1: '$3' not in $(cat "$2")"; fails=$((fails + 1)); fi
 }
+no_data() {  # no_data NAME: a block that needs the shared data, which is missing: a failure in CI (which has it), else a skip
+  if [ "${CI:-}" = true ]; then
+    echo "FAIL: $1: no shared data at '$data', and CI has it"; fails=$((fails + 1))
+  else
+    echo "SKIP: $1 (no shared data at '$data'); the cli_opensim_data entry of ctest shows it as skipped"
+  fi
+}
 
 "$hexo" id --help > help.txt; check "help" 0 $?
 contains "help lists the exo delay and its default" help.txt "exo-delay FLOAT:FLOAT in \[0 - 0.2\]=0.01"
@@ -286,10 +293,8 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
       "$trial/ExperimentalData/subject01_walk_grf.mot" > swapped_grf.mot
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --grf swapped_grf.mot --out swapped 2> err.txt; check "force-plate rows out of time order" 2 $?
   contains "names the file, the rows and the times" err.txt "swapped_grf.mot: row 302, column 'time': 0.5 s does not follow 0.5017 s (row 301)"
-elif [ "${CI:-}" = true ]; then
-  echo "FAIL: OpenSim files: no shared data at '$data', and CI has it"; fails=$((fails + 1))
 else
-  echo "SKIP: OpenSim files (no shared data at '$data'); the cli_opensim_data entry of ctest shows it as skipped"
+  no_data "OpenSim files"
 fi
 
 # --solver-check: the verification again with a finer solver; the summary says how far the errors moved
@@ -331,8 +336,8 @@ if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
       --out fit_failed > /dev/null 2> err.txt; check "a failed motion fit: exit 3" 3 $?
   contains "says the feet do not carry it and what to try" err.txt "more than the wearer's weight .*(--input-cutoff)"
   contains "summary: partial" fit_failed/summary.json '"partial": true'
-elif [ "${CI:-}" = true ]; then
-  echo "FAIL: a failed motion fit: no shared data at '$data', and CI has it"; fails=$((fails + 1))
+else
+  no_data "a failed motion fit"
 fi
 # --compare draws OpenSim's moments into the wearer's torque plot of the right cycle above (pictures)
 if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
@@ -343,10 +348,8 @@ if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/sub
   contains "summary names the reference" cmp/summary.json '"compare": ".*subject01_walk_ID.sto"'
   ! cmp -s cmp/torques_human.png right_cycle/torques_human.png; check "the reference is drawn in the wearer's torque plot" 0 $?
   cmp -s cmp/torques_exo.png right_cycle/torques_exo.png; check "and not in the exo's" 0 $?
-elif [ "${CI:-}" = true ]; then
-  echo "FAIL: --compare: no shared data at '$data', and CI has it"; fails=$((fails + 1))
 else
-  echo "SKIP: --compare (no shared data at '$data'); the cli_opensim_data entry of ctest shows it as skipped"
+  no_data "--compare"
 fi
 fi
 

@@ -41,7 +41,7 @@ TrialTables readTrial(const fs::path& dir) {
   return {readStorage(ikFile(dir).string()), readStorage(grfFile(dir).string()), readStorage(idFile(dir).string())};
 }
 
-fs::path dataDir() { return hexo::test::trialDir(); }
+using hexo::test::trialDir;
 
 Body body(const std::string& name, int parent, Vec2<double> joint, double m, Vec2<double> com, double I) {
   Body b;
@@ -112,7 +112,7 @@ std::vector<CubicSpline> filteredCoordinates(const StorageTable& ik, std::vector
 }  // namespace
 
 TEST_CASE("real subject: hip, knee and ankle moments match OpenSim's inverse dynamics", "[opensim][external][data]") {
-  const fs::path dir = dataDir();
+  const fs::path dir = trialDir();
   if (!haveTrial(dir)) return;
   const TrialTables tables = readTrial(dir);
   const StorageTable &ik = tables.ik, &grf = tables.grf, &id = tables.id;
@@ -355,7 +355,7 @@ TEST_CASE("the torso's own motion in the 7-link wearer equals the torso as a bod
 }
 
 TEST_CASE("real subject, kinematics only: the measured motion implies the measured ground reaction", "[opensim][external][data]") {
-  const fs::path dir = dataDir();
+  const fs::path dir = trialDir();
   if (!haveTrial(dir)) return;
   const Subject S = subjectRecording(dir);
   const System& sys = S.sys;
@@ -468,7 +468,7 @@ TEST_CASE("real subject, kinematics only: lumping the torso into the pelvis is w
   // stance foot. The plates only say which samples are single support (one foot above 20 N);
   // double support, which needs a split, is left out. Then the same with the lumbar joint held at
   // its mean angle, which is the 7-link model's lumped upper body.
-  const fs::path dir = dataDir();
+  const fs::path dir = trialDir();
   if (!haveTrial(dir)) return;
   const TrialTables tables = readTrial(dir);
   const StorageTable &ik = tables.ik, &grf = tables.grf, &id = tables.id;
@@ -520,7 +520,7 @@ TEST_CASE("real subject, kinematics only: lumping the torso into the pelvis is w
 }
 
 TEST_CASE("real subject through hexo's pipeline with the force plates: moments match OpenSim's", "[opensim][external][data]") {
-  const fs::path dir = dataDir();
+  const fs::path dir = trialDir();
   if (!haveTrial(dir)) return;
   const Subject S = subjectRecording(dir);
   const StorageTable id = readStorage(idFile(dir).string());
@@ -539,7 +539,7 @@ TEST_CASE("real subject through hexo's pipeline with the force plates: moments m
 }
 
 TEST_CASE("real subject: gait events from the feet's kinematics match the force plates", "[opensim][events][data]") {
-  const fs::path dir = dataDir();
+  const fs::path dir = trialDir();
   if (!haveTrial(dir)) return;
   // the subject's own model file; the recording through hexo's readers, as `hexo id` reads it
   const System sys = loadSystem(HEXO_TEST_SUBJECT_MODEL);
