@@ -50,7 +50,9 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/gait.cpp
   src/motion_fit.cpp
   src/inverse_dynamics.cpp
+  src/rnea.cpp
   src/rnea_batch.cpp
+  src/sincos_packs.cpp
   src/energetics.cpp
   src/assist_profile.cpp
   src/io.cpp
@@ -72,6 +74,9 @@ target_link_libraries(hexo PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model S
 target_compile_options(hexo PRIVATE ${HEXO_WARNINGS})
 target_compile_definitions(hexo PRIVATE HEXO_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME hexo)
+# the recursion's double passes without the straight-line vectorizer (src/rnea.cpp: 14 % of a call)
+set_source_files_properties(src/rnea.cpp PROPERTIES COMPILE_OPTIONS
+  "$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>;$<$<CXX_COMPILER_ID:Clang>:-fno-slp-vectorize>")
 
 # Where the shipped model is found at run time: the install prefix, then the source tree.
 target_compile_definitions(hexo PRIVATE

@@ -255,6 +255,46 @@ TEST_CASE("sinCos: sin and cos within a few ulp of libm's, the packs' lanes the 
   CHECK((ps[2] == std::sin(1e7) && pc[2] == std::cos(1e7) && ps[1] == ps[0]));
 }
 
+TEST_CASE("sinCosPacks: every count of angles, each the double's sinCos, the padding within the workspace", "[rnea][sincos]") {
+  // the recursion's sines and cosines run eight lanes a pack (src/sincos_packs.cpp), the last pack
+  // stored whole: each of n angles must get sinCos's bits, and nothing past the padded size changes
+  constexpr int L = detail::kSinCosLanes;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-4, 4);
+  for (int n = 1; n <= 3 * L + 1; ++n) {
+    const int padded = (n + L - 1) / L * L;
+    std::vector<double> x(static_cast<size_t>(n)), s(static_cast<size_t>(padded + 1), 7.0), c = s;
+    for (double& xi : x) xi = u(rng);
+    x[static_cast<size_t>(n / 2)] = 3e5;  // beyond the kernel: libm's
+    detail::sinCosPacks(x.data(), n, s.data(), c.data());
+    for (int i = 0; i < n; ++i) {
+      double sd = 0, cd = 0;
+      sinCos(x[static_cast<size_t>(i)], sd, cd);
+      CHECK((s[static_cast<size_t>(i)] == sd && c[static_cast<size_t>(i)] == cd));
+    }
+    CHECK((s[static_cast<size_t>(padded)] == 7.0 && c[static_cast<size_t>(padded)] == 7.0));
+  }
+  // the workspace holds the packs from the first angle on, for every root kind and chain length
+  // (the sanitizer build, tests/CMakeLists.txt, would also see a write past it in forwardKinematics)
+  for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed})
+    for (int nb = 1; nb <= 2 * L + 2; ++nb) {
+      std::vector<Body> b;
+      for (int i = 0; i < nb; ++i)
+        b.push_back(test::makeLink("link" + std::to_string(i), i - 1, i == 0 ? root : JointType::Revolute,
+                                   Transform2<double>::fromAngle(0.1 * i, {0.0, i == 0 ? 0.0 : -0.3}), 1.0, {0.0, -0.1}, 0.01, 1));
+      const Model m(std::move(b), "chain");
+      Workspace<double> ws(m);
+      const int angles = m.nq() - m.firstAngle();
+      CHECK(ws.sin_q.size() >= m.firstAngle() + (angles + L - 1) / L * L);
+      CHECK(ws.sin_q.size() == ws.cos_q.size());
+      const VecX<double> q = VecX<double>::Constant(m.nq(), 0.3), z = VecX<double>::Zero(m.nv());
+      forwardKinematics<double>(m, ws, q, z, z);
+      double s03 = 0, c03 = 0;
+      sinCos(0.3, s03, c03);
+      for (int i = m.firstAngle(); i < m.nq(); ++i) CHECK((ws.sin_q[i] == s03 && ws.cos_q[i] == c03));
+    }
+}
+
 TEMPLATE_TEST_CASE_SIG("the batch recursion (2 or 4 samples a pass) gives each sample the single call's torques", "[rnea][batch]",
                        ((int W), W), 2, 4) {
   // random trees of each root kind and the shipped wearer's and exo's models; states of the

@@ -18,7 +18,7 @@
 namespace hexo {
 
 template <int W> struct Pack {
-  static_assert(W == 1 || W == 2 || W == 4, "a pack of 1, 2 or 4 lanes");
+  static_assert(W == 1 || W == 2 || W == 4 || W == 8, "a pack of 1, 2, 4 or 8 lanes");
   // a std::array of lanes, each operator a loop over them that GCC's vectorizers make SIMD (GCC's
   // vector extension instead, tried: the fit's packs, src/motion_fit.cpp, at the baseline's SSE2
   // ran 30 % slower, the 256-bit vectors split by the compiler through memory)

@@ -23,11 +23,20 @@
 #include <hexo/pack.hpp>
 
 #include <algorithm>
-#include <cstring>
 #include <type_traits>
 #include <vector>
 
 namespace hexo {
+
+namespace detail {
+/// The angles' sines and cosines are computed kSinCosLanes at a time (sinCosPacks).
+inline constexpr int kSinCosLanes = 8;
+/// Workspace::sin_q's size: the coordinates up to Model::firstAngle(), then whole packs.
+inline int sinCosSize(const Model& model) {
+  const int angles = model.nq() - model.firstAngle();
+  return model.firstAngle() + (angles + kSinCosLanes - 1) / kSinCosLanes * kSinCosLanes;
+}
+}  // namespace detail
 
 template <class S> struct Workspace {
   explicit Workspace(const Model& model)
@@ -38,8 +47,8 @@ template <class S> struct Workspace {
         f_ext(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
         f(static_cast<size_t>(model.nb()), Vec3<S>::Zero()),
         tau(VecX<S>::Zero(model.nv())),
-        sin_q(VecX<S>::Zero((model.nq() + 2 + 3) / 4 * 4)),
-        cos_q(VecX<S>::Zero((model.nq() + 2 + 3) / 4 * 4)) {}
+        sin_q(VecX<S>::Zero(detail::sinCosSize(model))),
+        cos_q(VecX<S>::Zero(detail::sinCosSize(model))) {}
 
   // ---- kinematics, filled by forwardKinematics() ----
   std::vector<Transform2<S>> X_parent;  // (nb) X_parent_i(q)
@@ -51,33 +60,22 @@ template <class S> struct Workspace {
   std::vector<Vec3<S>> f;      // (nb) force of the parent on body i through joint i, body coordinates; backwardPass()
   VecX<S> tau;                 // (nv) generalized forces; backwardPass()
   // ---- scratch of forwardKinematics() ----
-  VecX<S> sin_q, cos_q;  // sin and cos of the coordinates from Model::firstAngle() on, padded to whole packs of 4 from it
+  VecX<S> sin_q, cos_q;  // sin and cos of the coordinates from Model::firstAngle() on, padded to whole packs from it (sinCosSize)
 };
 
 namespace detail {
+/// s[i], c[i] = sin x[i], cos x[i] for i < n, each the bits of sinCos (sincos.hpp), kSinCosLanes
+/// at a time on a Pack (pack.hpp), the last pack stored whole: s and c hold n rounded up to whole
+/// packs (src/sincos_packs.cpp).
+void sinCosPacks(const double* x, int n, double* s, double* c);
+
 /// sin_q, cos_q = sin q, cos q for every coordinate from `first` (Model::firstAngle(): a planar
 /// root's x and y are not angles) on, before the recursion: they do not depend on it, and apart
-/// from it they run four at a time on Pack<4> (pack.hpp; on double), each lane the bits of one
-/// sinCos (sincos.hpp). Inside the loop over the bodies, a libm call per joint made the compiler
-/// save every register around it and was 30 % of a call. Starting at the first angle, the 7 of
-/// the wearer's 9 coordinates take two packs, not three.
+/// from it they run eight at a time (sinCosPacks). Inside the loop over the bodies, a libm call per
+/// joint made the compiler save every register around it and was 30 % of a call.
 template <class S> void sinCosAll(const Eigen::Ref<const VecX<S>>& q, int first, VecX<S>& sin_q, VecX<S>& cos_q) {
   if constexpr (std::is_same_v<S, double>) {
-    // sin_q and cos_q are padded to whole packs from `first` (Workspace): the last pack is stored whole too
-    constexpr int L = 4;
-    const int n = static_cast<int>(q.size());
-    Pack<L> x, s, c;
-    for (int i0 = first; i0 < n; i0 += L) {
-      if (i0 + L <= n) {
-        std::memcpy(x.v.data(), q.data() + i0, sizeof x.v);
-      } else {
-        x = Pack<L>(0.0);
-        for (int l = 0; i0 + l < n; ++l) x[l] = q[i0 + l];
-      }
-      sinCos(x, s, c);
-      std::memcpy(sin_q.data() + i0, s.v.data(), sizeof s.v);
-      std::memcpy(cos_q.data() + i0, c.v.data(), sizeof c.v);
-    }
+    sinCosPacks(q.data() + first, static_cast<int>(q.size()) - first, sin_q.data() + first, cos_q.data() + first);
   } else {
     for (Eigen::Index i = first; i < q.size(); ++i) sinCos(q[i], sin_q[i], cos_q[i]);
   }
@@ -337,5 +335,18 @@ template <class S> Vec2<S> centerOfMass(const Model& model, const Workspace<S>& 
   }
   return c / S(model.totalMass());
 }
+
+// The double instances of the passes are compiled once, in src/rnea.cpp, with the compiler's
+// straight-line (SLP) vectorization off: it paired the recursion's scalars into 2-lane operations
+// whose stores and reloads of different widths stalled: the single call took 14 % longer
+// (docs/performance.md, "The passes without the pairing vectorizer").
+extern template void forwardKinematics<double>(const Model&, Workspace<double>&, const Eigen::Ref<const VecX<double>>&,
+                                               const Eigen::Ref<const VecX<double>>&, const Eigen::Ref<const VecX<double>>&);
+extern template void bodyPoses<double>(const Model&, Workspace<double>&, const Eigen::Ref<const VecX<double>>&);
+extern template void forwardMotion<double>(const Model&, Workspace<double>&, const Eigen::Ref<const VecX<double>>&,
+                                           const Eigen::Ref<const VecX<double>>&);
+extern template const VecX<double>& backwardPass<double>(const Model&, Workspace<double>&);
+extern template const VecX<double>& rnea<double>(const Model&, Workspace<double>&, const Eigen::Ref<const VecX<double>>&,
+                                                 const Eigen::Ref<const VecX<double>>&, const Eigen::Ref<const VecX<double>>&);
 
 }  // namespace hexo
