@@ -305,3 +305,56 @@ TEST_CASE("the fitted default gait's vertical ground force peaks near the force 
   CHECK(with < without - 0.1);
   CHECK(std::abs(with - plates_peak) < 0.25);
 }
+
+TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torques that agree after half a cycle", "[fit][symmetry]") {
+  // Mirror symmetry as the oracle: the shipped model's legs, exo legs and straps are left-right
+  // copies, so a gait whose left side is its right side half a cycle later must give, through the
+  // whole of hexo id's pipeline (the motion fit, the lever split toward the virtual pivot point,
+  // the ground reactions the feet can give, the straps), the same torques on each side half a
+  // cycle apart (the kinematics issue asks for 2 % of their range). The default gait's legs are
+  // such copies; its pelvis tilt is subject01's, with a once-a-cycle part (first harmonic 0.97 deg)
+  // that makes the two halves differ: that gait's torques differ by 6-8 % of their range (measured,
+  // docs/validation.md). Here the tilt is made half-period symmetric, the mean of itself and its
+  // half-cycle shift.
+  const System& sys = shipped();
+  constexpr int n = 1000, h = n / 2;
+  auto torques = [&](bool symmetric_pitch) {
+    Gait g = defaultGait(n);
+    if (symmetric_pitch) {
+      const Eigen::VectorXd p = g.angles.col(0);
+      for (int k = 0; k < n; ++k) g.angles(k, 0) = 0.5 * (p[k] + p[(k + h) % n]);
+    }
+    const GaitKinematics kin = gaitKinematics(sys, g);
+    IdOptions o;  // hexo id's defaults (apps/cli.cpp)
+    o.split = SplitMethod::Lever;
+    o.horizontal = HorizontalSplit::TowardPivot;
+    const std::array<double, 2> pivot = virtualPivotHeights(sys, kin, o);
+    o.pivot_height = pivot[0], o.pivot_height_exo = pivot[1];
+    return inverseDynamics(sys, kin, o);
+  };
+  // the largest difference right(k) - left(k + n/2) per joint, in % of the right joint's range
+  auto asymmetry = [&](const IdResult& r, bool exo) {
+    std::array<double, 3> worst{};
+    for (int j = 0; j < 3; ++j) {
+      double lo = 1e300, hi = -1e300, d = 0;
+      for (int k = 0; k < n; ++k) {
+        const IdSample& a = r.samples[static_cast<size_t>(k)];
+        const IdSample& b = r.samples[static_cast<size_t>((k + h) % n)];
+        const auto jr = static_cast<size_t>(j), jl = static_cast<size_t>(3 + j);
+        const double right = exo ? a.tau_e[jr] : a.tau_h[jr], left = exo ? b.tau_e[jl] : b.tau_h[jl];
+        lo = std::min(lo, right), hi = std::max(hi, right), d = std::max(d, std::abs(right - left));
+      }
+      worst[static_cast<size_t>(j)] = 100 * d / (hi - lo);
+    }
+    return worst;
+  };
+  const IdResult sym = torques(true), recorded = torques(false);
+  for (bool exo : {false, true}) {
+    const std::array<double, 3> a = asymmetry(sym, exo), b = asymmetry(recorded, exo);
+    INFO((exo ? "exo" : "wearer") << ": hip, knee, ankle differ by " << a[0] << ", " << a[1] << ", " << a[2]
+                                  << " % of their range with the symmetric tilt; " << b[0] << ", " << b[1] << ", " << b[2]
+                                  << " % with the default gait's");
+    for (double x : a) CHECK(x < 2.0);
+    if (!exo) CHECK(std::max({b[0], b[1], b[2]}) > 4.0);  // the default gait's tilt is what breaks it
+  }
+}
