@@ -314,7 +314,7 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
   // cycle apart (the kinematics issue asks for 2 % of their range). The default gait's legs are
   // such copies; its pelvis tilt is subject01's, with a once-a-cycle part (first harmonic 0.97 deg)
   // that makes the two halves differ: that gait's torques differ by 6-8 % of their range (measured,
-  // docs/validation.md). Here the tilt is made half-period symmetric, the mean of itself and its
+  // docs/motion_fit.md, "Not there yet"). Here the tilt is made half-period symmetric, the mean of itself and its
   // half-cycle shift.
   const System& sys = shipped();
   constexpr int n = 1000, h = n / 2;
