@@ -270,7 +270,7 @@ TEST_CASE("the fitted default gait's vertical ground force peaks near the force 
   // The default gait is subject01's right cycle (0.6183-1.8533 s): the plates' total vertical force
   // over it, per its own mean (body weight, for a cycle of steady walking), is an outside oracle for
   // the force the fitted motion implies (m (g + y''_com), per m g). Measured: the plates peak at
-  // 1.26; the fit with the vertical force's rate rows (MotionFitOptions::sigma_force_rate) 1.48, without
+  // 1.29; the fit with the vertical force's rate rows (MotionFitOptions::sigma_force_rate) 1.48, without
   // them 1.65 (a spike at the end of single support, docs/motion_fit.md, "The vertical force's rate").
   const fs::path file = hexo::test::trialDir() / "ExperimentalData" / "subject01_walk_grf.mot";
   if (!hexo::test::haveSharedFile(file)) return;
@@ -314,8 +314,8 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
   // cycle apart (the kinematics issue asks for 2 % of their range). The default gait's legs are
   // such copies; its pelvis tilt is subject01's, with a once-a-cycle part (first harmonic 0.97 deg)
   // that makes the two halves differ: that gait's torques differ by 6-8 % of their range (measured,
-  // docs/motion_fit.md, "Not there yet"). Here the tilt is made half-period symmetric, the mean of itself and its
-  // half-cycle shift.
+  // docs/motion_fit.md, "Not there yet"). Here the tilt is made half-period symmetric, the mean of
+  // itself and its half-cycle shift.
   const System& sys = shipped();
   constexpr int n = 1000, h = n / 2;
   auto torques = [&](bool symmetric_pitch) {
@@ -325,7 +325,7 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
       for (int k = 0; k < n; ++k) g.angles(k, 0) = 0.5 * (p[k] + p[(k + h) % n]);
     }
     const GaitKinematics kin = gaitKinematics(sys, g);
-    IdOptions o;  // hexo id's defaults (apps/cli.cpp)
+    IdOptions o;  // hexo id's split (apps/cli.cpp; IdOptions' own default is still Ren's)
     o.split = SplitMethod::Lever;
     o.horizontal = HorizontalSplit::TowardPivot;
     const std::array<double, 2> pivot = virtualPivotHeights(sys, kin, o);
