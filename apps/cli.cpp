@@ -450,30 +450,12 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   GaitKinematics kin = gaitKinematics(sys, gait, go);
   if (profile) id.assist_torque = assistProfileTorques(o, *profile, sys, kin);
   std::vector<std::string> warnings;
+  // the virtual pivot point: --pivot-height, or estimated from the gait's single support
   if (id.horizontal == HorizontalSplit::TowardPivot) {
-    if (!std::isnan(o.pivot_height)) {
-      id.pivot_height = id.pivot_height_exo = o.pivot_height;
-    } else {
-      try {
-        const std::array<double, 2> h = virtualPivotHeights(sys, kin, id);
-        id.pivot_height = h[0], id.pivot_height_exo = h[1];
-        // the wearer without the exo (summary.json's energetics baseline) aims at its own pivot point: the one of
-        // the same gait with straps and belt that carry nothing
-        IdOptions alone = id;
-        alone.exo_mode = ExoMode::Transparent, alone.exo_load = ExoLoad::Feet, alone.assist_hip = alone.assist_knee = 0;
-        alone.assist_torque.clear();
-        try {
-          id.pivot_height_alone = virtualPivotHeights(sys, kin, alone)[0];
-        } catch (const InputError&) {
-          // too few leaning samples without the straps' load: the wearer alone aims where the coupled run does
-        }
-      } catch (const InputError& e) {
-        // too little single support to place it (a short recording): the literature's height instead
-        id.pivot_height = id.pivot_height_exo = MotionFitOptions{}.pivot_height;
-        warnings.push_back(std::string("the virtual pivot point cannot be estimated from this gait (") + e.what() + "); double support's forces aim " +
-                           fmt(id.pivot_height) + " m above the centre of mass (Maus et al. 2010); give --pivot-height to choose");
-      }
-    }
+    id.pivot_height = id.pivot_height_exo = o.pivot_height;
+    const size_t before = warnings.size();
+    id = resolvePivotHeights(sys, kin, id, &warnings);
+    if (warnings.size() > before) warnings.back() += "; give --pivot-height to choose";
   }
   return Prepared{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf), std::move(warnings), go.input_cutoff};
 }

@@ -325,12 +325,7 @@ BENCHMARK(BM_VerifyBoth)->Arg(100)->Arg(250)->Arg(1000)->Unit(benchmark::kMillis
 void BM_VerifyIdTorques(benchmark::State& st) {
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(static_cast<int>(st.range(0))));
-  IdOptions io;
-  io.split = SplitMethod::Lever;
-  io.horizontal = HorizontalSplit::TowardPivot;
-  const std::array<double, 2> h = virtualPivotHeights(sys, kin, io);
-  io.pivot_height = h[0], io.pivot_height_exo = h[1];
-  const ReplayTorques torques = replayTorques(inverseDynamics(sys, kin, io));
+  const ReplayTorques torques = replayTorques(inverseDynamics(sys, kin));  // IdOptions' defaults are hexo id's
   for (auto _ : st) {
     const VerifyResult r = verifyTorques(sys, kin, torques, VerifyOptions{});
     benchmark::DoNotOptimize(r.max_abs_error_deg);

@@ -45,6 +45,11 @@ InverseDynamics::InverseDynamics(const System& sys, IdOptions opt)
   checkCoordinateLayout(sys.exo, sys.exo_seg);
   for (int i = 0; i < 6; ++i) row_[static_cast<size_t>(i)].setZero(i < 3 ? sys.human.nv() : sys.exo.nv());
   if (!(opt_.cop_blend > 0)) throw InputError("COP blend height must be > 0");
+  // a pivot height the gait did not place (resolvePivotHeights): the literature's
+  if (std::isnan(opt_.pivot_height)) opt_.pivot_height = kLiteraturePivotHeight;
+  if (std::isnan(opt_.pivot_height_exo)) opt_.pivot_height_exo = kLiteraturePivotHeight;
+  for (double h : {opt_.pivot_height, opt_.pivot_height_exo, opt_.pivot_height_alone})
+    if (std::isinf(h)) throw InputError("virtual pivot point " + fmt(h) + " m above the centre of mass; expected a finite height");
   const char* mode = exoModeName(opt_.exo_mode);
   if (opt_.exo_mode != ExoMode::Assist && (opt_.assist_hip != 0 || opt_.assist_knee != 0))
     throw InputError(std::string("assist shares given with exo mode '") + mode + "'; they act only in mode 'assist'");
@@ -431,7 +436,9 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
   if (measured) require_size(static_cast<long>(measured->size()), static_cast<long>(kin.t.size()), "measured ground reactions");
   IdResult r;
   r.t = kin.t;
-  InverseDynamics id(sys, opt);
+  // measured reactions take the place of the wearer's split, not of the exo's
+  r.options = resolvePivotHeights(sys, kin, opt, &r.warnings);
+  InverseDynamics id(sys, r.options);
   const int n = static_cast<int>(kin.t.size());
   r.samples.assign(static_cast<size_t>(n), id.makeSample());
   for (int k = 0; k < n; ++k) {
@@ -483,6 +490,36 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
                        (who == 0 ? "wearer's" : "exo's") + " ground force leans by more than 1 %; at least " + std::to_string(kMinSamples) +
                        " are needed to place it (give its height instead)");
   return {num[0] / den[0], num[1] / den[1]};
+}
+
+IdOptions resolvePivotHeights(const System& sys, const GaitKinematics& kin, IdOptions opt, std::vector<std::string>* warnings) {
+  if (opt.horizontal != HorizontalSplit::TowardPivot || !(std::isnan(opt.pivot_height) || std::isnan(opt.pivot_height_exo))) return opt;
+  const bool estimated = std::isnan(opt.pivot_height);
+  try {
+    const std::array<double, 2> h = virtualPivotHeights(sys, kin, opt);
+    if (std::isnan(opt.pivot_height)) opt.pivot_height = h[0];
+    if (std::isnan(opt.pivot_height_exo)) opt.pivot_height_exo = h[1];
+  } catch (const InputError& e) {
+    if (std::isnan(opt.pivot_height)) opt.pivot_height = kLiteraturePivotHeight;
+    if (std::isnan(opt.pivot_height_exo)) opt.pivot_height_exo = kLiteraturePivotHeight;
+    if (warnings)
+      warnings->push_back(std::string("the virtual pivot point cannot be estimated from this gait (") + e.what() + "); double support's forces aim " +
+                          fmt(kLiteraturePivotHeight) + " m above the centre of mass (Maus et al. 2010)");
+    return opt;
+  }
+  // the wearer without the exo (IdSample::tau_h_alone) aims at its own pivot point: the one of the same gait with
+  // straps and belt that carry nothing
+  if (estimated && std::isnan(opt.pivot_height_alone) && (opt.wearer_alone || opt.exo_mode == ExoMode::Assist)) {
+    IdOptions alone = opt;
+    alone.exo_mode = ExoMode::Transparent, alone.exo_load = ExoLoad::Feet, alone.assist_hip = alone.assist_knee = 0;
+    alone.assist_torque.clear();
+    try {
+      opt.pivot_height_alone = virtualPivotHeights(sys, kin, alone)[0];
+    } catch (const InputError&) {
+      // too few leaning samples without the straps' load: the wearer alone aims where the coupled run does
+    }
+  }
+  return opt;
 }
 
 MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>& t, double unloaded_below) {

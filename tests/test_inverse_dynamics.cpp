@@ -20,9 +20,13 @@ using namespace hexo;
 namespace {
 /// The splits' own algebra (totals kept, forces on their lines) holds before the feasibility clip
 /// that keeps each centre of pressure on its foot and each force in its friction cone
-/// (IdOptions::feasible_grf); these tests check the algebra.
+/// (IdOptions::feasible_grf); these tests check the algebra. They start from Ren's split with the
+/// anterior share (not IdOptions' defaults, hexo id's lever rule and pivot point), and each sets the
+/// split it tests.
 IdOptions unclipped() {
   IdOptions o;
+  o.split = SplitMethod::Ren;
+  o.horizontal = HorizontalSplit::Share;
   o.feasible_grf = false;
   return o;
 }
@@ -263,6 +267,7 @@ TEST_CASE("double support toward a virtual pivot point: h = 0 is toward the cent
   IdOptions com = unclipped(), pivot = unclipped();
   com.horizontal = HorizontalSplit::TowardCom;
   pivot.horizontal = HorizontalSplit::TowardPivot;
+  pivot.pivot_height = pivot.pivot_height_exo = 0;
   const IdResult r_com = inverseDynamics(sys, kin, com), r0 = inverseDynamics(sys, kin, pivot);
   for (size_t k = 0; k < r0.samples.size(); ++k)
     for (int side = 0; side < 2; ++side) CHECK(r0.samples[k].grf_h[side].F.x() == r_com.samples[k].grf_h[side].F.x());
@@ -332,6 +337,56 @@ TEST_CASE("the virtual pivot point of a rigidly accelerating body: h = -I_c alph
   // a body at rest gets no horizontal force: nothing places the point
   for (Eigen::MatrixXd* m : {&kin.qdd_h, &kin.qdd_e}) m->setZero();
   CHECK_THROWS_WITH(virtualPivotHeights(sys, kin, o), Catch::Contains("virtual pivot point") && Catch::Contains("single-support"));
+  // inverseDynamics with the heights left to the gait (IdOptions' default) then aims at the
+  // literature's height and says so; heights given are kept, without a warning
+  o.horizontal = HorizontalSplit::TowardPivot;
+  const IdResult fallback = inverseDynamics(sys, kin, o);
+  REQUIRE(fallback.warnings.size() == 1);
+  CHECK_THAT(fallback.warnings[0], Catch::Contains("cannot be estimated") && Catch::Contains("0.2 m above"));
+  CHECK(fallback.options.pivot_height == kLiteraturePivotHeight);
+  CHECK(fallback.options.pivot_height_exo == kLiteraturePivotHeight);
+  IdOptions given = o;
+  given.pivot_height = 0.3, given.pivot_height_exo = 0.1;
+  const IdResult kept = inverseDynamics(sys, kin, given);
+  CHECK(kept.warnings.empty());
+  CHECK(kept.options.pivot_height == 0.3);
+  CHECK(kept.options.pivot_height_exo == 0.1);
+}
+
+TEST_CASE("IdOptions' defaults are hexo id's: the lever rule, the pivot point the gait places", "[id][support]") {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(400));
+  const IdOptions d;
+  CHECK(d.split == SplitMethod::Lever);
+  CHECK(d.horizontal == HorizontalSplit::TowardPivot);
+  CHECK(d.feasible_grf);
+  const IdResult r = inverseDynamics(sys, kin);
+  const std::array<double, 2> h = virtualPivotHeights(sys, kin);
+  CHECK(r.warnings.empty());
+  CHECK(r.options.pivot_height == h[0]);
+  CHECK(r.options.pivot_height_exo == h[1]);
+  CHECK(std::isnan(r.options.pivot_height_alone));  // wearer_alone off: no run without the exo to aim
+  // the same torques as the heights given by hand
+  IdOptions by_hand;
+  by_hand.pivot_height = h[0], by_hand.pivot_height_exo = h[1];
+  const IdResult rh = inverseDynamics(sys, kin, by_hand);
+  for (size_t k = 0; k < r.samples.size(); ++k) CHECK(r.samples[k].tau_h == rh.samples[k].tau_h);
+  // a per-sample InverseDynamics has no gait to place the point: the heights left NaN aim at the literature's
+  IdOptions lit;
+  lit.pivot_height = lit.pivot_height_exo = kLiteraturePivotHeight;
+  InverseDynamics a(sys), b(sys, lit);
+  IdSample sa = a.makeSample(), sb = b.makeSample();
+  int ds = 0;
+  for (size_t k = 0; k < kin.t.size(); ++k) {
+    if (!kin.support[k].doubleSupport()) continue;
+    ++ds;
+    a.compute(kin, k, sa), b.compute(kin, k, sb);
+    CHECK(sa.tau_h == sb.tau_h);
+    CHECK(sa.tau_e == sb.tau_e);
+  }
+  CHECK(ds > 20);
+  // and the heights differ from the literature's, so the last check compares something that moves
+  CHECK(std::abs(h[0] - kLiteraturePivotHeight) > 0.05);
 }
 
 TEST_CASE("double support by the lever rule: each centre of pressure on its foot's rolling point, totals kept", "[id][support]") {

@@ -163,15 +163,10 @@ TEST_CASE("the fitted default gait's moments follow OpenSim's of the subject who
     rms = std::sqrt(se / n);
     return sab / std::sqrt(saa * sbb);
   };
-  IdOptions o;  // the CLI's default double support: lever rule, forces toward the virtual pivot point
-  o.split = SplitMethod::Lever;
-  o.horizontal = HorizontalSplit::TowardPivot;
+  IdOptions o;  // hexo id's double support (IdOptions' defaults): lever rule, forces toward the pivot point each gait places
   o.straps = false;
   const GaitKinematics fitted = gaitKinematics(sys, defaultGait(1000)), recorded = gaitKinematics(sys, defaultGait(1000), mode(MotionFitOptions::Mode::Off));
-  IdOptions of = o, orc = o;
-  of.pivot_height = virtualPivotHeights(sys, fitted, o)[0];
-  orc.pivot_height = virtualPivotHeights(sys, recorded, o)[0];
-  const IdResult rf = inverseDynamics(sys, fitted, of), rr = inverseDynamics(sys, recorded, orc);
+  const IdResult rf = inverseDynamics(sys, fitted, o), rr = inverseDynamics(sys, recorded, o);
   for (int j = 0; j < 6; ++j) {
     double rms_f, rms_r;
     const double cf = corr(rf, j, rms_f), cr = corr(rr, j, rms_r);
@@ -325,12 +320,7 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
       for (int k = 0; k < n; ++k) g.angles(k, 0) = 0.5 * (p[k] + p[(k + h) % n]);
     }
     const GaitKinematics kin = gaitKinematics(sys, g);
-    IdOptions o;  // hexo id's split (apps/cli.cpp; IdOptions' own default is still Ren's)
-    o.split = SplitMethod::Lever;
-    o.horizontal = HorizontalSplit::TowardPivot;
-    const std::array<double, 2> pivot = virtualPivotHeights(sys, kin, o);
-    o.pivot_height = pivot[0], o.pivot_height_exo = pivot[1];
-    return inverseDynamics(sys, kin, o);
+    return inverseDynamics(sys, kin);  // hexo id's split (IdOptions' defaults): lever rule, the gait's pivot point
   };
   // the largest difference right(k) - left(k + n/2) per joint, in % of the right joint's range
   auto asymmetry = [&](const IdResult& r, bool exo) {

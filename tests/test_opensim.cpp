@@ -361,7 +361,9 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   const System& sys = S.sys;
   const GaitKinematics& kin = S.kin;
   const StorageTable id = readStorage(idFile(dir).string());
-  IdOptions io;
+  IdOptions io;  // the splits in the order they were tried: Ren's shares first (IdOptions' defaults are the last, step 6's)
+  io.split = SplitMethod::Ren;
+  io.horizontal = HorizontalSplit::Share;
   io.straps = false;
   io.feasible_grf = false;  // the splits as published; the feasibility clip is step 6
   const IdResult res = inverseDynamics(sys, kin, io);
@@ -435,7 +437,17 @@ TEST_CASE("real subject, kinematics only: the measured motion implies the measur
   const auto pivoted = cycleMoments(inverseDynamics(sys, kin, vpp), kin, id);
   IdOptions clipped = vpp;
   clipped.feasible_grf = true;
-  const auto feasible = cycleMoments(inverseDynamics(sys, kin, clipped), kin, id);
+  const IdResult clipped_res = inverseDynamics(sys, kin, clipped);
+  const auto feasible = cycleMoments(clipped_res, kin, id);
+  {
+    // IdOptions' defaults are this last step (hexo id's): the same pivot point, the same moments
+    IdOptions defaults;
+    defaults.straps = false;
+    const IdResult d = inverseDynamics(sys, kin, defaults);
+    CHECK(d.options.pivot_height == vpp.pivot_height);
+    REQUIRE(d.samples.size() == clipped_res.samples.size());
+    for (size_t k = 0; k < d.samples.size(); ++k) CHECK(d.samples[k].tau_h == clipped_res.samples[k].tau_h);
+  }
   for (size_t j = 0; j < with.size(); ++j) {
     const Comparison &c = with[j].second, &c0 = without[j].second, &cc = toward[j].second;
     WARN("kinematics only, " << with[j].first << ": RMS " << c.rms / mass << " N m/kg, r = " << c.corr << " (rigid upper body: RMS "

@@ -17,16 +17,6 @@ using namespace hexo;
 
 namespace {
 using hexo::test::shipped;
-/// hexo id's defaults: the fitted motion, the lever split, double support's forces toward the
-/// virtual pivot point estimated from the gait.
-IdOptions cliDefaults(const GaitKinematics& kin) {
-  IdOptions o;
-  o.split = SplitMethod::Lever;
-  o.horizontal = HorizontalSplit::TowardPivot;
-  const std::array<double, 2> h = virtualPivotHeights(shipped(), kin, o);
-  o.pivot_height = h[0], o.pivot_height_exo = h[1];
-  return o;
-}
 struct Run {
   GaitKinematics kin;
   IdResult id;
@@ -36,7 +26,7 @@ const Run& defaultRun() {
   static const Run run = [] {
     Run x;
     x.kin = gaitKinematics(shipped(), defaultGait(100));
-    x.id = inverseDynamics(shipped(), x.kin, cliDefaults(x.kin));
+    x.id = inverseDynamics(shipped(), x.kin);  // hexo id's options (IdOptions' defaults)
     // the motion the recursion saw, only sunk (no slip, whose accelerations the recursion did not
     // see), the bases held to it by a stiff support (100 rad/s), whatever force that takes
     VerifyOptions o;

@@ -28,16 +28,16 @@ namespace hexo {
 enum class SplitMethod {
   Ren,     // Ren et al. 2008: trailing share exp(-(2t/Tds)^3) vertical, k1 exp(-(2(t-Tds/3)/Tds)^2) - 2 k2 t/Tds anterior
   Linear,  // trailing share 1 - t/Tds for both components
-  Lever    // each foot's centre of pressure on its rolling point: the vertical shares by the lever rule from the
+  Lever    // default (it follows OpenSim's moments best: docs/validation.md): each foot's centre of pressure on its rolling point: the vertical shares by the lever rule from the
            // total's centre of pressure (clamped to [0, 1]; feet closer than 2 cm: Ren's), the trailing share at most
            // 1 - smoothstep(u) so that it carries nothing at toe-off, the anterior share the same
 };
 /// How double support shares the horizontal (anterior) force between the feet.
 enum class HorizontalSplit {
-  Share,     // default: the split method's anterior share of the total, for both feet in the same direction
+  Share,     // the split method's anterior share of the total, for both feet in the same direction
   TowardCom,   // each foot's force points at the whole-body centre of mass; what that leaves of the total by the vertical shares
-  TowardPivot  // the same toward a virtual pivot point IdOptions::pivot_height above the centre of mass (Maus et al. 2010;
-               // virtualPivotHeights estimates it from the gait's single support)
+  TowardPivot  // default: the same toward a virtual pivot point IdOptions::pivot_height above the centre of mass (Maus et
+               // al. 2010; virtualPivotHeights estimates it from the gait's single support)
 };
 enum class LoadShare {
   None,   // default: the exo carries the wearer only through the straps
@@ -62,15 +62,25 @@ enum class ExoLoad {
           // base load to the wearer's upper body, and the wearer's feet carry the exo too
 };
 
+/// The virtual pivot point's height above the centre of mass where a gait cannot place it (Maus et al.
+/// 2010 report 0.1-0.3 m in walking), m: an InverseDynamics built without a gait aims there.
+inline constexpr double kLiteraturePivotHeight = 0.2;
+
+/// The defaults are `hexo id`'s, the best measured against OpenSim (docs/validation.md, docs/motion_fit.md):
+/// the lever rule, the horizontal forces toward the virtual pivot point estimated from the gait's single
+/// support (pivot heights NaN: inverseDynamics(sys, kin) estimates them, resolvePivotHeights does it for
+/// a caller of InverseDynamics), the ground reactions the feet can give.
 struct IdOptions {
-  SplitMethod split = SplitMethod::Ren;
-  HorizontalSplit horizontal = HorizontalSplit::Share;
+  SplitMethod split = SplitMethod::Lever;
+  HorizontalSplit horizontal = HorizontalSplit::TowardPivot;
   LoadShare load_share = LoadShare::None;
   bool straps = true;          // false leaves the strap forces out (a deliberately wrong variant)
   double cop_blend = 0.01;     // m: height scale that blends heel and toe into each foot's rolling point
   bool torso_motion = true;    // a model with <hexo:torso> and a recording with the lumbar angle: the torso's own motion enters
-  double pivot_height = 0;     // m above the wearer's centre of mass: the point double support's forces aim at (TowardPivot)
-  double pivot_height_exo = 0; // m above the exo's centre of mass, the same for the exo's feet
+  // m above the wearer's centre of mass: the point double support's forces aim at (TowardPivot). NaN: from the gait
+  // (resolvePivotHeights); an InverseDynamics given NaN aims kLiteraturePivotHeight above
+  double pivot_height = std::numeric_limits<double>::quiet_NaN();
+  double pivot_height_exo = std::numeric_limits<double>::quiet_NaN();  // m above the exo's centre of mass, the same for the exo's feet
   // Ground reactions the feet can give (a split of the base load; measured reactions are taken as
   // they are): on every loaded foot F_y >= 0, |F_x| <= mu F_y and the centre of pressure between its
   // heel and toe contact points. What the motion needs beyond that stays on the base as a residual
@@ -182,6 +192,8 @@ struct IdResult {
   std::vector<double> t;
   std::vector<IdSample> samples;
   double max_residual_force = 0, max_residual_moment = 0;  // over both models and all samples
+  IdOptions options;                  // the options the samples were computed with, the pivot heights resolved
+  std::vector<std::string> warnings;  // e.g. a gait too short to place the virtual pivot point
 };
 
 /// Measured ground reactions on the wearer's feet, one [right, left] pair per gait sample.
@@ -192,6 +204,8 @@ using MeasuredReactions = std::vector<std::array<FootReaction, 2>>;
 /// With `measured`, the wearer's feet take the measured reactions instead of the split of the base
 /// load, and the base residual is what kinematics, model and force plates leave unbalanced (like
 /// OpenSim's pelvis residuals); the exo is still balanced by its own feet.
+/// Pivot heights left NaN are estimated from `kin` first (resolvePivotHeights): with the default
+/// options this is what `hexo id` computes.
 IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {},
                          const MeasuredReactions* measured = nullptr);
 
@@ -204,6 +218,14 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
 /// Throws InputError naming the gait when it has too few single-support samples with a horizontal force.
 /// With ExoLoad::Wearer (not Kinematic) the exo's feet carry nothing and its height is returned as 0.
 std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematics& kin, const IdOptions& opt = {});
+
+/// `opt` with its pivot heights that are NaN estimated from the gait (virtualPivotHeights), as `hexo id`
+/// does: the wearer's and the exo's, and with IdOptions::wearer_alone (or ExoMode::Assist) the wearer's
+/// without the exo (the same gait with straps and belt that carry nothing; where that has too few leaning
+/// samples, the coupled run's). A gait with too little single support to place them gets
+/// kLiteraturePivotHeight, and a warning in `warnings` (when given). Heights already set are kept; without
+/// HorizontalSplit::TowardPivot nothing changes.
+IdOptions resolvePivotHeights(const System& sys, const GaitKinematics& kin, IdOptions opt, std::vector<std::string>* warnings = nullptr);
 
 /// Reads an OpenSim ground-reaction file (`_grf.mot`: ground_force_v{x,y}, ground_force_p{x,y},
 /// ground_torque_z for the right foot, the same with a `1_` prefix for the left) at the times t
