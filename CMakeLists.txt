@@ -52,6 +52,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/inverse_dynamics.cpp
   src/rnea.cpp
   src/rnea_batch.cpp
+  src/rnea_batch4.cpp
   src/sincos_packs.cpp
   src/energetics.cpp
   src/assist_profile.cpp
@@ -77,6 +78,9 @@ set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME h
 # the recursion's double passes without the straight-line vectorizer (src/rnea.cpp: 14 % of a call)
 set_source_files_properties(src/rnea.cpp PROPERTIES COMPILE_OPTIONS
   "$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>;$<$<CXX_COMPILER_ID:Clang>:-fno-slp-vectorize>")
+# the batch's four-lane pass with 32-byte piecewise copies (src/rnea_batch4.cpp says why)
+set_source_files_properties(src/rnea_batch4.cpp PROPERTIES COMPILE_OPTIONS
+  "$<$<CXX_COMPILER_ID:GNU>:-mmove-max=256;-mstore-max=256>")
 
 # Where the shipped model is found at run time: the install prefix, then the source tree.
 target_compile_definitions(hexo PRIVATE
