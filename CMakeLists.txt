@@ -79,7 +79,7 @@ set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME h
 set_source_files_properties(src/rnea.cpp PROPERTIES COMPILE_OPTIONS
   "$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>;$<$<CXX_COMPILER_ID:Clang>:-fno-slp-vectorize>")
 # the batch's four-lane pass with 32-byte piecewise copies (src/rnea_batch4.cpp says why)
-set_source_files_properties(src/rnea_batch4.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(src/rnea_batch4.cpp src/motion_fit.cpp PROPERTIES COMPILE_OPTIONS
   "$<$<CXX_COMPILER_ID:GNU>:-mmove-max=256;-mstore-max=256>")
 
 # Where the shipped model is found at run time: the install prefix, then the source tree.

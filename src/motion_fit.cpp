@@ -6,6 +6,8 @@
 #include <hexo/rnea.hpp>
 #include <hexo/pack.hpp>
 
+#include "rnea_batch_clones.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
 
@@ -833,6 +835,31 @@ class Fit {
             T(F.y() / weight_)};
   }
 
+  /// The dynamic rows at the 27 differences' states (kDiffs), kLanes at a time: the rates' first, at
+  /// the poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's.
+  HEXO_BATCH_CLONES void differences(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const DynGeometry<double>& geom,
+                                   const SupportState& st, std::array<std::array<double, kDynValues>, kDiffs.size()>& rd) {
+    const VecX<double>* v[3] = {&q, &qd, &qdd};
+    for (int c = 0; c < kC; ++c) qP_[c] = q[c];
+    forwardKinematics<P>(sys_.human, wp_, qP_, qP_, qP_);  // the poses of q in every lane (rates replaced below)
+    DynGeometry<P> geomP;
+    geomP.xr = geom.xr, geomP.com = geom.com.cast<P>(), geomP.origin = geom.origin.cast<P>();
+    for (size_t first = 0; first < kDiffs.size(); first += kLanes) {
+      const bool at_pose = kDiffs[first].o != 0;  // kDiffs: the rates' differences, then q's, each kind a whole number of packs
+      for (int c = 0; c < kC; ++c) qP_[c] = q[c], qdP_[c] = qd[c], qddP_[c] = qdd[c];
+      VecX<P>* vp[3] = {&qP_, &qdP_, &qddP_};
+      for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l) {
+        const Diff& d = kDiffs[first + static_cast<size_t>(l)];
+        if (d.sign == 0 || (d.o != 0) != at_pose) continue;  // a spare lane: the unperturbed state
+        const double x0 = (*v[d.o])[d.c];
+        (*vp[d.o])[d.c][l] = x0 + diffStep(d.o);
+      }
+      const std::array<P, kDynValues> rp = at_pose ? dynamicRowsAtPose<P>(wp_, qdP_, qddP_, geomP) : dynamicRows<P>(wp_, qP_, qdP_, qddP_, st);
+      for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l)
+        rd[first + static_cast<size_t>(l)] = {rp[0][l], rp[1][l], rp[2][l]};
+    }
+  }
+
   double dynamicPart(const Eigen::VectorXd& z, Normal* N) {
     if (!(opt_.sigma_cop > 0) && !(opt_.sigma_force > 0) && !(opt_.sigma_force_rate > 0)) return 0;
     double cost = 0;
@@ -866,26 +893,8 @@ class Fit {
       if (!N) continue;
       // forward differences (kDiffs): 27 evaluations, kLanes at a time; the rates' first, at the
       // poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's
-      VecX<double>* v[3] = {&q, &qd, &qdd};
       std::array<std::array<double, kDynValues>, kDiffs.size()> rd;  // values at each difference's state
-      for (int c = 0; c < kC; ++c) qP_[c] = q[c];
-      forwardKinematics<P>(sys_.human, wp_, qP_, qP_, qP_);  // the poses of q in every lane (rates replaced below)
-      DynGeometry<P> geomP;
-      geomP.xr = geom.xr, geomP.com = geom.com.cast<P>(), geomP.origin = geom.origin.cast<P>();
-      for (size_t first = 0; first < kDiffs.size(); first += kLanes) {
-        const bool at_pose = kDiffs[first].o != 0;  // kDiffs: the rates' differences, then q's, each kind a whole number of packs
-        for (int c = 0; c < kC; ++c) qP_[c] = q[c], qdP_[c] = qd[c], qddP_[c] = qdd[c];
-        VecX<P>* vp[3] = {&qP_, &qdP_, &qddP_};
-        for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l) {
-          const Diff& d = kDiffs[first + static_cast<size_t>(l)];
-          if (d.sign == 0 || (d.o != 0) != at_pose) continue;  // a spare lane: the unperturbed state
-          const double x0 = (*v[d.o])[d.c];
-          (*vp[d.o])[d.c][l] = x0 + diffStep(d.o);
-        }
-        const std::array<P, kDynValues> rp = at_pose ? dynamicRowsAtPose<P>(wp_, qdP_, qddP_, geomP) : dynamicRows<P>(wp_, qP_, qdP_, qddP_, st);
-        for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l)
-          rd[first + static_cast<size_t>(l)] = {rp[0][l], rp[1][l], rp[2][l]};
-      }
+      differences(q, qd, qdd, geom, st, rd);
       for (size_t i = 0; i < kDiffs.size(); ++i) {
         const Diff& d = kDiffs[i];
         if (d.sign <= 0) continue;
