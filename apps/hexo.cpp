@@ -58,42 +58,48 @@ void checkFrameTime(const CommonOptions& o, double t0, double t1) {
     throw InputError("--frame-time " + fmt(o.frame_time) + ": outside the written time range, expected " + fmt(t0) + " to " + fmt(t1) + " s");
 }
 
-int runId(const CommonOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  // all input is checked before anything is written; the coordinates are evaluated block by block
-  // below, not stored (docs/performance.md, "Memory")
-  Prepared p = prepare(o, false);
-  const IdRows sel = idRows(o, p);
+/// What hexo id's pass over the samples keeps: the ranges and checks of the written rows, the rows
+/// for --sto, and every fig_step-th written row for the pictures (at most about 4000 held).
+struct IdPass {
+  IdAccumulators acc;
+  IdResult sto;
+  IdResult fig;
+  std::vector<size_t> fig_rows;
+  IdPass(size_t cycles, const GaitKinematics* kin) : acc(cycles, kin) {}
+};
+
+/// A failed run's summary.json (partial, with the reason), the files that would read as results
+/// discarded; exit code 3.
+int writePartial(OutputDir& out, const std::vector<CycleOut>& cycles, json summary, bool discard_id_csv, const std::string& message) {
+  for (const CycleOut& c : cycles) out.discard(c.file());
+  if (discard_id_csv) out.discard("id.csv");
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();
+  std::cerr << "hexo: " << message << "\n";
+  return 3;
+}
+
+/// Stage 2 of runId: one pass over the samples, each computed, checked, added to the ranges and
+/// written as a row of id.csv (and of its cycle's file), so that no result of the whole gait is
+/// held in memory; the coordinates are evaluated block by block, not stored (docs/performance.md,
+/// "Memory"). Returns 0, or 3 after writing the partial summary of a sample that is no result.
+int idPass(const CommonOptions& o, Prepared& p, const IdRows& sel, OutputDir& out, IdPass& r) {
   const SampleRange rows = sel.rows;
-  const std::vector<CycleOut>& cycles = sel.cycles;  // --cycle each
-  std::optional<figures::MomentTable> compare;
-  if (!o.compare.empty()) {
-    if (o.no_figures) throw InputError("--compare draws into the torque plots; it cannot go with --no-figures");
-    compare = figures::readMomentTable(o.compare);
-  }
-  checkFrameTime(o, p.kin.t[rows.first], p.kin.t[rows.last]);
-  OutputDir out(o.out, o.force);
-  // One pass over the samples: each is computed, checked, added to the ranges and written as a row
-  // of id.csv (and of its cycle's file), so that no result of the whole gait is held in memory.
+  const std::vector<CycleOut>& cycles = sel.cycles;
   InverseDynamics id(p.sys, p.id);
   IdSample s = id.makeSample();
-  IdAccumulators acc(cycles.size(), &p.kin);  // the torque ranges and physical checks over the rows written
   std::ostream& csv = out.open("id.csv");
   idCsvHeader(csv, p.sys);
   std::vector<std::ostream*> cycle_csv;
   for (const CycleOut& c : cycles) idCsvHeader(*cycle_csv.emplace_back(&out.open(c.file())), p.sys);
   const size_t n = p.kin.t.size();
-  IdResult sto;  // --sto: the written rows, for the OpenSim files (written whole)
-  // the pictures' samples: the written rows, every fig_step-th (at most about 4000 held)
   const size_t fig_step = std::max<size_t>(1, (rows.last - rows.first + 1) / 4000 + 1);
-  IdResult fig;
-  std::vector<size_t> fig_rows;
   constexpr size_t kBlock = 1024;
   GaitKinematics block;  // the samples [k - i, ...) with their coordinates (GaitKinematics::rows)
   for (size_t k = 0, i = 0; k < n; ++k, ++i) {
     if (k % kBlock == 0) {
       p.kin.rows(k, std::min(kBlock, n - k), block);
-      acc.kin = &block, acc.kin_first = k, i = 0;
+      r.acc.kin = &block, r.acc.kin_first = k, i = 0;
     }
     id.compute(block, i, s, p.grf.empty() ? nullptr : &p.grf[k]);
     if (const std::string bad = resultProblem(p.sys, block, i, s); !bad.empty()) {
@@ -101,70 +107,62 @@ int runId(const CommonOptions& o) {
       const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(p.kin.t[k]) + " s): " + bad;
       json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
                       {"written_time_range_s", nullptr}};
-      for (const CycleOut& c : cycles) out.discard(c.file());
       if (k > rows.first) summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[std::min(rows.last, k - 1)]};
-      else out.discard("id.csv");
-      out.write("summary.json", summary.dump(2) + "\n");
-      out.commit();
-      std::cerr << "hexo: the inverse dynamics gave an absurd result at " << reason << "; nothing after it written (summary.json: partial)\n";
-      return 3;
+      return writePartial(out, cycles, summary, k <= rows.first,
+                          "the inverse dynamics gave an absurd result at " + reason + "; nothing after it written (summary.json: partial)");
     }
-    acc.add(k, s, sel);
-    if (k >= rows.first && k <= rows.last) idCsvRow(csv, block, i, s);
-    if (o.sto && k >= rows.first && k <= rows.last) sto.t.push_back(p.kin.t[k]), sto.samples.push_back(s);
-    if (!o.no_figures && k >= rows.first && k <= rows.last && (k - rows.first) % fig_step == 0)
-      fig.t.push_back(p.kin.t[k]), fig.samples.push_back(s), fig_rows.push_back(k);
+    r.acc.add(k, s, sel);
+    const bool written = k >= rows.first && k <= rows.last;
+    if (written) idCsvRow(csv, block, i, s);
+    if (o.sto && written) r.sto.t.push_back(p.kin.t[k]), r.sto.samples.push_back(s);
+    if (!o.no_figures && written && (k - rows.first) % fig_step == 0) r.fig.t.push_back(p.kin.t[k]), r.fig.samples.push_back(s), r.fig_rows.push_back(k);
     for (size_t c = 0; c < cycles.size(); ++c)
       if (k >= cycles[c].rows.first && k <= cycles[c].rows.last) idCsvRow(*cycle_csv[c], block, i, s);
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.acc.kin = &p.kin, r.acc.kin_first = 0;  // not the block, which goes out of scope here (set: the summary has the energetics)
+  return 0;
+}
 
-  json summary = idSummary(o, p, acc, sel, wall);
-  const json& peaks = summary["torque_range"];
-  const double max_strap = acc.range.max_strap;
-  const std::vector<std::string> warnings = summary["warnings"].get<std::vector<std::string>>();
-  if (const std::string key = nonFiniteKey(summary); !key.empty()) {
-    const json failed = {{"command", "id"}, {"partial", true}, {"reason", "summary value '" + key + "' is not finite"},
-                         {"parameters", summary["parameters"]}};
-    out.discard("id.csv");
-    for (const CycleOut& c : cycles) out.discard(c.file());
-    out.write("summary.json", failed.dump(2) + "\n");
-    out.commit();
-    std::cerr << "hexo: summary value '" << key << "' is not finite; id.csv not written (summary.json: partial)\n";
-    return 3;
-  }
+/// --sto: the written rows as OpenSim files (moments, motion, the wearer's and the exo's ground reactions).
+void writeSto(const CommonOptions& o, const Prepared& p, SampleRange rows, const IdResult& sto, OutputDir& out) {
+  const std::vector<double> p2h = withModelPelvis(o, p.sys).pelvis_to_hip;  // the option's, else the model's
+  const Vec2<double> hip = p2h.size() == 2 ? Vec2<double>(p2h[0], p2h[1]) : Vec2<double>::Zero();
+  GaitKinematics block;
+  p.kin.rows(rows.first, rows.last - rows.first + 1, block);  // the written rows' coordinates
+  out.write("id_moments.sto", idMomentsSto(sto));
+  out.write("id_motion.mot", idMotionMot(block, hip));
+  out.write("id_grf.mot", idGrfMot(sto, false));
+  out.write("id_grf_exo.mot", idGrfMot(sto, true));
+}
+
+/// The pictures and index.html, summary.json written again with their list; returns their wall time (s).
+double drawIdPictures(const CommonOptions& o, const Prepared& p, const IdRows& sel, const IdPass& r,
+                      const std::optional<figures::MomentTable>& compare, json& summary, const std::vector<std::string>& warnings) {
   const std::filesystem::path dir(o.out);
-  if (o.sto) {
-    const std::vector<double> p2h = withModelPelvis(o, p.sys).pelvis_to_hip;  // the option's, else the model's
-    const Vec2<double> hip = p2h.size() == 2 ? Vec2<double>(p2h[0], p2h[1]) : Vec2<double>::Zero();
-    out.write("id_moments.sto", idMomentsSto(sto));
-    p.kin.rows(rows.first, rows.last - rows.first + 1, block);  // the written rows' coordinates
-    out.write("id_motion.mot", idMotionMot(block, hip));
-    out.write("id_grf.mot", idGrfMot(sto, false));
-    out.write("id_grf_exo.mot", idGrfMot(sto, true));
-  }
-  out.write("summary.json", summary.dump(2) + "\n");
-  out.commit();  // the results are in place (and the folder still held) if a picture fails
-  double pictures_s = 0;
-  if (!o.no_figures) {
-    std::vector<std::string> data{"id.csv", "summary.json"};
-    for (const CycleOut& c : cycles) data.push_back(c.file());
-    if (o.sto) data.insert(data.end(), {"id_moments.sto", "id_motion.mot", "id_grf.mot", "id_grf_exo.mot"});
-    const auto tp = std::chrono::steady_clock::now();
-    const bool one_cycle = p.kin.period > 0 || o.cycle == "right" || o.cycle == "left";
-    const GaitKinematics fig_kin = pickRows(p.kin, fig_rows);
-    const auto pics = figures::idFigures(dir, p.sys, fig_kin, fig, {0, fig_rows.size() - 1}, compare ? &*compare : nullptr, one_cycle,
-                                         o.frame_time);
-    pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
-    summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
-    for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
-    figures::writeIndexHtml(dir, "hexo id: " + p.gait.name, summary, warnings, pics, data);
-    writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
-  }
+  std::vector<std::string> data{"id.csv", "summary.json"};
+  for (const CycleOut& c : sel.cycles) data.push_back(c.file());
+  if (o.sto) data.insert(data.end(), {"id_moments.sto", "id_motion.mot", "id_grf.mot", "id_grf_exo.mot"});
+  const auto tp = std::chrono::steady_clock::now();
+  const bool one_cycle = p.kin.period > 0 || o.cycle == "right" || o.cycle == "left";
+  const GaitKinematics fig_kin = pickRows(p.kin, r.fig_rows);
+  const auto pics = figures::idFigures(dir, p.sys, fig_kin, r.fig, {0, r.fig_rows.size() - 1}, compare ? &*compare : nullptr, one_cycle,
+                                       o.frame_time);
+  const double pictures_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+  summary["pictures"] = {{"files", json::array()}, {"wall_time_s", pictures_s}};
+  for (const auto& pic : pics) summary["pictures"]["files"].push_back(pic.file);
+  figures::writeIndexHtml(dir, "hexo id: " + p.gait.name, summary, warnings, pics, data);
+  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");  // again, with the pictures
+  return pictures_s;
+}
 
-  std::cout << "hexo id: " << n << " samples of " << p.gait.name << "\n"
+/// The console report of hexo id (what summary.json holds, in words).
+void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel, const json& summary, const std::vector<std::string>& warnings,
+                   double max_strap, double wall, double pictures_s) {
+  const SampleRange rows = sel.rows;
+  const std::filesystem::path dir(o.out);
+  std::cout << "hexo id: " << p.kin.t.size() << " samples of " << p.gait.name << "\n"
             << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
-  for (const CycleOut& c : cycles)
+  for (const CycleOut& c : sel.cycles)
     std::cout << "  " << c.side << " cycle " << c.index << ": " << fmt(p.kin.t[c.rows.first]) << " to " << fmt(p.kin.t[c.rows.last])
               << " s -> " << c.file() << "\n";
   std::cout << "  model " << p.model_path << "\n"
@@ -193,6 +191,7 @@ int runId(const CommonOptions& o) {
   std::cout
             << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
             << "  joint torque range:         human (N m)        human (N m/kg)        exo (N m)\n";
+  const json& peaks = summary["torque_range"];
   for (int j = 0; j < 6; ++j) {
     const auto& h = peaks["human"][kJointNames[static_cast<size_t>(j)]];
     const auto& e = peaks["exo"][kJointNames[static_cast<size_t>(j)]];
@@ -208,10 +207,44 @@ int runId(const CommonOptions& o) {
                 kResidualMomentGuide,
                 p.grf.empty() ? "" : (std::string(who) == "human" ? ": measured reactions; kinematics, model and plates disagree by this" : ""));
   std::cout
-            << "  wrote " << (dir / "id.csv").string() << (cycles.empty() ? "" : ", the " + std::to_string(cycles.size()) + " cycles' files")
+            << "  wrote " << (dir / "id.csv").string() << (sel.cycles.empty() ? "" : ", the " + std::to_string(sel.cycles.size()) + " cycles' files")
             << (o.sto ? ", id_moments.sto, id_motion.mot, id_grf.mot, id_grf_exo.mot" : "")
             << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
   if (!o.no_figures) std::cout << "  pictures and index.html in " << pictures_s << " s\n";
+}
+
+/// hexo id: every input checked before anything is written, then the stages.
+int runId(const CommonOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // 1. the inputs: model, gait, options, the motion fitted; the rows and cycles to write
+  Prepared p = prepare(o, false);
+  const IdRows sel = idRows(o, p);
+  std::optional<figures::MomentTable> compare;
+  if (!o.compare.empty()) {
+    if (o.no_figures) throw InputError("--compare draws into the torque plots; it cannot go with --no-figures");
+    compare = figures::readMomentTable(o.compare);
+  }
+  checkFrameTime(o, p.kin.t[sel.rows.first], p.kin.t[sel.rows.last]);
+  OutputDir out(o.out, o.force);
+  // 2. the inverse dynamics, sample by sample, into id.csv (and each cycle's file)
+  IdPass pass(sel.cycles.size(), &p.kin);
+  if (const int failed = idPass(o, p, sel, out, pass); failed != 0) return failed;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // 3. summary.json (and --sto's files); nothing that is not finite
+  json summary = idSummary(o, p, pass.acc, sel, wall);
+  const std::vector<std::string> warnings = summary["warnings"].get<std::vector<std::string>>();
+  if (const std::string key = nonFiniteKey(summary); !key.empty()) {
+    const json failed = {{"command", "id"}, {"partial", true}, {"reason", "summary value '" + key + "' is not finite"},
+                         {"parameters", summary["parameters"]}};
+    return writePartial(out, sel.cycles, failed, true, "summary value '" + key + "' is not finite; id.csv not written (summary.json: partial)");
+  }
+  if (o.sto) writeSto(o, p, sel.rows, pass.sto, out);
+  out.write("summary.json", summary.dump(2) + "\n");
+  out.commit();  // the results are in place (and the folder still held) if a picture fails
+  // 4. the pictures
+  const double pictures_s = o.no_figures ? 0.0 : drawIdPictures(o, p, sel, pass, compare, summary, warnings);
+  // 5. the console report
+  printIdReport(o, p, sel, summary, warnings, pass.acc.range.max_strap, wall, pictures_s);
   return 0;
 }
 
