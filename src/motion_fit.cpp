@@ -464,8 +464,14 @@ class Fit {
 
   MotionFitResult run() {
     // continuation: the contact rows' scale tightens from 3 mm to opt.tol, so that the first steps
-    // follow the priors' smooth landscape rather than the stiff contact rows alone
+    // follow the priors' smooth landscape rather than the stiff contact rows alone. The stages are
+    // geometric, at most a factor 3 apart, the last one at opt.tol (3 mm, 1.28, 0.55, 0.23, 0.1 by
+    // default, not 3, 1, 0.33, 0.11 and 0.1). An intermediate stage only needs to bring the next one
+    // near its minimum: it ends when a full step gains less than 1 % of the cost; the last one at
+    // 1e-6 (docs/motion_fit.md, "Convergence").
     tol_ = std::max(opt_.tol, 0.003);
+    const double stages = std::ceil(std::log(tol_ / opt_.tol) / std::log(3.0) - 1e-9);
+    const double stage_factor = stages > 0 ? std::pow(tol_ / opt_.tol, 1.0 / stages) : 1.0;
     Eigen::VectorXd z = initial();
     // the heel-toe weights w_j come from the recorded angles and stay: when the heel lifts is the
     // recording's to say (reweighting them with the fit drifts every stance toward a flat foot)
@@ -492,10 +498,15 @@ class Fit {
         if (fn < f) break;
       }
       const double rel = fn < f ? (f - fn) / std::max(f, 1e-300) : 0.0;
+      // a stage has settled when a full Gauss-Newton step gains less than its threshold (or no step
+      // gains at all); a step the line search had to cut short says nothing about that: the next
+      // iteration's linearisation often gains again (taking it for convergence left the default
+      // fit 0.2 % of its cost above the minimum, docs/motion_fit.md)
+      const bool settled = step == 1 || !(fn < f);
       if (fn < f) z = zn, f = fn;
-      if (rel < (tol_ > opt_.tol ? 1e-4 : 1e-6)) {
+      if (settled && rel < (tol_ > opt_.tol ? 1e-2 : 1e-6)) {
         if (tol_ > opt_.tol) {  // the next stage of the continuation
-          tol_ = std::max(opt_.tol, tol_ / 3);
+          tol_ = tol_ / stage_factor < opt_.tol * (1 + 1e-9) ? opt_.tol : tol_ / stage_factor;
           f = cost(z);
           continue;
         }
