@@ -468,7 +468,7 @@ class Fit {
     // geometric, at most a factor 3 apart, the last one at opt.tol (3 mm, 1.28, 0.55, 0.23, 0.1 by
     // default, not 3, 1, 0.33, 0.11 and 0.1). An intermediate stage only needs to bring the next one
     // near its minimum: it ends when a full step gains less than 1 % of the cost; the last one at
-    // 1e-6 (docs/motion_fit.md, "Convergence").
+    // opt.gain_tol (docs/motion_fit.md, "Convergence").
     tol_ = std::max(opt_.tol, 0.003);
     const double stages = std::ceil(std::log(tol_ / opt_.tol) / std::log(3.0) - 1e-9);
     const double stage_factor = stages > 0 ? std::pow(tol_ / opt_.tol, 1.0 / stages) : 1.0;
@@ -504,7 +504,7 @@ class Fit {
       // fit 0.2 % of its cost above the minimum, docs/motion_fit.md)
       const bool settled = step == 1 || !(fn < f);
       if (fn < f) z = zn, f = fn;
-      if (settled && rel < (tol_ > opt_.tol ? 1e-2 : 1e-6)) {
+      if (settled && rel < (tol_ > opt_.tol ? 1e-2 : opt_.gain_tol)) {
         if (tol_ > opt_.tol) {  // the next stage of the continuation
           tol_ = tol_ / stage_factor < opt_.tol * (1 + 1e-9) ? opt_.tol : tol_ / stage_factor;
           f = cost(z);
@@ -517,6 +517,7 @@ class Fit {
     }
     res.report.iterations = it;
     res.report.converged = converged;
+    res.report.cost = f;
     finish(z, res);
     return res;
   }
@@ -1149,7 +1150,7 @@ MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const Mot
       static_cast<int>(in.contact.size()) != n)
     throw InputError("motion fit: the motion's tables do not match its " + std::to_string(n) + " samples");
   if (!(opt.knot_spacing > 0 && opt.sigma_angle > 0 && opt.sigma_angle_acc > 0 && opt.sigma_base > 0 && opt.sigma_base_acc > 0 &&
-        opt.tol > 0 && opt.blend > 0 && opt.max_iterations >= 0))
+        opt.tol > 0 && opt.blend > 0 && opt.max_iterations >= 0 && opt.gain_tol > 0))
     throw InputError("motion fit: every scale must be > 0");
   Fit fit(sys, in, opt);
   return fit.run();

@@ -93,6 +93,25 @@ TEST_CASE("the fitted default gait: loaded feet on the ground without sliding, s
   CHECK(fitted.fit.max_stance_height == Approx(f.stance_height).margin(1e-5));
 }
 
+TEST_CASE("the motion fit stops at its minimum: going on to a gain of 1e-10 lowers its cost by less than 1e-6", "[fit]") {
+  // A stage used to end on a step the line search had cut short, which stopped the default fit 0.21 %
+  // of its cost above the minimum (docs/motion_fit.md, "Convergence"); the fit run on to a far smaller
+  // gain is the reference here (each path tried reached the same minimum to 1e-9).
+  const System& sys = shipped();
+  for (int n : {250, 1000}) {
+    GaitOptions on;
+    on.fit.gain_tol = 1e-10;
+    const GaitKinematics k = gaitKinematics(sys, defaultGait(n)), k_on = gaitKinematics(sys, defaultGait(n), on);
+    INFO(n << " samples: cost " << k.fit.cost << " in " << k.fit.iterations << " iterations, run on: " << k_on.fit.cost << " in "
+           << k_on.fit.iterations);
+    REQUIRE(k.fit.converged);
+    REQUIRE(k_on.fit.converged);
+    CHECK(k_on.fit.cost > 0);
+    CHECK(k_on.fit.iterations > k.fit.iterations);  // it did go on
+    CHECK(std::abs(k.fit.cost - k_on.fit.cost) < 1e-6 * k_on.fit.cost);
+  }
+}
+
 TEST_CASE("the fitted default gait implies ground reactions the feet can give", "[fit]") {
   // Unclipped (the recursion's own wrench, split as published): how often the motion alone puts the
   // centre of pressure off the loaded foot, or asks for more friction than mu = 0.3

@@ -65,6 +65,8 @@ struct MotionFitOptions {
                                                // (0: no such row; docs/motion_fit.md, "The vertical force's rate")
   double pivot_height = 0.2;                   // m: the virtual pivot point above the centre of mass (Maus et al. 2010)
   int max_iterations = 60;
+  double gain_tol = 1e-6;                      // the fit has converged when a full Gauss-Newton step lowers the cost by less
+                                               // than this fraction (docs/motion_fit.md, "Convergence")
 };
 
 /// What the fit changed and how well the result sits on the ground, measured on the fitted motion.
@@ -72,6 +74,7 @@ struct MotionFitReport {
   bool applied = false;
   int iterations = 0;
   bool converged = false;
+  double cost = 0;                // the fit's final cost (its squared residuals' sum, dimensionless)
   std::array<double, 7> rms_change{}, max_change{};  // rad, per kAngleNames (gait.hpp): pitch, then the joints
   double rms_base_change = 0, max_base_change = 0;           // m, recorded base path only
   double max_stance_height = 0;   // m: the largest |height| of a loaded foot's lowest point
