@@ -436,7 +436,7 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
   if (measured) require_size(static_cast<long>(measured->size()), static_cast<long>(kin.t.size()), "measured ground reactions");
   IdResult r;
   r.t = kin.t;
-  // measured reactions take the place of the wearer's split, not of the exo's
+  // the pivot heights, also with measured reactions: those replace the wearer's split, not the exo's
   r.options = resolvePivotHeights(sys, kin, opt, &r.warnings);
   InverseDynamics id(sys, r.options);
   const int n = static_cast<int>(kin.t.size());

@@ -848,7 +848,10 @@ class Fit {
   }
 
   /// The dynamic rows at the 27 differences' states (kDiffs), kLanes at a time: the rates' first, at
-  /// the poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's.
+  /// the poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's. Compiled as the
+  /// batch recursion's pass (src/rnea_batch_clones.hpp): an AVX2 clone beside the baseline, the one
+  /// the CPU runs chosen at load time (BM_StageFit/1000 -7 %, docs/performance.md); the clone's fused
+  /// products move the differences by round-off.
   HEXO_BATCH_CLONES void differences(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const DynGeometry<double>& geom,
                                    const SupportState& st, std::array<std::array<double, kDynValues>, kDiffs.size()>& rd) {
     const VecX<double>* v[3] = {&q, &qd, &qdd};

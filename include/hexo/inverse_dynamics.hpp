@@ -28,9 +28,10 @@ namespace hexo {
 enum class SplitMethod {
   Ren,     // Ren et al. 2008: trailing share exp(-(2t/Tds)^3) vertical, k1 exp(-(2(t-Tds/3)/Tds)^2) - 2 k2 t/Tds anterior
   Linear,  // trailing share 1 - t/Tds for both components
-  Lever    // default (it follows OpenSim's moments best: docs/validation.md): each foot's centre of pressure on its rolling point: the vertical shares by the lever rule from the
-           // total's centre of pressure (clamped to [0, 1]; feet closer than 2 cm: Ren's), the trailing share at most
-           // 1 - smoothstep(u) so that it carries nothing at toe-off, the anterior share the same
+  Lever    // default (it follows OpenSim's moments best: docs/validation.md): each foot's centre of pressure on its
+           // rolling point: the vertical shares by the lever rule from the total's centre of pressure (clamped to
+           // [0, 1]; feet closer than 2 cm: Ren's), the trailing share at most 1 - smoothstep(u) so that it carries
+           // nothing at toe-off, the anterior share the same
 };
 /// How double support shares the horizontal (anterior) force between the feet.
 enum class HorizontalSplit {
