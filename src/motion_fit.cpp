@@ -378,9 +378,12 @@ class Fit {
     weight_ = sys.human.totalMass() * std::abs(sys.human.gravity().y());
     const double dt = (in.t.back() - in.t.front()) / (n_ - 1);
     dyn_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 8 / dt)));
-    // the contact rows every 1.25 ms at the default spacing: a densely sampled gait (--samples 1e6)
-    // costs no more than a 1 kHz one
-    contact_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 32 / dt)));
+    // the contact rows on the dynamic rows' samples, every 5 ms at the default spacing: so that the
+    // fit is the same problem whatever the output sampling (with rows every 1.25 ms a 1000-sample
+    // gait's contact rows weighed four times a 250-sample one's and moved its hip moments' r against
+    // OpenSim's by 0.03; docs/motion_fit.md, "The contact rows' scale"), and a densely sampled gait
+    // (--samples 1e6) costs no more than a 200 Hz one
+    contact_stride_ = dyn_stride_;
     wn_dyn_ = 1.0 / std::sqrt(static_cast<double>((n_ + dyn_stride_ - 1) / dyn_stride_));
     t0_ = in.t.front();
     const double span = periodic_ ? in.period : in.t.back() - in.t.front();
@@ -465,8 +468,8 @@ class Fit {
   MotionFitResult run() {
     // continuation: the contact rows' scale tightens from 3 mm to opt.tol, so that the first steps
     // follow the priors' smooth landscape rather than the stiff contact rows alone. The stages are
-    // geometric, at most a factor 3 apart, the last one at opt.tol (3 mm, 1.28, 0.55, 0.23, 0.1 by
-    // default, not 3, 1, 0.33, 0.11 and 0.1). An intermediate stage only needs to bring the next one
+    // geometric, at most a factor 3 apart, the last one at opt.tol (3 mm, 1.22 and 0.5 by default;
+    // for 0.1 mm 3, 1.28, 0.55, 0.23 and 0.1, not 3, 1, 0.33, 0.11 and 0.1). An intermediate stage only needs to bring the next one
     // near its minimum: it ends when a full step gains less than 1 % of the cost; the last one at
     // opt.gain_tol (docs/motion_fit.md, "Convergence").
     tol_ = std::max(opt_.tol, 0.003);
