@@ -190,11 +190,13 @@ TEST_CASE("the fitted default gait's moments follow OpenSim's of the subject who
     double rms_f, rms_r;
     const double cf = corr(rf, j, rms_f), cr = corr(rr, j, rms_r);
     WARN("default gait, " << names[j] << ": fitted r = " << cf << ", RMS " << rms_f << " N m/kg; recorded angles r = " << cr << ", RMS " << rms_r);
-    // measured: fitted r 0.80-0.98, RMS 0.11-0.23 N m/kg (the kinematics issue asks r >= 0.9, RMS <= 0.2:
-    // not there yet at the hips, docs/motion_fit.md); the recorded angles' motion gave r 0.04-0.77, RMS 0.6-1.5
+    // measured: fitted r 0.897-0.981, RMS 0.10-0.20 N m/kg (the kinematics issue asks r >= 0.9, RMS <= 0.2;
+    // the right hip 0.897; with the contact rows' scale at 0.1 mm, before docs/motion_fit.md's "The contact
+    // rows' scale", r 0.80-0.98 and RMS up to 0.23, so these bounds, 0.05 under what is measured, would
+    // have failed then); the recorded angles' motion gave r 0.04-0.77, RMS 0.6-1.5
     CHECK(cf > cr);
-    CHECK(cf > 0.75);
-    CHECK(rms_f < 0.3);
+    CHECK(cf > 0.85);
+    CHECK(rms_f < 0.25);
   }
 }
 

@@ -52,9 +52,9 @@ struct MotionFitOptions {
   double sigma_angle_acc = 20.0;               // rad/s^2: the scale of a correction's acceleration
   double sigma_base = 0.02;                    // m: a recorded base path's correction scale
   double sigma_base_acc = 2.0;                 // m/s^2: the scale of the base's (correction's) acceleration
-  double tol = 5e-4;                           // m: the contact rows' scale (loaded feet end within about a third of it of
-                                               // the ground); 0.1 mm held them to 0.03 mm but bent the motion's dynamics for it
-                                               // (hips' r against OpenSim's 0.03-0.06 lower; docs/motion_fit.md, "The contact rows' scale")
+  double tol = 1e-3;                           // m: the contact rows' scale (loaded feet end within about half of it of the
+                                               // ground); 0.1 mm held them to 0.03 mm but bent the motion's dynamics for it (the
+                                               // hips' r against OpenSim's 0.07 lower; docs/motion_fit.md, "The contact rows' scale")
   double clearance = 0.0;                      // m: swing feet stay this far above the ground
   double blend = 0.005;                        // m: heel-toe hand-over height scale (w_j)
   double sigma_cop = 0.01;                     // m: how far the centre of pressure that the motion implies may sit from the
