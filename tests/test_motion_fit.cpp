@@ -93,6 +93,25 @@ TEST_CASE("the fitted default gait: loaded feet on the ground without sliding, s
   CHECK(fitted.fit.max_stance_height == Approx(f.stance_height).margin(1e-5));
 }
 
+TEST_CASE("the fitted motion does not depend on the output sampling: 250 and 1000 samples agree at their common times", "[fit]") {
+  // The fit's rows are on the same 5 ms grid whatever the samples (docs/motion_fit.md, "The contact
+  // rows' scale"); sample 4k of 1000 is at the time of sample k of 250. Measured: 0.10 deg at most
+  // (a wearer's joint or the pitch); with the contact rows at every sample, as before, 1.66 deg
+  const System& sys = shipped();
+  const GaitKinematics a = gaitKinematics(sys, defaultGait(250)), b = gaitKinematics(sys, defaultGait(1000));
+  REQUIRE(a.fit.converged);
+  REQUIRE(b.fit.converged);
+  REQUIRE(a.t.size() * 4 == b.t.size());
+  double worst = 0;
+  for (size_t k = 0; k < a.t.size(); ++k) {
+    REQUIRE(std::abs(a.t[k] - b.t[4 * k]) < 1e-12);
+    for (int c = kPitch; c < kNumCoords; ++c)
+      worst = std::max(worst, std::abs(a.q_h(static_cast<Eigen::Index>(k), c) - b.q_h(static_cast<Eigen::Index>(4 * k), c)));
+  }
+  INFO("largest angle difference " << worst * kRad2Deg << " deg");
+  CHECK(worst * kRad2Deg < 0.3);
+}
+
 TEST_CASE("the motion fit stops at its minimum: going on to a gain of 1e-10 lowers its cost by less than 1e-6", "[fit]") {
   // A stage used to end on a step the line search had cut short, which stopped the default fit 0.21 %
   // of its cost above the minimum (docs/motion_fit.md, "Convergence"); the fit run on to a far smaller
