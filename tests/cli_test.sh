@@ -561,6 +561,9 @@ contains "names it and why" err.txt "frame.png: Is a directory"
 [ -s picfail/id.csv ] && [ -s picfail/summary.json ]; check "the results are kept" 0 $?
 "$hexo" id --no-figures --out nofig > /dev/null; check "--no-figures" 0 $?
 [ -z "$(ls nofig | grep -E '\.(png|svg|gif|html)$')" ]; check "--no-figures writes no pictures and no page" 0 $?
+"$hexo" id --samples 14 --out fit_coarse 2> err.txt; check "--samples too few for the motion fit" 2 $?
+contains "says how many the fit needs and the way out" err.txt "at least 15 samples: --samples for the default gait; or --fit none"
+"$hexo" id --samples 15 --no-figures --out fit_coarse_ok > /dev/null; check "--samples 15: the fit's fewest" 0 $?
 "$hexo" id --frame-time 9 --out frame_bad 2> err.txt; check "--frame-time outside the range" 2 $?
 contains "names the option and the range" err.txt "frame-time 9: outside the written time range, expected 0 to"
 "$hexo" id --compare nomoments.csv --out cmp_bad 2> err.txt; check "--compare: a missing file" 2 $?
