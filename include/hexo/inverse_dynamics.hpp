@@ -63,10 +63,6 @@ enum class ExoLoad {
           // base load to the wearer's upper body, and the wearer's feet carry the exo too
 };
 
-/// The virtual pivot point's height above the centre of mass where a gait cannot place it (Maus et al.
-/// 2010 report 0.1-0.3 m in walking), m: an InverseDynamics built without a gait aims there.
-inline constexpr double kLiteraturePivotHeight = 0.2;
-
 /// The defaults are `hexo id`'s, the best measured against OpenSim (docs/validation.md, docs/motion_fit.md):
 /// the lever rule, the horizontal forces toward the virtual pivot point estimated from the gait's single
 /// support (pivot heights NaN: inverseDynamics(sys, kin) estimates them, resolvePivotHeights does it for

@@ -40,6 +40,11 @@ namespace hexo {
 /// about a minute of CPU (docs/performance.md).
 inline constexpr int kMaxFitKnots = 1250;
 
+/// The virtual pivot point's height above the centre of mass where nothing places it (Maus et al.
+/// 2010 report 0.1-0.3 m in walking), m: the motion fit's rows aim there, and an InverseDynamics built
+/// without a gait (include/hexo/inverse_dynamics.hpp).
+inline constexpr double kLiteraturePivotHeight = 0.2;
+
 struct MotionFitOptions {
   /// Auto: Full for a gait without a recorded base path, Off for one with it (measured: on the shared
   /// trial with the subject's own model the recorded path and angles already sit on the ground to a
@@ -65,7 +70,7 @@ struct MotionFitOptions {
   double sigma_force_rate = 4.0;               // of body weight per second: how fast the total vertical ground force the
                                                // motion implies may change between dynamic samples of a knot interval
                                                // (0: no such row; docs/motion_fit.md, "The vertical force's rate")
-  double pivot_height = 0.2;                   // m: the virtual pivot point above the centre of mass (Maus et al. 2010)
+  double pivot_height = kLiteraturePivotHeight;  // m: the virtual pivot point above the centre of mass (Maus et al. 2010)
   int max_iterations = 60;
   double gain_tol = 1e-6;                      // the fit has converged when a full Gauss-Newton step lowers the cost by less
                                                // than this fraction (docs/motion_fit.md, "Convergence")
