@@ -348,9 +348,9 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
   // the ground reactions the feet can give, the straps), the same torques on each side half a
   // cycle apart (the kinematics issue asks for 2 % of their range). The default gait's legs are
   // such copies; its pelvis tilt is subject01's, with a once-a-cycle part (first harmonic 0.97 deg)
-  // that makes the two halves differ: that gait's torques differ by 6-8 % of their range (measured,
-  // docs/motion_fit.md, "Not there yet"). Here the tilt is made half-period symmetric, the mean of
-  // itself and its half-cycle shift.
+  // that makes the two halves differ: that gait's wearer torques differ by 3.0, 3.1 and 1.7 % of their
+  // range (hip, knee, ankle; measured, docs/motion_fit.md, "Not there yet"). Here the tilt is made
+  // half-period symmetric, the mean of itself and its half-cycle shift.
   const System& sys = shipped();
   constexpr int n = 1000, h = n / 2;
   auto torques = [&](bool symmetric_pitch) {
@@ -385,6 +385,8 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
                                   << " % of their range with the symmetric tilt; " << b[0] << ", " << b[1] << ", " << b[2]
                                   << " % with the default gait's");
     for (double x : a) CHECK(x < 2.0);
-    if (!exo) CHECK(std::max({b[0], b[1], b[2]}) > 4.0);  // the default gait's tilt is what breaks it
+    // the default gait's tilt is what keeps it above the issue's 2 % (it was 4.0 % before the vertical force's
+    // rate rows went from 4 to 2 body weights a second, 6-8 % before that)
+    if (!exo) CHECK(std::max({b[0], b[1], b[2]}) > 2.0);
   }
 }

@@ -67,7 +67,7 @@ struct MotionFitOptions {
                                                // (0: no such row)
   double sigma_force = 0.005;                  // of body weight: how far the horizontal ground force may be from the
                                                // line toward the virtual pivot point (0: no such row)
-  double sigma_force_rate = 4.0;               // of body weight per second: how fast the total vertical ground force the
+  double sigma_force_rate = 2.0;               // of body weight per second: how fast the total vertical ground force the
                                                // motion implies may change between dynamic samples of a knot interval
                                                // (0: no such row; docs/motion_fit.md, "The vertical force's rate")
   double pivot_height = kLiteraturePivotHeight;  // m: the virtual pivot point above the centre of mass (Maus et al. 2010)
