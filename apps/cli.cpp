@@ -471,29 +471,32 @@ namespace {
 /// bounds::kMaxResultTorque, a force beyond bounds::kMaxResultForce), as "<column> = <value> ...", or empty.
 std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
   std::string what;
-  auto bad = [&](double v, double bound, const std::string& name, const char* unit) {
+  // the value's name is made only for the message: built for every check of every sample, the
+  // names were 5 % of a default hexo id's instructions (callgrind)
+  auto bad = [&](double v, double bound, auto name, const char* unit) {
     if (std::abs(v) <= bound) return false;
-    what = name + " = " + fmt(v) + " " + unit + (std::isfinite(v) ? " (beyond +-" + fmt(bound) + " " + unit + ")" : " (not finite)");
+    what = std::string(name()) + " = " + fmt(v) + " " + unit + (std::isfinite(v) ? " (beyond +-" + fmt(bound) + " " + unit + ")" : " (not finite)");
     return true;
   };
+  auto text = [](const char* t) { return [t] { return std::string(t); }; };
   const double T = bounds::kMaxResultTorque, F = bounds::kMaxResultForce;
   bool b = false;
   for (int c = 0; c < kNumCoords && !b; ++c)
-    b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "human coordinate " + std::to_string(c), "") ||
-        bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, "exo coordinate " + std::to_string(c), "");
+    b = bad(kin.q_h(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, [c] { return "human coordinate " + std::to_string(c); }, "") ||
+        bad(kin.q_e(static_cast<Eigen::Index>(k), c), bounds::kMaxBaseX, [c] { return "exo coordinate " + std::to_string(c); }, "");
   for (size_t j = 0; j < 6 && !b; ++j)
-    b = bad(s.tau_h[j], T, std::string("human_") + kJointNames[j] + "_torque_Nm", "N m") ||
-        bad(s.tau_e[j], T, std::string("exo_") + kJointNames[j] + "_torque_Nm", "N m");
+    b = bad(s.tau_h[j], T, [j] { return std::string("human_") + kJointNames[j] + "_torque_Nm"; }, "N m") ||
+        bad(s.tau_e[j], T, [j] { return std::string("exo_") + kJointNames[j] + "_torque_Nm"; }, "N m");
   for (int i = 0; i < 3 && !b; ++i)
-    b = bad(s.residual_h[i], i < 2 ? F : T, "human_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m") ||
-        bad(s.residual_e[i], i < 2 ? F : T, "exo_residual[" + std::to_string(i) + "]", i < 2 ? "N" : "N m");
+    b = bad(s.residual_h[i], i < 2 ? F : T, [i] { return "human_residual[" + std::to_string(i) + "]"; }, i < 2 ? "N" : "N m") ||
+        bad(s.residual_e[i], i < 2 ? F : T, [i] { return "exo_residual[" + std::to_string(i) + "]"; }, i < 2 ? "N" : "N m");
   for (size_t side = 0; side < 2 && !b; ++side)
     for (const auto* g : {&s.grf_h[side], &s.grf_e[side]})
-      b = b || bad(g->F.x(), F, "a ground reaction Fx", "N") || bad(g->F.y(), F, "a ground reaction Fy", "N") ||
-          bad(g->cop_x, 2 * bounds::kMaxBaseX, "a centre of pressure", "m") || bad(g->free_moment, T, "a ground free moment", "N m");
+      b = b || bad(g->F.x(), F, text("a ground reaction Fx"), "N") || bad(g->F.y(), F, text("a ground reaction Fy"), "N") ||
+          bad(g->cop_x, 2 * bounds::kMaxBaseX, text("a centre of pressure"), "m") || bad(g->free_moment, T, text("a ground free moment"), "N m");
   for (size_t j = 0; j < s.straps.size() && !b; ++j)
-    b = bad(s.straps[j].F_E.norm(), F, "strap '" + sys.straps[j].name + "' force", "N") ||
-        bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, "strap '" + sys.straps[j].name + "' stretch", "m");
+    b = bad(s.straps[j].F_E.norm(), F, [&, j] { return "strap '" + sys.straps[j].name + "' force"; }, "N") ||
+        bad(s.straps[j].stretch.norm(), 2 * bounds::kMaxBaseX, [&, j] { return "strap '" + sys.straps[j].name + "' stretch"; }, "m");
   return what;
 }
 

@@ -377,13 +377,18 @@ class Fit {
     }
     weight_ = sys.human.totalMass() * std::abs(sys.human.gravity().y());
     const double dt = (in.t.back() - in.t.front()) / (n_ - 1);
-    // the dynamic and the contact rows on the same samples, every 5 ms at the default spacing: so
+    // the contact rows every 5 ms at the default spacing, whatever the output sampling: so
     // that the fit is the same problem whatever the output sampling (with contact rows every 1.25 ms
     // a 1000-sample gait's weighed four times a 250-sample one's and moved its hip moments' r against
     // OpenSim's by 0.03; docs/motion_fit.md, "The contact rows' scale"), and a densely sampled gait
     // (--samples 1e6) costs no more than a 200 Hz one
     row_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 8 / dt)));
-    wn_dyn_ = 1.0 / std::sqrt(static_cast<double>((n_ + row_stride_ - 1) / row_stride_));
+    // the dynamic rows every 10 ms (a quarter of a knot interval; every sample of a coarser gait):
+    // each costs a recursion and its 27 differences, and against rows every 5 ms the default gait's
+    // moments moved by at most 0.001 in r while the fit took a fifth fewer instructions
+    // (docs/motion_fit.md, "The dynamic rows' spacing")
+    dyn_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 4 / dt)));
+    wn_dyn_ = 1.0 / std::sqrt(static_cast<double>((n_ + dyn_stride_ - 1) / dyn_stride_));
     t0_ = in.t.front();
     const double span = periodic_ ? in.period : in.t.back() - in.t.front();
     // a periodic gait gets an even number of knot intervals, so that the basis is the same half a
@@ -889,8 +894,8 @@ class Fit {
     double fy_last = 0, vy_last = 0;
     int segment_last = -1;
     Eigen::Matrix<double, kC, kTerms> Vy, Vy_last;
-    // every row_stride_-th sample: eight rows per knot interval are plenty for corrections that smooth
-    for (int k = 0; k < n_; k += row_stride_) {
+    // every dyn_stride_-th sample: four rows per knot interval are plenty for corrections that smooth
+    for (int k = 0; k < n_; k += dyn_stride_) {
       k_ = k;
       for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
@@ -903,7 +908,7 @@ class Fit {
       //   r_y = (F_y(t_k) - F_y(t_k')) / (m g) / (t_k - t_k') / sigma_force_rate / sqrt(n)
       const Blend B = blendAt(k);
       const bool rate = opt_.sigma_force_rate > 0 && B.idx[0] == segment_last;
-      const double dt_rate = rate ? in_.t[static_cast<size_t>(k)] - in_.t[static_cast<size_t>(k - row_stride_)] : 1.0;
+      const double dt_rate = rate ? in_.t[static_cast<size_t>(k)] - in_.t[static_cast<size_t>(k - dyn_stride_)] : 1.0;
       const double s_rate = rate ? wn_dyn_ / (opt_.sigma_force_rate * dt_rate) : 0.0;
       const double r_rate = s_rate * (rv[2] - fy_last);
       cost += r_rate * r_rate;
@@ -1088,7 +1093,8 @@ class Fit {
   VecX<P> qP_, qdP_, qddP_;       // its state
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
-  int row_stride_ = 1;            // the dynamic and contact rows' sample stride
+  int row_stride_ = 1;            // the contact rows' sample stride
+  int dyn_stride_ = 1;            // the dynamic rows' sample stride
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
   int k_ = 0;                     // dynamicRows: the sample
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing

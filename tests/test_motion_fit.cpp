@@ -348,7 +348,7 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
   // the ground reactions the feet can give, the straps), the same torques on each side half a
   // cycle apart (the kinematics issue asks for 2 % of their range). The default gait's legs are
   // such copies; its pelvis tilt is subject01's, with a once-a-cycle part (first harmonic 0.97 deg)
-  // that makes the two halves differ: that gait's wearer torques differ by 3.0, 3.1 and 1.7 % of their
+  // that makes the two halves differ: that gait's wearer torques differ by 3.1, 3.1 and 1.8 % of their
   // range (hip, knee, ankle; measured, docs/motion_fit.md, "Not there yet"). Here the tilt is made
   // half-period symmetric, the mean of itself and its half-cycle shift.
   const System& sys = shipped();
