@@ -587,30 +587,45 @@ class Fit {
   ///   free base:      base''(t_k) / sigma_base_acc (its value is the contact rows' to fix)
   void buildLinear() {
     lin_ = Normal(nctrl_, reach_, periodic_);
-    const double wn = 1.0 / std::sqrt(static_cast<double>(n_));
-    int idx[kTerms];
-    double val[kTerms];
-    for (int k = 0; k < n_; ++k) {
-      const Blend B = blendAt(k);
-      for (int c = 0; c < kC; ++c) {
-        const bool base = c < kPitch;
-        const double s0 = base ? opt_.sigma_base : opt_.sigma_angle, s2 = base ? opt_.sigma_base_acc : opt_.sigma_angle_acc;
-        // value prior (not for a free base path)
-        if (!freeBase(c)) {
-          for (int r = 0; r < kTerms; ++r) idx[r] = ctrl(B.idx[r], c), val[r] = wn * B.b[r] / s0;
-          addLinear(idx, val, kTerms);
+    // the priors' rows, per sample k and coordinate c:
+    //   value         wn b_r(t_k) z_(r,c) / sigma_c       (not for a free base path)
+    //   acceleration  wn b_r''(t_k) z_(r,c) / sigma''_c
+    // with wn = 1 / sqrt(n). A row holds one coordinate, so it adds to the diagonals of the 9 x 9
+    // blocks only: wn^2 (b_r b_s / sigma_c^2 + b_r'' b_s'' / sigma''_c^2) to block (r, s). Every sample
+    // of a knot interval touches the same kTerms control points, so the basis products are summed
+    // over the interval and spread once (spreading each row's 36 products into the blocks took 8 %
+    // of a 1000-sample fit's time, and grew with the samples)
+    double wv[kC], wa[kC];
+    for (int c = 0; c < kC; ++c) {
+      const bool base = c < kPitch;
+      const double s0 = base ? opt_.sigma_base : opt_.sigma_angle, s2 = base ? opt_.sigma_base_acc : opt_.sigma_angle_acc;
+      wv[c] = freeBase(c) ? 0.0 : 1.0 / (s0 * s0);
+      wa[c] = 1.0 / (s2 * s2);
+    }
+    const double wn2 = 1.0 / static_cast<double>(n_);
+    Eigen::Matrix<double, kTerms, kTerms> Pb, Pd;  // the interval's sums of b b^T and b'' b''^T
+    int points[kTerms];
+    bool open = false;
+    auto spread = [&]() {
+      for (int r = 0; r < kTerms; ++r)
+        for (int r2 = 0; r2 < kTerms; ++r2) {
+          auto blk = lin_.block(points[r], points[r2]);
+          for (int c = 0; c < kC; ++c) blk(c, c) += wn2 * (wv[c] * Pb(r, r2) + wa[c] * Pd(r, r2));
         }
-        // acceleration: of the correction, or of a free base path itself (x'' does not see the speed term)
-        for (int r = 0; r < kTerms; ++r) idx[r] = ctrl(B.idx[r], c), val[r] = wn * B.d2[r] / s2;
-        addLinear(idx, val, kTerms);
+    };
+    for (int k = 0; k < n_; ++k) {
+      const Blend& B = blendAt(k);
+      if (!open || !std::equal(points, points + kTerms, B.idx)) {
+        if (open) spread();
+        std::copy(B.idx, B.idx + kTerms, points);
+        Pb.setZero(), Pd.setZero();
+        open = true;
       }
+      const Eigen::Map<const Eigen::Matrix<double, kTerms, 1>> b(B.b), d2(B.d2);
+      Pb.noalias() += b * b.transpose();
+      Pd.noalias() += d2 * d2.transpose();
     }
-  }
-  /// r = val . z (every linear row is zero at no correction); idx[a] = ctrl(point[a], c), one coordinate c
-  void addLinear(const int* idx, const double* val, int count) {
-    for (int a = 0; a < count; ++a) {
-      for (int b = 0; b < count; ++b) lin_.block(idx[a] / kC, idx[b] / kC)(idx[a] % kC, idx[b] % kC) += val[a] * val[b];
-    }
+    if (open) spread();
   }
   /// N's start at z: H empty (the other rows' blocks come in one triangle; Normal::finish adds the
   /// linear rows' constant H, lin_'s, after them) and g the linear rows' gradient.
