@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 namespace hexo {
 
@@ -294,6 +295,105 @@ struct Normal {
   }
 };
 
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for a periodic gait's Normal by its structure
+/// (docs/motion_fit.md, "The banded solve"): the control points 0 .. p-1 (p = nctrl - kDeg) couple
+/// only within kDeg of each other, a band, and the last kDeg control points (which the cycle's wrap
+/// couples to the first ones) and the extra unknowns form a border B of m = 9 kDeg + ne unknowns:
+///   H = [A  C^T; C  D],  A = L L^T block by block (9 x 9 blocks, block bandwidth kDeg),
+///   W = C L^-T,  S = D - W W^T = L_S L_S^T (dense, m x m),
+/// then L y = g and L^T x = y with L = [L 0; W L_S]. The same arithmetic as a dense Cholesky of H
+/// in this order, without the products of the band's zeros (one cycle's H: 275 unknowns, a border
+/// of 50; the dense factorisation was a fifth of the fit's time).
+class BandedSolver {
+ public:
+  /// Whether N has the structure: periodic, with enough control points for a band between borders.
+  static bool fits(const Normal& N) { return N.periodic && N.nctrl >= 2 * kDeg + 2; }
+  explicit BandedSolver(const Normal& N)
+      : p_(N.nctrl - kDeg), m_(kC * kDeg + N.ne), L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(m_, kC * p_), D_(m_, m_) {}
+
+  /// dz, or an empty vector when H is not positive definite.
+  Eigen::VectorXd solve(const Normal& N) {
+    const int nc9 = kC * N.nctrl, p9 = kC * p_;
+    auto H = [&](int a, int b) { return Eigen::Map<const Mat9>(N.h.data() + N.blockAt(a, N.offset(a, b))); };
+    auto reg = [](Mat9& M) {
+      for (int i = 0; i < kC; ++i) M(i, i) += 1e-9 * (std::abs(M(i, i)) + 1.0);
+    };
+    // the band: L_jj = chol(A_jj - sum_k L_jk L_jk^T), L_ij = (A_ij - sum_k L_ik L_jk^T) L_jj^-T
+    for (int j = 0; j < p_; ++j) {
+      Mat9 Ajj = H(j, j).selfadjointView<Eigen::Lower>();
+      reg(Ajj);
+      for (int k = std::max(0, j - kDeg); k < j; ++k) Ajj.noalias() -= L(j, k) * L(j, k).transpose();
+      const Eigen::LLT<Mat9> llt(Ajj);
+      if (llt.info() != Eigen::Success) return {};
+      L(j, j) = llt.matrixL();
+      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) {
+        Mat9 Aij = H(i, j);
+        for (int k = std::max(0, i - kDeg); k < j; ++k) Aij.noalias() -= L(i, k) * L(j, k).transpose();
+        L(i, j) = llt.matrixL().solve(Aij.transpose()).transpose();
+      }
+    }
+    // the border's rows C (the last kDeg control points, then the extras) and D
+    W_.setZero(), D_.setZero();
+    for (int q = p_; q < N.nctrl; ++q) {
+      const int r = kC * (q - p_);
+      for (int j = 0; j < N.nctrl; ++j) {
+        const int o = N.offset(q, j);
+        if (o < -kDeg || o > kDeg || N.neighbour(q, o) != j) continue;
+        if (j < p_) W_.block<kC, kC>(r, kC * j) = H(q, j);
+        else if (j == q) D_.block<kC, kC>(r, r) = H(q, q).selfadjointView<Eigen::Lower>();
+        else D_.block<kC, kC>(r, kC * (j - p_)) = H(q, j);
+      }
+    }
+    for (int e = 0; e < N.ne; ++e) {
+      const int r = kC * kDeg + e;
+      for (int jj = 0; jj < N.reach[static_cast<size_t>(e)].second; ++jj) {
+        const int q = N.reached(e, jj);
+        const Eigen::Map<const Eigen::Matrix<double, 1, kC>> Ej(N.h.data() + N.e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * jj));
+        if (q < p_) W_.block<1, kC>(r, kC * q) = Ej;
+        else D_.block<1, kC>(r, kC * (q - p_)) = Ej, D_.block<kC, 1>(kC * (q - p_), r) = Ej.transpose();
+      }
+      for (int e2 = 0; e2 <= e; ++e2) D_(r, kC * kDeg + e2) = D_(kC * kDeg + e2, r) = N.h[N.xAt(e, e2)];
+    }
+    for (int i = 0; i < m_; ++i) D_(i, i) += 1e-9 * (std::abs(D_(i, i)) + 1.0);
+    // W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T
+    for (int j = 0; j < p_; ++j) {
+      auto Wj = W_.middleCols<kC>(kC * j);
+      for (int k = std::max(0, j - kDeg); k < j; ++k) Wj.noalias() -= W_.middleCols<kC>(kC * k) * L(j, k).transpose();
+      L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Wj);  // W_j L_jj^T = C_j - ...
+    }
+    D_.noalias() -= W_ * W_.transpose();
+    llt_s_.compute(D_);
+    if (llt_s_.info() != Eigen::Success) return {};
+    // L y = g
+    Eigen::VectorXd x = N.g;
+    for (int j = 0; j < p_; ++j) {
+      auto yj = x.segment<kC>(kC * j);
+      for (int k = std::max(0, j - kDeg); k < j; ++k) yj.noalias() -= L(j, k) * x.segment<kC>(kC * k);
+      L(j, j).triangularView<Eigen::Lower>().solveInPlace(yj);
+    }
+    auto xb = x.segment(p9, nc9 + N.ne - p9);
+    xb.noalias() -= W_ * x.head(p9);
+    llt_s_.matrixL().solveInPlace(xb);
+    // L^T x = y
+    llt_s_.matrixU().solveInPlace(xb);
+    for (int j = p_ - 1; j >= 0; --j) {
+      auto xj = x.segment<kC>(kC * j);
+      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) xj.noalias() -= L(i, j).transpose() * x.segment<kC>(kC * i);
+      xj.noalias() -= W_.middleCols<kC>(kC * j).transpose() * xb;
+      L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace(xj);
+    }
+    return x;
+  }
+
+ private:
+  /// L_ij of the band, i - j in [0, kDeg]
+  Mat9& L(int i, int j) { return L_[static_cast<size_t>(j * (kDeg + 1) + (i - j))]; }
+  int p_, m_;
+  std::vector<Mat9> L_;
+  Eigen::MatrixXd W_, D_;
+  Eigen::LLT<Eigen::MatrixXd> llt_s_;
+};
+
 /// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: the lower triangle of H as a
 /// sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
 /// factorised (LDL^T, approximate minimum degree ordering) at every iteration. Up to kDenseMax
@@ -303,7 +403,7 @@ struct Normal {
 /// factorisation sparse, with AMD or the natural ordering alike, 7.6 M dense).
 class NormalSolver {
  public:
-  explicit NormalSolver(const Normal& N) {
+  explicit NormalSolver(const Normal& N, bool banded = true) {
     const int nc9 = kC * N.nctrl, n = nc9 + N.ne;
     std::vector<Eigen::Triplet<double, int>> trip;
     std::vector<size_t> from;  // the entry's place in Normal::h, in the triplets' order
@@ -330,7 +430,9 @@ class NormalSolver {
       const int* last = A_.innerIndexPtr() + A_.outerIndexPtr()[k + 1];
       diag_.push_back(static_cast<size_t>(std::lower_bound(first, last, k) - A_.innerIndexPtr()));
     }
-    if (n <= kDenseMax) {
+    if (banded && BandedSolver::fits(N)) {
+      banded_.emplace(N);
+    } else if (n <= kDenseMax) {
       D_.setZero(n, n);
     } else {
       ldlt_.analyzePattern(A_);
@@ -338,6 +440,7 @@ class NormalSolver {
   }
   /// dz, or an empty vector when the factorisation fails.
   Eigen::VectorXd solve(const Normal& N) {
+    if (banded_) return banded_->solve(N);
     double* v = A_.valuePtr();
     for (size_t p = 0; p < from_.size(); ++p) v[p] = N.h[from_[p]];
     for (const size_t p : diag_) v[p] += 1e-9 * (std::abs(v[p]) + 1.0);
@@ -358,6 +461,7 @@ class NormalSolver {
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> A_;
   std::vector<size_t> from_, diag_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double, Eigen::ColMajor, int>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+  std::optional<BandedSolver> banded_;  // a periodic gait's route (the others' are the dense and the sparse)
   Eigen::MatrixXd D_;               // the dense route's H (lower triangle)
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
@@ -489,7 +593,7 @@ class Fit {
     int it = 0;
     bool converged = false;
     Normal& N = N_;
-    NormalSolver solver(lin_);
+    NormalSolver solver(lin_, opt_.banded_solve);
     for (; it < opt_.max_iterations; ++it) {
       linearPart(z, N);
       contactPart(z, &N);

@@ -94,9 +94,10 @@ TEST_CASE("the fitted default gait: loaded feet on the ground without sliding, s
 }
 
 TEST_CASE("the fitted motion does not depend on the output sampling: 250 and 1000 samples agree at their common times", "[fit]") {
-  // The fit's rows are on the same 5 ms grid whatever the samples (docs/motion_fit.md, "The contact
-  // rows' scale"); sample 4k of 1000 is at the time of sample k of 250. Measured: 0.10 deg at most
-  // (a wearer's joint or the pitch); with the contact rows at every sample, as before, 1.66 deg
+  // The fit's rows are on the same grids whatever the samples, the contact rows every 5 ms and the
+  // dynamic ones every 10 ms (docs/motion_fit.md, "The contact rows' scale"); sample 4k of 1000 is at
+  // the time of sample k of 250. Measured: 0.10 deg at most (a wearer's joint or the pitch); with the
+  // contact rows at every sample, as before, 1.66 deg
   const System& sys = shipped();
   const GaitKinematics a = gaitKinematics(sys, defaultGait(250)), b = gaitKinematics(sys, defaultGait(1000));
   REQUIRE(a.fit.converged);
@@ -110,6 +111,32 @@ TEST_CASE("the fitted motion does not depend on the output sampling: 250 and 100
   }
   INFO("largest angle difference " << worst * kRad2Deg << " deg");
   CHECK(worst * kRad2Deg < 0.3);
+}
+
+TEST_CASE("a periodic gait's normal equations solved by their band and border give the dense Cholesky's fit", "[fit]") {
+  // Two algorithms for one linear system at every Gauss-Newton step (docs/motion_fit.md, "The banded
+  // solve"): the fits must agree to round-off, iteration for iteration.
+  const System& sys = shipped();
+  GaitOptions dense;
+  dense.fit.banded_solve = false;
+  const GaitKinematics a = gaitKinematics(sys, defaultGait(250)), b = gaitKinematics(sys, defaultGait(250), dense);
+  REQUIRE(a.fit.converged);
+  REQUIRE(b.fit.converged);
+  CHECK(a.fit.iterations == b.fit.iterations);
+  double worst = 0, worst_x = 0, worst_y = 0;
+  for (Eigen::Index k = 0; k < a.q_h.rows(); ++k) {
+    for (int c = kPitch; c < kNumCoords; ++c) worst = std::max(worst, std::abs(a.q_h(k, c) - b.q_h(k, c)));
+    worst_x = std::max(worst_x, std::abs(a.q_h(k, kBaseX) - b.q_h(k, kBaseX)));
+    worst_y = std::max(worst_y, std::abs(a.q_h(k, kBaseY) - b.q_h(k, kBaseY)));
+  }
+  INFO("largest angle difference " << worst << " rad, base x " << worst_x << " m, y " << worst_y << " m; costs " << a.fit.cost << ", "
+                                   << b.fit.cost);
+  CHECK(worst < 1e-9);  // measured 1.1e-11 rad
+  CHECK(worst_y < 1e-9);
+  // the whole motion shifted forward (base x and every anchor) changes no row but the solves' 1e-9
+  // regularisation: round-off decides it, and the two routes differ there by 9e-9 m
+  CHECK(worst_x < 1e-7);
+  CHECK(std::abs(a.fit.cost - b.fit.cost) < 1e-9 * b.fit.cost);
 }
 
 TEST_CASE("the motion fit stops at its minimum: going on to a gain of 1e-10 lowers its cost by less than 1e-6", "[fit]") {

@@ -74,6 +74,8 @@ struct MotionFitOptions {
   int max_iterations = 60;
   double gain_tol = 1e-6;                      // the fit has converged when a full Gauss-Newton step lowers the cost by less
                                                // than this fraction (docs/motion_fit.md, "Convergence")
+  bool banded_solve = true;                    // a periodic gait's normal equations by their band and border; false: a dense
+                                               // Cholesky, the same solve with more arithmetic (a test compares the two)
 };
 
 /// What the fit changed and how well the result sits on the ground, measured on the fitted motion.
