@@ -358,10 +358,12 @@ class BandedSolver {
     // W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T
     for (int j = 0; j < p_; ++j) {
       auto Wj = W_.middleCols<kC>(kC * j);
-      for (int k = std::max(0, j - kDeg); k < j; ++k) Wj.noalias() -= W_.middleCols<kC>(kC * k) * L(j, k).transpose();
+      const int k0 = std::max(0, j - kDeg), nk = j - k0;  // one product over the band's row [L_j,k0 .. L_j,j-1]
+      for (int k = k0; k < j; ++k) Lrow_.middleCols<kC>(kC * (k - k0)) = L(j, k);
+      if (nk > 0) Wj.noalias() -= W_.middleCols(kC * k0, kC * nk) * Lrow_.leftCols(kC * nk).transpose();
       L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Wj);  // W_j L_jj^T = C_j - ...
     }
-    D_.noalias() -= W_ * W_.transpose();
+    D_.selfadjointView<Eigen::Lower>().rankUpdate(W_, -1.0);  // S = D - W W^T, the lower triangle (which the LLT reads)
     llt_s_.compute(D_);
     if (llt_s_.info() != Eigen::Success) return {};
     // L y = g
@@ -390,6 +392,7 @@ class BandedSolver {
   Mat9& L(int i, int j) { return L_[static_cast<size_t>(j * (kDeg + 1) + (i - j))]; }
   int p_, m_;
   std::vector<Mat9> L_;
+  Eigen::Matrix<double, kC, kC * kDeg> Lrow_;
   Eigen::MatrixXd W_, D_;
   Eigen::LLT<Eigen::MatrixXd> llt_s_;
 };
@@ -501,6 +504,10 @@ class Fit {
                           : std::max(1, static_cast<int>(std::lround(span / opt.knot_spacing)));
     h_ = span / segments_;
     nctrl_ = periodic_ ? segments_ : segments_ + kDeg;
+    // the basis at the contact rows' samples, where every iteration makes rows (several times over:
+    // each stance, the swing feet, the dynamic rows, the line search's costs), once
+    blend_table_.reserve(static_cast<size_t>(n_ / row_stride_ + 1));
+    for (int k = 0; k < n_; k += row_stride_) blend_table_.push_back(blend(t0_, h_, segments_, periodic_, in.t[static_cast<size_t>(k)]));
     if (n_ < nctrl_ / 2)
       throw InputError("motion fit: " + std::to_string(n_) + " samples for " + std::to_string(nctrl_) +
                        " knots; the recording is too coarse for a knot spacing of " + fmt(opt.knot_spacing) +
@@ -638,9 +645,11 @@ class Fit {
   int ctrl(int i, int c) const { return i * kC + c; }
   bool freeBase(int c) const { return c < kPitch && !in_.base_recorded; }
 
-  /// The basis functions at sample k (computed where they are used; the last two kept: the contact
-  /// rows' sums of a sample are spread after the next sample's pose is made).
+  /// The basis functions at sample k: tabulated at the contact rows' samples, elsewhere computed
+  /// where they are used (the last two kept: the contact rows' sums of a sample are spread after
+  /// the next sample's pose is made).
   const Blend& blendAt(int k) const {
+    if (k % row_stride_ == 0 && !blend_table_.empty()) return blend_table_[static_cast<size_t>(k / row_stride_)];
     for (int i = 0; i < 2; ++i)
       if (blend_k_[i] == k) return blend_[i];
     const int i = blend_next_;
@@ -1193,6 +1202,7 @@ class Fit {
   int segments_ = 0, nctrl_ = 0, nz_ = 0;
   int speed_ = -1, belt_ = -1;
   std::vector<Stance> runs_;
+  std::vector<Blend> blend_table_;  // the basis at every row_stride_-th sample
   mutable Blend blend_[2]{};        // blendAt's last two, of samples blend_k_
   mutable int blend_k_[2] = {-1, -1}, blend_next_ = 0;
   mutable std::array<std::array<double, kC>, 3> rec_{};  // recordedAt's last
