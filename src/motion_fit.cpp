@@ -295,6 +295,11 @@ struct Normal {
   }
 };
 
+/// A diagonal entry of H with the solves' regularisation, H_ii + 1e-9 (|H_ii| + 1) (both routes'
+/// solves, NormalSolver and BandedSolver, add it; it fixes the directions no row sees, such as the
+/// whole motion's forward shift).
+inline double regularised(double d) { return d + 1e-9 * (std::abs(d) + 1.0); }
+
 /// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for a periodic gait's Normal by its structure
 /// (docs/motion_fit.md, "The banded solve"): the control points 0 .. p-1 (p = nctrl - kDeg) couple
 /// only within kDeg of each other, a band, and the last kDeg control points (which the cycle's wrap
@@ -313,15 +318,12 @@ class BandedSolver {
 
   /// dz, or an empty vector when H is not positive definite.
   Eigen::VectorXd solve(const Normal& N) {
-    const int nc9 = kC * N.nctrl, p9 = kC * p_;
+    const int p9 = kC * p_;
     auto H = [&](int a, int b) { return Eigen::Map<const Mat9>(N.h.data() + N.blockAt(a, N.offset(a, b))); };
-    auto reg = [](Mat9& M) {
-      for (int i = 0; i < kC; ++i) M(i, i) += 1e-9 * (std::abs(M(i, i)) + 1.0);
-    };
     // the band: L_jj = chol(A_jj - sum_k L_jk L_jk^T), L_ij = (A_ij - sum_k L_ik L_jk^T) L_jj^-T
     for (int j = 0; j < p_; ++j) {
       Mat9 Ajj = H(j, j).selfadjointView<Eigen::Lower>();
-      reg(Ajj);
+      for (int i = 0; i < kC; ++i) Ajj(i, i) = regularised(Ajj(i, i));
       for (int k = std::max(0, j - kDeg); k < j; ++k) Ajj.noalias() -= L(j, k) * L(j, k).transpose();
       const Eigen::LLT<Mat9> llt(Ajj);
       if (llt.info() != Eigen::Success) return {};
@@ -354,7 +356,7 @@ class BandedSolver {
       }
       for (int e2 = 0; e2 <= e; ++e2) D_(r, kC * kDeg + e2) = D_(kC * kDeg + e2, r) = N.h[N.xAt(e, e2)];
     }
-    for (int i = 0; i < m_; ++i) D_(i, i) += 1e-9 * (std::abs(D_(i, i)) + 1.0);
+    for (int i = 0; i < m_; ++i) D_(i, i) = regularised(D_(i, i));
     // W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T
     for (int j = 0; j < p_; ++j) {
       auto Wj = W_.middleCols<kC>(kC * j);
@@ -373,7 +375,7 @@ class BandedSolver {
       for (int k = std::max(0, j - kDeg); k < j; ++k) yj.noalias() -= L(j, k) * x.segment<kC>(kC * k);
       L(j, j).triangularView<Eigen::Lower>().solveInPlace(yj);
     }
-    auto xb = x.segment(p9, nc9 + N.ne - p9);
+    auto xb = x.segment(p9, m_);
     xb.noalias() -= W_ * x.head(p9);
     llt_s_.matrixL().solveInPlace(xb);
     // L^T x = y
@@ -446,7 +448,7 @@ class NormalSolver {
     if (banded_) return banded_->solve(N);
     double* v = A_.valuePtr();
     for (size_t p = 0; p < from_.size(); ++p) v[p] = N.h[from_[p]];
-    for (const size_t p : diag_) v[p] += 1e-9 * (std::abs(v[p]) + 1.0);
+    for (const size_t p : diag_) v[p] = regularised(v[p]);
     if (D_.size() > 0) {
       for (int c = 0; c < A_.outerSize(); ++c)
         for (Eigen::SparseMatrix<double, Eigen::ColMajor, int>::InnerIterator it(A_, c); it; ++it) D_(it.row(), it.col()) = it.value();
@@ -484,12 +486,12 @@ class Fit {
     }
     weight_ = sys.human.totalMass() * std::abs(sys.human.gravity().y());
     const double dt = (in.t.back() - in.t.front()) / (n_ - 1);
-    // the contact rows every 5 ms at the default spacing, whatever the output sampling: so
-    // that the fit is the same problem whatever the output sampling (with contact rows every 1.25 ms
+    // the contact rows every 5 ms at the default spacing, so that the fit is the same problem
+    // whatever the output sampling (with contact rows every 1.25 ms
     // a 1000-sample gait's weighed four times a 250-sample one's and moved its hip moments' r against
     // OpenSim's by 0.03; docs/motion_fit.md, "The contact rows' scale"), and a densely sampled gait
     // (--samples 1e6) costs no more than a 200 Hz one
-    row_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 8 / dt)));
+    contact_stride_ = std::max(1, static_cast<int>(std::floor(opt.knot_spacing / 8 / dt)));
     // the dynamic rows every 10 ms (a quarter of a knot interval; every sample of a coarser gait):
     // each costs a recursion and its 27 differences, and against rows every 5 ms the default gait's
     // moments moved by at most 0.001 in r while the fit took a fifth fewer instructions
@@ -506,8 +508,8 @@ class Fit {
     nctrl_ = periodic_ ? segments_ : segments_ + kDeg;
     // the basis at the contact rows' samples, where every iteration makes rows (several times over:
     // each stance, the swing feet, the dynamic rows, the line search's costs), once
-    blend_table_.reserve(static_cast<size_t>(n_ / row_stride_ + 1));
-    for (int k = 0; k < n_; k += row_stride_) blend_table_.push_back(blend(t0_, h_, segments_, periodic_, in.t[static_cast<size_t>(k)]));
+    blend_table_.reserve(static_cast<size_t>(n_ / contact_stride_ + 1));
+    for (int k = 0; k < n_; k += contact_stride_) blend_table_.push_back(blend(t0_, h_, segments_, periodic_, in.t[static_cast<size_t>(k)]));
     if (n_ < nctrl_ / 2)
       throw InputError("motion fit: " + std::to_string(n_) + " samples for " + std::to_string(nctrl_) +
                        " knots; the recording is too coarse for a knot spacing of " + fmt(opt.knot_spacing) +
@@ -649,7 +651,7 @@ class Fit {
   /// where they are used (the last two kept: the contact rows' sums of a sample are spread after
   /// the next sample's pose is made).
   const Blend& blendAt(int k) const {
-    if (k % row_stride_ == 0 && !blend_table_.empty()) return blend_table_[static_cast<size_t>(k / row_stride_)];
+    if (k % contact_stride_ == 0 && !blend_table_.empty()) return blend_table_[static_cast<size_t>(k / contact_stride_)];
     for (int i = 0; i < 2; ++i)
       if (blend_k_[i] == k) return blend_[i];
     const int i = blend_next_;
@@ -849,7 +851,7 @@ class Fit {
       const auto& contacts = m.body(foot).contacts;
       for (const auto& [k, shift] : s.samples) {
         in_stance[static_cast<size_t>(2 * k + s.side)] = 1;
-        if (k % row_stride_ != 0) {
+        if (k % contact_stride_ != 0) {
           wi += contacts.size();
           continue;
         }
@@ -874,7 +876,7 @@ class Fit {
       }
     }
     // swing feet clear the ground
-    for (int k = 0; k < n_; k += row_stride_) {
+    for (int k = 0; k < n_; k += contact_stride_) {
       if (in_stance[static_cast<size_t>(2 * k)] && in_stance[static_cast<size_t>(2 * k + 1)]) continue;
       bodyPoses<double>(m, ws_, pose(z, k, 0.0));
       for (int side = 0; side < 2; ++side) {
@@ -1202,7 +1204,7 @@ class Fit {
   int segments_ = 0, nctrl_ = 0, nz_ = 0;
   int speed_ = -1, belt_ = -1;
   std::vector<Stance> runs_;
-  std::vector<Blend> blend_table_;  // the basis at every row_stride_-th sample
+  std::vector<Blend> blend_table_;  // the basis at every contact_stride_-th sample
   mutable Blend blend_[2]{};        // blendAt's last two, of samples blend_k_
   mutable int blend_k_[2] = {-1, -1}, blend_next_ = 0;
   mutable std::array<std::array<double, kC>, 3> rec_{};  // recordedAt's last
@@ -1222,7 +1224,7 @@ class Fit {
   VecX<P> qP_, qdP_, qddP_;       // its state
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
-  int row_stride_ = 1;            // the contact rows' sample stride
+  int contact_stride_ = 1;            // the contact rows' sample stride
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
   int k_ = 0;                     // dynamicRows: the sample

@@ -98,11 +98,13 @@ model = os.path.join(work, "winter.urdf")
 r = subprocess.run([hexo, "model", "--height", "1.8034", "--mass", "72.6", "--out", model, "--force"], capture_output=True, text=True)
 check("hexo model --height 1.8034 --mass 72.6", r.returncode == 0, r.stderr)
 mass = 72.6  # both bodies (the model's wearer: 0.678 + 2 (0.100 + 0.0465 + 0.0145) of it)
-# Measured here (docs/validation.md), right / left cycle: r 0.792 / 0.809 (hip_r), 0.806 / 0.888 (hip_l),
-# 0.873 / 0.723 (knee_r), 0.746 / 0.973 (knee_l), 0.967 / 0.803 (ankle_r), 0.775 / 0.982 (ankle_l); RMS
+# Measured here (docs/validation.md), right / left cycle: r 0.796 / 0.803 (hip_r), 0.799 / 0.896 (hip_l),
+# 0.872 / 0.708 (knee_r), 0.735 / 0.975 (knee_l), 0.971 / 0.800 (ankle_r), 0.774 / 0.988 (ankle_l); RMS
 # 0.10-0.39 N m/kg (hexo's default low-pass, --input-cutoff auto, filters the recording once more at 6 Hz). The issue's target, r >= 0.9 at every joint, is NOT met (the stance ankles and one
-# knee only); the test asserts what is met, about 0.02 under the lowest values (the motion fit before the
-# inverse dynamics is still being changed, and has moved them by up to 0.06), so that a loss shows. The hips'
+# knee only); the test asserts what is met, 0.008-0.03 under the lowest values (the motion fit before the
+# inverse dynamics is still being changed, and has moved them by up to 0.06), so that a loss shows; the knees'
+# margin is the smallest since the fit's vertical force rate rows went to 2 body weights a second (0.723 to
+# 0.708, the left cycle's right knee; docs/motion_fit.md, "The vertical force's rate"). The hips'
 # floor was 0.72 until the fit's contact rows went to 1 mm (docs/motion_fit.md, "The contact rows' scale"),
 # which took the lowest hip from 0.743 to 0.792: 0.77 now, which the fit before that would have failed.
 floor_r, ceil_rms = {"hip": 0.77, "knee": 0.70, "ankle": 0.75}, 0.42
