@@ -51,7 +51,7 @@ const Fourier6& DefaultGaitSeries::pelvisTilt() {
 Gait defaultGait(int n) {
   if (n < 13) throw InputError("default gait: at least 13 samples per cycle, got " + std::to_string(n));
   Gait g;
-  g.name = "default (OpenSim subject01 right cycle, 6-harmonic Fourier fit)";
+  g.name = "default (OpenSim subject01 right cycle, 6-harmonic Fourier fit, made symmetric)";
   g.periodic = true;
   g.period = DefaultGaitSeries::period;
   g.t.resize(static_cast<size_t>(n));
@@ -62,10 +62,15 @@ Gait defaultGait(int n) {
   // tilt about its mean (+ = leaning back), and its hip angle is OpenSim's hip flexion plus the mean
   // tilt, so every leg segment has exactly OpenSim's orientation in space (the feet are flat in
   // mid-stance). Torques do not depend on that constant offset.
+  // The gait is symmetric: the left leg is the right one half a cycle later, and the pitch is the
+  // half-cycle-periodic part of the tilt, the mean of itself and its half-cycle shift (the table's
+  // even harmonics). The odd ones are subject01's own asymmetry, a first harmonic of 0.97 deg that
+  // made right and left torques differ by 3.1 % of their range where a symmetric gait's agree to
+  // 0.5 % (docs/motion_fit.md, "Right and left").
   for (int k = 0; k < n; ++k) {
     const double phi = static_cast<double>(k) / n, phl = phi + 0.5;
     g.t[static_cast<size_t>(k)] = phi * g.period;
-    g.angles.row(k) << (P.value(phi) - P.a0) * kDeg2Rad, (H.value(phi) + P.a0) * kDeg2Rad, K.value(phi) * kDeg2Rad, A.value(phi) * kDeg2Rad,
+    g.angles.row(k) << (0.5 * (P.value(phi) + P.value(phl)) - P.a0) * kDeg2Rad, (H.value(phi) + P.a0) * kDeg2Rad, K.value(phi) * kDeg2Rad, A.value(phi) * kDeg2Rad,
         (H.value(phl) + P.a0) * kDeg2Rad, K.value(phl) * kDeg2Rad, A.value(phl) * kDeg2Rad;
   }
   g.has_events = true;

@@ -150,8 +150,11 @@ contains "summary says within the bands" verify/summary.json '"within_paper_band
 contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torque_max_abs_diff_Nm"
 contains "summary has the ground's share of the weight" verify/summary.json "ground_share_of_weight"
 if grep -q "WARNING" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: no warning on the default gait"; fi
-# the issue's default scenario: wearer and exo torque-driven, the residual support the reference's own
-"$hexo" verify --torques reference --fit none --samples 100 --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
+# the issue's default scenario: wearer and exo torque-driven, the residual support the reference's own,
+# on the fitted motion (the open-loop replay's error moves with the motion and its sampling: on the
+# default gait 0.02-0.47 deg over 60-250 samples, docs/verifier.md, "The symmetric default gait";
+# at 100 samples it tracks to 0.02 deg, so this tests the report of a replay that tracks)
+"$hexo" verify --torques reference --samples 100 --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
 contains "says how the support acts" verify_both.txt "residual support: the reference's elements"
 contains "says how far the support departed" verify_both.txt "residual support in the replay: departed from the reference's by at most"
 python3 - verify_both/summary.json <<'PY'
@@ -425,7 +428,7 @@ missing column 'KneeR' (mapped to knee_r by --column)|id --gait gait.csv --colum
 --input-cutoff 500 Hz: gait.csv is sampled at 809.717 Hz (1000 samples over 1.234 s); expected a cut-off below half of it, 404.858 Hz|id --gait gait.csv --input-cutoff 500
 --input-cutoff filters a recorded --gait|id --input-cutoff 5
 --pelvis-to-hip: gait.csv is not an OpenSim motion file|id --gait gait.csv --pelvis-to-hip 0 0
---cycle left: default (OpenSim subject01 right cycle, 6-harmonic Fourier fit): cycle selection: the gait is periodic|verify --cycle left
+--cycle left: default (OpenSim subject01 right cycle, 6-harmonic Fourier fit, made symmetric): cycle selection: the gait is periodic|verify --cycle left
 --strap-stiffness: value 1e8 is out of range; expected a finite number in [0, 1e+07]|verify --strap-stiffness 1e8
 --split: it acts on the inverse dynamics whose torques hexo verify replays with --torques id; with --torques reference it would change nothing|verify --torques reference --split linear
 --wrong-mass-link: it acts on the verifier's own Newton-Euler torques (--torques reference); with --torques id it would change nothing|verify --wrong-mass-link H_thigh_r
@@ -447,8 +450,8 @@ contains "says which argument is empty" err.txt "argument 2 is empty"
 contains "names the folder" err.txt "a_file/sub"
 
 # a simulation that fails: exit code 3, the time and the reason, results up to then kept and marked
-# partial (at most 350 IDA steps between two output samples: the replay runs out of them at about 0.22 s)
-"$hexo" verify --torques reference --fit none --samples 60 --max-steps 350 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
+# partial (at most 200 IDA steps between two output samples: the replay runs out of them at about 0.22 s)
+"$hexo" verify --torques reference --fit none --samples 60 --max-steps 200 --out failed > /dev/null 2> err.txt; check "failed simulation" 3 $?
 contains "says when" err.txt "simulation failed at t = 0.2"
 contains "says why" err.txt "IDA failed (IDA_TOO_MUCH_WORK)"
 contains "with IDA's own words" err.txt "mxstep steps taken before reaching tout"

@@ -62,7 +62,8 @@ contains "names the strap option" err.txt "strap-stiffness"
 "$hexo" verify --exo-mode passive --out bad 2> err.txt; check "hexo verify has no --exo-mode" 2 $?
 "$hexo" id $id --exo-load wearer --out bad 2> err.txt; check "--exo-load wearer in the kinematic mode" 2 $?
 contains "names the modes it acts in" err.txt "needs --exo-mode transparent, passive or assist"
-"$hexo" id $id --exo-mode passive --exo-load wearer --out on_wearer > /dev/null; check "passive, the exo on the wearer" 0 $?
+# with the motion fit: the unfitted motion's single support puts the pivot point below the centre of mass
+"$hexo" id --samples 120 --no-figures --exo-mode passive --exo-load wearer --out on_wearer > /dev/null; check "passive, the exo on the wearer" 0 $?
 pycheck "the exo's feet carry nothing" "
 import csv, sys
 r = list(csv.DictReader(open('on_wearer/id.csv')))

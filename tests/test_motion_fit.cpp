@@ -368,24 +368,19 @@ TEST_CASE("the fitted default gait's vertical ground force peaks near the force 
   CHECK(std::abs(with - plates_peak) < 0.25);
 }
 
-TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torques that agree after half a cycle", "[fit][symmetry]") {
+TEST_CASE("the default gait, symmetric, gives right and left torques that agree after half a cycle", "[fit][symmetry]") {
   // Mirror symmetry as the oracle: the shipped model's legs, exo legs and straps are left-right
   // copies, so a gait whose left side is its right side half a cycle later must give, through the
   // whole of hexo id's pipeline (the motion fit, the lever split toward the virtual pivot point,
   // the ground reactions the feet can give, the straps), the same torques on each side half a
-  // cycle apart (the kinematics issue asks for 2 % of their range). The default gait's legs are
-  // such copies; its pelvis tilt is subject01's, with a once-a-cycle part (first harmonic 0.97 deg)
-  // that makes the two halves differ: that gait's wearer torques differ by 3.1, 3.1 and 1.8 % of their
-  // range (hip, knee, ankle; measured, docs/motion_fit.md, "Not there yet"). Here the tilt is made
-  // half-period symmetric, the mean of itself and its half-cycle shift.
+  // cycle apart (the kinematics issue asks for 2 % of their range). The default gait is such a
+  // gait: its left leg is its right one half a cycle later, its pitch the half-cycle-periodic part
+  // of subject01's tilt. The contrast: with the tilt as recorded (its once-a-cycle part, first
+  // harmonic 0.97 deg, is the subject's own asymmetry) the wearer's torques differ by 3.1, 3.1 and
+  // 1.8 % of their range (hip, knee, ankle; docs/motion_fit.md, "Right and left").
   const System& sys = shipped();
   constexpr int n = 1000, h = n / 2;
-  auto torques = [&](bool symmetric_pitch) {
-    Gait g = defaultGait(n);
-    if (symmetric_pitch) {
-      const Eigen::VectorXd p = g.angles.col(0);
-      for (int k = 0; k < n; ++k) g.angles(k, 0) = 0.5 * (p[k] + p[(k + h) % n]);
-    }
+  auto torques = [&](const Gait& g) {
     const GaitKinematics kin = gaitKinematics(sys, g);
     return inverseDynamics(sys, kin);  // hexo id's split (IdOptions' defaults): lever rule, the gait's pivot point
   };
@@ -405,15 +400,16 @@ TEST_CASE("a gait whose legs and pelvis are symmetric gives right and left torqu
     }
     return worst;
   };
-  const IdResult sym = torques(true), recorded = torques(false);
+  const Gait g = defaultGait(n);
+  for (int k = 0; k < h; ++k) REQUIRE(g.angles(k + h, 0) == Approx(g.angles(k, 0)).margin(1e-12));  // the pitch: half-cycle periodic
+  const IdResult sym = torques(g), recorded = torques(hexo::test::subjectTiltGait(n));
   for (bool exo : {false, true}) {
     const std::array<double, 3> a = asymmetry(sym, exo), b = asymmetry(recorded, exo);
     INFO((exo ? "exo" : "wearer") << ": hip, knee, ankle differ by " << a[0] << ", " << a[1] << ", " << a[2]
-                                  << " % of their range with the symmetric tilt; " << b[0] << ", " << b[1] << ", " << b[2]
-                                  << " % with the default gait's");
+                                  << " % of their range on the default gait; " << b[0] << ", " << b[1] << ", " << b[2]
+                                  << " % with subject01's own tilt");
     for (double x : a) CHECK(x < 2.0);
-    // the default gait's tilt is what keeps it above the issue's 2 % (it was 4.0 % before the vertical force's
-    // rate rows went from 4 to 2 body weights a second, 6-8 % before that)
+    // the recorded tilt is what keeps a gait above the issue's 2 %
     if (!exo) CHECK(std::max({b[0], b[1], b[2]}) > 2.0);
   }
 }

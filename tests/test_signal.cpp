@@ -203,6 +203,12 @@ TEST_CASE("default gait: samples follow the published Fourier table, left = righ
   CHECK(g.angles.col(1).mean() == Approx((-0.2886 + 7.7815) * d).epsilon(1e-9));
   for (int k = 0; k < 50; ++k)
     for (int c : {1, 2, 3}) CHECK(g.angles(k + 50, c + 3) == Approx(g.angles(k, c)).margin(1e-12));
+  // the pitch: the table's tilt made half-cycle periodic (the mean of itself and its half-cycle
+  // shift, its even harmonics), about its mean
+  double tilt0 = 0;  // at heel strike: a0 + a2 + a4 + a6 of the table, less its mean a0
+  for (double a : {0.6480, -0.0175, -0.0236}) tilt0 += a;
+  CHECK(g.angles(0, 0) == Approx(tilt0 * d).epsilon(1e-12));
+  for (int k = 0; k < 50; ++k) CHECK(g.angles(k + 50, 0) == Approx(g.angles(k, 0)).margin(1e-12));
   // right knee at heel strike: a0 + sum a_k
   double knee0 = -22.6660;
   for (double a : {-1.1741, 21.3337, 2.5064, 1.7486, 0.6158, -0.2966}) knee0 += a;

@@ -14,16 +14,20 @@ using namespace hexo;
 namespace {
 using hexo::test::shipped;
 /// The default gait's kinematics as these tests were calibrated on: the recorded angles with the
-/// rolling base path, without the motion fit (GaitOptions::fit). With the fitted motion the
-/// thresholds below (the wrong-torque errors and support departures) no longer all hold; that is
-/// the verifier issue's work (docs/motion_fit.md, "The verifier").
+/// rolling base path, without the motion fit (GaitOptions::fit), and subject01's own pelvis tilt
+/// (subjectTiltGait). With the fitted motion the thresholds below (the wrong-torque errors and
+/// support departures) no longer all hold; that is the verifier issue's work (docs/motion_fit.md,
+/// "The verifier"). Nor with the symmetric default gait's tilt: the open-loop replay's drift moves
+/// with small changes of the motion, and on that gait the full replay's largest error over 50-250
+/// samples was 0.04-1.46 deg, its support's departure 2-32 N, where this gait's is 0.002-0.08 deg
+/// and 0.1-3.4 N (docs/verifier.md, "The symmetric default gait").
 GaitOptions unfitted() {
   GaitOptions o;
   o.fit.mode = MotionFitOptions::Mode::Off;
   return o;
 }
 const GaitKinematics& kinematics() {
-  static const GaitKinematics kin = gaitKinematics(shipped(), defaultGait(100), unfitted());
+  static const GaitKinematics kin = gaitKinematics(shipped(), hexo::test::subjectTiltGait(100), unfitted());
   return kin;
 }
 VerifyOptions exoReplay() {

@@ -45,7 +45,8 @@ struct Gait {
 
 /// The shipped default gait: one real cycle of OpenSim's subject01 (right heel strike to right
 /// heel strike, T = 1.235 s) as 6-harmonic Fourier series (angles in degrees), the left leg
-/// half a cycle later, pitch = pelvis tilt about its mean. Events from the force plates (20 N):
+/// half a cycle later, pitch = pelvis tilt about its mean, made half-cycle periodic (its even
+/// harmonics: the gait is symmetric). Events from the force plates (20 N):
 /// right toe-off 64 %, left heel strike 50 %, left toe-off 14 %.
 struct DefaultGaitSeries {
   static constexpr double period = 1.235;
