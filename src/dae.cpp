@@ -532,10 +532,13 @@ void idaErrorHandler(int error_code, const char* /*module*/, const char* functio
 
 }  // namespace
 
-SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial, const std::vector<double>& t_out,
+namespace {
+
+/// simulate()'s input: one state per body, increasing output times, the contact law's parameters in
+/// their domain, every drive with the time function it needs (an empty spline would be read out of
+/// bounds). Throws InputError.
+void checkSimInput(const DaeModel& model, const std::vector<BodyState>& initial, const std::vector<double>& t_out,
                    const SimOptions& opt) {
-  const auto t_start = std::chrono::steady_clock::now();
-  SimResult res;
   if (initial.size() != model.bodies.size()) throw InputError("simulate: one initial state per body expected");
   if (t_out.size() < 2) throw InputError("simulate: at least two output times expected");
   for (size_t k = 1; k < t_out.size(); ++k)
@@ -546,7 +549,6 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   if (!(cp.depth > 0 && cp.v_stiction > 0 && cp.v_friction > cp.v_stiction && cp.exponent >= 1))
     throw InputError("contact: ramp depth and stiction velocity must be > 0, friction velocity > stiction velocity, exponent >= 1");
   if (!(opt.rtol > 0 && opt.rtol < 1 && opt.atol > 0)) throw InputError("simulate: tolerances out of range");
-  // every drive has the time function it needs (an empty spline would be read out of bounds)
   for (const DaeJoint& j : model.joints)
     if ((j.drive == Drive::Motion && j.reference.empty()) || (j.drive == Drive::Torque && j.torque.empty()))
       throw InputError("simulate: joint '" + j.name + "' is " + (j.drive == Drive::Motion ? "motion" : "torque") + "-driven but has no " +
@@ -557,15 +559,14 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   for (const DaeSupport& sp : model.supports)
     if ((sp.drive == Drive::Motion && (sp.x_ref.empty() || sp.y_ref.empty())) || (sp.drive == Drive::Torque && (sp.fx.empty() || sp.fy.empty())))
       throw InputError("simulate: the support of body " + std::to_string(sp.body) + " has no spline for its drive");
-  Dae dae(model, opt.baumgarte);
+}
+
+/// IDA set up on the DAE from the bodies' initial positions and velocities: the state y = per body
+/// [x, y, th, vx, vy, w], then the multipliers (algebraic, IDASetId); tolerances rtol with atol on
+/// positions, 100 atol on velocities and a force-sized one on the multipliers (SimOptions); KLU on
+/// the Jacobian's structural pattern (or dense LU). Returns IDA's first failing flag, 0 if none.
+int setupIda(Dae& dae, IdaHandles& h, const std::vector<BodyState>& initial, double t0, const SimOptions& opt, std::string* ida_message) {
   const int n = dae.size(), nb = dae.nbodies();
-  IdaHandles h;
-  std::string ida_message;  // IDA's last error message
-  auto fail = [&](const std::string& what, double t) {
-    res.ok = false;
-    res.failed_at = t;
-    res.message = what + (dae.error.empty() ? "" : ": " + dae.error) + (ida_message.empty() ? "" : " [" + ida_message + "]");
-  };
   if (SUNContext_Create(nullptr, &h.ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   h.y = N_VNew_Serial(n, h.ctx), h.yp = N_VNew_Serial(n, h.ctx), h.id = N_VNew_Serial(n, h.ctx), h.atol = N_VNew_Serial(n, h.ctx);
   double* y = N_VGetArrayPointer(h.y);
@@ -583,9 +584,9 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
     for (int i = 3; i < 6; ++i) at[6 * b + i] = 100 * opt.atol;
   }
   h.mem = IDACreate(h.ctx);
-  int flag = IDAInit(h.mem, residualTrampoline, t_out[0], h.y, h.yp);
+  int flag = IDAInit(h.mem, residualTrampoline, t0, h.y, h.yp);
   flag = flag ? flag : IDASetUserData(h.mem, &dae);
-  flag = flag ? flag : IDASetErrHandlerFn(h.mem, idaErrorHandler, &ida_message);
+  flag = flag ? flag : IDASetErrHandlerFn(h.mem, idaErrorHandler, ida_message);
   flag = flag ? flag : IDASVtolerances(h.mem, opt.rtol, h.atol);
   if (opt.sparse) {
     // the Jacobian is sparse (each body couples with few others): KLU on its structural pattern
@@ -603,83 +604,116 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   flag = flag ? flag : IDASetSuppressAlg(h.mem, SUNTRUE);
   flag = flag ? flag : IDASetMaxStep(h.mem, opt.max_step);
   flag = flag ? flag : IDASetMaxNumSteps(h.mem, opt.max_steps);
-  if (flag) throw std::runtime_error("IDA setup failed: " + flagName(flag));
+  return flag;
+}
+
+/// Why the state after a step cannot go on (empty if it can): not finite, or a contact point deeper
+/// than opt.max_penetration (the body fell through the floor).
+std::string stateFault(Dae& dae, const double* y, const SimOptions& opt) {
+  for (int i = 0; i < dae.size(); ++i)
+    if (!std::isfinite(y[i])) return "the state is not finite";
+  double deepest = 0;
+  for (const Vec2<double>& p : dae.contactBottoms(y)) deepest = std::min(deepest, p.y());
+  if (deepest < -opt.max_penetration) return "a contact point is " + std::to_string(-deepest) + " m below the ground: the body fell through the floor";
+  return {};
+}
+
+/// From one output time to the next, t_next: one IDASolve to it (stepwise with record_steps, a
+/// frame per internal step). The frame at an output time has its multipliers and accelerations
+/// solved exactly (exact_outputs; IDA's satisfy the equations only to its Newton tolerance), IDA's
+/// own state untouched. Returns false, with the failure in res, where the run cannot go on.
+bool advance(Dae& dae, IdaHandles& h, double t_next, const SimOptions& opt, const std::string& ida_message, std::vector<double>& ys,
+             std::vector<double>& yps, SimResult& res) {
+  const int n = dae.size();
+  double* y = N_VGetArrayPointer(h.y);
+  double* yp = N_VGetArrayPointer(h.yp);
+  auto fail = [&](const std::string& what, double t) {
+    res.ok = false;
+    res.failed_at = t;
+    res.message = what + (dae.error.empty() ? "" : ": " + dae.error) + (ida_message.empty() ? "" : " [" + ida_message + "]");
+    return false;
+  };
+  // land exactly on the output time, so that (y, yp) solve the residual there (an interpolated
+  // yp would not, and the Newton-Euler check on the reference uses yp)
+  IDASetStopTime(h.mem, t_next);
+  long steps = 0;  // IDA's own budget (IDASetMaxNumSteps) counts per call: one step per call here
+  for (;;) {
+    if (opt.record_steps && ++steps > opt.max_steps) {
+      double tc = 0;
+      IDAGetCurrentTime(h.mem, &tc);
+      return fail("IDA failed (IDA_TOO_MUCH_WORK): more than " + std::to_string(opt.max_steps) + " steps before the next output", tc);
+    }
+    double t = 0;
+    const int flag = IDASolve(h.mem, t_next, &t, h.y, h.yp, opt.record_steps ? IDA_ONE_STEP : IDA_NORMAL);
+    if (flag < 0) {
+      double tc = t;
+      IDAGetCurrentTime(h.mem, &tc);
+      return fail("IDA failed (" + flagName(flag) + ")", tc);
+    }
+    if (const std::string fault = stateFault(dae, y, opt); !fault.empty()) return fail(fault, t);
+    const bool at_output = flag == IDA_TSTOP_RETURN || t >= t_next;
+    SimFrame fr;
+    if (at_output && opt.exact_outputs) {
+      std::copy(y, y + n, ys.begin());
+      std::copy(yp, yp + n, yps.begin());
+      dae.makeConsistent(t_next, ys.data(), yps.data());
+      dae.record(t_next, ys.data(), yps.data(), fr);
+    } else {
+      dae.record(at_output ? t_next : t, y, yp, fr);
+    }
+    fr.is_output = at_output;
+    res.frames.push_back(std::move(fr));
+    if (at_output) return true;
+  }
+}
+
+/// IDA's counts of the run (the linear solver's residual evaluations for its difference quotients
+/// included in residual_evals).
+SimStats idaStats(void* mem) {
+  SimStats s;
+  long v = 0;
+  IDAGetNumSteps(mem, &v), s.steps = v;
+  IDAGetNumResEvals(mem, &v), s.residual_evals = v;
+  IDAGetNumJacEvals(mem, &v), s.jacobian_evals = v;
+  IDAGetNumNonlinSolvIters(mem, &v), s.nonlinear_iters = v;
+  IDAGetNumErrTestFails(mem, &v), s.error_test_fails = v;
+  long lsres = 0;
+  IDAGetNumLinResEvals(mem, &lsres);
+  s.residual_evals += lsres;
+  return s;
+}
+
+}  // namespace
+
+SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial, const std::vector<double>& t_out,
+                   const SimOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  checkSimInput(model, initial, t_out, opt);
+  Dae dae(model, opt.baumgarte);
+  IdaHandles h;
+  std::string ida_message;  // IDA's last error message
+  if (const int flag = setupIda(dae, h, initial, t_out[0], opt, &ida_message)) throw std::runtime_error("IDA setup failed: " + flagName(flag));
+  SimResult res;
   // consistent multipliers and accelerations for the given positions and velocities: solved
   // directly (the index-1 system is linear in them), then handed to IDA
+  double* y = N_VGetArrayPointer(h.y);
+  double* yp = N_VGetArrayPointer(h.yp);
   const double ic_residual = dae.makeConsistent(t_out[0], y, yp);
-  flag = IDAReInit(h.mem, t_out[0], h.y, h.yp);
+  const int flag = IDAReInit(h.mem, t_out[0], h.y, h.yp);
   if (ic_residual > 1e-6 || flag < 0) {
-    fail("consistent initial conditions not found (residual " + std::to_string(ic_residual) + ")", t_out[0]);
+    res.ok = false;
+    res.failed_at = t_out[0];
+    res.message = "consistent initial conditions not found (residual " + std::to_string(ic_residual) + ")" +
+                  (dae.error.empty() ? "" : ": " + dae.error) + (ida_message.empty() ? "" : " [" + ida_message + "]");
   } else {
     SimFrame f;
     dae.record(t_out[0], y, yp, f);
     res.frames.push_back(std::move(f));
-    bool stop = false;
-    std::vector<double> ys(static_cast<size_t>(n)), yps(static_cast<size_t>(n));
-    for (size_t k = 1; k < t_out.size() && !stop; ++k) {
-      // land exactly on the output time, so that (y, yp) solve the residual there (an interpolated
-      // yp would not, and the Newton-Euler check on the reference uses yp)
-      IDASetStopTime(h.mem, t_out[k]);
-      long steps = 0;  // IDA's own budget (IDASetMaxNumSteps) counts per call: one step per call here
-      for (;;) {
-        if (opt.record_steps && ++steps > opt.max_steps) {
-          double tc = 0;
-          IDAGetCurrentTime(h.mem, &tc);
-          fail("IDA failed (IDA_TOO_MUCH_WORK): more than " + std::to_string(opt.max_steps) + " steps before the next output", tc);
-          stop = true;
-          break;
-        }
-        double t = 0;
-        flag = IDASolve(h.mem, t_out[k], &t, h.y, h.yp, opt.record_steps ? IDA_ONE_STEP : IDA_NORMAL);
-        if (flag < 0) {
-          double tc = t;
-          IDAGetCurrentTime(h.mem, &tc);
-          fail("IDA failed (" + flagName(flag) + ")", tc);
-          stop = true;
-          break;
-        }
-        bool finite = true;
-        for (int i = 0; i < n; ++i) finite = finite && std::isfinite(y[i]);
-        if (!finite) {
-          fail("the state is not finite", t);
-          stop = true;
-          break;
-        }
-        // a contact point far below the ground: the body fell through the floor
-        double deepest = 0;
-        for (const Vec2<double>& p : dae.contactBottoms(y)) deepest = std::min(deepest, p.y());
-        if (deepest < -opt.max_penetration) {
-          fail("a contact point is " + std::to_string(-deepest) + " m below the ground: the body fell through the floor", t);
-          stop = true;
-          break;
-        }
-        const bool at_output = flag == IDA_TSTOP_RETURN || t >= t_out[k];
-        SimFrame fr;
-        if (at_output && opt.exact_outputs) {
-          // at an output time, the multipliers and accelerations of the recorded state are solved
-          // exactly (IDA's satisfy the equations only to its Newton tolerance); IDA's own state is untouched
-          std::copy(y, y + n, ys.begin());
-          std::copy(yp, yp + n, yps.begin());
-          dae.makeConsistent(t_out[k], ys.data(), yps.data());
-          dae.record(t_out[k], ys.data(), yps.data(), fr);
-        } else {
-          dae.record(at_output ? t_out[k] : t, y, yp, fr);
-        }
-        fr.is_output = at_output;
-        res.frames.push_back(std::move(fr));
-        if (at_output) break;
-      }
-    }
+    std::vector<double> ys(static_cast<size_t>(dae.size())), yps(static_cast<size_t>(dae.size()));
+    for (size_t k = 1; k < t_out.size(); ++k)
+      if (!advance(dae, h, t_out[k], opt, ida_message, ys, yps, res)) break;
   }
-  long v = 0;
-  IDAGetNumSteps(h.mem, &v), res.stats.steps = v;
-  IDAGetNumResEvals(h.mem, &v), res.stats.residual_evals = v;
-  IDAGetNumJacEvals(h.mem, &v), res.stats.jacobian_evals = v;
-  IDAGetNumNonlinSolvIters(h.mem, &v), res.stats.nonlinear_iters = v;
-  IDAGetNumErrTestFails(h.mem, &v), res.stats.error_test_fails = v;
-  long lsres = 0;
-  IDAGetNumLinResEvals(h.mem, &lsres);
-  res.stats.residual_evals += lsres;
+  res.stats = idaStats(h.mem);
   res.stats.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
 }
