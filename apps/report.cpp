@@ -479,13 +479,12 @@ VerifyRun runVerification(const VerifyCli& v, const Prepared& p, const VerifyOpt
   return out;
 }
 
-VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
-                          double wall) {
-  const VerifyResult& r = run.result;
-  const json& solver_check = run.solver_check;
-  // How much of the weight the ground carries in the reference, on average over the cycle: a
-  // model that does not fit the recorded motion (legs too short for the measured pelvis path)
-  // hangs on the residual support instead of walking, and then a replay means little.
+namespace {
+
+/// How much of the weight the ground carries in the reference, on average over the cycle: a model
+/// that does not fit the recorded motion (legs too short for the measured pelvis path) hangs on the
+/// residual support instead of walking, and then a replay means little.
+double groundShare(const Prepared& p, const VerifyResult& r) {
   double ground_sum = 0;
   int ground_n = 0;
   for (const SimFrame& f : r.reference.frames)
@@ -494,13 +493,25 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
       ground_sum += gf.model[0].y() + gf.model[1].y(), ++ground_n;
     }
   const double weight = (p.sys.human.totalMass() + p.sys.exo.totalMass()) * std::abs(p.sys.human.gravity().y());
-  const double ground_share = ground_n > 0 ? ground_sum / ground_n / weight : 0.0;
-  json errors, support;
+  return ground_n > 0 ? ground_sum / ground_n / weight : 0.0;
+}
+
+/// Per model and verified joint: the angle error's minimum, maximum and RMS (deg).
+json angleErrors(const VerifyResult& r) {
+  json errors;
   for (int s = 0; s < 2; ++s)
     for (int j = 0; j < 4; ++j) {
       const AngleError& e = r.error[static_cast<size_t>(s)][static_cast<size_t>(j)];
       errors[s == 0 ? "human" : "exo"][kVerifiedJoints[static_cast<size_t>(j)]] = {{"min", e.min}, {"max", e.max}, {"rms", e.rms}};
     }
+  return errors;
+}
+
+/// The residual support per model: its pitch moment's peak and RMS and its base force's peak; with
+/// given torques, in the replay and along the reference against OpenSim's guidance for residual
+/// actuators; how it acts in the replay, and (the reference's own elements) how far it departed.
+json residualSupport(const VerifyResult& r, bool same_support) {
+  json support;
   for (int s = 0; s < 2; ++s) {
     double mmax = 0, fmax = 0, mrms = 0;
     for (int k = 0; k < r.support_moment.rows(); ++k) {
@@ -511,10 +522,7 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
     mrms = r.support_moment.rows() ? std::sqrt(mrms / static_cast<double>(r.support_moment.rows())) : 0;
     support[s == 0 ? "human" : "exo"] = {{"pitch_moment_max_abs_Nm", mmax}, {"pitch_moment_rms_Nm", mrms}, {"base_force_max_N", fmax}};
   }
-  const bool same_support = vo.replay_support == ReplaySupport::Same && !r.given_torques;
   if (r.given_torques) {
-    // the residual support that held each upper body, in the replay and along the reference, against
-    // OpenSim's guidance for residual actuators
     auto guidance = [](const ResidualSupportStats& st) {
       return json{{"peak_force_N", st.peak_force},
                   {"rms_force_N", st.rms_force},
@@ -541,12 +549,20 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
                                                 {"largest_fraction_of_peak", r.support_change_relative},
                                                 {"support_corrected_the_replay", r.support_corrected}}
                                           : json(nullptr);
-  auto stats = [](const SimResult& s) {
-    return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
-                {"jacobian_evals", s.stats.jacobian_evals}, {"nonlinear_iters", s.stats.nonlinear_iters},
-                {"error_test_fails", s.stats.error_test_fails}, {"wall_time_s", s.stats.wall_time_s},
-                {"failed_at_s", s.ok ? json(nullptr) : json(s.failed_at)}, {"message", s.message}};
-  };
+  return support;
+}
+
+/// IDA's counts and outcome of one run.
+json idaRun(const SimResult& s) {
+  return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
+              {"jacobian_evals", s.stats.jacobian_evals}, {"nonlinear_iters", s.stats.nonlinear_iters},
+              {"error_test_fails", s.stats.error_test_fails}, {"wall_time_s", s.stats.wall_time_s},
+              {"failed_at_s", s.ok ? json(nullptr) : json(s.failed_at)}, {"message", s.message}};
+}
+
+/// Every parameter of the run: the inverse dynamics' and gait's (parameters()), the verification's
+/// and the forward model's contact.
+json verifyParameters(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo) {
   json params = parameters(o, p, false);
   params["cycle"] = o.cycle;
   params["time_range_s"] = {p.kin.t.front(), p.kin.t.back()};
@@ -564,56 +580,32 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
   params["contact"] = {{"stiffness_N_per_m_1_5", c.stiffness}, {"exponent", c.exponent}, {"damping_Ns_per_m", c.damping},
                        {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
                        {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
-  // a failed run reports no number that reads as a result: what the replay (or, when the reference
-  // failed, the reference) would have given is null, and "reason" says why
-  std::string reason = r.ok() ? "" : (r.reference.ok ? "the replay failed at t = " + fmt(r.replay.failed_at) + " s: " + r.replay.message
-                                                     : "the reference failed at t = " + fmt(r.reference.failed_at) + " s: " + r.reference.message);
-  if (reason.empty()) reason = nonFiniteVerify(r);
-  const bool partial = !reason.empty();
-  const bool reference_done = r.reference.ok && reason.rfind("the reference", 0) != 0;
-  json summary = {{"command", "verify"},
-                  {"gait", p.gait.name},
-                  {"partial", partial},
-                  {"reason", partial ? json(reason) : json(nullptr)},
-                  {"angle_error_deg", partial ? json(nullptr) : errors},
-                  {"max_abs_angle_error_deg", partial ? json(nullptr) : json(r.max_abs_error_deg)},
-                  {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
-                  {"within_paper_bands", partial ? json(nullptr) : json(r.within_paper_bands)},
-                  {"torques", v.torques == "id" ? "hexo id's, computed here with the same options"
-                              : v.torques == "reference" ? "the verifier's own Newton-Euler torques on its reference"
-                                                         : v.torques},
-                  {"ne_vs_dae_torque_max_abs_diff_Nm", reference_done && !r.given_torques ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
-                  {"replayed_vs_needed_torque_max_abs_diff_Nm", reference_done && r.given_torques ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
-                  {"first_outside_bands_s", partial || std::isnan(r.first_outside_bands_s) ? json(nullptr) : json(r.first_outside_bands_s)},
-                  {"ne_base_residual_max", reference_done ? json(r.ne_base_residual_max) : json(nullptr)},
-                  {"residual_support", reference_done ? support : json(nullptr)},
-                  {"ground_share_of_weight", reference_done ? json(ground_share) : json(nullptr)},
-                  {"reference", stats(r.reference)},
-                  {"replay", stats(r.replay)},
-                  {"solver_check", solver_check},
-                  {"wall_time_s", wall},
-                  {"parameters", params}};
-  if (partial && reference_done) summary["residual_support"]["replay_change"] = nullptr;
-  if (r.given_torques) {
-    json placement, ground;
-    for (int s = 0; s < 2; ++s) {
-      const char* who = s == 0 ? "human" : "exo";
-      const auto& pc = r.placement_change_max[static_cast<size_t>(s)];
-      placement[who] = {{"base_x_mm", 1e3 * pc[kBaseX]}, {"base_y_mm", 1e3 * pc[kBaseY]}, {"pitch_deg", kRad2Deg * pc[kPitch]},
-                        {"advance_m_per_s", r.placement_advance_speed[static_cast<size_t>(s)]}};
-      for (int j = 0; j < 6; ++j) placement[who][std::string(kJointNames[static_cast<size_t>(j)]) + "_deg"] = kRad2Deg * pc[static_cast<size_t>(kHipR + j)];
-      for (int side = 0; side < 2; ++side)
-        ground[who][side == 0 ? "right" : "left"] = {{"peak_N", r.ground_diff_peak[static_cast<size_t>(s)][static_cast<size_t>(side)]},
-                                                    {"rms_N", r.ground_diff_rms[static_cast<size_t>(s)][static_cast<size_t>(side)]}};
-    }
-    summary["placement_change_max"] = placement;
-    summary["ground_reference_vs_torques"] = ground;
+  return params;
+}
+
+/// With given torques: how far the placement on the contact model moved each model, and each foot's
+/// ground force in the reference against the torques' (summary keys placement_change_max and
+/// ground_reference_vs_torques).
+void addPlacement(const VerifyResult& r, json& summary) {
+  json placement, ground;
+  for (int s = 0; s < 2; ++s) {
+    const char* who = s == 0 ? "human" : "exo";
+    const auto& pc = r.placement_change_max[static_cast<size_t>(s)];
+    placement[who] = {{"base_x_mm", 1e3 * pc[kBaseX]}, {"base_y_mm", 1e3 * pc[kBaseY]}, {"pitch_deg", kRad2Deg * pc[kPitch]},
+                      {"advance_m_per_s", r.placement_advance_speed[static_cast<size_t>(s)]}};
+    for (int j = 0; j < 6; ++j) placement[who][std::string(kJointNames[static_cast<size_t>(j)]) + "_deg"] = kRad2Deg * pc[static_cast<size_t>(kHipR + j)];
+    for (int side = 0; side < 2; ++side)
+      ground[who][side == 0 ? "right" : "left"] = {{"peak_N", r.ground_diff_peak[static_cast<size_t>(s)][static_cast<size_t>(side)]},
+                                                  {"rms_N", r.ground_diff_rms[static_cast<size_t>(s)][static_cast<size_t>(side)]}};
   }
-  if (const std::string key = nonFiniteKey(summary); !key.empty() && !partial) {
-    reason = "summary value '" + key + "' is not finite";
-    for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
-    summary["partial"] = true, summary["reason"] = reason;
-  }
+  summary["placement_change_max"] = placement;
+  summary["ground_reference_vs_torques"] = ground;
+}
+
+/// What the console and summary.json warn of: a reference hanging on its support, a support that
+/// corrected the replay, a replay beyond OpenSim's guidance or outside the paper's bands, a failure.
+std::vector<std::string> verifyWarnings(const VerifyResult& r, bool same_support, bool reference_done, bool partial, double ground_share,
+                                        const std::string& reason) {
   std::vector<std::string> warnings;
   if (reference_done && ground_share < 0.5)
     warnings.push_back("the residual support carries most of the weight: the model does not fit this motion, so the reference is "
@@ -630,6 +622,53 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
   if (!partial && !std::isnan(r.first_outside_bands_s))
     warnings.push_back("the replay left the paper's bands at t = " + fmt(r.first_outside_bands_s) + " s");
   if (partial) warnings.push_back(reason + "; the results up to then are kept, marked partial");
+  return warnings;
+}
+
+}  // namespace
+
+VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, const VerifyRun& run,
+                          double wall) {
+  const VerifyResult& r = run.result;
+  const double ground_share = groundShare(p, r);
+  const bool same_support = vo.replay_support == ReplaySupport::Same && !r.given_torques;
+  // a failed run reports no number that reads as a result: what the replay (or, when the reference
+  // failed, the reference) would have given is null, and "reason" says why
+  std::string reason = r.ok() ? "" : (r.reference.ok ? "the replay failed at t = " + fmt(r.replay.failed_at) + " s: " + r.replay.message
+                                                     : "the reference failed at t = " + fmt(r.reference.failed_at) + " s: " + r.reference.message);
+  if (reason.empty()) reason = nonFiniteVerify(r);
+  const bool partial = !reason.empty();
+  const bool reference_done = r.reference.ok && reason.rfind("the reference", 0) != 0;
+  json summary = {{"command", "verify"},
+                  {"gait", p.gait.name},
+                  {"partial", partial},
+                  {"reason", partial ? json(reason) : json(nullptr)},
+                  {"angle_error_deg", partial ? json(nullptr) : angleErrors(r)},
+                  {"max_abs_angle_error_deg", partial ? json(nullptr) : json(r.max_abs_error_deg)},
+                  {"paper_bands_deg", {{"hip", {kPaperHipBand[0], kPaperHipBand[1]}}, {"knee", {kPaperKneeBand[0], kPaperKneeBand[1]}}}},
+                  {"within_paper_bands", partial ? json(nullptr) : json(r.within_paper_bands)},
+                  {"torques", v.torques == "id" ? "hexo id's, computed here with the same options"
+                              : v.torques == "reference" ? "the verifier's own Newton-Euler torques on its reference"
+                                                         : v.torques},
+                  {"ne_vs_dae_torque_max_abs_diff_Nm", reference_done && !r.given_torques ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"replayed_vs_needed_torque_max_abs_diff_Nm", reference_done && r.given_torques ? json(r.ne_vs_dae_max_abs_diff) : json(nullptr)},
+                  {"first_outside_bands_s", partial || std::isnan(r.first_outside_bands_s) ? json(nullptr) : json(r.first_outside_bands_s)},
+                  {"ne_base_residual_max", reference_done ? json(r.ne_base_residual_max) : json(nullptr)},
+                  {"residual_support", reference_done ? residualSupport(r, same_support) : json(nullptr)},
+                  {"ground_share_of_weight", reference_done ? json(ground_share) : json(nullptr)},
+                  {"reference", idaRun(r.reference)},
+                  {"replay", idaRun(r.replay)},
+                  {"solver_check", run.solver_check},
+                  {"wall_time_s", wall},
+                  {"parameters", verifyParameters(o, v, p, vo)}};
+  if (partial && reference_done) summary["residual_support"]["replay_change"] = nullptr;
+  if (r.given_torques) addPlacement(r, summary);
+  if (const std::string key = nonFiniteKey(summary); !key.empty() && !partial) {
+    reason = "summary value '" + key + "' is not finite";
+    for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
+    summary["partial"] = true, summary["reason"] = reason;
+  }
+  const std::vector<std::string> warnings = verifyWarnings(r, same_support, reference_done, partial, ground_share, reason);
   summary["warnings"] = warnings;
   return {summary, reason, partial, reference_done, ground_share, warnings};
 }
