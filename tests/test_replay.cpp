@@ -130,3 +130,67 @@ TEST_CASE("the torques of an id.csv are those of the run that wrote it", "[verif
   }
   std::filesystem::remove(path);
 }
+
+namespace {
+/// RMS of |given - needed| over one model's hips and knees (joints 0, 1, 3, 4) at the samples k and
+/// joints j where pick(k, j) holds.
+template <class Pick> double torqueMismatchRms(const VerifyResult& r, bool exo, Pick pick) {
+  const Eigen::MatrixXd& given = exo ? r.tau_ne_e : r.tau_ne_h;
+  const Eigen::MatrixXd& needed = exo ? r.tau_dae_e : r.tau_dae_h;
+  double sum = 0;
+  int n = 0;
+  for (Eigen::Index k = 0; k < given.rows(); ++k)
+    for (int j : {0, 1, 3, 4})
+      if (pick(static_cast<size_t>(k), j)) sum += (given(k, j) - needed(k, j)) * (given(k, j) - needed(k, j)), ++n;
+  return n ? std::sqrt(sum / n) : 0.0;
+}
+}  // namespace
+
+TEST_CASE("wrong torques in an id.csv show in the verifier: a wrong split and a wrong exo mass", "[verify][replay]") {
+  // The verifier's reference is the DAE along the placed motion, every joint motion-driven: the
+  // torques it needs are the contact model's whatever torques are given (the placement takes only
+  // their total vertical reaction, which no split changes). Torques that a wrong split or a wrong
+  // exo mass made must be further from them than hexo id's, where those errors act.
+  const Run& run = defaultRun();
+  VerifyOptions o;
+  o.support_omega = 100.0;
+  o.placement_slip = false;
+  auto double_support = [&](size_t k, int) { return run.kin.support[k].contact[0] && run.kin.support[k].contact[1]; };
+  // (All of it on the leading foot instead: 48 N m RMS against hexo id's 34 N m, only 1.4 times:
+  // the contact model's own split loads the leading foot more than hexo id's lever rule does,
+  // docs/verifier.md.)
+  SECTION("all of double support's load on the trailing foot") {
+    MeasuredReactions one_foot(run.id.samples.size());
+    for (size_t k = 0; k < one_foot.size(); ++k) {
+      one_foot[k] = run.id.samples[k].grf_h;
+      if (!double_support(k, 0)) continue;
+      // the trailing foot (the one further back) carries both feet's force at its own centre of pressure
+      const size_t trail = run.id.samples[k].grf_h[0].cop_x < run.id.samples[k].grf_h[1].cop_x ? 0 : 1;
+      one_foot[k][trail].F += one_foot[k][1 - trail].F, one_foot[k][trail].loaded = true;
+      one_foot[k][1 - trail] = FootReaction{};
+    }
+    const IdResult wrong = inverseDynamics(shipped(), run.kin, run.id.options, &one_foot);
+    const VerifyResult w = verifyTorques(shipped(), run.kin, replayTorques(wrong), o);
+    REQUIRE(w.reference.ok);
+    const double right_ds = torqueMismatchRms(run.r, false, double_support), wrong_ds = torqueMismatchRms(w, false, double_support);
+    INFO("wearer's hips and knees in double support, RMS |given - needed|: hexo id's split " << right_ds << " N m, all on the trailing foot "
+                                                                                             << wrong_ds << " N m");
+    CHECK(wrong_ds > 2 * right_ds);  // measured 86 against 34 N m
+  }
+  SECTION("an exo 50 % too heavy") {
+    // in mid-swing, where the exo's leg torques depend on its own masses and the straps alone (the
+    // straps' forces are the placed motion's, the same in both). A 10 % error does not show: it
+    // changes the exo's swing torques by about 0.3 N m, under the 0.40 N m RMS by which hexo id's
+    // own differ from the placed motion's (0.38 N m with it; 25 %: 0.51, 50 %: 0.92, doubled: 1.87)
+    auto swing_leg = [&](size_t k, int j) {
+      return midSwing(run.kin, k, j / 3) && followed(shipped(), run.kin, run.r.reference.frames[k], k);
+    };
+    const System heavy = shipped().withExoDesign(1.5, Vec2<double>::Zero(), Vec2<double>::Zero());
+    const IdResult wrong = inverseDynamics(heavy, run.kin);
+    const VerifyResult w = verifyTorques(shipped(), run.kin, replayTorques(wrong), o);
+    REQUIRE(w.reference.ok);
+    const double right_swing = torqueMismatchRms(run.r, true, swing_leg), wrong_swing = torqueMismatchRms(w, true, swing_leg);
+    INFO("exo's swinging hip and knee, RMS |given - needed|: the right exo " << right_swing << " N m, 50 % too heavy " << wrong_swing << " N m");
+    CHECK(wrong_swing > 1.8 * right_swing);  // measured 0.92 against 0.40 N m: the error adds about 0.8 N m RMS to the placement's own 0.40
+  }
+}
