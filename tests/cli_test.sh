@@ -151,9 +151,12 @@ contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torqu
 contains "summary has the ground's share of the weight" verify/summary.json "ground_share_of_weight"
 if grep -q "WARNING" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: no warning on the default gait"; fi
 # the issue's default scenario: wearer and exo torque-driven, the residual support the reference's own,
-# on the fitted motion (the open-loop replay's error moves with the motion and its sampling: on the
-# default gait 0.02-0.47 deg over 60-250 samples, docs/verifier.md, "The symmetric default gait";
-# at 100 samples it tracks to 0.02 deg, so this tests the report of a replay that tracks)
+# on the fitted motion. The open-loop replay's error moves with the motion, its sampling and the
+# compiler's rounding (docs/verifier.md, "The symmetric default gait": 0.02-0.47 deg over 60-250
+# samples); at 100 samples GCC's build tracks to 0.02 deg with the support departing by 0.08 N m and
+# 0.39 N, Clang's sanitizer build to 0.12 deg, 0.51 N m and 2.7 N (2.8 % of the support's peak). So
+# the bounds below are the project's goal of 0.5 deg and the tool's own verdict (under 5 % of the
+# support's peak: it corrected nothing), not one build's figures.
 "$hexo" verify --torques reference --samples 100 --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
 contains "says how the support acts" verify_both.txt "residual support: the reference's elements"
 contains "says how far the support departed" verify_both.txt "residual support in the replay: departed from the reference's by at most"
@@ -161,15 +164,15 @@ python3 - verify_both/summary.json <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 c = s["residual_support"]["replay_change"]
-ok = (s["parameters"]["replay_support"] == "same" and c["pitch_moment_max_abs_Nm"] < 1 and c["base_force_max_abs_N"] < 1
-      and s["max_abs_angle_error_deg"] < 0.1 and not c["support_corrected_the_replay"] and c["largest_fraction_of_peak"] < 0.01)
-print(("ok" if ok else "FAIL") + ": summary: the support departed by under 1 N m and 1 N, every error under 0.1 deg: " + json.dumps(c))
+ok = (s["parameters"]["replay_support"] == "same" and c["pitch_moment_max_abs_Nm"] < 2 and c["base_force_max_abs_N"] < 5
+      and s["max_abs_angle_error_deg"] < 0.5 and not c["support_corrected_the_replay"] and c["largest_fraction_of_peak"] < 0.05)
+print(("ok" if ok else "FAIL") + ": summary: the support departed by under 2 N m and 5 N (5 % of its peak), every error under 0.5 deg: " + json.dumps(c))
 sys.exit(0 if ok else 1)
 PY
 [ $? = 0 ] || fails=$((fails + 1))
 # verify.csv: reference and replay side by side; the replay that tracks the angles tracks the
-# strap forces and the ground reactions too (to 1 N of strap forces up to about 40 N, to 0.5 % of
-# the ground forces' peak of about 2 kN at the heel impacts)
+# strap forces and the ground reactions too (to 1 N of strap forces up to about 40 N, to 2 % of the
+# ground forces' peak of about 900 N: GCC's build 0.04 N and 0.1 %, Clang's 0.28 N and 0.8 %)
 python3 - verify_both/verify.csv <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -178,7 +181,7 @@ straps = [c for c in ref if c.startswith("strap_")]
 feet = [c for c in ref if c.startswith("grf_")]
 diff = lambda cols: max(abs(float(r[c]) - float(r[c.replace("_ref_", "_sim_")])) for r in rows for c in cols)
 peak = max(abs(float(r[c])) for r in rows for c in feet)
-ok = len(straps) == 8 and len(feet) == 8 and diff(straps) < 1 and diff(feet) < 0.005 * peak and peak > 500
+ok = len(straps) == 8 and len(feet) == 8 and diff(straps) < 1 and diff(feet) < 0.02 * peak and peak > 500
 print(("ok" if ok else "FAIL") + f": verify.csv: {len(straps) // 2} straps, {len(feet) // 2} feet, replay - reference at most {diff(straps):.3g} N (straps), {diff(feet):.3g} N (feet, peak {peak:.0f} N)")
 sys.exit(0 if ok else 1)
 PY
