@@ -31,28 +31,45 @@ CLI::Validator finiteIn(double lo, double hi) {
       "FLOAT in [" + fmt(lo) + " - " + fmt(hi) + "]");
 }
 
-void addCommon(CLI::App& app, CommonOptions& o) {
-  app.add_option("--model", o.model, "Model URDF with hexo extensions (default: the shipped models/human_exo.urdf)")
+/// The option groups of hexo id and hexo verify, so that --help lists what acts where.
+struct OptionGroups {
+  CLI::App* input;   // the model, the gait and its events, the recording's reading
+  CLI::App* dyn;     // the motion fit and the inverse dynamics (hexo verify: the torques it computes with --torques id)
+  CLI::App* output;  // the results folder and the pictures
+};
+
+OptionGroups addGroups(CLI::App& app) {
+  return {app.add_option_group("Input", "The model, the gait and its events, and how a recording is read"),
+          app.add_option_group("Motion fit and inverse dynamics",
+                               "How the motion is fitted to the model and the torques computed (hexo verify: those it replays with --torques id)"),
+          app.add_option_group("Output", "The results folder and the pictures")};
+}
+
+void addCommon(const OptionGroups& g, CommonOptions& o) {
+  CLI::App* input = g.input;
+  CLI::App* dyn = g.dyn;
+  CLI::App* output = g.output;
+  input->add_option("--model", o.model, "Model URDF with hexo extensions (default: the shipped models/human_exo.urdf)")
       ->check(CLI::ExistingFile);
-  app.add_option("--gait", o.gait,
+  input->add_option("--gait", o.gait,
                  "Gait CSV: 'time' (s) and pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l with _deg or _rad "
                  "(default: the shipped OpenSim subject01 cycle)")
       ->check(CLI::ExistingFile);
-  app.add_option("--samples", o.samples, "Samples per cycle of the default gait")->check(CLI::Range(13, 1000000))->capture_default_str();
-  app.add_option("--out", o.out, "Output folder")->capture_default_str();
-  app.add_flag("--force", o.force, "Replace results already in the output folder");
-  app.add_option("--exo-delay", o.exo_delay, "Delay of the exo's joint angles behind the wearer's (s)")
+  input->add_option("--samples", o.samples, "Samples per cycle of the default gait")->check(CLI::Range(13, 1000000))->capture_default_str();
+  output->add_option("--out", o.out, "Output folder")->capture_default_str();
+  output->add_flag("--force", o.force, "Replace results already in the output folder");
+  dyn->add_option("--exo-delay", o.exo_delay, "Delay of the exo's joint angles behind the wearer's (s)")
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
-  app.add_option("--strap-stiffness", o.strap_k, "Stiffness of every strap (N/m; default: the model's, 3000)")
+  dyn->add_option("--strap-stiffness", o.strap_k, "Stiffness of every strap (N/m; default: the model's, 3000)")
       ->check(finiteIn(0.0, bounds::kMaxStrapStiffness));
-  app.add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, bounds::kMaxStrapDamping));
-  app.add_option("--split", o.split,
+  dyn->add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, bounds::kMaxStrapDamping));
+  dyn->add_option("--split", o.split,
                  "Double-support split of the ground reaction: ren (Ren et al. 2008), linear (in time), or lever (each foot's "
                  "centre of pressure on its rolling point, the shares by the lever rule from the moment balance; the default)")
       ->check(CLI::IsMember({"ren", "linear", "lever"}))
       ->capture_default_str();
-  app.add_option("--ds-horizontal", o.ds_horizontal,
+  dyn->add_option("--ds-horizontal", o.ds_horizontal,
                  "Double support's horizontal force per foot: share (the split's anterior share of the total) or com "
                  "(each foot's force points at the centre of mass, so the leading foot brakes while the trailing one pushes) or "
                  "pivot (they point at a virtual pivot point above the centre of mass, by default the one that the gait's single "
@@ -60,64 +77,64 @@ void addCommon(CLI::App& app, CommonOptions& o) {
                  "docs/validation.md)")
       ->check(CLI::IsMember({"share", "com", "pivot"}))
       ->capture_default_str();
-  app.add_option("--pivot-height", o.pivot_height,
+  dyn->add_option("--pivot-height", o.pivot_height,
                  "With --ds-horizontal pivot: the virtual pivot point's height above the centre of mass (m), for wearer and exo; "
                  "default: estimated from the gait's single-support samples")
       ->check(finiteIn(-0.5, 5.0));
-  app.add_option("--load-share", o.load_share,
+  dyn->add_option("--load-share", o.load_share,
                  "none, or paper: the exo thighs also carry the wearer's upper-body mass (Zhang et al. eqs. 20-22)")
       ->check(CLI::IsMember({"none", "paper"}))
       ->capture_default_str();
-  app.add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
-  app.add_option("--grf", o.grf,
+  dyn->add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
+  input->add_option("--grf", o.grf,
                  "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
                  "on the wearer's feet; contacts then come from their vertical force (20 N). hexo verify takes only these gait "
                  "events from them: its ground reactions come from its contact model")
       ->check(CLI::ExistingFile);
-  app.add_option("--pelvis-to-hip", o.pelvis_to_hip,
+  input->add_option("--pelvis-to-hip", o.pelvis_to_hip,
                  "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty "
                  "(default: the model's <hexo:pelvis>, if it has one)")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
-  app.add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
+  input->add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
                "For an OpenSim motion file with pelvis_tx/ty: leave the recorded pelvis path out and place the body from the angles "
                "and the feet (the motion fit)");
-  app.add_option("--cycle", o.cycle,
+  input->add_option("--cycle", o.cycle,
                  "One gait cycle of a recording, from a heel strike of that foot to its next (right, left: the first such "
                  "cycle), all samples (all), or every complete cycle of both feet (each: hexo id writes one more file per "
                  "cycle); hexo verify verifies one cycle (right or left)")
       ->check(CLI::IsMember({"all", "right", "left", "each"}))
       ->capture_default_str();
-  app.add_option("--input-cutoff", o.input_cutoff,
+  input->add_option("--input-cutoff", o.input_cutoff,
                  "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; auto = 6 Hz, "
                  "OpenSim's ID default, for a recording, none for the smooth default gait)")
       ->check(CLI::Validator(
           [](std::string& text) { return text == "auto" ? std::string() : finiteIn(0.0, 1000.0)(text); }, "auto or FLOAT in [0 - 1000]"))
       ->capture_default_str();
-  app.add_option("--column", o.columns,
+  input->add_option("--column", o.columns,
                  "For a recorded --gait: which column holds an angle, ANGLE=COLUMN or ANGLE=-COLUMN to flip its sign "
                  "(ANGLE: pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l, or lumbar: the torso's angle to the pelvis, for a model with "
                  "<hexo:torso>; repeat per angle; the others keep the format's names)");
-  app.add_option("--angle-unit", o.angle_unit, "Unit of the --column angles: deg, rad, or auto (the file's inDegrees or a _deg/_rad suffix)")
+  input->add_option("--angle-unit", o.angle_unit, "Unit of the --column angles: deg, rad, or auto (the file's inDegrees or a _deg/_rad suffix)")
       ->check(CLI::IsMember({"auto", "deg", "rad"}))
       ->capture_default_str();
-  app.add_option("--time-column", o.time_column, "For a recorded --gait: the name of its time column (s; default 'time')");
-  app.add_option("--fit", o.fit,
+  input->add_option("--time-column", o.time_column, "For a recorded --gait: the name of its time column (s; default 'time')");
+  dyn->add_option("--fit", o.fit,
                  "Fit the motion to the model before the inverse dynamics (docs/motion_fit.md): full (loaded feet on the ground "
                  "without sliding, swing feet above it, and the ground reaction the motion implies at the loaded feet's rolling "
                  "point, aimed at a virtual pivot point), contact (the feet only), none (the recorded angles as they are), or "
                  "auto (full for a gait without a recorded base path, none for one with it)")
       ->check(CLI::IsMember({"auto", "full", "contact", "none"}))
       ->capture_default_str();
-  app.add_option("--events", o.events,
+  input->add_option("--events", o.events,
                  "Gait events instead of detecting them from the feet's heights: EVENT=T[,T...] with EVENT right_strike, right_off, "
                  "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind");
-  app.add_option("--contact-height", o.contact_height,
+  input->add_option("--contact-height", o.contact_height,
                  "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
-  app.add_flag("--no-figures", o.no_figures, "Write no pictures and no index.html (plots, renders, animation)");
-  app.add_option("--frame-time", o.frame_time, "Time of the single rendered frame, frame.png (s; default: the middle of the written range)")
+  output->add_flag("--no-figures", o.no_figures, "Write no pictures and no index.html (plots, renders, animation)");
+  output->add_option("--frame-time", o.frame_time, "Time of the single rendered frame, frame.png (s; default: the middle of the written range)")
       ->check(finiteIn(-1e6, 1e6));
 }
 
@@ -137,7 +154,8 @@ void addExoDesignMore(CLI::App& app, CommonOptions& o) {
 }
 
 /// hexo id's exo modes and design parameters (docs/design_studies.md).
-void addExoDesign(CLI::App& app, CommonOptions& o) {
+void addExoDesign(CLI::App& parent, CommonOptions& o) {
+  CLI::App& app = *parent.add_option_group("Exo design", "What the exo's motors do, its masses, axes and straps (docs/design_studies.md)");
   app.add_option("--exo-mode", o.exo_mode,
                  "What the exo's motors do and so what the straps carry: kinematic (the paper's route: the straps' stretch from the two "
                  "models' motions, --exo-delay and the axis offsets; the default), transparent (the motors carry the exo, the straps "
@@ -167,7 +185,8 @@ void addExoDesign(CLI::App& app, CommonOptions& o) {
 }
 
 /// The options that act only when hexo verify replays its own Newton-Euler torques (--torques reference).
-std::vector<CLI::Option*> addVerify(CLI::App& app, VerifyCli& v) {
+std::vector<CLI::Option*> addVerify(CLI::App& parent, VerifyCli& v) {
+  CLI::App& app = *parent.add_option_group("Verification", "The forward model's run: whose torques it replays, IDA's settings, the residual support");
   app.add_option("--torques", v.torques,
                  "Whose hip and knee torques the replay drives: id (hexo id's, computed here on the same input with the same "
                  "options: its fitted motion, ground reactions and straps), reference (the verifier's own Newton-Euler torques on a "
@@ -202,7 +221,7 @@ std::vector<CLI::Option*> addVerify(CLI::App& app, VerifyCli& v) {
   app.add_option("--max-steps", v.max_steps, "The most IDA steps between two output samples, in the reference and in the replay (beyond, the run stops: exit code 3)")
       ->check(CLI::Range(1L, 100000000L))
       ->capture_default_str();
-  auto* wrong = app.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");
+  auto* wrong = parent.add_option_group("deliberate errors", "Make the Newton-Euler torques wrong on purpose, to see the check fail");
   wrong->add_option("--torque-scale", v.torque_scale, "Replay the torques times this factor")->check(finiteIn(0.0, 10.0))->capture_default_str();
   reference_only.push_back(wrong->add_option("--wrong-mass-link", v.wrong_mass_link,
                                              "Give the Newton-Euler model a wrong mass for this link (--torques reference)"));
@@ -225,19 +244,21 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
                "design studies over many cases, docs/design_studies.md; hexo sweep --help)"};
   app.require_subcommand(1);
   CLI::App* id = app.add_subcommand("id", "Inverse dynamics of human and exo over a gait; writes id.csv and summary.json");
-  addCommon(*id, cmd.id);
-  id->add_flag("--sto", cmd.id.sto,
+  const OptionGroups id_groups = addGroups(*id);
+  addCommon(id_groups, cmd.id);
+  id_groups.output->add_flag("--sto", cmd.id.sto,
                "Also write the tables as OpenSim Storage files: id_moments.sto (joint moments), id_motion.mot (angles), "
                "id_grf.mot and id_grf_exo.mot (ground reactions of wearer and exo, in the layout of an OpenSim _grf.mot)");
-  id->add_option("--compare", cmd.id.compare,
+  id_groups.output->add_option("--compare", cmd.id.compare,
                  "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
                  "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
   addExoDesign(*id, cmd.id);
   cmd.verify.samples = 250;
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
-  addCommon(*ver, cmd.verify);
+  const OptionGroups verify_groups = addGroups(*ver);
+  addCommon(verify_groups, cmd.verify);
   const std::vector<CLI::Option*> reference_only = addVerify(*ver, cmd.verify_only);
-  ver->add_flag("--sto", cmd.verify.sto,
+  verify_groups.output->add_flag("--sto", cmd.verify.sto,
                 "Also write the reference's and the replay's motions as OpenSim motion files (verify_reference.mot, "
                 "verify_replay.mot: pelvis_tilt, the hip axis's path as pelvis_tx/ty, the joint angles in degrees)");
   CLI::App* mod = app.add_subcommand("model", "A subject's human-exo model (URDF) from stature and body mass, or from a subject file");
