@@ -52,8 +52,8 @@ void addCommon(const OptionGroups& g, CommonOptions& o) {
   input->add_option("--model", o.model, "Model URDF with hexo extensions (default: the shipped models/human_exo.urdf)")
       ->check(CLI::ExistingFile);
   input->add_option("--gait", o.gait,
-                 "Gait CSV: 'time' (s) and pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l with _deg or _rad "
-                 "(default: the shipped OpenSim subject01 cycle)")
+                    "Gait CSV: 'time' (s) and pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l with _deg or _rad "
+                    "(default: the shipped OpenSim subject01 cycle)")
       ->check(CLI::ExistingFile);
   input->add_option("--samples", o.samples, "Samples per cycle of the default gait")->check(CLI::Range(13, 1000000))->capture_default_str();
   output->add_option("--out", o.out, "Output folder")->capture_default_str();
@@ -65,72 +65,72 @@ void addCommon(const OptionGroups& g, CommonOptions& o) {
       ->check(finiteIn(0.0, bounds::kMaxStrapStiffness));
   dyn->add_option("--strap-damping", o.strap_c, "Damping of every strap (N s/m; default: the model's, 50)")->check(finiteIn(0.0, bounds::kMaxStrapDamping));
   dyn->add_option("--split", o.split,
-                 "Double-support split of the ground reaction: ren (Ren et al. 2008), linear (in time), or lever (each foot's "
-                 "centre of pressure on its rolling point, the shares by the lever rule from the moment balance; the default)")
+                  "Double-support split of the ground reaction: ren (Ren et al. 2008), linear (in time), or lever (each foot's "
+                  "centre of pressure on its rolling point, the shares by the lever rule from the moment balance; the default)")
       ->check(CLI::IsMember({"ren", "linear", "lever"}))
       ->capture_default_str();
   dyn->add_option("--ds-horizontal", o.ds_horizontal,
-                 "Double support's horizontal force per foot: share (the split's anterior share of the total) or com "
-                 "(each foot's force points at the centre of mass, so the leading foot brakes while the trailing one pushes) or "
-                 "pivot (they point at a virtual pivot point above the centre of mass, by default the one that the gait's single "
-                 "support points at; the default: on the shared trial and the default gait it follows OpenSim's moments best, "
-                 "docs/validation.md)")
+                  "Double support's horizontal force per foot: share (the split's anterior share of the total) or com "
+                  "(each foot's force points at the centre of mass, so the leading foot brakes while the trailing one pushes) or "
+                  "pivot (they point at a virtual pivot point above the centre of mass, by default the one that the gait's single "
+                  "support points at; the default: on the shared trial and the default gait it follows OpenSim's moments best, "
+                  "docs/validation.md)")
       ->check(CLI::IsMember({"share", "com", "pivot"}))
       ->capture_default_str();
   dyn->add_option("--pivot-height", o.pivot_height,
-                 "With --ds-horizontal pivot: the virtual pivot point's height above the centre of mass (m), for wearer and exo; "
-                 "default: estimated from the gait's single-support samples")
+                  "With --ds-horizontal pivot: the virtual pivot point's height above the centre of mass (m), for wearer and exo; "
+                  "default: estimated from the gait's single-support samples")
       ->check(finiteIn(-0.5, 5.0));
   dyn->add_option("--load-share", o.load_share,
-                 "none, or paper: the exo thighs also carry the wearer's upper-body mass (Zhang et al. eqs. 20-22)")
+                  "none, or paper: the exo thighs also carry the wearer's upper-body mass (Zhang et al. eqs. 20-22)")
       ->check(CLI::IsMember({"none", "paper"}))
       ->capture_default_str();
   dyn->add_flag("--no-straps", o.no_straps, "Leave the strap forces out of the inverse dynamics");
   input->add_option("--grf", o.grf,
-                 "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
-                 "on the wearer's feet; contacts then come from their vertical force (20 N). hexo verify takes only these gait "
-                 "events from them: its ground reactions come from its contact model")
+                    "Measured ground reactions (OpenSim _grf.mot: ground_force_v*/p*, ground_torque_z, and 1_... for the left foot) "
+                    "on the wearer's feet; contacts then come from their vertical force (20 N). hexo verify takes only these gait "
+                    "events from them: its ground reactions come from its contact model")
       ->check(CLI::ExistingFile);
   input->add_option("--pelvis-to-hip", o.pelvis_to_hip,
-                 "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty "
-                 "(default: the model's <hexo:pelvis>, if it has one)")
+                    "For an OpenSim motion file: the hip axis in the pelvis frame (m, 'x y'), to take the base path from pelvis_tx/ty "
+                    "(default: the model's <hexo:pelvis>, if it has one)")
       ->expected(2)
       ->check(finiteIn(-1.0, 1.0));
   input->add_flag("--ignore-pelvis-path", o.ignore_pelvis_path,
-               "For an OpenSim motion file with pelvis_tx/ty: leave the recorded pelvis path out and place the body from the angles "
-               "and the feet (the motion fit)");
+                  "For an OpenSim motion file with pelvis_tx/ty: leave the recorded pelvis path out and place the body from the angles "
+                  "and the feet (the motion fit)");
   input->add_option("--cycle", o.cycle,
-                 "One gait cycle of a recording, from a heel strike of that foot to its next (right, left: the first such "
-                 "cycle), all samples (all), or every complete cycle of both feet (each: hexo id writes one more file per "
-                 "cycle); hexo verify verifies one cycle (right or left)")
+                    "One gait cycle of a recording, from a heel strike of that foot to its next (right, left: the first such "
+                    "cycle), all samples (all), or every complete cycle of both feet (each: hexo id writes one more file per "
+                    "cycle); hexo verify verifies one cycle (right or left)")
       ->check(CLI::IsMember({"all", "right", "left", "each"}))
       ->capture_default_str();
   input->add_option("--input-cutoff", o.input_cutoff,
-                 "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; auto = 6 Hz, "
-                 "OpenSim's ID default, for a recording, none for the smooth default gait)")
+                    "Zero-lag 3rd-order Butterworth low-pass of a recording's angles and base path (Hz; 0 = none; auto = 6 Hz, "
+                    "OpenSim's ID default, for a recording, none for the smooth default gait)")
       ->check(CLI::Validator(
           [](std::string& text) { return text == "auto" ? std::string() : finiteIn(0.0, 1000.0)(text); }, "auto or FLOAT in [0 - 1000]"))
       ->capture_default_str();
   input->add_option("--column", o.columns,
-                 "For a recorded --gait: which column holds an angle, ANGLE=COLUMN or ANGLE=-COLUMN to flip its sign "
-                 "(ANGLE: pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l, or lumbar: the torso's angle to the pelvis, for a model with "
-                 "<hexo:torso>; repeat per angle; the others keep the format's names)");
+                    "For a recorded --gait: which column holds an angle, ANGLE=COLUMN or ANGLE=-COLUMN to flip its sign "
+                    "(ANGLE: pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l, or lumbar: the torso's angle to the pelvis, for a model with "
+                    "<hexo:torso>; repeat per angle; the others keep the format's names)");
   input->add_option("--angle-unit", o.angle_unit, "Unit of the --column angles: deg, rad, or auto (the file's inDegrees or a _deg/_rad suffix)")
       ->check(CLI::IsMember({"auto", "deg", "rad"}))
       ->capture_default_str();
   input->add_option("--time-column", o.time_column, "For a recorded --gait: the name of its time column (s; default 'time')");
   dyn->add_option("--fit", o.fit,
-                 "Fit the motion to the model before the inverse dynamics (docs/motion_fit.md): full (loaded feet on the ground "
-                 "without sliding, swing feet above it, and the ground reaction the motion implies at the loaded feet's rolling "
-                 "point, aimed at a virtual pivot point), contact (the feet only), none (the recorded angles as they are), or "
-                 "auto (full for a gait without a recorded base path, none for one with it)")
+                  "Fit the motion to the model before the inverse dynamics (docs/motion_fit.md): full (loaded feet on the ground "
+                  "without sliding, swing feet above it, and the ground reaction the motion implies at the loaded feet's rolling "
+                  "point, aimed at a virtual pivot point), contact (the feet only), none (the recorded angles as they are), or "
+                  "auto (full for a gait without a recorded base path, none for one with it)")
       ->check(CLI::IsMember({"auto", "full", "contact", "none"}))
       ->capture_default_str();
   input->add_option("--events", o.events,
-                 "Gait events instead of detecting them from the feet's heights: EVENT=T[,T...] with EVENT right_strike, right_off, "
-                 "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind");
+                    "Gait events instead of detecting them from the feet's heights: EVENT=T[,T...] with EVENT right_strike, right_off, "
+                    "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind");
   input->add_option("--contact-height", o.contact_height,
-                 "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
+                    "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
   output->add_flag("--no-figures", o.no_figures, "Write no pictures and no index.html (plots, renders, animation)");
@@ -247,11 +247,11 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   const OptionGroups id_groups = addGroups(*id);
   addCommon(id_groups, cmd.id);
   id_groups.output->add_flag("--sto", cmd.id.sto,
-               "Also write the tables as OpenSim Storage files: id_moments.sto (joint moments), id_motion.mot (angles), "
-               "id_grf.mot and id_grf_exo.mot (ground reactions of wearer and exo, in the layout of an OpenSim _grf.mot)");
+                             "Also write the tables as OpenSim Storage files: id_moments.sto (joint moments), id_motion.mot (angles), "
+                             "id_grf.mot and id_grf_exo.mot (ground reactions of wearer and exo, in the layout of an OpenSim _grf.mot)");
   id_groups.output->add_option("--compare", cmd.id.compare,
-                 "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
-                 "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
+                               "Reference joint moments drawn under hexo's in the torque plots: an OpenSim inverse-dynamics .sto "
+                               "(hip_flexion_r_moment, ...) or a CSV with id.csv's human_hip_r_torque_Nm, ... columns, against its own time");
   addExoDesign(*id, cmd.id);
   cmd.verify.samples = 250;
   CLI::App* ver = app.add_subcommand("verify", "Replay the inverse-dynamics torques on an IDA forward model and report hip and knee angle errors");
@@ -259,8 +259,8 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   addCommon(verify_groups, cmd.verify);
   const std::vector<CLI::Option*> reference_only = addVerify(*ver, cmd.verify_only);
   verify_groups.output->add_flag("--sto", cmd.verify.sto,
-                "Also write the reference's and the replay's motions as OpenSim motion files (verify_reference.mot, "
-                "verify_replay.mot: pelvis_tilt, the hip axis's path as pelvis_tx/ty, the joint angles in degrees)");
+                                 "Also write the reference's and the replay's motions as OpenSim motion files (verify_reference.mot, "
+                                 "verify_replay.mot: pelvis_tilt, the hip axis's path as pelvis_tx/ty, the joint angles in degrees)");
   CLI::App* mod = app.add_subcommand("model", "A subject's human-exo model (URDF) from stature and body mass, or from a subject file");
   addModelOptions(*mod, cmd.model);
   try {
