@@ -273,6 +273,9 @@ int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyR
                   r.placement_advance_speed[0]);
     std::printf("  replayed torques vs what the contact model needs along the motion: max |diff| %.1f N m (hips and knees)\n",
                 r.ne_vs_dae_max_abs_diff);
+    const auto &dh = r.torque_diff_rms[0], &de = r.torque_diff_rms[1];
+    std::printf("    RMS, human: %.1f N m in double support, %.1f stance leg, %.1f swing leg; exo: %.1f, %.1f, %.1f\n", dh[0], dh[1], dh[2], de[0],
+                de[1], de[2]);
     std::printf("  ground per foot, the contact model's against the torques' (peak / rms N): human right %.0f / %.0f, left %.0f / %.0f;"
                 " exo right %.0f / %.0f, left %.0f / %.0f\n",
                 r.ground_diff_peak[0][0], r.ground_diff_rms[0][0], r.ground_diff_peak[0][1], r.ground_diff_rms[0][1], r.ground_diff_peak[1][0],

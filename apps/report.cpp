@@ -600,6 +600,14 @@ void addPlacement(const VerifyResult& r, json& summary) {
   }
   summary["placement_change_max"] = placement;
   summary["ground_reference_vs_torques"] = ground;
+  json rms;
+  for (int s = 0; s < 2; ++s) {
+    const auto& d = r.torque_diff_rms[static_cast<size_t>(s)];
+    rms[s == 0 ? "human" : "exo"] = {{"double_support", d[VerifyResult::kDoubleSupport]},
+                                     {"stance_leg", d[VerifyResult::kStanceLeg]},
+                                     {"swing_leg", d[VerifyResult::kSwingLeg]}};
+  }
+  summary["replayed_vs_needed_torque_rms_Nm"] = rms;
 }
 
 /// What the console and summary.json warn of: a reference hanging on its support, a support that

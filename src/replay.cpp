@@ -299,6 +299,30 @@ std::vector<BodyState> placedStart(const System& sys, const GaitKinematics& kin,
   return init;
 }
 
+/// RMS of the given torques less the needed ones over the hips and knees, per model, by the legs'
+/// phase: both legs in double support, the loaded leg in single support, the swinging leg
+/// (R.torque_diff_rms).
+void torqueDiffByPhase(const std::vector<SupportState>& support, VerifyResult& R) {
+  std::array<std::array<double, 3>, 2> sum{};
+  std::array<std::array<int, 3>, 2> count{};
+  const auto nr = std::min(static_cast<size_t>(R.tau_ne_h.rows()), support.size());
+  for (size_t k = 0; k < nr; ++k)
+    for (int side = 0; side < 2; ++side) {
+      const SupportState& st = support[k];
+      const int phase = st.doubleSupport() ? VerifyResult::kDoubleSupport
+                        : st.contact[static_cast<size_t>(side)] ? VerifyResult::kStanceLeg
+                                                                  : VerifyResult::kSwingLeg;
+      for (int s = 0; s < 2; ++s)
+        for (int j : {3 * side, 3 * side + 1}) {  // that leg's hip and knee
+          const Eigen::MatrixXd &given = s == 0 ? R.tau_ne_h : R.tau_ne_e, &needed = s == 0 ? R.tau_dae_h : R.tau_dae_e;
+          const double d = given(static_cast<Eigen::Index>(k), j) - needed(static_cast<Eigen::Index>(k), j);
+          sum[static_cast<size_t>(s)][static_cast<size_t>(phase)] += d * d, ++count[static_cast<size_t>(s)][static_cast<size_t>(phase)];
+        }
+    }
+  for (size_t s = 0; s < 2; ++s)
+    for (size_t p = 0; p < 3; ++p) R.torque_diff_rms[s][p] = count[s][p] ? std::sqrt(sum[s][p] / count[s][p]) : 0.0;
+}
+
 /// Stage 2's tables, from the reference's frames: the torques the DAE needed beside the given ones,
 /// the support, the ground per foot against the given one (R.tau_*, R.support_*, R.ne_vs_dae_max_abs_diff,
 /// R.ground_diff_*, R.reference_support).
@@ -379,6 +403,7 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
   const DaeModel ref = placedDae(sys, kin, placed.q, opt);
   R.reference = simulate(ref, placedStart(sys, kin, placed, ref.bodies.size()), kin.t, opt.sim);
   referenceTables(sys, torques, R);
+  torqueDiffByPhase(kin.support, R);
   if (!R.reference.ok || static_cast<int>(R.reference.frames.size()) < n) {
     markReplayNotRun(R);
     return R;

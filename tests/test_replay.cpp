@@ -176,6 +176,12 @@ TEST_CASE("wrong torques in an id.csv show in the verifier: a wrong split and a 
     INFO("wearer's hips and knees in double support, RMS |given - needed|: hexo id's split " << right_ds << " N m, all on the trailing foot "
                                                                                              << wrong_ds << " N m");
     CHECK(wrong_ds > 2 * right_ds);  // measured 86 against 34 N m
+    // the verifier's own figures by phase (R.torque_diff_rms): the split acts in double support only,
+    // so the loaded leg of single support and the swinging leg keep hexo id's differences
+    const auto &a = run.r.torque_diff_rms[0], &b = w.torque_diff_rms[0];
+    CHECK(b[VerifyResult::kDoubleSupport] > 2 * a[VerifyResult::kDoubleSupport]);
+    CHECK(b[VerifyResult::kStanceLeg] == Approx(a[VerifyResult::kStanceLeg]).margin(1e-6));
+    CHECK(b[VerifyResult::kSwingLeg] == Approx(a[VerifyResult::kSwingLeg]).margin(1e-6));
   }
   SECTION("an exo 50 % too heavy") {
     // in mid-swing, where the exo's leg torques depend on its own masses and the straps alone (the
@@ -191,6 +197,12 @@ TEST_CASE("wrong torques in an id.csv show in the verifier: a wrong split and a 
     REQUIRE(w.reference.ok);
     const double right_swing = torqueMismatchRms(run.r, true, swing_leg), wrong_swing = torqueMismatchRms(w, true, swing_leg);
     INFO("exo's swinging hip and knee, RMS |given - needed|: the right exo " << right_swing << " N m, 50 % too heavy " << wrong_swing << " N m");
+    // the wearer's torques do not depend on the exo's masses (the straps' forces are the motions'):
+    // its differences move only through the placement, where the heavier exo's ground reactions sink
+    // the exo deeper and the straps' rest offsets follow (0.1 % measured)
+    for (int p : {VerifyResult::kDoubleSupport, VerifyResult::kStanceLeg, VerifyResult::kSwingLeg})
+      CHECK(w.torque_diff_rms[0][static_cast<size_t>(p)] == Approx(run.r.torque_diff_rms[0][static_cast<size_t>(p)]).epsilon(0.01));
+    CHECK(w.torque_diff_rms[1][VerifyResult::kSwingLeg] > run.r.torque_diff_rms[1][VerifyResult::kSwingLeg]);
     CHECK(wrong_swing > 1.8 * right_swing);  // measured 0.92 against 0.40 N m: the error adds about 0.8 N m RMS to the placement's own 0.40
   }
 }

@@ -143,6 +143,11 @@ struct VerifyResult {
   std::array<std::array<double, kNumCoords>, 2> placement_change_max{};  // [human, exo] per coordinate: largest |placed - given|, m or rad
   std::array<double, 2> placement_advance_speed{};  // [human, exo] m/s: the placement's mean forward speed (a treadmill's belt: the stance feet's own speed)
   std::array<std::array<double, 2>, 2> ground_diff_peak{}, ground_diff_rms{};  // [human, exo][right, left]: |reference's - given| ground force, N
+  // [human, exo][kDoubleSupport, kStanceLeg, kSwingLeg]: RMS of given - needed over the hips and knees
+  // of both legs in double support, of the loaded leg in single support and of the swinging leg, N m:
+  // what a tracking term of infinite gain would add there (docs/verifier.md)
+  std::array<std::array<double, 3>, 2> torque_diff_rms{};
+  static constexpr int kDoubleSupport = 0, kStanceLeg = 1, kSwingLeg = 2;
   std::array<ResidualSupportStats, 2> reference_support, replay_support;  // what held each upper body in the reference and the replay
   bool within_guidance = false;  // the replay's residual support within OpenSim's guidance for both models
   bool ok() const { return reference.ok && replay.ok; }
