@@ -249,18 +249,12 @@ int runId(const CommonOptions& o) {
 }
 
 
-/// The console report of a verification (what summary.json holds, in words); returns the exit code.
-int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyRun& run, const VerifyReport& report,
-                      const std::filesystem::path& dir, bool figures, double pictures_s, double wall) {
-  const VerifyResult& r = run.result;
-  const json& solver_check = run.solver_check;
-  const double solver_change = run.solver_change;
-  const json& support = report.summary["residual_support"];
-  const std::string& reason = report.reason;
-  const bool partial = report.partial, reference_done = report.reference_done;
-  const double ground_share = report.ground_share;
-  const bool same_support = vo.replay_support == ReplaySupport::Same;
-  if (reference_done && r.given_torques) {
+/// The reference's part of the console report: with given torques, how the motion was placed on the
+/// contact model and how far the torques are from what it needs; with the verifier's own, the
+/// Newton-Euler check and the support that held the reference.
+void printReference(const VerifyResult& r, const VerifyReport& report) {
+  if (!report.reference_done) return;
+  if (r.given_torques) {
     double base = 0, joints = 0;
     for (const auto& pc : r.placement_change_max) {
       base = std::max({base, pc[kBaseX], pc[kBaseY]});
@@ -280,17 +274,23 @@ int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyR
                 " exo right %.0f / %.0f, left %.0f / %.0f\n",
                 r.ground_diff_peak[0][0], r.ground_diff_rms[0][0], r.ground_diff_peak[0][1], r.ground_diff_rms[0][1], r.ground_diff_peak[1][0],
                 r.ground_diff_rms[1][0], r.ground_diff_peak[1][1], r.ground_diff_rms[1][1]);
-  } else if (reference_done) {
-    std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
-    std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
-                support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
-                support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
-    std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * ground_share);
+    return;
   }
-  if (reference_done && !r.given_torques && ground_share < 0.5)
+  const json& support = report.summary["residual_support"];
+  std::printf("  Newton-Euler vs DAE torques on the reference: max |diff| %.2e N m\n", r.ne_vs_dae_max_abs_diff);
+  std::printf("  residual support: human pitch %.1f N m max, base %.1f N max; exo pitch %.1f N m, base %.1f N\n",
+              support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
+              support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
+  std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * report.ground_share);
+  if (report.ground_share < 0.5)
     std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
                 "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
                 "  below says little about walking\n");
+}
+
+/// The replay's part: the angle errors against the paper's bands, and what the residual support did.
+void printReplay(const VerifyCli& v, const VerifyOptions& vo, const VerifyResult& r, bool partial) {
+  const bool same_support = vo.replay_support == ReplaySupport::Same;
   std::printf("  replay (hips and knees torque-driven: %s; residual support: %s)\n", v.replay.c_str(),
               r.given_torques ? "pitch following the motion, base spring-damper to its path"
                               : (same_support ? "the reference's elements" : "as recorded, open loop"));
@@ -319,10 +319,17 @@ int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyR
                   "  torques alone do not reproduce the motion, whatever the angle errors above say\n",
                   100 * kSupportCorrectedFraction);
   }
+}
+
+/// The solver's part: IDA's counts of both runs and, with --solver-check, how much of the errors is
+/// the solver's.
+void printSolver(const VerifyRun& run) {
+  const VerifyResult& r = run.result;
   for (const auto* s : {&r.reference, &r.replay})
     std::printf("  IDA %s: %ld steps, %ld residual and %ld Jacobian evaluations, %.2f s%s%s\n", s == &r.reference ? "reference" : "replay   ",
                 s->stats.steps, s->stats.residual_evals, s->stats.jacobian_evals, s->stats.wall_time_s, s->ok ? "" : ", FAILED: ",
                 s->ok ? "" : s->message.c_str());
+  const json& solver_check = run.solver_check;
   if (solver_check.is_null() && r.ok())
     std::printf("  (--solver-check runs it again with a finer solver and says how much of these errors is the solver's)\n");
   if (!solver_check.is_null() && !solver_check["ok"].get<bool>())
@@ -330,8 +337,18 @@ int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyR
   else if (!solver_check.is_null())
     std::printf("  solver check: with half the largest step and a tenth of the tolerance the hip and knee errors move by up\n"
                 "  to %.4f deg (largest error %.4f deg there): the errors above are known to about that much\n",
-                solver_change, solver_check["max_abs_angle_error_deg"].get<double>());
-  if (partial) std::printf("    (not reported: the run did not end; %s)\n", reason.c_str());
+                run.solver_change, solver_check["max_abs_angle_error_deg"].get<double>());
+}
+
+/// The console report of a verification (what summary.json holds, in words); returns the exit code.
+int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyRun& run, const VerifyReport& report,
+                      const std::filesystem::path& dir, bool figures, double pictures_s, double wall) {
+  const VerifyResult& r = run.result;
+  const bool partial = report.partial;
+  printReference(r, report);
+  printReplay(v, vo, r, partial);
+  printSolver(run);
+  if (partial) std::printf("    (not reported: the run did not end; %s)\n", report.reason.c_str());
   std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
               dir.string().c_str());
   if (figures) std::printf("  pictures and index.html in %.2f s\n", pictures_s);
