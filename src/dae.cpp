@@ -618,6 +618,14 @@ std::string stateFault(Dae& dae, const double* y, const SimOptions& opt) {
   return {};
 }
 
+/// Marks the run failed at t: what, then the DAE's own error and IDA's last message, when there are any.
+bool failRun(SimResult& res, const Dae& dae, const std::string& ida_message, const std::string& what, double t) {
+  res.ok = false;
+  res.failed_at = t;
+  res.message = what + (dae.error.empty() ? "" : ": " + dae.error) + (ida_message.empty() ? "" : " [" + ida_message + "]");
+  return false;
+}
+
 /// From one output time to the next, t_next: one IDASolve to it (stepwise with record_steps, a
 /// frame per internal step). The frame at an output time has its multipliers and accelerations
 /// solved exactly (exact_outputs; IDA's satisfy the equations only to its Newton tolerance), IDA's
@@ -627,12 +635,7 @@ bool advance(Dae& dae, IdaHandles& h, double t_next, const SimOptions& opt, cons
   const int n = dae.size();
   double* y = N_VGetArrayPointer(h.y);
   double* yp = N_VGetArrayPointer(h.yp);
-  auto fail = [&](const std::string& what, double t) {
-    res.ok = false;
-    res.failed_at = t;
-    res.message = what + (dae.error.empty() ? "" : ": " + dae.error) + (ida_message.empty() ? "" : " [" + ida_message + "]");
-    return false;
-  };
+  auto fail = [&](const std::string& what, double t) { return failRun(res, dae, ida_message, what, t); };
   // land exactly on the output time, so that (y, yp) solve the residual there (an interpolated
   // yp would not, and the Newton-Euler check on the reference uses yp)
   IDASetStopTime(h.mem, t_next);
@@ -701,10 +704,7 @@ SimResult simulate(const DaeModel& model, const std::vector<BodyState>& initial,
   const double ic_residual = dae.makeConsistent(t_out[0], y, yp);
   const int flag = IDAReInit(h.mem, t_out[0], h.y, h.yp);
   if (ic_residual > 1e-6 || flag < 0) {
-    res.ok = false;
-    res.failed_at = t_out[0];
-    res.message = "consistent initial conditions not found (residual " + std::to_string(ic_residual) + ")" +
-                  (dae.error.empty() ? "" : ": " + dae.error) + (ida_message.empty() ? "" : " [" + ida_message + "]");
+    failRun(res, dae, ida_message, "consistent initial conditions not found (residual " + std::to_string(ic_residual) + ")", t_out[0]);
   } else {
     SimFrame f;
     dae.record(t_out[0], y, yp, f);

@@ -399,8 +399,8 @@ class BandedSolver {
   Eigen::LLT<Eigen::MatrixXd> llt_s_;
 };
 
-/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: the lower triangle of H as a
-/// sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: a periodic gait's by its band
+/// and border (BandedSolver); another's as the lower triangle of H in a sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
 /// factorised (LDL^T, approximate minimum degree ordering) at every iteration. Up to kDenseMax
 /// unknowns (one gait cycle: 270 for the control points and a few others) it is a dense matrix
 /// instead (blocked Cholesky, LL^T), where the sparse factorisation's indirection costs more than
@@ -409,6 +409,10 @@ class BandedSolver {
 class NormalSolver {
  public:
   explicit NormalSolver(const Normal& N, bool banded = true) {
+    if (banded && BandedSolver::fits(N)) {  // a periodic gait: by its band and border, no sparse pattern needed
+      banded_.emplace(N);
+      return;
+    }
     const int nc9 = kC * N.nctrl, n = nc9 + N.ne;
     std::vector<Eigen::Triplet<double, int>> trip;
     std::vector<size_t> from;  // the entry's place in Normal::h, in the triplets' order
@@ -435,9 +439,7 @@ class NormalSolver {
       const int* last = A_.innerIndexPtr() + A_.outerIndexPtr()[k + 1];
       diag_.push_back(static_cast<size_t>(std::lower_bound(first, last, k) - A_.innerIndexPtr()));
     }
-    if (banded && BandedSolver::fits(N)) {
-      banded_.emplace(N);
-    } else if (n <= kDenseMax) {
+    if (n <= kDenseMax) {
       D_.setZero(n, n);
     } else {
       ldlt_.analyzePattern(A_);
@@ -1224,7 +1226,7 @@ class Fit {
   VecX<P> qP_, qdP_, qddP_;       // its state
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
-  int contact_stride_ = 1;            // the contact rows' sample stride
+  int contact_stride_ = 1;        // the contact rows' sample stride
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
   int k_ = 0;                     // dynamicRows: the sample
