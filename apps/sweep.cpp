@@ -485,6 +485,7 @@ std::vector<std::string> verifyCase(const Sweep& s, size_t k, const CommonOption
     else if (n == "contact-mu") vo.contact.mu_static = vo.contact.mu_dynamic = x;
   }
   vo.contact.stiffness = k_mm * std::pow(1000.0, e), vo.contact.exponent = e, vo.contact.damping = 1000 * c_mm;
+  vo.parallel = false;  // the sweep's own threads (--threads) run its cases side by side
   const VerifyRun run = runVerification(v, p, vo);
   const VerifyResult& r = run.result;
   if (!r.ok()) {

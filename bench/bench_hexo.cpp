@@ -321,17 +321,22 @@ void BM_VerifyBoth(benchmark::State& st) {
 BENCHMARK(BM_VerifyBoth)->Arg(100)->Arg(250)->Arg(1000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // hexo verify's default: hexo id's torques (lever split, pivot point, the fitted motion: computed
-// once, outside the timing) replayed: the placement, the DAE along it, the replay.
+// once, outside the timing) replayed: the placement, the DAE along it, the replay. The DAE and the
+// replay run on two threads (VerifyOptions::parallel; range(1) 0: on one): the times are wall
+// times, the CPU column the whole process's.
 void BM_VerifyIdTorques(benchmark::State& st) {
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(static_cast<int>(st.range(0))));
   const ReplayTorques torques = replayTorques(inverseDynamics(sys, kin));  // IdOptions' defaults are hexo id's
+  VerifyOptions o;
+  o.parallel = st.range(1) != 0;
   for (auto _ : st) {
-    const VerifyResult r = verifyTorques(sys, kin, torques, VerifyOptions{});
+    const VerifyResult r = verifyTorques(sys, kin, torques, o);
     benchmark::DoNotOptimize(r.max_abs_error_deg);
   }
 }
-BENCHMARK(BM_VerifyIdTorques)->Arg(250)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_VerifyIdTorques)->ArgNames({"samples", "threads2"})->Args({250, 1})->Args({250, 0})->Unit(benchmark::kMillisecond)
+    ->Iterations(3)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <future>
 #include <limits>
 #include <numbers>
 
@@ -399,17 +400,25 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
   R.t = kin.t;
   // 1. the motion placed on the compliant ground
   const PlacedMotion placed = placeMotion(sys, kin, torques, opt, R);
-  // 2. the DAE along it: every joint motion-driven (what the contact model needs)
+  // 2. the DAE along it: every joint motion-driven (what the contact model needs), and 3. the replay:
+  //    hips and knees torque-driven by the given torques. Both start from the placed motion's first
+  //    sample (simulate() makes each start's multipliers and accelerations consistent) and the replay
+  //    needs nothing else of the reference, so with opt.parallel the two run side by side
   const DaeModel ref = placedDae(sys, kin, placed.q, opt);
-  R.reference = simulate(ref, placedStart(sys, kin, placed, ref.bodies.size()), kin.t, opt.sim);
+  const std::vector<BodyState> start = placedStart(sys, kin, placed, ref.bodies.size());
+  const DaeModel replay = givenTorqueDae(ref, kin, torques, opt);
+  auto runReplay = [&] { return simulate(replay, start, R.t, replayOptions(opt.sim)); };
+  std::future<SimResult> replay_run;
+  if (opt.parallel) replay_run = std::async(std::launch::async, runReplay);
+  R.reference = simulate(ref, start, kin.t, opt.sim);
   referenceTables(sys, torques, R);
   torqueDiffByPhase(kin.support, R);
   if (!R.reference.ok || static_cast<int>(R.reference.frames.size()) < n) {
+    if (replay_run.valid()) replay_run.wait();  // its result is not used: the replay is compared with the reference
     markReplayNotRun(R);
     return R;
   }
-  // 3. the replay: hips and knees torque-driven by the given torques
-  R.replay = simulate(givenTorqueDae(ref, kin, torques, opt), R.reference.frames[0].bodies, R.t, replayOptions(opt.sim));
+  R.replay = replay_run.valid() ? replay_run.get() : runReplay();
   // 4. the replay against the reference, and what held the upper bodies
   compareReplay(sys, R);
   R.replay_support = supportStats(R.replay, 0, static_cast<int>(R.replay.frames.size()));

@@ -131,6 +131,30 @@ TEST_CASE("the torques of an id.csv are those of the run that wrote it", "[verif
   std::filesystem::remove(path);
 }
 
+TEST_CASE("the verifier's reference and replay give the same bits on two threads as on one", "[verify][replay]") {
+  // VerifyOptions::parallel runs the DAE along the placed motion and the replay side by side: they
+  // must share nothing (each its own IDA, KLU and splines), so the results are those of one thread
+  const Run& run = defaultRun();
+  const ReplayTorques torques = replayTorques(run.id);
+  VerifyOptions o;  // defaultRun()'s
+  o.support_omega = 100.0;
+  o.placement_slip = false;
+  o.parallel = false;
+  const VerifyResult one = verifyTorques(shipped(), run.kin, torques, o);
+  o.parallel = true;
+  const VerifyResult two = verifyTorques(shipped(), run.kin, torques, o);
+  REQUIRE(one.replay.ok);
+  REQUIRE(two.replay.ok);
+  REQUIRE(one.sim_q_h.rows() == static_cast<Eigen::Index>(run.kin.t.size()));
+  CHECK(one.reference.stats.steps == two.reference.stats.steps);
+  CHECK(one.replay.stats.steps == two.replay.stats.steps);
+  CHECK(one.sim_q_h == two.sim_q_h);
+  CHECK(one.sim_q_e == two.sim_q_e);
+  CHECK(one.tau_dae_h == two.tau_dae_h);
+  CHECK(one.max_abs_error_deg == two.max_abs_error_deg);
+  CHECK(one.replay_support[0].peak_force == two.replay_support[0].peak_force);
+}
+
 namespace {
 /// RMS of |given - needed| over one model's hips and knees (joints 0, 1, 3, 4) at the samples k and
 /// joints j where pick(k, j) holds.

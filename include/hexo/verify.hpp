@@ -55,6 +55,9 @@ struct VerifyOptions {
   // verifyTorques: the placed motion slips at the velocity its friction needs (false: sink only, for
   // tests that compare the DAE with the recursion on the same motion)
   bool placement_slip = true;
+  // verifyTorques: the reference and the replay, which are independent, on two threads (the same
+  // results as one after the other; false: one thread, as a sweep's cases that fill the cores run)
+  bool parallel = true;
 };
 
 /// A replay whose residual support departs from what it applied in the reference by more than this
