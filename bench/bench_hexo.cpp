@@ -86,6 +86,31 @@ template <int W> void BM_RneaHumanExoBatch(benchmark::State& st) {
 BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 2);
 BENCHMARK_TEMPLATE(BM_RneaHumanExoBatch, 4);
 
+// The same states in the tables' layout of a cycle (GaitKinematics: a sample a row, column-major),
+// W rows a pass (RneaBatch::computeRows): each lane's pack one copy, no transposition.
+template <int W> void BM_RneaHumanExoBatchRows(benchmark::State& st) {
+  const System& sys = shipped();
+  RneaBatch<W> bh(sys.human), be(sys.exo);
+  const States s(sys.human.nv());
+  const auto n = static_cast<Eigen::Index>(s.q.size()) / W * W;
+  const int nv = sys.human.nv();
+  Eigen::MatrixXd q(n, nv), v(n, nv), a(n, nv), th(n, nv), te(n, nv);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto i = static_cast<size_t>(k);
+    q.row(k) = s.q[i].transpose(), v.row(k) = s.v[i].transpose(), a.row(k) = s.a[i].transpose();
+  }
+  Eigen::Index first = 0;
+  for (auto _ : st) {
+    bh.computeRows(q, v, a, first, W, th);
+    be.computeRows(q, v, a, first, W, te);
+    benchmark::DoNotOptimize(th.data());
+    benchmark::DoNotOptimize(te.data());
+    first = (first + W) % n;
+  }
+  st.counters["ns_per_sample"] = benchmark::Counter(W, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK_TEMPLATE(BM_RneaHumanExoBatchRows, 4);
+
 // One Newton-Euler call on the wearer's model with a fixed base.
 void BM_RneaHumanFixed(benchmark::State& st) {
   const Model h = fixedBase(shipped().human);
@@ -295,6 +320,21 @@ void BM_StageRecursion(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_StageRecursion)->Unit(benchmark::kMillisecond);
+
+// The same on the batch recursion: the cycle's tables four rows a pass (RneaBatch::computeTable).
+void BM_StageRecursionBatch(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  RneaBatch<4> bh(sys.human), be(sys.exo);
+  Eigen::MatrixXd th(kin.q_h.rows(), sys.human.nv()), te(kin.q_e.rows(), sys.exo.nv());
+  for (auto _ : st) {
+    bh.computeTable(kin.q_h, kin.qd_h, kin.qdd_h, th);
+    be.computeTable(kin.q_e, kin.qd_e, kin.qdd_e, te);
+    benchmark::DoNotOptimize(th.data());
+    benchmark::DoNotOptimize(te.data());
+  }
+}
+BENCHMARK(BM_StageRecursionBatch)->Unit(benchmark::kMillisecond);
 
 // One whole verification (reference, Newton-Euler, replay of the exo) of one cycle.
 void BM_VerifyExo(benchmark::State& st) {

@@ -320,5 +320,20 @@ TEMPLATE_TEST_CASE_SIG("the batch recursion (2 or 4 samples a pass) gives each s
         CHECK((tau.col(k) - single).cwiseAbs().maxCoeff() <= 1e-12 * (1 + single.cwiseAbs().maxCoeff()));
       }
     }
+    // a cycle's tables (a sample a row, as GaitKinematics keeps them), W rows a pass, the last pass
+    // part-filled: 2W + 1 rows, given as the middle rows of a taller table (an outer stride of its own)
+    const int rows = 2 * W + 1;
+    Eigen::MatrixXd Q(rows + 3, n), Qd(rows + 3, n), Qdd(rows + 3, n), T = Eigen::MatrixXd::Constant(rows + 3, n, -7.0);
+    for (int k = 0; k < rows + 3; ++k)
+      Q.row(k) = randomVector(n, rng, 3.0).transpose(), Qd.row(k) = randomVector(n, rng, 5.0).transpose(), Qdd.row(k) = randomVector(n, rng, 20.0).transpose();
+    batch.computeTable(Q.middleRows(1, rows), Qd.middleRows(1, rows), Qdd.middleRows(1, rows), T.middleRows(1, rows));
+    for (int k = 1; k <= rows; ++k) {
+      const VecX<double> qk = Q.row(k).transpose(), qdk = Qd.row(k).transpose(), qddk = Qdd.row(k).transpose();
+      const VecX<double>& single = rnea<double>(model, ws, qk, qdk, qddk);
+      CHECK((T.row(k).transpose() - single).cwiseAbs().maxCoeff() <= 1e-12 * (1 + single.cwiseAbs().maxCoeff()));
+    }
+    // the rows outside the block are left as they were
+    CHECK((T.row(0).array() == -7.0).all());
+    CHECK((T.bottomRows(2).array() == -7.0).all());
   }
 }

@@ -5,6 +5,9 @@
 #include <hexo/pack.hpp>
 #include <hexo/rnea.hpp>
 
+#include <algorithm>
+#include <cstring>
+
 namespace hexo {
 
 namespace detail {
@@ -43,6 +46,42 @@ template <int W> class RneaBatch {
     const VecX<Pack<W>>& t = detail::rneaPass(*model_, ws_, q_, qd_, qdd_);
     for (int i = 0; i < nv; ++i)
       for (int k = 0; k < W; ++k) tau(i, k) = t[i][k];
+  }
+  /// Rows [first, first + count) of state tables laid out as GaitKinematics keeps them (n x nv, a
+  /// sample a row, column-major: one coordinate's samples side by side, so that its W lanes are one
+  /// copy); count <= W, the lanes beyond count repeat the last of them. Their torques go to the same
+  /// rows of tau (n x nv).
+  void computeRows(const Eigen::Ref<const Eigen::MatrixXd>& q, const Eigen::Ref<const Eigen::MatrixXd>& qd,
+                   const Eigen::Ref<const Eigen::MatrixXd>& qdd, Eigen::Index first, int count, Eigen::Ref<Eigen::MatrixXd> tau) {
+    const int nv = model_->nv();
+    HEXO_ASSERT(q.cols() == nv && qd.cols() == nv && qdd.cols() == nv && tau.cols() == nv && q.rows() == qd.rows() &&
+                    q.rows() == qdd.rows() && q.rows() == tau.rows() && count >= 1 && count <= W && first >= 0 && first + count <= q.rows(),
+                "batch table size");
+    auto lanes = [&](const Eigen::Ref<const Eigen::MatrixXd>& x, int i, Pack<W>& p) {
+      const double* from = x.data() + i * x.outerStride() + first;
+      if (count == W) {
+        std::memcpy(p.v.data(), from, sizeof(double) * W);
+      } else {
+        for (int k = 0; k < W; ++k) p[k] = from[std::min(k, count - 1)];
+      }
+    };
+    for (int i = 0; i < nv; ++i) lanes(q, i, q_[i]), lanes(qd, i, qd_[i]), lanes(qdd, i, qdd_[i]);
+    const VecX<Pack<W>>& t = detail::rneaPass(*model_, ws_, q_, qd_, qdd_);
+    for (int i = 0; i < nv; ++i) {
+      double* to = tau.data() + i * tau.outerStride() + first;
+      if (count == W) {
+        std::memcpy(to, t[i].v.data(), sizeof(double) * W);
+      } else {
+        for (int k = 0; k < count; ++k) to[k] = t[i][k];
+      }
+    }
+  }
+  /// Every row of the tables (as computeRows), W at a time: tau_k = rnea(q_k, qd_k, qdd_k) for each
+  /// sample k of a cycle.
+  void computeTable(const Eigen::Ref<const Eigen::MatrixXd>& q, const Eigen::Ref<const Eigen::MatrixXd>& qd,
+                    const Eigen::Ref<const Eigen::MatrixXd>& qdd, Eigen::Ref<Eigen::MatrixXd> tau) {
+    for (Eigen::Index first = 0; first < q.rows(); first += W)
+      computeRows(q, qd, qdd, first, static_cast<int>(std::min<Eigen::Index>(W, q.rows() - first)), tau);
   }
   /// The workspace of the last call (its lanes are the samples).
   const Workspace<Pack<W>>& workspace() const { return ws_; }
