@@ -407,7 +407,8 @@ VerifyResult verifyTorques(const System& sys, const GaitKinematics& kin, const R
   const DaeModel ref = placedDae(sys, kin, placed.q, opt);
   const std::vector<BodyState> start = placedStart(sys, kin, placed, ref.bodies.size());
   const DaeModel replay = givenTorqueDae(ref, kin, torques, opt);
-  auto runReplay = [&] { return simulate(replay, start, R.t, replayOptions(opt.sim)); };
+  // the replay's thread reads only what nobody writes meanwhile (not R, which this thread fills)
+  auto runReplay = [&] { return simulate(replay, start, kin.t, replayOptions(opt.sim)); };
   std::future<SimResult> replay_run;
   if (opt.parallel) replay_run = std::async(std::launch::async, runReplay);
   R.reference = simulate(ref, start, kin.t, opt.sim);
