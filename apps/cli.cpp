@@ -451,6 +451,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   go.input_cutoff = inputCutoff(o, gait);
   go.stored = store_kinematics;
   using FitMode = MotionFitOptions::Mode;
+  go.fit.threads = o.fit_threads;
   go.fit.mode = o.fit == "full" ? FitMode::Full : o.fit == "contact" ? FitMode::Contact : o.fit == "none" ? FitMode::Off : FitMode::Auto;
   IdOptions id;
   id.split = o.split == "linear" ? SplitMethod::Linear : (o.split == "lever" ? SplitMethod::Lever : SplitMethod::Ren);

@@ -152,7 +152,8 @@ void BM_IdCycle(benchmark::State& st) {
   }
   st.SetComplexityN(st.range(0));
 }
-BENCHMARK(BM_IdCycle)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->Complexity();
+// (wall times, the CPU column the whole process's: the motion fit makes its rows on two threads)
+BENCHMARK(BM_IdCycle)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->Complexity()->UseRealTime()->MeasureProcessCPUTime();
 
 // The same without the motion fit (GaitOptions::fit off: the recorded angles on the rolling base
 // path): the difference to BM_IdCycle is the fit's cost.
@@ -208,7 +209,8 @@ void BM_IdRecordingCycles(benchmark::State& st) {
   }
   st.SetComplexityN(n);
 }
-BENCHMARK(BM_IdRecordingCycles)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+BENCHMARK(BM_IdRecordingCycles)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN)->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 // ---- the stages of a cycle, one at a time (1000 samples of the default gait), so that the costliest
 // is visible: read (a gait CSV), splines (the seven angle splines, evaluated at the samples),
@@ -271,7 +273,8 @@ void BM_StageKinematicsUnfitted(benchmark::State& st) {
 }
 BENCHMARK(BM_StageKinematicsUnfitted)->Unit(benchmark::kMillisecond);
 
-// the fit's input as gaitKinematics makes it (src/gait.cpp, step 3)
+// the fit's input as gaitKinematics makes it (src/gait.cpp, step 3); range(1): its threads (the
+// default 2, MotionFitOptions::threads): wall times, the CPU column the whole process's
 void BM_StageFit(benchmark::State& st) {
   const Gait g = defaultGait(static_cast<int>(st.range(0)));
   const GaitKinematics kin = gaitKinematics(shipped(), g, unfitted());
@@ -280,6 +283,7 @@ void BM_StageFit(benchmark::State& st) {
   const MotionFitInput in{g.t, kin.period, kin.q_h, kin.qd_h, kin.qdd_h, g.has_base, contact};
   MotionFitOptions fo;
   fo.blend = GaitOptions{}.rolling_blend;
+  fo.threads = static_cast<int>(st.range(1));
   int iterations = 0;
   for (auto _ : st) {
     const MotionFitResult r = fitMotion(shipped(), in, fo);
@@ -288,7 +292,8 @@ void BM_StageFit(benchmark::State& st) {
   }
   st.counters["gauss_newton_iterations"] = iterations;
 }
-BENCHMARK(BM_StageFit)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StageFit)->ArgNames({"samples", "threads"})->Args({250, 2})->Args({1000, 2})->Args({4000, 2})->Args({1000, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 // The motion fit's correction at 1000 times of a 20-interval periodic spline: one evaluation of the
 // quintic B-spline basis (src/motion_fit.cpp, blend) and 54 products per call, the cost the fit pays

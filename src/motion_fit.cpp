@@ -16,7 +16,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
+#include <functional>
 #include <optional>
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <utility>
 
 namespace hexo {
 
@@ -131,22 +137,24 @@ void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& po
   }
   // slide: how far each contact point travels forward (with the belt's motion taken out) over the
   // samples of a stance where it is within 1 mm of the ground
+  std::vector<std::pair<double, double>> range;  // each contact point's lowest and highest x while on the ground
   for (const Stance& s : stances(t, contact, period)) {
     const int foot = sys.human_seg.foot(s.side);
     const auto& contacts = m.body(foot).contacts;
-    for (const ContactPoint& c : contacts) {
-      double lo = 1e300, hi = -1e300;
-      for (const auto& [k, shift] : s.samples) {
-        pose(k, qk);
-        qk[kBaseX] += speed * shift;
-        bodyPoses<double>(m, ws, qk);
-        const Vec2<double> p = pointPosition(ws, foot, c.p_B);
-        if (p.y() - c.radius > 1e-3) continue;
+    range.assign(contacts.size(), {1e300, -1e300});
+    for (const auto& [k, shift] : s.samples) {
+      pose(k, qk);
+      qk[kBaseX] += speed * shift;
+      bodyPoses<double>(m, ws, qk);
+      for (size_t j = 0; j < contacts.size(); ++j) {
+        const Vec2<double> p = pointPosition(ws, foot, contacts[j].p_B);
+        if (p.y() - contacts[j].radius > 1e-3) continue;
         const double x = p.x() + belt_speed * (t[static_cast<size_t>(k)] + shift - s.t_start);
-        lo = std::min(lo, x), hi = std::max(hi, x);
+        range[j].first = std::min(range[j].first, x), range[j].second = std::max(range[j].second, x);
       }
-      if (hi >= lo) rep.max_slide = std::max(rep.max_slide, hi - lo);
     }
+    for (const auto& [lo, hi] : range)
+      if (hi >= lo) rep.max_slide = std::max(rep.max_slide, hi - lo);
   }
 }
 
@@ -473,11 +481,87 @@ class NormalSolver {
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
 
+/// What one thread of the fit's assembly writes while it makes rows: its workspaces and the caches of
+/// the basis and the recording. The Fit itself is read-only while its two halves of the samples run
+/// (Fit::assemble), each with its own Scratch.
+struct Scratch {
+  explicit Scratch(const Model& m) : ws(m), wd(m), wp(m), qP(kC), qdP(kC), qddP(kC) {}
+  Workspace<double> ws;                  // the contact rows' poses
+  Workspace<double> wd;                  // the dynamic rows' recursion
+  Workspace<P> wp;                       // the same on packs (their Jacobian's differences)
+  VecX<P> qP, qdP, qddP;                 // its state
+  VecX<double> pose = VecX<double>::Zero(kC);  // Fit::pose's buffer
+  Blend blend[2]{};                      // Fit::blendAt's last two, of samples blend_k
+  int blend_k[2] = {-1, -1}, blend_next = 0;
+  std::array<std::array<double, kC>, 3> rec{};  // Fit::recordedAt's last, of sample rec_k
+  int rec_k = -1;
+  int k = 0;                             // dynamicRows: the sample
+};
+
+/// One more thread that runs a task when asked, for the fit's second half of the samples: started
+/// once per fit. The handover spins for up to kSpin before it sleeps, on both sides: a semaphore's
+/// wake-up took 25-40 us each way on the 2-core test machine, where each half of an assembly takes
+/// about 350 us (docs/motion_fit.md, "Two threads").
+class SideThread {
+ public:
+  SideThread() : thread_([this] { loop(); }) {}
+  SideThread(const SideThread&) = delete;
+  SideThread& operator=(const SideThread&) = delete;
+  ~SideThread() {
+    stop_ = true;
+    post(started_);
+    thread_.join();
+  }
+  void start(std::function<void()> task) {
+    task_ = std::move(task);
+    post(started_);
+  }
+  /// Waits for the task and rethrows what it threw.
+  void wait() {
+    await(finished_, ++finishes_);
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  }
+
+ private:
+  static constexpr auto kSpin = std::chrono::microseconds(500);
+  static void post(std::atomic<unsigned>& a) {
+    a.fetch_add(1, std::memory_order_release);
+    a.notify_one();
+  }
+  /// Until a reaches `target`: spinning, then sleeping.
+  static void await(const std::atomic<unsigned>& a, unsigned target) {
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int i = 0; a.load(std::memory_order_acquire) != target; ++i) {
+      if (i % 64 == 63 && std::chrono::steady_clock::now() > until) {
+        for (unsigned v; (v = a.load(std::memory_order_acquire)) != target;) a.wait(v, std::memory_order_acquire);
+        return;
+      }
+    }
+  }
+  void loop() {
+    for (unsigned starts = 1;; ++starts) {
+      await(started_, starts);
+      if (stop_) return;
+      try {
+        task_();
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+      post(finished_);
+    }
+  }
+  std::atomic<unsigned> started_{0}, finished_{0};
+  unsigned finishes_ = 0;  // the waits so far (the main thread's)
+  std::function<void()> task_;
+  std::exception_ptr error_;
+  bool stop_ = false;  // written before started_'s post, read after its await
+  std::thread thread_;
+};
+
 class Fit {
  public:
   Fit(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt)
-      : sys_(sys), in_(in), opt_(opt), ws_(sys.human), n_(static_cast<int>(in.t.size())), periodic_(in.period > 0), wd_(sys.human), wp_(sys.human),
-        qP_(kC), qdP_(kC), qddP_(kC) {
+      : sys_(sys), in_(in), opt_(opt), n_(static_cast<int>(in.t.size())), periodic_(in.period > 0), scratch_{Scratch(sys.human), Scratch(sys.human)} {
     support_ = supportStates(in.t, in.contact, in.period);
     if (in.q.rows() == 0 && in.recorded && n_ <= kRecordedTableMax) {
       rec_table_.resize(static_cast<size_t>(n_));
@@ -520,6 +604,20 @@ class Fit {
     if (periodic_ && !in.base_recorded) speed_ = next++;
     if (in.base_recorded) belt_ = next++;
     runs_ = stances(in.t, in.contact, in.period);
+    in_stance_.assign(static_cast<size_t>(2 * n_), 0);
+    for (const Stance& st : runs_)
+      for (const auto& [k, shift] : st.samples) in_stance_[static_cast<size_t>(2 * k + st.side)] = 1;
+    // the two halves of the samples (rows()): cut at the first dynamic sample from the middle on that
+    // starts a knot interval, so that no row of the vertical force's rate spans the cut
+    split_ = n_;
+    for (int k = (n_ / 2 + dyn_stride_ - 1) / dyn_stride_ * dyn_stride_; k < n_; k += dyn_stride_) {
+      if (k < dyn_stride_) continue;
+      const int here = blendAt(k, scratch_[0]).idx[0], before = blendAt(k - dyn_stride_, scratch_[0]).idx[0];
+      if (here != before) {
+        split_ = k;
+        break;
+      }
+    }
     // each stance's time fraction; a stance cut by the recording's start or end takes the mean
     // length of the complete ones (it began before the first sample, or ends after the last)
     phase_.assign(static_cast<size_t>(2 * n_), -1.0);
@@ -575,8 +673,8 @@ class Fit {
     for (const Stance& st : runs_) {
       int first = 0, last = nctrl_ - 1;
       if (!periodic_) {
-        first = blendAt(st.samples.front().first).idx[0];
-        last = blendAt(st.samples.back().first).idx[kTerms - 1];
+        first = blendAt(st.samples.front().first, scratch_[0]).idx[0];
+        last = blendAt(st.samples.back().first, scratch_[0]).idx[kTerms - 1];
       }
       const auto nc = sys.human.body(sys.human_seg.foot(st.side)).contacts.size();
       for (size_t j = 0; j < nc; ++j) reach_.push_back({first, last - first + 1});
@@ -595,6 +693,10 @@ class Fit {
     tol_ = std::max(opt_.tol, 0.003);
     const double stages = std::ceil(std::log(tol_ / opt_.tol) / std::log(3.0) - 1e-9);
     const double stage_factor = stages > 0 ? std::pow(tol_ / opt_.tol, 1.0 / stages) : 1.0;
+    // the second half of the samples' rows on a thread of its own (MotionFitOptions::threads); only
+    // for a recording the fit holds as tables (a `recorded` one evaluated where it is used, beyond
+    // kRecordedTableMax samples, is not known to be safe to call from two threads)
+    if (opt_.threads > 1 && (in_.q.rows() > 0 || !rec_table_.empty())) side_.emplace();
     Eigen::VectorXd z = initial();
     // the heel-toe weights w_j come from the recorded angles and stay: when the heel lifts is the
     // recording's to say (reweighting them with the fit drifts every stance toward a flat foot)
@@ -607,8 +709,7 @@ class Fit {
     NormalSolver solver(lin_, opt_.banded_solve);
     for (; it < opt_.max_iterations; ++it) {
       linearPart(z, N);
-      contactPart(z, &N);
-      dynamicPart(z, &N);
+      rows(z, &N);
       N.finish(lin_);
       Eigen::VectorXd dz = solver.solve(N);
       if (dz.size() == 0) break;  // not positive definite: not converged
@@ -639,6 +740,7 @@ class Fit {
       }
     }
     res.report.iterations = it;
+    res.report.threads = side_ ? 2 : 1;
     res.report.converged = converged;
     res.report.cost = f;
     finish(z, res);
@@ -652,32 +754,32 @@ class Fit {
   /// The basis functions at sample k: tabulated at the contact rows' samples, elsewhere computed
   /// where they are used (the last two kept: the contact rows' sums of a sample are spread after
   /// the next sample's pose is made).
-  const Blend& blendAt(int k) const {
+  const Blend& blendAt(int k, Scratch& S) const {
     if (k % contact_stride_ == 0 && !blend_table_.empty()) return blend_table_[static_cast<size_t>(k / contact_stride_)];
     for (int i = 0; i < 2; ++i)
-      if (blend_k_[i] == k) return blend_[i];
-    const int i = blend_next_;
-    blend_next_ = 1 - i;
-    blend_[i] = blend(t0_, h_, segments_, periodic_, in_.t[static_cast<size_t>(k)]), blend_k_[i] = k;
-    return blend_[i];
+      if (S.blend_k[i] == k) return S.blend[i];
+    const int i = S.blend_next;
+    S.blend_next = 1 - i;
+    S.blend[i] = blend(t0_, h_, segments_, periodic_, in_.t[static_cast<size_t>(k)]), S.blend_k[i] = k;
+    return S.blend[i];
   }
   /// The recorded coordinates of sample k: q, qd, qdd (9 each) from the input's tables or its
   /// `recorded` (the last sample's kept: a pose asks for its 9 coordinates in turn).
-  const std::array<std::array<double, kC>, 3>& recordedAt(int k) const {
+  const std::array<std::array<double, kC>, 3>& recordedAt(int k, Scratch& S) const {
     if (!rec_table_.empty()) return rec_table_[static_cast<size_t>(k)];
-    if (k == rec_k_) return rec_;
+    if (k == S.rec_k) return S.rec;
     if (in_.q.rows() > 0) {
-      for (int c = 0; c < kC; ++c) rec_[0][c] = in_.q(k, c), rec_[1][c] = in_.qd(k, c), rec_[2][c] = in_.qdd(k, c);
+      for (int c = 0; c < kC; ++c) S.rec[0][c] = in_.q(k, c), S.rec[1][c] = in_.qd(k, c), S.rec[2][c] = in_.qdd(k, c);
     } else {
-      in_.recorded(k, rec_[0].data(), rec_[1].data(), rec_[2].data());
+      in_.recorded(k, S.rec[0].data(), S.rec[1].data(), S.rec[2].data());
     }
-    rec_k_ = k;
-    return rec_;
+    S.rec_k = k;
+    return S.rec;
   }
 
   /// The coordinate c at sample k (time shift s), with its derivatives.
-  void coord(const Eigen::VectorXd& z, int k, int c, double shift, double& y, double& yd, double& ydd) const {
-    const Blend& B = blendAt(k);
+  void coord(Scratch& S, const Eigen::VectorXd& z, int k, int c, double shift, double& y, double& yd, double& ydd) const {
+    const Blend& B = blendAt(k, S);
     double d = 0, dd = 0, ddd = 0;
     for (int r = 0; r < kTerms; ++r) {
       const double cz = z[ctrl(B.idx[r], c)];
@@ -687,15 +789,15 @@ class Fit {
       y = d, yd = dd, ydd = ddd;
       if (c == kBaseX && speed_ >= 0) y += z[speed_] * (in_.t[static_cast<size_t>(k)] + shift - t0_), yd += z[speed_];
     } else {
-      const auto& rec = recordedAt(k);
+      const auto& rec = recordedAt(k, S);
       y = rec[0][c] + d, yd = rec[1][c] + dd, ydd = rec[2][c] + ddd;
     }
   }
 
-  const VecX<double>& pose(const Eigen::VectorXd& z, int k, double shift) {
+  const VecX<double>& pose(Scratch& S, const Eigen::VectorXd& z, int k, double shift) const {
     double yd, ydd;
-    for (int c = 0; c < kC; ++c) coord(z, k, c, shift, pose_[c], yd, ydd);
-    return pose_;
+    for (int c = 0; c < kC; ++c) coord(S, z, k, c, shift, S.pose[c], yd, ydd);
+    return S.pose;
   }
 
   /// The linear rows (priors and smoothness): constant normal matrix and right-hand side, built once.
@@ -731,7 +833,7 @@ class Fit {
         }
     };
     for (int k = 0; k < n_; ++k) {
-      const Blend& B = blendAt(k);
+      const Blend& B = blendAt(k, scratch_[0]);
       if (!open || !std::equal(points, points + kTerms, B.idx)) {
         if (open) spread();
         std::copy(B.idx, B.idx + kTerms, points);
@@ -752,8 +854,9 @@ class Fit {
     N.g = lin_.multiply(z);
   }
 
-  /// Contact rows at z; with N, their Gauss-Newton normal equations are added; returns their cost.
-  double contactPart(const Eigen::VectorXd& z, Normal* N) {
+  /// Contact rows at z of the samples k_begin <= k < k_end; with N, their Gauss-Newton normal
+  /// equations are added; returns their cost.
+  double contactPart(Scratch& S, const Eigen::VectorXd& z, Normal* N, int k_begin, int k_end) const {
     const Model& m = sys_.human;
     double cost = 0;
     Eigen::Matrix<double, 2, 9> J;
@@ -775,7 +878,7 @@ class Fit {
     int ext[kMaxExtra], ne = 0, kl = -1, sl = 0;
     auto flush = [&]() {
       if (!N || kl < 0) return;
-      const Blend B = blendAt(kl);
+      const Blend B = blendAt(kl, S);
       const int a = leg_[static_cast<size_t>(sl)];
       for (int i = 0; i < kTerms; ++i) {
         auto gi = N->g.segment<kC>(ctrl(B.idx[i], 0));
@@ -846,23 +949,21 @@ class Fit {
       if (speed_ < 0) return {0, 0.0};
       return {speed_, Jx * (in_.t[static_cast<size_t>(k)] + shift - t0_)};
     };
-    std::vector<char> in_stance(static_cast<size_t>(n_) * 2, 0);
     size_t wi = 0;
     for (const Stance& s : runs_) {
       const int foot = sys_.human_seg.foot(s.side);
       const auto& contacts = m.body(foot).contacts;
       for (const auto& [k, shift] : s.samples) {
-        in_stance[static_cast<size_t>(2 * k + s.side)] = 1;
-        if (k % contact_stride_ != 0) {
+        if (k % contact_stride_ != 0 || k < k_begin || k >= k_end) {
           wi += contacts.size();
           continue;
         }
-        bodyPoses<double>(m, ws_, pose(z, k, shift));
+        bodyPoses<double>(m, S.ws, pose(S, z, k, shift));
         for (size_t j = 0; j < contacts.size(); ++j) {
-          const Vec2<double> p = pointPosition(ws_, foot, contacts[j].p_B);
+          const Vec2<double> p = pointPosition(S.ws, foot, contacts[j].p_B);
           const double hj = p.y() - contacts[j].radius;
           const double w = weights_[wi++];
-          pointJacobian(m, ws_, foot, p, J);
+          pointJacobian(m, S.ws, foot, p, J);
           const double tk = in_.t[static_cast<size_t>(k)] + shift;
           const int a = s.anchor + static_cast<int>(j);
           // height of a loaded point: on the ground
@@ -878,17 +979,17 @@ class Fit {
       }
     }
     // swing feet clear the ground
-    for (int k = 0; k < n_; k += contact_stride_) {
-      if (in_stance[static_cast<size_t>(2 * k)] && in_stance[static_cast<size_t>(2 * k + 1)]) continue;
-      bodyPoses<double>(m, ws_, pose(z, k, 0.0));
+    for (int k = (k_begin + contact_stride_ - 1) / contact_stride_ * contact_stride_; k < k_end; k += contact_stride_) {
+      if (in_stance_[static_cast<size_t>(2 * k)] && in_stance_[static_cast<size_t>(2 * k + 1)]) continue;
+      bodyPoses<double>(m, S.ws, pose(S, z, k, 0.0));
       for (int side = 0; side < 2; ++side) {
-        if (in_stance[static_cast<size_t>(2 * k + side)]) continue;
+        if (in_stance_[static_cast<size_t>(2 * k + side)]) continue;
         const int foot = sys_.human_seg.foot(side);
         for (const ContactPoint& c : m.body(foot).contacts) {
-          const Vec2<double> p = pointPosition(ws_, foot, c.p_B);
+          const Vec2<double> p = pointPosition(S.ws, foot, c.p_B);
           const double hj = p.y() - c.radius - opt_.clearance;
           if (hj >= 0) continue;
-          pointJacobian(m, ws_, foot, p, J);
+          pointJacobian(m, S.ws, foot, p, J);
           row(k, side, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
         }
       }
@@ -904,11 +1005,16 @@ class Fit {
       const int foot = sys_.human_seg.foot(s.side);
       const auto& contacts = sys_.human.body(foot).contacts;
       for (const auto& [k, shift] : s.samples) {
-        bodyPoses<double>(sys_.human, ws_, pose(z, k, shift));
+        if (k % contact_stride_ != 0) {  // no contact rows there (contactPart): no weights needed
+          weights_.insert(weights_.end(), contacts.size(), 0.0);
+          continue;
+        }
+        Scratch& S = scratch_[0];
+        bodyPoses<double>(sys_.human, S.ws, pose(S, z, k, shift));
         double hmin = 1e300;
-        for (const ContactPoint& c : contacts) hmin = std::min(hmin, pointPosition(ws_, foot, c.p_B).y() - c.radius);
+        for (const ContactPoint& c : contacts) hmin = std::min(hmin, pointPosition(S.ws, foot, c.p_B).y() - c.radius);
         for (const ContactPoint& c : contacts)
-          weights_.push_back(std::exp(-(pointPosition(ws_, foot, c.p_B).y() - c.radius - hmin) / opt_.blend));
+          weights_.push_back(std::exp(-(pointPosition(S.ws, foot, c.p_B).y() - c.radius - hmin) / opt_.blend));
       }
     }
   }
@@ -931,10 +1037,10 @@ class Fit {
   /// T = Pack<W> runs W such evaluations at once (the Jacobian's differences), lane by lane the
   /// double evaluation's arithmetic.
   template <class T>
-  std::array<T, kDynValues> dynamicRows(Workspace<T>& ws, const VecX<T>& q, const VecX<T>& qd, const VecX<T>& qdd, const SupportState& st,
+  std::array<T, kDynValues> dynamicRows(Workspace<T>& ws, const VecX<T>& q, const VecX<T>& qd, const VecX<T>& qdd, int k, const SupportState& st,
                                         DynGeometry<T>* geometry = nullptr) const {
     rnea<T>(sys_.human, ws, q, qd, qdd);
-    const DynGeometry<T> g = dynGeometry(ws, st);
+    const DynGeometry<T> g = dynGeometry(ws, k, st);
     if (geometry) *geometry = g;
     return rowsOf(ws, g);
   }
@@ -947,15 +1053,15 @@ class Fit {
     backwardPass(sys_.human, ws);
     return rowsOf(ws, g);
   }
-  /// What the rows take from the poses alone, after the recursion in ws.
-  template <class T> DynGeometry<T> dynGeometry(const Workspace<T>& ws, const SupportState& st) const {
+  /// What the rows take from the poses alone, after the recursion in ws at sample k.
+  template <class T> DynGeometry<T> dynGeometry(const Workspace<T>& ws, int k, const SupportState& st) const {
     const Model& m = sys_.human;
     // the centre of pressure walks along the sole from heel to toe over the stance, at the stance's
     // fraction phi of its time: x_r = x(heel + phi (toe - heel)), heel and toe the foot's rearmost and
     // foremost contact points (a linear progression, as measured walking's is through most of stance)
     auto rolling = [&](int side) -> T {
       const int foot = sys_.human_seg.foot(side);
-      const double phi = std::clamp(phase_[static_cast<size_t>(2 * k_ + side)], 0.0, 1.0);
+      const double phi = std::clamp(phase_[static_cast<size_t>(2 * k + side)], 0.0, 1.0);
       const Vec2<double>& heel = heel_[static_cast<size_t>(side)];
       const Vec2<double>& toe = toe_[static_cast<size_t>(side)];
       return pointPosition(ws, foot, Vec2<T>(Vec2<double>(heel + phi * (toe - heel)).template cast<T>())).x();
@@ -992,9 +1098,12 @@ class Fit {
   /// batch recursion's pass (src/rnea_batch_clones.hpp): an AVX2 clone beside the baseline, the one
   /// the CPU runs chosen at load time (BM_StageFit/1000 -7 %, docs/performance.md); the clone's fused
   /// products move the differences by round-off.
-  HEXO_BATCH_CLONES void differences(const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd, const DynGeometry<double>& geom,
-                                   const SupportState& st, std::array<std::array<double, kDynValues>, kDiffs.size()>& rd) {
+  HEXO_BATCH_CLONES void differences(Scratch& S, const VecX<double>& q, const VecX<double>& qd, const VecX<double>& qdd,
+                                     const DynGeometry<double>& geom, const SupportState& st,
+                                     std::array<std::array<double, kDynValues>, kDiffs.size()>& rd) const {
     const VecX<double>* v[3] = {&q, &qd, &qdd};
+    VecX<P>&qP_ = S.qP, &qdP_ = S.qdP, &qddP_ = S.qddP;
+    Workspace<P>& wp_ = S.wp;
     for (int c = 0; c < kC; ++c) qP_[c] = q[c];
     forwardKinematics<P>(sys_.human, wp_, qP_, qP_, qP_);  // the poses of q in every lane (rates replaced below)
     DynGeometry<P> geomP;
@@ -1009,13 +1118,13 @@ class Fit {
         const double x0 = (*v[d.o])[d.c];
         (*vp[d.o])[d.c][l] = x0 + diffStep(d.o);
       }
-      const std::array<P, kDynValues> rp = at_pose ? dynamicRowsAtPose<P>(wp_, qdP_, qddP_, geomP) : dynamicRows<P>(wp_, qP_, qdP_, qddP_, st);
+      const std::array<P, kDynValues> rp = at_pose ? dynamicRowsAtPose<P>(wp_, qdP_, qddP_, geomP) : dynamicRows<P>(wp_, qP_, qdP_, qddP_, S.k, st);
       for (int l = 0; l < kLanes && first + static_cast<size_t>(l) < kDiffs.size(); ++l)
         rd[first + static_cast<size_t>(l)] = {rp[0][l], rp[1][l], rp[2][l]};
     }
   }
 
-  double dynamicPart(const Eigen::VectorXd& z, Normal* N) {
+  double dynamicPart(Scratch& S, const Eigen::VectorXd& z, Normal* N, int k_begin, int k_end) const {
     if (!(opt_.sigma_cop > 0) && !(opt_.sigma_force > 0) && !(opt_.sigma_force_rate > 0)) return 0;
     double cost = 0;
     VecX<double> q(kC), qd(kC), qdd(kC);
@@ -1027,18 +1136,18 @@ class Fit {
     int segment_last = -1;
     Eigen::Matrix<double, kC, kTerms> Vy, Vy_last;
     // every dyn_stride_-th sample: four rows per knot interval are plenty for corrections that smooth
-    for (int k = 0; k < n_; k += dyn_stride_) {
-      k_ = k;
-      for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], qd[c], qdd[c]);
+    for (int k = (k_begin + dyn_stride_ - 1) / dyn_stride_ * dyn_stride_; k < k_end; k += dyn_stride_) {
+      S.k = k;
+      for (int c = 0; c < kC; ++c) coord(S, z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
       DynGeometry<double> geom;
-      const std::array<double, kDynValues> rv = dynamicRows<double>(wd_, q, qd, qdd, st, &geom);
+      const std::array<double, kDynValues> rv = dynamicRows<double>(S.wd, q, qd, qdd, k, st, &geom);
       const Eigen::Vector2d r(rv[0], rv[1]);
       cost += r.squaredNorm();
       // the vertical force's rate since the last dynamic sample, when both are in one knot interval
       // (the rows' control points are then the same):
       //   r_y = (F_y(t_k) - F_y(t_k')) / (m g) / (t_k - t_k') / sigma_force_rate / sqrt(n)
-      const Blend B = blendAt(k);
+      const Blend B = blendAt(k, S);
       const bool rate = opt_.sigma_force_rate > 0 && B.idx[0] == segment_last;
       const double dt_rate = rate ? in_.t[static_cast<size_t>(k)] - in_.t[static_cast<size_t>(k - dyn_stride_)] : 1.0;
       const double s_rate = rate ? wn_dyn_ / (opt_.sigma_force_rate * dt_rate) : 0.0;
@@ -1049,7 +1158,7 @@ class Fit {
       // forward differences (kDiffs): 27 evaluations, kLanes at a time; the rates' first, at the
       // poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's
       std::array<std::array<double, kDynValues>, kDiffs.size()> rd;  // values at each difference's state
-      differences(q, qd, qdd, geom, st, rd);
+      differences(S, q, qd, qdd, geom, st, rd);
       for (size_t i = 0; i < kDiffs.size(); ++i) {
         const Diff& d = kDiffs[i];
         if (d.sign <= 0) continue;
@@ -1098,7 +1207,43 @@ class Fit {
 
   double cost(const Eigen::VectorXd& z) {
     const double lin = z.dot(lin_.multiply(z));
-    return lin + contactPart(z, nullptr) + dynamicPart(z, nullptr);
+    return lin + rows(z, nullptr);
+  }
+
+  /// The contact and dynamic rows at z: their cost and, with N, their Gauss-Newton terms added to
+  /// N. The samples are cut in two at split_: the first half's terms go into N, the second's into
+  /// N2_, added to N after (on the side thread when there is one; on this one otherwise, in the
+  /// same order, so that one and two threads give the same bits).
+  double rows(const Eigen::VectorXd& z, Normal* N) {
+    auto half = [&](int i, Normal* Ni) {
+      const int k_begin = i == 0 ? 0 : split_, k_end = i == 0 ? split_ : n_;
+      Scratch& S = scratch_[static_cast<size_t>(i)];
+      return contactPart(S, z, Ni, k_begin, k_end) + dynamicPart(S, z, Ni, k_begin, k_end);
+    };
+    if (N) {
+      if (N2_.h.size() != N->h.size()) N2_ = *N;
+      std::fill(N2_.h.begin(), N2_.h.end(), 0.0);
+      N2_.g.setZero();
+    }
+    Normal* N2 = N ? &N2_ : nullptr;
+    double second = 0;
+    const bool side = side_.has_value();
+    if (side) side_->start([&] { second = half(1, N2); });
+    double first = 0;
+    std::exception_ptr error;
+    try {
+      first = half(0, N);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    if (side) side_->wait();  // the side thread is done with z and N2 before anything moves on
+    if (error) std::rethrow_exception(error);
+    if (!side) second = half(1, N2);
+    if (N) {
+      for (size_t i = 0; i < N->h.size(); ++i) N->h[i] += N2_.h[i];
+      N->g += N2_.g;
+    }
+    return first + second;
   }
 
   /// A free base path starts from the estimate in in_.q (least squares of the spline to it); angles
@@ -1110,7 +1255,7 @@ class Fit {
       if (speed_ >= 0) {
         // the estimate's mean speed (it covers one period plus the next cycle's start in the wrap)
         const double tn = in_.t.back() - t0_;
-        const double x_last = recordedAt(n_ - 1)[0][kBaseX], x_first = recordedAt(0)[0][kBaseX];
+        const double x_last = recordedAt(n_ - 1, scratch_[0])[0][kBaseX], x_first = recordedAt(0, scratch_[0])[0][kBaseX];
         v = (x_last - x_first) / tn;
         z[speed_] = v;
       }
@@ -1119,8 +1264,8 @@ class Fit {
       std::vector<double> band(static_cast<size_t>(nctrl_ * kBand), 0.0);
       Eigen::MatrixXd b = Eigen::MatrixXd::Zero(nctrl_, 2);
       for (int k = 0; k < n_; ++k) {
-        const Blend B = blendAt(k);
-        const auto& rec = recordedAt(k);
+        const Blend B = blendAt(k, scratch_[0]);
+        const auto& rec = recordedAt(k, scratch_[0]);
         const double target[2] = {rec[0][kBaseX] - v * (in_.t[static_cast<size_t>(k)] - t0_), rec[0][kBaseY]};
         for (int r = 0; r < kTerms; ++r) {
           for (int c = 0; c < 2; ++c) b(B.idx[r], c) += B.b[r] * target[c];
@@ -1142,14 +1287,12 @@ class Fit {
     for (const Stance& s : runs_) {
       const int foot = sys_.human_seg.foot(s.side);
       const auto& contacts = sys_.human.body(foot).contacts;
-      for (size_t j = 0; j < contacts.size(); ++j) {
-        double sx = 0;
-        for (const auto& [k, shift] : s.samples) {
-          bodyPoses<double>(sys_.human, ws_, pose(z, k, shift));
-          sx += pointPosition(ws_, foot, contacts[j].p_B).x();
-        }
-        z[s.anchor + static_cast<int>(j)] = sx / static_cast<double>(s.samples.size());
+      for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] = 0;
+      for (const auto& [k, shift] : s.samples) {  // each sample's pose once, for all of the foot's points
+        bodyPoses<double>(sys_.human, scratch_[0].ws, pose(scratch_[0], z, k, shift));
+        for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] += pointPosition(scratch_[0].ws, foot, contacts[j].p_B).x();
       }
+      for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] /= static_cast<double>(s.samples.size());
     }
     return z;
   }
@@ -1160,7 +1303,7 @@ class Fit {
     if (tables) {
       res.q.resize(n_, kC), res.qd.resize(n_, kC), res.qdd.resize(n_, kC);
       for (int k = 0; k < n_; ++k)
-        for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, res.q(k, c), res.qd(k, c), res.qdd(k, c));
+        for (int c = 0; c < kC; ++c) coord(scratch_[0], z, k, c, 0.0, res.q(k, c), res.qd(k, c), res.qdd(k, c));
     }
     Eigen::MatrixXd ctrl_m(nctrl_, kC);
     for (int i = 0; i < nctrl_; ++i)
@@ -1174,14 +1317,14 @@ class Fit {
     // the fitted pose of sample k (res.q's row)
     auto fitted = [&](int k, VecX<double>& q) {
       double yd, ydd;
-      for (int c = 0; c < kC; ++c) coord(z, k, c, 0.0, q[c], yd, ydd);
+      for (int c = 0; c < kC; ++c) coord(scratch_[0], z, k, c, 0.0, q[c], yd, ydd);
     };
     std::array<double, kNumAngles> s2{}, mx{};
     double sb2 = 0, mxb = 0;
     VecX<double> q(kC);
     for (int k = 0; k < n_; ++k) {
       fitted(k, q);
-      const auto& rec = recordedAt(k)[0];
+      const auto& rec = recordedAt(k, scratch_[0])[0];
       for (size_t c = 0; c < kNumAngles; ++c) {
         const double d = q[kPitch + static_cast<int>(c)] - rec[kPitch + c];
         s2[c] += d * d, mx[c] = std::max(mx[c], std::abs(d));
@@ -1199,18 +1342,16 @@ class Fit {
   const System& sys_;
   const MotionFitInput& in_;
   MotionFitOptions opt_;
-  Workspace<double> ws_;
   int n_;
   bool periodic_;
+  std::array<Scratch, 2> scratch_;  // what each half of the samples' rows writes (rows(); the first also serves the rest)
+  std::optional<SideThread> side_;  // the second half's thread, when there is one
+  int split_ = 0;                   // the first sample of the second half
   double t0_ = 0, h_ = 1;
   int segments_ = 0, nctrl_ = 0, nz_ = 0;
   int speed_ = -1, belt_ = -1;
   std::vector<Stance> runs_;
   std::vector<Blend> blend_table_;  // the basis at every contact_stride_-th sample
-  mutable Blend blend_[2]{};        // blendAt's last two, of samples blend_k_
-  mutable int blend_k_[2] = {-1, -1}, blend_next_ = 0;
-  mutable std::array<std::array<double, kC>, 3> rec_{};  // recordedAt's last
-  mutable int rec_k_ = -1;
   // A recording that comes through `recorded` (evaluated where it is used, so that a long one
   // is not stored: docs/performance.md, "Memory"), up to kRecordedTableMax samples, is evaluated
   // once into this table (216 bytes a sample, 1.1 MB at most): the fit asks for each sample about
@@ -1219,23 +1360,20 @@ class Fit {
   // is still that of a recording evaluated where it is used.
   static constexpr int kRecordedTableMax = 5000;
   std::vector<std::array<std::array<double, kC>, 3>> rec_table_;
-  std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights)
-  VecX<double> pose_ = VecX<double>::Zero(kC);  // pose()'s buffer
-  Workspace<double> wd_;          // the dynamic rows' recursion
-  Workspace<P> wp_;               // the same on packs (their Jacobian's differences)
-  VecX<P> qP_, qdP_, qddP_;       // its state
+  std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights; 0 where there are no contact rows)
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N
   int contact_stride_ = 1;        // the contact rows' sample stride
   int dyn_stride_ = 1;            // the dynamic rows' sample stride
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
-  int k_ = 0;                     // dynamicRows: the sample
+  std::vector<char> in_stance_;   // (2 n) whether foot [k, side] is loaded
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
   std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
   std::array<int, 2> leg_{};                // each foot's leg's first coordinate (kHipR, kHipL)
   std::vector<std::pair<int, int>> reach_;  // Normal::reach of the unknowns after the control points
   Normal lin_;  // the linear rows' normal equations (constant)
   Normal N_;    // the iteration's
+  Normal N2_;   // the second half of the samples' terms (rows())
   double tol_ = 1e-4;  // the contact rows' scale of the current continuation stage
 };
 

@@ -113,6 +113,43 @@ TEST_CASE("the fitted motion does not depend on the output sampling: 250 and 100
   CHECK(worst * kRad2Deg < 0.3);
 }
 
+TEST_CASE("the motion fit gives the same bits on two threads as on one", "[fit]") {
+  // The rows of each iteration are made in two halves of the samples, the second added after the
+  // first whether it ran on a thread of its own or not (docs/motion_fit.md, "Two threads"): a
+  // periodic gait (the banded solve) and a plain recording (the dense one), through the fit's two
+  // inputs, a recording evaluated sample by sample and tables.
+  const System& sys = shipped();
+  const GaitKinematics unfitted = gaitKinematics(sys, defaultGait(400), mode(MotionFitOptions::Mode::Off));
+  std::vector<std::array<bool, 2>> contact;
+  for (const SupportState& s : unfitted.support) contact.push_back(s.contact);
+  MotionFitInput periodic{unfitted.t, unfitted.period, unfitted.q_h, unfitted.qd_h, unfitted.qdd_h, false, contact};
+  MotionFitInput plain = periodic;
+  plain.period = 0;
+  for (const MotionFitInput* in : {&periodic, &plain}) {
+    MotionFitOptions one, two;
+    one.threads = 1, two.threads = 2;
+    const MotionFitResult a = fitMotion(sys, *in, one), b = fitMotion(sys, *in, two);
+    INFO((in->period > 0 ? "periodic" : "plain") << ": " << a.report.iterations << " iterations, costs " << a.report.cost << " and " << b.report.cost);
+    REQUIRE(a.report.converged);
+    CHECK(a.report.threads == 1);
+    CHECK(b.report.threads == 2);
+    CHECK(a.report.iterations == b.report.iterations);
+    CHECK(a.report.cost == b.report.cost);
+    REQUIRE(a.q.rows() == in->q.rows());
+    CHECK(a.q == b.q);
+    CHECK(a.qd == b.qd);
+    CHECK(a.qdd == b.qdd);
+  }
+  // through gaitKinematics (a recording evaluated where it is used): the same motion to the bit
+  GaitOptions one;
+  one.fit.threads = 1;
+  const GaitKinematics a = gaitKinematics(sys, defaultGait(400), one), b = gaitKinematics(sys, defaultGait(400));
+  CHECK(a.fit.threads == 1);
+  CHECK(b.fit.threads == 2);
+  CHECK(a.q_h == b.q_h);
+  CHECK(a.qdd_h == b.qdd_h);
+}
+
 TEST_CASE("a periodic gait's normal equations solved by their band and border give the dense Cholesky's fit", "[fit]") {
   // Two algorithms for one linear system at every Gauss-Newton step (docs/motion_fit.md, "The banded
   // solve"): the fits must agree to round-off, iteration for iteration.

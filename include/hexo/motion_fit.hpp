@@ -76,6 +76,8 @@ struct MotionFitOptions {
                                                // than this fraction (docs/motion_fit.md, "Convergence")
   bool banded_solve = true;                    // a periodic gait's normal equations by their band and border; false: a dense
                                                // Cholesky, the same solve with more arithmetic (a test compares the two)
+  int threads = 2;                             // the rows of each iteration made on this many threads (1 or 2: the samples'
+                                               // two halves; the same bits either way, docs/motion_fit.md, "Two threads")
 };
 
 /// What the fit changed and how well the result sits on the ground, measured on the fitted motion.
@@ -83,6 +85,7 @@ struct MotionFitReport {
   bool applied = false;
   int iterations = 0;
   bool converged = false;
+  int threads = 1;                // the threads its rows were made on (MotionFitOptions::threads, when it could use them)
   double cost = 0;                // the fit's final cost (its squared residuals' sum, dimensionless)
   std::array<double, 7> rms_change{}, max_change{};  // rad, per kAngleNames (gait.hpp): pitch, then the joints
   double rms_base_change = 0, max_base_change = 0;           // m, recorded base path only
