@@ -308,7 +308,7 @@ struct Normal {
 /// whole motion's forward shift).
 inline double regularised(double d) { return d + 1e-9 * (std::abs(d) + 1.0); }
 
-/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for a periodic gait's Normal by its structure
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal by its structure
 /// (docs/motion_fit.md, "The banded solve"): the control points 0 .. p-1 (p = nctrl - kDeg) couple
 /// only within kDeg of each other, a band, and the last kDeg control points (which the cycle's wrap
 /// couples to the first ones) and the extra unknowns form a border B of m = 9 kDeg + ne unknowns:
@@ -316,13 +316,21 @@ inline double regularised(double d) { return d + 1e-9 * (std::abs(d) + 1.0); }
 ///   W = C L^-T,  S = D - W W^T = L_S L_S^T (dense, m x m),
 /// then L y = g and L^T x = y with L = [L 0; W L_S]. The same arithmetic as a dense Cholesky of H
 /// in this order, without the products of the band's zeros (one cycle's H: 275 unknowns, a border
-/// of 50; the dense factorisation was a fifth of the fit's time).
+/// of 50; the dense factorisation was a fifth of the fit's time). A recording that is not periodic
+/// has no wrap: every control point is in the band (p = nctrl) and the border is the extra unknowns
+/// alone (m = ne), when they are few (kMaxPlainBorder; each anchor's row of W fills from its
+/// stance on, and a long recording's many anchors are the sparse LDL^T's).
 class BandedSolver {
  public:
-  /// Whether N has the structure: periodic, with enough control points for a band between borders.
-  static bool fits(const Normal& N) { return N.periodic && N.nctrl >= 2 * kDeg + 2; }
+  static constexpr int kMaxPlainBorder = 64;
+  /// Whether N has the structure: periodic, with enough control points for a band between borders;
+  /// or not periodic with a band of at least kDeg + 1 control points and few extra unknowns.
+  static bool fits(const Normal& N) {
+    return N.periodic ? N.nctrl >= 2 * kDeg + 2 : N.nctrl >= kDeg + 1 && N.ne <= kMaxPlainBorder;
+  }
   explicit BandedSolver(const Normal& N)
-      : p_(N.nctrl - kDeg), m_(kC * kDeg + N.ne), L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(m_, kC * p_), D_(m_, m_) {}
+      : nb_(N.periodic ? kDeg : 0), p_(N.nctrl - nb_), m_(kC * nb_ + N.ne), L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(m_, kC * p_),
+        D_(m_, m_) {}
 
   /// dz, or an empty vector when H is not positive definite.
   Eigen::VectorXd solve(const Normal& N) {
@@ -355,14 +363,14 @@ class BandedSolver {
       }
     }
     for (int e = 0; e < N.ne; ++e) {
-      const int r = kC * kDeg + e;
+      const int r = kC * nb_ + e;
       for (int jj = 0; jj < N.reach[static_cast<size_t>(e)].second; ++jj) {
         const int q = N.reached(e, jj);
         const Eigen::Map<const Eigen::Matrix<double, 1, kC>> Ej(N.h.data() + N.e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * jj));
         if (q < p_) W_.block<1, kC>(r, kC * q) = Ej;
         else D_.block<1, kC>(r, kC * (q - p_)) = Ej, D_.block<kC, 1>(kC * (q - p_), r) = Ej.transpose();
       }
-      for (int e2 = 0; e2 <= e; ++e2) D_(r, kC * kDeg + e2) = D_(kC * kDeg + e2, r) = N.h[N.xAt(e, e2)];
+      for (int e2 = 0; e2 <= e; ++e2) D_(r, kC * nb_ + e2) = D_(kC * nb_ + e2, r) = N.h[N.xAt(e, e2)];
     }
     for (int i = 0; i < m_; ++i) D_(i, i) = regularised(D_(i, i));
     // W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T
@@ -400,6 +408,7 @@ class BandedSolver {
  private:
   /// L_ij of the band, i - j in [0, kDeg]
   Mat9& L(int i, int j) { return L_[static_cast<size_t>(j * (kDeg + 1) + (i - j))]; }
+  int nb_;  // the border's control points: the last kDeg of a periodic gait, none otherwise
   int p_, m_;
   std::vector<Mat9> L_;
   Eigen::Matrix<double, kC, kC * kDeg> Lrow_;
@@ -407,8 +416,8 @@ class BandedSolver {
   Eigen::LLT<Eigen::MatrixXd> llt_s_;
 };
 
-/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: a periodic gait's by its band
-/// and border (BandedSolver); another's as the lower triangle of H in a sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: by its band and border
+/// (BandedSolver) where it fits (a periodic gait; a recording with at most 64 extra unknowns); another's as the lower triangle of H in a sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
 /// factorised (LDL^T, approximate minimum degree ordering) at every iteration. Up to kDenseMax
 /// unknowns (one gait cycle: 270 for the control points and a few others) it is a dense matrix
 /// instead (blocked Cholesky, LL^T), where the sparse factorisation's indirection costs more than
@@ -417,7 +426,7 @@ class BandedSolver {
 class NormalSolver {
  public:
   explicit NormalSolver(const Normal& N, bool banded = true) {
-    if (banded && BandedSolver::fits(N)) {  // a periodic gait: by its band and border, no sparse pattern needed
+    if (banded && BandedSolver::fits(N)) {  // by its band and border, no sparse pattern needed
       banded_.emplace(N);
       return;
     }

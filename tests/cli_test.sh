@@ -151,13 +151,15 @@ contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torqu
 contains "summary has the ground's share of the weight" verify/summary.json "ground_share_of_weight"
 if grep -q "WARNING" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: no warning on the default gait"; fi
 # the issue's default scenario: wearer and exo torque-driven, the residual support the reference's own,
-# on the fitted motion. The open-loop replay's error moves with the motion, its sampling and the
-# compiler's rounding (docs/verifier.md, "The symmetric default gait": 0.02-0.47 deg over 60-250
-# samples); at 100 samples GCC's build tracks to 0.02 deg with the support departing by 0.08 N m and
-# 0.39 N, Clang's sanitizer build to 0.12 deg, 0.51 N m and 2.7 N (2.8 % of the support's peak). So
-# the bounds below are the project's goal of 0.5 deg and the tool's own verdict (under 5 % of the
-# support's peak: it corrected nothing), not one build's figures.
-"$hexo" verify --torques reference --samples 100 --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
+# on the fitted motion, at the default 250 samples. The open-loop replay's error moves with the motion,
+# its sampling and the compiler's rounding (docs/verifier.md, "The symmetric default gait"): measured on
+# 2026-12-24, GCC's build 0.03-0.60 deg over 100-250 samples but 1.3 deg and 13 N m at 80 and 3.2 deg at
+# 60; Clang's sanitizer build 0.006-0.58 deg over 80-250 samples, its support departing by 6.1 N (6.4 %
+# of its peak) at 100 samples, where this check ran until then. At 250 samples GCC's build tracks to
+# 0.046 deg with the support departing by 0.26 N m and 1.1 N, Clang's to 0.13 deg, 0.72 N m and 3.0 N
+# (3.1 %). So the bounds below are the project's goal of 0.5 deg and the tool's own verdict (under 5 %
+# of the support's peak: it corrected nothing), not one build's figures.
+"$hexo" verify --torques reference --out verify_both > verify_both.txt; check "verify (full replay) within the bands" 0 $?
 contains "says how the support acts" verify_both.txt "residual support: the reference's elements"
 contains "says how far the support departed" verify_both.txt "residual support in the replay: departed from the reference's by at most"
 python3 - verify_both/summary.json <<'PY'
@@ -172,7 +174,7 @@ PY
 [ $? = 0 ] || fails=$((fails + 1))
 # verify.csv: reference and replay side by side; the replay that tracks the angles tracks the
 # strap forces and the ground reactions too (to 1 N of strap forces up to about 40 N, to 2 % of the
-# ground forces' peak of about 900 N: GCC's build 0.04 N and 0.1 %, Clang's 0.28 N and 0.8 %)
+# ground forces' peak of about 900 N: at 250 samples GCC's build 0.10 N and 0.25 %, Clang's 0.28 N and 0.7 %)
 python3 - verify_both/verify.csv <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))

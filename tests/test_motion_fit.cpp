@@ -176,6 +176,44 @@ TEST_CASE("a periodic gait's normal equations solved by their band and border gi
   CHECK(std::abs(a.fit.cost - b.fit.cost) < 1e-9 * b.fit.cost);
 }
 
+TEST_CASE("a plain recording's normal equations solved by their band and border give the dense and the sparse factorisation's fit", "[fit]") {
+  // Not periodic: every control point in the band, the anchors the border (docs/motion_fit.md, "The
+  // banded solve"). One cycle as a plain recording (about 300 unknowns: the dense Cholesky) and two
+  // cycles (about 600: the sparse LDL^T), each against the band and border.
+  const System& sys = shipped();
+  const GaitKinematics one = gaitKinematics(sys, defaultGait(300), mode(MotionFitOptions::Mode::Off));
+  for (int cycles : {1, 2}) {
+    const Eigen::Index n = one.q_h.rows() * cycles;
+    MotionFitInput in;
+    in.q.resize(n, kNumCoords), in.qd.resize(n, kNumCoords), in.qdd.resize(n, kNumCoords);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Index j = k % one.q_h.rows();
+      const double laps = static_cast<double>(k / one.q_h.rows());
+      in.t.push_back(one.t[static_cast<size_t>(j)] + laps * one.period);
+      in.q.row(k) = one.q_h.row(j), in.qd.row(k) = one.qd_h.row(j), in.qdd.row(k) = one.qdd_h.row(j);
+      in.q(k, kBaseX) += laps * one.speed * one.period;  // the base path goes on
+      in.contact.push_back(one.support[static_cast<size_t>(j)].contact);
+    }
+    MotionFitOptions banded, other;
+    other.banded_solve = false;
+    const MotionFitResult a = fitMotion(sys, in, banded), b = fitMotion(sys, in, other);
+    INFO(cycles << " cycles: " << a.report.iterations << " and " << b.report.iterations << " iterations, costs " << a.report.cost << ", "
+                << b.report.cost);
+    REQUIRE(a.report.converged);
+    REQUIRE(b.report.converged);
+    CHECK(a.report.iterations == b.report.iterations);
+    double worst = 0, worst_y = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      for (int c = kPitch; c < kNumCoords; ++c) worst = std::max(worst, std::abs(a.q(k, c) - b.q(k, c)));
+      worst_y = std::max(worst_y, std::abs(a.q(k, kBaseY) - b.q(k, kBaseY)));
+    }
+    INFO("largest angle difference " << worst << " rad, base y " << worst_y << " m");
+    CHECK(worst < 1e-9);
+    CHECK(worst_y < 1e-9);
+    CHECK(std::abs(a.report.cost - b.report.cost) < 1e-9 * b.report.cost);
+  }
+}
+
 TEST_CASE("the motion fit stops at its minimum: going on to a gain of 1e-10 lowers its cost by less than 1e-6", "[fit]") {
   // A stage used to end on a step the line search had cut short, which stopped the default fit 0.21 %
   // of its cost above the minimum (docs/motion_fit.md, "Convergence"); the fit run on to a far smaller
