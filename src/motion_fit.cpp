@@ -541,10 +541,12 @@ class SideThread {
   static void await(const std::atomic<unsigned>& a, unsigned target) {
     const auto until = std::chrono::steady_clock::now() + kSpin;
     for (int i = 0; a.load(std::memory_order_acquire) != target; ++i) {
-      if (i % 64 == 63 && std::chrono::steady_clock::now() > until) {
+      if (i % 64 != 63) continue;
+      if (std::chrono::steady_clock::now() > until) {
         for (unsigned v; (v = a.load(std::memory_order_acquire)) != target;) a.wait(v, std::memory_order_acquire);
         return;
       }
+      std::this_thread::yield();  // a machine with other work to run gets the core meanwhile
     }
   }
   void loop() {
