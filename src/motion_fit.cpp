@@ -308,205 +308,6 @@ struct Normal {
 /// whole motion's forward shift).
 inline double regularised(double d) { return d + 1e-9 * (std::abs(d) + 1.0); }
 
-/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal by its structure
-/// (docs/motion_fit.md, "The banded solve"): the control points 0 .. p-1 (p = nctrl - kDeg) couple
-/// only within kDeg of each other, a band, and the last kDeg control points (which the cycle's wrap
-/// couples to the first ones) and the extra unknowns form a border B of m = 9 kDeg + ne unknowns:
-///   H = [A  C^T; C  D],  A = L L^T block by block (9 x 9 blocks, block bandwidth kDeg),
-///   W = C L^-T,  S = D - W W^T = L_S L_S^T (dense, m x m),
-/// then L y = g and L^T x = y with L = [L 0; W L_S]. The same arithmetic as a dense Cholesky of H
-/// in this order, without the products of the band's zeros (one cycle's H: 275 unknowns, a border
-/// of 50; the dense factorisation was a fifth of the fit's time). A recording that is not periodic
-/// has no wrap: every control point is in the band (p = nctrl) and the border is the extra unknowns
-/// alone (m = ne), when they are few (kMaxPlainBorder; each anchor's row of W fills from its
-/// stance on, and a long recording's many anchors are the sparse LDL^T's).
-class BandedSolver {
- public:
-  static constexpr int kMaxPlainBorder = 64;
-  /// Whether N has the structure: periodic, with enough control points for a band between borders;
-  /// or not periodic with a band of at least kDeg + 1 control points and few extra unknowns.
-  static bool fits(const Normal& N) {
-    return N.periodic ? N.nctrl >= 2 * kDeg + 2 : N.nctrl >= kDeg + 1 && N.ne <= kMaxPlainBorder;
-  }
-  explicit BandedSolver(const Normal& N)
-      : nb_(N.periodic ? kDeg : 0), p_(N.nctrl - nb_), m_(kC * nb_ + N.ne), L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(m_, kC * p_),
-        D_(m_, m_) {}
-
-  /// dz, or an empty vector when H is not positive definite.
-  Eigen::VectorXd solve(const Normal& N) {
-    const int p9 = kC * p_;
-    auto H = [&](int a, int b) { return Eigen::Map<const Mat9>(N.h.data() + N.blockAt(a, N.offset(a, b))); };
-    // the band: L_jj = chol(A_jj - sum_k L_jk L_jk^T), L_ij = (A_ij - sum_k L_ik L_jk^T) L_jj^-T
-    for (int j = 0; j < p_; ++j) {
-      Mat9 Ajj = H(j, j).selfadjointView<Eigen::Lower>();
-      for (int i = 0; i < kC; ++i) Ajj(i, i) = regularised(Ajj(i, i));
-      for (int k = std::max(0, j - kDeg); k < j; ++k) Ajj.noalias() -= L(j, k) * L(j, k).transpose();
-      const Eigen::LLT<Mat9> llt(Ajj);
-      if (llt.info() != Eigen::Success) return {};
-      L(j, j) = llt.matrixL();
-      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) {
-        Mat9 Aij = H(i, j);
-        for (int k = std::max(0, i - kDeg); k < j; ++k) Aij.noalias() -= L(i, k) * L(j, k).transpose();
-        L(i, j) = llt.matrixL().solve(Aij.transpose()).transpose();
-      }
-    }
-    // the border's rows C (the last kDeg control points, then the extras) and D
-    W_.setZero(), D_.setZero();
-    for (int q = p_; q < N.nctrl; ++q) {
-      const int r = kC * (q - p_);
-      for (int j = 0; j < N.nctrl; ++j) {
-        const int o = N.offset(q, j);
-        if (o < -kDeg || o > kDeg || N.neighbour(q, o) != j) continue;
-        if (j < p_) W_.block<kC, kC>(r, kC * j) = H(q, j);
-        else if (j == q) D_.block<kC, kC>(r, r) = H(q, q).selfadjointView<Eigen::Lower>();
-        else D_.block<kC, kC>(r, kC * (j - p_)) = H(q, j);
-      }
-    }
-    for (int e = 0; e < N.ne; ++e) {
-      const int r = kC * nb_ + e;
-      for (int jj = 0; jj < N.reach[static_cast<size_t>(e)].second; ++jj) {
-        const int q = N.reached(e, jj);
-        const Eigen::Map<const Eigen::Matrix<double, 1, kC>> Ej(N.h.data() + N.e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * jj));
-        if (q < p_) W_.block<1, kC>(r, kC * q) = Ej;
-        else D_.block<1, kC>(r, kC * (q - p_)) = Ej, D_.block<kC, 1>(kC * (q - p_), r) = Ej.transpose();
-      }
-      for (int e2 = 0; e2 <= e; ++e2) D_(r, kC * nb_ + e2) = D_(kC * nb_ + e2, r) = N.h[N.xAt(e, e2)];
-    }
-    for (int i = 0; i < m_; ++i) D_(i, i) = regularised(D_(i, i));
-    // W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T
-    for (int j = 0; j < p_; ++j) {
-      auto Wj = W_.middleCols<kC>(kC * j);
-      const int k0 = std::max(0, j - kDeg), nk = j - k0;  // one product over the band's row [L_j,k0 .. L_j,j-1]
-      for (int k = k0; k < j; ++k) Lrow_.middleCols<kC>(kC * (k - k0)) = L(j, k);
-      if (nk > 0) Wj.noalias() -= W_.middleCols(kC * k0, kC * nk) * Lrow_.leftCols(kC * nk).transpose();
-      L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Wj);  // W_j L_jj^T = C_j - ...
-    }
-    D_.selfadjointView<Eigen::Lower>().rankUpdate(W_, -1.0);  // S = D - W W^T, the lower triangle (which the LLT reads)
-    llt_s_.compute(D_);
-    if (llt_s_.info() != Eigen::Success) return {};
-    // L y = g
-    Eigen::VectorXd x = N.g;
-    for (int j = 0; j < p_; ++j) {
-      auto yj = x.segment<kC>(kC * j);
-      for (int k = std::max(0, j - kDeg); k < j; ++k) yj.noalias() -= L(j, k) * x.segment<kC>(kC * k);
-      L(j, j).triangularView<Eigen::Lower>().solveInPlace(yj);
-    }
-    auto xb = x.segment(p9, m_);
-    xb.noalias() -= W_ * x.head(p9);
-    llt_s_.matrixL().solveInPlace(xb);
-    // L^T x = y
-    llt_s_.matrixU().solveInPlace(xb);
-    for (int j = p_ - 1; j >= 0; --j) {
-      auto xj = x.segment<kC>(kC * j);
-      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) xj.noalias() -= L(i, j).transpose() * x.segment<kC>(kC * i);
-      xj.noalias() -= W_.middleCols<kC>(kC * j).transpose() * xb;
-      L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace(xj);
-    }
-    return x;
-  }
-
- private:
-  /// L_ij of the band, i - j in [0, kDeg]
-  Mat9& L(int i, int j) { return L_[static_cast<size_t>(j * (kDeg + 1) + (i - j))]; }
-  int nb_;  // the border's control points: the last kDeg of a periodic gait, none otherwise
-  int p_, m_;
-  std::vector<Mat9> L_;
-  Eigen::Matrix<double, kC, kC * kDeg> Lrow_;
-  Eigen::MatrixXd W_, D_;
-  Eigen::LLT<Eigen::MatrixXd> llt_s_;
-};
-
-/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: by its band and border
-/// (BandedSolver) where it fits (a periodic gait; a recording with at most 64 extra unknowns); another's as the lower triangle of H in a sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
-/// factorised (LDL^T, approximate minimum degree ordering) at every iteration. Up to kDenseMax
-/// unknowns (one gait cycle: 270 for the control points and a few others) it is a dense matrix
-/// instead (blocked Cholesky, LL^T), where the sparse factorisation's indirection costs more than
-/// the dense one's extra arithmetic (measured on the default cycle: 11.2 M instructions a
-/// factorisation sparse, with AMD or the natural ordering alike, 7.6 M dense).
-class NormalSolver {
- public:
-  explicit NormalSolver(const Normal& N, bool banded = true) {
-    if (banded && BandedSolver::fits(N)) {  // by its band and border, no sparse pattern needed
-      banded_.emplace(N);
-      return;
-    }
-    const int nc9 = kC * N.nctrl, n = nc9 + N.ne;
-    std::vector<Eigen::Triplet<double, int>> trip;
-    std::vector<size_t> from;  // the entry's place in Normal::h, in the triplets' order
-    auto put = [&](int r, int c, size_t at) { trip.emplace_back(r, c, static_cast<double>(trip.size())), from.push_back(at); };
-    for (int a = 0; a < N.nctrl; ++a)
-      for (int o = -kDeg; o <= kDeg; ++o) {
-        const int b = N.neighbour(a, o);
-        if (b < 0 || N.offset(a, b) != o) continue;
-        for (int j = 0; j < kC; ++j)
-          for (int i = 0; i < kC; ++i)
-            if (kC * a + i >= kC * b + j) put(kC * a + i, kC * b + j, N.blockAt(a, o) + static_cast<size_t>(i + kC * j));
-      }
-    for (int e = 0; e < N.ne; ++e) {
-      for (int j = 0; j < N.reach[static_cast<size_t>(e)].second; ++j)
-        for (int c = 0; c < kC; ++c) put(nc9 + e, kC * N.reached(e, j) + c, N.eAt(e, kC * N.reached(e, j) + c));
-      for (int e2 = 0; e2 <= e; ++e2) put(nc9 + e, nc9 + e2, N.xAt(e, e2));
-    }
-    A_.resize(n, n);
-    A_.setFromTriplets(trip.begin(), trip.end());  // every (row, col) once: the values are the triplets' numbers
-    from_.resize(static_cast<size_t>(A_.nonZeros()));
-    for (Eigen::Index p = 0; p < A_.nonZeros(); ++p) from_[static_cast<size_t>(p)] = from[static_cast<size_t>(A_.valuePtr()[p])];
-    for (int k = 0; k < n; ++k) {
-      const int* first = A_.innerIndexPtr() + A_.outerIndexPtr()[k];
-      const int* last = A_.innerIndexPtr() + A_.outerIndexPtr()[k + 1];
-      diag_.push_back(static_cast<size_t>(std::lower_bound(first, last, k) - A_.innerIndexPtr()));
-    }
-    if (n <= kDenseMax) {
-      D_.setZero(n, n);
-    } else {
-      ldlt_.analyzePattern(A_);
-    }
-  }
-  /// dz, or an empty vector when the factorisation fails.
-  Eigen::VectorXd solve(const Normal& N) {
-    if (banded_) return banded_->solve(N);
-    double* v = A_.valuePtr();
-    for (size_t p = 0; p < from_.size(); ++p) v[p] = N.h[from_[p]];
-    for (const size_t p : diag_) v[p] = regularised(v[p]);
-    if (D_.size() > 0) {
-      for (int c = 0; c < A_.outerSize(); ++c)
-        for (Eigen::SparseMatrix<double, Eigen::ColMajor, int>::InnerIterator it(A_, c); it; ++it) D_(it.row(), it.col()) = it.value();
-      llt_.compute(D_);  // reads the lower triangle
-      if (llt_.info() != Eigen::Success) return {};
-      return llt_.solve(N.g);
-    }
-    ldlt_.factorize(A_);
-    if (ldlt_.info() != Eigen::Success) return {};
-    return ldlt_.solve(N.g);
-  }
-  static constexpr int kDenseMax = 400;
-
- private:
-  Eigen::SparseMatrix<double, Eigen::ColMajor, int> A_;
-  std::vector<size_t> from_, diag_;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double, Eigen::ColMajor, int>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
-  std::optional<BandedSolver> banded_;  // a periodic gait's route (the others' are the dense and the sparse)
-  Eigen::MatrixXd D_;               // the dense route's H (lower triangle)
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-};
-
-/// What one thread of the fit's assembly writes while it makes rows: its workspaces and the caches of
-/// the basis and the recording. The Fit itself is read-only while its two halves of the samples run
-/// (Fit::assemble), each with its own Scratch.
-struct Scratch {
-  explicit Scratch(const Model& m) : ws(m), wd(m), wp(m), qP(kC), qdP(kC), qddP(kC) {}
-  Workspace<double> ws;                  // the contact rows' poses
-  Workspace<double> wd;                  // the dynamic rows' recursion
-  Workspace<P> wp;                       // the same on packs (their Jacobian's differences)
-  VecX<P> qP, qdP, qddP;                 // its state
-  VecX<double> pose = VecX<double>::Zero(kC);  // Fit::pose's buffer
-  Blend blend[2]{};                      // Fit::blendAt's last two, of samples blend_k
-  int blend_k[2] = {-1, -1}, blend_next = 0;
-  std::array<std::array<double, kC>, 3> rec{};  // Fit::recordedAt's last, of sample rec_k
-  int rec_k = -1;
-  int k = 0;                             // dynamicRows: the sample
-};
-
 /// One more thread that runs a task when asked, for the fit's second half of the samples: started
 /// once per fit. The handover spins for up to kSpin before it sleeps, on both sides: a semaphore's
 /// wake-up took 25-40 us each way on the 2-core test machine, where each half of an assembly takes
@@ -567,6 +368,235 @@ class SideThread {
   std::exception_ptr error_;
   bool stop_ = false;  // written before started_'s post, read after its await
   std::thread thread_;
+};
+
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal by its structure
+/// (docs/motion_fit.md, "The banded solve"): the control points 0 .. p-1 (p = nctrl - kDeg) couple
+/// only within kDeg of each other, a band, and the last kDeg control points (which the cycle's wrap
+/// couples to the first ones) and the extra unknowns form a border B of m = 9 kDeg + ne unknowns:
+///   H = [A  C^T; C  D],  A = L L^T block by block (9 x 9 blocks, block bandwidth kDeg),
+///   W = C L^-T,  S = D - W W^T = L_S L_S^T (dense, m x m),
+/// then L y = g and L^T x = y with L = [L 0; W L_S]. The same arithmetic as a dense Cholesky of H
+/// in this order, without the products of the band's zeros (one cycle's H: 275 unknowns, a border
+/// of 50; the dense factorisation was a fifth of the fit's time). A recording that is not periodic
+/// has no wrap: every control point is in the band (p = nctrl) and the border is the extra unknowns
+/// alone (m = ne), when they are few (kMaxPlainBorder; each anchor's row of W fills from its
+/// stance on, and a long recording's many anchors are the sparse LDL^T's).
+class BandedSolver {
+ public:
+  static constexpr int kMaxPlainBorder = 64;
+  /// Whether N has the structure: periodic, with enough control points for a band between borders;
+  /// or not periodic with a band of at least kDeg + 1 control points and few extra unknowns.
+  static bool fits(const Normal& N) {
+    return N.periodic ? N.nctrl >= 2 * kDeg + 2 : N.nctrl >= kDeg + 1 && N.ne <= kMaxPlainBorder;
+  }
+  explicit BandedSolver(const Normal& N)
+      : nb_(N.periodic ? kDeg : 0), p_(N.nctrl - nb_), m_(kC * nb_ + N.ne), L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(m_, kC * p_),
+        D_(m_, m_) {}
+
+  /// dz, or an empty vector when H is not positive definite. With `side`, the border's rows W_j
+  /// are made on that thread while this one factors the band, each as soon as the band's column j
+  /// is done (the same arithmetic in the same order as on one thread: the same bits).
+  Eigen::VectorXd solve(const Normal& N, SideThread* side = nullptr) {
+    const int p9 = kC * p_;
+    auto H = [&](int a, int b) { return Eigen::Map<const Mat9>(N.h.data() + N.blockAt(a, N.offset(a, b))); };
+    border(N);
+    // the band: L_jj = chol(A_jj - sum_k L_jk L_jk^T), L_ij = (A_ij - sum_k L_ik L_jk^T) L_jj^-T
+    // (columns_ counts the columns done: W_j needs the band's row j, which column j completes)
+    columns_.store(0, std::memory_order_relaxed);
+    if (side) side->start([this] { borderRows(true); });
+    bool definite = true;
+    for (int j = 0; j < p_ && definite; ++j) {
+      Mat9 Ajj = H(j, j).selfadjointView<Eigen::Lower>();
+      for (int i = 0; i < kC; ++i) Ajj(i, i) = regularised(Ajj(i, i));
+      for (int k = std::max(0, j - kDeg); k < j; ++k) Ajj.noalias() -= L(j, k) * L(j, k).transpose();
+      const Eigen::LLT<Mat9> llt(Ajj);
+      if (llt.info() != Eigen::Success) {
+        definite = false;
+        break;
+      }
+      L(j, j) = llt.matrixL();
+      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) {
+        Mat9 Aij = H(i, j);
+        for (int k = std::max(0, i - kDeg); k < j; ++k) Aij.noalias() -= L(i, k) * L(j, k).transpose();
+        L(i, j) = llt.matrixL().solve(Aij.transpose()).transpose();
+      }
+      columns_.store(j + 1, std::memory_order_release);
+    }
+    if (!definite) failed_.store(true, std::memory_order_release);
+    if (side) side->wait();
+    failed_.store(false, std::memory_order_relaxed);
+    if (!definite) return {};
+    if (!side) borderRows(false);
+    D_.selfadjointView<Eigen::Lower>().rankUpdate(W_, -1.0);  // S = D - W W^T, the lower triangle (which the LLT reads)
+    llt_s_.compute(D_);
+    if (llt_s_.info() != Eigen::Success) return {};
+    // L y = g
+    Eigen::VectorXd x = N.g;
+    for (int j = 0; j < p_; ++j) {
+      auto yj = x.segment<kC>(kC * j);
+      for (int k = std::max(0, j - kDeg); k < j; ++k) yj.noalias() -= L(j, k) * x.segment<kC>(kC * k);
+      L(j, j).triangularView<Eigen::Lower>().solveInPlace(yj);
+    }
+    auto xb = x.segment(p9, m_);
+    xb.noalias() -= W_ * x.head(p9);
+    llt_s_.matrixL().solveInPlace(xb);
+    // L^T x = y
+    llt_s_.matrixU().solveInPlace(xb);
+    for (int j = p_ - 1; j >= 0; --j) {
+      auto xj = x.segment<kC>(kC * j);
+      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) xj.noalias() -= L(i, j).transpose() * x.segment<kC>(kC * i);
+      xj.noalias() -= W_.middleCols<kC>(kC * j).transpose() * xb;
+      L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace(xj);
+    }
+    return x;
+  }
+
+ private:
+  /// The border's rows C (the last kDeg control points of a periodic gait, then the extras) into W_
+  /// and its own block D into D_, regularised.
+  void border(const Normal& N) {
+    auto H = [&](int a, int b) { return Eigen::Map<const Mat9>(N.h.data() + N.blockAt(a, N.offset(a, b))); };
+    W_.setZero(), D_.setZero();
+    for (int q = p_; q < N.nctrl; ++q) {
+      const int r = kC * (q - p_);
+      for (int j = 0; j < N.nctrl; ++j) {
+        const int o = N.offset(q, j);
+        if (o < -kDeg || o > kDeg || N.neighbour(q, o) != j) continue;
+        if (j < p_) W_.block<kC, kC>(r, kC * j) = H(q, j);
+        else if (j == q) D_.block<kC, kC>(r, r) = H(q, q).selfadjointView<Eigen::Lower>();
+        else D_.block<kC, kC>(r, kC * (j - p_)) = H(q, j);
+      }
+    }
+    for (int e = 0; e < N.ne; ++e) {
+      const int r = kC * nb_ + e;
+      for (int jj = 0; jj < N.reach[static_cast<size_t>(e)].second; ++jj) {
+        const int q = N.reached(e, jj);
+        const Eigen::Map<const Eigen::Matrix<double, 1, kC>> Ej(N.h.data() + N.e_at[static_cast<size_t>(e)] + static_cast<size_t>(kC * jj));
+        if (q < p_) W_.block<1, kC>(r, kC * q) = Ej;
+        else D_.block<1, kC>(r, kC * (q - p_)) = Ej, D_.block<kC, 1>(kC * (q - p_), r) = Ej.transpose();
+      }
+      for (int e2 = 0; e2 <= e; ++e2) D_(r, kC * nb_ + e2) = D_(kC * nb_ + e2, r) = N.h[N.xAt(e, e2)];
+    }
+    for (int i = 0; i < m_; ++i) D_(i, i) = regularised(D_(i, i));
+  }
+  /// W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T, j in order; `follow`: each when the band's column j is
+  /// done (columns_), ending early when the band was found not positive definite (failed_).
+  void borderRows(bool follow) {
+    for (int j = 0; j < p_; ++j) {
+      for (int i = 0; follow && columns_.load(std::memory_order_acquire) <= j; ++i) {
+        if (failed_.load(std::memory_order_acquire)) return;
+        if (i % 64 == 63) std::this_thread::yield();
+      }
+      auto Wj = W_.middleCols<kC>(kC * j);
+      const int k0 = std::max(0, j - kDeg), nk = j - k0;  // one product over the band's row [L_j,k0 .. L_j,j-1]
+      for (int k = k0; k < j; ++k) Lrow_.middleCols<kC>(kC * (k - k0)) = L(j, k);
+      if (nk > 0) Wj.noalias() -= W_.middleCols(kC * k0, kC * nk) * Lrow_.leftCols(kC * nk).transpose();
+      L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Wj);  // W_j L_jj^T = C_j - ...
+    }
+  }
+
+  /// L_ij of the band, i - j in [0, kDeg]
+  Mat9& L(int i, int j) { return L_[static_cast<size_t>(j * (kDeg + 1) + (i - j))]; }
+  int nb_;  // the border's control points: the last kDeg of a periodic gait, none otherwise
+  int p_, m_;
+  std::vector<Mat9> L_;
+  Eigen::Matrix<double, kC, kC * kDeg> Lrow_;
+  Eigen::MatrixXd W_, D_;
+  Eigen::LLT<Eigen::MatrixXd> llt_s_;
+  std::atomic<int> columns_{0};     // the band's columns done (solve, for the side thread's borderRows)
+  std::atomic<bool> failed_{false};  // the band is not positive definite: borderRows stops
+};
+
+/// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal: by its band and border
+/// (BandedSolver) where it fits (a periodic gait; a recording with at most 64 extra unknowns); another's as the lower triangle of H in a sparse matrix whose pattern (every slot of Normal, whatever its value) is analysed once, then
+/// factorised (LDL^T, approximate minimum degree ordering) at every iteration. Up to kDenseMax
+/// unknowns (one gait cycle: 270 for the control points and a few others) it is a dense matrix
+/// instead (blocked Cholesky, LL^T), where the sparse factorisation's indirection costs more than
+/// the dense one's extra arithmetic (measured on the default cycle: 11.2 M instructions a
+/// factorisation sparse, with AMD or the natural ordering alike, 7.6 M dense).
+class NormalSolver {
+ public:
+  explicit NormalSolver(const Normal& N, bool banded = true) {
+    if (banded && BandedSolver::fits(N)) {  // by its band and border, no sparse pattern needed
+      banded_.emplace(N);
+      return;
+    }
+    const int nc9 = kC * N.nctrl, n = nc9 + N.ne;
+    std::vector<Eigen::Triplet<double, int>> trip;
+    std::vector<size_t> from;  // the entry's place in Normal::h, in the triplets' order
+    auto put = [&](int r, int c, size_t at) { trip.emplace_back(r, c, static_cast<double>(trip.size())), from.push_back(at); };
+    for (int a = 0; a < N.nctrl; ++a)
+      for (int o = -kDeg; o <= kDeg; ++o) {
+        const int b = N.neighbour(a, o);
+        if (b < 0 || N.offset(a, b) != o) continue;
+        for (int j = 0; j < kC; ++j)
+          for (int i = 0; i < kC; ++i)
+            if (kC * a + i >= kC * b + j) put(kC * a + i, kC * b + j, N.blockAt(a, o) + static_cast<size_t>(i + kC * j));
+      }
+    for (int e = 0; e < N.ne; ++e) {
+      for (int j = 0; j < N.reach[static_cast<size_t>(e)].second; ++j)
+        for (int c = 0; c < kC; ++c) put(nc9 + e, kC * N.reached(e, j) + c, N.eAt(e, kC * N.reached(e, j) + c));
+      for (int e2 = 0; e2 <= e; ++e2) put(nc9 + e, nc9 + e2, N.xAt(e, e2));
+    }
+    A_.resize(n, n);
+    A_.setFromTriplets(trip.begin(), trip.end());  // every (row, col) once: the values are the triplets' numbers
+    from_.resize(static_cast<size_t>(A_.nonZeros()));
+    for (Eigen::Index p = 0; p < A_.nonZeros(); ++p) from_[static_cast<size_t>(p)] = from[static_cast<size_t>(A_.valuePtr()[p])];
+    for (int k = 0; k < n; ++k) {
+      const int* first = A_.innerIndexPtr() + A_.outerIndexPtr()[k];
+      const int* last = A_.innerIndexPtr() + A_.outerIndexPtr()[k + 1];
+      diag_.push_back(static_cast<size_t>(std::lower_bound(first, last, k) - A_.innerIndexPtr()));
+    }
+    if (n <= kDenseMax) {
+      D_.setZero(n, n);
+    } else {
+      ldlt_.analyzePattern(A_);
+    }
+  }
+  /// dz, or an empty vector when the factorisation fails.
+  Eigen::VectorXd solve(const Normal& N, SideThread* side = nullptr) {
+    if (banded_) return banded_->solve(N, side);
+    double* v = A_.valuePtr();
+    for (size_t p = 0; p < from_.size(); ++p) v[p] = N.h[from_[p]];
+    for (const size_t p : diag_) v[p] = regularised(v[p]);
+    if (D_.size() > 0) {
+      for (int c = 0; c < A_.outerSize(); ++c)
+        for (Eigen::SparseMatrix<double, Eigen::ColMajor, int>::InnerIterator it(A_, c); it; ++it) D_(it.row(), it.col()) = it.value();
+      llt_.compute(D_);  // reads the lower triangle
+      if (llt_.info() != Eigen::Success) return {};
+      return llt_.solve(N.g);
+    }
+    ldlt_.factorize(A_);
+    if (ldlt_.info() != Eigen::Success) return {};
+    return ldlt_.solve(N.g);
+  }
+  static constexpr int kDenseMax = 400;
+
+ private:
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> A_;
+  std::vector<size_t> from_, diag_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double, Eigen::ColMajor, int>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt_;
+  std::optional<BandedSolver> banded_;  // a periodic gait's route (the others' are the dense and the sparse)
+  Eigen::MatrixXd D_;               // the dense route's H (lower triangle)
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+};
+
+/// What one thread of the fit's assembly writes while it makes rows: its workspaces and the caches of
+/// the basis and the recording. The Fit itself is read-only while its two halves of the samples run
+/// (Fit::assemble), each with its own Scratch.
+struct Scratch {
+  explicit Scratch(const Model& m) : ws(m), wd(m), wp(m), qP(kC), qdP(kC), qddP(kC) {}
+  Workspace<double> ws;                  // the contact rows' poses
+  Workspace<double> wd;                  // the dynamic rows' recursion
+  Workspace<P> wp;                       // the same on packs (their Jacobian's differences)
+  VecX<P> qP, qdP, qddP;                 // its state
+  VecX<double> pose = VecX<double>::Zero(kC);  // Fit::pose's buffer
+  Blend blend[2]{};                      // Fit::blendAt's last two, of samples blend_k
+  int blend_k[2] = {-1, -1}, blend_next = 0;
+  std::array<std::array<double, kC>, 3> rec{};  // Fit::recordedAt's last, of sample rec_k
+  int rec_k = -1;
+  int k = 0;                             // dynamicRows: the sample
 };
 
 class Fit {
@@ -722,7 +752,7 @@ class Fit {
       linearPart(z, N);
       rows(z, &N);
       N.finish(lin_);
-      Eigen::VectorXd dz = solver.solve(N);
+      Eigen::VectorXd dz = solver.solve(N, side_ ? &*side_ : nullptr);
       if (dz.size() == 0) break;  // not positive definite: not converged
       dz = -dz;
       double step = 1, fn = f;
