@@ -13,14 +13,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <functional>
 #include <optional>
-#include <atomic>
-#include <chrono>
 #include <thread>
 #include <utility>
 
@@ -308,8 +308,8 @@ struct Normal {
 /// whole motion's forward shift).
 inline double regularised(double d) { return d + 1e-9 * (std::abs(d) + 1.0); }
 
-/// One more thread that runs a task when asked, for the fit's second half of the samples: started
-/// once per fit. The handover spins for up to kSpin before it sleeps, on both sides: a semaphore's
+/// One more thread that runs a task when asked, for the fit's second half of the samples and the
+/// banded solve's border rows: started once per fit. The handover spins for up to kSpin before it sleeps, on both sides: a semaphore's
 /// wake-up took 25-40 us each way on the 2-core test machine, where each half of an assembly takes
 /// about 350 us (docs/motion_fit.md, "Two threads").
 class SideThread {
@@ -584,7 +584,7 @@ class NormalSolver {
 
 /// What one thread of the fit's assembly writes while it makes rows: its workspaces and the caches of
 /// the basis and the recording. The Fit itself is read-only while its two halves of the samples run
-/// (Fit::assemble), each with its own Scratch.
+/// (Fit::rows), each with its own Scratch.
 struct Scratch {
   explicit Scratch(const Model& m) : ws(m), wd(m), wp(m), qP(kC), qdP(kC), qddP(kC) {}
   Workspace<double> ws;                  // the contact rows' poses
@@ -1143,7 +1143,7 @@ class Fit {
                                      const DynGeometry<double>& geom, const SupportState& st,
                                      std::array<std::array<double, kDynValues>, kDiffs.size()>& rd) const {
     const VecX<double>* v[3] = {&q, &qd, &qdd};
-    VecX<P>&qP_ = S.qP, &qdP_ = S.qdP, &qddP_ = S.qddP;
+    VecX<P>& qP_ = S.qP; VecX<P>& qdP_ = S.qdP; VecX<P>& qddP_ = S.qddP;  // this thread's pack state
     Workspace<P>& wp_ = S.wp;
     for (int c = 0; c < kC; ++c) qP_[c] = q[c];
     forwardKinematics<P>(sys_.human, wp_, qP_, qP_, qP_);  // the poses of q in every lane (rates replaced below)
