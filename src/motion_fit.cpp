@@ -244,6 +244,7 @@ struct Normal {
   }
   size_t blockAt(int a, int o) const { return static_cast<size_t>((a * kBand + o + kDeg) * kC * kC); }
   Eigen::Map<Mat9> block(int a, int b) { return Eigen::Map<Mat9>(h.data() + blockAt(a, offset(a, b))); }
+  Eigen::Map<const Mat9> block(int a, int b) const { return Eigen::Map<const Mat9>(h.data() + blockAt(a, offset(a, b))); }
   /// The place of H(extra e, unknown col of a control point) in h; the point must be within e's reach.
   size_t eAt(int e, int col) const {
     const auto& [first, count] = reach[static_cast<size_t>(e)];
@@ -399,7 +400,7 @@ class BandedSolver {
   /// is done (the same arithmetic in the same order as on one thread: the same bits).
   Eigen::VectorXd solve(const Normal& N, SideThread* side = nullptr) {
     const int p9 = kC * p_;
-    auto H = [&](int a, int b) { return Eigen::Map<const Mat9>(N.h.data() + N.blockAt(a, N.offset(a, b))); };
+    auto H = [&](int a, int b) { return N.block(a, b); };
     border(N);
     // the band: L_jj = chol(A_jj - sum_k L_jk L_jk^T), L_ij = (A_ij - sum_k L_ik L_jk^T) L_jj^-T
     // (columns_ counts the columns done: W_j needs the band's row j, which column j completes)
@@ -456,7 +457,7 @@ class BandedSolver {
   /// The border's rows C (the last kDeg control points of a periodic gait, then the extras) into W_
   /// and its own block D into D_, regularised.
   void border(const Normal& N) {
-    auto H = [&](int a, int b) { return Eigen::Map<const Mat9>(N.h.data() + N.blockAt(a, N.offset(a, b))); };
+    auto H = [&](int a, int b) { return N.block(a, b); };
     W_.setZero(), D_.setZero();
     for (int q = p_; q < N.nctrl; ++q) {
       const int r = kC * (q - p_);
@@ -582,6 +583,9 @@ class NormalSolver {
   Eigen::LLT<Eigen::MatrixXd> llt_;
 };
 
+/// The first multiple of `stride` at or after k (the first row sample of a range).
+constexpr int firstOnStride(int k, int stride) { return (k + stride - 1) / stride * stride; }
+
 /// What one thread of the fit's assembly writes while it makes rows: its workspaces and the caches of
 /// the basis and the recording. The Fit itself is read-only while its two halves of the samples run
 /// (Fit::rows), each with its own Scratch.
@@ -651,7 +655,7 @@ class Fit {
     // the two halves of the samples (rows()): cut at the first dynamic sample from the middle on that
     // starts a knot interval, so that no row of the vertical force's rate spans the cut
     split_ = n_;
-    for (int k = (n_ / 2 + dyn_stride_ - 1) / dyn_stride_ * dyn_stride_; k < n_; k += dyn_stride_) {
+    for (int k = firstOnStride(n_ / 2, dyn_stride_); k < n_; k += dyn_stride_) {
       if (k < dyn_stride_) continue;
       const int here = blendAt(k, scratch_[0]).idx[0], before = blendAt(k - dyn_stride_, scratch_[0]).idx[0];
       if (here != before) {
@@ -1020,7 +1024,7 @@ class Fit {
       }
     }
     // swing feet clear the ground
-    for (int k = (k_begin + contact_stride_ - 1) / contact_stride_ * contact_stride_; k < k_end; k += contact_stride_) {
+    for (int k = firstOnStride(k_begin, contact_stride_); k < k_end; k += contact_stride_) {
       if (in_stance_[static_cast<size_t>(2 * k)] && in_stance_[static_cast<size_t>(2 * k + 1)]) continue;
       bodyPoses<double>(m, S.ws, pose(S, z, k, 0.0));
       for (int side = 0; side < 2; ++side) {
@@ -1041,6 +1045,7 @@ class Fit {
 
   /// w_j = exp(-(h_j - h_min) / eps) of every stance sample's contact points, at the motion z.
   void freezeWeights(const Eigen::VectorXd& z) {
+    Scratch& S = scratch_[0];
     weights_.clear();
     for (const Stance& s : runs_) {
       const int foot = sys_.human_seg.foot(s.side);
@@ -1050,7 +1055,6 @@ class Fit {
           weights_.insert(weights_.end(), contacts.size(), 0.0);
           continue;
         }
-        Scratch& S = scratch_[0];
         bodyPoses<double>(sys_.human, S.ws, pose(S, z, k, shift));
         double hmin = 1e300;
         for (const ContactPoint& c : contacts) hmin = std::min(hmin, pointPosition(S.ws, foot, c.p_B).y() - c.radius);
@@ -1177,7 +1181,7 @@ class Fit {
     int segment_last = -1;
     Eigen::Matrix<double, kC, kTerms> Vy, Vy_last;
     // every dyn_stride_-th sample: four rows per knot interval are plenty for corrections that smooth
-    for (int k = (k_begin + dyn_stride_ - 1) / dyn_stride_ * dyn_stride_; k < k_end; k += dyn_stride_) {
+    for (int k = firstOnStride(k_begin, dyn_stride_); k < k_end; k += dyn_stride_) {
       S.k = k;
       for (int c = 0; c < kC; ++c) coord(S, z, k, c, 0.0, q[c], qd[c], qdd[c]);
       const SupportState& st = support_[static_cast<size_t>(k)];
