@@ -1084,7 +1084,9 @@ class Fit {
   template <class T>
   std::array<T, kDynValues> dynamicRows(Workspace<T>& ws, const VecX<T>& q, const VecX<T>& qd, const VecX<T>& qdd, int k, const SupportState& st,
                                         DynGeometry<T>* geometry = nullptr) const {
-    rnea<T>(sys_.human, ws, q, qd, qdd);
+    forwardKinematics<T>(sys_.human, ws, q, qd, qdd);  // the poses too: dynGeometry reads them
+    clearExternalForces(ws);
+    backwardPass(sys_.human, ws);
     const DynGeometry<T> g = dynGeometry(ws, k, st);
     if (geometry) *geometry = g;
     return rowsOf(ws, g);

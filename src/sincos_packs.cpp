@@ -13,6 +13,17 @@
 
 namespace hexo::detail {
 
+namespace {
+// two lanes built in a register and stored at once (an array of two doubles was stored lane by lane)
+#if defined(__GNUC__)
+typedef double Pair __attribute__((vector_size(16)));
+#else
+struct Pair {
+  double a, b;
+};
+#endif
+}  // namespace
+
 void sinCosPacks(const double* x, int n, double* s, double* c) {
   constexpr int L = kSinCosLanes;
   Pack<L> xp, sp, cp;
@@ -20,8 +31,13 @@ void sinCosPacks(const double* x, int n, double* s, double* c) {
     if (i0 + L <= n) {
       std::memcpy(xp.v.data(), x + i0, sizeof xp.v);
     } else {
-      xp = Pack<L>(0.0);
-      for (int l = 0; i0 + l < n; ++l) xp[l] = x[i0 + l];
+      // the last, part-filled pack, two lanes a 16-byte store: the kernel reads it 16 bytes at a
+      // time, and a load that spans two 8-byte stores waits for them to retire
+      const int rem = n - i0;
+      for (int l = 0; l < L; l += 2) {
+        const Pair pair = {l < rem ? x[i0 + l] : 0.0, l + 1 < rem ? x[i0 + l + 1] : 0.0};
+        std::memcpy(xp.v.data() + l, &pair, sizeof pair);
+      }
     }
     sinCos(xp, sp, cp);
     std::memcpy(s + i0, sp.v.data(), sizeof sp.v);

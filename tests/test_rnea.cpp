@@ -125,6 +125,34 @@ TEST_CASE("floating base: base force = total mass x (COM acceleration - g)", "[r
   }
 }
 
+TEST_CASE("rnea() with gravity carried in the accelerations gives the torques of the passes that add it per body", "[rnea][gravity]") {
+  // two formulations of the same recursion: rnea() moves the world with -g and forms no world
+  // poses; forwardKinematics() and backwardPass() (what the pipelines call) rotate g into each body
+  std::vector<Model> models;
+  for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed}) models.push_back(test::makeRandomTree(11, root));
+  const System sys = loadSystem(HEXO_TEST_MODEL);
+  models.push_back(sys.human), models.push_back(sys.exo);
+  std::mt19937 rng(8);
+  for (const Model& model : models) {
+    const int n = model.nv();
+    Workspace<double> ws(model), wp(model);
+    for (int rep = 0; rep < 20; ++rep) {
+      const VecX<double> q = randomVector(n, rng, 3.0), qd = randomVector(n, rng, 5.0), qdd = randomVector(n, rng, 20.0);
+      forwardKinematics<double>(model, wp, q, qd, qdd);
+      clearExternalForces(wp);
+      const VecX<double>& passes = backwardPass(model, wp);
+      const VecX<double>& folded = rnea<double>(model, ws, q, qd, qdd);
+      // round-off: the same sums in another order (torques up to about 1e3 N m here)
+      CHECK((folded - passes).cwiseAbs().maxCoeff() <= 1e-12 * (1 + passes.cwiseAbs().maxCoeff()));
+      // and gravity matters in the comparison: it moves these torques by far more than the bound
+      const VecX<double> z = VecX<double>::Zero(n);
+      forwardKinematics<double>(model, wp, q, z, z);
+      clearExternalForces(wp);
+      CHECK(backwardPass(model, wp).cwiseAbs().maxCoeff() > 1e-3);
+    }
+  }
+}
+
 TEST_CASE("external force: a point force on a leaf shows up as J^T F", "[rnea][external]") {
   const Model model = test::makeRandomTree(17, JointType::Planar);
   const int n = model.nv();

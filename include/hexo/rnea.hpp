@@ -215,11 +215,10 @@ void addWorldForce(Workspace<S>& ws, int i, const Vec2<S>& F_W, const Vec2<S>& p
   ws.f_ext[k] += detail::worldForceInBody(ws.X_W[k], F_W, p_W, Mz);
 }
 
-/// Backward pass (eqs. 3-4) with the kinematics and external forces already in `ws`.
-/// For a planar root, tau[0..2] is the wrench [Fx_W, Fy_W, Mz about the root origin]
-/// that the world would have to apply to the root: the part of the dynamics that the
-/// external forces leave unbalanced.
-template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>& ws) {
+namespace detail {
+/// Backward pass (eqs. 3-4). kGravityInA: the accelerations in ws already hold a_i - a_g,i
+/// (rnea()); ws.X_W is then not read (a planar root's X_W is its X_parent).
+template <class S, bool kGravityInA> const VecX<S>& backwardPassImpl(const Model& model, Workspace<S>& ws) {
   const S gx(model.gravity().x()), gy(model.gravity().y());
   for (int i = 0; i < model.nb(); ++i) {
     const BodyDynamics& b = model.dyn(i);
@@ -227,9 +226,10 @@ template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>&
     const Transform2<S>& X_W = ws.X_W[k];
     const Vec3<S>&v = ws.v[k], &a = ws.a[k];
     const S m(b.m), cx(b.cx), cy(b.cy), I_O(b.I_O);
-    // (3) f_i = I (a_i - a_g) + v_i x* I v_i - f_ext, with a_g = [0; R_Wi^T g] and, about the body
-    //     origin, I m = [I_O w + m c x u; m (u + w x c)] (v x* I v needs only the force part h)
-    const S e1 = a[1] - (X_W.c * gx + X_W.s * gy), e2 = a[2] - (-X_W.s * gx + X_W.c * gy);
+    // (3) f_i = I (a_i - a_g) + v_i x* I v_i - f_ext, with a_g = [0; R_Wi^T g] (kGravityInA: already
+    //     in a_i) and, about the body origin, I m = [I_O w + m c x u; m (u + w x c)] (v x* I v needs
+    //     only the force part h)
+    const S e1 = kGravityInA ? a[1] : a[1] - (X_W.c * gx + X_W.s * gy), e2 = kGravityInA ? a[2] : a[2] - (-X_W.s * gx + X_W.c * gy);
     const S h1 = m * (v[1] - v[0] * cy), h2 = m * (v[2] + v[0] * cx);
     const Vec3<S>& fe = ws.f_ext[k];
     ws.f[k] = Vec3<S>(I_O * a[0] + m * (cx * e2 - cy * e1) + (v[1] * h2 - v[2] * h1) - fe[0],
@@ -240,7 +240,7 @@ template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>&
     const BodyDynamics& b = model.dyn(i);
     const auto k = static_cast<size_t>(i);
     const Vec3<S>& f = ws.f[k];
-    detail::addJointForce(b, ws.X_W[k], f, ws.tau);  // (4) tau_i = S^T f_i
+    detail::addJointForce(b, kGravityInA ? ws.X_parent[k] : ws.X_W[k], f, ws.tau);  // (4) tau_i = S^T f_i
     if (b.parent >= 0) {
       // (3) f_parent += X_i^T f_i (Transform2::forceToParent), component by component: a Vec3
       // temporary went through the stack in two halves and the 16-byte reload waited for both
@@ -254,6 +254,15 @@ template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>&
     }
   }
   return ws.tau;
+}
+}  // namespace detail
+
+/// Backward pass (eqs. 3-4) with the kinematics and external forces already in `ws`.
+/// For a planar root, tau[0..2] is the wrench [Fx_W, Fy_W, Mz about the root origin]
+/// that the world would have to apply to the root: the part of the dynamics that the
+/// external forces leave unbalanced.
+template <class S> const VecX<S>& backwardPass(const Model& model, Workspace<S>& ws) {
+  return detail::backwardPassImpl<S, false>(model, ws);
 }
 
 /// After backwardPass(): adds a further world force F_W at p_W on body `i` (and a free moment Mz) to
@@ -277,13 +286,35 @@ void addWorldForceAfterPass(const Model& model, Workspace<S>& ws, int i, const V
   }
 }
 
-/// tau = RNEA(q, qd, qdd) with no external force other than gravity.
+/// tau = RNEA(q, qd, qdd) with no external force other than gravity: the torques alone, as
+/// Pinocchio's rnea computes them. Gravity rides in the accelerations (the root's below) and the
+/// world poses are not formed: ws.X_W is left as it was and ws.a holds a_i - a_g,i. What needs
+/// the poses or external forces calls forwardKinematics() and backwardPass(), the same torques to
+/// round-off (test). Measured: docs/performance.md, "Gravity in the accelerations".
 template <class S>
 const VecX<S>& rnea(const Model& model, Workspace<S>& ws, const Eigen::Ref<const VecX<S>>& q,
                     const Eigen::Ref<const VecX<S>>& qd, const Eigen::Ref<const VecX<S>>& qdd) {
-  forwardKinematics(model, ws, q, qd, qdd);
+  HEXO_ASSERT(q.size() == model.nq() && qd.size() == model.nv() && qdd.size() == model.nv(), "state size");
+  const S gx(model.gravity().x()), gy(model.gravity().y());
+  detail::sinCosAll<S>(q, model.firstAngle(), ws.sin_q, ws.cos_q);
+  for (int i = 0; i < model.nb(); ++i) {
+    const auto k = static_cast<size_t>(i);
+    const BodyDynamics& b = model.dyn(i);
+    detail::jointTransform(b, ws, k, q);
+    detail::propagateMotion(b, ws, k, qd, qdd);
+    if (b.parent < 0) {
+      // the world moves with -a_g (Featherstone 2008, sec. 5.3): the root's acceleration less
+      // [0; R_0^T g], which the children's then carry, so that each a_i is a_i - a_g,i (a uniform
+      // field's spatial acceleration [0; g] has no angular part; it moves between frames by rotation
+      // alone). In scalars: an Eigen 2-vector here went through the stack (10 % of the call).
+      const Transform2<S>& X = ws.X_parent[k];
+      Vec3<S>& a = ws.a[k];
+      a[1] -= X.c * gx + X.s * gy;
+      a[2] -= -X.s * gx + X.c * gy;
+    }
+  }
   clearExternalForces(ws);
-  return backwardPass(model, ws);
+  return detail::backwardPassImpl<S, true>(model, ws);
 }
 
 // ---------------------------------------------------------------------------------
