@@ -13,7 +13,9 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -57,6 +59,10 @@ class Dae {
       if (s.a < 0 || s.b < 0 || s.a >= static_cast<int>(nb) || s.b >= static_cast<int>(nb))
         throw InputError("DAE spring '" + s.name + "': body index out of range");
     n_ = k;
+    tt_.joint_ref.assign(m.joints.size(), {0, 0, 0}), tt_.joint_torque.assign(m.joints.size(), 0);
+    tt_.angle_ref.assign(m.angle_drives.size(), {0, 0, 0}), tt_.angle_moment.assign(m.angle_drives.size(), 0);
+    tt_.spring_offset.assign(m.springs.size(), {Vec2<double>::Zero(), Vec2<double>::Zero()});
+    tt_.support.assign(m.supports.size(), {Vec2<double>::Zero(), Vec2<double>::Zero()});
     buildColumnGroups();
   }
 
@@ -156,8 +162,7 @@ class Dae {
         const double mu = y[mu_[ji]];
         M_[static_cast<size_t>(j.child)] += mu;
         if (j.parent >= 0) M_[static_cast<size_t>(j.parent)] -= mu;
-        double q, qd, qdd;
-        j.reference.eval3(t, q, qd, qdd);
+        const auto& [q, qd, qdd] = tt_.joint_ref[ji];
         const double h = s[2] - thP - j.theta0 - j.axis * q, hd = s[5] - wP - j.axis * qd, hdd = sd[5] - wdP - j.axis * qdd;
         r[mu_[ji]] = hdd + 2 * alpha_ * hd + alpha_ * alpha_ * h;
       }
@@ -167,8 +172,7 @@ class Dae {
       if (d.drive != Drive::Motion) continue;
       const double mu = y[amu_[di]];
       M_[static_cast<size_t>(d.body)] += mu;
-      double q, qd, qdd;
-      d.reference.eval3(t, q, qd, qdd);
+      const auto& [q, qd, qdd] = tt_.angle_ref[di];
       const double* s = y + 6 * d.body;
       const double* sd = yp + 6 * d.body;
       r[amu_[di]] = (sd[5] - qdd) + 2 * alpha_ * (s[5] - qd) + alpha_ * alpha_ * (s[2] - d.theta0 - q);
@@ -193,6 +197,7 @@ class Dae {
 
   /// External forces (contact, drives, springs); with `frame`, also records them.
   void applyForces(double t, const double* y, SimFrame* frame) {
+    timeTerms(t);
     size_t ci = 0;
     for (int b = 0; b < nbodies(); ++b) {
       const double* s = y + 6 * b;
@@ -212,14 +217,14 @@ class Dae {
     for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
       const DaeJoint& j = m_.joints[ji];
       if (j.drive != Drive::Torque) continue;
-      const double tau = j.torque.value(t);
+      const double tau = tt_.joint_torque[ji];
       const double m = j.axis * tau;
       M_[static_cast<size_t>(j.child)] += m;
       if (j.parent >= 0) M_[static_cast<size_t>(j.parent)] -= m;
       if (frame) frame->joint_torque[ji] = tau;
     }
-    for (const DaeAngleDrive& d : m_.angle_drives)
-      if (d.drive == Drive::Torque) M_[static_cast<size_t>(d.body)] += d.moment.value(t);
+    for (size_t di = 0; di < m_.angle_drives.size(); ++di)
+      if (m_.angle_drives[di].drive == Drive::Torque) M_[static_cast<size_t>(m_.angle_drives[di].body)] += tt_.angle_moment[di];
     for (size_t si = 0; si < m_.springs.size(); ++si) {
       const DaeSpring& sp = m_.springs[si];
       const double* sa = y + 6 * sp.a;
@@ -229,12 +234,7 @@ class Dae {
       const Vec2<double> ra = Ra * sp.p_a, rb = Rb * sp.p_b, r0 = Ra * sp.r0_a;
       const Vec2<double> pa = Vec2<double>(sa[0], sa[1]) + ra, pb = Vec2<double>(sb[0], sb[1]) + rb;
       const Vec2<double> va = Vec2<double>(sa[3], sa[4]) + wcross(sa[5], ra), vb = Vec2<double>(sb[3], sb[4]) + wcross(sb[5], rb);
-      Vec2<double> o = Vec2<double>::Zero(), od = Vec2<double>::Zero();
-      if (!sp.offset_x.empty()) {
-        double dd;
-        sp.offset_x.eval3(t, o.x(), od.x(), dd);
-        sp.offset_y.eval3(t, o.y(), od.y(), dd);
-      }
+      const Vec2<double>&o = tt_.spring_offset[si][0], &od = tt_.spring_offset[si][1];
       const Vec2<double> Fb = -sp.stiffness * (pb - pa - r0 - o) - sp.damping * (vb - va - wcross(sa[5], r0) - od);
       const Vec2<double> mid = 0.5 * (pa + pb);
       F_[static_cast<size_t>(sp.b)] += Fb;
@@ -250,14 +250,12 @@ class Dae {
       const Vec2<double> r = R_[static_cast<size_t>(sp.body)] * sp.p;
       const Vec2<double> p = Vec2<double>(s[0], s[1]) + r;
       Vec2<double> F;
+      const std::array<Vec2<double>, 2>& ref = tt_.support[k];
       if (sp.drive == Drive::Motion) {
         const Vec2<double> v = Vec2<double>(s[3], s[4]) + wcross(s[5], r);
-        double x, xd, xdd, yy, yd, ydd;
-        sp.x_ref.eval3(t, x, xd, xdd);
-        sp.y_ref.eval3(t, yy, yd, ydd);
-        F = sp.stiffness * (Vec2<double>(x, yy) - p) + sp.damping * (Vec2<double>(xd, yd) - v);
+        F = sp.stiffness * (ref[0] - p) + sp.damping * (ref[1] - v);
       } else {
-        F = Vec2<double>(sp.fx.value(t), sp.fy.value(t));
+        F = ref[0];
       }
       F_[static_cast<size_t>(sp.body)] += F;
       M_[static_cast<size_t>(sp.body)] += cross2(r, F);
@@ -329,6 +327,53 @@ class Dae {
     return std::isfinite(worst) ? worst : 1e300;
   }
 
+  /// What depends on t alone: the motion drives' references, the given torques and moments, the
+  /// springs' rest offsets, the supports' paths or forces (splines all). IDA evaluates the residual
+  /// many times at one t (each Jacobian's column groups, each Newton iteration): they are evaluated
+  /// once per t, the same values (and bits) as evaluated at each call.
+  void timeTerms(double t) {
+    if (t == tt_.t) return;
+    for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
+      const DaeJoint& j = m_.joints[ji];
+      if (j.drive == Drive::Motion) {
+        auto& [q, qd, qdd] = tt_.joint_ref[ji];
+        j.reference.eval3(t, q, qd, qdd);
+      } else if (j.drive == Drive::Torque) {
+        tt_.joint_torque[ji] = j.torque.value(t);
+      }
+    }
+    for (size_t di = 0; di < m_.angle_drives.size(); ++di) {
+      const DaeAngleDrive& d = m_.angle_drives[di];
+      if (d.drive == Drive::Motion) {
+        auto& [q, qd, qdd] = tt_.angle_ref[di];
+        d.reference.eval3(t, q, qd, qdd);
+      } else if (d.drive == Drive::Torque) {
+        tt_.angle_moment[di] = d.moment.value(t);
+      }
+    }
+    for (size_t si = 0; si < m_.springs.size(); ++si) {
+      const DaeSpring& sp = m_.springs[si];
+      Vec2<double>&o = tt_.spring_offset[si][0], &od = tt_.spring_offset[si][1];
+      if (!sp.offset_x.empty()) {
+        double dd;
+        sp.offset_x.eval3(t, o.x(), od.x(), dd);
+        sp.offset_y.eval3(t, o.y(), od.y(), dd);
+      }
+    }
+    for (size_t k = 0; k < m_.supports.size(); ++k) {
+      const DaeSupport& sp = m_.supports[k];
+      std::array<Vec2<double>, 2>& ref = tt_.support[k];
+      if (sp.drive == Drive::Motion) {
+        double xdd, ydd;
+        sp.x_ref.eval3(t, ref[0].x(), ref[1].x(), xdd);
+        sp.y_ref.eval3(t, ref[0].y(), ref[1].y(), ydd);
+      } else if (sp.drive != Drive::Free) {
+        ref[0] = Vec2<double>(sp.fx.value(t), sp.fy.value(t));
+      }
+    }
+    tt_.t = t;
+  }
+
   /// World positions of every contact sphere's bottom (bodies in order), for the state y.
   const std::vector<Vec2<double>>& contactBottoms(const double* y) {
     bottoms_.clear();
@@ -357,6 +402,12 @@ class Dae {
   std::vector<std::vector<int>> groups_;  // columns evaluated together
   std::vector<double> yw_, ypw_, rw_, delta_;
   std::vector<Vec2<double>> bottoms_;
+  struct TimeTerms {
+    double t = std::numeric_limits<double>::quiet_NaN();  // the t they hold (none yet)
+    std::vector<std::array<double, 3>> joint_ref, angle_ref;            // q, qd, qdd per motion drive
+    std::vector<double> joint_torque, angle_moment;                      // per torque drive
+    std::vector<std::array<Vec2<double>, 2>> spring_offset, support;     // value and rate; a support's path or [force, -]
+  } tt_;
 
   void buildColumnGroups() {
     const int nb = nbodies();
