@@ -61,6 +61,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/opensim_io.cpp
   src/bounds.cpp
   src/dae.cpp
+  src/ida_ops.cpp
   src/verify.cpp
   src/replay.cpp
   src/subject_model.cpp

@@ -2,6 +2,8 @@
 #include <hexo/dae.hpp>
 #include <hexo/errors.hpp>
 
+#include "ida_ops.hpp"
+
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -620,6 +622,9 @@ int setupIda(Dae& dae, IdaHandles& h, const std::vector<BodyState>& initial, dou
   const int n = dae.size(), nb = dae.nbodies();
   if (SUNContext_Create(nullptr, &h.ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
   h.y = N_VNew_Serial(n, h.ctx), h.yp = N_VNew_Serial(n, h.ctx), h.id = N_VNew_Serial(n, h.ctx), h.atol = N_VNew_Serial(n, h.ctx);
+  // IDA clones its vectors from y, operations table and all (src/ida_ops.hpp: why, and the same bits)
+  if (opt.compiled_vector_ops)
+    for (N_Vector v : {h.y, h.yp, h.id, h.atol}) ida_ops::useCompiledVectorOps(v);
   double* y = N_VGetArrayPointer(h.y);
   double* yp = N_VGetArrayPointer(h.yp);
   double* id = N_VGetArrayPointer(h.id);
@@ -642,6 +647,7 @@ int setupIda(Dae& dae, IdaHandles& h, const std::vector<BodyState>& initial, dou
   if (opt.sparse) {
     // the Jacobian is sparse (each body couples with few others): KLU on its structural pattern
     h.A = SUNSparseMatrix(n, n, dae.nonZeros(), CSC_MAT, h.ctx);
+    if (opt.compiled_vector_ops) ida_ops::useCompiledSparseZero(h.A);
     h.LS = SUNLinSol_KLU(h.y, h.A, h.ctx);
     dae.klu = h.LS;
     dae.ida_mem = h.mem;

@@ -23,6 +23,10 @@ add_executable(hexo_tests
   alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
+# test_dae.cpp checks the library's compiled SUNDIALS vector operations (src/ida_ops.hpp) against
+# SUNDIALS' own serial module, so it sees that private header and links SUNDIALS itself
+target_include_directories(hexo_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(hexo_tests PRIVATE SUNDIALS::ida SUNDIALS::sunmatrixsparse)
 target_compile_options(hexo_tests PRIVATE ${HEXO_WARNINGS})
 target_compile_definitions(hexo_tests PRIVATE
   HEXO_TEST_MODEL="${PROJECT_SOURCE_DIR}/models/human_exo.urdf"

@@ -232,3 +232,109 @@ TEST_CASE("a drive without its time function is rejected before the run", "[dae]
   s.c = {0, 0.5};
   CHECK_THROWS_WITH(simulate(M, {s}, times(0.1, 2)), Catch::Contains("angle drive of body 0 has no spline"));
 }
+
+// ---- IDA's vector operations compiled with hexo (src/ida_ops.hpp) against SUNDIALS' own ----
+#include "ida_ops.hpp"
+
+#include <hexo/gait.hpp>
+#include <hexo/system.hpp>
+#include <hexo/verify.hpp>
+
+#include <cstring>
+#include <random>
+
+#include "shipped.hpp"
+
+namespace {
+/// A serial vector of n elements spread over twenty decades with both signs (so that any change
+/// in the order of a sum or of a rounding shows), SUNDIALS' own operations or the compiled ones.
+N_Vector spreadVector(sunindextype n, SUNContext ctx, std::mt19937& rng, bool compiled) {
+  N_Vector v = N_VNew_Serial(n, ctx);
+  if (compiled) ida_ops::useCompiledVectorOps(v);
+  std::uniform_real_distribution<double> e(-10, 10), u(-1, 1);
+  for (sunindextype i = 0; i < n; ++i) NV_DATA_S(v)[i] = u(rng) * std::pow(10.0, e(rng));
+  return v;
+}
+bool sameBits(N_Vector a, N_Vector b) {
+  return NV_LENGTH_S(a) == NV_LENGTH_S(b) && std::memcmp(NV_DATA_S(a), NV_DATA_S(b), sizeof(double) * NV_LENGTH_S(a)) == 0;
+}
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+}  // namespace
+
+TEST_CASE("the compiled vector operations give SUNDIALS' serial results to the bit, case by case", "[dae][ida_ops]") {
+  SUNContext ctx = nullptr;
+  REQUIRE(SUNContext_Create(nullptr, &ctx) == 0);
+  const sunindextype n = 1001;  // odd: a vectorised loop's tail too
+  std::mt19937 rng(11);
+  // every special case of N_VLinearSum (a or b +-1, a = b, a = -b, the general one, a zero), with z
+  // distinct, z = x and z = y; the same data into a vector of each kind
+  const double values[] = {1.0, -1.0, 2.5, -0.3, 0.0, 1e-7};
+  int compared = 0;
+  for (double a : values)
+    for (double b : {1.0, -1.0, 2.5, -2.5, -0.3, 0.0, a, -a})
+      for (int alias = 0; alias < 3; ++alias) {
+        const auto seed = static_cast<std::mt19937::result_type>(rng());
+        std::mt19937 r1(seed), r2(seed);
+        N_Vector x1 = spreadVector(n, ctx, r1, false), y1 = spreadVector(n, ctx, r1, false), z1 = spreadVector(n, ctx, r1, false);
+        N_Vector x2 = spreadVector(n, ctx, r2, true), y2 = spreadVector(n, ctx, r2, true), z2 = spreadVector(n, ctx, r2, true);
+        N_Vector out1 = alias == 0 ? z1 : (alias == 1 ? x1 : y1), out2 = alias == 0 ? z2 : (alias == 1 ? x2 : y2);
+        N_VLinearSum(a, x1, b, y1, out1);
+        N_VLinearSum(a, x2, b, y2, out2);
+        CHECK(sameBits(out1, out2));
+        ++compared;
+        for (N_Vector v : {x1, y1, z1, x2, y2, z2}) N_VDestroy(v);
+      }
+  CHECK(compared == 6 * 8 * 3);
+  std::mt19937 r1(5), r2(5);
+  N_Vector x1 = spreadVector(n, ctx, r1, false), w1 = spreadVector(n, ctx, r1, false), id1 = spreadVector(n, ctx, r1, false),
+           z1 = spreadVector(n, ctx, r1, false);
+  N_Vector x2 = spreadVector(n, ctx, r2, true), w2 = spreadVector(n, ctx, r2, true), id2 = spreadVector(n, ctx, r2, true),
+           z2 = spreadVector(n, ctx, r2, true);
+  for (double c : {1.0, -1.0, 0.7}) {
+    N_VScale(c, x1, z1), N_VScale(c, x2, z2);
+    CHECK(sameBits(z1, z2));
+    N_VScale(c, z1, z1), N_VScale(c, z2, z2);  // in place
+    CHECK(sameBits(z1, z2));
+  }
+  N_VAbs(x1, z1), N_VAbs(x2, z2);
+  CHECK(sameBits(z1, z2));
+  N_VInv(x1, z1), N_VInv(x2, z2);
+  CHECK(sameBits(z1, z2));
+  N_VConst(-3.25, z1), N_VConst(-3.25, z2);
+  CHECK(sameBits(z1, z2));
+  // the norms are sums over 1001 terms of twenty decades: any reordering would change their last bits
+  CHECK(sameBits(N_VWrmsNorm(x1, w1), N_VWrmsNorm(x2, w2)));
+  CHECK(sameBits(N_VWrmsNormMask(x1, w1, id1), N_VWrmsNormMask(x2, w2, id2)));
+  CHECK(sameBits(N_VWSqrSumLocal(x1, w1), N_VWSqrSumLocal(x2, w2)));
+  CHECK(sameBits(N_VWSqrSumMaskLocal(x1, w1, id1), N_VWSqrSumMaskLocal(x2, w2, id2)));
+  // and the compiled table is the one in use: it survives a clone (IDA's vectors are clones of y)
+  N_Vector c2 = N_VClone(x2);
+  CHECK(c2->ops->nvlinearsum == x2->ops->nvlinearsum);
+  CHECK(c2->ops->nvlinearsum != x1->ops->nvlinearsum);
+  for (N_Vector v : {x1, w1, id1, z1, x2, w2, id2, z2, c2}) N_VDestroy(v);
+  SUNContext_Free(&ctx);
+}
+
+TEST_CASE("a verification with the compiled vector operations gives the frames of SUNDIALS' own to the bit", "[dae][ida_ops]") {
+  const System& sys = test::shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(60));
+  VerifyOptions fast, own;
+  own.sim.compiled_vector_ops = false;
+  const VerifyResult a = verify(sys, kin, fast), b = verify(sys, kin, own);
+  REQUIRE(a.replay.ok);
+  REQUIRE(b.replay.ok);
+  auto same = [](const SimResult& x, const SimResult& y) {
+    if (x.frames.size() != y.frames.size() || x.stats.steps != y.stats.steps || x.stats.residual_evals != y.stats.residual_evals) return false;
+    for (size_t k = 0; k < x.frames.size(); ++k)
+      for (size_t i = 0; i < x.frames[k].bodies.size(); ++i) {
+        const BodyState &p = x.frames[k].bodies[i], &q = y.frames[k].bodies[i];
+        const double u[] = {p.c.x(), p.c.y(), p.th, p.v.x(), p.v.y(), p.w, p.a.x(), p.a.y(), p.wd};
+        const double v[] = {q.c.x(), q.c.y(), q.th, q.v.x(), q.v.y(), q.w, q.a.x(), q.a.y(), q.wd};
+        if (std::memcmp(u, v, sizeof u) != 0) return false;
+      }
+    return true;
+  };
+  CHECK(a.reference.stats.steps > 100);
+  CHECK(same(a.reference, b.reference));
+  CHECK(same(a.replay, b.replay));
+}

@@ -119,6 +119,7 @@ struct SimOptions {
   bool record_steps = false;  // also record a frame at every internal solver step (dense, adaptive)
   bool sparse = true;         // sparse direct solver (KLU) on the Jacobian's pattern; false: dense LU
   bool exact_outputs = true;  // solve the output frames' multipliers and accelerations exactly (false: IDA's, to its Newton tolerance)
+  bool compiled_vector_ops = true;  // IDA's vector operations compiled with hexo (src/ida_ops.hpp; the same bits); false: SUNDIALS' own
   double max_penetration = 0.05;  // m: a contact point deeper than this means the body fell through the floor (a failure)
 };
 
