@@ -19,7 +19,16 @@ using hexo::test::randomVector;
 
 namespace {
 constexpr double g0 = 9.81;
+
+/// Random trees of 11 bodies with each root kind, then the shipped wearer's and exo's models.
+std::vector<Model> treesAndShippedModels() {
+  std::vector<Model> models;
+  for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed}) models.push_back(test::makeRandomTree(11, root));
+  const System sys = loadSystem(HEXO_TEST_MODEL);
+  models.push_back(sys.human), models.push_back(sys.exo);
+  return models;
 }
+}  // namespace
 
 TEST_CASE("single pendulum: tau = (I + m lc^2) qdd + m g lc cos q", "[rnea][closed-form]") {
   const double m = 2.3, lc = 0.41, I = 0.07;
@@ -128,10 +137,7 @@ TEST_CASE("floating base: base force = total mass x (COM acceleration - g)", "[r
 TEST_CASE("rnea() with gravity carried in the accelerations gives the torques of the passes that add it per body", "[rnea][gravity]") {
   // two formulations of the same recursion: rnea() moves the world with -g and forms no world
   // poses; forwardKinematics() and backwardPass() (what the pipelines call) rotate g into each body
-  std::vector<Model> models;
-  for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed}) models.push_back(test::makeRandomTree(11, root));
-  const System sys = loadSystem(HEXO_TEST_MODEL);
-  models.push_back(sys.human), models.push_back(sys.exo);
+  const std::vector<Model> models = treesAndShippedModels();
   std::mt19937 rng(8);
   for (const Model& model : models) {
     const int n = model.nv();
@@ -328,10 +334,7 @@ TEMPLATE_TEST_CASE_SIG("the batch recursion (2 or 4 samples a pass) gives each s
   // random trees of each root kind and the shipped wearer's and exo's models; states of the
   // scale of walking and beyond (|q| < 3 rad, |qd| < 5 rad/s, |qdd| < 20 rad/s^2). W = 2 and 4 run
   // the pass of src/rnea_batch.cpp (its x86-64-v3 clone, AVX2 and FMA, on a CPU that has them)
-  std::vector<Model> models;
-  for (JointType root : {JointType::Planar, JointType::Revolute, JointType::Fixed}) models.push_back(test::makeRandomTree(11, root));
-  const System sys = loadSystem(HEXO_TEST_MODEL);
-  models.push_back(sys.human), models.push_back(sys.exo);
+  const std::vector<Model> models = treesAndShippedModels();
   std::mt19937 rng(5);
   for (const Model& model : models) {
     const int n = model.nv();
