@@ -229,7 +229,8 @@ template <class S, bool kGravityInA> const VecX<S>& backwardPassImpl(const Model
     // (3) f_i = I (a_i - a_g) + v_i x* I v_i - f_ext, with a_g = [0; R_Wi^T g] (kGravityInA: already
     //     in a_i) and, about the body origin, I m = [I_O w + m c x u; m (u + w x c)] (v x* I v needs
     //     only the force part h)
-    const S e1 = kGravityInA ? a[1] : a[1] - (X_W.c * gx + X_W.s * gy), e2 = kGravityInA ? a[2] : a[2] - (-X_W.s * gx + X_W.c * gy);
+    const S e1 = kGravityInA ? a[1] : a[1] - (X_W.c * gx + X_W.s * gy);
+    const S e2 = kGravityInA ? a[2] : a[2] - (-X_W.s * gx + X_W.c * gy);
     const S h1 = m * (v[1] - v[0] * cy), h2 = m * (v[2] + v[0] * cx);
     const Vec3<S>& fe = ws.f_ext[k];
     ws.f[k] = Vec3<S>(I_O * a[0] + m * (cx * e2 - cy * e1) + (v[1] * h2 - v[2] * h1) - fe[0],
