@@ -122,6 +122,7 @@ class Dae {
 
   /// Residual r(t, y, yp); returns false if a value is not finite.
   bool residual(double t, const double* y, const double* yp, double* r) {
+    timeTerms(t);  // the drives' references, given torques, offsets and supports at t (read below and in applyForces)
     const int nb = nbodies();
     for (int b = 0; b < nb; ++b) {
       const double* s = y + 6 * b;
@@ -129,7 +130,7 @@ class Dae {
       F_[static_cast<size_t>(b)] = m_.bodies[static_cast<size_t>(b)].mass * m_.gravity;
       M_[static_cast<size_t>(b)] = 0;
     }
-    applyForces(t, y, nullptr);
+    applyForces(y, nullptr);
     // joints
     for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
       const DaeJoint& j = m_.joints[ji];
@@ -198,8 +199,8 @@ class Dae {
   }
 
   /// External forces (contact, drives, springs); with `frame`, also records them.
-  void applyForces(double t, const double* y, SimFrame* frame) {
-    timeTerms(t);
+  /// The time terms (timeTerms) must hold the time of y already.
+  void applyForces(const double* y, SimFrame* frame) {
     size_t ci = 0;
     for (int b = 0; b < nbodies(); ++b) {
       const double* s = y + 6 * b;
@@ -266,6 +267,7 @@ class Dae {
   }
 
   void record(double t, const double* y, const double* yp, SimFrame& f) {
+    timeTerms(t);
     const int nb = nbodies();
     f.t = t;
     f.bodies.resize(static_cast<size_t>(nb));
@@ -283,7 +285,7 @@ class Dae {
       M_[static_cast<size_t>(b)] = 0;
     }
     f.joint_force.resize(m_.joints.size()), f.joint_torque.assign(m_.joints.size(), 0.0);
-    applyForces(t, y, &f);
+    applyForces(y, &f);
     for (size_t ji = 0; ji < m_.joints.size(); ++ji) {
       const DaeJoint& j = m_.joints[ji];
       f.joint_force[ji] = {y[lam_[ji]], y[lam_[ji] + 1]};
@@ -292,7 +294,7 @@ class Dae {
     f.angle_moment.resize(m_.angle_drives.size());
     for (size_t di = 0; di < m_.angle_drives.size(); ++di) {
       const DaeAngleDrive& d = m_.angle_drives[di];
-      f.angle_moment[di] = d.drive == Drive::Motion ? y[amu_[di]] : (d.drive == Drive::Torque ? d.moment.value(t) : 0.0);
+      f.angle_moment[di] = d.drive == Drive::Motion ? y[amu_[di]] : (d.drive == Drive::Torque ? tt_.angle_moment[di] : 0.0);
     }
   }
 

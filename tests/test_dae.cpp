@@ -1,17 +1,26 @@
 // The IDA multibody DAE on cases with known answers: pendulums (closed-form ODEs integrated
 // independently, energy), a motion-driven joint's torque, a block resting on and sliding over
-// the ground, and a strap spring's frequency.
+// the ground, and a strap spring's frequency; IDA's vector operations as hexo compiles them against
+// SUNDIALS' own.
 #include <hexo/dae.hpp>
 #include <hexo/errors.hpp>
+#include <hexo/gait.hpp>
+#include <hexo/system.hpp>
+#include <hexo/verify.hpp>
 
 #include <Eigen/LU>
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <random>
+
+#include "ida_ops.hpp"
+#include "shipped.hpp"
 
 using namespace hexo;
 constexpr double g0 = 9.81;
@@ -234,16 +243,6 @@ TEST_CASE("a drive without its time function is rejected before the run", "[dae]
 }
 
 // ---- IDA's vector operations compiled with hexo (src/ida_ops.hpp) against SUNDIALS' own ----
-#include "ida_ops.hpp"
-
-#include <hexo/gait.hpp>
-#include <hexo/system.hpp>
-#include <hexo/verify.hpp>
-
-#include <cstring>
-#include <random>
-
-#include "shipped.hpp"
 
 namespace {
 /// A serial vector of n elements spread over twenty decades with both signs (so that any change
