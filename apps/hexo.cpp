@@ -185,7 +185,17 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
       for (const json& d : c["double_support_percent"]) std::cout << " " << fmt(std::round(d.get<double>() * 10) / 10) << " %";
       std::cout << " of the cycle from " << fmt(c["time_range_s"][0].get<double>()) << " s;";
     }
-    std::cout << (ev["cycles"].empty() ? " no complete right cycle\n" : "\n");
+    if (ev["cycles"].empty()) {
+      // nothing to give as % of a cycle: the phases themselves, so that what was found can be seen
+      std::cout << " no complete right cycle; support";
+      const json& phases = ev["support_phases"];
+      for (size_t i = 0; i < phases.size(); ++i) {
+        const json& f = phases[i];
+        std::cout << (i ? ", " : " ") << f["support"].get<std::string>() << " " << fmt(std::round(f["time_range_s"][0].get<double>() * 1000) / 1000) << "-"
+                  << fmt(std::round(f["time_range_s"][1].get<double>() * 1000) / 1000) << " s";
+      }
+    }
+    std::cout << "\n";
   }
   for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
   std::cout

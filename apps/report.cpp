@@ -131,10 +131,63 @@ std::string nonFiniteKey(const json& j, const std::string& at) {
   return "";
 }
 
+namespace {
+/// The support phases in their order over the samples: who is on the ground (right alone, left
+/// alone, both, neither) from which sample to which.
+struct SupportPhase {
+  int kind = 0;  // 0 right alone, 1 left alone, 2 both, 3 neither
+  size_t first = 0, last = 0;
+};
+constexpr std::array<const char*, 4> kPhaseNames{"right", "left", "double", "none"};
+
+std::vector<SupportPhase> supportPhases(const GaitKinematics& kin) {
+  std::vector<SupportPhase> out;
+  for (size_t k = 0; k < kin.support.size(); ++k) {
+    const auto& c = kin.support[k].contact;
+    const int kind = c[0] && c[1] ? 2 : c[0] ? 0 : c[1] ? 1 : 3;
+    if (out.empty() || out.back().kind != kind) out.push_back({kind, k, k});
+    else out.back().last = k;
+  }
+  return out;
+}
+
+/// What walking cannot have in a sequence of support phases: a double support that hands nothing
+/// over (the same foot alone before and after it), the support passing from one foot to the other
+/// without a double support, a phase with neither foot on the ground. A periodic gait's sequence
+/// wraps around; a recording's first and last phases have no neighbour beyond its ends.
+std::vector<std::string> implausiblePhases(const GaitKinematics& kin, std::vector<SupportPhase> ph) {
+  std::vector<std::string> out;
+  const bool wrap = kin.period > 0 && ph.size() > 1;
+  if (wrap && ph.size() > 2 && ph.front().kind == ph.back().kind) {  // one phase over the cycle's end: from its later part on
+    ph.front().first = ph.back().first;
+    ph.pop_back();
+  }
+  const size_t n = ph.size();
+  auto span = [&](const SupportPhase& f) { return fmt(std::round(kin.t[f.first] * 1000) / 1000) + "-" + fmt(std::round(kin.t[f.last] * 1000) / 1000) + " s"; };
+  for (size_t i = 0; i < n; ++i) {
+    const SupportPhase& f = ph[i];
+    const bool has_prev = i > 0 || wrap, has_next = i + 1 < n || wrap;
+    const SupportPhase& prev = ph[(i + n - 1) % n];
+    const SupportPhase& next = ph[(i + 1) % n];
+    if (f.kind == 3) out.push_back("neither foot on the ground at " + span(f));
+    if (f.kind == 2 && has_prev && has_next && prev.kind < 2 && prev.kind == next.kind)
+      out.push_back("a double support at " + span(f) + " hands nothing over, the " + kPhaseNames[static_cast<size_t>(prev.kind)] +
+                    " foot alone on the ground before and after it");
+    if (f.kind < 2 && has_next && next.kind < 2 && next.kind != f.kind)
+      out.push_back("the support passes from the " + std::string(kPhaseNames[static_cast<size_t>(f.kind)]) + " foot to the " +
+                    kPhaseNames[static_cast<size_t>(next.kind)] + " at " + fmt(std::round(kin.t[next.first] * 1000) / 1000) +
+                    " s without a double support");
+  }
+  return out;
+}
+}  // namespace
+
 /// Where the gait events came from and what they give: per cycle of the right foot (the whole
 /// periodic gait, or each complete cycle of a recording), its double-support periods as % of the
-/// cycle. Walking has two per cycle of about 10 % each; detected events outside 5-25 %, or not two,
-/// get a warning.
+/// cycle, and the support phases in order. Walking has two double supports per cycle of about 10 %
+/// each, each handing the support from one foot to the other, and no phase without a foot on the
+/// ground; detected events outside 5-25 %, or not two, or with a phase walking cannot have, get a
+/// warning, and so do detected events in a recording too short to hold a complete cycle to check.
 json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::string>& warnings) {
   const std::string source = !o.grf.empty() ? "the force plates (20 N)" : !o.events.empty() ? "--events" : p.gait.has_events ? "the gait's own"
                                                                                                                            : "the feet's heights (detected)";
@@ -179,10 +232,24 @@ json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::str
     odd = odd || !ok;
     list.push_back({{"time_range_s", {p.kin.t[c.first], p.kin.t[c.last]}}, {"double_support_percent", ds}, {"plausible", ok}});
   }
-  if (odd && o.grf.empty() && o.events.empty() && !p.gait.has_events)
-    warnings.push_back("the gait events found from the feet's heights are implausible (walking has two double supports of 5-25 % per "
-                       "cycle; see summary.json, events): give them with --events");
-  return {{"from", source}, {"cycles", list}};
+  const std::vector<SupportPhase> phases = supportPhases(p.kin);
+  const std::vector<std::string> wrong = implausiblePhases(p.kin, phases);
+  json phase_list = json::array();
+  for (const SupportPhase& f : phases) phase_list.push_back({{"support", kPhaseNames[static_cast<size_t>(f.kind)]}, {"time_range_s", {p.kin.t[f.first], p.kin.t[f.last]}}});
+  const bool detected = o.grf.empty() && o.events.empty() && !p.gait.has_events;
+  if (detected && (odd || !wrong.empty())) {
+    std::string why;
+    for (size_t i = 0; i < wrong.size() && i < 2; ++i) why += (why.empty() ? ": " : "; ") + wrong[i];
+    if (wrong.size() > 2) why += "; and " + std::to_string(wrong.size() - 2) + " more";
+    warnings.push_back("the gait events found from the feet's heights are implausible" + why +
+                       " (walking has two double supports of 5-25 % per cycle, each handing the support from one foot to the other; see "
+                       "summary.json, events): give them with --events");
+  } else if (detected && cycles.empty()) {
+    warnings.push_back("the gait events found from the feet's heights could not be checked: the recording holds no complete cycle of the "
+                       "right foot, from one heel strike to the next (walking has two double supports of 5-25 % of it; see summary.json, "
+                       "events): give them with --events if they are known");
+  }
+  return {{"from", source}, {"cycles", list}, {"support_phases", phase_list}, {"implausible", wrong}};
 }
 
 namespace {

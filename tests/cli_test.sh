@@ -31,7 +31,7 @@ no_data() {  # no_data NAME: a block that needs the shared data, which is missin
 "$hexo" id --help > help.txt; check "help" 0 $?
 contains "help lists the exo delay and its default" help.txt "exo-delay FLOAT:FLOAT in \[0 - 0.2\]=0.01"
 
-"$hexo" id --out good > /dev/null; check "default run" 0 $?
+"$hexo" id --out good > good.txt; check "default run" 0 $?
 [ -s good/id.csv ] && [ -s good/summary.json ]; check "default run writes id.csv and summary.json" 0 $?
 [ "$(ls -A good | grep -c '\.tmp')" = 0 ]; check "no temporary files left" 0 $?
 # a gait file made from the default run: time, pitch and the wearer's six angles (one cycle, read as a
@@ -93,7 +93,18 @@ printf 'time,pitch_deg,hip_r_deg\n0,0,0\n' > bad.csv
 contains "names the column" err.txt "knee_r_deg"
 [ ! -e bad_out ]; check "no output folder on bad input" 0 $?
 
-"$hexo" id --gait gait.csv --out from_file > /dev/null; check "gait file" 0 $?
+"$hexo" id --gait gait.csv --out from_file > from_file.txt; check "gait file" 0 $?
+# its events are found from the feet's heights, and what walking cannot have is warned of: here a swing
+# foot that passes within the contact height (10 mm) of the ground is taken for a touch-down
+contains "warns of a double support that hands nothing over" from_file.txt \
+    "WARNING: the gait events found from the feet's heights are implausible: a double support at 0.373-0.447 s hands nothing over, the right foot alone"
+contains "prints the support phases, there being no complete cycle" from_file.txt "no complete right cycle; support double 0-0.198 s, right 0.199-0.372 s"
+contains "summary.json lists what is implausible" from_file/summary.json '"a double support at 0.373-0.447 s hands nothing over'
+# one cycle whose phases walking can have: there is still no complete cycle to check them against
+"$hexo" id --gait gait.csv --contact-height 0.007 --out one_cycle > one_cycle.txt; check "one cycle, events detected" 0 $?
+contains "warns that the detected events could not be checked" one_cycle.txt \
+    "WARNING: the gait events found from the feet's heights could not be checked: the recording holds no complete cycle"
+! grep -q "WARNING: the gait events" good.txt; check "the default gait's own events draw no such warning" 0 $?
 rows=$(($(wc -l < from_file/id.csv) - 1))
 [ "$rows" = 1000 ]; check "one output row per gait sample ($rows)" 0 $?
 
