@@ -289,7 +289,11 @@ void IdAccumulators::add(size_t k, const IdSample& s, const IdRows& sel) {
     max_residual_force = std::max(max_residual_force, res->head<2>().norm());
     max_residual_moment = std::max(max_residual_moment, std::abs((*res)[2]));
   }
-  if (k >= sel.rows.first && k <= sel.rows.last) range.add(s), checks.add(s);
+  if (k >= sel.rows.first && k <= sel.rows.last) {
+    range.add(s), checks.add(s);
+    for (size_t j = 0; j < 6; ++j)
+      if (std::abs(s.tau_h[j]) > human_peak[j]) human_peak[j] = std::abs(s.tau_h[j]), human_peak_k[j] = k;
+  }
   for (size_t c = 0; c < sel.cycles.size(); ++c)
     if (k >= sel.cycles[c].rows.first && k <= sel.cycles[c].rows.last) cycle_range[c].add(s);
   if (!kin) return;
@@ -383,6 +387,19 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
     warnings.push_back("the pivot point estimated from this gait's single support is not within 1 m above the centre of mass (the "
                        "real trial's: 0.28 m); its double-support forces may be far off: check the recording or give --pivot-height");
   summary["physical_checks"] = acc.checks.report(p, warnings);
+  // the wearer's moments against what adults need to walk
+  {
+    std::string over;
+    for (size_t j = 0; j < 6; ++j) {
+      const double peak = acc.human_peak[j] / p.sys.human.totalMass();
+      if (peak > kAdultWalkingMomentPerKg)
+        over += (over.empty() ? "" : ", ") + std::string(kJointNames[j]) + " " + fmt(std::round(peak * 100) / 100) + " N m/kg at " +
+                fmt(std::round(p.kin.t[acc.human_peak_k[j]] * 1000) / 1000) + " s";
+    }
+    if (!over.empty())
+      warnings.push_back("the wearer's moments pass what adults need to walk (below about " + fmt(kAdultWalkingMomentPerKg) +
+                         " N m/kg at every joint; Winter 2009): " + over + "; check the recording, the model and the events there");
+  }
   // per joint: torque, power and work over the written rows (a periodic gait written whole: its cycle closed)
   const double hm = p.sys.human.totalMass(), em = p.sys.exo.totalMass();
   const bool whole_cycle = p.kin.period > 0 && rows.first == 0 && rows.last + 1 == p.kin.t.size();

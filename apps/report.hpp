@@ -33,6 +33,11 @@ nlohmann::json motionFit(const MotionFitReport& f);
 /// OpenSim's guidance for a usable simulation's residuals (Hicks et al. 2015; OpenSim's RRA docs):
 /// peak residual forces below 10-20 N, moments below 75 N m. hexo checks the upper ends.
 inline constexpr double kResidualForceGuide = 20.0, kResidualMomentGuide = 75.0;
+/// What adults need to walk, per kg of body mass: every joint's moment stays below about 2 N m/kg
+/// (Winter 2009, Biomechanics and Motor Control of Human Movement, 4th ed., ch. 5: peaks of about
+/// 1 N m/kg at the hip and knee and 1.5-1.8 at the ankle at natural cadence). A wearer's moment past
+/// it is warned of: a recording, model or set of events that does not fit.
+inline constexpr double kAdultWalkingMomentPerKg = 2.0;
 
 /// Minimum and maximum of each joint torque of wearer and exo over the samples added, and the
 /// largest strap force.
@@ -116,6 +121,8 @@ struct IdAccumulators {
   PhysicalChecks checks;
   std::vector<TorqueRange> cycle_range;  // per IdRows::cycles
   double max_residual_force = 0, max_residual_moment = 0;
+  std::array<double, 6> human_peak{};    // the wearer's largest |torque| per joint over the written rows, N m
+  std::array<size_t, 6> human_peak_k{};  // and the sample where it is
   const GaitKinematics* kin = nullptr;   // when given: the energetics below
   size_t kin_first = 0;                  // the sample kin's first row is (a block of a kinematics not stored: GaitKinematics::rows)
   EnergeticsAcc energy;                  // over the written rows

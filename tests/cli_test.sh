@@ -105,6 +105,7 @@ contains "summary.json lists what is implausible" from_file/summary.json '"a dou
 contains "warns that the detected events could not be checked" one_cycle.txt \
     "WARNING: the gait events found from the feet's heights could not be checked: the recording holds no complete cycle"
 ! grep -q "WARNING: the gait events" good.txt; check "the default gait's own events draw no such warning" 0 $?
+! grep -q "WARNING: the wearer's moments" good.txt; check "the default gait's moments are within adult walking's" 0 $?
 rows=$(($(wc -l < from_file/id.csv) - 1))
 [ "$rows" = 1000 ]; check "one output row per gait sample ($rows)" 0 $?
 
@@ -288,6 +289,8 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   # detected events that walking cannot have are warned of (Table 2's legs on the subject's angles)
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --out events_odd > events_odd.txt
   contains "warns of implausible detected events" events_odd.txt "WARNING: the gait events found from the feet's heights are implausible"
+  # and of the moments they give, which no adult needs to walk (the peak per kg, where it is)
+  contains "warns of moments beyond adult walking's" events_odd.txt "WARNING: the wearer's moments pass what adults need to walk (below about 2 N m/kg at every joint; Winter 2009): hip_r "
   # a pelvis path without the hip axis's place in the pelvis frame: an input error, not kilonewton-metres
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --out no_offset 2> err.txt; check "pelvis path without --pelvis-to-hip" 2 $?
   contains "names the option" err.txt "give --pelvis-to-hip X Y"
