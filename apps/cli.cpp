@@ -479,7 +479,26 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     id = resolvePivotHeights(sys, kin, id, &warnings);
     if (warnings.size() > before) warnings.back() += "; give --pivot-height to choose";
   }
-  return Prepared{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf), std::move(warnings), go.input_cutoff};
+  // what the recording lacks, or says of where it was made
+  if (!o.gait.empty() && !gait.has_base && !gait.pelvis_translation)
+    warnings.push_back(gait.name + " has no pelvis translation (pelvis_tx and pelvis_ty, or base_x_m and base_y_m): the body's path was " +
+                       (kin.fit.applied ? "fitted to the feet (docs/motion_fit.md)" : "rebuilt from the feet rolling on the ground") +
+                       ", and the moments are less certain than with a recorded path (on the shared OpenSim trial their correlation with "
+                       "OpenSim's falls from 0.88-0.98 to 0.65-0.85 without it; docs/validation.md)");
+  const double foot_speed = stanceFootSpeed(sys, kin);
+  if (gait.has_base && foot_speed < -kStanceFootSlide)
+    warnings.push_back("the stance feet move back at " + fmt(std::round(-foot_speed * 100) / 100) + " m/s while the recorded pelvis advances at " +
+                       fmt(std::round(kin.speed * 100) / 100 + 0.0) + " m/s: a treadmill's belt (walking at about " +
+                       fmt(std::round((kin.speed - foot_speed) * 100) / 100) +
+                       " m/s over it). A belt at a constant speed changes no moment, but the mean speed reported is the pelvis's over the "
+                       "floor, not the walking speed");
+  else if (gait.has_base && foot_speed > kStanceFootSlide)
+    warnings.push_back("the stance feet slide forward at " + fmt(std::round(foot_speed * 100) / 100) +
+                       " m/s in the recorded motion (a stance foot stands still over ground, and a treadmill carries it back): the pelvis "
+                       "path, the angles and the model do not agree");
+  Prepared p{std::move(sys), std::move(gait), std::move(kin), id, std::move(model_path), std::move(grf), std::move(warnings), go.input_cutoff};
+  p.stance_foot_speed = foot_speed;
+  return p;
 }
 
 void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared& p) {

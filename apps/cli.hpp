@@ -105,7 +105,11 @@ struct Prepared {
   MeasuredReactions grf;  // empty: the base load is split between the feet
   std::vector<std::string> warnings;  // what the command prints (and counts in its summary) as WARNING
   double input_cutoff = 0;  // the low-pass the recording went through (Hz; 0: none), --input-cutoff resolved
+  double stance_foot_speed = 0;  // m/s, stanceFootSpeed of kin: about 0 over ground, minus a treadmill belt's speed (NaN: no single support)
 };
+/// A stance foot carried back faster than this (m/s) with a recorded pelvis path is on a treadmill's
+/// belt; one sliding forward as fast is a recording whose path, angles and model do not agree.
+inline constexpr double kStanceFootSlide = 0.3;
 /// The last check of a sample of hexo id's results before it is written or returned (docs/design.md,
 /// "Errors"): a non-finite or absurd value (a torque or moment beyond bounds::kMaxResultTorque, a force
 /// beyond bounds::kMaxResultForce), or a fitted motion whose wearer needs more than their weight from

@@ -199,7 +199,9 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
   }
   for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
   std::cout
-            << "  mean speed " << p.kin.speed << " m/s, max strap force " << max_strap << " N\n"
+            << "  mean speed " << p.kin.speed << " m/s"
+            << (std::abs(p.stance_foot_speed) > kStanceFootSlide ? " (the pelvis's; over the ground under the feet " + fmt(std::round((p.kin.speed - p.stance_foot_speed) * 100) / 100) + " m/s)" : std::string())
+            << ", max strap force " << max_strap << " N\n"
             << "  joint torque range:         human (N m)        human (N m/kg)        exo (N m)\n";
   const json& peaks = summary["torque_range"];
   for (int j = 0; j < 6; ++j) {
@@ -381,8 +383,9 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   OutputDir out(o.out, o.force);
   const VerifyOptions vo = verifyOptions(o, v);
   std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
-            << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s")
-            << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques)
+            << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s");
+  for (const std::string& w : p.warnings) std::cout << "\n  WARNING: " << w;  // the recording's (prepareRun)
+  std::cout << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques)
             << "\n  reference (" << (v.torques == "reference" ? "all joints motion-driven" : "the motion placed on the contact model, all joints motion-driven")
             << ") ..." << std::flush;
   const VerifyRun run = runVerification(v, p, vo, &std::cout);

@@ -374,6 +374,9 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
   json summary = {{"command", "id"},
                   {"parameters", parameters(o, p, true)},
                   {"mean_speed_m_per_s", p.kin.speed},
+                  // about 0 over ground; minus a treadmill belt's speed (null: no sample in single support)
+                  {"stance_foot_speed_m_per_s", std::isnan(p.stance_foot_speed) ? json(nullptr) : json(p.stance_foot_speed)},
+                  {"walking_speed_m_per_s", std::isnan(p.stance_foot_speed) ? json(nullptr) : json(p.kin.speed - p.stance_foot_speed)},
                   {"motion_fit", motionFit(p.kin.fit)},
                   {"cycle", o.cycle},
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
@@ -760,7 +763,9 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
     for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;
     summary["partial"] = true, summary["reason"] = reason;
   }
-  const std::vector<std::string> warnings = verifyWarnings(r, same_support, reference_done, partial, ground_share, reason);
+  // the recording's own (prepareRun), then the verification's
+  std::vector<std::string> warnings = p.warnings;
+  for (std::string& w : verifyWarnings(r, same_support, reference_done, partial, ground_share, reason)) warnings.push_back(std::move(w));
   summary["warnings"] = warnings;
   return {summary, reason, partial, reference_done, ground_share, warnings};
 }

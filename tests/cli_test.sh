@@ -106,6 +106,8 @@ contains "warns that the detected events could not be checked" one_cycle.txt \
     "WARNING: the gait events found from the feet's heights could not be checked: the recording holds no complete cycle"
 ! grep -q "WARNING: the gait events" good.txt; check "the default gait's own events draw no such warning" 0 $?
 ! grep -q "WARNING: the wearer's moments" good.txt; check "the default gait's moments are within adult walking's" 0 $?
+contains "warns that a recording without a pelvis path has its path fitted" from_file.txt "WARNING: gait.csv has no pelvis translation (pelvis_tx and pelvis_ty, or base_x_m and base_y_m): the body's path was fitted to the feet"
+! grep -q "WARNING: .*\(pelvis translation\|stance feet\)" good.txt; check "the shipped gait draws neither the pelvis path's nor the treadmill's warning" 0 $?
 rows=$(($(wc -l < from_file/id.csv) - 1))
 [ "$rows" = 1000 ]; check "one output row per gait sample ($rows)" 0 $?
 
@@ -242,7 +244,9 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
         --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 \
         --cycle right --replay exo --out verify_subject > verify_subject.txt
     check "subject model, real right cycle, exo replay within the bands" 0 $?
-    if grep -q WARNING verify_subject.txt; then echo "FAIL: subject model: $(grep WARNING verify_subject.txt)"; fails=$((fails + 1)); else echo "ok: subject model: the reference walks"; fi
+    # (the recording's own warning aside: it is a treadmill's, its pelvis stays in place)
+    contains "says the recording is a treadmill's" verify_subject.txt "WARNING: the stance feet move back at 1.1"
+    if grep WARNING verify_subject.txt | grep -qv "a treadmill's belt"; then echo "FAIL: subject model: $(grep WARNING verify_subject.txt)"; fails=$((fails + 1)); else echo "ok: subject model: the reference walks"; fi
     # the subject's model describes its torso and the recording has lumbar_extension: hexo id turns
     # the torso; a column map can name the lumbar column, and a missing one is an error
     "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 \
@@ -250,6 +254,10 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     check "subject model, kinematics only" 0 $?
     contains "says the torso turns" id_torso.txt "torso: the recorded lumbar angle turns the model's torso"
     contains "summary says so too" id_torso/summary.json '"torso_motion": "the recorded lumbar angle'
+    # the treadmill: the pelvis stays in place, the stance feet are carried back at the belt's speed
+    contains "warns that the recording is a treadmill's" id_torso.txt "WARNING: the stance feet move back at 1.13 m/s while the recorded pelvis advances at -0.01 m/s: a treadmill's belt"
+    contains "summary.json has the stance feet's speed" id_torso/summary.json '"stance_foot_speed_m_per_s": -1.1'
+    contains "and the console the walking speed" id_torso.txt "(the pelvis's; over the ground under the feet 1.1"
     "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 \
         --input-cutoff 6 --column lumbar=lumbar_extension --out id_torso_mapped > /dev/null
     cmp -s id_torso/id.csv id_torso_mapped/id.csv; check "lumbar=lumbar_extension by the column map: the same results" 0 $?

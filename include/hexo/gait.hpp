@@ -185,6 +185,11 @@ std::vector<SampleRange> gaitCycles(const GaitKinematics& kin, int side);
 GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& rows);
 /// The samples [first, last] of a recording's kinematics, as a kinematics of their own (not periodic).
 GaitKinematics sliceKinematics(const GaitKinematics& kin, SampleRange rows);
+/// How fast the loaded foot moves forward in the world in single support (m/s): the median over the
+/// single-support samples of its lowest contact point's forward velocity. About 0 over ground, where
+/// a stance foot stands still; minus the belt's speed on a treadmill, whose recorded pelvis path
+/// stays in place while the feet are carried back. NaN when no sample is in single support.
+double stanceFootSpeed(const System& sys, const GaitKinematics& kin);
 
 /// Splines the angles (periodic cubic splines for a periodic gait, not-a-knot otherwise),
 /// reconstructs the base path from the stance foot rolling on the ground, applies the exo
