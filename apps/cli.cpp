@@ -309,6 +309,10 @@ std::string parseSubcommandOptions(const std::string& subcommand, const std::vec
   return msg.empty() ? "bad options" : msg;
 }
 
+double groundSpeed(const Prepared& p) {
+  return p.gait.has_base && p.stance_foot_speed < -kStanceFootSlide ? p.stance_foot_speed : 0.0;
+}
+
 CommonOptions withModelPelvis(const CommonOptions& o, const System& sys) {
   CommonOptions r = o;
   if (!sys.pelvis_to_hip || !o.pelvis_to_hip.empty() || o.ignore_pelvis_path || o.gait.empty()) return r;

@@ -110,6 +110,10 @@ struct Prepared {
 /// A stance foot carried back faster than this (m/s) with a recorded pelvis path is on a treadmill's
 /// belt; one sliding forward as fast is a recording whose path, angles and model do not agree.
 inline constexpr double kStanceFootSlide = 0.3;
+/// The ground's forward speed under a recording (m/s): a treadmill's belt, Prepared::stance_foot_speed,
+/// when the recorded pelvis path stays in place while the stance feet are carried back faster than
+/// kStanceFootSlide; 0 otherwise. The verifier's contact model moves its ground at it.
+double groundSpeed(const Prepared& p);
 /// The last check of a sample of hexo id's results before it is written or returned (docs/design.md,
 /// "Errors"): a non-finite or absurd value (a torque or moment beyond bounds::kMaxResultTorque, a force
 /// beyond bounds::kMaxResultForce), or a fitted motion whose wearer needs more than their weight from

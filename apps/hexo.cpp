@@ -381,10 +381,13 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   prepareVerify(o, v, p);
   checkFrameTime(o, p.kin.t.front(), p.kin.t.back());
   OutputDir out(o.out, o.force);
-  const VerifyOptions vo = verifyOptions(o, v);
+  const VerifyOptions vo = verifyOptions(o, v, p);
   std::cout << "hexo verify: " << p.gait.name << ", " << p.kin.t.size() << " samples"
             << (o.cycle == "all" ? "" : ", " + o.cycle + " cycle " + fmt(p.kin.t.front()) + " to " + fmt(p.kin.t.back()) + " s");
   for (const std::string& w : p.warnings) std::cout << "\n  WARNING: " << w;  // the recording's (prepareRun)
+  if (vo.contact.ground_speed != 0)
+    std::cout << "\n  ground: a treadmill's belt, moving back at " << fmt(std::round(-vo.contact.ground_speed * 100) / 100)
+              << " m/s (the recording's stance feet; the contact's friction acts on the slip relative to it)";
   std::cout << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques)
             << "\n  reference (" << (v.torques == "reference" ? "all joints motion-driven" : "the motion placed on the contact model, all joints motion-driven")
             << ") ..." << std::flush;

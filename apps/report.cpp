@@ -512,8 +512,10 @@ void prepareVerify(const CommonOptions& o, const VerifyCli& v, Prepared& p) {
   if (v.torques != "id" && v.torques != "reference") replayTorques(readIdCsv(v.torques), p.kin.t);
 }
 
-VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v) {
+VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v, const Prepared& p) {
   VerifyOptions vo;
+  // the forward model's ground: a treadmill recording's belt, which carries the stance feet back
+  vo.contact.ground_speed = groundSpeed(p);
   vo.sim.rtol = v.rtol;
   vo.sim.max_step = v.max_step;
   vo.sim.max_steps = v.max_steps;
@@ -666,7 +668,9 @@ json verifyParameters(const CommonOptions& o, const VerifyCli& v, const Prepared
   const ContactParams& c = vo.contact;
   params["contact"] = {{"stiffness_N_per_m_1_5", c.stiffness}, {"exponent", c.exponent}, {"damping_Ns_per_m", c.damping},
                        {"ramp_depth_m", c.depth}, {"mu_static", c.mu_static}, {"mu_dynamic", c.mu_dynamic},
-                       {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction}};
+                       {"v_stiction_m_per_s", c.v_stiction}, {"v_friction_m_per_s", c.v_friction},
+                       // the ground's forward speed: a treadmill's belt (groundSpeed), 0 over ground
+                       {"ground_speed_m_per_s", c.ground_speed}};
   return params;
 }
 

@@ -147,7 +147,7 @@ std::string nonFiniteKey(const nlohmann::json& j, const std::string& at = "");
 /// the prepared input (throws InputError).
 void prepareVerify(const CommonOptions& o, const VerifyCli& v, Prepared& p);
 /// The VerifyOptions of the command line's options.
-VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v);
+VerifyOptions verifyOptions(const CommonOptions& o, const VerifyCli& v, const Prepared& p);
 /// A verification, and with --solver-check the same with half the largest step and a tenth of the
 /// tolerance: how far the hip and knee errors move between the two (deg). `progress`, if given,
 /// hears when each run ends.

@@ -471,7 +471,7 @@ namespace {
 std::vector<std::string> verifyCase(const Sweep& s, size_t k, const CommonOptions& o, Prepared p, std::string& failure) {
   const VerifyCli v;
   prepareVerify(o, v, p);
-  VerifyOptions vo = verifyOptions(o, v);
+  VerifyOptions vo = verifyOptions(o, v, p);
   // Table 3's units: k in N/mm^e, c_max in N s/mm;  F = k (1000 x)^e for a depth x in m
   const std::vector<std::string> val = s.values(k);
   double k_mm = 100, e = vo.contact.exponent, c_mm = vo.contact.damping / 1000;

@@ -159,7 +159,7 @@ py::tuple verifyPy(const PySystem& s, const Gait& gait, const std::vector<std::s
     const auto t0 = std::chrono::steady_clock::now();
     cli::Prepared p = cli::prepareRun(o, s.sys, gait, s.path);
     cli::prepareVerify(o, v, p);
-    const VerifyOptions vo = cli::verifyOptions(o, v);
+    const VerifyOptions vo = cli::verifyOptions(o, v, p);
     const cli::VerifyRun run = cli::runVerification(v, p, vo);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary = cli::verifySummary(o, v, p, vo, run, wall).dump();

@@ -210,7 +210,7 @@ class Dae {
         const Vec2<double> vc = v + wcross(s[5], rp);
         const Vec2<double> bottom = c + rp - Vec2<double>(0, k.radius);
         // the material point at the sphere's bottom slips at vc.x + w r
-        const Vec2<double> Fg = contactForce(m_.contact, bottom.y(), vc.y(), vc.x() + s[5] * k.radius);
+        const Vec2<double> Fg = contactForce(m_.contact, bottom.y(), vc.y(), vc.x() + s[5] * k.radius - m_.contact.ground_speed);
         F_[static_cast<size_t>(b)] += Fg;
         M_[static_cast<size_t>(b)] += cross2(Vec2<double>(bottom - c), Fg);
         if (frame) frame->contact_force[ci] = Fg, frame->contact_point[ci] = bottom;

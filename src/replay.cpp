@@ -58,11 +58,11 @@ void contactHeights(const Model& m, const Segments& seg, Workspace<double>& ws, 
 /// a point sinks in, and through its friction pushes horizontally only where the point slips. The
 /// model is moved rigidly by a smooth shift of its base, per sample:
 ///   sink s:   sum over the loaded feet's points of k max(0, s - h_i)^e = F_y   (the total vertical reaction)
-///   slip u:   du/dt = v - v_f,  mu(v) = F_x / F_y                               (the total horizontal one)
+///   slip u:   du/dt = v + v_g - v_f,  mu(v) = F_x / F_y                         (the total horizontal one)
 /// where v_f is the loaded points' own forward velocity in the given motion, weighted by their loads
 /// (0 for a motion whose stance feet do not slide, as the fitted one's; a treadmill recording's feet
-/// move with the belt, 1.16 m/s on the shared trial, which on the contact model's fixed ground is
-/// kinetic friction that the base support then had to cancel, about 250 N through every stance).
+/// move with the belt, about -1.16 m/s on the shared trial), and v_g the ground's (ContactParams::
+/// ground_speed: the belt's, so that the placed feet move with it rather than slide on it).
 /// This leaves every joint angle as it was. What it leaves unmatched (each foot's share and centre
 /// of pressure, a swinging foot that the sink puts on the ground) is what the check measures.
 
@@ -109,7 +109,8 @@ Eigen::MatrixXd contactReference(const Model& m, const Segments& seg, const std:
         const double w = std::pow(sink - h[i], c.exponent);
         v_f += w * vx[i], w_f += w;
       }
-    const double v = slip && Fy > 0 ? slipVelocity(c, Fx / Fy) - (w_f > 0 ? v_f / w_f : 0.0) : 0.0;
+    // the points then move at the ground's speed (a treadmill's belt) plus the slip the friction needs
+    const double v = slip && Fy > 0 ? slipVelocity(c, Fx / Fy) + c.ground_speed - (w_f > 0 ? v_f / w_f : 0.0) : 0.0;
     if (k > 0) u += 0.5 * (v + v_prev) * (t[static_cast<size_t>(k)] - t[static_cast<size_t>(k - 1)]);
     v_prev = v;
     q[kBaseX] += u, q[kBaseY] -= sink;

@@ -247,6 +247,20 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     # (the recording's own warning aside: it is a treadmill's, its pelvis stays in place)
     contains "says the recording is a treadmill's" verify_subject.txt "WARNING: the stance feet move back at 1.1"
     if grep WARNING verify_subject.txt | grep -qv "a treadmill's belt"; then echo "FAIL: subject model: $(grep WARNING verify_subject.txt)"; fails=$((fails + 1)); else echo "ok: subject model: the reference walks"; fi
+    # the recording is a treadmill's: the forward model's ground moves at its belt's speed, and the
+    # full replay (wearer and exo torque-driven) of both real cycles stays within the bands (on a
+    # fixed ground the belt-carried feet slid and it fell: 179 and 191 deg); torques 0.1 % off do not
+    for c in right left; do
+      "$hexo" verify --torques reference --fit none --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" \
+          --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --input-cutoff 6 --cycle $c --no-figures --out verify_full_$c > verify_full_$c.txt
+      check "subject model, real $c cycle, full replay within the bands" 0 $?
+      contains "says the ground is a belt" verify_full_$c.txt "ground: a treadmill's belt, moving back at 1.1"
+      contains "summary.json has the ground's speed" verify_full_$c/summary.json '"ground_speed_m_per_s": -1.1'
+    done
+    "$hexo" verify --torques reference --fit none --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" \
+        --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --input-cutoff 6 --cycle right --torque-scale 1.001 --no-figures \
+        --out verify_full_wrong > /dev/null
+    check "subject model, real right cycle, torques 0.1 % too large leave the bands" 1 $?
     # the subject's model describes its torso and the recording has lumbar_extension: hexo id turns
     # the torso; a column map can name the lumbar column, and a missing one is an error
     "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 \

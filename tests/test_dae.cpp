@@ -180,6 +180,39 @@ TEST_CASE("a block sliding on the ground decelerates at mu g", "[dae][contact]")
     for (const Vec2<double>& F : f.contact_force) CHECK((F.y() >= 0 && std::abs(F.x()) <= 0.3 * F.y() + 1e-9));
 }
 
+TEST_CASE("on a treadmill's belt the friction acts on the slip relative to the belt", "[dae][contact]") {
+  // ContactParams::ground_speed: the ground moves forward at v_g (a treadmill's belt: v_g < 0). A block
+  // carried at v_g feels no friction and keeps it; a block at rest on the belt slips at -v_g relative
+  // to it and is dragged at mu g toward the belt's speed, v(t) = -mu g t, while the slip stays above
+  // the stiction velocity (0.1 m/s; mu_static = mu_dynamic = 0.3 between it and 1 m/s)
+  const double m = 20.0, vg = -1.0;
+  DaeModel M = block(m);
+  M.contact.ground_speed = vg;
+  const double delta = std::pow(m * g0 / 2 / M.contact.stiffness, 1 / M.contact.exponent);
+  BodyState carried;
+  carried.c = {0, 0.03 - delta}, carried.v = {vg, 0};
+  const SimResult a = simulate(M, {carried}, times(0.3, 30));
+  REQUIRE(a.ok);
+  for (const SimFrame& f : a.frames) {
+    CHECK(f.bodies[0].v.x() == Approx(vg).margin(1e-9));
+    for (const Vec2<double>& F : f.contact_force) CHECK(std::abs(F.x()) < 1e-9);
+  }
+  BodyState at_rest;
+  at_rest.c = {0, 0.03 - delta};
+  const SimResult b = simulate(M, {at_rest}, times(0.25, 25));
+  REQUIRE(b.ok);
+  for (const SimFrame& f : b.frames) {
+    if (f.t < 0.05) continue;
+    CHECK(f.bodies[0].v.x() == Approx(-0.3 * g0 * f.t).margin(2e-3));
+    CHECK(f.bodies[0].a.x() == Approx(-0.3 * g0).epsilon(1e-2));
+  }
+  // over a fixed ground the same block stays at rest
+  M.contact.ground_speed = 0;
+  const SimResult c = simulate(M, {at_rest}, times(0.25, 25));
+  REQUIRE(c.ok);
+  CHECK(std::abs(c.frames.back().bodies[0].v.x()) < 1e-9);
+}
+
 TEST_CASE("a strap spring between two free bodies oscillates at sqrt(k (m1 + m2) / (m1 m2))", "[dae][straps]") {
   const double m1 = 9.8, m2 = 2.1, k = 3000;
   DaeModel M;

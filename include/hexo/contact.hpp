@@ -22,6 +22,8 @@ struct ContactParams {
   double depth = 1e-4;                               // d: 0.1 mm (the paper's 0 is not allowed by ADAMS)
   double mu_static = 0.3, mu_dynamic = 0.3;          // Table 3 gives one mu
   double v_stiction = 0.1, v_friction = 1.0;         // m/s: transition velocities, ADAMS CONTACT defaults (not in the paper)
+  double ground_speed = 0;                           // m/s: the ground's forward speed (a treadmill's belt; 0 over ground): the
+                                                     // friction opposes the slip relative to it
 };
 
 /// ADAMS STEP: cubic from (x0, h0) to (x1, h1), constant outside.
