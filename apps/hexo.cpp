@@ -314,7 +314,7 @@ void printReplay(const VerifyCli& v, const VerifyOptions& vo, const VerifyResult
       std::printf("    %-6s %-7s %9.4f %9.4f %9.4f   %.1f .. %.1f\n", s == 0 ? "human" : "exo", kVerifiedJoints[static_cast<size_t>(j)], e.min,
                   e.max, e.rms, band[0], band[1]);
     }
-  if (r.given_torques && !partial && !r.replay.frames.empty()) {
+  if (!partial && !r.replay.frames.empty()) {
     const ResidualSupportStats &h = r.replay_support[0], &e = r.replay_support[1];
     std::printf("  residual support in the replay (peak / rms): human %.1f / %.1f N, %.1f / %.1f N m; exo %.1f / %.1f N, %.1f / %.1f N m\n"
                 "  against OpenSim's guidance (%.0f N, %.0f N m): %s\n",
@@ -330,6 +330,10 @@ void printReplay(const VerifyCli& v, const VerifyOptions& vo, const VerifyResult
       std::printf("  WARNING: the residual support departed by more than %.0f %% of its peak: it corrected the replay, so the\n"
                   "  torques alone do not reproduce the motion, whatever the angle errors above say\n",
                   100 * kSupportCorrectedFraction);
+    else if (!r.within_guidance)
+      std::printf("  WARNING: the residual support holds the body beyond OpenSim's guidance, in the reference as in the replay:\n"
+                  "  the errors above say that the forward model reproduces its reference under the same support, not that\n"
+                  "  the torques alone make the body walk\n");
   }
 }
 

@@ -611,7 +611,7 @@ json residualSupport(const VerifyResult& r, bool same_support) {
     mrms = r.support_moment.rows() ? std::sqrt(mrms / static_cast<double>(r.support_moment.rows())) : 0;
     support[s == 0 ? "human" : "exo"] = {{"pitch_moment_max_abs_Nm", mmax}, {"pitch_moment_rms_Nm", mrms}, {"base_force_max_N", fmax}};
   }
-  if (r.given_torques) {
+  {
     auto guidance = [](const ResidualSupportStats& st) {
       return json{{"peak_force_N", st.peak_force},
                   {"rms_force_N", st.rms_force},
@@ -712,11 +712,15 @@ std::vector<std::string> verifyWarnings(const VerifyResult& r, bool same_support
   if (same_support && r.replay.ok && !partial && r.support_corrected)
     warnings.push_back("the residual support departed by more than " + fmt(100 * kSupportCorrectedFraction) +
                        " % of its peak: it corrected the replay, so the torques alone do not reproduce the motion");
-  if (r.given_torques && r.replay.ok && !partial && !r.within_guidance) {
+  if (r.replay.ok && !partial && !r.within_guidance) {
     const ResidualSupportStats &h = r.replay_support[0], &e = r.replay_support[1];
-    warnings.push_back("the residual support in the replay exceeds OpenSim's guidance (human " + fmt(h.peak_force) + " N, " + fmt(h.peak_moment) +
-                       " N m; exo " + fmt(e.peak_force) + " N, " + fmt(e.peak_moment) + " N m; guidance " + fmt(kGuidanceResidualForce) + " N, " +
-                       fmt(kGuidanceResidualMoment) + " N m): the replayed torques do not carry the motion by themselves");
+    auto r1 = [](double x) { return fmt(std::round(x * 10) / 10); };
+    warnings.push_back("the residual support in the replay exceeds OpenSim's guidance (human " + r1(h.peak_force) + " N, " + r1(h.peak_moment) +
+                       " N m; exo " + r1(e.peak_force) + " N, " + r1(e.peak_moment) + " N m; guidance " + fmt(kGuidanceResidualForce) + " N, " +
+                       fmt(kGuidanceResidualMoment) + " N m): " +
+                       (r.given_torques ? "the replayed torques do not carry the motion by themselves"
+                                        : "the replay's errors say that the forward model reproduces its reference under the same support, not that "
+                                          "the torques alone make the body walk"));
   }
   if (!partial && !std::isnan(r.first_outside_bands_s))
     warnings.push_back("the replay left the paper's bands at t = " + fmt(r.first_outside_bands_s) + " s");

@@ -163,7 +163,10 @@ contains "names the file and the time" err.txt "id_for_verify/id.csv: no row at 
 contains "summary says within the bands" verify/summary.json '"within_paper_bands": true'
 contains "summary has the torque agreement" verify/summary.json "ne_vs_dae_torque_max_abs_diff_Nm"
 contains "summary has the ground's share of the weight" verify/summary.json "ground_share_of_weight"
-if grep -q "WARNING" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: no warning on the default gait"; fi
+if grep -q "WARNING: the residual support carries most" verify.txt; then echo "FAIL: the default gait's reference is said not to walk"; fails=$((fails + 1)); else echo "ok: the default gait's reference walks"; fi
+# its support is beyond OpenSim's guidance (the unfitted gait's heel impacts): said, in both places
+contains "warns that the support holds the body beyond guidance" verify.txt "WARNING: the residual support holds the body beyond OpenSim's guidance, in the reference as in the replay"
+contains "summary.json: the reference's support against the guidance" verify/summary.json '"peak_moment_over_guidance"'
 # the issue's default scenario: wearer and exo torque-driven, the residual support the reference's own,
 # on the fitted motion, at the default 250 samples. The open-loop replay's error moves with the motion,
 # its sampling and the compiler's rounding (docs/verifier.md, "The symmetric default gait"): measured on
@@ -244,9 +247,10 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
         --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 \
         --cycle right --replay exo --out verify_subject > verify_subject.txt
     check "subject model, real right cycle, exo replay within the bands" 0 $?
-    # (the recording's own warning aside: it is a treadmill's, its pelvis stays in place)
+    # (the recording's own warning aside: it is a treadmill's, its pelvis stays in place; and the support's
+    # beyond OpenSim's guidance, which the reference needs on this motion)
     contains "says the recording is a treadmill's" verify_subject.txt "WARNING: the stance feet move back at 1.1"
-    if grep WARNING verify_subject.txt | grep -qv "a treadmill's belt"; then echo "FAIL: subject model: $(grep WARNING verify_subject.txt)"; fails=$((fails + 1)); else echo "ok: subject model: the reference walks"; fi
+    if grep WARNING verify_subject.txt | grep -v "a treadmill's belt" | grep -qv "beyond OpenSim's guidance"; then echo "FAIL: subject model: $(grep WARNING verify_subject.txt)"; fails=$((fails + 1)); else echo "ok: subject model: the reference walks"; fi
     # the recording is a treadmill's: the forward model's ground moves at its belt's speed, and the
     # full replay (wearer and exo torque-driven) of both real cycles stays within the bands (on a
     # fixed ground the belt-carried feet slid and it fell: 179 and 191 deg); torques 0.1 % off do not
