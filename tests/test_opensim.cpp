@@ -13,10 +13,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <numbers>
 #include <sstream>
@@ -548,6 +550,67 @@ TEST_CASE("real subject through hexo's pipeline with the force plates: moments m
   }
   // with measured reactions the base is no longer balanced: its residual is OpenSim's kind
   CHECK(res.max_residual_force > 1.0);
+}
+
+TEST_CASE("real subject: the stance feet's speed from the kinematics is the treadmill belt's that the foot markers give", "[opensim][treadmill][data]") {
+  const fs::path dir = trialDir();
+  const fs::path trc = dir / "ExperimentalData" / "subject01_walk.trc";
+  if (!haveTrial(dir) || !hexo::test::haveSharedFile(trc)) return;
+  // the oracle: the motion-capture markers themselves (not OpenSim's IK, not hexo's model). On a
+  // treadmill a flat stance foot moves with the belt: the samples where a foot carries over 20 N
+  // (its force plate) and its heel and toe-tip markers move forward at speeds within 0.05 m/s of
+  // each other; the belt's speed is the median of the mean of its heel, midfoot and toe-tip markers'
+  // forward speeds there (central differences of the 60 Hz positions, mm)
+  std::ifstream in(trc);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  REQUIRE(lines.size() > 6);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::stringstream ss(l);
+    for (std::string x; std::getline(ss, x, '\t');) f.push_back(x);
+    return f;
+  };
+  const std::vector<std::string> head = split(lines[3]);
+  auto column = [&](const std::string& marker) {  // the marker's X column (its name's field; X, Y, Z follow)
+    for (size_t i = 0; i < head.size(); ++i)
+      if (head[i] == marker) return i;
+    FAIL("marker " << marker << " not in " << trc.string());
+    return size_t{0};
+  };
+  std::vector<double> t;
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 5; i < lines.size(); ++i)
+    if (const auto f = split(lines[i]); f.size() > 2) t.push_back(std::stod(f[1])), rows.push_back(f);
+  auto speed = [&](const std::string& marker) {
+    const size_t c = column(marker);
+    std::vector<double> v(t.size(), 0.0);
+    for (size_t k = 1; k + 1 < t.size(); ++k) v[k] = (std::stod(rows[k + 1][c]) - std::stod(rows[k - 1][c])) / 1000 / (t[k + 1] - t[k - 1]);
+    return v;
+  };
+  const std::vector<std::array<bool, 2>> loaded = contactsFromReactions(readGrfMot(grfFile(dir).string(), t));
+  std::vector<double> flat;
+  for (int side = 0; side < 2; ++side) {
+    const std::string p = side == 0 ? "R." : "L.";
+    const std::vector<double> vh = speed(p + "Heel"), vm = speed(p + "Midfoot.Sup"), vt = speed(p + "Toe.Tip");
+    for (size_t k = 1; k + 1 < t.size(); ++k)
+      if (loaded[k][static_cast<size_t>(side)] && std::abs(vh[k] - vt[k]) < 0.05) flat.push_back((vh[k] + vm[k] + vt[k]) / 3);
+  }
+  REQUIRE(flat.size() > 50);
+  std::nth_element(flat.begin(), flat.begin() + static_cast<std::ptrdiff_t>(flat.size() / 2), flat.end());
+  const double belt = flat[flat.size() / 2];
+  // hexo's estimate from the subject model's kinematics and the events from the same plates
+  const System sys = loadSystem(HEXO_TEST_SUBJECT_MODEL);
+  const Vec2<double> hip(-0.0724, -0.0677);
+  Gait g = readGait(ikFile(dir).string(), &hip);
+  g.contact = contactsFromReactions(readGrfMot(grfFile(dir).string(), g.t));
+  GaitOptions go;
+  go.input_cutoff = 6.0;
+  const double feet = stanceFootSpeed(sys, gaitKinematics(sys, g, go));
+  std::printf("treadmill belt: %.3f m/s from the foot markers in foot-flat (%zu samples), stance feet %.3f m/s from the kinematics\n", belt,
+              flat.size(), feet);
+  CHECK(belt == Approx(-1.127).margin(0.01));  // measured 2026-12-24: the markers say a belt of 1.127 m/s
+  CHECK(feet == Approx(belt).margin(0.02));      // the recording's pelvis stays in place: the feet carry the walk
 }
 
 TEST_CASE("real subject: gait events from the feet's kinematics match the force plates", "[opensim][events][data]") {
