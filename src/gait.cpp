@@ -709,18 +709,17 @@ double stanceFootSpeed(const System& sys, const GaitKinematics& kin) {
   std::array<VecX<double>, 6> rows;
   for (auto& r : rows) r.resize(kNumCoords);
   Vec3<double> lumbar;
+  FootPoints fp{};
   std::vector<double> v;
   for (size_t k = 0; k < kin.t.size(); ++k) {
     const SupportState& s = kin.support[k];
     if (s.contact[0] == s.contact[1]) continue;  // double support (or neither): two feet share the rolling
     kin.sample(k, rows, lumbar);
     forwardKinematics<double>(sys.human, ws, rows[0], rows[1], rows[2]);
-    const int foot = sys.human_seg.foot(s.contact[0] ? 0 : 1);
+    footPoints(sys, ws, fp);
+    const int side = s.contact[0] ? 0 : 1, foot = sys.human_seg.foot(side);
     const Body& b = sys.human.body(foot);
-    double lowest = 1e300, vx = 0;
-    for (const auto& c : b.contacts)
-      if (const double y = pointPosition(ws, foot, c.p_B).y() - c.radius; y < lowest) lowest = y, vx = pointVelocity(ws, foot, c.p_B).x();
-    if (!b.contacts.empty()) v.push_back(vx);
+    if (!b.contacts.empty()) v.push_back(pointVelocity(ws, foot, b.contacts[static_cast<size_t>(fp.which[side])].p_B).x());
   }
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());

@@ -181,13 +181,16 @@ std::array<ResidualSupportStats, 2> supportStats(const SimResult& sim, int first
   for (int s = 0; s < 2; ++s) {
     ResidualSupportStats& st = out[static_cast<size_t>(s)];
     double f2 = 0, m2 = 0;
+    int cnt = 0;
     for (int k = first; k < last; ++k) {
       const SimFrame& f = sim.frames[static_cast<size_t>(k)];
+      if (!f.is_output) continue;
+      ++cnt;
       const double F = f.support_force[static_cast<size_t>(s)].norm(), M = std::abs(f.angle_moment[static_cast<size_t>(s)]);
       st.peak_force = std::max(st.peak_force, F), st.peak_moment = std::max(st.peak_moment, M);
       f2 += F * F, m2 += M * M;
     }
-    const int cnt = std::max(1, last - first);
+    cnt = std::max(1, cnt);
     st.rms_force = std::sqrt(f2 / cnt), st.rms_moment = std::sqrt(m2 / cnt);
   }
   return out;

@@ -386,17 +386,7 @@ VerifyResult verify(const System& sys, const GaitKinematics& kin, const VerifyOp
   //    against OpenSim's guidance (at the output samples of the reference, over the replay's frames)
   compareReplay(sys, R);
   supportChange(opt, R);
-  for (int s = 0; s < 2; ++s) {
-    ResidualSupportStats& st = R.reference_support[static_cast<size_t>(s)];
-    double f2 = 0, m2 = 0;
-    const auto n = R.support_moment.rows();
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const double F = Vec2<double>(R.support_force(k, 2 * s), R.support_force(k, 2 * s + 1)).norm(), M = std::abs(R.support_moment(k, s));
-      st.peak_force = std::max(st.peak_force, F), st.peak_moment = std::max(st.peak_moment, M);
-      f2 += F * F, m2 += M * M;
-    }
-    st.rms_force = std::sqrt(f2 / static_cast<double>(std::max<Eigen::Index>(1, n))), st.rms_moment = std::sqrt(m2 / static_cast<double>(std::max<Eigen::Index>(1, n)));
-  }
+  R.reference_support = supportStats(R.reference, 0, static_cast<int>(R.reference.frames.size()));
   R.replay_support = supportStats(R.replay, 0, static_cast<int>(R.replay.frames.size()));
   R.within_guidance = R.replay.ok && R.replay_support[0].within_guidance() && R.replay_support[1].within_guidance();
   return R;

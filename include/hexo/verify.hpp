@@ -113,7 +113,8 @@ struct ResidualSupportStats {
   double peak_moment = 0, rms_moment = 0;  // N m, pitch
   bool within_guidance() const { return peak_force <= kGuidanceResidualForce && peak_moment <= kGuidanceResidualMoment; }
 };
-/// [human, exo] over the frames [first, last) of a run of daeModel's layout.
+/// [human, exo] over the frames [first, last) of a run of daeModel's layout (its output frames
+/// only: a run with SimOptions::record_steps also holds its solver's steps).
 std::array<ResidualSupportStats, 2> supportStats(const SimResult& sim, int first, int last);
 
 struct VerifyResult {
