@@ -48,7 +48,9 @@ std::string motionFitLine(const MotionFitReport& f) {
   os.precision(3);
   os << "  motion fitted to the model (" << f.iterations << " iterations" << (f.converged ? "" : ", NOT converged")
      << "): angles changed by up to " << worst * kRad2Deg << " deg (" << kAngleNames[static_cast<size_t>(wc)]
-     << "); loaded feet within " << f.max_stance_height * 1000 << " mm of the ground, slide " << f.max_slide * 1000 << " mm\n";
+     << "); loaded feet within " << f.max_stance_height * 1000 << " mm of the ground, slide " << f.max_slide * 1000 << " mm";
+  if (std::isfinite(f.min_swing_clearance)) os << "; swinging feet at least " << f.min_swing_clearance * 1000 << " mm above it in mid-swing";
+  os << "\n";
   return os.str();
 }
 

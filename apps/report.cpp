@@ -79,6 +79,7 @@ json motionFit(const MotionFitReport& f) {
           {"max_loaded_foot_height_mm", f.max_stance_height * 1000},
           {"max_penetration_mm", f.max_penetration * 1000},
           {"max_slide_mm", f.max_slide * 1000},
+          {"min_midswing_clearance_mm", std::isfinite(f.min_swing_clearance) ? json(f.min_swing_clearance * 1000) : json(nullptr)},
           {"belt_speed_m_per_s", f.belt_speed}};
 }
 

@@ -115,6 +115,42 @@ std::vector<Stance> stances(const std::vector<double>& t, const std::vector<std:
   return out;
 }
 
+/// Each foot's fraction u in (0, 1) of its swing at every sample, [2 k + side]: 0 at its last
+/// loaded sample, 1 at its next first one. -1 where the foot is loaded or its swing is cut by the
+/// recording's start or end (a periodic gait's swing over the cycle's end continues at its start).
+std::vector<double> swingPhases(const std::vector<double>& t, const std::vector<std::array<bool, 2>>& contact, double period) {
+  const int n = static_cast<int>(t.size());
+  std::vector<double> u(static_cast<size_t>(2 * n), -1.0);
+  const std::vector<Stance> runs = stances(t, contact, period);
+  for (int side = 0; side < 2; ++side) {
+    std::vector<std::pair<double, double>> st;  // this foot's stances: the times of their first and last loaded samples
+    for (const Stance& r : runs)
+      if (r.side == side) st.push_back({r.t_start, t[static_cast<size_t>(r.samples.back().first)] + r.samples.back().second});
+    std::sort(st.begin(), st.end());
+    if (period > 0 && !st.empty()) st.push_back({st.front().first + period, st.front().second + period});
+    for (size_t i = 0; i + 1 < st.size(); ++i) {
+      const double off = st[i].second, on = st[i + 1].first;
+      for (int k = 0; k < n; ++k) {
+        if (contact[static_cast<size_t>(k)][static_cast<size_t>(side)]) continue;
+        // a periodic gait's stances are unrolled forward: its swing samples sit at t_k or t_k + period
+        for (const double shift : {0.0, period > 0 ? period : 0.0}) {
+          const double tk = t[static_cast<size_t>(k)] + shift;
+          if (tk > off && tk < on) u[static_cast<size_t>(2 * k + side)] = (tk - off) / (on - off);
+        }
+      }
+    }
+  }
+  return u;
+}
+
+/// The height a swinging foot's points keep above the ground at its swing's fraction u (swingPhases):
+/// c sin^2(pi u), nothing at toe-off and heel strike, c at mid-swing; 0 where u is not known (-1).
+double swingClearance(double c, double u) {
+  if (!(u >= 0)) return 0.0;
+  const double s = std::sin(std::numbers::pi * u);
+  return c * s * s;
+}
+
 /// measureContact on the poses pose(k, q) gives (q of the 9 coordinates at sample k).
 template <class Pose>
 void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& pose, const std::vector<std::array<bool, 2>>& contact,
@@ -123,7 +159,9 @@ void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& po
   Workspace<double> ws(m);
   VecX<double> qk(kNumCoords);
   rep.max_stance_height = rep.max_penetration = rep.max_slide = 0;
+  rep.min_swing_clearance = std::numeric_limits<double>::quiet_NaN();
   const int n = static_cast<int>(t.size());
+  const std::vector<double> swing = swingPhases(t, contact, period);
   for (int k = 0; k < n; ++k) {
     pose(k, qk);
     bodyPoses<double>(m, ws, qk);
@@ -133,6 +171,9 @@ void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& po
       for (const ContactPoint& c : m.body(foot).contacts) hmin = std::min(hmin, pointPosition(ws, foot, c.p_B).y() - c.radius);
       rep.max_penetration = std::max(rep.max_penetration, -hmin);
       if (contact[static_cast<size_t>(k)][static_cast<size_t>(side)]) rep.max_stance_height = std::max(rep.max_stance_height, std::abs(hmin));
+      // mid-swing: the middle half of a swing, where the minimum toe clearance of walking falls
+      const double u = swing[static_cast<size_t>(2 * k + side)];
+      if (u >= 0.25 && u <= 0.75 && !(hmin >= rep.min_swing_clearance)) rep.min_swing_clearance = hmin;
     }
   }
   // slide: how far each contact point travels forward (with the belt's motion taken out) over the
@@ -680,6 +721,7 @@ class Fit {
       for (const auto& [k, shift] : st.samples)
         phase_[static_cast<size_t>(2 * k + st.side)] = t1 > t0 ? (in.t[static_cast<size_t>(k)] + shift - t0) / (t1 - t0) : 0.0;
     }
+    swing_phase_ = swingPhases(in.t, in.contact, in.period);
     for (int side = 0; side < 2; ++side) {
       // the coordinates a point of this foot moves with: the base's three and its leg's three,
       // {0, 1, 2, a, a + 1, a + 2} (a = kHipR or kHipL), the only nonzero columns of its Jacobian
@@ -1023,7 +1065,8 @@ class Fit {
         }
       }
     }
-    // swing feet clear the ground
+    // swing feet clear the ground: every point of a swinging foot at least c sin^2(pi u) above it, u the
+    // fraction of its swing (MotionFitOptions::swing_clearance)
     for (int k = firstOnStride(k_begin, contact_stride_); k < k_end; k += contact_stride_) {
       if (in_stance_[static_cast<size_t>(2 * k)] && in_stance_[static_cast<size_t>(2 * k + 1)]) continue;
       bodyPoses<double>(m, S.ws, pose(S, z, k, 0.0));
@@ -1032,7 +1075,7 @@ class Fit {
         const int foot = sys_.human_seg.foot(side);
         for (const ContactPoint& c : m.body(foot).contacts) {
           const Vec2<double> p = pointPosition(S.ws, foot, c.p_B);
-          const double hj = p.y() - c.radius - opt_.clearance;
+          const double hj = p.y() - c.radius - swingClearance(opt_.swing_clearance, swing_phase_[static_cast<size_t>(2 * k + side)]);
           if (hj >= 0) continue;
           pointJacobian(m, S.ws, foot, p, J);
           row(k, side, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
@@ -1415,6 +1458,7 @@ class Fit {
   double wn_dyn_ = 1;             // 1 / sqrt(number of dynamic rows of a kind)
   std::vector<char> in_stance_;   // (2 n) whether foot [k, side] is loaded
   std::vector<double> phase_;     // (2 n) the fraction of its stance that foot [k, side] is at; -1 in swing
+  std::vector<double> swing_phase_;  // (2 n) the fraction of its swing that foot [k, side] is at; -1 in stance or a cut swing
   std::array<Vec2<double>, 2> heel_, toe_;  // each foot's rearmost and foremost contact point (sphere bottom), foot frame
   std::array<int, 2> leg_{};                // each foot's leg's first coordinate (kHipR, kHipL)
   std::vector<std::pair<int, int>> reach_;  // Normal::reach of the unknowns after the control points

@@ -95,11 +95,13 @@ contains "names the column" err.txt "knee_r_deg"
 
 "$hexo" id --gait gait.csv --out from_file > from_file.txt; check "gait file" 0 $?
 # its events are found from the feet's heights, and what walking cannot have is warned of: here a swing
-# foot that passes within the contact height (10 mm) of the ground is taken for a touch-down
-contains "warns of a double support that hands nothing over" from_file.txt \
-    "WARNING: the gait events found from the feet's heights are implausible: a double support at 0.373-0.447 s hands nothing over, the right foot alone"
-contains "prints the support phases, there being no complete cycle" from_file.txt "no complete right cycle; support double 0-0.198 s, right 0.199-0.372 s"
-contains "summary.json lists what is implausible" from_file/summary.json '"a double support at 0.373-0.447 s hands nothing over'
+# foot that passes within the contact height (15 mm) of the ground is taken for a touch-down (the
+# fitted default's swinging toes clear it by about 10 mm at mid-swing, MotionFitOptions::swing_clearance)
+"$hexo" id --gait gait.csv --contact-height 0.015 --no-figures --out scuff > scuff.txt; check "gait file, a high contact height" 0 $?
+contains "warns of a double support that hands nothing over" scuff.txt \
+    "WARNING: the gait events found from the feet's heights are implausible: a double support at 0.372-0.436 s hands nothing over, the right foot alone"
+contains "prints the support phases, there being no complete cycle" scuff.txt "no complete right cycle; support double 0-0.216 s, right 0.217-0.371 s"
+contains "summary.json lists what is implausible" scuff/summary.json '"a double support at 0.372-0.436 s hands nothing over'
 # one cycle whose phases walking can have: there is still no complete cycle to check them against
 "$hexo" id --gait gait.csv --contact-height 0.007 --out one_cycle > one_cycle.txt; check "one cycle, events detected" 0 $?
 contains "warns that the detected events could not be checked" one_cycle.txt \

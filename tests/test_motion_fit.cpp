@@ -93,6 +93,64 @@ TEST_CASE("the fitted default gait: loaded feet on the ground without sliding, s
   CHECK(fitted.fit.max_stance_height == Approx(f.stance_height).margin(1e-5));
 }
 
+namespace {
+/// The lowest a swinging foot's contact point comes in the middle half of its swings (the fraction u
+/// of a swing in [0.25, 0.75], from the last loaded sample to the next loaded one; a periodic gait's
+/// swing over the cycle's end unrolled), by forward kinematics of q alone; per foot [right, left].
+std::array<double, 2> midSwingClearance(const System& sys, const GaitKinematics& kin) {
+  const Model& m = sys.human;
+  Workspace<double> ws(m);
+  const VecX<double> z = VecX<double>::Zero(kNumCoords);
+  const int n = static_cast<int>(kin.t.size());
+  std::array<double, 2> lowest{1e300, 1e300};
+  for (int side = 0; side < 2; ++side) {
+    auto loaded = [&](int k) { return kin.support[static_cast<size_t>(k % n)].contact[static_cast<size_t>(side)]; };
+    for (int off = 0; off < n; ++off) {
+      if (!loaded(off) || loaded(off + 1)) continue;  // off: the last loaded sample before a swing
+      int on = off + 1;
+      while (!loaded(on)) ++on;
+      for (int k = off + 1; k < on; ++k) {
+        const double u = (kin.t[static_cast<size_t>(k % n)] - kin.t[static_cast<size_t>(off % n)] + (k >= n) * kin.period - (off >= n) * kin.period) /
+                         (kin.t[static_cast<size_t>(on % n)] - kin.t[static_cast<size_t>(off % n)] + (on >= n) * kin.period);
+        if (u < 0.25 || u > 0.75) continue;
+        const VecX<double> q = kin.q_h.row(k % n).transpose();
+        forwardKinematics<double>(m, ws, q, z, z);
+        const int foot = sys.human_seg.foot(side);
+        for (const ContactPoint& c : m.body(foot).contacts)
+          lowest[static_cast<size_t>(side)] = std::min(lowest[static_cast<size_t>(side)], pointPosition(ws, foot, c.p_B).y() - c.radius);
+      }
+    }
+  }
+  return lowest;
+}
+}  // namespace
+
+TEST_CASE("the fitted default gait's swinging feet clear the ground at mid-swing as walking adults' toes do", "[fit]") {
+  const System& sys = shipped();
+  const GaitKinematics fitted = gaitKinematics(sys, defaultGait(1000));
+  GaitOptions no_clearance;
+  no_clearance.fit.swing_clearance = 0;
+  const GaitKinematics touching = gaitKinematics(sys, defaultGait(1000), no_clearance);
+  const std::array<double, 2> f = midSwingClearance(sys, fitted), t = midSwingClearance(sys, touching);
+  INFO("lowest point in mid-swing, right / left: " << f[0] * 1e3 << " / " << f[1] * 1e3 << " mm; without the swing clearance "
+                                                   << t[0] * 1e3 << " / " << t[1] * 1e3 << " mm");
+  // walking adults' minimum toe clearance: 11.1 +- 5.7 mm (Schulz 2011, J Biomech 44:1277), about
+  // 13 mm (Winter 1991); the profile c sin^2(pi u) asks at least 5 mm over the middle half (c = 10 mm)
+  for (int side = 0; side < 2; ++side) {
+    CHECK(f[static_cast<size_t>(side)] > 5e-3);
+    CHECK(f[static_cast<size_t>(side)] < 0.03);
+    // without it the fit only keeps the swinging toe above the ground, and it comes down to it (so
+    // that the check can fail)
+    CHECK(t[static_cast<size_t>(side)] < 1e-3);
+  }
+  // the fit's report says the same as the measurement above
+  CHECK(fitted.fit.min_swing_clearance == Approx(std::min(f[0], f[1])).margin(1e-9));
+  // and the stance is as before: loaded feet on the ground without sliding
+  const Contact c = contactOf(sys, fitted);
+  CHECK(c.stance_height < 1e-3);
+  CHECK(c.slide < 1e-3);
+}
+
 TEST_CASE("the fitted motion does not depend on the output sampling: 250 and 1000 samples agree at their common times", "[fit]") {
   // The fit's rows are on the same grids whatever the samples, the contact rows every 5 ms and the
   // dynamic ones every 10 ms (docs/motion_fit.md, "The contact rows' scale"); sample 4k of 1000 is at

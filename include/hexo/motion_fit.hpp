@@ -28,6 +28,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -60,7 +61,11 @@ struct MotionFitOptions {
   double tol = 1e-3;                           // m: the contact rows' scale (loaded feet end within about half of it of the
                                                // ground); 0.1 mm held them to 0.03 mm but bent the motion's dynamics for it (the
                                                // hips' r against OpenSim's 0.07 lower; docs/motion_fit.md, "The contact rows' scale")
-  double clearance = 0.0;                      // m: swing feet stay this far above the ground
+  double swing_clearance = 0.010;              // m: a swinging foot's points stay c sin^2(pi u) above the ground, u the fraction
+                                               // of its swing: nothing at toe-off and heel strike, c at mid-swing, near walking
+                                               // adults' minimum toe clearance (about 13 mm young, 11 mm elderly, Winter 1991;
+                                               // 11.1 +- 5.7 mm, Schulz 2011, J Biomech 44:1277). 0: only above the ground, where
+                                               // the default gait's toe touched it at mid-swing (docs/motion_fit.md, "Swing clearance")
   double blend = 0.005;                        // m: heel-toe hand-over height scale (w_j)
   double sigma_cop = 0.01;                     // m: how far the centre of pressure that the motion implies may sit from the
                                                // loaded feet's rolling point, which walks from heel to toe over the stance
@@ -92,6 +97,8 @@ struct MotionFitReport {
   double max_stance_height = 0;   // m: the largest |height| of a loaded foot's lowest point
   double max_penetration = 0;     // m: the deepest any contact point goes below the ground
   double max_slide = 0;           // m: the largest forward travel of a contact point while it is on the ground (belt removed)
+  double min_swing_clearance = std::numeric_limits<double>::quiet_NaN();  // m: the lowest a swinging foot's contact point comes in the
+                                  // middle half of its swing (where walking's minimum toe clearance falls); NaN: no complete swing
   double belt_speed = 0;          // m/s: the ground's speed under a recorded base path (treadmill), 0 otherwise
   std::string message;            // why the fit was not applied, if it was not
 };
