@@ -9,6 +9,7 @@
 //   minimise   sum_k sum_c (delta_c(t_k) / sigma_c)^2 / n  +  sum_k sum_c (delta_c''(t_k) / sigma''_c)^2 / n
 //            + sum_{stance k, foot point j} w_j(k) [ (h_j(t_k) / tol)^2 + ((x_j(t_k) - A_j + b (t_k - t_A)) / tol)^2 ]
 //            + sum_{every k, point j with h_j < 0} (h_j(t_k) / tol)^2
+//            + sum_{swing k, point j with h_j < c sin^2(pi u)} ((h_j(t_k) - c sin^2(pi u)) / tol)^2
 //
 // over smooth corrections delta_c(t) of the seven angles (pitch and the six joints: uniform quintic
 // B-splines, periodic for a periodic gait), the base path (a spline of its own when not recorded;
@@ -16,8 +17,11 @@
 // with a recorded base path, the speed b of a treadmill's belt. h_j and x_j are the height and
 // forward position of the bottom of contact sphere j; w_j = exp(-(h_j - h_min)/eps) hands the load
 // from heel to toe as the foot rolls (eps: GaitOptions::rolling_blend), so a flat foot keeps both
-// on the ground. Gauss-Newton with the weights refreshed every iteration; the contact rows are
-// nearly hard constraints (tol 0.1 mm). This is the kinematic half of what OpenSim's residual
+// on the ground (the weights from the recorded angles, kept through the fit); u is a swinging foot's
+// fraction of its swing, so that it clears the ground by c at mid-swing
+// (MotionFitOptions::swing_clearance). Gauss-Newton; the contact rows are nearly hard constraints
+// (tol 1 mm). The fit also has dynamic rows (the centre of pressure, the horizontal force, the
+// vertical force's rate: docs/motion_fit.md). This is the kinematic half of what OpenSim's residual
 // reduction does (Delp et al. 2007, IEEE TBME 54:1940; Hicks et al. 2015, J Biomech Eng 137:020905,
 // "the model's feet should neither penetrate nor slide"), done for contact geometry.
 #pragma once
