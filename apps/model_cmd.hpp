@@ -21,6 +21,9 @@ struct ModelCli {
   std::string subject;                                       // --subject SUBJECT.json
   std::string out;                                           // --out FILE.urdf
   bool force = false;
+  // the residual reduction's mass-centre step (--residuals-gait, --residuals-grf, --residuals-cycle):
+  // the torso's centre of mass moved to take out the plates' average residual moment
+  std::string residuals_gait, residuals_grf, residuals_cycle = "all";
 };
 
 /// Adds the `model` subcommand's options to `app`.
@@ -30,8 +33,10 @@ void addModelOptions(CLI::App& app, ModelCli& m);
 /// and the entry).
 SubjectSegments readSubjectFile(const std::string& path);
 
-/// The URDF text of `hexo model` with these options (throws InputError): nothing is written.
-std::string modelUrdf(const ModelCli& m);
+/// The URDF text of `hexo model` with these options (throws InputError): nothing is written. With
+/// --residuals-gait the torso's centre of mass is moved (torsoShiftForResiduals), and `shift` (when
+/// given) says by how much and what it did.
+std::string modelUrdf(const ModelCli& m, TorsoShift* shift = nullptr);
 
 /// hexo model: writes the URDF, prints what it holds; returns the exit code (throws InputError).
 int runModel(const ModelCli& m, std::ostream& out);

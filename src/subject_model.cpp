@@ -172,4 +172,65 @@ std::string humanExoUrdf(const SubjectSegments& h, const std::string& comment) {
   return out;
 }
 
+
+SubjectSegments withTorsoShift(const SubjectSegments& s, double shift) {
+  SubjectSegments out = s;
+  SubjectSegment& U = out.upper_body;
+  // the part that moves, its mass m, its centre c in U's frame and its move delta there
+  double m = U.mass;
+  Vec2<double> c = U.com, delta(shift, 0.0);
+  if (s.torso) {
+    const Torso& T = *s.torso;
+    const Transform2<double> R = Transform2<double>::fromAngle(T.lumped_angle);
+    m = T.mass;
+    c = T.lumbar + R.rotate(T.com);
+    delta = R.rotate(Vec2<double>(shift, 0.0));
+    out.torso->com.x() += shift;
+  }
+  // the upper body's first moment and its inertia about the hip axis (U's origin) change by the
+  // moved part's:  I_O' = I_O + m (|c + delta|^2 - |c|^2),  com' = com + m delta / m_U
+  const double I_O = U.I + U.mass * U.com.squaredNorm();
+  const double I_O_new = I_O + m * ((c + delta).squaredNorm() - c.squaredNorm());
+  U.com += m / U.mass * delta;
+  U.I = I_O_new - U.mass * U.com.squaredNorm();
+  return out;
+}
+
+TorsoShift torsoShiftForResiduals(const SubjectSegments& s, const GaitKinematics& kin, const MeasuredReactions& grf, size_t first,
+                                  size_t last) {
+  if (!(first <= last && last < kin.t.size() && grf.size() == kin.t.size()))
+    throw InputError("residual reduction: samples " + std::to_string(first) + "-" + std::to_string(last) + " of a recording of " +
+                     std::to_string(kin.t.size()) + " (force plates at " + std::to_string(grf.size()) + ")");
+  IdOptions io;
+  io.straps = false;                             // the plates carry the wearer alone, as in OpenSim's inverse dynamics
+  io.horizontal = HorizontalSplit::Share;        // no pivot point to estimate: the wearer's feet take the plates' reactions
+  // the residual pitch moment of each sample in [first, last] with the torso moved by d
+  auto residuals = [&](double d) {
+    const System sys = loadSystemFromString(humanExoUrdf(withTorsoShift(s, d), "residual reduction"), s.name + " (torso moved)");
+    const IdResult r = inverseDynamics(sys, kin, io, &grf);
+    Eigen::VectorXd m(static_cast<Eigen::Index>(last - first + 1));
+    for (size_t k = first; k <= last; ++k) m[static_cast<Eigen::Index>(k - first)] = r.samples[k].residual_h[2];
+    return m;
+  };
+  const Eigen::VectorXd m0 = residuals(0.0);
+  constexpr double h = 0.01;  // m: the slope's step (the moment is linear in d but for the torso's own inertial terms)
+  const Eigen::VectorXd slope = (residuals(h) - m0) / h;
+  const double ss = slope.squaredNorm();
+  if (!(ss > 0)) throw InputError("residual reduction: the torso's centre of mass does not move the residual moment");
+  double d = -slope.dot(m0) / ss;
+  if (std::abs(d) <= kMaxTorsoShift) d -= slope.dot(residuals(d)) / ss;  // one more step, at the new d
+  if (!(std::abs(d) <= kMaxTorsoShift))
+    throw InputError("residual reduction: the force plates' residual moment would need the torso's centre of mass moved " +
+                     fmt(std::round(d * 1000) / 1000) + " m (at most " + fmt(kMaxTorsoShift) +
+                     " m): the recording, the force plates and the model do not belong together");
+  const Eigen::VectorXd m1 = residuals(d);
+  const double n = static_cast<double>(m0.size());
+  TorsoShift out;
+  out.shift = d;
+  out.samples = static_cast<size_t>(m0.size());
+  out.mean_before = m0.mean(), out.mean_after = m1.mean();
+  out.rms_before = std::sqrt(m0.squaredNorm() / n), out.rms_after = std::sqrt(m1.squaredNorm() / n);
+  return out;
+}
+
 }  // namespace hexo

@@ -85,8 +85,13 @@ if(HEXO_BUILD_APPS)
   add_test(NAME cycle_normalised_winter COMMAND ${HEXO_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cycle_normalised_test.py ${PROJECT_SOURCE_DIR}
                                                 ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/cycle_normalised)
   set_tests_properties(cycle_normalised_winter PROPERTIES SKIP_RETURN_CODE 77)
+  # The residual reduction's torso from one cycle's force plates, the other cycle's kinematics-only
+  # moments with it, against OpenSim's (docs/model.md, "The residual reduction's torso").
+  add_test(NAME residual_torso COMMAND ${HEXO_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/residual_torso_test.py ${PROJECT_SOURCE_DIR}
+                                       ${PROJECT_SOURCE_DIR}/../shared/data $<TARGET_FILE:hexo_cli> ${CMAKE_CURRENT_BINARY_DIR}/residual_torso)
+  set_tests_properties(residual_torso PROPERTIES SKIP_RETURN_CODE 77)
   if(HEXO_SANITIZE)
-    set_tests_properties(cli_1 cli_2 cli_3 osim_to_subject cycle_normalised_winter PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
+    set_tests_properties(cli_1 cli_2 cli_3 osim_to_subject cycle_normalised_winter residual_torso PROPERTIES ENVIRONMENT "${HEXO_TEST_ENV}")
   endif()
   # hexo id's peak memory per sample (docs/performance.md, "Memory"): the slope of its peak resident
   # memory between two lengths of the default gait stays within 0.5 KiB (issue 15; before the

@@ -665,6 +665,19 @@ if [ -n "$models" ] && [ -f "$models/subject01.json" ]; then
   printf '{"upper_body": {"mass": 40}}' > bad_subject.json
   "$hexo" model --subject bad_subject.json --out bad_subject.urdf 2> err.txt; check "hexo model: an incomplete subject file" 2 $?
   contains "names the file, the segment and the entry" err.txt "bad_subject.json: segment 'upper_body' needs 'com'"
+  # the residual reduction's torso: its options act only together and with a subject file
+  "$hexo" model --height 1.8 --mass 70 --residuals-gait gait.csv --residuals-grf gait.csv --out rra.urdf 2> err.txt
+  check "hexo model --residuals-gait without --subject" 2 $?
+  contains "asks for a subject file" err.txt "give it with --subject"
+  "$hexo" model --subject "$models/subject01.json" --residuals-gait gait.csv --out rra.urdf 2> err.txt
+  check "hexo model --residuals-gait without its force plates" 2 $?
+  contains "names the option it needs" err.txt "\-\-residuals-gait and \-\-residuals-grf go together"
+  "$hexo" model --subject "$models/subject01.json" --residuals-cycle left --out rra.urdf 2> err.txt
+  check "hexo model --residuals-cycle alone" 2 $?
+  "$hexo" model --subject "$models/subject01.json" --residuals-gait gait.csv --residuals-grf gait.csv --out rra.urdf 2> err.txt
+  check "hexo model --residuals-gait without a pelvis path" 2 $?
+  contains "says what the recording lacks" err.txt "gait.csv: no pelvis path"
+  [ ! -e rra.urdf ]; check "no model file from a refused residual reduction" 0 $?
 fi
 
 fi

@@ -4,6 +4,7 @@
 // Table 4.1 (as in the shared data's winter2009_tableA1/BSP_DempsterWinter.txt), never read from
 // the code under test.
 #include <hexo/errors.hpp>
+#include <hexo/rnea.hpp>
 #include <hexo/subject_model.hpp>
 #include <hexo/system.hpp>
 
@@ -126,4 +127,38 @@ TEST_CASE("subject model: <hexo:pelvis> carries the hip axis in the recordings' 
   CHECK(fails("hip=\"-0.07 -0.065\"", "hip=\"-3 0\"", "within 1 m"));
   CHECK(fails("hip=\"-0.07 -0.065\"", "hup=\"-0.07 -0.065\"", "missing attribute 'hip'"));
   CHECK(fails("</robot>", "<hexo:pelvis link=\"H_upper_body\" hip=\"0 0\"/></robot>", "twice"));
+}
+
+TEST_CASE("subject model: the torso's centre of mass moved forward moves the body's weight and inertia as a torso moved would", "[subject_model]") {
+  // the oracle: the recursion on the two models' URDFs (writer, loader, rnea), not withTorsoShift's own sums
+  SubjectSegments w = winterSegments(H, M);
+  Torso T;
+  T.mass = 30.0, T.I_com = 1.2, T.lumbar = Vec2<double>(0.0, 0.1), T.com = Vec2<double>(0.01, 0.3), T.lumped_angle = 0.2;
+  w.torso = T;
+  constexpr double d = 0.03, g = 9.81;
+  const SubjectSegments moved = withTorsoShift(w, d);
+  const System a = loadSystemFromString(humanExoUrdf(w, "test"), "a.urdf"), b = loadSystemFromString(humanExoUrdf(moved, "test"), "b.urdf");
+  REQUIRE(b.torso);
+  CHECK(b.torso->com.x() == Approx(T.com.x() + d).margin(1e-7));  // the URDF's 7 digits
+  CHECK(b.human.totalMass() == Approx(a.human.totalMass()).epsilon(1e-9));
+  Workspace<double> wa(a.human), wb(b.human);
+  VecX<double> q = VecX<double>::Zero(kNumCoords), z = VecX<double>::Zero(kNumCoords), acc = VecX<double>::Zero(kNumCoords);
+  q[kPitch] = 0.1, q[kHipR] = 0.3, q[kKneeR] = -0.4, q[kHipL] = -0.2, q[kAnkleL] = 0.1;
+  // standing still: the pitch moment that holds the body changes by the torso's weight times its
+  // forward move, m_T g d cos(pitch + lumped angle); the vertical force not at all
+  const VecX<double> ta = rnea<double>(a.human, wa, q, z, z), tb = rnea<double>(b.human, wb, q, z, z);
+  CHECK(tb[kPitch] - ta[kPitch] == Approx(T.mass * g * d * std::cos(q[kPitch] + T.lumped_angle)).epsilon(1e-5));
+  CHECK(tb[kBaseY] == Approx(ta[kBaseY]).epsilon(1e-9));
+  // the whole body turned about the hip axis: its inertia there grows by the torso's point mass moved,
+  // m_T (|c + delta|^2 - |c|^2), c the torso's centre in the upper body's frame
+  acc[kPitch] = 1.0;
+  const double Ma = rnea<double>(a.human, wa, q, z, acc)[kPitch] - ta[kPitch], Mb = rnea<double>(b.human, wb, q, z, acc)[kPitch] - tb[kPitch];
+  const Transform2<double> R = Transform2<double>::fromAngle(T.lumped_angle);
+  const Vec2<double> c = T.lumbar + R.rotate(T.com), delta = R.rotate(Vec2<double>(d, 0));
+  CHECK(Mb - Ma == Approx(T.mass * ((c + delta).squaredNorm() - c.squaredNorm())).epsilon(1e-4));
+  // without a torso the whole upper body moves
+  SubjectSegments plain = winterSegments(H, M);
+  const SubjectSegments plain_moved = withTorsoShift(plain, d);
+  CHECK(plain_moved.upper_body.com.x() == Approx(plain.upper_body.com.x() + d));
+  CHECK(plain_moved.upper_body.I == Approx(plain.upper_body.I));
 }

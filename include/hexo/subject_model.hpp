@@ -4,6 +4,7 @@
 // loads it.
 #pragma once
 
+#include <hexo/inverse_dynamics.hpp>
 #include <hexo/planar.hpp>
 #include <hexo/system.hpp>
 
@@ -47,5 +48,32 @@ SubjectSegments winterSegments(double height_m, double mass_kg);
 /// `comment` goes into the file's second line. The layout is models/make_human_exo.py's, number for
 /// number (test: `hexo model --subject models/subject01.json` against models/subject01_exo.urdf).
 std::string humanExoUrdf(const SubjectSegments& h, const std::string& comment);
+
+/// The subject with the torso's centre of mass moved `shift` (m) forward along the torso's own x
+/// axis (at its lumped angle), the upper body's centre of mass and inertia their composite's (its
+/// first moment and its inertia about the hip axis changed by the torso's); without a torso the
+/// upper body's own centre of mass moves along its x axis, its inertia about it kept.
+SubjectSegments withTorsoShift(const SubjectSegments& s, double shift);
+
+/// The residual reduction's mass-centre step (OpenSim's RRA, which moves the torso's centre of mass
+/// to take out the average residual moment: Delp et al. 2007, IEEE TBME 54:1940; the RRA chapter of
+/// OpenSim's user guide), for the planar wearer: with measured ground reactions the base keeps a
+/// residual pitch moment M_r(t_k) that model, kinematics and plates leave unbalanced
+/// (IdSample::residual_h, OpenSim's pelvis_tilt_moment). Moving the torso's centre of mass forward
+/// by d changes it by about -m_T g d; d minimises sum_k M_r(t_k; d)^2 over the samples [first, last]
+/// (a Gauss-Newton step on the slope from d = 0 and 1 cm, then one more at the new d). The straps
+/// are left out (the plates carry the wearer alone).
+struct TorsoShift {
+  double shift = 0;                        // m, forward along the torso's x axis (the upper body's without a torso)
+  double mean_before = 0, mean_after = 0;  // N m: the residual pitch moment's mean over the samples
+  double rms_before = 0, rms_after = 0;    // N m: its RMS
+  size_t samples = 0;
+};
+/// The largest shift accepted (m): beyond it the recording, plates and model do not belong together.
+inline constexpr double kMaxTorsoShift = 0.15;
+/// Throws InputError when a shift beyond kMaxTorsoShift would be needed or the samples are out of
+/// range. `kin` and `grf` are the recording's (its kinematics do not depend on the masses moved).
+TorsoShift torsoShiftForResiduals(const SubjectSegments& s, const GaitKinematics& kin, const MeasuredReactions& grf, size_t first,
+                                  size_t last);
 
 }  // namespace hexo
