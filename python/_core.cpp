@@ -57,9 +57,11 @@ cli::CommonOptions idOptions(const std::vector<std::string>& args) {
 
 /// `hexo model` (apps/model_cmd.hpp): the model of stature and mass (NaN: not given) or of a subject
 /// file, loaded; with `out`, also written there as the command line writes it (its printout returned).
-py::tuple subjectModelPy(double height, double mass, const std::string& subject, const std::string& out, bool force) {
+py::tuple subjectModelPy(double height, double mass, const std::string& subject, const std::string& out, bool force,
+                         const std::string& residuals_gait, const std::string& residuals_grf, const std::string& residuals_cycle) {
   cli::ModelCli m;
   m.height = height, m.mass = mass, m.subject = subject, m.out = out, m.force = force;
+  m.residuals_gait = residuals_gait, m.residuals_grf = residuals_grf, m.residuals_cycle = residuals_cycle;
   std::string text;
   std::string path = out;
   if (out.empty())
@@ -206,7 +208,8 @@ PYBIND11_MODULE(_core, m) {
 
   m.attr("angle_names") = std::vector<std::string>(kAngleNames.begin(), kAngleNames.end());
   m.def("load_system", &loadSystemPy, py::arg("args"));
-  m.def("subject_model", &subjectModelPy, py::arg("height"), py::arg("mass"), py::arg("subject"), py::arg("out"), py::arg("force"));
+  m.def("subject_model", &subjectModelPy, py::arg("height"), py::arg("mass"), py::arg("subject"), py::arg("out"), py::arg("force"),
+        py::arg("residuals_gait") = "", py::arg("residuals_grf") = "", py::arg("residuals_cycle") = "all");
   m.def("read_gait", &readGaitPy, py::arg("args"));
   m.def("read_gait_for", &readGaitForPy, py::arg("system"), py::arg("args"));
   m.def("gait_from_arrays", &gaitFromArrays, py::arg("header"), py::arg("values"), py::arg("name"));

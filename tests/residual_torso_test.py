@@ -121,7 +121,7 @@ for fit_side, test_side in (("right", "left"), ("left", "right")):
         continue
     r0, rms0 = moments(scaled, test_side, f"{test_side}_scaled")
     r1, rms1 = moments(adjusted[fit_side], test_side, f"{test_side}_adjusted_on_{fit_side}")
-    line = ", ".join(f"{j} {r0[j]:.3f} -> {r1[j]:.3f}" for j in r1)
+    line = ", ".join(f"{j} {r0[j]:.3f} -> {r1[j]:.3f} (RMS {rms0[j]:.3f} -> {rms1[j]:.3f})" for j in r1)
     # measured 2026-12-24: adjusted on the right cycle, the left cycle's r 0.911-0.984 (the scaled
     # model's 0.881-0.984), RMS at most 0.168 N m/kg (0.215); adjusted on the left, the right
     # cycle's r 0.917-0.988 (0.912-0.985), RMS at most 0.154 (0.174)

@@ -80,36 +80,50 @@ def _args(options: Mapping[str, Any], allowed: Iterable[str], function: str) -> 
 
 
 def load_system(path: str | os.PathLike | None = None, *, height: float | None = None, mass: float | None = None,
-                subject: str | os.PathLike | None = None) -> System:
+                subject: str | os.PathLike | None = None, residuals=None, residuals_cycle: str = "all") -> System:
     """The model of a URDF with hexo's extensions; ``None``: the shipped models/human_exo.urdf.
 
     Or, instead of a path, a subject's model as ``hexo model`` makes it (docs/model.md), without a
-    file: ``height`` (m) and ``mass`` (kg) scaled by Winter (2009), or ``subject``, a subject file.
+    file: ``height`` (m) and ``mass`` (kg) scaled by Winter (2009), or ``subject``, a subject file;
+    with it ``residuals=(gait, grf)``, a recording and its force plates that set the torso's centre of
+    mass as OpenSim's residual reduction does (``--residuals-gait``, ``--residuals-grf``;
+    ``residuals_cycle`` "all", "right" or "left").
     """
-    if height is not None or mass is not None or subject is not None:
+    if height is not None or mass is not None or subject is not None or residuals is not None:
         if path is not None:
             raise InputError("load_system(): give a path, or height and mass, or subject; not both")
-        return _subject_model(height, mass, subject, "", False)[0]
+        return _subject_model(height, mass, subject, "", False, residuals, residuals_cycle)[0]
     if path is None:
         path = _PACKAGED_MODEL if not os.environ.get("HEXO_MODEL_DIR") and os.path.exists(_PACKAGED_MODEL) else ""
     return _core.load_system(["--model", os.fspath(path)] if path else [])
 
 
-def _subject_model(height, mass, subject, out, force):
+def _subject_model(height, mass, subject, out, force, residuals=None, residuals_cycle="all"):
     h = float("nan") if height is None else float(_number(height))
     m = float("nan") if mass is None else float(_number(mass))
     if subject is not None and (height is not None or mass is not None):
         raise InputError("--subject gives the whole wearer; give it without --height and --mass")
-    return _core.subject_model(h, m, "" if subject is None else os.fspath(subject), os.fspath(out), bool(force))
+    if residuals is not None and (not isinstance(residuals, (tuple, list)) or len(residuals) != 2):
+        raise InputError("residuals: expected (gait, grf), the recording and its force plates (--residuals-gait, --residuals-grf)")
+    gait, grf = ("", "") if residuals is None else (os.fspath(residuals[0]), os.fspath(residuals[1]))
+    for name, f in (("gait", gait), ("grf", grf)):
+        if f and not os.path.isfile(f):
+            raise InputError(f"--residuals-{name}: File does not exist: {f}")
+    if residuals_cycle not in ("all", "right", "left"):
+        raise InputError(f"--residuals-cycle: {residuals_cycle} not in {{all,right,left}}")
+    return _core.subject_model(h, m, "" if subject is None else os.fspath(subject), os.fspath(out), bool(force), gait, grf,
+                               residuals_cycle)
 
 
 def write_model(out: str | os.PathLike, *, height: float | None = None, mass: float | None = None,
-                subject: str | os.PathLike | None = None, force: bool = False) -> System:
+                subject: str | os.PathLike | None = None, force: bool = False, residuals=None,
+                residuals_cycle: str = "all") -> System:
     """``hexo model``: writes the URDF of a subject's model to ``out`` (``height`` in m and ``mass`` in kg,
-    Winter 2009; or ``subject``, a subject file; ``force`` replaces an existing file) and returns it loaded."""
+    Winter 2009; or ``subject``, a subject file, with ``residuals=(gait, grf)`` the torso's centre of mass
+    set by their force plates, as load_system; ``force`` replaces an existing file) and returns it loaded."""
     if not os.fspath(out):
         raise InputError("write_model(): out is empty; expected the URDF file to write")
-    return _subject_model(height, mass, subject, out, force)[0]
+    return _subject_model(height, mass, subject, out, force, residuals, residuals_cycle)[0]
 
 
 def read_gait(path: str | os.PathLike, pelvis_to_hip=None, columns=None, angle_unit=None, time_column=None,

@@ -408,3 +408,23 @@ def test_a_subject_file_model_carries_its_pelvis_offset(trial, models):
     by_model = hexo.read_gait(mot, system=shipped)
     by_option = hexo.read_gait(mot, pelvis_to_hip=(-0.0724, -0.0677))
     assert np.array_equal(by_model.base_m, by_option.base_m) and by_model.base_m.shape[0] == len(by_model)
+
+
+def test_the_residual_reduction_s_torso_is_the_cli_s(hexo_cli, trial, models, tmp_path):
+    """write_model(subject=, residuals=) writes hexo model --residuals-gait's file, byte for byte."""
+    ik = trial / "IK" / "subject01_walk_IK.mot"
+    grf = trial / "ExperimentalData" / "subject01_walk_grf.mot"
+    subject = models / "subject01.json"
+    p = subprocess.run([hexo_cli, "model", "--subject", str(subject), "--residuals-gait", str(ik), "--residuals-grf", str(grf),
+                        "--residuals-cycle", "right", "--out", str(tmp_path / "cli.urdf")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    hexo.write_model(tmp_path / "py.urdf", subject=subject, residuals=(ik, grf), residuals_cycle="right")
+    assert (tmp_path / "py.urdf").read_bytes() == (tmp_path / "cli.urdf").read_bytes()
+    assert hexo.load_system(subject=subject, residuals=(ik, grf), residuals_cycle="right").has_torso
+    # bad input: the command line's messages
+    with pytest.raises(ValueError, match="--residuals-gait sets a subject's torso: give it with --subject"):
+        hexo.load_system(height=1.8, mass=70, residuals=(ik, grf))
+    with pytest.raises(ValueError, match="expected \\(gait, grf\\)"):
+        hexo.load_system(subject=subject, residuals=ik)
+    with pytest.raises(ValueError, match="--residuals-cycle: sideways"):
+        hexo.load_system(subject=subject, residuals=(ik, grf), residuals_cycle="sideways")
