@@ -26,13 +26,10 @@ src, data, hexo, work = sys.argv[1:5]
 sys.path.insert(0, os.path.join(src, "scripts"))
 import compare_opensim as cmp  # noqa: E402
 
-fails = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from script_checks import Checks  # noqa: E402
 
-
-def check(what, ok, detail=""):
-    global fails
-    print(("ok: " if ok else "FAIL: ") + what + (f" ({detail})" if detail else ""))
-    fails += 0 if ok else 1
+check = Checks()
 
 
 # ---- a zero-lag Butterworth low-pass (the filter OpenSim's ID tool applies, docs/validation.md) ----
@@ -79,7 +76,7 @@ if not (os.path.exists(mot) and os.path.exists(sto)):
         print(f"FAIL: no shared data at {trial}: CI has the data, a skip fails there")
         sys.exit(1)
     print(f"SKIP: the cycle-normalised recording (no shared data at {trial})")
-    sys.exit(1 if fails else 77)
+    sys.exit(1 if check.fails else 77)
 os.makedirs(work, exist_ok=True)
 
 # ---- the recordings ----------------------------------------------------------------------------
@@ -164,5 +161,4 @@ cycle("right", 0.6183, 1.8533, {"right_strike": [0.6183, 1.8533], "right_off": [
 cycle("left", 1.2467, 2.46, {"left_strike": [1.2467, 2.46], "left_off": [2.0183], "right_strike": [1.8533], "right_off": [1.41]},
       "cycle_normalised_left.csv", "gait events from --events:")
 print(f"lowest r {worst:.3f}; the issue asks r >= 0.9 at every joint: {'met' if worst >= 0.9 else 'NOT met'}")
-print(f"{fails} failed")
-sys.exit(1 if fails else 0)
+check.finish()

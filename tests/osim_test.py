@@ -17,13 +17,10 @@ src, data, hexo, work = sys.argv[1:5]
 sys.path.insert(0, os.path.join(src, "models"))
 import osim_to_subject as conv  # noqa: E402
 
-fails = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from script_checks import Checks  # noqa: E402
 
-
-def check(what, ok, detail=""):
-    global fails
-    print(("ok: " if ok else "FAIL: ") + what + (f" ({detail})" if detail and not ok else ""))
-    fails += 0 if ok else 1
+check = Checks(detail_on_ok=False)
 
 
 # the spline reproduces a cubic (its end conditions match the end cubics' third derivatives)
@@ -46,7 +43,7 @@ if not os.path.exists(osim):
         print(f"FAIL: no shared data at {osim}: CI has the data, a skip fails there")
         sys.exit(1)
     print(f"SKIP: the .osim checks (no shared data at {osim})")
-    sys.exit(1 if fails else 77)
+    sys.exit(1 if check.fails else 77)
 
 m = conv.Osim(osim)
 knee, *_ = m.joint("tibia_r")
@@ -105,5 +102,4 @@ with open(nt, "w") as fh:
 r = subprocess.run([sys.executable, os.path.join(src, "models", "osim_to_subject.py"), nt], capture_output=True, text=True)
 check("a model without a torso is refused, named", r.returncode != 0 and 'no_torso.osim: no <Body name="torso">' in r.stderr, r.stderr)
 
-print(f"{fails} failed")
-sys.exit(1 if fails else 0)
+check.finish()

@@ -24,13 +24,10 @@ src, data, hexo, work = sys.argv[1:5]
 sys.path.insert(0, os.path.join(src, "scripts"))
 import compare_opensim as cmp  # noqa: E402
 
-fails = 0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from script_checks import Checks  # noqa: E402
 
-
-def check(what, ok, detail=""):
-    global fails
-    print(("ok: " if ok else "FAIL: ") + what + (f" ({detail})" if detail else ""))
-    fails += 0 if ok else 1
+check = Checks()
 
 
 trial = os.path.join(data, "opensim_gait10dof_subject01_walk")
@@ -132,5 +129,4 @@ for fit_side, test_side in (("right", "left"), ("left", "right")):
           f"{max(rms0.values()):.3f} -> {max(rms1.values()):.3f})",
           min(r1.values()) > min(r0.values()) and max(rms1.values()) < max(rms0.values()))
 
-print(f"{fails} failed")
-sys.exit(1 if fails else 0)
+check.finish()
