@@ -172,7 +172,6 @@ std::string humanExoUrdf(const SubjectSegments& h, const std::string& comment) {
   return out;
 }
 
-
 SubjectSegments withTorsoShift(const SubjectSegments& s, double shift) {
   SubjectSegments out = s;
   SubjectSegment& U = out.upper_body;
