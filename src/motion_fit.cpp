@@ -1065,8 +1065,9 @@ class Fit {
         }
       }
     }
-    // swing feet clear the ground: every point of a swinging foot at least c sin^2(pi u) above it, u the
-    // fraction of its swing (MotionFitOptions::swing_clearance)
+    // swing feet clear the ground: every point of a swinging foot above it, and at least c sin^2(pi u)
+    // above it to the clearance rows' scale, u the fraction of its swing (MotionFitOptions::swing_clearance,
+    // sigma_clearance; docs/motion_fit.md, "Swing clearance")
     for (int k = firstOnStride(k_begin, contact_stride_); k < k_end; k += contact_stride_) {
       if (in_stance_[static_cast<size_t>(2 * k)] && in_stance_[static_cast<size_t>(2 * k + 1)]) continue;
       bodyPoses<double>(m, S.ws, pose(S, z, k, 0.0));
@@ -1075,10 +1076,14 @@ class Fit {
         const int foot = sys_.human_seg.foot(side);
         for (const ContactPoint& c : m.body(foot).contacts) {
           const Vec2<double> p = pointPosition(S.ws, foot, c.p_B);
-          const double hj = p.y() - c.radius - swingClearance(opt_.swing_clearance, swing_phase_[static_cast<size_t>(2 * k + side)]);
-          if (hj >= 0) continue;
+          const double hj = p.y() - c.radius;
+          const double target = swingClearance(opt_.swing_clearance, swing_phase_[static_cast<size_t>(2 * k + side)]);
+          if (hj >= target) continue;
           pointJacobian(m, S.ws, foot, p, J);
-          row(k, side, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
+          // the ground, a constraint as in stance: no point below it
+          if (hj < 0) row(k, side, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
+          // the clearance, a target walking varies about: (h_j - c sin^2(pi u)) / sigma_clearance
+          if (target > 0) row(k, side, J.row(1), hj - target, tol_ / opt_.sigma_clearance, {speedExtra(k, 0.0, 0.0)});
         }
       }
     }
@@ -1523,7 +1528,7 @@ MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const Mot
       static_cast<int>(in.contact.size()) != n)
     throw InputError("motion fit: the motion's tables do not match its " + std::to_string(n) + " samples");
   if (!(opt.knot_spacing > 0 && opt.sigma_angle > 0 && opt.sigma_angle_acc > 0 && opt.sigma_base > 0 && opt.sigma_base_acc > 0 &&
-        opt.tol > 0 && opt.blend > 0 && opt.max_iterations >= 0 && opt.gain_tol > 0))
+        opt.tol > 0 && opt.blend > 0 && opt.max_iterations >= 0 && opt.gain_tol > 0 && opt.swing_clearance >= 0 && opt.sigma_clearance > 0))
     throw InputError("motion fit: every scale must be > 0");
   Fit fit(sys, in, opt);
   return fit.run();

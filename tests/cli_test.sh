@@ -99,9 +99,9 @@ contains "names the column" err.txt "knee_r_deg"
 # fitted default's swinging toes clear it by about 10 mm at mid-swing, MotionFitOptions::swing_clearance)
 "$hexo" id --gait gait.csv --contact-height 0.015 --no-figures --out scuff > scuff.txt; check "gait file, a high contact height" 0 $?
 contains "warns of a double support that hands nothing over" scuff.txt \
-    "WARNING: the gait events found from the feet's heights are implausible: a double support at 0.372-0.436 s hands nothing over, the right foot alone"
-contains "prints the support phases, there being no complete cycle" scuff.txt "no complete right cycle; support double 0-0.216 s, right 0.217-0.371 s"
-contains "summary.json lists what is implausible" scuff/summary.json '"a double support at 0.372-0.436 s hands nothing over'
+    "WARNING: the gait events found from the feet's heights are implausible: a double support at 0.371-0.437 s hands nothing over, the right foot alone"
+contains "prints the support phases, there being no complete cycle" scuff.txt "no complete right cycle; support double 0-0.216 s, right 0.217-0.369 s"
+contains "summary.json lists what is implausible" scuff/summary.json '"a double support at 0.371-0.437 s hands nothing over'
 # one cycle whose phases walking can have: there is still no complete cycle to check them against
 "$hexo" id --gait gait.csv --contact-height 0.007 --out one_cycle > one_cycle.txt; check "one cycle, events detected" 0 $?
 contains "warns that the detected events could not be checked" one_cycle.txt \

@@ -9,7 +9,7 @@
 //   minimise   sum_k sum_c (delta_c(t_k) / sigma_c)^2 / n  +  sum_k sum_c (delta_c''(t_k) / sigma''_c)^2 / n
 //            + sum_{stance k, foot point j} w_j(k) [ (h_j(t_k) / tol)^2 + ((x_j(t_k) - A_j + b (t_k - t_A)) / tol)^2 ]
 //            + sum_{every k, point j with h_j < 0} (h_j(t_k) / tol)^2
-//            + sum_{swing k, point j with h_j < c sin^2(pi u)} ((h_j(t_k) - c sin^2(pi u)) / tol)^2
+//            + sum_{swing k, point j with h_j < c sin^2(pi u)} ((h_j(t_k) - c sin^2(pi u)) / sigma_clearance)^2
 //
 // over smooth corrections delta_c(t) of the seven angles (pitch and the six joints: uniform quintic
 // B-splines, periodic for a periodic gait), the base path (a spline of its own when not recorded;
@@ -70,6 +70,9 @@ struct MotionFitOptions {
                                                // adults' minimum toe clearance (about 13 mm young, 11 mm elderly, Winter 1991;
                                                // 11.1 +- 5.7 mm, Schulz 2011, J Biomech 44:1277). 0: only above the ground, where
                                                // the default gait's toe touched it at mid-swing (docs/motion_fit.md, "Swing clearance")
+  double sigma_clearance = 0.01;               // m: how far a swinging point may sit below that profile, the clearance rows'
+                                               // scale (the ground itself stays a constraint, at tol); near walking's spread of
+                                               // the minimum toe clearance (+-5.7 mm, Schulz 2011)
   double blend = 0.005;                        // m: heel-toe hand-over height scale (w_j)
   double sigma_cop = 0.01;                     // m: how far the centre of pressure that the motion implies may sit from the
                                                // loaded feet's rolling point, which walks from heel to toe over the stance
