@@ -60,9 +60,9 @@ SubjectSegments withTorsoShift(const SubjectSegments& s, double shift);
 /// OpenSim's user guide), for the planar wearer: with measured ground reactions the base keeps a
 /// residual pitch moment M_r(t_k) that model, kinematics and plates leave unbalanced
 /// (IdSample::residual_h, OpenSim's pelvis_tilt_moment). Moving the torso's centre of mass forward
-/// by d changes it by about +m_T g d (measured: +317 N m/m on the shared trial); d minimises sum_k M_r(t_k; d)^2 over the samples [first, last]
-/// (a Gauss-Newton step on the slope from d = 0 and 1 cm, then one more at the new d). The straps
-/// are left out (the plates carry the wearer alone).
+/// by d changes it by about +m_T g d (measured: +317 N m/m on the shared trial); d minimises
+/// sum_k M_r(t_k; d)^2 over the samples [first, last] (a Gauss-Newton step on the slope from d = 0
+/// and 1 cm, then one more at the new d). The straps are left out (the plates carry the wearer alone).
 struct TorsoShift {
   double shift = 0;                        // m, forward along the torso's x axis (the upper body's without a torso)
   double mean_before = 0, mean_after = 0;  // N m: the residual pitch moment's mean over the samples
