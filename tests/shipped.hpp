@@ -23,4 +23,25 @@ inline Gait subjectTiltGait(int n) {
   return g;
 }
 
+/// The default cycle (1000 samples) repeated `cycles` times as a plain recording: not periodic, no
+/// base path (so the motion fit runs), each sample's contacts those of the fitted default cycle (its
+/// events), as BM_IdRecordingCycles builds it. Right heel strikes at samples 0, 1000, ..., left ones
+/// at 500, 1500, ...
+inline Gait repeatedDefaultCycle(int cycles) {
+  const Gait one = defaultGait(1000);
+  const GaitKinematics kin1 = gaitKinematics(shipped(), one);
+  Gait g;
+  g.name = "repeated default cycle";
+  const int n = 1000 * cycles;
+  g.t.resize(static_cast<size_t>(n));
+  g.angles.resize(n, kNumAngles);
+  g.contact.resize(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    g.t[static_cast<size_t>(k)] = one.period * k / 1000.0;
+    g.angles.row(k) = one.angles.row(k % 1000);
+    g.contact[static_cast<size_t>(k)] = kin1.support[static_cast<size_t>(k % 1000)].contact;
+  }
+  return g;
+}
+
 }  // namespace hexo::test

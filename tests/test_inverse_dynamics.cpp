@@ -503,19 +503,7 @@ TEST_CASE("cycle selection: every complete cycle of a recording, none from a foo
   // 1500, 2500
   const System& sys = shipped();
   const Gait one = defaultGait(1000);
-  const GaitKinematics kin1 = gaitKinematics(sys, one);
-  Gait g;
-  g.name = "three cycles";
-  const int n = 3000;
-  g.t.resize(n);
-  g.angles.resize(n, kNumAngles);
-  g.contact.resize(n);
-  for (int k = 0; k < n; ++k) {
-    g.t[static_cast<size_t>(k)] = one.period * k / 1000.0;
-    g.angles.row(k) = one.angles.row(k % 1000);
-    g.contact[static_cast<size_t>(k)] = kin1.support[static_cast<size_t>(k % 1000)].contact;
-  }
-  const GaitKinematics kin = gaitKinematics(sys, g);
+  const GaitKinematics kin1 = gaitKinematics(sys, one), kin = gaitKinematics(sys, hexo::test::repeatedDefaultCycle(3));
   const std::vector<SampleRange> right = gaitCycles(kin, 0), left = gaitCycles(kin, 1);
   REQUIRE(right.size() == 1);
   REQUIRE(left.size() == 2);

@@ -152,29 +152,14 @@ TEST_CASE("the fitted default gait's swinging feet clear the ground at mid-swing
 }
 
 TEST_CASE("a longer recording takes the fit few more iterations: the swing clearance's rows do not chatter", "[fit]") {
-  // The default cycle repeated, as a plain recording (its events, no pelvis path: the fit runs), as
-  // BM_IdRecordingCycles builds it. One-sided rows that enter and leave the Gauss-Newton system make
+  // The default cycle repeated, as a plain recording (its events, no pelvis path: the fit runs;
+  // repeatedDefaultCycle). One-sided rows that enter and leave the Gauss-Newton system make
   // the line search cut steps, more the longer the recording: with the clearance's rows at the
   // contact rows' 1 mm scale the fit took 12 iterations for one cycle and 19 for four (29 for eight),
   // at their own 10 mm scale 10 and 13 (docs/performance.md, "Long recordings").
   const System& sys = shipped();
-  const Gait one = defaultGait(1000);
-  const GaitKinematics kin1 = gaitKinematics(sys, one);
-  auto repeated = [&](int cycles) {
-    Gait g;
-    g.name = "repeated default cycle";
-    const int n = 1000 * cycles;
-    g.t.resize(static_cast<size_t>(n));
-    g.angles.resize(n, kNumAngles);
-    g.contact.resize(static_cast<size_t>(n));
-    for (int k = 0; k < n; ++k) {
-      g.t[static_cast<size_t>(k)] = one.period * k / 1000.0;
-      g.angles.row(k) = one.angles.row(k % 1000);
-      g.contact[static_cast<size_t>(k)] = kin1.support[static_cast<size_t>(k % 1000)].contact;
-    }
-    return gaitKinematics(sys, g);
-  };
-  const GaitKinematics a = repeated(1), b = repeated(4);
+  const GaitKinematics a = gaitKinematics(sys, hexo::test::repeatedDefaultCycle(1)),
+                       b = gaitKinematics(sys, hexo::test::repeatedDefaultCycle(4));
   INFO("iterations: one cycle " << a.fit.iterations << ", four " << b.fit.iterations);
   REQUIRE(a.fit.converged);
   REQUIRE(b.fit.converged);
