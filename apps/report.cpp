@@ -597,9 +597,9 @@ json angleErrors(const VerifyResult& r) {
   return errors;
 }
 
-/// The residual support per model: its pitch moment's peak and RMS and its base force's peak; with
-/// given torques, in the replay and along the reference against OpenSim's guidance for residual
-/// actuators; how it acts in the replay, and (the reference's own elements) how far it departed.
+/// The residual support per model: its pitch moment's peak and RMS and its base force's peak; in the
+/// replay and along the reference against OpenSim's guidance for residual actuators (both
+/// verifications); how it acts in the replay, and (the reference's own elements) how far it departed.
 json residualSupport(const VerifyResult& r, bool same_support) {
   json support;
   for (int s = 0; s < 2; ++s) {
@@ -612,25 +612,23 @@ json residualSupport(const VerifyResult& r, bool same_support) {
     mrms = r.support_moment.rows() ? std::sqrt(mrms / static_cast<double>(r.support_moment.rows())) : 0;
     support[s == 0 ? "human" : "exo"] = {{"pitch_moment_max_abs_Nm", mmax}, {"pitch_moment_rms_Nm", mrms}, {"base_force_max_N", fmax}};
   }
-  {
-    auto guidance = [](const ResidualSupportStats& st) {
-      return json{{"peak_force_N", st.peak_force},
-                  {"rms_force_N", st.rms_force},
-                  {"peak_moment_Nm", st.peak_moment},
-                  {"rms_moment_Nm", st.rms_moment},
-                  {"peak_force_over_guidance", st.peak_force / kGuidanceResidualForce},
-                  {"peak_moment_over_guidance", st.peak_moment / kGuidanceResidualMoment},
-                  {"within_guidance", st.within_guidance()}};
-    };
-    for (int s = 0; s < 2; ++s) {
-      const char* who = s == 0 ? "human" : "exo";
-      support[who]["replay"] = r.replay.ok || !r.replay.frames.empty() ? guidance(r.replay_support[static_cast<size_t>(s)]) : json(nullptr);
-      support[who]["reference"] = guidance(r.reference_support[static_cast<size_t>(s)]);
-    }
-    support["guidance"] = {{"peak_force_N", kGuidanceResidualForce}, {"peak_moment_Nm", kGuidanceResidualMoment},
-                           {"source", "OpenSim's guidance for residual actuators (peak force 10-20 N, moment 75 N m)"}};
-    support["within_guidance"] = r.within_guidance;
+  auto guidance = [](const ResidualSupportStats& st) {
+    return json{{"peak_force_N", st.peak_force},
+                {"rms_force_N", st.rms_force},
+                {"peak_moment_Nm", st.peak_moment},
+                {"rms_moment_Nm", st.rms_moment},
+                {"peak_force_over_guidance", st.peak_force / kGuidanceResidualForce},
+                {"peak_moment_over_guidance", st.peak_moment / kGuidanceResidualMoment},
+                {"within_guidance", st.within_guidance()}};
+  };
+  for (int s = 0; s < 2; ++s) {
+    const char* who = s == 0 ? "human" : "exo";
+    support[who]["replay"] = r.replay.ok || !r.replay.frames.empty() ? guidance(r.replay_support[static_cast<size_t>(s)]) : json(nullptr);
+    support[who]["reference"] = guidance(r.reference_support[static_cast<size_t>(s)]);
   }
+  support["guidance"] = {{"peak_force_N", kGuidanceResidualForce}, {"peak_moment_Nm", kGuidanceResidualMoment},
+                         {"source", "OpenSim's guidance for residual actuators (peak force 10-20 N, moment 75 N m)"}};
+  support["within_guidance"] = r.within_guidance;
   support["in_replay"] = r.given_torques ? "each upper body's pitch follows the motion, its base a spring-damper to the motion's path"
                          : same_support ? "the reference's own elements: pitch motions and base spring-dampers to the same path"
                                       : "the moments and forces they applied in the reference, as functions of time (open loop)";
