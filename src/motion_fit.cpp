@@ -771,13 +771,17 @@ class Fit {
   }
 
   MotionFitResult run() {
-    // continuation: the contact rows' scale tightens from 3 mm to opt.tol, so that the first steps
-    // follow the priors' smooth landscape rather than the stiff contact rows alone. The stages are
-    // geometric, at most a factor 3 apart, the last one at opt.tol (3 and 1 mm by default; for
-    // 0.1 mm 3, 1.28, 0.55, 0.23 and 0.1, not 3, 1, 0.33, 0.11 and 0.1). An intermediate stage only
-    // needs to bring the next one near its minimum: it ends when a full step gains less than 1 % of
-    // the cost; the last one at opt.gain_tol (docs/motion_fit.md, "Convergence").
-    tol_ = std::max(opt_.tol, 0.003);
+    // a plain recording's fit runs in a continuation: the contact rows' scale tightens from 3 mm to
+    // opt.tol, so that the first steps follow the priors' smooth landscape rather than the stiff
+    // contact rows alone. The stages are geometric, at most a factor 3 apart, the last one at opt.tol
+    // (3 and 1 mm by default; for 0.1 mm 3, 1.28, 0.55, 0.23 and 0.1, not 3, 1, 0.33, 0.11 and 0.1).
+    // An intermediate stage only needs to bring the next one near its minimum: it ends when a full
+    // step gains less than 1 % of the cost; the last one at opt.gain_tol. A periodic gait's fit starts
+    // at opt.tol: measured, the continuation cost it iterations at every scale (the default gait at
+    // 1 mm: 10 instead of 7, at 0.1 mm 20 instead of 9, the same minimum), where it saves a plain
+    // recording's (the default cycle repeated 2-16 times: 12-19 instead of 15-31; docs/motion_fit.md,
+    // "Convergence").
+    tol_ = periodic_ ? opt_.tol : std::max(opt_.tol, 0.003);
     const double stages = std::ceil(std::log(tol_ / opt_.tol) / std::log(3.0) - 1e-9);
     const double stage_factor = stages > 0 ? std::pow(tol_ / opt_.tol, 1.0 / stages) : 1.0;
     // the second half of the samples' rows on a thread of its own (MotionFitOptions::threads); only
