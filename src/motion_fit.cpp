@@ -947,7 +947,7 @@ class Fit {
 
   /// Contact rows at z of the samples k_begin <= k < k_end; with N, their Gauss-Newton normal
   /// equations are added; returns their cost.
-  double contactPart(Scratch& S, const Eigen::VectorXd& z, Normal* N, int k_begin, int k_end) const {
+  HEXO_BATCH_CLONES double contactPart(Scratch& S, const Eigen::VectorXd& z, Normal* N, int k_begin, int k_end) const {
     const Model& m = sys_.human;
     double cost = 0;
     Eigen::Matrix<double, 2, 9> J;
@@ -1288,7 +1288,7 @@ class Fit {
   }
   /// One dynamic row's Gauss-Newton terms: residual r, derivatives V by the control points of B
   /// (9 x kTerms) and vs by the speed of a periodic free base.
-  void addDynamicRow(Normal& N, const Blend& B, const Eigen::Matrix<double, kC, kTerms>& V, double vs, double r) const {
+  HEXO_BATCH_CLONES void addDynamicRow(Normal& N, const Blend& B, const Eigen::Matrix<double, kC, kTerms>& V, double vs, double r) const {
     for (int b = 0; b < kTerms; ++b) {
       N.g.segment<kC>(ctrl(B.idx[b], 0)) += V.col(b) * r;
       for (int b2 = 0; b2 <= b; ++b2) N.block(B.idx[b], B.idx[b2]).noalias() += V.col(b) * V.col(b2).transpose();  // one triangle
