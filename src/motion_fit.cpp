@@ -779,7 +779,7 @@ class Fit {
     // step gains less than 1 % of the cost; the last one at opt.gain_tol. A periodic gait's fit starts
     // at opt.tol: measured, the continuation cost it iterations at every scale (the default gait at
     // 1 mm: 10 instead of 7, at 0.1 mm 20 instead of 9, the same minimum), where it saves a plain
-    // recording's (the default cycle repeated 2-16 times: 12-19 instead of 15-31; docs/motion_fit.md,
+    // recording's (the default cycle repeated 2-16 times: 12-19 instead of 14-31; docs/motion_fit.md,
     // "Convergence").
     tol_ = periodic_ ? opt_.tol : std::max(opt_.tol, 0.003);
     const double stages = std::ceil(std::log(tol_ / opt_.tol) / std::log(3.0) - 1e-9);
@@ -946,7 +946,9 @@ class Fit {
   }
 
   /// Contact rows at z of the samples k_begin <= k < k_end; with N, their Gauss-Newton normal
-  /// equations are added; returns their cost.
+  /// equations are added; returns their cost. In the AVX2 clone as `differences` is (with
+  /// addDynamicRow's, 5.8 % of the fit's instructions; docs/performance.md, "A periodic gait's fit
+  /// without the continuation"); its fused products move the rows by round-off.
   HEXO_BATCH_CLONES double contactPart(Scratch& S, const Eigen::VectorXd& z, Normal* N, int k_begin, int k_end) const {
     const Model& m = sys_.human;
     double cost = 0;
@@ -1287,7 +1289,8 @@ class Fit {
     return cost;
   }
   /// One dynamic row's Gauss-Newton terms: residual r, derivatives V by the control points of B
-  /// (9 x kTerms) and vs by the speed of a periodic free base.
+  /// (9 x kTerms) and vs by the speed of a periodic free base. In the AVX2 clone (contactPart):
+  /// 15.2 -> 10.5 M instructions a default fit.
   HEXO_BATCH_CLONES void addDynamicRow(Normal& N, const Blend& B, const Eigen::Matrix<double, kC, kTerms>& V, double vs, double r) const {
     for (int b = 0; b < kTerms; ++b) {
       N.g.segment<kC>(ctrl(B.idx[b], 0)) += V.col(b) * r;
