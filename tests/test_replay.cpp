@@ -230,3 +230,37 @@ TEST_CASE("wrong torques in an id.csv show in the verifier: a wrong split and a 
     CHECK(wrong_swing > 1.8 * right_swing);  // measured 0.92 against 0.40 N m: the error adds about 0.8 N m RMS to the placement's own 0.40
   }
 }
+
+TEST_CASE("the replay carries a table of the torques its contact model needs: 1000 samples stay inside the paper's bands", "[verify][replay]") {
+  // The open-loop replay is sensitive (docs/verifier.md, "How exact the replayed torques must be"),
+  // but not beyond what a dense table of consistent torques meets. The torques the reference needs
+  // along the placed motion (tau_dae), given back as the table to replay with the same placement,
+  // stay inside the paper's bands at 1000 samples of the default cycle (measured: every hip and knee
+  // within 1.2 deg; at 250 samples they leave the bands at 0.81 s, at 2000 they stay within 0.17 deg;
+  // docs/verifier.md, "The contact model's own torques, replayed as a table"). hexo id's own torques
+  // are not these (its split is not the contact model's), which is what `hexo verify` measures.
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  const IdResult id = inverseDynamics(sys, kin);
+  const ReplayTorques given = replayTorques(id);
+  const VerifyResult first = verifyTorques(sys, kin, given);
+  REQUIRE(first.reference.ok);
+  REQUIRE(first.tau_dae_h.rows() == static_cast<Eigen::Index>(kin.t.size()));
+  ReplayTorques own = given;  // the same ground reactions, so the same placement
+  own.tau[0] = first.tau_dae_h, own.tau[1] = first.tau_dae_e;
+  const VerifyResult second = verifyTorques(sys, kin, own);
+  REQUIRE(second.ok());
+  INFO("hexo id's torques: largest |given - needed| " << first.ne_vs_dae_max_abs_diff << " N m, out of the bands at " << first.first_outside_bands_s
+                                                        << " s; the contact model's own: " << second.ne_vs_dae_max_abs_diff << " N m, largest error "
+                                                        << second.max_abs_error_deg << " deg, out of the bands at " << second.first_outside_bands_s << " s");
+  CHECK(first.ne_vs_dae_max_abs_diff > 10);      // the two tables differ: hexo id's are not the contact model's
+  CHECK(second.ne_vs_dae_max_abs_diff < 1e-6);   // the same placement and reference: given is needed
+  CHECK(second.within_paper_bands);
+  CHECK(second.max_abs_error_deg < 2.0);         // measured 1.2 deg; the margin for another machine's round-off in a sensitive replay
+  // and the check can fail: the same table 1 % too large leaves the bands
+  ReplayTorques large = own;
+  for (auto& tau : large.tau) tau *= 1.01;
+  const VerifyResult third = verifyTorques(sys, kin, large);
+  INFO("1 % too large: largest error " << third.max_abs_error_deg << " deg, out of the bands at " << third.first_outside_bands_s << " s");
+  CHECK_FALSE(third.within_paper_bands);
+}
