@@ -303,7 +303,7 @@ void printReference(const VerifyResult& r, const VerifyReport& report) {
 }
 
 /// The replay's part: the angle errors against the paper's bands, and what the residual support did.
-void printReplay(const VerifyCli& v, const VerifyOptions& vo, const VerifyResult& r, bool partial) {
+void printReplay(const VerifyCli& v, const VerifyOptions& vo, const VerifyResult& r, bool partial, bool default_gait) {
   const bool same_support = vo.replay_support == ReplaySupport::Same;
   std::printf("  replay (hips and knees torque-driven: %s; residual support: %s)\n", v.replay.c_str(),
               r.given_torques ? "pitch following the motion, base spring-damper to its path"
@@ -322,7 +322,16 @@ void printReplay(const VerifyCli& v, const VerifyOptions& vo, const VerifyResult
                 "  against OpenSim's guidance (%.0f N, %.0f N m): %s\n",
                 h.peak_force, h.rms_force, h.peak_moment, h.rms_moment, e.peak_force, e.rms_force, e.peak_moment, e.rms_moment, kGuidanceResidualForce,
                 kGuidanceResidualMoment, r.within_guidance ? "within" : "EXCEEDED");
-    if (!std::isnan(r.first_outside_bands_s)) std::printf("  the replay left the paper's bands at t = %.3f s\n", r.first_outside_bands_s);
+    if (!std::isnan(r.first_outside_bands_s)) {
+      std::printf("  the replay left the paper's bands at t = %.3f s\n", r.first_outside_bands_s);
+      // a table's spacing alone can do that (docs/verifier.md, "The contact model's own torques,
+      // replayed as a table": on the default gait they leave the bands at 250 samples, not at 1000)
+      if (r.given_torques && default_gait && r.t.size() < 1000)
+        std::printf("  (this table has %zu samples: even the torques the contact model needs leave the bands as a 250-sample\n"
+                    "  table of the default gait, and stay inside them at 1000; --samples 1000 tells the table's spacing\n"
+                    "  from its torques)\n",
+                    r.t.size());
+    }
   }
   if (same_support && !r.given_torques && r.replay.ok && !partial) {
     std::printf("  residual support in the replay: departed from the reference's by at most %.3g N m (pitch) and %.3g N (base),\n"
@@ -360,11 +369,11 @@ void printSolver(const VerifyRun& run) {
 
 /// The console report of a verification (what summary.json holds, in words); returns the exit code.
 int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyRun& run, const VerifyReport& report,
-                      const std::filesystem::path& dir, bool figures, double pictures_s, double wall) {
+                      const std::filesystem::path& dir, bool figures, double pictures_s, double wall, bool default_gait) {
   const VerifyResult& r = run.result;
   const bool partial = report.partial;
   printReference(r, report);
-  printReplay(v, vo, r, partial);
+  printReplay(v, vo, r, partial, default_gait);
   printSolver(run);
   if (partial) std::printf("    (not reported: the run did not end; %s)\n", report.reason.c_str());
   std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
@@ -437,7 +446,7 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
     std::cerr << "hexo: " << reason << " (results kept, marked partial)\n";
     return 3;
   }
-  return printVerification(v, vo, run, report, dir, !o.no_figures, pictures_s, wall);
+  return printVerification(v, vo, run, report, dir, !o.no_figures, pictures_s, wall, o.gait.empty());
 }
 
 }  // namespace

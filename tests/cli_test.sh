@@ -140,6 +140,7 @@ contains "names the row and the time column" err.txt "column 'time'"
 contains "says whose torques it replays" verify_id.txt "torques: hexo id's, computed here with the same options"
 contains "reports the residual support against the guidance" verify_id.txt "against OpenSim's guidance (20 N, 75 N m): EXCEEDED"
 contains "says when the replay left the bands" verify_id.txt "the replay left the paper's bands at t ="
+contains "says that a coarse table alone can do that (the default gait's table of 100 samples)" verify_id.txt "this table has 100 samples"
 contains "summary: not within the guidance" verify_id/summary.json '"within_guidance": false'
 contains "summary: the guidance's numbers" verify_id/summary.json '"peak_moment_over_guidance"'
 contains "summary: the placement" verify_id/summary.json '"placement_change_max"'
