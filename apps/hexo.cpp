@@ -324,9 +324,10 @@ void printReplay(const VerifyCli& v, const VerifyOptions& vo, const VerifyResult
                 kGuidanceResidualMoment, r.within_guidance ? "within" : "EXCEEDED");
     if (!std::isnan(r.first_outside_bands_s)) {
       std::printf("  the replay left the paper's bands at t = %.3f s\n", r.first_outside_bands_s);
-      // a table's spacing alone can do that (docs/verifier.md, "The contact model's own torques,
-      // replayed as a table": on the default gait they leave the bands at 250 samples, not at 1000)
-      if (r.given_torques && default_gait && r.t.size() < 1000)
+      // a table's spacing alone can do that when both models are replayed (docs/verifier.md, "The
+      // contact model's own torques, replayed as a table": on the default gait they leave the bands
+      // at 250 samples, not at 1000; one model replayed, they stay inside at 250)
+      if (r.given_torques && default_gait && v.replay == "both" && r.t.size() < 1000)
         std::printf("  (this table has %zu samples: even the torques the contact model needs leave the bands as a 250-sample\n"
                     "  table of the default gait, and stay inside them at 1000; --samples 1000 tells the table's spacing\n"
                     "  from its torques)\n",
