@@ -433,45 +433,24 @@ class BandedSolver {
     return N.periodic ? N.nctrl >= 2 * kDeg + 2 : N.nctrl >= kDeg + 1 && N.ne <= kMaxPlainBorder;
   }
   explicit BandedSolver(const Normal& N)
-      : nb_(N.periodic ? kDeg : 0), p_(N.nctrl - nb_), m_(kC * nb_ + N.ne), L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(m_, kC * p_),
-        D_(m_, m_) {}
+      : nb_(N.periodic ? kDeg : 0), p_(N.nctrl - nb_), m_(kC * nb_ + N.ne), mp_((m_ + kRows - 1) / kRows * kRows),
+        L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(mp_, kC * p_), D_(mp_, mp_) {}
 
   /// dz, or an empty vector when H is not positive definite. With `side`, the border's rows W_j
   /// are made on that thread while this one factors the band, each as soon as the band's column j
   /// is done (the same arithmetic in the same order as on one thread: the same bits).
   Eigen::VectorXd solve(const Normal& N, SideThread* side = nullptr) {
     const int p9 = kC * p_;
-    auto H = [&](int a, int b) { return N.block(a, b); };
     border(N);
-    // the band: L_jj = chol(A_jj - sum_k L_jk L_jk^T), L_ij = (A_ij - sum_k L_ik L_jk^T) L_jj^-T
-    // (columns_ counts the columns done: W_j needs the band's row j, which column j completes)
     columns_.store(0, std::memory_order_relaxed);
     if (side) side->start([this] { borderRows(true); });
-    bool definite = true;
-    for (int j = 0; j < p_ && definite; ++j) {
-      Mat9 Ajj = H(j, j).selfadjointView<Eigen::Lower>();
-      for (int i = 0; i < kC; ++i) Ajj(i, i) = regularised(Ajj(i, i));
-      for (int k = std::max(0, j - kDeg); k < j; ++k) Ajj.noalias() -= L(j, k) * L(j, k).transpose();
-      const Eigen::LLT<Mat9> llt(Ajj);
-      if (llt.info() != Eigen::Success) {
-        definite = false;
-        break;
-      }
-      L(j, j) = llt.matrixL();
-      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) {
-        Mat9 Aij = H(i, j);
-        for (int k = std::max(0, i - kDeg); k < j; ++k) Aij.noalias() -= L(i, k) * L(j, k).transpose();
-        L(i, j) = llt.matrixL().solve(Aij.transpose()).transpose();
-      }
-      columns_.store(j + 1, std::memory_order_release);
-    }
+    const bool definite = band(N);
     if (!definite) failed_.store(true, std::memory_order_release);
     if (side) side->wait();
     failed_.store(false, std::memory_order_relaxed);
     if (!definite) return {};
-    if (!side) borderRows(false);
-    D_.selfadjointView<Eigen::Lower>().rankUpdate(W_, -1.0);  // S = D - W W^T, the lower triangle (which the LLT reads)
-    llt_s_.compute(D_);
+    if (!side) borderRows(false);  // also S = D - W W^T, into D_'s lower triangle (which the LLT reads)
+    llt_s_.compute(D_.topLeftCorner(m_, m_));
     if (llt_s_.info() != Eigen::Success) return {};
     // L y = g
     Eigen::VectorXd x = N.g;
@@ -481,14 +460,14 @@ class BandedSolver {
       L(j, j).triangularView<Eigen::Lower>().solveInPlace(yj);
     }
     auto xb = x.segment(p9, m_);
-    xb.noalias() -= W_ * x.head(p9);
+    xb.noalias() -= W_.topRows(m_) * x.head(p9);
     llt_s_.matrixL().solveInPlace(xb);
     // L^T x = y
     llt_s_.matrixU().solveInPlace(xb);
     for (int j = p_ - 1; j >= 0; --j) {
       auto xj = x.segment<kC>(kC * j);
       for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) xj.noalias() -= L(i, j).transpose() * x.segment<kC>(kC * i);
-      xj.noalias() -= W_.middleCols<kC>(kC * j).transpose() * xb;
+      xj.noalias() -= W_.middleCols<kC>(kC * j).topRows(m_).transpose() * xb;
       L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace(xj);
     }
     return x;
@@ -522,28 +501,107 @@ class BandedSolver {
     }
     for (int i = 0; i < m_; ++i) D_(i, i) = regularised(D_(i, i));
   }
-  /// W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T, j in order; `follow`: each when the band's column j is
-  /// done (columns_), ending early when the band was found not positive definite (failed_).
-  void borderRows(bool follow) {
+  /// The band: L_jj = chol(A_jj - sum_k L_jk L_jk^T), L_ij = (A_ij - sum_k L_ik L_jk^T) L_jj^-T,
+  /// column j after column j (columns_ counts the columns done: W_j needs the band's row j, which
+  /// column j completes). False when H is not positive definite. In the AVX2 clone, the 9 x 9
+  /// products and the triangular solves as loops over columns (Eigen's triangular solve with a
+  /// matrix right-hand side took 2.2 M instructions of a default fit, its general kernel's).
+  HEXO_BATCH_CLONES bool band(const Normal& N) {
+    // A -= X Y^T for 9 x 9 column-major blocks: column c of A less sum_t X(:, t) Y(c, t)
+    auto subProductT = [](double* __restrict A, const double* X, const double* Y) {
+      for (int c = 0; c < kC; ++c)
+        for (int t = 0; t < kC; ++t)
+          for (int r = 0; r < kC; ++r) A[kC * c + r] -= X[kC * t + r] * Y[kC * t + c];
+    };
+    for (int j = 0; j < p_; ++j) {
+      Mat9 Ajj = N.block(j, j).selfadjointView<Eigen::Lower>();
+      for (int i = 0; i < kC; ++i) Ajj(i, i) = regularised(Ajj(i, i));
+      for (int k = std::max(0, j - kDeg); k < j; ++k) subProductT(Ajj.data(), L(j, k).data(), L(j, k).data());
+      const Eigen::LLT<Mat9> llt(Ajj);
+      if (llt.info() != Eigen::Success) return false;
+      Mat9& Ljj = L(j, j);
+      Ljj = llt.matrixL();
+      for (int i = j + 1; i <= std::min(p_ - 1, j + kDeg); ++i) {
+        Mat9 A = N.block(i, j);
+        for (int k = std::max(0, i - kDeg); k < j; ++k) subProductT(A.data(), L(i, k).data(), L(j, k).data());
+        // L_ij L_jj^T = A: forward substitution over the columns (L_jj lower triangular)
+        for (int c = 0; c < kC; ++c) {
+          for (int t = 0; t < c; ++t)
+            for (int r = 0; r < kC; ++r) A(r, c) -= A(r, t) * Ljj(c, t);
+          for (int r = 0; r < kC; ++r) A(r, c) /= Ljj(c, c);
+        }
+        L(i, j) = A;
+      }
+      columns_.store(j + 1, std::memory_order_release);
+    }
+    return true;
+  }
+  /// W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T, j in order, and with each W_j the border's Schur
+  /// complement S = D - sum_j W_j W_j^T (D_'s lower triangle); `follow`: each W_j when the band's
+  /// column j is done (columns_), ending early when the band was found not positive definite
+  /// (failed_). Four border rows at a time (kRows, one AVX2 register a column, the rows padded with
+  /// zeros to mp_), in the AVX2 clone: Eigen's general products, triangular solve and rank update
+  /// on these m x 9 blocks spent 17.4 M instructions of a default fit here, mostly packing and their
+  /// SSE2 kernels.
+  HEXO_BATCH_CLONES void borderRows(bool follow) {
+    const Eigen::Index mp = mp_;
     for (int j = 0; j < p_; ++j) {
       for (int i = 0; follow && columns_.load(std::memory_order_acquire) <= j; ++i) {
         if (failed_.load(std::memory_order_acquire)) return;
         if (i % 64 == 63) std::this_thread::yield();
       }
-      auto Wj = W_.middleCols<kC>(kC * j);
-      const int k0 = std::max(0, j - kDeg), nk = j - k0;  // one product over the band's row [L_j,k0 .. L_j,j-1]
-      for (int k = k0; k < j; ++k) Lrow_.middleCols<kC>(kC * (k - k0)) = L(j, k);
-      if (nk > 0) Wj.noalias() -= W_.middleCols(kC * k0, kC * nk) * Lrow_.leftCols(kC * nk).transpose();
-      L(j, j).transpose().triangularView<Eigen::Upper>().solveInPlace<Eigen::OnTheRight>(Wj);  // W_j L_jj^T = C_j - ...
+      double* Wj = W_.data() + mp * kC * j;  // column c of W_j at Wj + mp c
+      const Mat9& Ljj = L(j, j);
+      for (Eigen::Index i = 0; i < mp; i += kRows) {
+        double acc[kC][kRows];
+        for (int c = 0; c < kC; ++c)
+          for (int l = 0; l < kRows; ++l) acc[c][l] = Wj[mp * c + i + l];
+        // C_j - sum_k W_k L_jk^T
+        for (int k = std::max(0, j - kDeg); k < j; ++k) {
+          const double* Wk = W_.data() + mp * kC * k + i;
+          const Mat9& Ljk = L(j, k);
+          for (int t = 0; t < kC; ++t) {
+            double x[kRows];
+            for (int l = 0; l < kRows; ++l) x[l] = Wk[mp * t + l];
+            for (int c = 0; c < kC; ++c)
+              for (int l = 0; l < kRows; ++l) acc[c][l] -= Ljk(c, t) * x[l];
+          }
+        }
+        // W_j L_jj^T = that: forward substitution over the columns (L_jj lower triangular)
+        for (int c = 0; c < kC; ++c) {
+          for (int t = 0; t < c; ++t)
+            for (int l = 0; l < kRows; ++l) acc[c][l] -= Ljj(c, t) * acc[t][l];
+          for (int l = 0; l < kRows; ++l) acc[c][l] /= Ljj(c, c);
+        }
+        for (int c = 0; c < kC; ++c)
+          for (int l = 0; l < kRows; ++l) Wj[mp * c + i + l] = acc[c][l];
+      }
+      // S -= W_j W_j^T, the lower triangle (by blocks of kRows x kRows on and below the diagonal)
+      for (Eigen::Index cb = 0; cb < mp; cb += kRows)
+        for (Eigen::Index rb = cb; rb < mp; rb += kRows) {
+          double* Db = D_.data() + mp * cb + rb;
+          double acc[kRows][kRows];  // [column][row]
+          for (int cc = 0; cc < kRows; ++cc)
+            for (int l = 0; l < kRows; ++l) acc[cc][l] = Db[mp * cc + l];
+          for (int t = 0; t < kC; ++t) {
+            const double* x = Wj + mp * t + rb;
+            const double* y = Wj + mp * t + cb;
+            for (int cc = 0; cc < kRows; ++cc)
+              for (int l = 0; l < kRows; ++l) acc[cc][l] -= y[cc] * x[l];
+          }
+          for (int cc = 0; cc < kRows; ++cc)
+            for (int l = 0; l < kRows; ++l) Db[mp * cc + l] = acc[cc][l];
+        }
     }
   }
 
   /// L_ij of the band, i - j in [0, kDeg]
   Mat9& L(int i, int j) { return L_[static_cast<size_t>(j * (kDeg + 1) + (i - j))]; }
   int nb_;  // the border's control points: the last kDeg of a periodic gait, none otherwise
+  static constexpr int kRows = 4;  // the border rows borderRows takes at a time
   int p_, m_;
+  int mp_;  // m_ padded with zero rows to a multiple of kRows (W_'s rows, D_'s rows and columns)
   std::vector<Mat9> L_;
-  Eigen::Matrix<double, kC, kC * kDeg> Lrow_;
   Eigen::MatrixXd W_, D_;
   Eigen::LLT<Eigen::MatrixXd> llt_s_;
   std::atomic<int> columns_{0};     // the band's columns done (solve, for the side thread's borderRows)
