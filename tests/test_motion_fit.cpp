@@ -304,9 +304,10 @@ TEST_CASE("the motion fit stops at its minimum: going on to a gain of 1e-10 lowe
     CHECK(k_on.fit.cost > 0);
     CHECK(k_on.fit.iterations > k.fit.iterations);  // it did go on
     CHECK(std::abs(k.fit.cost - k_on.fit.cost) < 1e-6 * k_on.fit.cost);
-    // a periodic gait's fit starts at the contact rows' scale: 7 iterations at either sampling,
-    // where the continuation from 3 mm took 10 to the same minimum (docs/motion_fit.md, "Convergence")
-    CHECK(k.fit.iterations <= 8);
+    // a periodic gait's fit starts at the contact rows' scale: 6 iterations at either sampling (7
+    // with the last stage at a gain of 1e-6), where the continuation from 3 mm took 10 to the same
+    // minimum (docs/motion_fit.md, "Convergence")
+    CHECK(k.fit.iterations <= 7);
   }
 }
 

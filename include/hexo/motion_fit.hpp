@@ -84,8 +84,9 @@ struct MotionFitOptions {
                                                // (0: no such row; docs/motion_fit.md, "The vertical force's rate")
   double pivot_height = kLiteraturePivotHeight;  // m: the virtual pivot point above the centre of mass (Maus et al. 2010)
   int max_iterations = 60;
-  double gain_tol = 1e-6;                      // the fit has converged when a full Gauss-Newton step lowers the cost by less
-                                               // than this fraction (docs/motion_fit.md, "Convergence")
+  double gain_tol = 1e-5;                      // the fit has converged when a full Gauss-Newton step lowers the cost by less
+                                               // than this fraction (1e-6 until 2026-12-24: one iteration more for a
+                                               // cost 1e-7 lower; docs/motion_fit.md, "Convergence")
   bool banded_solve = true;                    // a periodic gait's normal equations by their band and border; false: a dense
                                                // Cholesky, the same solve with more arithmetic (a test compares the two)
   int threads = 2;                             // the rows of each iteration made on this many threads (1 or 2: the samples'
