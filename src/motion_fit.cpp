@@ -1444,59 +1444,89 @@ class Fit {
       const Eigen::MatrixXd sol = ldlt.solve(b);
       for (int i = 0; i < nctrl_; ++i) z[ctrl(i, kBaseX)] = sol(i, 0), z[ctrl(i, kBaseY)] = sol(i, 1);
     }
-    for (const Stance& s : runs_) {
-      const int foot = sys_.human_seg.foot(s.side);
-      const auto& contacts = sys_.human.body(foot).contacts;
-      for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] = 0;
-      for (const auto& [k, shift] : s.samples) {  // each sample's pose once, for all of the foot's points
-        bodyPoses<double>(sys_.human, scratch_[0].ws, pose(scratch_[0], z, k, shift));
-        for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] += pointPosition(scratch_[0].ws, foot, contacts[j].p_B).x();
+    // the anchors: each stance's on thread i's scratch (the second half of the stances on the side
+    // thread when there is one; each writes its own anchors, and reads only the base's, set above)
+    auto anchors = [&](int i, size_t first, size_t last) {
+      Scratch& S = scratch_[static_cast<size_t>(i)];
+      for (size_t r = first; r < last; ++r) {
+        const Stance& s = runs_[r];
+        const int foot = sys_.human_seg.foot(s.side);
+        const auto& contacts = sys_.human.body(foot).contacts;
+        for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] = 0;
+        for (const auto& [k, shift] : s.samples) {  // each sample's pose once, for all of the foot's points
+          bodyPoses<double>(sys_.human, S.ws, pose(S, z, k, shift));
+          for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] += pointPosition(S.ws, foot, contacts[j].p_B).x();
+        }
+        for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] /= static_cast<double>(s.samples.size());
       }
-      for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] /= static_cast<double>(s.samples.size());
+    };
+    const size_t half = side_ ? runs_.size() / 2 : runs_.size();
+    if (side_) side_->start([&] { anchors(1, half, runs_.size()); });
+    std::exception_ptr error;
+    try {
+      anchors(0, 0, half);
+    } catch (...) {
+      error = std::current_exception();
     }
+    if (side_) side_->wait();  // the side thread is done with z before anything moves on
+    if (error) std::rethrow_exception(error);
     return z;
   }
 
   void finish(const Eigen::VectorXd& z, MotionFitResult& res) {
-    // the fitted motion as a table only when it came as one (a `recorded` one is corrected where it is used)
-    const bool tables = in_.q.rows() > 0;
-    if (tables) {
-      res.q.resize(n_, kC), res.qd.resize(n_, kC), res.qdd.resize(n_, kC);
-      for (int k = 0; k < n_; ++k)
-        for (int c = 0; c < kC; ++c) coord(scratch_[0], z, k, c, 0.0, res.q(k, c), res.qd(k, c), res.qdd(k, c));
-    }
-    Eigen::MatrixXd ctrl_m(nctrl_, kC);
-    for (int i = 0; i < nctrl_; ++i)
-      for (int c = 0; c < kC; ++c) ctrl_m(i, c) = z[ctrl(i, c)];
-    res.correction = MotionCorrection(t0_, periodic_ ? in_.period : in_.t.back() - t0_, segments_, periodic_, std::move(ctrl_m),
-                                      !in_.base_recorded, speed_ >= 0, speed_ >= 0 ? z[speed_] : 0.0);
     res.speed = speed_ >= 0 ? z[speed_] : 0.0;
     MotionFitReport& rep = res.report;
     rep.applied = true;
     rep.belt_speed = belt_ >= 0 ? z[belt_] : 0.0;
-    // the fitted pose of sample k (res.q's row)
-    auto fitted = [&](int k, VecX<double>& q) {
+    // the fitted pose of sample k (res.q's row), on thread i's scratch
+    auto fitted = [&](int i, int k, VecX<double>& q) {
       double yd, ydd;
-      for (int c = 0; c < kC; ++c) coord(scratch_[0], z, k, c, 0.0, q[c], yd, ydd);
+      for (int c = 0; c < kC; ++c) coord(scratch_[static_cast<size_t>(i)], z, k, c, 0.0, q[c], yd, ydd);
     };
-    std::array<double, kNumAngles> s2{}, mx{};
-    double sb2 = 0, mxb = 0;
-    VecX<double> q(kC);
-    for (int k = 0; k < n_; ++k) {
-      fitted(k, q);
-      const auto& rec = recordedAt(k, scratch_[0])[0];
-      for (size_t c = 0; c < kNumAngles; ++c) {
-        const double d = q[kPitch + static_cast<int>(c)] - rec[kPitch + c];
-        s2[c] += d * d, mx[c] = std::max(mx[c], std::abs(d));
+    // where the fitted motion puts the feet (the report's heights and slide): on the side thread
+    // when there is one, while this one makes the tables and the angles' changes (the same numbers
+    // either way; they write different fields of the report)
+    auto contactMeasure = [&](int i) {
+      measureContactOf(sys_, in_.t, [&](int k, VecX<double>& q) { fitted(i, k, q); }, in_.contact, in_.period, res.speed,
+                       rep.belt_speed, rep);
+    };
+    if (side_) side_->start([&] { contactMeasure(1); });
+    std::exception_ptr error;
+    try {
+      // the fitted motion as a table only when it came as one (a `recorded` one is corrected where it is used)
+      if (in_.q.rows() > 0) {
+        res.q.resize(n_, kC), res.qd.resize(n_, kC), res.qdd.resize(n_, kC);
+        for (int k = 0; k < n_; ++k)
+          for (int c = 0; c < kC; ++c) coord(scratch_[0], z, k, c, 0.0, res.q(k, c), res.qd(k, c), res.qdd(k, c));
       }
-      if (in_.base_recorded) {
-        const double d = std::hypot(q[kBaseX] - rec[kBaseX], q[kBaseY] - rec[kBaseY]);
-        sb2 += d * d, mxb = std::max(mxb, d);
+      Eigen::MatrixXd ctrl_m(nctrl_, kC);
+      for (int i = 0; i < nctrl_; ++i)
+        for (int c = 0; c < kC; ++c) ctrl_m(i, c) = z[ctrl(i, c)];
+      res.correction = MotionCorrection(t0_, periodic_ ? in_.period : in_.t.back() - t0_, segments_, periodic_, std::move(ctrl_m),
+                                        !in_.base_recorded, speed_ >= 0, res.speed);
+      std::array<double, kNumAngles> s2{}, mx{};
+      double sb2 = 0, mxb = 0;
+      VecX<double> q(kC);
+      for (int k = 0; k < n_; ++k) {
+        fitted(0, k, q);
+        const auto& rec = recordedAt(k, scratch_[0])[0];
+        for (size_t c = 0; c < kNumAngles; ++c) {
+          const double d = q[kPitch + static_cast<int>(c)] - rec[kPitch + c];
+          s2[c] += d * d, mx[c] = std::max(mx[c], std::abs(d));
+        }
+        if (in_.base_recorded) {
+          const double d = std::hypot(q[kBaseX] - rec[kBaseX], q[kBaseY] - rec[kBaseY]);
+          sb2 += d * d, mxb = std::max(mxb, d);
+        }
       }
+      for (size_t c = 0; c < kNumAngles; ++c) rep.rms_change[c] = std::sqrt(s2[c] / n_), rep.max_change[c] = mx[c];
+      if (in_.base_recorded) rep.rms_base_change = std::sqrt(sb2 / n_), rep.max_base_change = mxb;
+    } catch (...) {
+      error = std::current_exception();
     }
-    for (size_t c = 0; c < kNumAngles; ++c) rep.rms_change[c] = std::sqrt(s2[c] / n_), rep.max_change[c] = mx[c];
-    if (in_.base_recorded) rep.rms_base_change = std::sqrt(sb2 / n_), rep.max_base_change = mxb;
-    measureContactOf(sys_, in_.t, fitted, in_.contact, in_.period, res.speed, rep.belt_speed, rep);
+    if (side_) side_->wait();  // the side thread is done with z and res before anything moves on
+    if (error) std::rethrow_exception(error);
+    if (!side_) contactMeasure(0);
   }
 
   const System& sys_;
