@@ -1100,6 +1100,24 @@ class Fit {
       if (speed_ < 0) return {0, 0.0};
       return {speed_, Jx * (in_.t[static_cast<size_t>(k)] + shift - t0_)};
     };
+    // swing feet clear the ground: every point of a swinging foot above it, and at least c sin^2(pi u)
+    // above it to the clearance rows' scale, u the fraction of its swing (MotionFitOptions::swing_clearance,
+    // sigma_clearance; docs/motion_fit.md, "Swing clearance"). S.ws holds sample k's poses, the
+    // base moved forward by any whole periods (which move no height and no height's derivative).
+    auto swingRows = [&](int k, int side) {
+      const int foot = sys_.human_seg.foot(side);
+      for (const ContactPoint& c : m.body(foot).contacts) {
+        const Vec2<double> p = pointPosition(S.ws, foot, c.p_B);
+        const double hj = p.y() - c.radius;
+        const double target = swingClearance(opt_.swing_clearance, swing_phase_[static_cast<size_t>(2 * k + side)]);
+        if (hj >= target) continue;
+        pointJacobian(m, S.ws, foot, p, J);
+        // the ground, a constraint as in stance: no point below it
+        if (hj < 0) row(k, side, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
+        // the clearance, a target walking varies about: (h_j - c sin^2(pi u)) / sigma_clearance
+        if (target > 0) row(k, side, J.row(1), hj - target, tol_ / opt_.sigma_clearance, {speedExtra(k, 0.0, 0.0)});
+      }
+    };
     size_t wi = 0;
     for (const Stance& s : runs_) {
       const int foot = sys_.human_seg.foot(s.side);
@@ -1127,29 +1145,16 @@ class Fit {
           // no point sinks, however lightly it is loaded
           if (hj < 0) row(k, s.side, J.row(1), hj, 1.0, {speedExtra(k, shift, 0.0)});
         }
+        // the other foot's swing rows on the same poses (one pose a sample; single support)
+        if (!in_stance_[static_cast<size_t>(2 * k + 1 - s.side)]) swingRows(k, 1 - s.side);
       }
     }
-    // swing feet clear the ground: every point of a swinging foot above it, and at least c sin^2(pi u)
-    // above it to the clearance rows' scale, u the fraction of its swing (MotionFitOptions::swing_clearance,
-    // sigma_clearance; docs/motion_fit.md, "Swing clearance")
+    // samples with no foot in stance (a flight phase; a recording's edges): their swing rows here (the
+    // others' come with their stance foot's rows, on that sample's poses)
     for (int k = firstOnStride(k_begin, contact_stride_); k < k_end; k += contact_stride_) {
-      if (in_stance_[static_cast<size_t>(2 * k)] && in_stance_[static_cast<size_t>(2 * k + 1)]) continue;
+      if (in_stance_[static_cast<size_t>(2 * k)] || in_stance_[static_cast<size_t>(2 * k + 1)]) continue;
       bodyPoses<double>(m, S.ws, pose(S, z, k, 0.0));
-      for (int side = 0; side < 2; ++side) {
-        if (in_stance_[static_cast<size_t>(2 * k + side)]) continue;
-        const int foot = sys_.human_seg.foot(side);
-        for (const ContactPoint& c : m.body(foot).contacts) {
-          const Vec2<double> p = pointPosition(S.ws, foot, c.p_B);
-          const double hj = p.y() - c.radius;
-          const double target = swingClearance(opt_.swing_clearance, swing_phase_[static_cast<size_t>(2 * k + side)]);
-          if (hj >= target) continue;
-          pointJacobian(m, S.ws, foot, p, J);
-          // the ground, a constraint as in stance: no point below it
-          if (hj < 0) row(k, side, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
-          // the clearance, a target walking varies about: (h_j - c sin^2(pi u)) / sigma_clearance
-          if (target > 0) row(k, side, J.row(1), hj - target, tol_ / opt_.sigma_clearance, {speedExtra(k, 0.0, 0.0)});
-        }
-      }
+      for (int side = 0; side < 2; ++side) swingRows(k, side);
     }
     flush();
     return cost;
