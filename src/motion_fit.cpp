@@ -1111,7 +1111,7 @@ class Fit {
         const double hj = p.y() - c.radius;
         const double target = swingClearance(opt_.swing_clearance, swing_phase_[static_cast<size_t>(2 * k + side)]);
         if (hj >= target) continue;
-        pointJacobian(m, S.ws, foot, p, J);
+        if (N) pointJacobian(m, S.ws, foot, p, J);  // a cost alone needs no derivatives
         // the ground, a constraint as in stance: no point below it
         if (hj < 0) row(k, side, J.row(1), hj, 1.0, {speedExtra(k, 0.0, 0.0)});
         // the clearance, a target walking varies about: (h_j - c sin^2(pi u)) / sigma_clearance
@@ -1132,7 +1132,7 @@ class Fit {
           const Vec2<double> p = pointPosition(S.ws, foot, contacts[j].p_B);
           const double hj = p.y() - contacts[j].radius;
           const double w = weights_[wi++];
-          pointJacobian(m, S.ws, foot, p, J);
+          if (N) pointJacobian(m, S.ws, foot, p, J);  // a cost alone needs no derivatives
           const double tk = in_.t[static_cast<size_t>(k)] + shift;
           const int a = s.anchor + static_cast<int>(j);
           // height of a loaded point: on the ground
