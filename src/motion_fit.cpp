@@ -162,13 +162,23 @@ void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& po
   rep.min_swing_clearance = std::numeric_limits<double>::quiet_NaN();
   const int n = static_cast<int>(t.size());
   const std::vector<double> swing = swingPhases(t, contact, period);
+  // each foot's contact points at each sample (the slide below reads them again): foot `side`'s
+  // point j of sample k at points[(2 k + side) * np + j], np the most points a foot has
+  size_t np = 0;
+  for (int side = 0; side < 2; ++side) np = std::max(np, m.body(sys.human_seg.foot(side)).contacts.size());
+  std::vector<Vec2<double>> points(static_cast<size_t>(2 * n) * np);
   for (int k = 0; k < n; ++k) {
     pose(k, qk);
     bodyPoses<double>(m, ws, qk);
     for (int side = 0; side < 2; ++side) {
       const int foot = sys.human_seg.foot(side);
       double hmin = 1e300;
-      for (const ContactPoint& c : m.body(foot).contacts) hmin = std::min(hmin, pointPosition(ws, foot, c.p_B).y() - c.radius);
+      const auto& contacts = m.body(foot).contacts;
+      for (size_t j = 0; j < contacts.size(); ++j) {
+        const Vec2<double> p = pointPosition(ws, foot, contacts[j].p_B);
+        points[static_cast<size_t>(2 * k + side) * np + j] = p;
+        hmin = std::min(hmin, p.y() - contacts[j].radius);
+      }
       rep.max_penetration = std::max(rep.max_penetration, -hmin);
       if (contact[static_cast<size_t>(k)][static_cast<size_t>(side)]) rep.max_stance_height = std::max(rep.max_stance_height, std::abs(hmin));
       // mid-swing: the middle half of a swing, where the minimum toe clearance of walking falls
@@ -177,20 +187,18 @@ void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& po
     }
   }
   // slide: how far each contact point travels forward (with the belt's motion taken out) over the
-  // samples of a stance where it is within 1 mm of the ground
+  // samples of a stance where it is within 1 mm of the ground; a sample of a periodic gait's stance
+  // taken a period on (shift) is its pose moved forward by speed * shift
   std::vector<std::pair<double, double>> range;  // each contact point's lowest and highest x while on the ground
   for (const Stance& s : stances(t, contact, period)) {
     const int foot = sys.human_seg.foot(s.side);
     const auto& contacts = m.body(foot).contacts;
     range.assign(contacts.size(), {1e300, -1e300});
     for (const auto& [k, shift] : s.samples) {
-      pose(k, qk);
-      qk[kBaseX] += speed * shift;
-      bodyPoses<double>(m, ws, qk);
       for (size_t j = 0; j < contacts.size(); ++j) {
-        const Vec2<double> p = pointPosition(ws, foot, contacts[j].p_B);
+        const Vec2<double>& p = points[static_cast<size_t>(2 * k + s.side) * np + j];
         if (p.y() - contacts[j].radius > 1e-3) continue;
-        const double x = p.x() + belt_speed * (t[static_cast<size_t>(k)] + shift - s.t_start);
+        const double x = p.x() + speed * shift + belt_speed * (t[static_cast<size_t>(k)] + shift - s.t_start);
         range[j].first = std::min(range[j].first, x), range[j].second = std::max(range[j].second, x);
       }
     }
