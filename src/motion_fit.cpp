@@ -1005,10 +1005,10 @@ class Fit {
   }
   /// N's start at z: H empty (the other rows' blocks come in one triangle; Normal::finish adds the
   /// linear rows' constant H, lin_'s, after them) and g the linear rows' gradient.
-  void linearPart(const Eigen::VectorXd& z, Normal& N) const {
+  void linearPart(const Eigen::VectorXd& z, Normal& N) {
     if (N.h.size() != lin_.h.size()) N = lin_;
     std::fill(N.h.begin(), N.h.end(), 0.0);
-    N.g = lin_.multiply(z);
+    N.g = linTimes(z);
   }
 
   /// Contact rows at z of the samples k_begin <= k < k_end; with N, their Gauss-Newton normal
@@ -1379,7 +1379,7 @@ class Fit {
   }
 
   double cost(const Eigen::VectorXd& z) {
-    const double lin = z.dot(lin_.multiply(z));
+    const double lin = z.dot(linTimes(z));
     return lin + rows(z, nullptr);
   }
 
@@ -1576,6 +1576,13 @@ class Fit {
   std::array<int, 2> leg_{};                // each foot's leg's first coordinate (kHipR, kHipL)
   std::vector<std::pair<int, int>> reach_;  // Normal::reach of the unknowns after the control points
   Normal lin_;  // the linear rows' normal equations (constant)
+  Eigen::VectorXd lin_at_, lin_times_;  // the last z linTimes was asked for, and H_lin z there
+  /// H_lin z (the linear rows' gradient at z), kept for the last z: an accepted step's cost and the
+  /// next iteration's normal equations ask for it at the same z.
+  const Eigen::VectorXd& linTimes(const Eigen::VectorXd& z) {
+    if (lin_at_.size() != z.size() || lin_at_ != z) lin_times_ = lin_.multiply(z), lin_at_ = z;
+    return lin_times_;
+  }
   Normal N_;    // the iteration's
   Normal N2_;   // the second half of the samples' terms (rows())
   double tol_ = 1e-4;  // the contact rows' scale of the current continuation stage
