@@ -1018,7 +1018,7 @@ class Fit {
   HEXO_BATCH_CLONES double contactPart(Scratch& S, const Eigen::VectorXd& z, Normal* N, int k_begin, int k_end) const {
     const Model& m = sys_.human;
     double cost = 0;
-    Eigen::Matrix<double, 2, 9> J;
+    Eigen::Matrix<double, 2, 9> J = Eigen::Matrix<double, 2, 9>::Zero();  // set where normal equations are made
     // The rows of one sample share its 9 coordinates' basis functions: their Gauss-Newton terms are
     // summed in a small local block over [the coordinates, the few other unknowns they touch]
     // and spread through the basis once (H_{(i,c),(i',c')} += b_i b_i' M_{c,c'}), not row by row.
