@@ -1383,6 +1383,23 @@ class Fit {
     return lin + rows(z, nullptr);
   }
 
+  /// `first` on this thread and `second` on the side thread at once when there is one, else `second`
+  /// after `first` here: the same work either way (each on its own scratch, writing its own part of
+  /// what they share, so one and two threads give the same bits). The side thread is waited for
+  /// before anything moves on, also when `first` throws (`second` may use what the caller owns).
+  template <class First, class Second> void bothHalves(First&& first, Second&& second) {
+    if (side_) side_->start(second);
+    std::exception_ptr error;
+    try {
+      first();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    if (side_) side_->wait();
+    if (error) std::rethrow_exception(error);
+    if (!side_) second();
+  }
+
   /// The contact and dynamic rows at z: their cost and, with N, their Gauss-Newton terms added to
   /// N. The samples are cut in two at split_: the first half's terms go into N, the second's into
   /// N2_, added to N after (on the side thread when there is one; on this one otherwise, in the
@@ -1399,19 +1416,8 @@ class Fit {
       N2_.g.setZero();
     }
     Normal* N2 = N ? &N2_ : nullptr;
-    double second = 0;
-    const bool side = side_.has_value();
-    if (side) side_->start([&] { second = half(1, N2); });
-    double first = 0;
-    std::exception_ptr error;
-    try {
-      first = half(0, N);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    if (side) side_->wait();  // the side thread is done with z and N2 before anything moves on
-    if (error) std::rethrow_exception(error);
-    if (!side) second = half(1, N2);
+    double first = 0, second = 0;
+    bothHalves([&] { first = half(0, N); }, [&] { second = half(1, N2); });
     if (N) {
       for (size_t i = 0; i < N->h.size(); ++i) N->h[i] += N2_.h[i];
       N->g += N2_.g;
@@ -1457,8 +1463,8 @@ class Fit {
       const Eigen::MatrixXd sol = ldlt.solve(b);
       for (int i = 0; i < nctrl_; ++i) z[ctrl(i, kBaseX)] = sol(i, 0), z[ctrl(i, kBaseY)] = sol(i, 1);
     }
-    // the anchors: each stance's on thread i's scratch (the second half of the stances on the side
-    // thread when there is one; each writes its own anchors, and reads only the base's, set above)
+    // the anchors: each stance's on scratch i (the second half of the stances on the side thread when
+    // there is one; each writes its own anchors, and reads only the base's, set above)
     auto anchors = [&](int i, size_t first, size_t last) {
       Scratch& S = scratch_[static_cast<size_t>(i)];
       for (size_t r = first; r < last; ++r) {
@@ -1473,16 +1479,8 @@ class Fit {
         for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] /= static_cast<double>(s.samples.size());
       }
     };
-    const size_t half = side_ ? runs_.size() / 2 : runs_.size();
-    if (side_) side_->start([&] { anchors(1, half, runs_.size()); });
-    std::exception_ptr error;
-    try {
-      anchors(0, 0, half);
-    } catch (...) {
-      error = std::current_exception();
-    }
-    if (side_) side_->wait();  // the side thread is done with z before anything moves on
-    if (error) std::rethrow_exception(error);
+    const size_t half = runs_.size() / 2;
+    bothHalves([&] { anchors(0, 0, half); }, [&] { anchors(1, half, runs_.size()); });
     return z;
   }
 
@@ -1497,15 +1495,13 @@ class Fit {
       for (int c = 0; c < kC; ++c) coord(scratch_[static_cast<size_t>(i)], z, k, c, 0.0, q[c], yd, ydd);
     };
     // where the fitted motion puts the feet (the report's heights and slide): on the side thread
-    // when there is one, while this one makes the tables and the angles' changes (the same numbers
-    // either way; they write different fields of the report)
+    // when there is one, while this one makes the tables and the angles' changes (they write
+    // different fields of the report)
     auto contactMeasure = [&](int i) {
       measureContactOf(sys_, in_.t, [&](int k, VecX<double>& q) { fitted(i, k, q); }, in_.contact, in_.period, res.speed,
                        rep.belt_speed, rep);
     };
-    if (side_) side_->start([&] { contactMeasure(1); });
-    std::exception_ptr error;
-    try {
+    bothHalves([&] {
       // the fitted motion as a table only when it came as one (a `recorded` one is corrected where it is used)
       if (in_.q.rows() > 0) {
         res.q.resize(n_, kC), res.qd.resize(n_, kC), res.qdd.resize(n_, kC);
@@ -1534,12 +1530,7 @@ class Fit {
       }
       for (size_t c = 0; c < kNumAngles; ++c) rep.rms_change[c] = std::sqrt(s2[c] / n_), rep.max_change[c] = mx[c];
       if (in_.base_recorded) rep.rms_base_change = std::sqrt(sb2 / n_), rep.max_base_change = mxb;
-    } catch (...) {
-      error = std::current_exception();
-    }
-    if (side_) side_->wait();  // the side thread is done with z and res before anything moves on
-    if (error) std::rethrow_exception(error);
-    if (!side_) contactMeasure(0);
+    }, [&] { contactMeasure(1); });
   }
 
   const System& sys_;
