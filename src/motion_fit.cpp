@@ -118,10 +118,10 @@ std::vector<Stance> stances(const std::vector<double>& t, const std::vector<std:
 /// Each foot's fraction u in (0, 1) of its swing at every sample, [2 k + side]: 0 at its last
 /// loaded sample, 1 at its next first one. -1 where the foot is loaded or its swing is cut by the
 /// recording's start or end (a periodic gait's swing over the cycle's end continues at its start).
-std::vector<double> swingPhases(const std::vector<double>& t, const std::vector<std::array<bool, 2>>& contact, double period) {
+std::vector<double> swingPhases(const std::vector<double>& t, const std::vector<std::array<bool, 2>>& contact, double period,
+                                const std::vector<Stance>& runs) {
   const int n = static_cast<int>(t.size());
   std::vector<double> u(static_cast<size_t>(2 * n), -1.0);
-  const std::vector<Stance> runs = stances(t, contact, period);
   for (int side = 0; side < 2; ++side) {
     std::vector<std::pair<double, double>> st;  // this foot's stances: the times of their first and last loaded samples
     for (const Stance& r : runs)
@@ -151,33 +151,64 @@ double swingClearance(double c, double u) {
   return c * s * s;
 }
 
-/// measureContact on the poses pose(k, q) gives (q of the 9 coordinates at sample k).
+/// measureContact on the poses pose(k, q) gives (q of the 9 coordinates at sample k), with the
+/// recording's stances (stances()) and swing fractions (swingPhases()).
 template <class Pose>
 void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& pose, const std::vector<std::array<bool, 2>>& contact,
-                      double period, double speed, double belt_speed, MotionFitReport& rep) {
+                      const std::vector<Stance>& runs, const std::vector<double>& swing, double speed, double belt_speed,
+                      MotionFitReport& rep) {
   const Model& m = sys.human;
   Workspace<double> ws(m);
   VecX<double> qk(kNumCoords);
   rep.max_stance_height = rep.max_penetration = rep.max_slide = 0;
   rep.min_swing_clearance = std::numeric_limits<double>::quiet_NaN();
   const int n = static_cast<int>(t.size());
-  const std::vector<double> swing = swingPhases(t, contact, period);
-  // each foot's contact points at each sample (the slide below reads them again): foot `side`'s
-  // point j of sample k at points[(2 k + side) * np + j], np the most points a foot has
-  size_t np = 0;
+  // slide: how far each contact point travels forward (with the belt's motion taken out) over the
+  // samples of a stance where it is within 1 mm of the ground; a sample of a periodic gait's stance
+  // taken a period on (shift) is its pose moved forward by speed * shift. Each point's lowest and
+  // highest x while on the ground, range[r * np + j] for stance r, is summed as the samples are
+  // posed (one pose a sample): a stance's samples are one or two runs of consecutive samples (two
+  // when a periodic gait's stance continues over the cycle's end), each with its shift, walked in
+  // the order of their first sample with a cursor a foot.
+  size_t np = 0;  // the most contact points a foot has
   for (int side = 0; side < 2; ++side) np = std::max(np, m.body(sys.human_seg.foot(side)).contacts.size());
-  std::vector<Vec2<double>> points(static_cast<size_t>(2 * n) * np);
+  struct Run {
+    int side, first, last;
+    size_t stance;
+    double shift;
+  };
+  std::vector<Run> consecutive;
+  for (size_t r = 0; r < runs.size(); ++r) {
+    const auto& smp = runs[r].samples;
+    for (size_t i = 0; i < smp.size();) {
+      size_t j = i;
+      while (j + 1 < smp.size() && smp[j + 1].first == smp[j].first + 1 && smp[j + 1].second == smp[i].second) ++j;
+      consecutive.push_back({runs[r].side, smp[i].first, smp[j].first, r, smp[i].second});
+      i = j + 1;
+    }
+  }
+  std::sort(consecutive.begin(), consecutive.end(), [](const Run& a, const Run& b) { return a.side != b.side ? a.side < b.side : a.first < b.first; });
+  std::array<size_t, 2> cursor{0, 0};
+  cursor[1] = static_cast<size_t>(std::find_if(consecutive.begin(), consecutive.end(), [](const Run& a) { return a.side == 1; }) - consecutive.begin());
+  std::vector<std::pair<double, double>> range(runs.size() * np, {1e300, -1e300});
   for (int k = 0; k < n; ++k) {
     pose(k, qk);
     bodyPoses<double>(m, ws, qk);
     for (int side = 0; side < 2; ++side) {
       const int foot = sys.human_seg.foot(side);
+      size_t& c = cursor[static_cast<size_t>(side)];
+      while (c < consecutive.size() && consecutive[c].side == side && consecutive[c].last < k) ++c;
+      const Run* run = c < consecutive.size() && consecutive[c].side == side && consecutive[c].first <= k ? &consecutive[c] : nullptr;
       double hmin = 1e300;
       const auto& contacts = m.body(foot).contacts;
       for (size_t j = 0; j < contacts.size(); ++j) {
         const Vec2<double> p = pointPosition(ws, foot, contacts[j].p_B);
-        points[static_cast<size_t>(2 * k + side) * np + j] = p;
         hmin = std::min(hmin, p.y() - contacts[j].radius);
+        if (run && p.y() - contacts[j].radius <= 1e-3) {
+          const double x = p.x() + speed * run->shift + belt_speed * (t[static_cast<size_t>(k)] + run->shift - runs[run->stance].t_start);
+          auto& [lo, hi] = range[run->stance * np + j];
+          lo = std::min(lo, x), hi = std::max(hi, x);
+        }
       }
       rep.max_penetration = std::max(rep.max_penetration, -hmin);
       if (contact[static_cast<size_t>(k)][static_cast<size_t>(side)]) rep.max_stance_height = std::max(rep.max_stance_height, std::abs(hmin));
@@ -186,25 +217,8 @@ void measureContactOf(const System& sys, const std::vector<double>& t, Pose&& po
       if (u >= 0.25 && u <= 0.75 && !(hmin >= rep.min_swing_clearance)) rep.min_swing_clearance = hmin;
     }
   }
-  // slide: how far each contact point travels forward (with the belt's motion taken out) over the
-  // samples of a stance where it is within 1 mm of the ground; a sample of a periodic gait's stance
-  // taken a period on (shift) is its pose moved forward by speed * shift
-  std::vector<std::pair<double, double>> range;  // each contact point's lowest and highest x while on the ground
-  for (const Stance& s : stances(t, contact, period)) {
-    const int foot = sys.human_seg.foot(s.side);
-    const auto& contacts = m.body(foot).contacts;
-    range.assign(contacts.size(), {1e300, -1e300});
-    for (const auto& [k, shift] : s.samples) {
-      for (size_t j = 0; j < contacts.size(); ++j) {
-        const Vec2<double>& p = points[static_cast<size_t>(2 * k + s.side) * np + j];
-        if (p.y() - contacts[j].radius > 1e-3) continue;
-        const double x = p.x() + speed * shift + belt_speed * (t[static_cast<size_t>(k)] + shift - s.t_start);
-        range[j].first = std::min(range[j].first, x), range[j].second = std::max(range[j].second, x);
-      }
-    }
-    for (const auto& [lo, hi] : range)
-      if (hi >= lo) rep.max_slide = std::max(rep.max_slide, hi - lo);
-  }
+  for (const auto& [lo, hi] : range)
+    if (hi >= lo) rep.max_slide = std::max(rep.max_slide, hi - lo);
 }
 
 /// Bottom of a contact sphere of a foot (world) and its Jacobian with respect to the 9 coordinates of
@@ -787,7 +801,7 @@ class Fit {
       for (const auto& [k, shift] : st.samples)
         phase_[static_cast<size_t>(2 * k + st.side)] = t1 > t0 ? (in.t[static_cast<size_t>(k)] + shift - t0) / (t1 - t0) : 0.0;
     }
-    swing_phase_ = swingPhases(in.t, in.contact, in.period);
+    swing_phase_ = swingPhases(in.t, in.contact, in.period, runs_);
     for (int side = 0; side < 2; ++side) {
       // the coordinates a point of this foot moves with: the base's three and its leg's three,
       // {0, 1, 2, a, a + 1, a + 2} (a = kHipR or kHipL), the only nonzero columns of its Jacobian
@@ -1498,7 +1512,7 @@ class Fit {
     // when there is one, while this one makes the tables and the angles' changes (they write
     // different fields of the report)
     auto contactMeasure = [&](int i) {
-      measureContactOf(sys_, in_.t, [&](int k, VecX<double>& q) { fitted(i, k, q); }, in_.contact, in_.period, res.speed,
+      measureContactOf(sys_, in_.t, [&](int k, VecX<double>& q) { fitted(i, k, q); }, in_.contact, runs_, swing_phase_, res.speed,
                        rep.belt_speed, rep);
     };
     bothHalves([&] {
@@ -1643,7 +1657,9 @@ MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const Mot
 void measureContact(const System& sys, const std::vector<double>& t, const Eigen::MatrixXd& q,
                     const std::vector<std::array<bool, 2>>& contact, double period, double speed, double belt_speed,
                     MotionFitReport& rep) {
-  measureContactOf(sys, t, [&](int k, VecX<double>& qk) { qk = q.row(k).transpose(); }, contact, period, speed, belt_speed, rep);
+  const std::vector<Stance> runs = stances(t, contact, period);
+  measureContactOf(sys, t, [&](int k, VecX<double>& qk) { qk = q.row(k).transpose(); }, contact, runs, swingPhases(t, contact, period, runs), speed,
+                   belt_speed, rep);
 }
 
 }  // namespace hexo
