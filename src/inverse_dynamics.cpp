@@ -179,7 +179,8 @@ double InverseDynamics::rollingPointX(const Model& m, const Segments& seg, const
 }
 
 void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
-                                 std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift) const {
+                                 std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift,
+                                 std::array<FootReaction, 2>* asked) const {
   // W: the wrench the ground must supply, [F; M about the world origin]
   const Vec2<double> F(ws.tau[kBaseX], ws.tau[kBaseY]);
   const double M_O = ws.tau[kPitch] + cross2(ws.X_W[static_cast<size_t>(seg.upper_body)].p, F);
@@ -244,6 +245,7 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
       grf[st].free_moment = M_O - x_roll[st] * F.y();
     }
   }
+  if (asked) *asked = grf;
   if (opt_.feasible_grf)
     for (int side = 0; side < 2; ++side)
       if (grf[side].loaded) feasible(m, seg, ws, side, grf[side]);
@@ -394,8 +396,9 @@ void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const
   out.base_load_e = we_.tau.head<3>();
   if (mode != ExoMode::Kinematic && opt_.exo_load == ExoLoad::Wearer) {
     for (FootReaction& f : out.grf_e) f = FootReaction{};  // its feet carry nothing
+    asked_[1] = out.grf_e;
   } else {
-    distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero());
+    distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero(), &asked_[1]);
   }
   if (mode == ExoMode::Passive || mode == ExoMode::Assist) solveStraps(out);
   else if (mode == ExoMode::Transparent && opt_.exo_load == ExoLoad::Wearer) applyBelt(out, Vec3<double>::Zero());
@@ -404,12 +407,13 @@ void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const
   out.base_load_h = wh_.tau.head<3>();
   if (measured_h) {
     out.grf_h = *measured_h;
+    asked_[0] = {};
     for (int side = 0; side < 2; ++side)
       if (out.grf_h[side].loaded)
         addWorldForceAfterPass<double>(sys_.human, wh_, sys_.human_seg.foot(side), out.grf_h[side].F, Vec2<double>(out.grf_h[side].cop_x, 0.0),
                               out.grf_h[side].free_moment);
   } else {
-    distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h, opt_.pivot_height, torso_com_shift_);
+    distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h, opt_.pivot_height, torso_com_shift_, &asked_[0]);
   }
   // the ground reactions entered the torques above, each by a walk from its foot to the root
   // (addWorldForceAfterPass: the recursion is linear in the external forces)
@@ -432,46 +436,22 @@ void InverseDynamics::compute(const GaitKinematics& kin, size_t k, IdSample& out
             static_cast<long>(k));
 }
 
-IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {
-  if (measured) require_size(static_cast<long>(measured->size()), static_cast<long>(kin.t.size()), "measured ground reactions");
-  IdResult r;
-  r.t = kin.t;
-  // the pivot heights, also with measured reactions: those replace the wearer's split, not the exo's
-  r.options = resolvePivotHeights(sys, kin, opt, &r.warnings);
-  InverseDynamics id(sys, r.options);
-  const int n = static_cast<int>(kin.t.size());
-  r.samples.assign(static_cast<size_t>(n), id.makeSample());
-  for (int k = 0; k < n; ++k) {
-    IdSample& s = r.samples[static_cast<size_t>(k)];
-    id.compute(kin, static_cast<size_t>(k), s, measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
-    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
-      r.max_residual_force = std::max(r.max_residual_force, res->head<2>().norm());
-      r.max_residual_moment = std::max(r.max_residual_moment, std::abs((*res)[2]));
-    }
-  }
-  return r;
-}
-
-std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematics& kin, const IdOptions& opt) {
-  // In single support the stance foot's reaction F at its centre of pressure (x_p, 0) is the whole
-  // ground wrench. Its line passes through P = c + (0, h) when
-  //   (c_x - x_p) F_y - (c_y + h) F_x = 0,  i.e.  h F_x = (c_x - x_p) F_y - c_y F_x =: r;
-  // least squares over the single-support samples: h = sum F_x r / sum F_x^2.
-  // the line the motion's own reaction takes: before the feasibility clip
-  IdOptions unclipped = opt;
-  unclipped.feasible_grf = false;
-  InverseDynamics id(sys, unclipped);
-  IdSample s = id.makeSample();
-  const int n = static_cast<int>(kin.t.size());
+namespace {
+/// The least squares of virtualPivotHeights, summed over single-support samples. In single support
+/// the stance foot's reaction F at its centre of pressure (x_p, 0) is the whole ground wrench. Its
+/// line passes through P = c + (0, h) when
+///   (c_x - x_p) F_y - (c_y + h) F_x = 0,  i.e.  h F_x = (c_x - x_p) F_y - c_y F_x =: r;
+/// least squares over the single-support samples: h = sum F_x r / sum F_x^2.
+struct PivotSums {
   double num[2] = {0, 0}, den[2] = {0, 0};
   int used[2] = {0, 0};  // samples whose force leans by more than 1 % (0.6 degrees): they say where the line goes
-  for (int k = 0; k < n; ++k) {
-    const SupportState& st = kin.support[static_cast<size_t>(k)];
-    if (st.doubleSupport()) continue;
-    id.compute(kin, static_cast<size_t>(k), s);
+
+  /// A single-support sample just computed by `id`: the line the motion's own reaction takes, before
+  /// the feasibility clip (InverseDynamics::askedReactions).
+  void add(const System& sys, const InverseDynamics& id, const SupportState& st) {
     const int foot = st.contact[0] ? 0 : 1;
     for (int who = 0; who < 2; ++who) {
-      const FootReaction& f = (who == 0 ? s.grf_h : s.grf_e)[static_cast<size_t>(foot)];
+      const FootReaction& f = id.askedReactions(who)[static_cast<size_t>(foot)];
       if (!f.loaded || f.F.y() <= 0) continue;
       const Vec2<double> c = who == 0 ? id.humanCenterOfMass() : centerOfMass(sys.exo, id.exoWorkspace());
       const double r = (c.x() - f.cop_x) * f.F.y() - c.y() * f.F.x();
@@ -480,33 +460,116 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
       used[who] += std::abs(f.F.x()) > 0.01 * f.F.y();
     }
   }
-  constexpr int kMinSamples = 10;
-  // with the exo on the wearer (ExoLoad::Wearer) the exo's feet carry nothing: it has no pivot point, 0 is returned for it
-  const bool exo_unloaded = opt.exo_mode != ExoMode::Kinematic && opt.exo_load == ExoLoad::Wearer;
-  if (exo_unloaded) num[1] = 0, den[1] = 1;
-  for (int who = 0; who < (exo_unloaded ? 1 : 2); ++who)
-    if (used[who] < kMinSamples)
-      throw InputError(std::string("virtual pivot point: the gait has ") + std::to_string(used[who]) + " single-support samples where the " +
-                       (who == 0 ? "wearer's" : "exo's") + " ground force leans by more than 1 %; at least " + std::to_string(kMinSamples) +
-                       " are needed to place it (give its height instead)");
-  return {num[0] / den[0], num[1] / den[1]};
-}
 
-IdOptions resolvePivotHeights(const System& sys, const GaitKinematics& kin, IdOptions opt, std::vector<std::string>* warnings) {
-  if (opt.horizontal != HorizontalSplit::TowardPivot || !(std::isnan(opt.pivot_height) || std::isnan(opt.pivot_height_exo))) return opt;
-  const bool estimated = std::isnan(opt.pivot_height);
+  std::array<double, 2> heights(const IdOptions& opt) const {
+    constexpr int kMinSamples = 10;
+    double n[2] = {num[0], num[1]}, d[2] = {den[0], den[1]};
+    // with the exo on the wearer (ExoLoad::Wearer) the exo's feet carry nothing: it has no pivot point, 0 is returned for it
+    const bool exo_unloaded = opt.exo_mode != ExoMode::Kinematic && opt.exo_load == ExoLoad::Wearer;
+    if (exo_unloaded) n[1] = 0, d[1] = 1;
+    for (int who = 0; who < (exo_unloaded ? 1 : 2); ++who)
+      if (used[who] < kMinSamples)
+        throw InputError(std::string("virtual pivot point: the gait has ") + std::to_string(used[who]) + " single-support samples where the " +
+                         (who == 0 ? "wearer's" : "exo's") + " ground force leans by more than 1 %; at least " + std::to_string(kMinSamples) +
+                         " are needed to place it (give its height instead)");
+    return {n[0] / d[0], n[1] / d[1]};
+  }
+};
+
+/// `opt` with its NaN pivot heights from `estimate()`, or, where that throws InputError (too little
+/// single support), the literature's height and a warning.
+template <class Estimate>
+IdOptions withPivotHeights(IdOptions opt, Estimate&& estimate, std::vector<std::string>* warnings, bool* estimated = nullptr) {
+  if (estimated) *estimated = false;
   try {
-    const std::array<double, 2> h = virtualPivotHeights(sys, kin, opt);
+    const std::array<double, 2> h = estimate();
     if (std::isnan(opt.pivot_height)) opt.pivot_height = h[0];
     if (std::isnan(opt.pivot_height_exo)) opt.pivot_height_exo = h[1];
+    if (estimated) *estimated = true;
   } catch (const InputError& e) {
     if (std::isnan(opt.pivot_height)) opt.pivot_height = kLiteraturePivotHeight;
     if (std::isnan(opt.pivot_height_exo)) opt.pivot_height_exo = kLiteraturePivotHeight;
     if (warnings)
       warnings->push_back(std::string("the virtual pivot point cannot be estimated from this gait (") + e.what() + "); double support's forces aim " +
                           fmt(kLiteraturePivotHeight) + " m above the centre of mass (Maus et al. 2010)");
-    return opt;
   }
+  return opt;
+}
+
+bool pivotToEstimate(const IdOptions& opt) {
+  return opt.horizontal == HorizontalSplit::TowardPivot && (std::isnan(opt.pivot_height) || std::isnan(opt.pivot_height_exo));
+}
+}  // namespace
+
+IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {
+  if (measured) require_size(static_cast<long>(measured->size()), static_cast<long>(kin.t.size()), "measured ground reactions");
+  IdResult r;
+  r.t = kin.t;
+  const int n = static_cast<int>(kin.t.size());
+  // One pass where it can be: single support does not depend on the pivot heights (they aim double
+  // support's forces), so its samples are computed first, with the clip, and the pivot point is
+  // placed from the reactions they asked before it (what virtualPivotHeights' own pass gives: the
+  // same numbers), then double support with the heights. Not with measured reactions (the pivot
+  // point is the split's, the measured ones replace it), nor where the wearer alone needs a pivot
+  // point of its own or the exo's clipped reactions set the strap forces (Passive, Assist): there
+  // resolvePivotHeights' own passes come first.
+  const bool one_pass = !measured && pivotToEstimate(opt) && !opt.wearer_alone &&
+                        (opt.exo_mode == ExoMode::Kinematic || opt.exo_mode == ExoMode::Transparent);
+  if (!one_pass) {
+    // the pivot heights, also with measured reactions: those replace the wearer's split, not the exo's
+    r.options = resolvePivotHeights(sys, kin, opt, &r.warnings);
+    InverseDynamics id(sys, r.options);
+    r.samples.assign(static_cast<size_t>(n), id.makeSample());
+    for (int k = 0; k < n; ++k)
+      id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)], measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
+  } else {
+    InverseDynamics single(sys, opt);  // the NaN heights it takes the literature's for are not used in single support
+    r.samples.assign(static_cast<size_t>(n), single.makeSample());
+    PivotSums sums;
+    for (int k = 0; k < n; ++k) {
+      const SupportState& st = kin.support[static_cast<size_t>(k)];
+      if (st.doubleSupport()) continue;
+      single.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)]);
+      sums.add(sys, single, st);
+    }
+    r.options = withPivotHeights(opt, [&] { return sums.heights(opt); }, &r.warnings);
+    InverseDynamics dbl(sys, r.options);
+    for (int k = 0; k < n; ++k)
+      if (kin.support[static_cast<size_t>(k)].doubleSupport()) dbl.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)]);
+  }
+  for (const IdSample& s : r.samples)
+    for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
+      r.max_residual_force = std::max(r.max_residual_force, res->head<2>().norm());
+      r.max_residual_moment = std::max(r.max_residual_moment, std::abs((*res)[2]));
+    }
+  return r;
+}
+
+std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematics& kin, const IdOptions& opt) {
+  // the line the motion's own reaction takes: before the feasibility clip, also of the exo's feet
+  // (whose clipped reactions set the strap forces in Passive and Assist)
+  IdOptions unclipped = opt;
+  unclipped.feasible_grf = false;
+  InverseDynamics id(sys, unclipped);
+  IdSample s = id.makeSample();
+  const int n = static_cast<int>(kin.t.size());
+  PivotSums sums;
+  for (int k = 0; k < n; ++k) {
+    const SupportState& st = kin.support[static_cast<size_t>(k)];
+    if (st.doubleSupport()) continue;
+    id.compute(kin, static_cast<size_t>(k), s);
+    sums.add(sys, id, st);
+  }
+  return sums.heights(opt);
+}
+
+IdOptions resolvePivotHeights(const System& sys, const GaitKinematics& kin, IdOptions opt, std::vector<std::string>* warnings) {
+  if (!pivotToEstimate(opt)) return opt;
+  const bool estimated = std::isnan(opt.pivot_height);
+  bool placed = false;
+  const IdOptions given = opt;
+  opt = withPivotHeights(opt, [&] { return virtualPivotHeights(sys, kin, given); }, warnings, &placed);
+  if (!placed) return opt;
   // the wearer without the exo (IdSample::tau_h_alone) aims at its own pivot point: the one of the same gait with
   // straps and belt that carry nothing
   if (estimated && std::isnan(opt.pivot_height_alone) && (opt.wearer_alone || opt.exo_mode == ExoMode::Assist)) {

@@ -389,6 +389,70 @@ TEST_CASE("IdOptions' defaults are hexo id's: the lever rule, the pivot point th
   CHECK(std::abs(h[0] - kLiteraturePivotHeight) > 0.05);
 }
 
+TEST_CASE("inverseDynamics over a gait gives, to the bit, what hexo id streams: resolvePivotHeights, then one sample at a time", "[id][support]") {
+  // inverseDynamics computes single support first and places the pivot point from the reactions
+  // those samples asked before the clip (one pass); hexo id places it with virtualPivotHeights' own
+  // pass and then streams every sample. The two routes must agree exactly, in every exo mode (the
+  // one pass is taken in Kinematic and Transparent; Passive, Assist and wearer_alone keep the two)
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(400));
+  auto same = [](const FootReaction& a, const FootReaction& b) {
+    return a.F == b.F && a.cop_x == b.cop_x && a.free_moment == b.free_moment && a.loaded == b.loaded && a.cop_clipped == b.cop_clipped &&
+           a.friction_clipped == b.friction_clipped;
+  };
+  struct Case {
+    const char* name;
+    IdOptions o;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"kinematic (hexo id's default)", IdOptions{}});
+  IdOptions tf;
+  tf.exo_mode = ExoMode::Transparent;
+  cases.push_back({"transparent, exo on its feet", tf});
+  IdOptions tw = tf;
+  tw.exo_load = ExoLoad::Wearer;
+  cases.push_back({"transparent, exo on the wearer", tw});
+  IdOptions pa;
+  pa.exo_mode = ExoMode::Passive;
+  cases.push_back({"passive", pa});
+  IdOptions alone;
+  alone.wearer_alone = true;
+  cases.push_back({"kinematic with the wearer alone", alone});
+  IdOptions one_given;
+  one_given.pivot_height_exo = 0.1;
+  cases.push_back({"the exo's height given, the wearer's estimated", one_given});
+  for (const Case& c : cases) {
+    INFO(c.name);
+    const IdResult r = inverseDynamics(sys, kin, c.o);
+    const IdOptions resolved = resolvePivotHeights(sys, kin, c.o);
+    CHECK(r.options.pivot_height == resolved.pivot_height);
+    CHECK(r.options.pivot_height_exo == resolved.pivot_height_exo);
+    CHECK((r.options.pivot_height_alone == resolved.pivot_height_alone || (std::isnan(r.options.pivot_height_alone) && std::isnan(resolved.pivot_height_alone))));
+    InverseDynamics id(sys, resolved);
+    IdSample s = id.makeSample();
+    int differing = 0, clipped = 0;
+    double max_force = 0, max_moment = 0;
+    for (size_t k = 0; k < kin.t.size(); ++k) {
+      id.compute(kin, k, s);
+      const IdSample& a = r.samples[k];
+      bool eq = a.tau_h == s.tau_h && a.tau_e == s.tau_e && a.residual_h == s.residual_h && a.residual_e == s.residual_e && a.belt == s.belt &&
+                a.tau_h_alone == s.tau_h_alone && a.base_load_h == s.base_load_h && a.base_load_e == s.base_load_e;
+      for (int side = 0; side < 2; ++side) eq = eq && same(a.grf_h[side], s.grf_h[side]) && same(a.grf_e[side], s.grf_e[side]);
+      for (size_t i = 0; i < s.straps.size(); ++i) eq = eq && a.straps[i].F_E == s.straps[i].F_E && a.straps[i].stretch == s.straps[i].stretch;
+      differing += !eq;
+      for (int side = 0; side < 2; ++side) clipped += s.grf_e[side].cop_clipped || s.grf_e[side].friction_clipped;
+      for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
+        max_force = std::max(max_force, res->head<2>().norm());
+        max_moment = std::max(max_moment, std::abs((*res)[2]));
+      }
+    }
+    CHECK(differing == 0);
+    CHECK(r.max_residual_force == max_force);
+    CHECK(r.max_residual_moment == max_moment);
+    if (c.o.exo_mode == ExoMode::Kinematic) CHECK(clipped > 20);  // the clip acts, so the pre-clip reactions are not the results
+  }
+}
+
 TEST_CASE("double support by the lever rule: each centre of pressure on its foot's rolling point, totals kept", "[id][support]") {
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));

@@ -146,6 +146,10 @@ class InverseDynamics {
   /// The wearer's centre of mass in the world at the last compute(), the torso where its recorded
   /// lumbar angle puts it (the workspace's bodies hold it at the lumped angle).
   Vec2<double> humanCenterOfMass() const;
+  /// The ground reactions the motion asked of the feet at the last compute(), before
+  /// IdOptions::feasible_grf clipped them to what the feet can give: the wearer's [0], the exo's [1]
+  /// (the same as IdSample::grf_h and grf_e when nothing was clipped; unloaded with measured ones).
+  const std::array<FootReaction, 2>& askedReactions(int who) const { return asked_[static_cast<size_t>(who)]; }
   /// Where a foot rolls on the ground (x, world): its contact points blended by their heights.
   double rollingPointX(const Model& m, const Segments& seg, const Workspace<double>& ws, int side) const;
 
@@ -163,7 +167,8 @@ class InverseDynamics {
   void applyTorso(const Vec3<double>& lumbar, double w_U, double a_U);
   void feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const;
   void distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
-                  std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift) const;
+                  std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift,
+                  std::array<FootReaction, 2>* asked = nullptr) const;
 
   const System& sys_;
   IdOptions opt_;
@@ -179,6 +184,7 @@ class InverseDynamics {
   VecX<double> F_;
   std::vector<Vec2<double>> strap_point_;
   long sample_ = -1;  // the gait sample compute(kin, k) is at (IdOptions::assist_torque's row); -1: none
+  std::array<std::array<FootReaction, 2>, 2> asked_{};  // askedReactions()
 };
 
 /// Ren et al. (2008) trailing-foot share of the vertical and anterior force at fraction u in [0, 1].
