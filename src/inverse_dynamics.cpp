@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace hexo {
 
@@ -460,6 +462,11 @@ struct PivotSums {
       used[who] += std::abs(f.F.x()) > 0.01 * f.F.y();
     }
   }
+  /// Another sample's sums (one sample's: add() on empty sums), summed on in sample order so that
+  /// the heights come to the same bits however the samples were shared between threads.
+  void add(const PivotSums& one) {
+    for (int who = 0; who < 2; ++who) num[who] += one.num[who], den[who] += one.den[who], used[who] += one.used[who];
+  }
 
   std::array<double, 2> heights(const IdOptions& opt) const {
     constexpr int kMinSamples = 10;
@@ -499,6 +506,34 @@ IdOptions withPivotHeights(IdOptions opt, Estimate&& estimate, std::vector<std::
 bool pivotToEstimate(const IdOptions& opt) {
   return opt.horizontal == HorizontalSplit::TowardPivot && (std::isnan(opt.pivot_height) || std::isnan(opt.pivot_height_exo));
 }
+
+/// part(0, first, last) over samples [0, n), or with two threads part(0, ...) over the first half
+/// here and part(1, ...) over the second on a thread of its own; what either threw is rethrown.
+template <class Part>
+void overHalves(int n, int threads, Part&& part) {
+  constexpr int kMinSamples = 64;  // below that a thread costs more than it saves
+  if (threads < 2 || n < kMinSamples) {
+    part(0, 0, n);
+    return;
+  }
+  const int cut = n / 2;
+  std::exception_ptr error;
+  std::thread side([&] {
+    try {
+      part(1, cut, n);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  try {
+    part(0, 0, cut);
+  } catch (...) {
+    side.join();
+    throw;
+  }
+  side.join();
+  if (error) std::rethrow_exception(error);
+}
 }  // namespace
 
 IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {
@@ -515,27 +550,38 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
   // resolvePivotHeights' own passes come first.
   const bool one_pass = !measured && pivotToEstimate(opt) && !opt.wearer_alone &&
                         (opt.exo_mode == ExoMode::Kinematic || opt.exo_mode == ExoMode::Transparent);
+  // each sample on its own (an InverseDynamics a thread), the samples' halves on IdOptions::threads
+  auto samples = [&](const IdOptions& o, auto&& take) {
+    overHalves(n, opt.threads, [&](int, int first, int last) {
+      InverseDynamics id(sys, o);
+      for (int k = first; k < last; ++k)
+        if (take(k)) id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)], measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
+    });
+  };
+  r.samples.assign(static_cast<size_t>(n), InverseDynamics(sys, opt).makeSample());
   if (!one_pass) {
     // the pivot heights, also with measured reactions: those replace the wearer's split, not the exo's
     r.options = resolvePivotHeights(sys, kin, opt, &r.warnings);
-    InverseDynamics id(sys, r.options);
-    r.samples.assign(static_cast<size_t>(n), id.makeSample());
-    for (int k = 0; k < n; ++k)
-      id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)], measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
+    samples(r.options, [](int) { return true; });
   } else {
-    InverseDynamics single(sys, opt);  // the NaN heights it takes the literature's for are not used in single support
-    r.samples.assign(static_cast<size_t>(n), single.makeSample());
+    // single support, each sample's sums kept and summed in sample order afterwards (the same bits
+    // as virtualPivotHeights' one loop); the NaN heights an InverseDynamics takes the literature's
+    // for are not used in single support
+    std::vector<PivotSums> each(static_cast<size_t>(n));
+    overHalves(n, opt.threads, [&](int, int first, int last) {
+      InverseDynamics id(sys, opt);
+      for (int k = first; k < last; ++k) {
+        const SupportState& st = kin.support[static_cast<size_t>(k)];
+        if (st.doubleSupport()) continue;
+        id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)]);
+        each[static_cast<size_t>(k)].add(sys, id, st);
+      }
+    });
     PivotSums sums;
-    for (int k = 0; k < n; ++k) {
-      const SupportState& st = kin.support[static_cast<size_t>(k)];
-      if (st.doubleSupport()) continue;
-      single.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)]);
-      sums.add(sys, single, st);
-    }
-    r.options = withPivotHeights(opt, [&] { return sums.heights(opt); }, &r.warnings);
-    InverseDynamics dbl(sys, r.options);
     for (int k = 0; k < n; ++k)
-      if (kin.support[static_cast<size_t>(k)].doubleSupport()) dbl.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)]);
+      if (!kin.support[static_cast<size_t>(k)].doubleSupport()) sums.add(each[static_cast<size_t>(k)]);
+    r.options = withPivotHeights(opt, [&] { return sums.heights(opt); }, &r.warnings);
+    samples(r.options, [&](int k) { return kin.support[static_cast<size_t>(k)].doubleSupport(); });
   }
   for (const IdSample& s : r.samples)
     for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {

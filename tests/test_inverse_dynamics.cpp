@@ -393,7 +393,8 @@ TEST_CASE("inverseDynamics over a gait gives, to the bit, what hexo id streams: 
   // inverseDynamics computes single support first and places the pivot point from the reactions
   // those samples asked before the clip (one pass); hexo id places it with virtualPivotHeights' own
   // pass and then streams every sample. The two routes must agree exactly, in every exo mode (the
-  // one pass is taken in Kinematic and Transparent; Passive, Assist and wearer_alone keep the two)
+  // one pass is taken in Kinematic and Transparent; Passive, Assist and wearer_alone keep the two),
+  // on two threads (IdOptions' default) and on one
   const System& sys = shipped();
   const GaitKinematics kin = gaitKinematics(sys, defaultGait(400));
   auto same = [](const FootReaction& a, const FootReaction& b) {
@@ -421,6 +422,9 @@ TEST_CASE("inverseDynamics over a gait gives, to the bit, what hexo id streams: 
   IdOptions one_given;
   one_given.pivot_height_exo = 0.1;
   cases.push_back({"the exo's height given, the wearer's estimated", one_given});
+  IdOptions one_thread;
+  one_thread.threads = 1;
+  cases.push_back({"kinematic on one thread", one_thread});
   for (const Case& c : cases) {
     INFO(c.name);
     const IdResult r = inverseDynamics(sys, kin, c.o);

@@ -93,6 +93,9 @@ struct IdOptions {
   bool wearer_alone = false;   // also compute the wearer's torques without the exo (IdSample::tau_h_alone); Assist always does
   // m above the wearer's centre of mass, the pivot point of the wearer without the exo (TowardPivot); NaN: pivot_height
   double pivot_height_alone = std::numeric_limits<double>::quiet_NaN();
+  // inverseDynamics over a gait: its samples' two halves on this many threads (1 or 2; the same bits
+  // either way). A single InverseDynamics::compute uses none.
+  int threads = 2;
 };
 
 /// The name of an exo mode as the command line spells it ("kinematic", "transparent", "passive", "assist").
