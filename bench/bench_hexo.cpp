@@ -168,7 +168,8 @@ void BM_IdCycleUnfitted(benchmark::State& st) {
     benchmark::DoNotOptimize(r.samples.data());
   }
 }
-BENCHMARK(BM_IdCycleUnfitted)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond);
+// (wall times: inverseDynamics runs the samples' halves on two threads, IdOptions::threads)
+BENCHMARK(BM_IdCycleUnfitted)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 // How the cost grows with the number of straps: the shipped four, none, and the four repeated
 // (8 and 16; a repeated strap is a stiffer one, which does not change the work per strap).
@@ -183,7 +184,7 @@ void BM_IdCycleStraps(benchmark::State& st) {
     benchmark::DoNotOptimize(r.samples.data());
   }
 }
-BENCHMARK(BM_IdCycleStraps)->Arg(0)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IdCycleStraps)->Arg(0)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 // How the cost grows with the number of cycles in a recording: the default cycle repeated N
 // times as a plain (non-periodic) recording of 1000 samples per cycle, contacts from the events.
@@ -325,6 +326,21 @@ void BM_StageRecursion(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_StageRecursion)->Unit(benchmark::kMillisecond);
+
+// The inverse dynamics stage of the cycle: inverseDynamics on the fitted default gait's 1000 samples
+// (the pivot point placed from single support, then double support; straps, split, clip), on
+// range(0) threads (IdOptions::threads, default 2): wall times, the CPU column the whole process's.
+void BM_StageId(benchmark::State& st) {
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  IdOptions o;
+  o.threads = static_cast<int>(st.range(0));
+  for (auto _ : st) {
+    const IdResult r = inverseDynamics(sys, kin, o);
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+}
+BENCHMARK(BM_StageId)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 // The same on the batch recursion: the cycle's tables four rows a pass (RneaBatch::computeTable).
 void BM_StageRecursionBatch(benchmark::State& st) {
