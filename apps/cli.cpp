@@ -128,7 +128,8 @@ void addCommon(const OptionGroups& g, CommonOptions& o) {
       ->capture_default_str();
   input->add_option("--events", o.events,
                     "Gait events instead of detecting them from the feet's heights: EVENT=T[,T...] with EVENT right_strike, right_off, "
-                    "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind");
+                    "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind. "
+                    "Before a foot's first event it is loaded if that event is a toe-off, after its last if that is a strike");
   input->add_option("--contact-height", o.contact_height,
                     "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
       ->check(finiteIn(0.0, 0.2))
@@ -441,6 +442,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     grf = readGrfMot(o.grf, gait.t);  // its time and values checked (hexo/bounds.hpp)
     gait.contact = contactsFromReactions(grf);
   }
+  std::vector<std::string> edge_warnings;  // the given events' ends (eventEdgeWarnings)
   if (!o.events.empty()) {
     if (!o.grf.empty()) throw InputError("--events and --grf both give the gait events; give one");
     EventTimes ev;
@@ -448,6 +450,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     for (const std::string& spec : o.events) parseEventSpec(spec, gait.t.front(), span, ev);
     gait.contact = contactsFromEventTimes(gait.t, ev, gait.periodic ? gait.period : 0);
     gait.has_events = true;
+    edge_warnings = eventEdgeWarnings(gait.t, ev, gait.periodic ? gait.period : 0);
   }
   GaitOptions go;
   go.exo_delay = exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0;
@@ -475,7 +478,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   const std::optional<AssistProfile> profile = o.assist_profile.empty() ? std::nullopt : std::optional(readAssistProfile(o.assist_profile));
   GaitKinematics kin = gaitKinematics(sys, gait, go);
   if (profile) id.assist_torque = assistProfileTorques(o, *profile, sys, kin);
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings = std::move(edge_warnings);
   // the virtual pivot point: --pivot-height, or estimated from the gait's single support
   if (id.horizontal == HorizontalSplit::TowardPivot) {
     id.pivot_height = id.pivot_height_exo = o.pivot_height;

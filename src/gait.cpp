@@ -820,6 +820,44 @@ std::vector<std::array<bool, 2>> contactsFromEventTimes(const std::vector<double
   return c;
 }
 
+std::vector<std::string> eventEdgeWarnings(const std::vector<double>& t, const EventTimes& e, double period) {
+  std::vector<std::string> out;
+  if (period > 0 || t.size() < 2) return out;
+  std::array<std::vector<std::pair<double, bool>>, 2> ev;  // each foot's (time, is strike), in time order
+  double longest[2] = {0, 0};                               // [swing, stance]: the longest complete ones of either foot
+  for (int side = 0; side < 2; ++side) {
+    for (double v : e.times[static_cast<size_t>(2 * side)]) ev[static_cast<size_t>(side)].push_back({v, true});
+    for (double v : e.times[static_cast<size_t>(2 * side + 1)]) ev[static_cast<size_t>(side)].push_back({v, false});
+    auto& f = ev[static_cast<size_t>(side)];
+    std::sort(f.begin(), f.end());
+    for (size_t i = 0; i + 1 < f.size(); ++i)
+      if (f[i].second != f[i + 1].second) {
+        double& l = longest[f[i].second ? 1 : 0];  // from a strike: a stance; from a toe-off: a swing
+        l = std::max(l, f[i + 1].first - f[i].first);
+      }
+  }
+  auto check = [&](int side, bool stance, double from, double to, bool before) {
+    const double ref = longest[stance ? 1 : 0], d = to - from;
+    if (!(ref > 0) || d <= 1.25 * ref) return;
+    const char* foot = side ? "left" : "right";
+    auto r3 = [](double v) { return fmt(std::round(v * 1000) / 1000); };
+    const bool strike_missing = stance == before;  // what was left out at that end
+    out.push_back(std::string("--events: the ") + foot + " foot is taken as " + (stance ? "on the ground" : "swinging") + " from " + r3(from) + " to " +
+                  r3(to) + " s, " + (before ? "before its first event" : "after its last") + " (" + r3(d) + " s, longer than any complete " +
+                  (stance ? "stance" : "swing") + " the events give, " + r3(ref) + " s): if it was " + (stance ? "off" : "on") + " the ground " +
+                  (before ? "at first" : "at the end") + ", give its " + (strike_missing ? "heel strike " : "toe-off ") +
+                  (before ? "before " + r3(to) : "after " + r3(from)) + " s (" + foot + (strike_missing ? "_strike" : "_off") + "=T)");
+  };
+  for (int side = 0; side < 2; ++side) {
+    const auto& f = ev[static_cast<size_t>(side)];
+    if (f.empty()) continue;
+    // before the first event: loaded when it is a toe-off; after the last: loaded when it is a strike
+    if (f.front().first > t.front()) check(side, !f.front().second, t.front(), f.front().first, true);
+    if (f.back().first < t.back()) check(side, f.back().second, f.back().first, t.back(), false);
+  }
+  return out;
+}
+
 std::vector<SupportState> supportStates(const std::vector<double>& tt, const std::vector<std::array<bool, 2>>& contact,
                                         double period) {
   const int n = static_cast<int>(tt.size());

@@ -312,6 +312,8 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
       --events right_strike=0.6183,1.8533 --events right_off=1.41 --events left_strike=1.2467,2.46 --events left_off=0.7883,2.0183 \
       --out events > events.txt; check "--events" 0 $?
   contains "says where the events come from" events.txt "gait events from --events: double support"
+  # these events leave out the right toe-off at 0.165 s, so the right foot is taken as swinging from the start
+  contains "warns of an event missing at the recording's start" events.txt "WARNING: --events: the right foot is taken as swinging from 0 to 0.618 s, before its first event"
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --events right_strike=9 --out events_bad 2> err.txt
   check "an event outside the recording" 2 $?
   contains "names the event and the recording's span" err.txt "--events 'right_strike=9': 9 s is outside the recording (0 to 2.5 s)"

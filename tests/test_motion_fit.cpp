@@ -433,6 +433,42 @@ TEST_CASE("gait events given as times: a foot is loaded from its strike to its t
   CHECK_THROWS_WITH(contactsFromEventTimes(t, twice), Catch::Contains("have no toe-off between them"));
 }
 
+TEST_CASE("given events that leave a foot in the air, or on the ground, too long at a recording's end are warned of", "[events]") {
+  // the shared trial's force-plate events without the right toe-off at 0.165 s: the right foot is
+  // then taken as swinging for the first 0.618 s, where the events' longest complete swing is the
+  // left's, 0.7883 -> 1.2467 s (0.458 s)
+  std::vector<double> t;
+  for (int k = 0; k <= 250; ++k) t.push_back(0.01 * k);  // 0 to 2.5 s
+  auto events = [](std::vector<std::string> specs) {
+    EventTimes e;
+    for (const std::string& s : specs) parseEventSpec(s, 0, 2.5, e);
+    return e;
+  };
+  const std::vector<std::string> plates = {"right_strike=0.6183,1.8533", "right_off=0.165,1.41", "left_strike=1.2467,2.46", "left_off=0.7883,2.0183"};
+  CHECK(eventEdgeWarnings(t, events(plates)).empty());
+  const std::vector<std::string> w = eventEdgeWarnings(t, events({"right_strike=0.6183,1.8533", "right_off=1.41", "left_strike=1.2467,2.46", "left_off=0.7883,2.0183"}));
+  REQUIRE(w.size() == 1);
+  CHECK_THAT(w[0], Catch::Contains("the right foot is taken as swinging from 0 to 0.618 s, before its first event") &&
+                       Catch::Contains("complete swing the events give, 0.458 s") && Catch::Contains("give its toe-off before 0.618 s (right_off=T)"));
+  // without the last right strike the right foot swings from 1.41 s to the end (1.09 s)
+  const std::vector<std::string> late = eventEdgeWarnings(t, events({"right_strike=0.6183", "right_off=0.165,1.41", "left_strike=1.2467,2.46", "left_off=0.7883,2.0183"}));
+  REQUIRE(late.size() == 1);
+  CHECK_THAT(late[0], Catch::Contains("the right foot is taken as swinging from 1.41 to 2.5 s, after its last") &&
+                          Catch::Contains("give its heel strike after 1.41 s (right_strike=T)"));
+  // without the first left toe-off the left foot's first event is its strike at 1.2467 s, so it is
+  // taken as swinging from the start (the longest complete swing, the right's 0.165 -> 0.6183 s, is 0.453 s)
+  const std::vector<std::string> left = eventEdgeWarnings(t, events({"right_strike=0.6183,1.8533", "right_off=0.165,1.41", "left_strike=1.2467,2.46", "left_off=2.0183"}));
+  REQUIRE(left.size() == 1);
+  CHECK_THAT(left[0], Catch::Contains("the left foot is taken as swinging from 0 to 1.247 s"));
+  // a stance too long: a foot given only a toe-off late in the recording stands from the start
+  const std::vector<std::string> stand = eventEdgeWarnings(t, events({"right_strike=0.6183,1.8533", "right_off=0.165,1.41", "left_off=2.3"}));
+  REQUIRE(stand.size() == 1);
+  CHECK_THAT(stand[0], Catch::Contains("the left foot is taken as on the ground from 0 to 2.3 s") && Catch::Contains("complete stance the events give, 0.792 s") &&
+                           Catch::Contains("give its heel strike before 2.3 s (left_strike=T)"));
+  // a periodic gait's events wrap: nothing is assumed at its ends
+  CHECK(eventEdgeWarnings(t, events({"right_strike=0.6183", "right_off=1.41", "left_strike=1.2467", "left_off=0.7883"}), 2.5).empty());
+}
+
 namespace {
 /// The cardinal B-spline of degree p on [0, p + 1] by its definition (Cox-de Boor on the integer
 /// knots), written here apart from the library: N_0 = 1 on [0, 1), N_p(x) = (x N_{p-1}(x) +

@@ -109,6 +109,13 @@ void parseEventSpec(const std::string& spec, double t0, double span, EventTimes&
 /// events wrap around the period. Throws InputError when a foot has no event, or strikes and
 /// toe-offs do not alternate.
 std::vector<std::array<bool, 2>> contactsFromEventTimes(const std::vector<double>& t, const EventTimes& e, double period = 0);
+/// What contactsFromEventTimes assumes at a recording's ends, checked against the events themselves:
+/// before a foot's first event it is taken as swinging (a strike comes first) or on the ground (a
+/// toe-off), after its last one likewise. One warning per end where that lasts over 1.25 times the
+/// longest complete swing (or stance) the events give either foot: an event missing at the edge
+/// (a toe-off before the first strike, say) puts a loaded foot in the air. Nothing for a periodic
+/// gait (its events wrap) or when the events hold no complete swing or stance to compare with.
+std::vector<std::string> eventEdgeWarnings(const std::vector<double>& t, const EventTimes& e, double period = 0);
 
 /// Support state of every sample from per-sample contact flags [right, left]: double support,
 /// the trailing foot (the one off the ground once double support ends) and the fraction of
