@@ -318,10 +318,15 @@ class KinematicsSource {
     double d[kNumCoords], dd[kNumCoords], ddd[kNumCoords];
     correction.eval3(te, d, dd, ddd);  // zero when not fitted
     const bool fitted = !correction.empty();
+    // the six joint angles' splines share their knots (CubicSpline::several): te's interval found once
+    double tw = te;
+    const size_t i = angles[1].locate(tw);
     for (int c = 1; c < kNumAngles; ++c) {
       const int qc = kPitch + c;
       double y, yd, ydd;
-      angles[static_cast<size_t>(c)].eval3(te, y, yd, ydd);
+      const CubicSpline& a = angles[static_cast<size_t>(c)];
+      if (a.sameKnots(angles[1])) a.eval3In(i, tw, y, yd, ydd);
+      else a.eval3(te, y, yd, ydd);
       if (fitted) y = y + d[qc], yd = yd + dd[qc], ydd = ydd + ddd[qc];
       e[0][qc] = y, e[1][qc] = yd, e[2][qc] = ydd;
     }

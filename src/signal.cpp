@@ -236,6 +236,10 @@ size_t CubicSpline::interval(double& x) const { return findInterval(*x_, end_ ==
 
 void CubicSpline::eval3(double x, double& y, double& yd, double& ydd) const {
   const size_t i = interval(x);
+  eval3In(i, x, y, yd, ydd);
+}
+
+void CubicSpline::eval3In(size_t i, double x, double& y, double& yd, double& ydd) const {
   const std::vector<double>& xs = *x_;
   const double h = xs[i + 1] - xs[i], A = xs[i + 1] - x, B = x - xs[i];
   const double Mi = M_[i], Mj = M_[i + 1];

@@ -168,6 +168,39 @@ TEST_CASE("splines solved together on one system equal the ones solved alone", "
   CHECK_THROWS_WITH(CubicSpline::several(x, ys, CubicSpline::End::Natural, {"only one name"}), Catch::Contains("one name per series"));
 }
 
+TEST_CASE("splines on shared knots: the interval found once gives each spline's own evaluation, to the bit", "[signal][spline]") {
+  // KinematicsSource evaluates the exo's six delayed angles this way (src/gait.cpp)
+  std::vector<double> x;
+  std::vector<std::vector<double>> ys(2);
+  for (int i = 0; i < 30; ++i) {
+    x.push_back(0.04 * i + 0.005 * std::sin(2.3 * i));
+    ys[0].push_back(std::sin(4 * x.back())), ys[1].push_back(std::cos(5 * x.back()));
+  }
+  for (auto& y : ys) y.back() = y.front();
+  for (CubicSpline::End e : {CubicSpline::End::NotAKnot, CubicSpline::End::Periodic}) {
+    const std::vector<CubicSpline> s = CubicSpline::several(x, ys, e, {"a", "b"});
+    REQUIRE(s[0].sameKnots(s[1]));
+    int checked = 0;
+    // inside, outside on both sides (a periodic spline wraps, the other extends its end cubics), and at knots
+    for (double t = x.front() - 0.3; t < x.back() + 0.3; t += 0.0113) {
+      double tw = t;
+      const size_t i = s[0].locate(tw);
+      for (const CubicSpline& sp : s) {
+        double a0, a1, a2, b0, b1, b2;
+        sp.eval3In(i, tw, a0, a1, a2);
+        sp.eval3(t, b0, b1, b2);
+        CHECK((a0 == b0 && a1 == b1 && a2 == b2));
+        ++checked;
+      }
+    }
+    CHECK(checked > 200);
+  }
+  // splines solved apart do not share their knots, though the knots are equal
+  const CubicSpline a(x, ys[0], CubicSpline::End::NotAKnot), b(x, ys[1], CubicSpline::End::NotAKnot);
+  CHECK_FALSE(a.sameKnots(b));
+  CHECK_FALSE(CubicSpline::several(x, ys, CubicSpline::End::NotAKnot, {"a", "b"})[0].sameKnots(CubicSpline::several(x, ys, CubicSpline::End::Periodic, {"a", "b"})[0]));
+}
+
 TEST_CASE("bad spline input is rejected", "[signal][errors]") {
   CHECK_THROWS_WITH(CubicSpline({0, 1, 2}, {0, 1, 2}), Catch::Contains("at least 4"));
   CHECK_THROWS_WITH(CubicSpline({0, 1, 1, 2}, {0, 1, 2, 3}), Catch::Contains("strictly increasing"));

@@ -34,6 +34,13 @@ class CubicSpline {
   double d2(double x) const { return eval(x, 2); }
   /// Value and derivatives at once.
   void eval3(double x, double& y, double& yd, double& ydd) const;
+  /// eval3 in two steps, for several splines on the same knots (sameKnots) at one x: the interval
+  /// that holds x (x wrapped into the knots' span when periodic), found once, then each spline's
+  /// value and derivatives there; the same numbers as eval3.
+  size_t locate(double& x) const { return interval(x); }
+  void eval3In(size_t i, double x, double& y, double& yd, double& ydd) const;
+  /// The same knots and end condition (CubicSpline::several's splines): locate's interval holds for both.
+  bool sameKnots(const CubicSpline& o) const { return x_ == o.x_ && end_ == o.end_; }
   /// The same at knot i (no search):  y = y_i, y' = (y_{i+1} - y_i)/h_i - h_i (2 M_i + M_{i+1})/6, y'' = M_i
   /// (the last knot uses the interval on its left).
   void eval3AtKnot(size_t i, double& y, double& yd, double& ydd) const;
