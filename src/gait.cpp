@@ -435,14 +435,13 @@ std::vector<std::array<bool, 2>> contactsFromEvents(const Gait& gait) {
 std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const std::vector<double>& t, const KinematicsSource& src,
                                                      double height, double min_time) {
   Workspace<double> ws(sys.human);
-  const VecX<double> z = VecX<double>::Zero(kNumCoords);
   std::vector<std::array<bool, 2>> c(t.size());
   FootPoints fp{};
   VecX<double> q(kNumCoords);
   double qd[kNumCoords], qdd[kNumCoords];
   for (size_t k = 0; k < t.size(); ++k) {
     src.recorded(k, q.data(), qd, qdd);
-    forwardKinematics<double>(sys.human, ws, q, z, z);
+    bodyPoses<double>(sys.human, ws, q);  // the feet's points need the poses alone
     footPoints(sys, ws, fp);
     auto& ck = c[k];
     ck = {fp.lowest[0].y() < height, fp.lowest[1].y() < height};
@@ -486,14 +485,13 @@ RawBasePath rollingBasePath(const System& sys, const Gait& gait, const Kinematic
   const int m = gait.periodic ? n + 1 : n;
   RawBasePath out{std::vector<double>(static_cast<size_t>(m)), std::vector<double>(static_cast<size_t>(m))};
   Workspace<double> ws(sys.human);
-  const VecX<double> z = VecX<double>::Zero(kNumCoords);
   FootPoints prev{}, cur{};
   VecX<double> q(kNumCoords);
   double qd[kNumCoords], qdd[kNumCoords];
   for (int k = 0; k < m; ++k) {
     src.recorded(static_cast<size_t>(k % n), q.data(), qd, qdd);  // the angles; the base at the origin
     q[kBaseX] = q[kBaseY] = 0;
-    forwardKinematics<double>(sys.human, ws, q, z, z);
+    bodyPoses<double>(sys.human, ws, q);  // the feet's points need the poses alone
     footPoints(sys, ws, cur);
     // soft minimum and weighted no-slip motion of a set of points, relative to the base
     auto roll = [&](const std::vector<int>& sides, double& height, double& dx) {
