@@ -2,6 +2,8 @@
 #include <hexo/io.hpp>
 #include <hexo/rnea.hpp>
 
+#include "halves.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -480,54 +482,65 @@ struct RawBasePath {
 /// single support, moving from the trailing to the leading foot by a smoothstep over double support.
 /// Without (support == nullptr), both feet's points are pooled, so the lower foot carries the body.
 RawBasePath rollingBasePath(const System& sys, const Gait& gait, const KinematicsSource& src,
-                            const std::vector<SupportState>* support, double eps) {
+                            const std::vector<SupportState>* support, double eps, int threads) {
   const int n = static_cast<int>(gait.t.size());
   const int m = gait.periodic ? n + 1 : n;
   RawBasePath out{std::vector<double>(static_cast<size_t>(m)), std::vector<double>(static_cast<size_t>(m))};
-  Workspace<double> ws(sys.human);
-  FootPoints prev{}, cur{};
-  VecX<double> q(kNumCoords);
-  double qd[kNumCoords], qdd[kNumCoords];
-  for (int k = 0; k < m; ++k) {
-    src.recorded(static_cast<size_t>(k % n), q.data(), qd, qdd);  // the angles; the base at the origin
-    q[kBaseX] = q[kBaseY] = 0;
-    bodyPoses<double>(sys.human, ws, q);  // the feet's points need the poses alone
-    footPoints(sys, ws, cur);
-    // soft minimum and weighted no-slip motion of a set of points, relative to the base
-    auto roll = [&](const std::vector<int>& sides, double& height, double& dx) {
-      double hmin = 1e300;
-      for (int side : sides) hmin = std::min(hmin, cur.lowest[side].y());
-      double sw = 0, sdx = 0;
-      for (int side : sides)
-        for (size_t j = 0; j < cur.points[side].size(); ++j) {
-          const double w = std::exp(-(cur.points[side][j].y() - hmin) / eps);
-          sw += w;
-          if (k > 0) sdx += w * (cur.points[side][j].x() - prev.points[side][j].x());
-        }
-      height = hmin - eps * std::log(sw);
-      dx = sdx / sw;
+  // each sample's height and forward step (into out.x, summed below), the samples' halves on
+  // `threads`; a half's first step needs the sample before it, posed again there
+  detail::overHalves(m, threads, [&](int, int first, int last) {
+    Workspace<double> ws(sys.human);
+    FootPoints prev{}, cur{};
+    VecX<double> q(kNumCoords);
+    double qd[kNumCoords], qdd[kNumCoords];
+    auto pose = [&](int k, FootPoints& fp) {
+      src.recorded(static_cast<size_t>(k % n), q.data(), qd, qdd);  // the angles; the base at the origin
+      q[kBaseX] = q[kBaseY] = 0;
+      bodyPoses<double>(sys.human, ws, q);  // the feet's points need the poses alone
+      footPoints(sys, ws, fp);
     };
-    double h = 0, dx = 0;
-    if (!support) {
-      roll({0, 1}, h, dx);
-    } else {
-      const SupportState& s = (*support)[static_cast<size_t>(k % n)];
-      double W[2] = {s.contact[0] ? 1.0 : 0.0, s.contact[1] ? 1.0 : 0.0};
-      if (s.doubleSupport()) {
-        const double u = s.ds_fraction, lead = u * u * (3 - 2 * u);
-        W[s.trailing] = 1 - lead, W[1 - s.trailing] = lead;
+    if (first > 0) pose(first - 1, prev);
+    for (int k = first; k < last; ++k) {
+      pose(k, cur);
+      // soft minimum and weighted no-slip motion of a set of points, relative to the base
+      auto roll = [&](const std::vector<int>& sides, double& height, double& dx) {
+        double hmin = 1e300;
+        for (int side : sides) hmin = std::min(hmin, cur.lowest[side].y());
+        double sw = 0, sdx = 0;
+        for (int side : sides)
+          for (size_t j = 0; j < cur.points[side].size(); ++j) {
+            const double w = std::exp(-(cur.points[side][j].y() - hmin) / eps);
+            sw += w;
+            if (k > 0) sdx += w * (cur.points[side][j].x() - prev.points[side][j].x());
+          }
+        height = hmin - eps * std::log(sw);
+        dx = sdx / sw;
+      };
+      double h = 0, dx = 0;
+      if (!support) {
+        roll({0, 1}, h, dx);
+      } else {
+        const SupportState& s = (*support)[static_cast<size_t>(k % n)];
+        double W[2] = {s.contact[0] ? 1.0 : 0.0, s.contact[1] ? 1.0 : 0.0};
+        if (s.doubleSupport()) {
+          const double u = s.ds_fraction, lead = u * u * (3 - 2 * u);
+          W[s.trailing] = 1 - lead, W[1 - s.trailing] = lead;
+        }
+        for (int side = 0; side < 2; ++side) {
+          if (W[side] == 0) continue;
+          double hs, dxs;
+          roll({side}, hs, dxs);
+          h += W[side] * hs, dx += W[side] * dxs;
+        }
       }
-      for (int side = 0; side < 2; ++side) {
-        if (W[side] == 0) continue;
-        double hs, dxs;
-        roll({side}, hs, dxs);
-        h += W[side] * hs, dx += W[side] * dxs;
-      }
+      out.y[static_cast<size_t>(k)] = -h;
+      out.x[static_cast<size_t>(k)] = dx;
+      std::swap(prev, cur);
     }
-    out.y[static_cast<size_t>(k)] = -h;
-    out.x[static_cast<size_t>(k)] = k == 0 ? 0.0 : out.x[static_cast<size_t>(k - 1)] - dx;
-    prev = cur;
-  }
+  });
+  // x_k = x_{k-1} - dx_k from x_0 = 0
+  out.x[0] = 0;
+  for (int k = 1; k < m; ++k) out.x[static_cast<size_t>(k)] = out.x[static_cast<size_t>(k - 1)] - out.x[static_cast<size_t>(k)];
   return out;
 }
 
@@ -633,11 +646,11 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     } else if (gait.has_events) {
       contact = contactsFromEvents(gait);
     } else {
-      smoothBasePath(gait, rollingBasePath(sys, gait, src, nullptr, opt.rolling_blend), opt, src, out);
+      smoothBasePath(gait, rollingBasePath(sys, gait, src, nullptr, opt.rolling_blend, opt.threads), opt, src, out);
       contact = contactsFromHeights(sys, gait.t, src, opt.contact_height, opt.min_contact_time);
     }
     out.support = supportStates(gait.t, contact, out.period);
-    smoothBasePath(gait, rollingBasePath(sys, gait, src, &out.support, opt.rolling_blend), opt, src, out);
+    smoothBasePath(gait, rollingBasePath(sys, gait, src, &out.support, opt.rolling_blend, opt.threads), opt, src, out);
   }
 
   // 3. The motion fitted to the model: loaded feet on the ground without sliding, swing feet above it,
@@ -677,7 +690,10 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     return out;
   }
   sizeTables(out, n, src.lumbar());
-  for (int k = 0; k < n; ++k) fillRow(src, static_cast<size_t>(k), out, k);
+  // each row its own sample's (KinematicsSource evaluates without state): the halves on GaitOptions::threads
+  detail::overHalves(n, opt.threads, [&](int, int first, int last) {
+    for (int k = first; k < last; ++k) fillRow(src, static_cast<size_t>(k), out, k);
+  });
   return out;
 }
 

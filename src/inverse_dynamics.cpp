@@ -2,15 +2,15 @@
 #include <hexo/io.hpp>
 #include <hexo/bounds.hpp>
 
+#include "halves.hpp"
+
 #include <Eigen/Cholesky>
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 namespace hexo {
 
@@ -507,33 +507,6 @@ bool pivotToEstimate(const IdOptions& opt) {
   return opt.horizontal == HorizontalSplit::TowardPivot && (std::isnan(opt.pivot_height) || std::isnan(opt.pivot_height_exo));
 }
 
-/// part(0, first, last) over samples [0, n), or with two threads part(0, ...) over the first half
-/// here and part(1, ...) over the second on a thread of its own; what either threw is rethrown.
-template <class Part>
-void overHalves(int n, int threads, Part&& part) {
-  constexpr int kMinSamples = 64;  // below that a thread costs more than it saves
-  if (threads < 2 || n < kMinSamples) {
-    part(0, 0, n);
-    return;
-  }
-  const int cut = n / 2;
-  std::exception_ptr error;
-  std::thread side([&] {
-    try {
-      part(1, cut, n);
-    } catch (...) {
-      error = std::current_exception();
-    }
-  });
-  try {
-    part(0, 0, cut);
-  } catch (...) {
-    side.join();
-    throw;
-  }
-  side.join();
-  if (error) std::rethrow_exception(error);
-}
 }  // namespace
 
 IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdOptions& opt, const MeasuredReactions* measured) {
@@ -552,7 +525,7 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
                         (opt.exo_mode == ExoMode::Kinematic || opt.exo_mode == ExoMode::Transparent);
   // each sample on its own (an InverseDynamics a thread), the samples' halves on IdOptions::threads
   auto samples = [&](const IdOptions& o, auto&& take) {
-    overHalves(n, opt.threads, [&](int, int first, int last) {
+    detail::overHalves(n, opt.threads, [&](int, int first, int last) {
       InverseDynamics id(sys, o);
       for (int k = first; k < last; ++k)
         if (take(k)) id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)], measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
@@ -568,7 +541,7 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
     // as virtualPivotHeights' one loop); the NaN heights an InverseDynamics takes the literature's
     // for are not used in single support
     std::vector<PivotSums> each(static_cast<size_t>(n));
-    overHalves(n, opt.threads, [&](int, int first, int last) {
+    detail::overHalves(n, opt.threads, [&](int, int first, int last) {
       InverseDynamics id(sys, opt);
       for (int k = first; k < last; ++k) {
         const SupportState& st = kin.support[static_cast<size_t>(k)];

@@ -73,10 +73,14 @@ void checkCase(const std::string& what, const Gait& g, GaitOptions o, bool fitte
   CHECK(kin.fit.applied == stored.fit.applied);
   CHECK(kin.fit.max_change == stored.fit.max_change);
   CHECK(kin.fit.max_slide == stored.fit.max_slide);
-  // all samples at once, and in blocks that do not divide the recording
+  // all samples at once, and in blocks that do not divide the recording (one thread, where the
+  // stored tables' halves were filled on two: GaitOptions::threads' default)
   GaitKinematics all;
   kin.rows(0, n, all);
   requireSameTables(all, stored);
+  GaitOptions one_thread = o;
+  one_thread.stored = true, one_thread.threads = 1;
+  requireSameTables(gaitKinematics(sys, g, one_thread), stored);
   CHECK(all.period == stored.period);
   GaitKinematics block;
   for (size_t first = 0; first < n; first += 77) {

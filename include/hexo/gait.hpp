@@ -147,6 +147,7 @@ struct GaitOptions {
   MotionFitOptions fit;             // the motion fitted to the model's feet and the ground (mode Auto by default)
   bool stored = true;               // false: GaitKinematics keeps what its coordinates are computed from, not every
                                     // sample's (GaitKinematics::source; a long recording's memory)
+  int threads = 2;                  // stored: the tables' two halves filled on this many threads (1 or 2; the same bits)
 };
 
 /// What a gait's coordinates are computed from (src/gait.cpp): the angle splines, the base path,
