@@ -458,7 +458,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   go.input_cutoff = inputCutoff(o, gait);
   go.stored = store_kinematics;
   using FitMode = MotionFitOptions::Mode;
-  go.fit.threads = o.fit_threads;
+  go.fit.threads = go.threads = o.threads;
   go.fit.mode = o.fit == "full" ? FitMode::Full : o.fit == "contact" ? FitMode::Contact : o.fit == "none" ? FitMode::Off : FitMode::Auto;
   IdOptions id;
   id.split = o.split == "linear" ? SplitMethod::Linear : (o.split == "lever" ? SplitMethod::Lever : SplitMethod::Ren);
@@ -473,6 +473,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   id.assist_hip = assist[0], id.assist_knee = assist[1];
   id.exo_load = o.exo_load == "wearer" ? ExoLoad::Wearer : ExoLoad::Feet;
   id.wearer_alone = true;  // the wearer without the exo: the baseline of summary.json's energetics
+  id.threads = o.threads;
   InverseDynamics{sys, id};  // the remaining checks of the options, before any output
   // --assist-profile: the file read and checked before the motion fit, its torques at the samples after it
   const std::optional<AssistProfile> profile = o.assist_profile.empty() ? std::nullopt : std::optional(readAssistProfile(o.assist_profile));

@@ -35,7 +35,9 @@ struct CommonOptions {
   std::vector<std::string> events;  // --events EVENT=T,...
   std::vector<double> pelvis_to_hip;
   bool ignore_pelvis_path = false;
-  int fit_threads = 2;  // the motion fit's threads (MotionFitOptions::threads; not an option: hexo sweep's cases take 1)
+  // the threads of the stages that split their samples (MotionFitOptions::threads, GaitOptions::threads,
+  // IdOptions::threads); not an option: hexo sweep's cases take 1
+  int threads = 2;
   /// --input-cutoff: a cut-off in Hz (0: none) or "auto": OpenSim's 6 Hz for a recording, none for
   /// the periodic default gait (inputCutoff())
   std::string input_cutoff = "auto";

@@ -525,7 +525,7 @@ std::string runSweepCase(const Sweep& s, size_t k) {
     const std::vector<std::string> args = s.idArgs(k, &speed);
     Command cmd;
     if (std::string e = parseSubcommandOptions("id", args, cmd); !e.empty()) throw InputError(e);
-    cmd.id.fit_threads = 1;  // the sweep's own threads (--threads) run its cases side by side
+    cmd.id.threads = 1;  // the sweep's own threads (--threads) run its cases side by side
     const CommonOptions& o = cmd.id;
     std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
     System sys = [&] {
