@@ -272,7 +272,8 @@ void BM_StageKinematicsUnfitted(benchmark::State& st) {
   const Gait g = defaultGait(1000);
   for (auto _ : st) benchmark::DoNotOptimize(gaitKinematics(shipped(), g, unfitted()).q_h.data());
 }
-BENCHMARK(BM_StageKinematicsUnfitted)->Unit(benchmark::kMillisecond);
+// (wall times: the tables' halves and the rolling base path on two threads, GaitOptions::threads)
+BENCHMARK(BM_StageKinematicsUnfitted)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 // the fit's input as gaitKinematics makes it (src/gait.cpp, step 3); range(1): its threads (the
 // default 2, MotionFitOptions::threads): wall times, the CPU column the whole process's
