@@ -38,6 +38,12 @@ using namespace hexo;
 using namespace hexo::cli;
 using json = nlohmann::json;
 
+/// "0.28 m above" or, for a pivot point under the centre of mass, "0.045 m below" (to the mm).
+std::string aboveOrBelow(double h) {
+  const double mm = std::round(h * 1000) / 1000;
+  return mm < 0 ? fmt(-mm) + " m below" : fmt(mm) + " m above";
+}
+
 std::string motionFitLine(const MotionFitReport& f) {
   if (!f.applied) return "  motion not fitted to the model: " + f.message + "\n";
   double worst = 0;
@@ -170,10 +176,10 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
   std::cout << "  model " << p.model_path << "\n"
             << "  torso: " << torsoMotion(p, true) << "\n"
             << (p.id.horizontal == HorizontalSplit::TowardPivot
-                    ? "  double support's forces aim " + fmt(std::round(p.id.pivot_height * 1000) / 1000) + " m above the wearer's centre of mass, " +
+                    ? "  double support's forces aim " + aboveOrBelow(p.id.pivot_height) + " the wearer's centre of mass, " +
                           (p.id.exo_mode != ExoMode::Kinematic && p.id.exo_load == ExoLoad::Wearer
                                ? std::string("the exo's feet carry nothing\n")
-                               : fmt(std::round(p.id.pivot_height_exo * 1000) / 1000) + " m above the exo's\n")
+                               : aboveOrBelow(p.id.pivot_height_exo) + " the exo's\n")
                     : "")
             << (p.input_cutoff > 0 ? "  recording low-passed at " + fmt(p.input_cutoff) + " Hz (zero-lag Butterworth, --input-cutoff " + o.input_cutoff +
                                          (o.input_cutoff == "auto" ? ": OpenSim's inverse dynamics default; 0 for none" : "") + ")\n"

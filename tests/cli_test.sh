@@ -370,6 +370,8 @@ contains "summary: estimated from single support" pivot/summary.json "the gait's
 "$hexo" id --samples 200 --ds-horizontal pivot --pivot-height 0.25 --out pivot_given > pivot_given.txt; check "id --pivot-height" 0 $?
 contains "says the height given" pivot_given.txt "aim 0.25 m above the wearer's centre of mass, 0.25 m above the exo's"
 contains "summary: given" pivot_given/summary.json '"from": "--pivot-height"'
+"$hexo" id --samples 200 --pivot-height -0.05 --no-figures --out pivot_below > pivot_below.txt; check "id --pivot-height below the centre of mass" 0 $?
+contains "says a point under the centre of mass is below it" pivot_below.txt "aim 0.05 m below the wearer's centre of mass, 0.05 m below the exo's"
 # 14 samples (17 ms) of the default run's fitted angles: too little single support to place the pivot
 # point (no sample's force leans by 1 %): the literature's height, with a warning
 head -15 gait.csv > tiny.csv
