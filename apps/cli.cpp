@@ -492,7 +492,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     warnings.push_back(gait.name + " has no pelvis translation (pelvis_tx and pelvis_ty, or base_x_m and base_y_m): the body's path was " +
                        (kin.fit.applied ? "fitted to the feet (docs/motion_fit.md)" : "rebuilt from the feet rolling on the ground") +
                        ", and the moments are less certain than with a recorded path (on the shared OpenSim trial their correlation with "
-                       "OpenSim's falls from 0.88-0.98 to 0.65-0.85 without it; docs/validation.md)");
+                       "OpenSim's falls from 0.888-0.985 to 0.639-0.857 without it; docs/validation.md)");
   const double foot_speed = stanceFootSpeed(sys, kin);
   if (gait.has_base && foot_speed < -kStanceFootSlide)
     warnings.push_back("the stance feet move back at " + fmt(std::round(-foot_speed * 100) / 100) + " m/s while the recorded pelvis advances at " +
