@@ -44,6 +44,13 @@ std::string aboveOrBelow(double h) {
   return mm < 0 ? fmt(-mm) + " m below" : fmt(mm) + " m above";
 }
 
+/// x with `digits` decimals, for the console ("0.868 m/s", not "0.868028").
+std::string fixed(double x, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
 std::string motionFitLine(const MotionFitReport& f) {
   if (!f.applied) return "  motion not fitted to the model: " + f.message + "\n";
   double worst = 0;
@@ -190,7 +197,9 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
     std::cout << "  gait events from " << ev["from"].get<std::string>() << ":";
     for (const json& c : ev["cycles"]) {
       std::cout << " double support";
-      for (const json& d : c["double_support_percent"]) std::cout << " " << fmt(std::round(d.get<double>() * 10) / 10) << " %";
+      const json& ds = c["double_support_percent"];
+      for (size_t i = 0; i < ds.size(); ++i)
+        std::cout << (i == 0 ? " " : i + 1 == ds.size() ? " and " : ", ") << fmt(std::round(ds[i].get<double>() * 10) / 10) << " %";
       std::cout << " of the cycle from " << fmt(c["time_range_s"][0].get<double>()) << " s;";
     }
     if (ev["cycles"].empty()) {
@@ -207,9 +216,9 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
   }
   for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
   std::cout
-            << "  mean speed " << p.kin.speed << " m/s"
+            << "  mean speed " << fixed(p.kin.speed, 3) << " m/s"
             << (std::abs(p.stance_foot_speed) > kStanceFootSlide ? " (the pelvis's; over the ground under the feet " + fmt(std::round((p.kin.speed - p.stance_foot_speed) * 100) / 100) + " m/s)" : std::string())
-            << ", max strap force " << max_strap << " N\n"
+            << ", max strap force " << fixed(max_strap, 1) << " N\n"
             << "  joint torque range:         human (N m)        human (N m/kg)        exo (N m)\n";
   const json& peaks = summary["torque_range"];
   for (int j = 0; j < 6; ++j) {
@@ -229,8 +238,8 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
   std::cout
             << "  wrote " << (dir / "id.csv").string() << (sel.cycles.empty() ? "" : ", the " + std::to_string(sel.cycles.size()) + " cycles' files")
             << (o.sto ? ", id_moments.sto, id_motion.mot, id_grf.mot, id_grf_exo.mot" : "")
-            << " and " << (dir / "summary.json").string() << " in " << wall << " s\n";
-  if (!o.no_figures) std::cout << "  pictures and index.html in " << pictures_s << " s\n";
+            << " and " << (dir / "summary.json").string() << " in " << fixed(wall, 2) << " s\n";
+  if (!o.no_figures) std::cout << "  pictures and index.html in " << fixed(pictures_s, 2) << " s\n";
 }
 
 /// hexo id: every input checked before anything is written, then the stages.
