@@ -157,7 +157,7 @@ def cycle(name, T0, T1, events, gait_file, events_line):
 # the force plates' events (20 N; docs/validation.md): the right cycle from the right heel strikes, the
 # left from the left ones; the printed double supports are those of the right foot's cycles
 cycle("right", 0.6183, 1.8533, {"right_strike": [0.6183, 1.8533], "right_off": [1.41], "left_strike": [1.2467], "left_off": [0.7883]},
-      "cycle_normalised.csv", "gait events from --events: double support 14 % 14 % of the cycle from 0 s")
+      "cycle_normalised.csv", "gait events from --events: double support 14 % and 14 % of the cycle from 0 s")
 cycle("left", 1.2467, 2.46, {"left_strike": [1.2467, 2.46], "left_off": [2.0183], "right_strike": [1.8533], "right_off": [1.41]},
       "cycle_normalised_left.csv", "gait events from --events:")
 print(f"lowest r {worst:.3f}; the issue asks r >= 0.9 at every joint: {'met' if worst >= 0.9 else 'NOT met'}")
