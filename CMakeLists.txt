@@ -49,6 +49,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/signal.cpp
   src/gait.cpp
   src/motion_fit.cpp
+  src/side_worker.cpp
   src/inverse_dynamics.cpp
   src/rnea.cpp
   src/rnea_batch.cpp

@@ -19,7 +19,9 @@
 
 #include "bench_common.hpp"
 
+#include <atomic>
 #include <filesystem>
+#include <thread>
 
 #include <cmath>
 #include <cstdio>
@@ -170,6 +172,36 @@ void BM_IdCycleUnfitted(benchmark::State& st) {
 }
 // (wall times: inverseDynamics runs the samples' halves on two threads, IdOptions::threads)
 BENCHMARK(BM_IdCycleUnfitted)->Arg(250)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+
+// The same cycle (fitted, 1000 samples) while the machine's two cores are busy with other work:
+// two threads of this process spin all through it, so the cycle's threads share the cores with
+// them. range(0) threads for the fit, the kinematics and the inverse dynamics (the options' 2, or
+// 1). Wall times. What it shows: a second half handed to a thread that is not running, and then
+// waited for, costs whole scheduler slices (docs/performance.md, "One side thread").
+void BM_IdCycleBusyMachine(benchmark::State& st) {
+  const System& sys = shipped();
+  const Gait gait = defaultGait(1000);
+  const int threads = static_cast<int>(st.range(0));
+  GaitOptions g;
+  g.threads = g.fit.threads = threads;
+  IdOptions o;
+  o.threads = threads;
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> busy;
+  for (int i = 0; i < 2; ++i)
+    busy.emplace_back([&] {
+      volatile double x = 1;
+      while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001;
+    });
+  for (auto _ : st) {
+    const GaitKinematics kin = gaitKinematics(sys, gait, g);
+    const IdResult r = inverseDynamics(sys, kin, o);
+    benchmark::DoNotOptimize(r.samples.data());
+  }
+  stop = true;
+  for (std::thread& t : busy) t.join();
+}
+BENCHMARK(BM_IdCycleBusyMachine)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // How the cost grows with the number of straps: the shipped four, none, and the four repeated
 // (8 and 16; a repeated strap is a stiffer one, which does not change the work per strap).

@@ -1,15 +1,15 @@
-// Work over a range of independent samples split in two halves, the second on a thread of its own.
+// Work over a range of independent samples split in two halves, the second offered to the side thread.
 #pragma once
 
-#include <exception>
-#include <thread>
+#include "side_worker.hpp"
 
 namespace hexo::detail {
 
 /// part(0, first, last) over the samples [0, n), or with two threads part(0, ...) over the first
-/// half here and part(1, ...) over the second on a thread of its own; what either threw is
-/// rethrown. Below kMinSamples a thread costs more than it saves. Each part must write only its
-/// own samples' results (and its own scratch: the part index says which).
+/// half here and part(1, ...) over the second offered to the process's side thread (SideTask: it
+/// runs there when the side thread is free to begin it at once, else here after the first half);
+/// what either threw is rethrown. Below kMinSamples a handover costs more than it saves. Each part
+/// must write only its own samples' results (and its own scratch: the part index says which).
 template <class Part>
 void overHalves(int n, int threads, Part&& part) {
   constexpr int kMinSamples = 64;
@@ -18,22 +18,10 @@ void overHalves(int n, int threads, Part&& part) {
     return;
   }
   const int cut = n / 2;
-  std::exception_ptr error;
-  std::thread side([&] {
-    try {
-      part(1, cut, n);
-    } catch (...) {
-      error = std::current_exception();
-    }
-  });
-  try {
-    part(0, 0, cut);
-  } catch (...) {
-    side.join();
-    throw;
-  }
-  side.join();
-  if (error) std::rethrow_exception(error);
+  auto second = [&] { part(1, cut, n); };
+  SideTask side(second, true);
+  part(0, 0, cut);
+  side.finish();
 }
 
 }  // namespace hexo::detail

@@ -7,6 +7,7 @@
 #include <hexo/pack.hpp>
 
 #include "rnea_batch_clones.hpp"
+#include "side_worker.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCholesky>
@@ -372,68 +373,6 @@ struct Normal {
 /// whole motion's forward shift).
 inline double regularised(double d) { return d + 1e-9 * (std::abs(d) + 1.0); }
 
-/// One more thread that runs a task when asked, for the fit's second half of the samples and the
-/// banded solve's border rows: started once per fit. The handover spins for up to kSpin before it sleeps, on both sides: a semaphore's
-/// wake-up took 25-40 us each way on the 2-core test machine, where each half of an assembly takes
-/// about 350 us (docs/motion_fit.md, "Two threads").
-class SideThread {
- public:
-  SideThread() : thread_([this] { loop(); }) {}
-  SideThread(const SideThread&) = delete;
-  SideThread& operator=(const SideThread&) = delete;
-  ~SideThread() {
-    stop_ = true;
-    post(started_);
-    thread_.join();
-  }
-  void start(std::function<void()> task) {
-    task_ = std::move(task);
-    post(started_);
-  }
-  /// Waits for the task and rethrows what it threw.
-  void wait() {
-    await(finished_, ++finishes_);
-    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
-  }
-
- private:
-  static constexpr auto kSpin = std::chrono::microseconds(500);
-  static void post(std::atomic<unsigned>& a) {
-    a.fetch_add(1, std::memory_order_release);
-    a.notify_one();
-  }
-  /// Until a reaches `target`: spinning, then sleeping.
-  static void await(const std::atomic<unsigned>& a, unsigned target) {
-    const auto until = std::chrono::steady_clock::now() + kSpin;
-    for (int i = 0; a.load(std::memory_order_acquire) != target; ++i) {
-      if (i % 64 != 63) continue;
-      if (std::chrono::steady_clock::now() > until) {
-        for (unsigned v; (v = a.load(std::memory_order_acquire)) != target;) a.wait(v, std::memory_order_acquire);
-        return;
-      }
-      std::this_thread::yield();  // a machine with other work to run gets the core meanwhile
-    }
-  }
-  void loop() {
-    for (unsigned starts = 1;; ++starts) {
-      await(started_, starts);
-      if (stop_) return;
-      try {
-        task_();
-      } catch (...) {
-        error_ = std::current_exception();
-      }
-      post(finished_);
-    }
-  }
-  std::atomic<unsigned> started_{0}, finished_{0};
-  unsigned finishes_ = 0;  // the waits so far (the main thread's)
-  std::function<void()> task_;
-  std::exception_ptr error_;
-  bool stop_ = false;  // written before started_'s post, read after its await
-  std::thread thread_;
-};
-
 /// Solves (H + diag(1e-9 (|H_ii| + 1))) dz = g for the fit's Normal by its structure
 /// (docs/motion_fit.md, "The banded solve"): the control points 0 .. p-1 (p = nctrl - kDeg) couple
 /// only within kDeg of each other, a band, and the last kDeg control points (which the cycle's wrap
@@ -458,20 +397,29 @@ class BandedSolver {
       : nb_(N.periodic ? kDeg : 0), p_(N.nctrl - nb_), m_(kC * nb_ + N.ne), mp_((m_ + kRows - 1) / kRows * kRows),
         L_(static_cast<size_t>(p_ * (kDeg + 1))), W_(mp_, kC * p_), D_(mp_, mp_) {}
 
-  /// dz, or an empty vector when H is not positive definite. With `side`, the border's rows W_j
-  /// are made on that thread while this one factors the band, each as soon as the band's column j
-  /// is done (the same arithmetic in the same order as on one thread: the same bits).
-  Eigen::VectorXd solve(const Normal& N, SideThread* side = nullptr) {
+  /// dz, or an empty vector when H is not positive definite. With `two_threads`, the border's rows
+  /// W_j are offered to the side thread, to be made there while this one factors the band, each as
+  /// soon as the band's column j is done; when the side thread has not begun them by then, they
+  /// are made here after the band (the same arithmetic in the same order either way: the same bits).
+  Eigen::VectorXd solve(const Normal& N, bool two_threads = false) {
     const int p9 = kC * p_;
     border(N);
     columns_.store(0, std::memory_order_relaxed);
-    if (side) side->start([this] { borderRows(true); });
-    const bool definite = band(N);
-    if (!definite) failed_.store(true, std::memory_order_release);
-    if (side) side->wait();
+    bool definite = false;
+    {
+      auto rows = [this] { borderRows(); };  // also S = D - W W^T, into D_'s lower triangle (which the LLT reads)
+      detail::SideTask side(rows, two_threads);
+      try {
+        definite = band(N);
+      } catch (...) {
+        failed_.store(true, std::memory_order_release);  // rows begun on the side thread stop
+        throw;
+      }
+      if (definite) side.finish();
+      else failed_.store(true, std::memory_order_release);  // the rows taken back, or waited for as they stop
+    }
     failed_.store(false, std::memory_order_relaxed);
     if (!definite) return {};
-    if (!side) borderRows(false);  // also S = D - W W^T, into D_'s lower triangle (which the LLT reads)
     llt_s_.compute(D_.topLeftCorner(m_, m_));
     if (llt_s_.info() != Eigen::Success) return {};
     // L y = g
@@ -559,16 +507,16 @@ class BandedSolver {
     return true;
   }
   /// W_j = (C_j - sum_k W_k L_jk^T) L_jj^-T, j in order, and with each W_j the border's Schur
-  /// complement S = D - sum_j W_j W_j^T (D_'s lower triangle); `follow`: each W_j when the band's
-  /// column j is done (columns_), ending early when the band was found not positive definite
-  /// (failed_). Four border rows at a time (kRows, one AVX2 register a column, the rows padded with
+  /// complement S = D - sum_j W_j W_j^T (D_'s lower triangle); each W_j when the band's column j
+  /// is done (columns_: at once when the band is done, as on one thread), ending early when the
+  /// band was found not positive definite (failed_). Four border rows at a time (kRows, one AVX2 register a column, the rows padded with
   /// zeros to mp_), in the AVX2 clone: Eigen's general products, triangular solve and rank update
   /// on these m x 9 blocks spent 17.4 M instructions of a default fit here, mostly packing and their
   /// SSE2 kernels.
-  HEXO_BATCH_CLONES void borderRows(bool follow) {
+  HEXO_BATCH_CLONES void borderRows() {
     const Eigen::Index mp = mp_;
     for (int j = 0; j < p_; ++j) {
-      for (int i = 0; follow && columns_.load(std::memory_order_acquire) <= j; ++i) {
+      for (int i = 0; columns_.load(std::memory_order_acquire) <= j; ++i) {
         if (failed_.load(std::memory_order_acquire)) return;
         if (i % 64 == 63) std::this_thread::yield();
       }
@@ -677,8 +625,8 @@ class NormalSolver {
     }
   }
   /// dz, or an empty vector when the factorisation fails.
-  Eigen::VectorXd solve(const Normal& N, SideThread* side = nullptr) {
-    if (banded_) return banded_->solve(N, side);
+  Eigen::VectorXd solve(const Normal& N, bool two_threads = false) {
+    if (banded_) return banded_->solve(N, two_threads);
     double* v = A_.valuePtr();
     for (size_t p = 0; p < from_.size(); ++p) v[p] = N.h[from_[p]];
     for (const size_t p : diag_) v[p] = regularised(v[p]);
@@ -864,10 +812,10 @@ class Fit {
     tol_ = periodic_ ? opt_.tol : std::max(opt_.tol, 0.003);
     const double stages = std::ceil(std::log(tol_ / opt_.tol) / std::log(3.0) - 1e-9);
     const double stage_factor = stages > 0 ? std::pow(tol_ / opt_.tol, 1.0 / stages) : 1.0;
-    // the second half of the samples' rows on a thread of its own (MotionFitOptions::threads); only
+    // the second half of the samples' rows offered to the side thread (MotionFitOptions::threads); only
     // for a recording the fit holds as tables (a `recorded` one evaluated where it is used, beyond
     // kRecordedTableMax samples, is not known to be safe to call from two threads)
-    if (opt_.threads > 1 && (in_.q.rows() > 0 || !rec_table_.empty())) side_.emplace();
+    two_threads_ = opt_.threads > 1 && (in_.q.rows() > 0 || !rec_table_.empty());
     Eigen::VectorXd z = initial();
     // the heel-toe weights w_j come from the recorded angles and stay: when the heel lifts is the
     // recording's to say (reweighting them with the fit drifts every stance toward a flat foot)
@@ -882,7 +830,7 @@ class Fit {
       linearPart(z, N);
       rows(z, &N);
       N.finish(lin_);
-      Eigen::VectorXd dz = solver.solve(N, side_ ? &*side_ : nullptr);
+      Eigen::VectorXd dz = solver.solve(N, two_threads_);
       if (dz.size() == 0) break;  // not positive definite: not converged
       dz = -dz;
       double step = 1, fn = f;
@@ -911,7 +859,7 @@ class Fit {
       }
     }
     res.report.iterations = it;
-    res.report.threads = side_ ? 2 : 1;
+    res.report.threads = two_threads_ ? 2 : 1;
     res.report.converged = converged;
     res.report.cost = f;
     finish(z, res);
@@ -1397,21 +1345,15 @@ class Fit {
     return lin + rows(z, nullptr);
   }
 
-  /// `first` on this thread and `second` on the side thread at once when there is one, else `second`
-  /// after `first` here: the same work either way (each on its own scratch, writing its own part of
-  /// what they share, so one and two threads give the same bits). The side thread is waited for
-  /// before anything moves on, also when `first` throws (`second` may use what the caller owns).
+  /// `first` on this thread and `second` offered to the side thread (with two threads), which
+  /// makes it at once when it is free, else `second` after `first` here: the same work either way
+  /// (each on its own scratch, writing its own part of what they share, so one and two threads
+  /// give the same bits). Nothing moves on while the side thread runs `second`, also when `first`
+  /// throws (`second` may use what the caller owns).
   template <class First, class Second> void bothHalves(First&& first, Second&& second) {
-    if (side_) side_->start(second);
-    std::exception_ptr error;
-    try {
-      first();
-    } catch (...) {
-      error = std::current_exception();
-    }
-    if (side_) side_->wait();
-    if (error) std::rethrow_exception(error);
-    if (!side_) second();
+    detail::SideTask side(second, two_threads_);
+    first();
+    side.finish();
   }
 
   /// The contact and dynamic rows at z: their cost and, with N, their Gauss-Newton terms added to
@@ -1553,7 +1495,7 @@ class Fit {
   int n_;
   bool periodic_;
   std::array<Scratch, 2> scratch_;  // what each half of the samples' rows writes (rows(); the first also serves the rest)
-  std::optional<SideThread> side_;  // the second half's thread, when there is one
+  bool two_threads_ = false;  // the second halves offered to the side thread (detail::SideTask)
   int split_ = 0;                   // the first sample of the second half
   double t0_ = 0, h_ = 1;
   int segments_ = 0, nctrl_ = 0, nz_ = 0;
