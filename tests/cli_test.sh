@@ -108,6 +108,12 @@ contains "warns that the detected events could not be checked" one_cycle.txt \
     "WARNING: the gait events found from the feet's heights could not be checked: the recording holds no complete cycle"
 ! grep -q "WARNING: the gait events" good.txt; check "the default gait's own events draw no such warning" 0 $?
 ! grep -q "WARNING: the wearer's moments" good.txt; check "the default gait's moments are within adult walking's" 0 $?
+! grep -q "WARNING: the motion fit did not converge" good.txt; check "the default gait's fit converges" 0 $?
+# a gait too coarse for the fit (measured: 60 iterations without converging at 20 samples a cycle)
+"$hexo" id --samples 20 --no-figures --out coarse > coarse.txt; check "a coarse default gait runs to the end" 0 $?
+contains "warns that the fit did not converge, and why it may not have" coarse.txt \
+    "WARNING: the motion fit did not converge in 60 iterations: the motion is its last iterate, and the moments may be far off; the gait's samples are 62 ms apart"
+contains "summary.json counts it" coarse/summary.json '"the motion fit did not converge in 60 iterations'
 contains "warns that a recording without a pelvis path has its path fitted" from_file.txt "WARNING: gait.csv has no pelvis translation (pelvis_tx and pelvis_ty, or base_x_m and base_y_m): the body's path was fitted to the feet"
 ! grep -q "WARNING: .*\(pelvis translation\|stance feet\)" good.txt; check "the shipped gait draws neither the pelvis path's nor the treadmill's warning" 0 $?
 rows=$(($(wc -l < from_file/id.csv) - 1))
