@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <exception>
 #include <thread>
 
 namespace hexo::detail {
@@ -62,16 +63,25 @@ struct Worker {
 
 /// Made at the first offer and never destroyed: the thread sleeps when there is nothing to do and
 /// ends with the process (a child of fork() has the object without the thread: its offers are
-/// never taken, and their owners run them).
-Worker& worker() {
-  static Worker* w = new Worker;
-  return *w;
+/// never taken, and their owners run them). Null when no thread could be started: then no offer
+/// is made, and every owner runs its work itself.
+Worker* worker() {
+  static Worker* const w = []() -> Worker* {
+    try {
+      return new Worker;
+    } catch (const std::exception&) {  // std::system_error (no more threads), std::bad_alloc
+      return nullptr;
+    }
+  }();
+  return w;
 }
 
 }  // namespace
 
 bool SideTask::offerToSide(Run run, void* work) {
-  Worker& w = worker();
+  Worker* side = worker();
+  if (!side) return false;
+  Worker& w = *side;
   if (w.held.exchange(true, std::memory_order_acquire)) return false;  // another offer is out
   w.run = run, w.work = work, w.error = nullptr;
   w.state.store(kOffered, std::memory_order_release);
@@ -81,7 +91,7 @@ bool SideTask::offerToSide(Run run, void* work) {
 }
 
 bool SideTask::withdraw(bool rethrow) {
-  Worker& w = worker();
+  Worker& w = *worker();  // an offer was made, so there is one
   unsigned offered = kOffered;
   const bool ran = !w.state.compare_exchange_strong(offered, kIdle, std::memory_order_acq_rel);
   if (ran) {
