@@ -242,7 +242,7 @@ void BM_IdRecordingCycles(benchmark::State& st) {
   }
   st.SetComplexityN(n);
 }
-BENCHMARK(BM_IdRecordingCycles)->Arg(1)->Arg(2)->Arg(4)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN)->UseRealTime()
+BENCHMARK(BM_IdRecordingCycles)->Arg(1)->Arg(2)->Arg(4)->Arg(8)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN)->UseRealTime()
     ->MeasureProcessCPUTime();
 
 // ---- the stages of a cycle, one at a time (1000 samples of the default gait), so that the costliest

@@ -676,6 +676,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     // the unfitted motion evaluated sample by sample, not tabulated
     MotionFitInput in{gait.t, out.period, {}, {}, {}, gait.has_base, contact};
     in.recorded = [&src](int k, double* qk, double* qdk, double* qddk) { src.recorded(static_cast<size_t>(k), qk, qdk, qddk); };
+    in.recorded_concurrent = true;  // KinematicsSource::recorded is const and keeps no state
     MotionFitOptions fo = opt.fit;
     fo.blend = opt.rolling_blend;
     if (mode == FitMode::Contact) fo.sigma_cop = fo.sigma_force = fo.sigma_force_rate = 0;

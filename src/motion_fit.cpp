@@ -813,9 +813,9 @@ class Fit {
     const double stages = std::ceil(std::log(tol_ / opt_.tol) / std::log(3.0) - 1e-9);
     const double stage_factor = stages > 0 ? std::pow(tol_ / opt_.tol, 1.0 / stages) : 1.0;
     // the second half of the samples' rows offered to the side thread (MotionFitOptions::threads); only
-    // for a recording the fit holds as tables (a `recorded` one evaluated where it is used, beyond
-    // kRecordedTableMax samples, is not known to be safe to call from two threads)
-    two_threads_ = opt_.threads > 1 && (in_.q.rows() > 0 || !rec_table_.empty());
+    // for a recording the fit holds as tables, or whose `recorded` (evaluated where it is used,
+    // beyond kRecordedTableMax samples) may be called from two threads
+    two_threads_ = opt_.threads > 1 && (in_.q.rows() > 0 || !rec_table_.empty() || in_.recorded_concurrent);
     Eigen::VectorXd z = initial();
     // the heel-toe weights w_j come from the recorded angles and stay: when the heel lifts is the
     // recording's to say (reweighting them with the fit drifts every stance toward a flat foot)

@@ -214,6 +214,38 @@ TEST_CASE("the motion fit gives the same bits on two threads as on one", "[fit]"
     CHECK(a.qd == b.qd);
     CHECK(a.qdd == b.qdd);
   }
+  // a recording beyond the fit's table (5 000 samples), evaluated where it is used by a `recorded`
+  // that may be called from two threads: on two threads too, with the same bits
+  {
+    const GaitKinematics fine = gaitKinematics(sys, defaultGait(6000), mode(MotionFitOptions::Mode::Off));
+    std::vector<std::array<bool, 2>> fine_contact;
+    for (const SupportState& s : fine.support) fine_contact.push_back(s.contact);
+    MotionFitInput in{fine.t, fine.period, {}, {}, {}, false, fine_contact};
+    in.recorded = [&fine](int k, double* q, double* qd, double* qdd) {
+      for (int c = 0; c < kNumCoords; ++c) q[c] = fine.q_h(k, c), qd[c] = fine.qd_h(k, c), qdd[c] = fine.qdd_h(k, c);
+    };
+    MotionFitOptions one, two;
+    one.threads = 1, two.threads = 2;
+    const MotionFitResult serial = fitMotion(sys, in, two);  // not said to be safe on two threads: one
+    in.recorded_concurrent = true;
+    const MotionFitResult a = fitMotion(sys, in, one), b = fitMotion(sys, in, two);
+    REQUIRE(a.report.converged);
+    CHECK(serial.report.threads == 1);
+    CHECK(a.report.threads == 1);
+    CHECK(b.report.threads == 2);
+    CHECK(a.report.iterations == b.report.iterations);
+    CHECK(a.report.cost == b.report.cost);
+    CHECK(serial.report.cost == b.report.cost);
+    CHECK(a.speed == b.speed);
+    int differ = 0;  // the corrections at every 50th sample, all 9 coordinates with their rates
+    for (size_t k = 0; k < fine.t.size(); k += 50) {
+      double ya[kNumCoords], yda[kNumCoords], ydda[kNumCoords], yb[kNumCoords], ydb[kNumCoords], yddb[kNumCoords];
+      a.correction.eval3(fine.t[k], ya, yda, ydda);
+      b.correction.eval3(fine.t[k], yb, ydb, yddb);
+      for (int c = 0; c < kNumCoords; ++c) differ += ya[c] != yb[c] || yda[c] != ydb[c] || ydda[c] != yddb[c];
+    }
+    CHECK(differ == 0);
+  }
   // through gaitKinematics (a recording evaluated where it is used): the same motion to the bit
   GaitOptions one;
   one.fit.threads = 1;

@@ -122,6 +122,9 @@ struct MotionFitInput {
   /// When q, qd and qdd have 0 rows: sample k's q, qd and qdd (9 each), so that a long recording's
   /// motion is evaluated from what it is computed from rather than stored (docs/performance.md, "Memory").
   std::function<void(int k, double* q, double* qd, double* qdd)> recorded = {};
+  /// `recorded` may be called from two threads at once (gaitKinematics' is: it evaluates without
+  /// state), so that a recording beyond the fit's table (5 000 samples) keeps its two threads.
+  bool recorded_concurrent = false;
 };
 
 /// The fitted corrections: delta(t) of each of the 9 coordinates, a function of time (for the exo's
