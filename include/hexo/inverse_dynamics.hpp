@@ -94,7 +94,8 @@ struct IdOptions {
   // m above the wearer's centre of mass, the pivot point of the wearer without the exo (TowardPivot); NaN: pivot_height
   double pivot_height_alone = std::numeric_limits<double>::quiet_NaN();
   // inverseDynamics over a gait: its samples' two halves on this many threads (1 or 2; the same bits
-  // either way). A single InverseDynamics::compute uses none.
+  // either way; the second half goes to the process's side thread when it is free, docs/performance.md,
+  // "One side thread"). A single InverseDynamics::compute uses none.
   int threads = 2;
 };
 

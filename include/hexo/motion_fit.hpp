@@ -98,7 +98,8 @@ struct MotionFitReport {
   bool applied = false;
   int iterations = 0;
   bool converged = false;
-  int threads = 1;                // the threads its rows were made on (MotionFitOptions::threads, when it could use them)
+  int threads = 1;                // 2: its second halves were offered to the process's side thread (MotionFitOptions::threads,
+                                  // when it could use them; a busy side thread leaves them to the fit's own), else 1
   double cost = 0;                // the fit's final cost (its squared residuals' sum, dimensionless)
   std::array<double, 7> rms_change{}, max_change{};  // rad, per kAngleNames (gait.hpp): pitch, then the joints
   double rms_base_change = 0, max_base_change = 0;           // m, recorded base path only
