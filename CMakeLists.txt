@@ -77,6 +77,11 @@ target_link_libraries(hexo PUBLIC Eigen3::Eigen PRIVATE urdfdom::urdfdom_model S
 target_compile_options(hexo PRIVATE ${HEXO_WARNINGS})
 target_compile_definitions(hexo PRIVATE HEXO_SOURCE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 set_target_properties(hexo PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME hexo)
+# the side thread (src/side_worker.cpp) lives as long as the process, so the shared library stays
+# mapped when a host that loaded it with dlopen unloads it
+if(HEXO_SHARED AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_link_options(hexo PRIVATE "LINKER:-z,nodelete")
+endif()
 # the recursion's double passes without the straight-line vectorizer (src/rnea.cpp: 14 % of a call)
 set_source_files_properties(src/rnea.cpp PROPERTIES COMPILE_OPTIONS
   "$<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>;$<$<CXX_COMPILER_ID:Clang>:-fno-slp-vectorize>")
