@@ -11,6 +11,9 @@
 #include <thread>
 #include <vector>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 using namespace hexo;
 using namespace std::chrono_literals;
 
@@ -73,6 +76,28 @@ TEST_CASE("the samples' halves: with the side thread held by another call, both 
   other.join();
   CHECK(second == std::this_thread::get_id());
   for (int c : count) REQUIRE(c == 1);
+}
+
+TEST_CASE("the samples' halves: an offer the side thread never takes is taken back (a forked child, which has no side thread)") {
+  {  // the side thread made in this process first
+    std::vector<int> count(1000, 0);
+    countHalves(count, 2);
+  }
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    // the offer is made (the side thread's object says it is free) but nobody takes it: the
+    // caller takes it back after its own half and runs it; exit 0 when each sample ran once, here
+    std::vector<int> count(1000, 0);
+    const bool here = countHalves(count, 2) == std::this_thread::get_id();
+    bool once = true;
+    for (int c : count) once = once && c == 1;
+    _exit(here && once ? 0 : 1);
+  }
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
 }
 
 TEST_CASE("the samples' halves: what either half throws reaches the caller, and nothing runs on after it") {
