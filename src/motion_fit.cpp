@@ -15,12 +15,9 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
-#include <functional>
 #include <optional>
 #include <thread>
 #include <utility>
