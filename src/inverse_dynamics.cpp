@@ -523,38 +523,36 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
   // resolvePivotHeights' own passes come first.
   const bool one_pass = !measured && pivotToEstimate(opt) && !opt.wearer_alone &&
                         (opt.exo_mode == ExoMode::Kinematic || opt.exo_mode == ExoMode::Transparent);
-  // each sample on its own (an InverseDynamics a thread), the samples' halves on IdOptions::threads
-  auto samples = [&](const IdOptions& o, auto&& take) {
+  // each sample on its own (an InverseDynamics a thread), the samples' halves on IdOptions::threads:
+  // the samples k that take(k) asks for, each followed by then(id, k)
+  auto samples = [&](const IdOptions& o, auto&& take, auto&& then) {
     detail::overHalves(n, opt.threads, [&](int, int first, int last) {
       InverseDynamics id(sys, o);
-      for (int k = first; k < last; ++k)
-        if (take(k)) id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)], measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
+      for (int k = first; k < last; ++k) {
+        if (!take(k)) continue;
+        id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)], measured ? &(*measured)[static_cast<size_t>(k)] : nullptr);
+        then(id, k);
+      }
     });
   };
+  auto nothing = [](const InverseDynamics&, int) {};
+  auto single = [&](int k) { return !kin.support[static_cast<size_t>(k)].doubleSupport(); };
   r.samples.assign(static_cast<size_t>(n), InverseDynamics(sys, opt).makeSample());
   if (!one_pass) {
     // the pivot heights, also with measured reactions: those replace the wearer's split, not the exo's
     r.options = resolvePivotHeights(sys, kin, opt, &r.warnings);
-    samples(r.options, [](int) { return true; });
+    samples(r.options, [](int) { return true; }, nothing);
   } else {
     // single support, each sample's sums kept and summed in sample order afterwards (the same bits
     // as virtualPivotHeights' one loop); the NaN heights an InverseDynamics takes the literature's
     // for are not used in single support
     std::vector<PivotSums> each(static_cast<size_t>(n));
-    detail::overHalves(n, opt.threads, [&](int, int first, int last) {
-      InverseDynamics id(sys, opt);
-      for (int k = first; k < last; ++k) {
-        const SupportState& st = kin.support[static_cast<size_t>(k)];
-        if (st.doubleSupport()) continue;
-        id.compute(kin, static_cast<size_t>(k), r.samples[static_cast<size_t>(k)]);
-        each[static_cast<size_t>(k)].add(sys, id, st);
-      }
-    });
+    samples(opt, single, [&](const InverseDynamics& id, int k) { each[static_cast<size_t>(k)].add(sys, id, kin.support[static_cast<size_t>(k)]); });
     PivotSums sums;
     for (int k = 0; k < n; ++k)
-      if (!kin.support[static_cast<size_t>(k)].doubleSupport()) sums.add(each[static_cast<size_t>(k)]);
+      if (single(k)) sums.add(each[static_cast<size_t>(k)]);
     r.options = withPivotHeights(opt, [&] { return sums.heights(opt); }, &r.warnings);
-    samples(r.options, [&](int k) { return kin.support[static_cast<size_t>(k)].doubleSupport(); });
+    samples(r.options, [&](int k) { return !single(k); }, nothing);
   }
   for (const IdSample& s : r.samples)
     for (const Vec3<double>* res : {&s.residual_h, &s.residual_e}) {
