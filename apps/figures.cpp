@@ -119,11 +119,6 @@ std::string percentOf(double t, double t0, double T) {
   std::snprintf(b, sizeof b, "%.0f %%", 100 * (t - t0) / T);
   return b;
 }
-std::string num(double v, int decimals) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  return b;
-}
 size_t nearestSample(const std::vector<double>& t, double at, size_t first, size_t last) {
   size_t best = first;
   for (size_t k = first; k <= last; ++k)
@@ -140,7 +135,7 @@ void renders(const std::filesystem::path& dir, const System& sys, const std::vec
   render::Renderer ren(sys, style);
   const double t0 = t[first];
   auto caption = [&](size_t k, bool full) {
-    std::string c = full ? "t = " + num(t[k], 3) + " s" : "";
+    std::string c = full ? "t = " + fmtFixed(t[k], 3) + " s" : "";
     if (cycle_T > 0) c += (full ? ",  " : "") + percentOf(t[k], t0, cycle_T) + (full ? " of the cycle" : "");
     return c;
   };
@@ -150,7 +145,7 @@ void renders(const std::filesystem::path& dir, const System& sys, const std::vec
   for (size_t k : spread(first, periodic_range ? last + 1 : last, 8)) {
     k = std::min(k, last);
     render::Pose p = makePose(k);
-    p.caption = (periodic_range ? caption(k, false) : "t = " + num(t[k], 2) + " s") + "  " + p.caption;
+    p.caption = (periodic_range ? caption(k, false) : "t = " + fmtFixed(t[k], 2) + " s") + "  " + p.caption;
     poses.push_back(std::move(p));
   }
   const std::string across = periodic_range ? " across the cycle" : " across the written range";
@@ -162,7 +157,7 @@ void renders(const std::filesystem::path& dir, const System& sys, const std::vec
     render::Pose p = makePose(kf);
     p.caption = caption(kf, true) + ",  " + p.caption;
     render::writePng(ren.frame(p, 960, 540), dir / "frame.png");
-    out.push_back({"frame.png", what + " at t = " + num(t[kf], 3) + " s", ""});
+    out.push_back({"frame.png", what + " at t = " + fmtFixed(t[kf], 3) + " s", ""});
   }
   // the animation: 24 frames across the range, at half the frame's size
   std::vector<render::Image> frames;
@@ -599,9 +594,7 @@ void writeIndexHtml(const std::filesystem::path& dir, const std::string& heading
   // a number with `d` decimals, or empty when the summary lacks it
   auto fixed = [](const nlohmann::json& j, const char* key, int d) {
     if (!j.contains(key) || !j[key].is_number()) return std::string();
-    char b[64];
-    std::snprintf(b, sizeof b, "%.*f", d, j[key].get<double>());
-    return std::string(b);
+    return fmtFixed(j[key].get<double>(), d);
   };
   if (results.contains("torque_range")) {
     const auto& tr = results["torque_range"];

@@ -44,13 +44,6 @@ std::string aboveOrBelow(double h) {
   return mm < 0 ? fmt(-mm) + " m below" : fmt(mm) + " m above";
 }
 
-/// x with `digits` decimals, for the console ("0.868 m/s", not "0.868028").
-std::string fixed(double x, int digits) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  return buf;
-}
-
 std::string motionFitLine(const MotionFitReport& f) {
   if (!f.applied) return "  motion not fitted to the model: " + f.message + "\n";
   double worst = 0;
@@ -216,9 +209,9 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
   }
   for (const std::string& w : warnings) std::cout << "  WARNING: " << w << "\n";
   std::cout
-            << "  mean speed " << fixed(p.kin.speed, 3) << " m/s"
+            << "  mean speed " << fmtFixed(p.kin.speed, 3) << " m/s"
             << (std::abs(p.stance_foot_speed) > kStanceFootSlide ? " (the pelvis's; over the ground under the feet " + fmt(std::round((p.kin.speed - p.stance_foot_speed) * 100) / 100) + " m/s)" : std::string())
-            << ", max strap force " << fixed(max_strap, 1) << " N\n"
+            << ", max strap force " << fmtFixed(max_strap, 1) << " N\n"
             << "  joint torque range:         human (N m)        human (N m/kg)        exo (N m)\n";
   const json& peaks = summary["torque_range"];
   for (int j = 0; j < 6; ++j) {
@@ -238,8 +231,8 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
   std::cout
             << "  wrote " << (dir / "id.csv").string() << (sel.cycles.empty() ? "" : ", the " + std::to_string(sel.cycles.size()) + " cycles' files")
             << (o.sto ? ", id_moments.sto, id_motion.mot, id_grf.mot, id_grf_exo.mot" : "")
-            << " and " << (dir / "summary.json").string() << " in " << fixed(wall, 2) << " s\n";
-  if (!o.no_figures) std::cout << "  pictures and index.html in " << fixed(pictures_s, 2) << " s\n";
+            << " and " << (dir / "summary.json").string() << " in " << fmtFixed(wall, 2) << " s\n";
+  if (!o.no_figures) std::cout << "  pictures and index.html in " << fmtFixed(pictures_s, 2) << " s\n";
 }
 
 /// hexo id: every input checked before anything is written, then the stages.

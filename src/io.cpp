@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 
 #include <charconv>
@@ -366,6 +367,12 @@ std::string fmt(double x) {
   char buf[32];
   const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
   return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
+}
+
+std::string fmtFixed(double x, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  return buf;
 }
 
 }  // namespace hexo

@@ -88,5 +88,7 @@ class OutputDir {
 
 /// Formats a number for CSV output (shortest round-trip form).
 std::string fmt(double x);
+/// A number with `decimals` decimals, for reading ("0.868", not "0.868028").
+std::string fmtFixed(double x, int decimals);
 
 }  // namespace hexo
