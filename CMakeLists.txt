@@ -50,6 +50,7 @@ add_library(hexo ${HEXO_LIBRARY_TYPE}
   src/gait.cpp
   src/motion_fit.cpp
   src/side_worker.cpp
+  src/kept_allocator.cpp
   src/inverse_dynamics.cpp
   src/rnea.cpp
   src/rnea_batch.cpp

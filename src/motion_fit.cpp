@@ -7,6 +7,7 @@
 #include <hexo/pack.hpp>
 
 #include "rnea_batch_clones.hpp"
+#include "kept_allocator.hpp"
 #include "side_worker.hpp"
 
 #include <Eigen/Cholesky>
@@ -283,7 +284,8 @@ struct Normal {
   bool periodic = false;
   std::vector<std::pair<int, int>> reach;  // (ne) the control points each other unknown touches: first, count (cyclic when periodic)
   std::vector<size_t> e_at;                // (ne + 1) where each E_e starts in h
-  std::vector<double> h;  // [blocks (nctrl kBand x 81, column-major 9 x 9) | E_0 | E_1 | ... (9 count each) | X (ne x ne)]
+  // kept by the thread between fits (detail::KeptAllocator: the same sizes come again)
+  std::vector<double, detail::KeptAllocator<double>> h;  // [blocks (nctrl kBand x 81, column-major 9 x 9) | E_0 | E_1 | ... (9 count each) | X (ne x ne)]
   Eigen::VectorXd g;      // (9 nctrl + ne)
   Normal() = default;
   Normal(int nc, std::vector<std::pair<int, int>> r, bool per)
@@ -568,7 +570,7 @@ class BandedSolver {
   static constexpr int kRows = 4;  // the border rows borderRows takes at a time
   int p_, m_;
   int mp_;  // m_ padded with zero rows to a multiple of kRows (W_'s rows, D_'s rows and columns)
-  std::vector<Mat9> L_;
+  std::vector<Mat9, detail::KeptAllocator<Mat9>> L_;
   Eigen::MatrixXd W_, D_;
   Eigen::LLT<Eigen::MatrixXd> llt_s_;
   std::atomic<int> columns_{0};     // the band's columns done (solve, for the side thread's borderRows)
@@ -1506,7 +1508,7 @@ class Fit {
   // The cap is below the 10 000 samples where the memory test's slope starts, so that the slope
   // is still that of a recording evaluated where it is used.
   static constexpr int kRecordedTableMax = 5000;
-  std::vector<std::array<std::array<double, kC>, 3>> rec_table_;
+  std::vector<std::array<std::array<double, kC>, 3>, detail::KeptAllocator<std::array<std::array<double, kC>, 3>>> rec_table_;
   std::vector<double> weights_;  // w_j per stance sample and contact point (freezeWeights; 0 where there are no contact rows)
   std::vector<SupportState> support_;
   double weight_ = 1;             // m g, N

@@ -21,6 +21,7 @@ add_executable(hexo_tests
   test_subject_model.cpp
   test_kinematics_storage.cpp
   test_side_worker.cpp
+  test_kept_allocator.cpp
   alloc_counter.cpp
 )
 target_link_libraries(hexo_tests PRIVATE hexo Catch2::Catch2WithMain)
