@@ -134,6 +134,34 @@ TEST_CASE("floating base: base force = total mass x (COM acceleration - g)", "[r
   }
 }
 
+TEST_CASE("the ground wrench of a motion does not change with the base's position or velocity", "[rnea][invariance]") {
+  // Translation and Galilean invariance: moving the whole body, or setting it moving at a constant
+  // velocity, changes no acceleration of any body, so neither the base's wrench (its force and its
+  // moment about the root's origin, which moves with it) nor any joint's torque. The motion fit
+  // writes the dynamic rows' derivatives by the base's translation and velocity from this instead of
+  // differencing them (src/motion_fit.cpp, kDiffs).
+  std::vector<Model> models{test::makeRandomTree(13, JointType::Planar)};
+  const System sys = loadSystem(HEXO_TEST_MODEL);
+  models.push_back(sys.human), models.push_back(sys.exo);
+  std::mt19937 rng(11);
+  for (const Model& model : models) {
+    const int n = model.nv();
+    Workspace<double> ws(model);
+    for (int k = 0; k < 5; ++k) {
+      const VecX<double> q = randomVector(n, rng, 1.0), v = randomVector(n, rng, 2.0), a = randomVector(n, rng, 5.0);
+      const VecX<double> tau = rnea<double>(model, ws, q, v, a);
+      VecX<double> q2 = q, v2 = v;
+      q2[0] += 0.37, q2[1] -= 0.21;  // the base moved
+      v2[0] += 1.3, v2[1] -= 0.6;    // and set moving
+      for (const auto& [qq, vv] : {std::pair{q2, v}, std::pair{q, v2}, std::pair{q2, v2}}) {
+        const VecX<double> moved = rnea<double>(model, ws, qq, vv, a);
+        INFO("model of " << n << " coordinates, sample " << k);
+        CHECK((moved - tau).cwiseAbs().maxCoeff() <= 1e-12 * (1 + tau.cwiseAbs().maxCoeff()));
+      }
+    }
+  }
+}
+
 TEST_CASE("rnea() with gravity carried in the accelerations gives the torques of the passes that add it per body", "[rnea][gravity]") {
   // two formulations of the same recursion: rnea() moves the world with -g and forms no world
   // poses; forwardKinematics() and backwardPass() (what the pipelines call) rotate g into each body
