@@ -1446,12 +1446,21 @@ class Fit {
         const Stance& s = runs_[r];
         const int foot = sys_.human_seg.foot(s.side);
         const auto& contacts = sys_.human.body(foot).contacts;
-        for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] = 0;
-        for (const auto& [k, shift] : s.samples) {  // each sample's pose once, for all of the foot's points
-          bodyPoses<double>(sys_.human, S.ws, pose(S, z, k, shift));
-          for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] += pointPosition(S.ws, foot, contacts[j].p_B).x();
-        }
-        for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] /= static_cast<double>(s.samples.size());
+        // the mean of each point's place over the stance's samples with contact rows (over all of
+        // its samples when a short stance has none): where the rows will hold it
+        auto mean = [&](bool rows_only) {
+          int used = 0;
+          for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] = 0;
+          for (const auto& [k, shift] : s.samples) {  // each sample's pose once, for all of the foot's points
+            if (rows_only && k % contact_stride_ != 0) continue;
+            bodyPoses<double>(sys_.human, S.ws, pose(S, z, k, shift));
+            for (size_t j = 0; j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] += pointPosition(S.ws, foot, contacts[j].p_B).x();
+            ++used;
+          }
+          for (size_t j = 0; used > 0 && j < contacts.size(); ++j) z[s.anchor + static_cast<int>(j)] /= static_cast<double>(used);
+          return used > 0;
+        };
+        if (!mean(true)) mean(false);
       }
     };
     const size_t half = runs_.size() / 2;
