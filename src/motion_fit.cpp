@@ -244,31 +244,26 @@ constexpr int kC = kNumCoords;  // 9 coordinates
 /// difference's error there, about h/2 of the second derivative (1e-6 of the first, relative), is
 /// far below what a Gauss-Newton step needs, and central ones cost twice the evaluations (measured
 /// on the default gait: central differences took 12 packs a sample and 36 % more instructions in
-/// these rows, for fitted angles within 6e-7 deg of these and the same number of iterations).
-/// The base's translations need none (Fit::dynamicPart writes their columns): the ground's wrench
-/// does not change when the whole body is moved or set moving at a constant velocity (translation
-/// and Galilean invariance; test `the ground wrench of a motion does not change with the base's
-/// position or velocity`), so the rows' derivatives by x_b, x_b' and y_b' are zero, and by y_b only
-/// the moment's arm and the pivot point's height move. The rates' come first and each kind fills
-/// whole packs of kLanes evaluations, spare lanes (sign 0) at the unperturbed state: qd's 7 and
-/// qdd's 9 in 4 packs of 4, q's 7 and one spare in 2 (27 evaluations in 8 packs before).
+/// these rows, for fitted angles within 6e-7 deg of these and the same number of iterations). The
+/// rates' come first and each kind fills whole packs of kLanes evaluations, spare lanes (sign 0)
+/// at the unperturbed state: the rates' 18 and two spares in 5 packs of 4, q's 9 and three in 3.
 constexpr int kLanes = 4;
 using P = Pack<kLanes>;
 struct Diff {
   int o, c, sign;
 };
 constexpr double diffStep(int o) { return o == 0 ? 1e-6 : o == 1 ? 1e-5 : 1.0; }
-constexpr std::array<Diff, 24> makeDiffs() {
-  std::array<Diff, 24> d{};
+constexpr std::array<Diff, 32> makeDiffs() {
+  std::array<Diff, 32> d{};
   size_t i = 0;
-  for (int c = kPitch; c < kC; ++c) d[i++] = {1, c, +1};  // qd: 7 (not the base's velocity)
-  for (int c = 0; c < kC; ++c) d[i++] = {2, c, +1};       // qdd: 9
-  for (int c = kPitch; c < kC; ++c) d[i++] = {0, c, +1};  // q: 7 (not the base's position), and a spare lane
-  d[i++] = {0, kPitch, 0};
+  for (int c = 0; c < kC; ++c) d[i++] = {1, c, +1};  // qd: 9
+  for (int c = 0; c < kC; ++c) d[i++] = {2, c, +1};  // qdd: 9, and two spare lanes to fill the pack
+  d[i++] = {2, 0, 0}, d[i++] = {2, 0, 0};
+  for (int c = 0; c < kC; ++c) d[i++] = {0, c, +1};  // q: 9, and three spare lanes
+  d[i++] = {0, 0, 0}, d[i++] = {0, 0, 0}, d[i++] = {0, 0, 0};
   return d;
 }
-constexpr std::array<Diff, 24> kDiffs = makeDiffs();
-static_assert(kDiffs.size() % kLanes == 0 && (kC - kPitch + kC) % kLanes == 0, "each kind of difference a whole number of packs");
+constexpr std::array<Diff, 32> kDiffs = makeDiffs();
 constexpr int kBand = 2 * kDeg + 1;  // the control points a control point shares a sample with, itself included
 // What a dynamic sample's recursion gives the fit: its two rows (centre of pressure, horizontal
 // force) and the vertical ground force over body weight, F_y / m g, that the rate rows difference
@@ -1231,7 +1226,7 @@ class Fit {
             T(F.y() / weight_)};
   }
 
-  /// The dynamic rows at the differences' states (kDiffs), kLanes at a time: the rates' first, at
+  /// The dynamic rows at the 27 differences' states (kDiffs), kLanes at a time: the rates' first, at
   /// the poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's. Compiled as the
   /// batch recursion's pass (src/rnea_batch_clones.hpp): an AVX2 clone beside the baseline, the one
   /// the CPU runs chosen at load time (BM_StageFit/1000 -7 %, docs/performance.md); the clone's fused
@@ -1293,7 +1288,7 @@ class Fit {
       cost += r_rate * r_rate;
       fy_last = rv[2], segment_last = B.idx[0];
       if (!N) continue;
-      // forward differences (kDiffs): 23 evaluations, kLanes at a time; the rates' first, at the
+      // forward differences (kDiffs): 27 evaluations, kLanes at a time; the rates' first, at the
       // poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's
       std::array<std::array<double, kDynValues>, kDiffs.size()> rd;  // values at each difference's state
       differences(S, q, qd, qdd, geom, st, rd);
@@ -1302,21 +1297,6 @@ class Fit {
         if (d.sign <= 0) continue;
         for (int row = 0; row < kDynValues; ++row)
           dr(row, d.o * kC + d.c) = (rd[i][static_cast<size_t>(row)] - rv[static_cast<size_t>(row)]) / diffStep(d.o);
-      }
-      // the base's translations (kDiffs: none needed). [F; tau_pitch] is the same wherever the body
-      // is and at whatever constant velocity it moves, and so is everything in the rows but
-      //   M_O = tau_pitch + o_x F_y - o_y F_x,  d M_O / d y_b = -F_x   (o the root's origin)
-      //   c_y + h,                               d c_y / d y_b = 1
-      // (x_b moves M_O by F_y and x_r F_y by as much: the centre of pressure's row keeps its value)
-      {
-        const double Fx = S.wd.tau[kBaseX], Fy = S.wd.tau[kBaseY];
-        for (int o = 0; o < 2; ++o)
-          for (int c = kBaseX; c < kPitch; ++c) dr.col(o * kC + c).setZero();
-        if (opt_.sigma_cop > 0) dr(0, kBaseY) = -Fx / (opt_.sigma_cop * weight_) * wn_dyn_;
-        if (opt_.sigma_force > 0) {
-          const double lever = geom.com.y() + opt_.pivot_height;
-          dr(1, kBaseY) = Fy * (geom.com.x() - geom.xr) / (lever * lever) / (opt_.sigma_force * weight_) * wn_dyn_;
-        }
       }
       // a value's derivatives by the control points of B (through the basis) and by the speed term
       auto byPoints = [&](int row, Eigen::Matrix<double, kC, kTerms>& out) {

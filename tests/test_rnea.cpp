@@ -137,9 +137,7 @@ TEST_CASE("floating base: base force = total mass x (COM acceleration - g)", "[r
 TEST_CASE("the ground wrench of a motion does not change with the base's position or velocity", "[rnea][invariance]") {
   // Translation and Galilean invariance: moving the whole body, or setting it moving at a constant
   // velocity, changes no acceleration of any body, so neither the base's wrench (its force and its
-  // moment about the root's origin, which moves with it) nor any joint's torque. The motion fit
-  // writes the dynamic rows' derivatives by the base's translation and velocity from this instead of
-  // differencing them (src/motion_fit.cpp, kDiffs).
+  // moment about the root's origin, which moves with it) nor any joint's torque.
   std::vector<Model> models{test::makeRandomTree(13, JointType::Planar)};
   const System sys = loadSystem(HEXO_TEST_MODEL);
   models.push_back(sys.human), models.push_back(sys.exo);
