@@ -11,8 +11,9 @@ namespace hexo::detail {
 /// kKeptTotalBytes of them, for the next allocation of exactly that size on the same thread. Why:
 /// the motion fit's arrays (its normal equations, 225 KB each for the default cycle, and the
 /// recording's table) are above glibc's mmap threshold, so every fit got them fresh from the kernel
-/// and touched every page of them for the first time: 206 page faults a fit, 0.6-0.8 ms of a
-/// 5 ms fit called in a loop (measured with getrusage). A fit of the same gait asks for the same
+/// and touched every page of them for the first time: 206 page faults a fit, 0.3-0.4 ms of a
+/// 6 ms fitted cycle called in a loop (measured with getrusage and alternated timings,
+/// docs/performance.md). A fit of the same gait asks for the same
 /// sizes, so exact sizes are all that is matched. A block freed on another thread than the one that
 /// made it is kept by the freeing thread (it is only memory). What a thread keeps is freed when it
 /// ends.
