@@ -134,7 +134,7 @@ TEST_CASE("floating base: base force = total mass x (COM acceleration - g)", "[r
   }
 }
 
-TEST_CASE("the ground wrench of a motion does not change with the base's position or velocity", "[rnea][invariance]") {
+TEST_CASE("a motion's torques and base wrench do not change with the base's position or velocity", "[rnea][invariance]") {
   // Translation and Galilean invariance: moving the whole body, or setting it moving at a constant
   // velocity, changes no acceleration of any body, so neither the base's wrench (its force and its
   // moment about the root's origin, which moves with it) nor any joint's torque.
