@@ -173,6 +173,13 @@ void addExoDesign(CLI::App& parent, CommonOptions& o) {
                  "nothing: the belt takes its whole load to the wearer's pelvis, and the wearer's feet carry the exo too)")
       ->check(CLI::IsMember({"feet", "wearer"}))
       ->capture_default_str();
+  app.add_option("--exo-feet", o.exo_feet,
+                 "bound (the default): each exo foot is strapped to the wearer's shoe on its side, so the ground sees the two as one "
+                 "foot: their reactions together within the friction cone and on the soles, and what the exo's foot needs beyond its "
+                 "own sole comes to it through the binding; own: each exo foot on the ground by itself, within its own friction cone "
+                 "and on its own sole (the rest is the exo's base residual)")
+      ->check(CLI::IsMember({"bound", "own"}))
+      ->capture_default_str();
   app.add_option("--exo-mass-scale", o.exo_mass_scale, "Every exo segment's mass and inertia times this factor")
       ->check(finiteIn(0.01, 10.0))
       ->capture_default_str();
@@ -277,6 +284,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   cmd.which = *id ? Command::Which::Id : (*ver ? Command::Which::Verify : (*mod ? Command::Which::Model : Command::Which::None));
   cmd.id.exo_delay_given = id->count("--exo-delay") > 0;
   cmd.id.assist_scale_given = id->count("--assist-scale") > 0;
+  cmd.id.exo_feet_given = id->count("--exo-feet") > 0;
   if (cmd.which == Command::Which::Verify) {
     // each option acts in the verification it is given to, or is refused
     const std::string& torques = cmd.verify_only.torques;
@@ -420,6 +428,8 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     throw InputError("--assist-scale " + fmt(o.assist_scale) + " scales the torques of --assist-profile; give the profile");
   if (o.exo_load != "feet" && exo_mode == ExoMode::Kinematic)
     throw InputError("--exo-load " + o.exo_load + " needs --exo-mode transparent, passive or assist (in kinematic the exo's feet carry its load)");
+  if (o.exo_feet_given && o.exo_load == "wearer")
+    throw InputError("--exo-feet " + o.exo_feet + " with --exo-load wearer: the exo's feet then carry nothing");
   const std::array<double, 2> assist = o.assist.empty() ? std::array<double, 2>{0, 0} : parseAssist(o.assist);
   if (exo_mode != ExoMode::Kinematic && o.exo_delay_given && o.exo_delay != 0)
     throw InputError("--exo-delay " + fmt(o.exo_delay) + " s with --exo-mode " + o.exo_mode +
@@ -472,6 +482,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   id.exo_mode = exo_mode;
   id.assist_hip = assist[0], id.assist_knee = assist[1];
   id.exo_load = o.exo_load == "wearer" ? ExoLoad::Wearer : ExoLoad::Feet;
+  id.exo_feet_bound = o.exo_feet == "bound";
   id.wearer_alone = true;  // the wearer without the exo: the baseline of summary.json's energetics
   id.threads = o.threads;
   InverseDynamics{sys, id};  // the remaining checks of the options, before any output

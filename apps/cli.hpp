@@ -54,6 +54,8 @@ struct CommonOptions {
   std::string exo_mode = "kinematic";  // --exo-mode
   std::string assist;                  // --assist hip=S,knee=S
   std::string exo_load = "feet";       // --exo-load feet|wearer
+  std::string exo_feet = "bound";      // --exo-feet bound|own
+  bool exo_feet_given = false;         // --exo-feet was on the command line
   double exo_mass_scale = 1.0;         // --exo-mass-scale
   std::vector<double> exo_hip_offset, exo_knee_offset;  // --exo-hip-offset, --exo-knee-offset (mm, x forward, y up)
   bool exo_delay_given = false;        // --exo-delay was on the command line

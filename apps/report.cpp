@@ -43,6 +43,9 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"exo_delay_s", p.id.exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0},
           {"exo_mode", exoModeName(p.id.exo_mode)},
           {"exo_load", p.id.exo_load == ExoLoad::Wearer ? "wearer" : "feet"},
+          {"exo_feet", p.id.exo_mode != ExoMode::Kinematic && p.id.exo_load == ExoLoad::Wearer ? "carry nothing"
+                       : exoFeetBound(p.id)                                                    ? "bound to the wearer's shoes"
+                                                                                               : "on their own"},
           {"assist_share", {{"hip", p.id.assist_hip}, {"knee", p.id.assist_knee}}},
           {"assist_profile", o.assist_profile.empty() ? json(nullptr) : json{{"file", o.assist_profile}, {"scale", o.assist_scale}}},
           {"exo_design", {{"mass_scale", o.exo_mass_scale}, {"exo_mass_kg", p.sys.exo.totalMass()}, {"link_mass_kg", link_mass},

@@ -182,7 +182,7 @@ double InverseDynamics::rollingPointX(const Model& m, const Segments& seg, const
 
 void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
                                  std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift,
-                                 std::array<FootReaction, 2>* asked) const {
+                                 std::array<FootReaction, 2>* asked, bool clip_and_apply) const {
   // W: the wrench the ground must supply, [F; M about the world origin]
   const Vec2<double> F(ws.tau[kBaseX], ws.tau[kBaseY]);
   const double M_O = ws.tau[kPitch] + cross2(ws.X_W[static_cast<size_t>(seg.upper_body)].p, F);
@@ -248,30 +248,78 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
     }
   }
   if (asked) *asked = grf;
+  if (!clip_and_apply) return;  // the caller clips (feasibleBound) and applies them
   if (opt_.feasible_grf)
     for (int side = 0; side < 2; ++side)
       if (grf[side].loaded) feasible(m, seg, ws, side, grf[side]);
+  applyReactions(m, seg, ws, grf);
+}
+
+void InverseDynamics::applyReactions(const Model& m, const Segments& seg, Workspace<double>& ws, const std::array<FootReaction, 2>& grf) const {
   for (int side = 0; side < 2; ++side)
     if (grf[side].loaded)
       addWorldForceAfterPass<double>(m, ws, seg.foot(side), grf[side].F, Vec2<double>(grf[side].cop_x, 0.0), grf[side].free_moment);
 }
 
-void InverseDynamics::feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const {
-  // what a foot on the ground can give: a push (F_y >= 0), friction within the cone |F_x| <= mu F_y,
-  // and a centre of pressure between its outermost contact points; the rest is the base's residual
-  if (f.F.y() < 0) f.F.setZero(), f.friction_clipped = true;
-  if (std::abs(f.F.x()) > opt_.mu * f.F.y()) f.F.x() = std::copysign(opt_.mu * f.F.y(), f.F.x()), f.friction_clipped = true;
+namespace {
+/// The x range of a foot's contact points in the world (its sole, heel to toe), at the poses in ws.
+std::pair<double, double> soleRange(const Model& m, const Segments& seg, const Workspace<double>& ws, int side) {
   const int foot = seg.foot(side);
   double lo = 1e300, hi = -1e300;
   for (const ContactPoint& c : m.body(foot).contacts) {
     const double x = pointPosition(ws, foot, c.p_B).x();
     lo = std::min(lo, x), hi = std::max(hi, x);
   }
+  return {lo, hi};
+}
+}  // namespace
+
+void InverseDynamics::feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const {
+  // what a foot on the ground can give: a push (F_y >= 0), friction within the cone |F_x| <= mu F_y,
+  // and a centre of pressure between its outermost contact points; the rest is the base's residual
+  if (f.F.y() < 0) f.F.setZero(), f.friction_clipped = true;
+  if (std::abs(f.F.x()) > opt_.mu * f.F.y()) f.F.x() = std::copysign(opt_.mu * f.F.y(), f.F.x()), f.friction_clipped = true;
+  const auto [lo, hi] = soleRange(m, seg, ws, side);
   const double x = std::clamp(f.cop_x, lo, hi);
   // counted when it matters: the centre of pressure moved by over 1 mm, or a free moment over 0.1 N m dropped
   if (std::abs(x - f.cop_x) > 1e-3 || std::abs(f.free_moment) > 0.1) f.cop_clipped = true;
   f.cop_x = x;
   f.free_moment = 0;  // a planar foot has no free moment about z: it is a shift of its centre of pressure
+}
+
+void InverseDynamics::feasibleBound(int side, const FootReaction& h, FootReaction& e) const {
+  // The exo's foot e bound to the wearer's h on the same side, whose reaction is final (clipped, or
+  // measured): the ground sees one foot. The pair's force in the friction cone and its centre of
+  // pressure on the two soles,
+  //   |F_x,h + F_x,e| <= mu (F_y,h + F_y,e),   x_lo (F_y,h + F_y,e) <= M_h + M_e <= x_hi (F_y,h + F_y,e),
+  // with M = x_cop F_y + free moment (about the world origin; the forces act at y = 0) and [x_lo, x_hi]
+  // the two soles' contact points together; the exo's foot keeps at least what its own sole could
+  // give (its own cone, its own sole), so nothing is clipped that the exo's own clip would have left.
+  // What e then gets beyond its own sole's reach comes through the binding from the wearer's foot,
+  // whose ground reaction would be h plus that: its torques, which act on its foot above the sole,
+  // do not change. A push only: an exo foot that would need pulling is clipped as on its own.
+  if (e.F.y() < 0) e.F.setZero(), e.friction_clipped = true;
+  const double fy_e = e.F.y(), fy_h = std::max(h.F.y(), 0.0), s = fy_h + fy_e;
+  const double own = opt_.mu * fy_e;
+  const double fx_lo = std::min(-own, -opt_.mu * s - h.F.x()), fx_hi = std::max(own, opt_.mu * s - h.F.x());
+  if (e.F.x() < fx_lo || e.F.x() > fx_hi) e.F.x() = std::clamp(e.F.x(), fx_lo, fx_hi), e.friction_clipped = true;
+  const auto [lo_e, hi_e] = soleRange(sys_.exo, sys_.exo_seg, we_, side);
+  const double Fy_min = 1e-6 * sys_.exo.totalMass() * std::abs(sys_.exo.gravity().y());
+  if (fy_e <= Fy_min) {  // unloaded vertically: its own sole's clip (the free moment dropped)
+    feasible(sys_.exo, sys_.exo_seg, we_, side, e);
+    return;
+  }
+  const auto [lo_h, hi_h] = soleRange(sys_.human, sys_.human_seg, wh_, side);
+  const double lo = std::min(lo_e, lo_h), hi = std::max(hi_e, hi_h);
+  const double M_h = h.cop_x * h.F.y() + h.free_moment, M_e = e.cop_x * fy_e + e.free_moment;
+  const double m_lo = std::min(lo_e * fy_e, lo * s - M_h), m_hi = std::max(hi_e * fy_e, hi * s - M_h);
+  if (M_e >= m_lo && M_e <= m_hi && e.free_moment == 0) return;  // within what the pair can give: as asked
+  // the moment as a shift of the centre of pressure (a planar foot has no free moment), on what the pair can give;
+  // counted as feasible() counts: the centre of pressure moved by over 1 mm
+  const double x = std::clamp(M_e, m_lo, m_hi) / fy_e;
+  if (std::abs(x - M_e / fy_e) > 1e-3) e.cop_clipped = true;
+  e.cop_x = x;
+  e.free_moment = 0;
 }
 
 void InverseDynamics::wearerAlone(const SupportState& support, const Vec3<double>* lumbar, const Vec3<double>& pitch_h,
@@ -281,7 +329,8 @@ void InverseDynamics::wearerAlone(const SupportState& support, const Vec3<double
   torso_com_shift_.setZero();
   if (lumbar && sys_.torso && opt_.torso_motion) applyTorso(*lumbar, pitch_h[1], pitch_h[2]);
   backwardPass(sys_.human, wh_);
-  std::array<FootReaction, 2> grf;
+  std::array<FootReaction, 2>& grf = grf_alone_;
+  grf = {};
   if (measured_h) {
     for (int side = 0; side < 2; ++side)
       if ((*measured_h)[static_cast<size_t>(side)].loaded)
@@ -379,7 +428,11 @@ void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const
   forwardKinematics<double>(sys_.exo, we_, q_e, qd_e, qdd_e);
   const ExoMode mode = opt_.exo_mode;
   const Vec3<double> pitch_h(q_h[kPitch], qd_h[kPitch], qdd_h[kPitch]);
-  if (opt_.wearer_alone || mode == ExoMode::Assist) wearerAlone(support, lumbar, pitch_h, measured_h, out);
+  // the exo's feet bound to the wearer's shoes (exoFeetBound): in the modes that solve the strap forces
+  // from the exo's reactions, those are bound to the wearer's reactions without the exo, which are its
+  // reactions with it too (the straps' and the belt's net wrench on the wearer is zero there, ExoLoad::Feet)
+  const bool bound = exoFeetBound(opt_), solved = mode == ExoMode::Passive || mode == ExoMode::Assist;
+  if (opt_.wearer_alone || mode == ExoMode::Assist || (bound && solved)) wearerAlone(support, lumbar, pitch_h, measured_h, out);
   else out.tau_h_alone.fill(0.0);
   clearExternalForces(wh_);
   clearExternalForces(we_);
@@ -396,13 +449,25 @@ void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const
   // which then load the wearer (solveStraps)
   backwardPass(sys_.exo, we_);
   out.base_load_e = we_.tau.head<3>();
+  // the exo's feet bound to the wearer's shoes: their reactions clipped against the wearer's on the same
+  // side (feasibleBound) and applied once those are known
+  auto bindExoFeet = [&](const std::array<FootReaction, 2>& h) {
+    for (int side = 0; side < 2; ++side) {
+      FootReaction& e = out.grf_e[static_cast<size_t>(side)];
+      if (!e.loaded) continue;
+      if (h[static_cast<size_t>(side)].loaded) feasibleBound(side, h[static_cast<size_t>(side)], e);
+      else feasible(sys_.exo, sys_.exo_seg, we_, side, e);
+    }
+    applyReactions(sys_.exo, sys_.exo_seg, we_, out.grf_e);
+  };
   if (mode != ExoMode::Kinematic && opt_.exo_load == ExoLoad::Wearer) {
     for (FootReaction& f : out.grf_e) f = FootReaction{};  // its feet carry nothing
     asked_[1] = out.grf_e;
   } else {
-    distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero(), &asked_[1]);
+    distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero(), &asked_[1], !bound);
   }
-  if (mode == ExoMode::Passive || mode == ExoMode::Assist) solveStraps(out);
+  if (bound && solved) bindExoFeet(measured_h ? *measured_h : grf_alone_);
+  if (solved) solveStraps(out);
   else if (mode == ExoMode::Transparent && opt_.exo_load == ExoLoad::Wearer) applyBelt(out, Vec3<double>::Zero());
   // the wearer: what the ground must carry, then its reactions
   backwardPass(sys_.human, wh_);
@@ -417,6 +482,7 @@ void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const
   } else {
     distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h, opt_.pivot_height, torso_com_shift_, &asked_[0]);
   }
+  if (bound && !solved) bindExoFeet(out.grf_h);
   // the ground reactions entered the torques above, each by a walk from its foot to the root
   // (addWorldForceAfterPass: the recursion is linear in the external forces)
   for (int j = 0; j < 6; ++j) {

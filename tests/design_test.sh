@@ -62,6 +62,25 @@ contains "names the strap option" err.txt "strap-stiffness"
 "$hexo" verify --exo-mode passive --out bad 2> err.txt; check "hexo verify has no --exo-mode" 2 $?
 "$hexo" id $id --exo-load wearer --out bad 2> err.txt; check "--exo-load wearer in the kinematic mode" 2 $?
 contains "names the modes it acts in" err.txt "needs --exo-mode transparent, passive or assist"
+"$hexo" id $id --exo-mode passive --exo-load wearer --exo-feet own --out bad 2> err.txt; check "--exo-feet with feet that carry nothing" 2 $?
+contains "says why it does nothing there" err.txt "the exo's feet then carry nothing"
+# the exo's feet bound to the wearer's shoes (the default) or on their own
+"$hexo" id $id --out bound_feet > /dev/null; check "the exo's feet bound" 0 $?
+"$hexo" id $id --exo-feet own --out own_feet > /dev/null; check "--exo-feet own" 0 $?
+pycheck "bound: each foot pair within mu = 0.3 together, the wearer's columns unchanged; own: each exo foot within its own cone, the rest its base residual" "
+import csv, json, sys
+b = list(csv.DictReader(open('bound_feet/id.csv'))); o = list(csv.DictReader(open('own_feet/id.csv')))
+f = lambda r, c: float(r[c])
+pair = own = 0.0
+for x, y in zip(b, o):
+    for s in 'rl':
+        fy = f(x, f'grf_human_{s}_Fy_N') + f(x, f'grf_exo_{s}_Fy_N')
+        pair = max(pair, abs(f(x, f'grf_human_{s}_Fx_N') + f(x, f'grf_exo_{s}_Fx_N')) - 0.3 * fy)
+        own = max(own, abs(f(y, f'grf_exo_{s}_Fx_N')) - 0.3 * f(y, f'grf_exo_{s}_Fy_N'))
+human = all(x[c] == y[c] for x, y in zip(b, o) for c in x if c.startswith('human_') or c.startswith('grf_human_'))
+res = lambda rows: sum(abs(f(r, 'exo_residual_Fx_N')) for r in rows) / len(rows)  # mean: 4.1 N bound, 7.9 N own (measured); the peak, 41.6 N either way, is not at a foot's clip
+feet = [json.load(open(d + '/summary.json'))['parameters']['exo_feet'] for d in ('bound_feet', 'own_feet')]
+sys.exit(0 if len(b) == len(o) == 120 and pair < 1e-6 and own < 1e-6 and human and res(b) < 0.7 * res(o) and feet == ['bound to the wearer\'s shoes', 'on their own'] else 1)"
 # with the motion fit: the unfitted motion's single support puts the pivot point below the centre of mass
 "$hexo" id --samples 120 --no-figures --exo-mode passive --exo-load wearer --out on_wearer > /dev/null; check "passive, the exo on the wearer" 0 $?
 pycheck "the exo's feet carry nothing" "

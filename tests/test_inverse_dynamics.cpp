@@ -518,6 +518,85 @@ TEST_CASE("the lever rule's trailing foot carries nothing when it leaves the gro
   CHECK(toe_offs == 2);
 }
 
+TEST_CASE("the exo's feet bound to the wearer's shoes: the pair in the friction cone and on the soles, the wearer unchanged", "[id][grf]") {
+  // IdOptions::exo_feet_bound (the default) against each model's feet on their own, in every mode whose
+  // exo's feet carry its load. The pair's limits are checked from the poses here (the soles' contact
+  // points), not from the clip's own arithmetic.
+  const System& sys = shipped();
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait(1000));
+  const double mu = IdOptions{}.mu;
+  Workspace<double> wh(sys.human), we(sys.exo);
+  auto sole = [](const Model& m, const Segments& seg, const Workspace<double>& ws, int side) {
+    const int foot = seg.foot(side);
+    std::pair<double, double> r{1e300, -1e300};
+    for (const ContactPoint& c : m.body(foot).contacts) {
+      const double x = pointPosition(ws, foot, c.p_B).x();
+      r.first = std::min(r.first, x), r.second = std::max(r.second, x);
+    }
+    return r;
+  };
+  for (ExoMode mode : {ExoMode::Kinematic, ExoMode::Transparent, ExoMode::Passive, ExoMode::Assist}) {
+    INFO("mode " << exoModeName(mode));
+    IdOptions bound, own;
+    bound.exo_mode = own.exo_mode = mode;
+    if (mode == ExoMode::Assist) bound.assist_hip = own.assist_hip = 0.3, bound.assist_knee = own.assist_knee = 0.2;
+    own.exo_feet_bound = false;
+    REQUIRE(exoFeetBound(bound));
+    REQUIRE(!exoFeetBound(own));
+    const IdResult rb = inverseDynamics(sys, kin, bound), ro = inverseDynamics(sys, kin, own);
+    int pairs = 0, own_clipped = 0, as_own = 0, wearer_differs = 0;
+    double worst_friction = 0, worst_cop = 0, exo_residual_b = 0, exo_residual_o = 0;
+    for (size_t k = 0; k < kin.t.size(); ++k) {
+      const IdSample& b = rb.samples[k];
+      const IdSample& o = ro.samples[k];
+      exo_residual_b = std::max(exo_residual_b, b.residual_e.head<2>().norm());
+      exo_residual_o = std::max(exo_residual_o, o.residual_e.head<2>().norm());
+      // the wearer's torques do not see the binding, which acts on its foot at the sole, where the ground's
+      // share it passes on enters too; in Passive and Assist the strap forces, solved from the exo's
+      // reactions, change with it, and through them the wearer's torques
+      if (mode == ExoMode::Kinematic || mode == ExoMode::Transparent)
+        for (size_t j = 0; j < 6; ++j)
+          wearer_differs += b.tau_h[j] != o.tau_h[j] || b.residual_h != o.residual_h || b.grf_h[j % 2].F != o.grf_h[j % 2].F ||
+                            b.grf_h[j % 2].cop_x != o.grf_h[j % 2].cop_x;
+      const auto i = static_cast<Eigen::Index>(k);
+      forwardKinematics<double>(sys.human, wh, kin.q_h.row(i).transpose(), kin.qd_h.row(i).transpose(), kin.qdd_h.row(i).transpose());
+      forwardKinematics<double>(sys.exo, we, kin.q_e.row(i).transpose(), kin.qd_e.row(i).transpose(), kin.qdd_e.row(i).transpose());
+      for (int side = 0; side < 2; ++side) {
+        const FootReaction& h = b.grf_h[static_cast<size_t>(side)];
+        const FootReaction& e = b.grf_e[static_cast<size_t>(side)];
+        const FootReaction& eo = o.grf_e[static_cast<size_t>(side)];
+        if (!e.loaded || !h.loaded) continue;
+        const double fy = h.F.y() + e.F.y();
+        REQUIRE(fy >= 0);
+        worst_friction = std::max(worst_friction, std::abs(h.F.x() + e.F.x()) - mu * fy);
+        if (fy == 0) continue;  // a trailing foot handed over (the lever rule's cap): no centre of pressure
+        ++pairs;
+        const auto [lo_h, hi_h] = sole(sys.human, sys.human_seg, wh, side);
+        const auto [lo_e, hi_e] = sole(sys.exo, sys.exo_seg, we, side);
+        const double x = (h.cop_x * h.F.y() + e.cop_x * e.F.y()) / fy;  // the pair's centre of pressure
+        worst_cop = std::max(worst_cop, std::max(std::min(lo_h, lo_e) - x, x - std::max(hi_h, hi_e)));
+        // a reaction the exo's own foot can give (inside its cone and strictly on its sole, so that its own
+        // clip left it alone) the binding leaves alone too: the same bits
+        if (!(std::abs(eo.F.x()) < mu * eo.F.y() && eo.cop_x > lo_e + 1e-9 && eo.cop_x < hi_e - 1e-9)) {
+          ++own_clipped;
+          continue;
+        }
+        as_own += e.F == eo.F && e.cop_x == eo.cop_x && !e.cop_clipped && !e.friction_clipped;
+      }
+    }
+    CHECK(wearer_differs == 0);
+    CHECK(pairs > 1000);
+    CHECK(worst_friction < 1e-9);
+    CHECK(worst_cop < 1e-9);
+    CHECK(as_own == pairs - own_clipped);
+    CHECK(own_clipped > 50);  // the exo's own feet could not give what it needs on this gait
+    // on their own the exo's feet clip friction in Kinematic (its stance leg balances the straps, 25-37 N):
+    // 19 N of residual on its base (measured); bound, the wearer's foot has the friction to spare
+    if (mode == ExoMode::Kinematic) CHECK(exo_residual_o > 10);
+    CHECK(exo_residual_b < 0.5);
+  }
+}
+
 TEST_CASE("no heap allocation in rnea or in one inverse-dynamics sample", "[id][alloc]") {
   if (!test::allocationCounterAvailable()) {
     WARN("skipped: the allocation counter is not available in sanitizer builds");

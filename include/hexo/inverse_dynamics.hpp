@@ -84,6 +84,16 @@ struct IdOptions {
   // (IdSample::residual_*, as OpenSim's pelvis residuals), never in an impossible centre of pressure.
   bool feasible_grf = true;
   double mu = 0.3;             // the paper's Table 3 friction coefficient
+  // Each exo foot bound to the wearer's shoe on its side (a foot plate strapped to it), so that the ground
+  // sees the two as one foot: with feasible_grf the wearer's reaction is clipped first, as without the exo,
+  // and the exo's then to what the pair can give together, |F_x,h + F_x,e| <= mu (F_y,h + F_y,e) and the
+  // pair's centre of pressure on their soles; what the exo's foot gets beyond its own cone comes to it
+  // through the binding (docs/inverse_dynamics.md, "The exo's feet bound to the shoes"). The exo's foot
+  // always gets at least what its own sole could give. In Passive and Assist, whose strap forces come from
+  // the exo's clipped reactions, they are bound to the wearer's reactions without the exo (its reactions
+  // with it, as the straps' and the belt's net wrench on it is zero with ExoLoad::Feet). false: each
+  // model's feet on their own (the rest the exo's base residual).
+  bool exo_feet_bound = true;
   ExoMode exo_mode = ExoMode::Kinematic;
   ExoLoad exo_load = ExoLoad::Feet;  // not Kinematic: who carries the exo's own load
   double assist_hip = 0, assist_knee = 0;  // ExoMode::Assist: the exo's share of the wearer's hip and knee torque without the exo
@@ -101,6 +111,11 @@ struct IdOptions {
 
 /// The name of an exo mode as the command line spells it ("kinematic", "transparent", "passive", "assist").
 const char* exoModeName(ExoMode m);
+/// Whether the exo's feet are bound to the wearer's shoes in the ground reactions of these options:
+/// IdOptions::exo_feet_bound with the clip on, when the exo's feet carry its load.
+inline bool exoFeetBound(const IdOptions& o) {
+  return o.exo_feet_bound && o.feasible_grf && (o.exo_mode == ExoMode::Kinematic || o.exo_load == ExoLoad::Feet);
+}
 
 struct FootReaction {
   Vec2<double> F = Vec2<double>::Zero();  // ground on foot, world frame, N
@@ -170,9 +185,11 @@ class InverseDynamics {
   void applyLoadShare();
   void applyTorso(const Vec3<double>& lumbar, double w_U, double a_U);
   void feasible(const Model& m, const Segments& seg, const Workspace<double>& ws, int side, FootReaction& f) const;
+  void feasibleBound(int side, const FootReaction& h, FootReaction& e) const;
+  void applyReactions(const Model& m, const Segments& seg, Workspace<double>& ws, const std::array<FootReaction, 2>& grf) const;
   void distribute(const Model& m, const Segments& seg, Workspace<double>& ws, const SupportState& s,
                   std::array<FootReaction, 2>& grf, double pivot_height, const Vec2<double>& com_shift,
-                  std::array<FootReaction, 2>* asked = nullptr) const;
+                  std::array<FootReaction, 2>* asked = nullptr, bool clip_and_apply = true) const;
 
   const System& sys_;
   IdOptions opt_;
@@ -189,6 +206,7 @@ class InverseDynamics {
   std::vector<Vec2<double>> strap_point_;
   long sample_ = -1;  // the gait sample compute(kin, k) is at (IdOptions::assist_torque's row); -1: none
   std::array<std::array<FootReaction, 2>, 2> asked_{};  // askedReactions()
+  std::array<FootReaction, 2> grf_alone_{};  // the wearer's reactions without the exo (wearerAlone), clipped
 };
 
 /// Ren et al. (2008) trailing-foot share of the vertical and anterior force at fraction u in [0, 1].

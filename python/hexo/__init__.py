@@ -24,10 +24,10 @@ __all__ = ["InputError", "ComputationError", "System", "Gait", "IdResult", "load
 _COMMON_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
                    "no_straps", "contact_height", "fit", "grf", "input_cutoff", "cycle")
 #: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
-#: (with the exo modes and design parameters, docs/design_studies.md: exo_mode="passive", assist="hip=0.3,knee=0.2",
+#: (with the exo modes and design parameters, docs/design_studies.md: exo_mode="passive", assist="hip=0.3,knee=0.2", exo_feet="own",
 #: exo_mass_scale, exo_hip_offset=(x, y) and exo_knee_offset=(x, y) in mm, assist_profile="profile.csv", assist_scale,
 #: exo_link_mass="thigh=1.5,shank=0.8" in kg, strap_position="thigh_r=150" in mm)
-ID_OPTIONS = _COMMON_OPTIONS + ("exo_mode", "assist", "exo_load", "exo_mass_scale", "exo_hip_offset", "exo_knee_offset",
+ID_OPTIONS = _COMMON_OPTIONS + ("exo_mode", "assist", "exo_load", "exo_feet", "exo_mass_scale", "exo_hip_offset", "exo_knee_offset",
                                 "assist_profile", "assist_scale", "exo_link_mass", "strap_position")
 #: keyword arguments of verify(): the options of ``hexo verify`` that act on a model and gait already loaded
 VERIFY_OPTIONS = _COMMON_OPTIONS + ("torques", "rtol", "max_step", "replay", "support_omega", "replay_support", "solver_check", "max_steps",
