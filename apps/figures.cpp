@@ -66,7 +66,8 @@ template <class F> std::vector<double> column(size_t first, size_t last, F f) {
 const char* kJointTitle[3] = {"hip (+ flexion)", "knee (+ extension)", "ankle (+ dorsiflexion)"};
 
 /// Hip, knee and ankle moments of one model, right solid and left dashed, OpenSim's (or another
-/// reference's) grey under them.
+/// reference's) grey under them; the right scale per kg of the wearer's mass, for the exo too (an
+/// exo's torques are weighed against its wearer's, as assistance in N m/kg of body mass is).
 Figure torqueFigure(const std::string& who, double mass, const Eigen::Ref<const Eigen::MatrixXd>& tau /* n x 6 */,
                     const std::vector<double>& t, const std::vector<SupportState>& support, size_t first, size_t last,
                     const MomentTable* compare, const plot::Color& color) {
@@ -78,7 +79,7 @@ Figure torqueFigure(const std::string& who, double mass, const Eigen::Ref<const 
     ax.title = kJointTitle[j];
     ax.ylabel = "moment (N m)";
     ax.y2_factor = 1 / mass;
-    ax.y2label = "N m/kg";
+    ax.y2label = "N m per kg of the wearer";
     if (j == 2) ax.xlabel = "time (s)";
     ax.xlim = std::pair(t[first], t[last]);
     shadeSupport(ax, t, support, first, last);
@@ -242,7 +243,7 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
       th(static_cast<Eigen::Index>(k), j) = r.samples[k].tau_h[static_cast<size_t>(j)],
                                  te(static_cast<Eigen::Index>(k), j) = r.samples[k].tau_e[static_cast<size_t>(j)];
   out.push_back(save(dir, "torques_human", torqueFigure("Wearer", sys.human.totalMass(), th, t, kin.support, a, b, compare, colors::human)));
-  out.push_back(save(dir, "torques_exo", torqueFigure("Exo", sys.exo.totalMass(), te, t, kin.support, a, b, nullptr, colors::exo)));
+  out.push_back(save(dir, "torques_exo", torqueFigure("Exo", sys.human.totalMass(), te, t, kin.support, a, b, nullptr, colors::exo)));
   // straps
   {
     Figure fig("Strap forces", 2, 1, 960, 620);
