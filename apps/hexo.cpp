@@ -412,7 +412,11 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   if (vo.contact.ground_speed != 0)
     std::cout << "\n  ground: a treadmill's belt, moving back at " << fmt(std::round(-vo.contact.ground_speed * 100) / 100)
               << " m/s (the recording's stance feet; the contact's friction acts on the slip relative to it)";
-  std::cout << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques)
+  std::cout << "\n  torques: " << (v.torques == "id" ? "hexo id's, computed here with the same options" : v.torques == "reference" ? "the verifier's own Newton-Euler torques" : v.torques);
+  if (v.torques == "id" && exoFeetBound(p.id))
+    std::cout << "\n  (hexo id binds each exo foot to the wearer's shoe, sharing its friction; the forward model's exo feet stand on "
+                 "their own, docs/inverse_dynamics.md)";
+  std::cout
             << "\n  reference (" << (v.torques == "reference" ? "all joints motion-driven" : "the motion placed on the contact model, all joints motion-driven")
             << ") ..." << std::flush;
   const VerifyRun run = runVerification(v, p, vo, &std::cout);
