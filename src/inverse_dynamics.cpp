@@ -296,8 +296,9 @@ void InverseDynamics::feasibleBound(int side, const FootReaction& h, FootReactio
   // the two soles' contact points together; the exo's foot keeps at least what its own sole could
   // give (its own cone, its own sole), so nothing is clipped that the exo's own clip would have left.
   // What e then gets beyond its own sole's reach comes through the binding from the wearer's foot,
-  // whose ground reaction would be h plus that: its torques, which act on its foot above the sole,
-  // do not change. A push only: an exo foot that would need pulling is clipped as on its own.
+  // and the ground gives the wearer's foot that much more: what acts on the wearer's foot from below
+  // (ground and binding together, h) is unchanged, and so are its torques. A push only: an exo foot
+  // that would need pulling is clipped as on its own.
   if (e.F.y() < 0) e.F.setZero(), e.friction_clipped = true;
   const double fy_e = e.F.y(), fy_h = std::max(h.F.y(), 0.0), s = fy_h + fy_e;
   const double own = opt_.mu * fy_e;
