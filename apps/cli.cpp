@@ -403,7 +403,8 @@ double inputCutoff(const CommonOptions& o, const Gait& gait) {
   return kOpenSimCutoff <= 0.4 * fs ? kOpenSimCutoff : 0.0;
 }
 
-Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics) {
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics,
+                    std::shared_ptr<SharedFit> shared_fit) {
   if (o.strap_k >= 0 || o.strap_c >= 0) {
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
@@ -467,6 +468,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   go.contact_height = o.contact_height;
   go.input_cutoff = inputCutoff(o, gait);
   go.stored = store_kinematics;
+  go.shared_fit = std::move(shared_fit);
   using FitMode = MotionFitOptions::Mode;
   go.fit.threads = go.threads = o.threads;
   go.fit.mode = o.fit == "full" ? FitMode::Full : o.fit == "contact" ? FitMode::Contact : o.fit == "none" ? FitMode::Off : FitMode::Auto;

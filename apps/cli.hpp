@@ -11,6 +11,7 @@
 #include <array>
 #include <iosfwd>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -137,7 +138,9 @@ Gait readGaitOf(const CommonOptions& o);
 CommonOptions withModelPelvis(const CommonOptions& o, const System& sys);
 /// prepare()'s steps after reading: the strap options, measured ground reactions (--grf), the gait's
 /// kinematics, the inverse-dynamics options; on a model and a gait already read (throws InputError).
-Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics = true);
+/// `shared_fit`: the motion fit shared with other runs whose fits have the same inputs (GaitOptions::shared_fit).
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics = true,
+                    std::shared_ptr<SharedFit> shared_fit = nullptr);
 
 /// The options of one subcommand ("id" or "verify") from a list of arguments (no program name, no
 /// subcommand), parsed and checked as on the command line. Returns an empty string, or CLI11's

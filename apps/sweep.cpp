@@ -448,8 +448,9 @@ void runSweepCases(const Sweep& s, const std::vector<size_t>& cases, unsigned th
                    const std::function<void(size_t, const std::string&)>& done) {
   // a shared counter hands out the cases: each thread takes the next one when it has finished its last
   std::atomic<size_t> next{0};
+  SweepFits fits;  // this run's: a fit made once for the cases that share it
   auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < cases.size();) done(cases[i], runSweepCase(s, cases[i]));
+    for (size_t i; (i = next.fetch_add(1)) < cases.size();) done(cases[i], runSweepCase(s, cases[i], &fits));
   };
   std::vector<std::thread> pool;
   for (unsigned t = 1; t < std::max(1u, threads); ++t) pool.emplace_back(worker);
@@ -513,9 +514,34 @@ std::vector<std::string> verifyCase(const Sweep& s, size_t k, const CommonOption
     }
   return out;
 }
+
+/// hexo id's options that act on the exo or on the inverse dynamics only, never on the wearer's motion
+/// fit (which fits the wearer's model alone): the cases of a sweep that differ only in these share one fit.
+const char* const kNotInFit[] = {"exo-delay",     "strap-stiffness", "strap-damping",   "split",          "ds-horizontal",
+                                 "pivot-height",  "load-share",      "no-straps",       "exo-mode",       "assist",
+                                 "exo-load",      "exo-feet",        "exo-mass-scale",  "exo-hip-offset", "exo-knee-offset",
+                                 "assist-profile", "assist-scale",   "exo-link-mass",   "strap-position"};
 }  // namespace
 
-std::string runSweepCase(const Sweep& s, size_t k) {
+std::shared_ptr<SharedFit> SweepFits::of(const Sweep& s, size_t k) {
+  // the key: the fixed options and the values of every parameter that may act on the fit (one not in
+  // kNotInFit does, a new option too)
+  std::string key;
+  for (const std::string& a : s.fixed) key += a + '\x1f';
+  const std::vector<std::string> v = s.values(k);
+  for (size_t i = 0; i < s.params.size(); ++i) {
+    const std::string& name = s.params[i].name;
+    const std::string option = name.substr(0, name.find('.'));
+    if (isContactParam(name) || std::find(std::begin(kNotInFit), std::end(kNotInFit), option) != std::end(kNotInFit)) continue;
+    key += name + '=' + v[i] + '\x1f';
+  }
+  std::lock_guard<std::mutex> lock(m_);
+  std::shared_ptr<SharedFit>& f = fits_[key];
+  if (!f) f = std::make_shared<SharedFit>();
+  return f;
+}
+
+std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> f{std::to_string(k), std::to_string(s.cases()), "ok", "", "", joinedOptions(s)};
   for (const std::string& v : s.values(k)) f.push_back(v);
@@ -538,7 +564,7 @@ std::string runSweepCase(const Sweep& s, size_t k) {
     // gait speed by time scaling: the same angles, their times divided by the scale
     for (double& t : gait.t) t /= speed;
     gait.period /= speed;
-    Prepared p = prepareRun(o, std::move(sys), std::move(gait), std::move(model_path));
+    Prepared p = prepareRun(o, std::move(sys), std::move(gait), std::move(model_path), true, fits ? fits->of(s, k) : nullptr);
     const IdRows sel = idRows(o, p);
     InverseDynamics id(p.sys, p.id);
     IdSample smp = id.makeSample();

@@ -3,9 +3,14 @@
 // sweep splits into deterministic shards (--shard i/n) that `hexo sweep merge` joins.
 #pragma once
 
+#include <hexo/motion_fit.hpp>
+
 #include <cstddef>
 #include <functional>
 #include <iosfwd>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -52,11 +57,27 @@ inline constexpr const char* kFirstResultColumn = "human_hip_r_peak_torque_Nm";
 
 /// The CSV header of a sweep's rows (the strap names come from the model of the fixed options).
 std::string sweepHeader(const Sweep& s);
-/// Case k as one CSV row (with its line end): results, or status "error" and the message. `wall_time_s`
-/// is the only field that depends on anything but the case's options.
-std::string runSweepCase(const Sweep& s, std::size_t k);
+/// The motion fits of one run of a sweep's cases, each shared by the cases whose fits have the same
+/// inputs (SharedFit): cases that differ only in the exo or the inverse dynamics' options fit once.
+class SweepFits {
+ public:
+  /// Case k's shared fit: the same object for every case of `s` with the same fixed options and the same
+  /// values of the parameters that may act on the fit (every parameter but the exo's and the inverse
+  /// dynamics' own, and the verification's contact).
+  std::shared_ptr<SharedFit> of(const Sweep& s, std::size_t k);
 
-/// Runs `cases` on `threads` threads; `done(k, row)` hears each case as it ends, from the thread that ran it.
+ private:
+  std::mutex m_;
+  std::map<std::string, std::shared_ptr<SharedFit>> fits_;
+};
+
+/// Case k as one CSV row (with its line end): results, or status "error" and the message. `wall_time_s`
+/// is the only field that depends on anything but the case's options. `fits`: the run's shared motion
+/// fits (null: the case fits its own).
+std::string runSweepCase(const Sweep& s, std::size_t k, SweepFits* fits = nullptr);
+
+/// Runs `cases` on `threads` threads, sharing their motion fits (SweepFits); `done(k, row)` hears each
+/// case as it ends, from the thread that ran it.
 void runSweepCases(const Sweep& s, const std::vector<std::size_t>& cases, unsigned threads,
                    const std::function<void(std::size_t, const std::string&)>& done);
 

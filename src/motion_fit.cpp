@@ -1612,4 +1612,16 @@ void measureContact(const System& sys, const std::vector<double>& t, const Eigen
                    belt_speed, rep);
 }
 
+const MotionFitResult& SharedFit::get(const std::function<MotionFitResult()>& fit) {
+  std::call_once(once_, [&] {
+    try {
+      result_ = fit();
+    } catch (...) {
+      error_ = std::current_exception();  // kept: every caller gets the one fit's error, none fits again
+    }
+  });
+  if (error_) std::rethrow_exception(error_);
+  return result_;
+}
+
 }  // namespace hexo

@@ -137,6 +137,27 @@ for r in rows: print(','.join(r[:i] + r[i + 1:]))" "$1"; }
 cmp -s <(nowall merged.csv) <(nowall whole_sorted.csv); check "two shards merged equal the whole sweep (but for wall times)" 0 $?
 "$hexo" sweep merge --out part.csv s1.csv > merge.txt; check "a merge that misses cases ends with code 1" 1 $?
 contains "names the missing cases" merge.txt "missing 3: 1 3 5"
+# the motion fit shared by the cases that differ only in the exo (SharedFit), not by those whose fits differ
+# (the output sampling acts on the fit): each case's row is hexo id's on its own, to the bit
+"$hexo" sweep --out fitted.csv --threads 2 --vary samples=60,80 --vary strap-stiffness=1000,3000 --vary exo-mode=kinematic,passive > /dev/null 2>&1
+check "a fitted sweep" 0 $?
+for c in "60 1000 kinematic" "80 3000 kinematic" "60 3000 passive" "80 1000 passive"; do
+  set -- $c
+  "$hexo" id --samples $1 --strap-stiffness $2 --exo-mode $3 --no-figures --out "fitted_$1_$2_$3" > /dev/null
+done
+pycheck "each fitted case's row is hexo id's summary to the bit: the fit shared only where its inputs are the same" "
+import csv, json, sys
+rows = list(csv.DictReader(open('fitted.csv')))
+ok = len(rows) == 8 and all(r['status'] == 'ok' for r in rows)
+for c in ('60 1000 kinematic', '80 3000 kinematic', '60 3000 passive', '80 1000 passive'):
+    n, k, m = c.split()
+    r = [x for x in rows if x['samples'] == n and x['strap-stiffness'] == k and x['exo-mode'] == m][0]
+    e = json.load(open(f'fitted_{n}_{k}_{m}/summary.json'))['energetics']
+    for who in ('human', 'exo'):
+        for j in ('hip_r', 'knee_l', 'ankle_r'):
+            for q in ('peak_torque_Nm', 'positive_work_J', 'rms_torque_Nm'):
+                ok = ok and float(r[f'{who}_{j}_{q}']) == e[who][j][q]
+sys.exit(0 if ok else 1)"
 # resume: the first shard's file, plus a row cut short by an interruption, then the whole sweep
 cp s1.csv resumed.csv
 printf '1,6,ok,,0.1,0,pass' >> resumed.csv

@@ -4,6 +4,7 @@
 #include "shared_data.hpp"
 #include "shipped.hpp"
 
+#include <hexo/errors.hpp>
 #include <hexo/gait.hpp>
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/io.hpp>
@@ -12,9 +13,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 
 using namespace hexo;
 namespace fs = std::filesystem;
@@ -633,4 +637,35 @@ TEST_CASE("the default gait, symmetric, gives right and left torques that agree 
     // the recorded tilt is what keeps a gait above the issue's 2 %
     if (!exo) CHECK(std::max({b[0], b[1], b[2]}) > 2.0);
   }
+}
+
+TEST_CASE("a shared motion fit is made once, on whichever thread asks first, and its error reaches every caller", "[fit][sweep]") {
+  // GaitOptions::shared_fit: hexo sweep's cases that differ only in the exo take one fit. Four threads
+  // ask at once; the fit runs once and all four get the same result (the same object), and a fit that
+  // throws is not run again: each caller gets its error.
+  std::atomic<int> calls{0};
+  SharedFit shared;
+  auto fit = [&] {
+    ++calls;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // so that the others arrive while it runs
+    MotionFitResult r;
+    r.speed = 1.25;
+    return r;
+  };
+  std::vector<const MotionFitResult*> got(4, nullptr);
+  std::vector<std::thread> threads;
+  for (size_t i = 0; i < got.size(); ++i) threads.emplace_back([&, i] { got[i] = &shared.get(fit); });
+  for (std::thread& t : threads) t.join();
+  CHECK(calls == 1);
+  for (const MotionFitResult* r : got) CHECK((r == got[0] && r->speed == 1.25));
+
+  SharedFit failing;
+  int failing_calls = 0;
+  auto bad = [&]() -> MotionFitResult {
+    ++failing_calls;
+    throw InputError("gait.csv: no loaded foot at sample 3");
+  };
+  CHECK_THROWS_WITH(failing.get(bad), Catch::Contains("no loaded foot at sample 3"));
+  CHECK_THROWS_WITH(failing.get(bad), Catch::Contains("no loaded foot at sample 3"));
+  CHECK(failing_calls == 1);
 }

@@ -148,6 +148,9 @@ struct GaitOptions {
   bool stored = true;               // false: GaitKinematics keeps what its coordinates are computed from, not every
                                     // sample's (GaitKinematics::source; a long recording's memory)
   int threads = 2;                  // stored: the tables' two halves filled on this many threads (1 or 2; the same bits)
+  // the motion fit taken from (or made once into) this, for callers that know their fits' inputs to be the
+  // same (hexo sweep's cases that differ only in the exo); null: fitted here
+  std::shared_ptr<SharedFit> shared_fit;
 };
 
 /// What a gait's coordinates are computed from (src/gait.cpp): the angle splines, the base path,

@@ -31,8 +31,10 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <exception>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -166,6 +168,21 @@ struct MotionFitResult {
 /// Fits the motion (see the top of this file). Throws InputError when the recording cannot be fitted
 /// (no loaded foot in a sample, too few samples per knot).
 MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt = {});
+
+/// One motion fit shared by callers whose fits have the same inputs (the wearer's model, the gait, the
+/// fit's options), such as `hexo sweep`'s cases that differ only in the exo (GaitOptions::shared_fit):
+/// the first caller fits, the others (on any thread) wait for it and take its result, or its error.
+/// That the inputs are the same is the caller's to know; nothing here checks it.
+class SharedFit {
+ public:
+  /// The result of `fit`, called once for all callers; an exception it threw is thrown to each.
+  const MotionFitResult& get(const std::function<MotionFitResult()>& fit);
+
+ private:
+  std::once_flag once_;
+  MotionFitResult result_;
+  std::exception_ptr error_;
+};
 
 /// How well a motion sits on the ground: the report's contact figures for the wearer's feet, from
 /// forward kinematics of q alone (used on the fitted motion and, for comparison, on an unfitted one).
