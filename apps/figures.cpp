@@ -294,9 +294,9 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
   // ground reactions per foot
   {
     Figure fig("Ground reaction per foot", 2, 1, 960, 620);
-    fig.note = exoFeetBound(r.options) ? "force of the ground on each foot (on an exo foot, bound to the wearer's shoe, the ground's and the binding's "
-                                         "together); shaded: double support"
-                                       : "force of the ground on each foot; shaded: double support";
+    fig.note = std::string("force of the ground on each foot") +
+               (exoFeetBound(r.options) ? " (on an exo foot, bound to the wearer's shoe, the ground's and the binding's together)" : "") +
+               "; shaded: double support";
     Axes& v = fig.at(0, 0);
     Axes& h = fig.at(1, 0);
     v.title = "vertical", v.ylabel = "force (N)";
@@ -316,10 +316,8 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
   // centre of pressure along each foot, from the heel
   {
     Figure fig("Centre of pressure on the foot", 2, 1, 960, 620);
-    fig.note = exoFeetBound(r.options)
-                   ? "distance of each loaded foot's centre of pressure from its heel contact point, along the foot's heel-toe line; an exo "
-                     "foot's, bound to the wearer's shoe, may lie off its own sole (the pair's lies on the soles)"
-                   : "distance of each loaded foot's centre of pressure from its heel contact point, along the foot's heel-toe line";
+    fig.note = std::string("distance of each loaded foot's centre of pressure from its heel contact point, along the foot's heel-toe line") +
+               (exoFeetBound(r.options) ? "; an exo foot's, bound to the wearer's shoe, may lie off its own sole (the pair's lies on the soles)" : "");
     Workspace<double> wh(sys.human), we(sys.exo);
     const VecX<double> zero = VecX<double>::Zero(kNumCoords);
     for (int side = 0; side < 2; ++side) {

@@ -312,7 +312,7 @@ void InverseDynamics::feasibleBound(int side, const FootReaction& h, FootReactio
   }
   const auto [lo_h, hi_h] = soleRange(sys_.human, sys_.human_seg, wh_, side);
   const double lo = std::min(lo_e, lo_h), hi = std::max(hi_e, hi_h);
-  const double M_h = h.cop_x * h.F.y() + h.free_moment, M_e = e.cop_x * fy_e + e.free_moment;
+  const double M_h = h.cop_x * fy_h + h.free_moment, M_e = e.cop_x * fy_e + e.free_moment;
   const double m_lo = std::min(lo_e * fy_e, lo * s - M_h), m_hi = std::max(hi_e * fy_e, hi * s - M_h);
   if (M_e >= m_lo && M_e <= m_hi && e.free_moment == 0) return;  // within what the pair can give: as asked
   // the moment as a shift of the centre of pressure (a planar foot has no free moment), on what the pair can give;

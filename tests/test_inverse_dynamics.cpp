@@ -554,10 +554,10 @@ TEST_CASE("the exo's feet bound to the wearer's shoes: the pair in the friction 
       // the wearer's torques do not see the binding, which acts on its foot at the sole, where the ground's
       // share it passes on enters too; in Passive and Assist the strap forces, solved from the exo's
       // reactions, change with it, and through them the wearer's torques
-      if (mode == ExoMode::Kinematic || mode == ExoMode::Transparent)
-        for (size_t j = 0; j < 6; ++j)
-          wearer_differs += b.tau_h[j] != o.tau_h[j] || b.residual_h != o.residual_h || b.grf_h[j % 2].F != o.grf_h[j % 2].F ||
-                            b.grf_h[j % 2].cop_x != o.grf_h[j % 2].cop_x;
+      if (mode == ExoMode::Kinematic || mode == ExoMode::Transparent) {
+        wearer_differs += b.tau_h != o.tau_h || b.residual_h != o.residual_h;
+        for (size_t side = 0; side < 2; ++side) wearer_differs += b.grf_h[side].F != o.grf_h[side].F || b.grf_h[side].cop_x != o.grf_h[side].cop_x;
+      }
       const auto i = static_cast<Eigen::Index>(k);
       forwardKinematics<double>(sys.human, wh, kin.q_h.row(i).transpose(), kin.qd_h.row(i).transpose(), kin.qdd_h.row(i).transpose());
       forwardKinematics<double>(sys.exo, we, kin.q_e.row(i).transpose(), kin.qd_e.row(i).transpose(), kin.qdd_e.row(i).transpose());
