@@ -493,19 +493,12 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   GaitKinematics kin = gaitKinematics(sys, gait, go);
   if (profile) id.assist_torque = assistProfileTorques(o, *profile, sys, kin);
   std::vector<std::string> warnings = std::move(edge_warnings);
-  // a fit that ran out of iterations: its last iterate is what the inverse dynamics gets (the
-  // default gait at 20 samples: 60 iterations, a base residual of 393 N and a hip of 1.46 N m/kg;
-  // measured from 15 to 45 samples a cycle, it did not converge at 16, 20 and 28)
-  if (kin.fit.applied && !kin.fit.converged) {
-    const double dt = gait.t.size() > 1 ? (gait.t.back() - gait.t.front()) / static_cast<double>(gait.t.size() - 1) : 0.0;
+  // a fit that ran out of iterations: its last iterate is what the inverse dynamics gets (before the
+  // fit's grid, GaitOptions::fit_grid_per_knot, the default gait at 16, 20 and 28 samples a cycle:
+  // base residuals of 227-393 N; now converged from 4 samples a cycle on)
+  if (kin.fit.applied && !kin.fit.converged)
     warnings.push_back("the motion fit did not converge in " + std::to_string(kin.fit.iterations) +
-                       " iterations: the motion is its last iterate, and the moments may be far off" +
-                       (dt > 0.02 ? "; the gait's samples are " + fmt(std::round(dt * 1000)) +
-                                        " ms apart, coarse for the fit (on the default gait it failed to converge at some sample counts "
-                                        "below 30 a cycle, 41 ms apart, and its moments settle from about 80, 15 ms apart" +
-                                        (o.gait.empty() ? ": --samples)" : ")")
-                                  : std::string()));
-  }
+                       " iterations: the motion is its last iterate, and the moments may be far off");
   // the virtual pivot point: --pivot-height, or estimated from the gait's single support
   if (id.horizontal == HorizontalSplit::TowardPivot) {
     id.pivot_height = id.pivot_height_exo = o.pivot_height;

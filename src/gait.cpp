@@ -303,6 +303,30 @@ class KinematicsSource {
         break;
     }
   }
+  /// The wearer's q, qd and qdd before the fit at any time t of the recording (the motion fit's
+  /// grid between the samples: gaitKinematics, step 3); at a sample's time the numbers of recorded(k)
+  /// up to round-off.
+  void recordedAt(double t, double* q, double* qd, double* qdd) const {
+    for (int c = 0; c < kNumAngles; ++c) angles[static_cast<size_t>(c)].eval3(t, q[kPitch + c], qd[kPitch + c], qdd[kPitch + c]);
+    switch (base) {
+      case Base::Zero:
+        for (int c : {kBaseX, kBaseY}) q[c] = qd[c] = qdd[c] = 0;
+        break;
+      case Base::Harmonics: {
+        const double T = period, tk = t - t0, phi = tk / T;
+        double y, yd, ydd;
+        fx.eval3(phi, y, yd, ydd);
+        q[kBaseX] = base_speed * tk + y, qd[kBaseX] = base_speed + yd / T, qdd[kBaseX] = ydd / (T * T);
+        fy.eval3(phi, y, yd, ydd);
+        q[kBaseY] = y, qd[kBaseY] = yd / T, qdd[kBaseY] = ydd / (T * T);
+        break;
+      }
+      case Base::Smoothed:
+      case Base::Recorded:
+        for (int c : {kBaseX, kBaseY}) path[static_cast<size_t>(c)].eval3(t, q[c], qd[c], qdd[c]);
+        break;
+    }
+  }
   /// The wearer's at sample k, fitted.
   void human(size_t k, double* q, double* qd, double* qdd) const {
     recorded(k, q, qd, qdd);
@@ -575,6 +599,56 @@ void smoothBasePath(const Gait& gait, const RawBasePath& raw, const GaitOptions&
 
 }  // namespace
 
+namespace {
+/// The motion fit's grid (GaitOptions::fit_grid_per_knot). The fit's corrections have 9 unknowns
+/// a knot interval (40 ms by default), and its rows are made at the samples (its contact rows every
+/// 5 ms and its dynamic rows every 10 ms where the samples are that dense, at every sample of a
+/// coarser recording: src/motion_fit.cpp). With fewer than about two samples a knot interval the
+/// rows no longer hold the corrections: on the default gait at 16, 20 and 28 samples a cycle the fit
+/// did not converge in 60 iterations and left base residuals of 227-393 N (docs/motion_fit.md,
+/// "Coarse samples"). Such a recording is fitted on its own splines at m - 1 more times in each
+/// sample interval, m the least that brings the spacing to a knot interval / per_knot; sample k is
+/// grid point m k, at its time to the bit. The contacts there: from the gait's events when it has
+/// them as phases or times (Gait::has_events), else each grid point has its nearest sample's. The
+/// correction is a function of time, applied at the samples as ever.
+struct FitGrid {
+  int m = 1;
+  std::vector<double> t;
+  std::vector<std::array<bool, 2>> contact;
+};
+FitGrid fitGrid(const Gait& gait, const std::vector<std::array<bool, 2>>& contact, double knot_spacing, int per_knot) {
+  FitGrid g;
+  const size_t n = gait.t.size();
+  double widest = gait.periodic ? gait.t.front() + gait.period - gait.t.back() : 0.0;
+  for (size_t k = 1; k < n; ++k) widest = std::max(widest, gait.t[k] - gait.t[k - 1]);
+  if (per_knot > 0) g.m = std::max(1, static_cast<int>(std::ceil(widest * per_knot / knot_spacing - 1e-9)));
+  if (g.m == 1) {
+    g.t = gait.t, g.contact = contact;
+    return g;
+  }
+  const size_t m = static_cast<size_t>(g.m), intervals = gait.periodic ? n : n - 1;
+  g.t.reserve(intervals * m + 1);
+  for (size_t k = 0; k < intervals; ++k) {
+    const double a = gait.t[k], b = k + 1 < n ? gait.t[k + 1] : gait.t.front() + gait.period;
+    g.t.push_back(a);
+    for (size_t i = 1; i < m; ++i) g.t.push_back(a + (b - a) * static_cast<double>(i) / static_cast<double>(m));
+  }
+  if (!gait.periodic) g.t.push_back(gait.t.back());
+  if (gait.has_events && gait.contact.empty()) {
+    Gait fine;
+    fine.t = g.t, fine.periodic = gait.periodic, fine.period = gait.period, fine.events = gait.events;
+    g.contact = contactsFromEvents(fine);
+  } else {
+    g.contact.resize(g.t.size());
+    for (size_t j = 0; j < g.t.size(); ++j) {
+      const size_t k = j / m, i = j % m, next = k + 1 < n ? k + 1 : 0;
+      g.contact[j] = 2 * i < m ? contact[k] : contact[next];
+    }
+  }
+  return g;
+}
+}  // namespace
+
 GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOptions& opt) {
   checkCoordinateLayout(sys.human, sys.human_seg);
   checkCoordinateLayout(sys.exo, sys.exo_seg);
@@ -672,10 +746,19 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     mode = FitMode::Off;
     out.fit.message = why + " (not fitted)";
   }
+  if (opt.fit_grid_per_knot < 0) throw InputError("the motion fit's grid: " + std::to_string(opt.fit_grid_per_knot) + " points per knot interval; expected 0 or more");
   if (mode != FitMode::Off) {
-    // the unfitted motion evaluated sample by sample, not tabulated
-    MotionFitInput in{gait.t, out.period, {}, {}, {}, gait.has_base, contact};
-    in.recorded = [&src](int k, double* qk, double* qdk, double* qddk) { src.recorded(static_cast<size_t>(k), qk, qdk, qddk); };
+    // the unfitted motion evaluated sample by sample, not tabulated, on the fit's grid (fitGrid): the
+    // samples, or for a recording coarser than the fit's rows need, its splines between them as well
+    const FitGrid grid = fitGrid(gait, contact, opt.fit.knot_spacing, opt.fit_grid_per_knot);
+    MotionFitInput in{grid.t, out.period, {}, {}, {}, gait.has_base, grid.contact};
+    if (grid.m == 1)
+      in.recorded = [&src](int k, double* qk, double* qdk, double* qddk) { src.recorded(static_cast<size_t>(k), qk, qdk, qddk); };
+    else
+      in.recorded = [&src, &grid](int j, double* qk, double* qdk, double* qddk) {
+        if (j % grid.m == 0) src.recorded(static_cast<size_t>(j / grid.m), qk, qdk, qddk);  // a sample: its knot's numbers
+        else src.recordedAt(grid.t[static_cast<size_t>(j)], qk, qdk, qddk);
+      };
     in.recorded_concurrent = true;  // KinematicsSource::recorded is const and keeps no state
     MotionFitOptions fo = opt.fit;
     fo.blend = opt.rolling_blend;

@@ -712,7 +712,8 @@ class Fit {
     if (n_ < nctrl_ / 2)
       throw InputError("motion fit: " + std::to_string(n_) + " samples for " + std::to_string(nctrl_) +
                        " knots; the recording is too coarse for a knot spacing of " + fmt(opt.knot_spacing) +
-                       " s (at least " + std::to_string(nctrl_ / 2) + " samples: --samples for the default gait; or --fit none)");
+                       " s (at least " + std::to_string(nctrl_ / 2) + " samples; gaitKinematics fits a coarser one on its splines between the samples, "
+                       "GaitOptions::fit_grid_per_knot)");
     int next = nctrl_ * kC;
     if (periodic_ && !in.base_recorded) speed_ = next++;
     if (in.base_recorded) belt_ = next++;

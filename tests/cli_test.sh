@@ -109,11 +109,18 @@ contains "warns that the detected events could not be checked" one_cycle.txt \
 ! grep -q "WARNING: the gait events" good.txt; check "the default gait's own events draw no such warning" 0 $?
 ! grep -q "WARNING: the wearer's moments" good.txt; check "the default gait's moments are within adult walking's" 0 $?
 ! grep -q "WARNING: the motion fit did not converge" good.txt; check "the default gait's fit converges" 0 $?
-# a gait too coarse for the fit (measured: 60 iterations without converging at 20 samples a cycle)
+# a coarse gait: fitted on its splines between the samples (GaitOptions::fit_grid_per_knot; on the
+# samples alone, 60 iterations without converging at 20 samples a cycle and a base residual of 393 N)
 "$hexo" id --samples 20 --no-figures --out coarse > coarse.txt; check "a coarse default gait runs to the end" 0 $?
-contains "warns that the fit did not converge, and why it may not have" coarse.txt \
-    "WARNING: the motion fit did not converge in 60 iterations: the motion is its last iterate, and the moments may be far off; the gait's samples are 62 ms apart"
-contains "summary.json counts it" coarse/summary.json '"the motion fit did not converge in 60 iterations'
+contains "its fit converges" coarse.txt "motion fitted to the model (" 
+! grep -q "NOT converged\|did not converge" coarse.txt; check "no warning of a fit that did not converge" 0 $?
+python3 - coarse/summary.json <<'PY'; check "its base residual within OpenSim's guidance (20 N, 75 N m)" 0 $?
+import json, sys
+s = json.load(open(sys.argv[1]))
+f, m = s["max_base_residual_N"], s["max_base_residual_Nm"]
+print(f"coarse gait's base residual {f:.3g} N, {m:.3g} N m")
+sys.exit(0 if f < 20 and m < 75 else 1)
+PY
 contains "warns that a recording without a pelvis path has its path fitted" from_file.txt "WARNING: gait.csv has no pelvis translation (pelvis_tx and pelvis_ty, or base_x_m and base_y_m): the body's path was fitted to the feet"
 ! grep -q "WARNING: .*\(pelvis translation\|stance feet\)" good.txt; check "the shipped gait draws neither the pelvis path's nor the treadmill's warning" 0 $?
 rows=$(($(wc -l < from_file/id.csv) - 1))
@@ -622,9 +629,10 @@ contains "names it and why" err.txt "frame.png: Is a directory"
 [ -s picfail/id.csv ] && [ -s picfail/summary.json ]; check "the results are kept" 0 $?
 "$hexo" id --no-figures --out nofig > /dev/null; check "--no-figures" 0 $?
 [ -z "$(ls nofig | grep -E '\.(png|svg|gif|html)$')" ]; check "--no-figures writes no pictures and no page" 0 $?
-"$hexo" id --samples 14 --out fit_coarse 2> err.txt; check "--samples too few for the motion fit" 2 $?
-contains "says how many the fit needs and the way out" err.txt "at least 15 samples: --samples for the default gait; or --fit none"
-"$hexo" id --samples 15 --no-figures --out fit_coarse_ok > /dev/null; check "--samples 15: the fit's fewest" 0 $?
+"$hexo" id --samples 13 --no-figures --out fit_coarse > fit_coarse.txt; check "--samples 13, the fewest: fitted on the splines between them" 0 $?
+! grep -q "did not converge" fit_coarse.txt; check "--samples 13: the fit converges" 0 $?
+"$hexo" id --samples 12 --out fit_coarse_bad 2> err.txt; check "--samples under 13" 2 $?
+contains "names the option and its range" err.txt "--samples: Value 12 not in range 13 to 1000000"
 "$hexo" id --frame-time 9 --out frame_bad 2> err.txt; check "--frame-time outside the range" 2 $?
 contains "names the option and the range" err.txt "frame-time 9: outside the written time range, expected 0 to"
 "$hexo" id --compare nomoments.csv --out cmp_bad 2> err.txt; check "--compare: a missing file" 2 $?

@@ -191,6 +191,51 @@ TEST_CASE("the fitted motion does not depend on the output sampling: 250 and 100
   CHECK(worst * kRad2Deg < 0.3);
 }
 
+TEST_CASE("a coarsely sampled gait is fitted on its splines between the samples: it converges, and its moments are the dense one's", "[fit]") {
+  // At 20 and 25 samples a cycle (62 and 49 ms apart, fewer than two a knot interval) the fit on the
+  // samples alone ran out of its 60 iterations (20) or stopped at a motion that left base residuals
+  // of 393 N and 251 N (20, 25), its wearer's torques 12-89 % of their range (RMS) off the
+  // 1000-sample gait's at the same times (docs/motion_fit.md, "Coarse samples"). On its grid
+  // (GaitOptions::fit_grid_per_knot) it converges, the residual stays within OpenSim's guidance, and
+  // the torques follow the dense gait's. Measured: 3.0-3.5 % at 20 samples, 3.9-6.1 % at 25 (the
+  // cubic splines through so few samples are themselves a few per cent off the dense gait's angles);
+  // the residual 0 N and 0.0 N m.
+  const System& sys = shipped();
+  IdOptions o;
+  o.threads = 1;
+  const GaitKinematics dense = gaitKinematics(sys, defaultGait(1000));
+  const IdResult rd = inverseDynamics(sys, dense, o);
+  for (const int n : {20, 25}) {
+    const GaitKinematics kin = gaitKinematics(sys, defaultGait(n));
+    REQUIRE(kin.t.size() == static_cast<size_t>(n));
+    const size_t stride = 1000 / static_cast<size_t>(n);  // sample k is the dense gait's stride k
+    INFO(n << " samples: " << kin.fit.iterations << " iterations");
+    CHECK(kin.fit.converged);
+    const IdResult r = inverseDynamics(sys, kin, o);
+    CHECK(r.max_residual_force < 20.0);
+    CHECK(r.max_residual_moment < 75.0);
+    for (size_t j = 0; j < 6; ++j) {
+      double lo = 1e300, hi = -1e300, sq = 0;
+      for (const IdSample& s : rd.samples) lo = std::min(lo, s.tau_h[j]), hi = std::max(hi, s.tau_h[j]);
+      for (size_t k = 0; k < kin.t.size(); ++k) {
+        REQUIRE(std::abs(kin.t[k] - dense.t[stride * k]) < 1e-12);
+        const double d = r.samples[k].tau_h[j] - rd.samples[stride * k].tau_h[j];
+        sq += d * d;
+      }
+      const double rel = std::sqrt(sq / static_cast<double>(kin.t.size())) / (hi - lo);
+      INFO("joint " << j << ": RMS difference " << 100 * rel << " % of the dense gait's range");
+      CHECK(rel < 0.08);
+    }
+  }
+  // on the samples alone a gait with fewer samples than half the knots is refused, as before the grid
+  GaitOptions alone;
+  alone.fit_grid_per_knot = 0;
+  CHECK_THROWS_WITH(gaitKinematics(sys, defaultGait(14), alone), Catch::Contains("too coarse for a knot spacing"));
+  GaitOptions bad;
+  bad.fit_grid_per_knot = -1;
+  CHECK_THROWS_AS(gaitKinematics(sys, defaultGait(100), bad), InputError);
+}
+
 TEST_CASE("the motion fit gives the same bits on two threads as on one", "[fit]") {
   // The rows of each iteration are made in two halves of the samples, the second added after the
   // first whether it ran on a thread of its own or not (docs/motion_fit.md, "Two threads"): a

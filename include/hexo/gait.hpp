@@ -145,6 +145,9 @@ struct GaitOptions {
                                     // OpenSim's ID uses 6 Hz, 3rd order, padded by half the signal)
   int input_order = 3;
   MotionFitOptions fit;             // the motion fitted to the model's feet and the ground (mode Auto by default)
+  int fit_grid_per_knot = 2;        // the motion fit runs on at least this many points per knot interval of its corrections
+                                    // (MotionFitOptions::knot_spacing): a coarser recording is fitted on its splines between
+                                    // its samples as well (0: on the samples alone; docs/motion_fit.md, "Coarse samples")
   bool stored = true;               // false: GaitKinematics keeps what its coordinates are computed from, not every
                                     // sample's (GaitKinematics::source; a long recording's memory)
   int threads = 2;                  // stored: the tables' two halves filled on this many threads (1 or 2; the same bits)
