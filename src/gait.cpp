@@ -763,7 +763,8 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     MotionFitOptions fo = opt.fit;
     fo.blend = opt.rolling_blend;
     if (mode == FitMode::Contact) fo.sigma_cop = fo.sigma_force = fo.sigma_force_rate = 0;
-    MotionFitResult fit = opt.shared_fit ? opt.shared_fit->get([&] { return fitMotion(sys, in, fo); }) : fitMotion(sys, in, fo);
+    MotionFitResult fit = opt.shared_fit ? opt.shared_fit->get(fitInputKey(sys, in, fo), [&] { return fitMotion(sys, in, fo); })
+                                         : fitMotion(sys, in, fo);
     src.correction = std::move(fit.correction);
     out.speed = out.period > 0 && !gait.has_base ? fit.speed : meanSpeed();
     out.fit = fit.report;

@@ -17,6 +17,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -1613,14 +1614,63 @@ void measureContact(const System& sys, const std::vector<double>& t, const Eigen
                    belt_speed, rep);
 }
 
-const MotionFitResult& SharedFit::get(const std::function<MotionFitResult()>& fit) {
+std::vector<double> fitInputKey(const System& sys, const MotionFitInput& in, const MotionFitOptions& o) {
+  std::vector<double> key;
+  auto put = [&key](double x) { key.push_back(x); };
+  // the options, every field but `threads` (one and two threads give the same bits: "Two threads")
+  // (the layout: mode and its padding, 13 doubles, max_iterations and padding, gain_tol, banded_solve with threads)
+  static_assert(sizeof(MotionFitOptions) == 8 + 13 * 8 + 8 + 8 + 8,
+                "a field added to MotionFitOptions: put it into fitInputKey too (or say here why it cannot change the fit)");
+  for (double x : {static_cast<double>(o.mode), o.knot_spacing, o.sigma_angle, o.sigma_angle_acc, o.sigma_base, o.sigma_base_acc, o.tol,
+                   o.swing_clearance, o.sigma_clearance, o.blend, o.sigma_cop, o.sigma_force, o.sigma_force_rate, o.pivot_height,
+                   static_cast<double>(o.max_iterations), o.gain_tol, static_cast<double>(o.banded_solve)})
+    put(x);
+  // the wearer's model
+  const Model& m = sys.human;
+  put(m.gravity().x()), put(m.gravity().y());
+  for (int b = 0; b < m.nb(); ++b) {
+    const BodyDynamics& d = m.dyn(b);
+    for (double x : {static_cast<double>(d.parent), static_cast<double>(d.idx_v), static_cast<double>(d.joint), d.axis, d.c, d.s, d.px, d.py,
+                     d.m, d.cx, d.cy, d.I_O})
+      put(x);
+    put(static_cast<double>(m.body(b).contacts.size()));
+    for (const ContactPoint& c : m.body(b).contacts) put(c.p_B.x()), put(c.p_B.y()), put(c.radius);
+  }
+  const Segments& g = sys.human_seg;
+  for (int b : {g.upper_body, g.thigh_r, g.shank_r, g.foot_r, g.thigh_l, g.shank_l, g.foot_l}) put(b);
+  // the input
+  const auto n = static_cast<int>(in.t.size());
+  put(n), put(in.period), put(in.base_recorded);
+  double q[kNumCoords], qd[kNumCoords], qdd[kNumCoords];
+  for (int k = 0; k < n; ++k) {
+    put(in.t[static_cast<size_t>(k)]);
+    const std::array<bool, 2> c = static_cast<size_t>(k) < in.contact.size() ? in.contact[static_cast<size_t>(k)] : std::array<bool, 2>{};
+    put(c[0] + 2 * c[1]);
+    if (in.q.rows() == n) {
+      for (int j = 0; j < kNumCoords; ++j) put(in.q(k, j)), put(in.qd(k, j)), put(in.qdd(k, j));
+    } else if (in.recorded) {
+      in.recorded(k, q, qd, qdd);
+      for (int j = 0; j < kNumCoords; ++j) put(q[j]), put(qd[j]), put(qdd[j]);
+    }
+  }
+  return key;
+}
+
+MotionFitResult SharedFit::get(const std::vector<double>& key, const std::function<MotionFitResult()>& fit) {
   std::call_once(once_, [&] {
+    key_ = key;
     try {
       result_ = fit();
     } catch (...) {
-      error_ = std::current_exception();  // kept: every caller gets the one fit's error, none fits again
+      error_ = std::current_exception();  // kept: every caller with this key gets the one fit's error, none fits again
     }
   });
+  // the same bits, not ==: a NaN in both is the same input, and -0 against 0 is not taken on trust
+  const bool same = key.size() == key_.size() && (key.empty() || std::memcmp(key.data(), key_.data(), key.size() * sizeof(double)) == 0);
+  if (!same) {
+    ++misses_;
+    return fit();
+  }
   if (error_) std::rethrow_exception(error_);
   return result_;
 }

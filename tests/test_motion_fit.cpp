@@ -686,10 +686,11 @@ TEST_CASE("the default gait, symmetric, gives right and left torques that agree 
 
 TEST_CASE("a shared motion fit is made once, on whichever thread asks first, and its error reaches every caller", "[fit][sweep]") {
   // GaitOptions::shared_fit: hexo sweep's cases that differ only in the exo take one fit. Four threads
-  // ask at once; the fit runs once and all four get the same result (the same object), and a fit that
-  // throws is not run again: each caller gets its error.
+  // ask at once with the same key; the fit runs once and all four get its result, and a fit that
+  // throws is not run again: each caller gets its error. A caller with another key fits its own.
   std::atomic<int> calls{0};
   SharedFit shared;
+  const std::vector<double> key{1.0, 2.0, std::nan("")};  // a NaN in both is the same bits
   auto fit = [&] {
     ++calls;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));  // so that the others arrive while it runs
@@ -697,12 +698,22 @@ TEST_CASE("a shared motion fit is made once, on whichever thread asks first, and
     r.speed = 1.25;
     return r;
   };
-  std::vector<const MotionFitResult*> got(4, nullptr);
+  std::vector<double> got(4, 0.0);
   std::vector<std::thread> threads;
-  for (size_t i = 0; i < got.size(); ++i) threads.emplace_back([&, i] { got[i] = &shared.get(fit); });
+  for (size_t i = 0; i < got.size(); ++i) threads.emplace_back([&, i] { got[i] = shared.get(key, fit).speed; });
   for (std::thread& t : threads) t.join();
   CHECK(calls == 1);
-  for (const MotionFitResult* r : got) CHECK((r == got[0] && r->speed == 1.25));
+  for (double v : got) CHECK(v == 1.25);
+  CHECK(shared.misses() == 0);
+  auto other = [] {
+    MotionFitResult r;
+    r.speed = 0.5;
+    return r;
+  };
+  CHECK(shared.get({1.0, 2.0, 3.0}, other).speed == 0.5);  // another input: its own fit
+  CHECK(shared.get({1.0, -0.0, std::nan("")}, other).speed == 0.5);  // -0 is not 0's bits
+  CHECK(shared.misses() == 2);
+  CHECK(shared.get(key, other).speed == 1.25);  // the first key's result stays
 
   SharedFit failing;
   int failing_calls = 0;
@@ -710,7 +721,47 @@ TEST_CASE("a shared motion fit is made once, on whichever thread asks first, and
     ++failing_calls;
     throw InputError("gait.csv: no loaded foot at sample 3");
   };
-  CHECK_THROWS_WITH(failing.get(bad), Catch::Contains("no loaded foot at sample 3"));
-  CHECK_THROWS_WITH(failing.get(bad), Catch::Contains("no loaded foot at sample 3"));
+  CHECK_THROWS_WITH(failing.get(key, bad), Catch::Contains("no loaded foot at sample 3"));
+  CHECK_THROWS_WITH(failing.get(key, bad), Catch::Contains("no loaded foot at sample 3"));
   CHECK(failing_calls == 1);
+}
+
+TEST_CASE("gaitKinematics shares a fit only with a run whose fit reads the same: a wrong guess refits, never a wrong result", "[fit][sweep]") {
+  // A SharedFit handed to runs that differ in the exo's delay (the fit does not read it) is fitted
+  // once; handed to one with other samples, another wearer's mass or another fit option, it is not
+  // used: each of those gets the bits of its own unshared fit.
+  System sys = shipped();
+  const Gait gait = defaultGait(250);
+  GaitOptions base;
+  base.shared_fit = std::make_shared<SharedFit>();
+  const GaitKinematics first = gaitKinematics(sys, gait, base);
+  GaitOptions delayed = base;
+  delayed.exo_delay = 0.02;
+  const GaitKinematics second = gaitKinematics(sys, gait, delayed);
+  CHECK(base.shared_fit->misses() == 0);
+  CHECK(second.q_h == first.q_h);  // the same fit
+  CHECK(second.q_e != first.q_e);  // its own delay
+
+  auto unshared = [](const System& s, const Gait& g, GaitOptions o) {
+    o.shared_fit = nullptr;
+    return gaitKinematics(s, g, o);
+  };
+  // another sampling
+  const Gait coarse = defaultGait(200);
+  CHECK(gaitKinematics(sys, coarse, base).q_h == unshared(sys, coarse, base).q_h);
+  CHECK(base.shared_fit->misses() == 1);
+  // a heavier thigh on the wearer
+  System heavier = sys;
+  heavier.human = sys.human.withMassScaled(sys.human.body(sys.human_seg.thigh_r).name, 1.2);
+  CHECK(gaitKinematics(heavier, gait, base).q_h == unshared(heavier, gait, base).q_h);
+  CHECK(base.shared_fit->misses() == 2);
+  // another fit option
+  GaitOptions looser = base;
+  looser.fit.sigma_angle *= 2;
+  CHECK(gaitKinematics(sys, gait, looser).q_h == unshared(sys, gait, looser).q_h);
+  CHECK(base.shared_fit->misses() == 3);
+  CHECK(unshared(sys, gait, looser).q_h != first.q_h);  // which would have been wrong to share
+  // and the first run's, shared again
+  CHECK(gaitKinematics(sys, gait, base).q_h == first.q_h);
+  CHECK(base.shared_fit->misses() == 3);
 }

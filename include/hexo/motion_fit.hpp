@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <atomic>
 #include <exception>
 #include <functional>
 #include <limits>
@@ -169,19 +170,29 @@ struct MotionFitResult {
 /// (no loaded foot in a sample, too few samples per knot).
 MotionFitResult fitMotion(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt = {});
 
-/// One motion fit shared by callers whose fits have the same inputs (the wearer's model, the gait, the
-/// fit's options), such as `hexo sweep`'s cases that differ only in the exo (GaitOptions::shared_fit):
-/// the first caller fits, the others (on any thread) wait for it and take its result, or its error.
-/// That the inputs are the same is the caller's to know; nothing here checks it.
+/// Everything a motion fit reads, as numbers: the options (but `threads`, which give the same bits),
+/// the wearer's model (gravity, each body's recursion numbers and contact points, the segments), and
+/// the input (times, period, contacts, the recorded motion at every sample). Two fits whose keys are
+/// the same bits are the same fit.
+std::vector<double> fitInputKey(const System& sys, const MotionFitInput& in, const MotionFitOptions& opt);
+
+/// One motion fit shared by callers whose fits have the same inputs, such as `hexo sweep`'s cases
+/// that differ only in the exo (GaitOptions::shared_fit): the first caller fits, the others (on any
+/// thread) wait for it and take its result, or its error. Each caller gives its fit's key
+/// (fitInputKey): one whose key is not the first caller's, bit for bit, gets a fit of its own (its
+/// `fit` called for it), so a wrong guess of which runs share a fit costs time, never a result.
 class SharedFit {
  public:
-  /// The result of `fit`, called once for all callers; an exception it threw is thrown to each.
-  const MotionFitResult& get(const std::function<MotionFitResult()>& fit);
+  MotionFitResult get(const std::vector<double>& key, const std::function<MotionFitResult()>& fit);
+  /// How many callers had another key than the first one's (and fitted their own).
+  int misses() const { return misses_.load(); }
 
  private:
   std::once_flag once_;
+  std::vector<double> key_;
   MotionFitResult result_;
   std::exception_ptr error_;
+  std::atomic<int> misses_{0};
 };
 
 /// How well a motion sits on the ground: the report's contact figures for the wearer's feet, from
