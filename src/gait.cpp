@@ -281,38 +281,25 @@ class KinematicsSource {
   /// The wearer's q, qd and qdd (9 each) at sample k before the fit.
   void recorded(size_t k, double* q, double* qd, double* qdd) const {
     for (int c = 0; c < kNumAngles; ++c) angles[static_cast<size_t>(c)].eval3AtKnot(k, q[kPitch + c], qd[kPitch + c], qdd[kPitch + c]);
+    if (base == Base::Recorded)
+      for (int c : {kBaseX, kBaseY}) path[static_cast<size_t>(c)].eval3AtKnot(k, q[c], qd[c], qdd[c]);  // t is knot k
+    else
+      baseAt(time(k), q, qd, qdd);
+  }
+  /// The same at any time t of the recording (the motion fit's grid between the samples:
+  /// gaitKinematics, step 3); at a sample's time the numbers of recorded(k) up to round-off.
+  void recordedAt(double t, double* q, double* qd, double* qdd) const {
+    for (int c = 0; c < kNumAngles; ++c) angles[static_cast<size_t>(c)].eval3(t, q[kPitch + c], qd[kPitch + c], qdd[kPitch + c]);
+    baseAt(t, q, qd, qdd);
+  }
+  /// The base path before the fit at time t (q, qd, qdd of x and y).
+  void baseAt(double t, double* q, double* qd, double* qdd) const {
     switch (base) {
       case Base::Zero:
         for (int c : {kBaseX, kBaseY}) q[c] = qd[c] = qdd[c] = 0;
         break;
       case Base::Harmonics: {
         // x = v t + periodic part, derivatives per unit phase divided by the period (smoothBasePath)
-        const double T = period, tk = time(k) - t0, phi = tk / T;
-        double y, yd, ydd;
-        fx.eval3(phi, y, yd, ydd);
-        q[kBaseX] = base_speed * tk + y, qd[kBaseX] = base_speed + yd / T, qdd[kBaseX] = ydd / (T * T);
-        fy.eval3(phi, y, yd, ydd);
-        q[kBaseY] = y, qd[kBaseY] = yd / T, qdd[kBaseY] = ydd / (T * T);
-        break;
-      }
-      case Base::Smoothed:
-        for (int c : {kBaseX, kBaseY}) path[static_cast<size_t>(c)].eval3(time(k), q[c], qd[c], qdd[c]);
-        break;
-      case Base::Recorded:
-        for (int c : {kBaseX, kBaseY}) path[static_cast<size_t>(c)].eval3AtKnot(k, q[c], qd[c], qdd[c]);  // t is knot k
-        break;
-    }
-  }
-  /// The wearer's q, qd and qdd before the fit at any time t of the recording (the motion fit's
-  /// grid between the samples: gaitKinematics, step 3); at a sample's time the numbers of recorded(k)
-  /// up to round-off.
-  void recordedAt(double t, double* q, double* qd, double* qdd) const {
-    for (int c = 0; c < kNumAngles; ++c) angles[static_cast<size_t>(c)].eval3(t, q[kPitch + c], qd[kPitch + c], qdd[kPitch + c]);
-    switch (base) {
-      case Base::Zero:
-        for (int c : {kBaseX, kBaseY}) q[c] = qd[c] = qdd[c] = 0;
-        break;
-      case Base::Harmonics: {
         const double T = period, tk = t - t0, phi = tk / T;
         double y, yd, ydd;
         fx.eval3(phi, y, yd, ydd);
