@@ -307,6 +307,14 @@ struct Normal {
     return o;
   }
   size_t blockAt(int a, int o) const { return static_cast<size_t>((a * kBand + o + kDeg) * kC * kC); }
+  /// Where the blocks (B.idx[b], B.idx[b2]), b2 <= b, of one sample's control points are (one
+  /// triangle, at b (b + 1) / 2 + b2): found once for all of the sample's rows (offset's modulo, a
+  /// division, had been made for every block of every row).
+  using Triangle = std::array<double*, kTerms * (kTerms + 1) / 2>;
+  void triangle(const Blend& B, Triangle& out) {
+    for (int b = 0; b < kTerms; ++b)
+      for (int b2 = 0; b2 <= b; ++b2) out[static_cast<size_t>(b * (b + 1) / 2 + b2)] = h.data() + blockAt(B.idx[b], offset(B.idx[b], B.idx[b2]));
+  }
   Eigen::Map<Mat9> block(int a, int b) { return Eigen::Map<Mat9>(h.data() + blockAt(a, offset(a, b))); }
   Eigen::Map<const Mat9> block(int a, int b) const { return Eigen::Map<const Mat9>(h.data() + blockAt(a, offset(a, b))); }
   /// The place of H(extra e, unknown col of a control point) in h; the point must be within e's reach.
@@ -998,16 +1006,18 @@ class Fit {
     Eigen::Matrix<double, 6, 1> g6;
     double gx[kMaxExtra], jx[kMaxExtra];
     int ext[kMaxExtra], ne = 0, kl = -1, sl = 0;
+    Normal::Triangle T{};  // the flushed sample's blocks in N
     auto flush = [&]() {
       if (!N || kl < 0) return;
       const Blend B = blendAt(kl, S);
       const int a = leg_[static_cast<size_t>(sl)];
+      N->triangle(B, T);
       for (int i = 0; i < kTerms; ++i) {
         auto gi = N->g.segment<kC>(ctrl(B.idx[i], 0));
         gi.template head<3>() += B.b[i] * g6.template head<3>();
         gi.template segment<3>(a) += B.b[i] * g6.template tail<3>();
         for (int i2 = 0; i2 <= i; ++i2) {  // one triangle (Normal::finish)
-          Eigen::Map<Mat9> H = N->block(B.idx[i], B.idx[i2]);
+          Eigen::Map<Mat9> H(T[static_cast<size_t>(i * (i + 1) / 2 + i2)]);
           const double bb = B.b[i] * B.b[i2];
           H.template block<3, 3>(0, 0) += bb * M6.template block<3, 3>(0, 0);
           H.template block<3, 3>(a, 0) += bb * M6.template block<3, 3>(3, 0);
@@ -1270,6 +1280,7 @@ class Fit {
     double fy_last = 0, vy_last = 0;
     int segment_last = -1;
     Eigen::Matrix<double, kC, kTerms> Vy, Vy_last;
+    Normal::Triangle T{};  // the sample's blocks in N
     // every dyn_stride_-th sample: four rows per knot interval are plenty for corrections that smooth
     for (int k = firstOnStride(k_begin, dyn_stride_); k < k_end; k += dyn_stride_) {
       S.k = k;
@@ -1290,6 +1301,7 @@ class Fit {
       cost += r_rate * r_rate;
       fy_last = rv[2], segment_last = B.idx[0];
       if (!N) continue;
+      N->triangle(B, T);
       // forward differences (kDiffs): 27 evaluations, kLanes at a time; the rates' first, at the
       // poses of q (dynamicRowsAtPose on the pack workspace placed at q), then q's
       std::array<std::array<double, kDynValues>, kDiffs.size()> rd;  // values at each difference's state
@@ -1311,13 +1323,13 @@ class Fit {
       const double vy = bySpeed(2);
       if (rate) {
         V = s_rate * (Vy - Vy_last);
-        addDynamicRow(*N, B, V, s_rate * (vy - vy_last), r_rate);
+        addDynamicRow(*N, T, B, V, s_rate * (vy - vy_last), r_rate);
       }
       Vy_last = Vy, vy_last = vy;
       for (int row = 0; row < 2; ++row) {
         if (r[row] == 0 && dr.row(row).isZero()) continue;  // a row turned off
         byPoints(row, V);
-        addDynamicRow(*N, B, V, bySpeed(row), r[row]);
+        addDynamicRow(*N, T, B, V, bySpeed(row), r[row]);
       }
     }
     return cost;
@@ -1325,10 +1337,12 @@ class Fit {
   /// One dynamic row's Gauss-Newton terms: residual r, derivatives V by the control points of B
   /// (9 x kTerms) and vs by the speed of a periodic free base. In the AVX2 clone (contactPart):
   /// 15.2 -> 10.5 M instructions a default fit.
-  HEXO_BATCH_CLONES void addDynamicRow(Normal& N, const Blend& B, const Eigen::Matrix<double, kC, kTerms>& V, double vs, double r) const {
+  HEXO_BATCH_CLONES void addDynamicRow(Normal& N, const Normal::Triangle& T, const Blend& B, const Eigen::Matrix<double, kC, kTerms>& V,
+                                       double vs, double r) const {
     for (int b = 0; b < kTerms; ++b) {
       N.g.segment<kC>(ctrl(B.idx[b], 0)) += V.col(b) * r;
-      for (int b2 = 0; b2 <= b; ++b2) N.block(B.idx[b], B.idx[b2]).noalias() += V.col(b) * V.col(b2).transpose();  // one triangle
+      for (int b2 = 0; b2 <= b; ++b2)  // one triangle
+        Eigen::Map<Mat9>(T[static_cast<size_t>(b * (b + 1) / 2 + b2)]).noalias() += V.col(b) * V.col(b2).transpose();
     }
     if (speed_ >= 0) {
       const int ls = speed_ - kC * nctrl_;
