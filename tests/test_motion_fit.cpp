@@ -236,6 +236,19 @@ TEST_CASE("a coarsely sampled gait is fitted on its splines between the samples:
   CHECK_THROWS_AS(gaitKinematics(sys, defaultGait(100), bad), InputError);
 }
 
+TEST_CASE("a fit that runs out of iterations says so: its report is not converged", "[fit]") {
+  // what hexo id warns of (apps/cli.cpp: "the motion fit did not converge"); the default gait takes 6
+  GaitOptions o;
+  o.fit.max_iterations = 2;
+  const GaitKinematics kin = gaitKinematics(shipped(), defaultGait(250), o);
+  CHECK(kin.fit.applied);
+  CHECK_FALSE(kin.fit.converged);
+  CHECK(kin.fit.iterations == 2);
+  const GaitKinematics full = gaitKinematics(shipped(), defaultGait(250));
+  CHECK(full.fit.converged);
+  CHECK(full.fit.iterations > 2);
+}
+
 TEST_CASE("the motion fit gives the same bits on two threads as on one", "[fit]") {
   // The rows of each iteration are made in two halves of the samples, the second added after the
   // first whether it ran on a thread of its own or not (docs/motion_fit.md, "Two threads"): a
