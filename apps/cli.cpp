@@ -461,6 +461,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     for (const std::string& spec : o.events) parseEventSpec(spec, gait.t.front(), span, ev);
     gait.contact = contactsFromEventTimes(gait.t, ev, gait.periodic ? gait.period : 0);
     gait.has_events = true;
+    gait.event_times = ev;
     edge_warnings = eventEdgeWarnings(gait.t, ev, gait.periodic ? gait.period : 0);
   }
   GaitOptions go;

@@ -596,8 +596,12 @@ namespace {
 /// "Coarse samples"). Such a recording is fitted on its own splines at m - 1 more times in each
 /// sample interval, m the least that brings the spacing to a knot interval / per_knot; sample k is
 /// grid point m k, at its time to the bit. The contacts there: from the gait's events when it has
-/// them as phases or times (Gait::has_events), else each grid point has its nearest sample's. The
-/// correction is a function of time, applied at the samples as ever.
+/// them (as times, Gait::event_times, or as phases), else each grid point has its nearest sample's
+/// (a flag changes somewhere between two samples: the grid point halfway takes the later one's).
+/// Measured on the cycle-normalised recording at 2 % steps (docs/motion_fit.md, "Coarse samples"),
+/// the events at the grid's points moved the moments by several per cent, so they are taken from
+/// the given times where there are some. The correction is a function of time, applied at the
+/// samples as ever.
 struct FitGrid {
   int m = 1;
   std::vector<double> t;
@@ -621,7 +625,9 @@ FitGrid fitGrid(const Gait& gait, const std::vector<std::array<bool, 2>>& contac
     for (size_t i = 1; i < m; ++i) g.t.push_back(a + (b - a) * static_cast<double>(i) / static_cast<double>(m));
   }
   if (!gait.periodic) g.t.push_back(gait.t.back());
-  if (gait.has_events && gait.contact.empty()) {
+  if (!gait.event_times.empty()) {
+    g.contact = contactsFromEventTimes(g.t, gait.event_times, gait.periodic ? gait.period : 0);
+  } else if (gait.has_events && gait.contact.empty()) {
     Gait fine;
     fine.t = g.t, fine.periodic = gait.periodic, fine.period = gait.period, fine.events = gait.events;
     g.contact = contactsFromEvents(fine);

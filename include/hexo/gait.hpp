@@ -27,6 +27,13 @@ struct GaitEvents {
   double hs_r = 0, to_r = 0, hs_l = 0, to_l = 0;
 };
 
+/// Gait events given by the user (`hexo id --events`): each foot's heel strikes and toe-offs, in
+/// seconds of the recording's time. Index: [right strike, right off, left strike, left off].
+struct EventTimes {
+  std::array<std::vector<double>, 4> times;
+  bool empty() const { return times[0].empty() && times[1].empty() && times[2].empty() && times[3].empty(); }
+};
+
 /// Sampled joint angles of the human.
 struct Gait {
   std::string name;
@@ -38,6 +45,8 @@ struct Gait {
   bool has_events = false;          // events known (phase fractions when periodic); otherwise detected from kinematics
   GaitEvents events;
   std::vector<std::array<bool, 2>> contact;  // per-sample [right, left] contacts (e.g. from force plates); empty: events or heights
+  EventTimes event_times;           // the events given as times (hexo id --events), which `contact` then holds at the samples:
+                                    // the motion fit's grid between coarse samples takes them exactly (gaitKinematics)
   bool pelvis_translation = false;  // an OpenSim file with pelvis_tx and pelvis_ty (used as the base path with a pelvis-to-hip offset)
   bool has_base = false;            // measured base path: the upper body's frame origin (the hip axis), world
   Eigen::MatrixXd base;             // (n x 2) x, y in m, when has_base; otherwise rebuilt from the feet rolling
@@ -95,12 +104,6 @@ struct SupportState {
   bool doubleSupport() const { return contact[0] && contact[1]; }
 };
 
-/// Gait events given by the user (`hexo id --events`): each foot's heel strikes and toe-offs, in
-/// seconds of the recording's time. Index: [right strike, right off, left strike, left off].
-struct EventTimes {
-  std::array<std::vector<double>, 4> times;
-  bool empty() const { return times[0].empty() && times[1].empty() && times[2].empty() && times[3].empty(); }
-};
 /// Parses "right_strike=T1,T2,..." (right_off, left_strike, left_off likewise; T in s, or "P%" of the
 /// recording's span from `t0` over `span` s). Throws InputError naming the spec and what was expected.
 void parseEventSpec(const std::string& spec, double t0, double span, EventTimes& out);
