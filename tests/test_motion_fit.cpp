@@ -236,6 +236,28 @@ TEST_CASE("a coarsely sampled gait is fitted on its splines between the samples:
   CHECK_THROWS_AS(gaitKinematics(sys, defaultGait(100), bad), InputError);
 }
 
+TEST_CASE("the fit's grid between coarse samples takes given events at their times, not the samples' flags", "[fit][events]") {
+  // The default gait at 20 samples with its events given as times (what --events does: the flags at
+  // the samples and the times, Gait::event_times) is fitted as with its own phases, the same bits:
+  // the grid points between the samples are loaded where the events say. With the flags alone the
+  // grid takes each point's nearest sample's, and the fit differs (docs/motion_fit.md, "Coarse samples").
+  const System& sys = shipped();
+  const Gait phases = defaultGait(20);
+  REQUIRE(phases.has_events);
+  const double T = phases.period;
+  EventTimes ev;
+  ev.times = {{{phases.events.hs_r * T}, {phases.events.to_r * T}, {phases.events.hs_l * T}, {phases.events.to_l * T}}};
+  Gait times = phases;
+  times.contact = contactsFromEventTimes(times.t, ev, T);
+  times.event_times = ev;
+  Gait flags = times;
+  flags.event_times = {};
+  const GaitKinematics a = gaitKinematics(sys, phases), b = gaitKinematics(sys, times), c = gaitKinematics(sys, flags);
+  for (size_t k = 0; k < a.support.size(); ++k) REQUIRE(a.support[k].contact == b.support[k].contact);  // the same flags at the samples
+  CHECK(b.q_h == a.q_h);
+  CHECK(c.q_h != a.q_h);
+}
+
 TEST_CASE("a fit that runs out of iterations says so: its report is not converged", "[fit]") {
   // what hexo id warns of (apps/cli.cpp: "the motion fit did not converge"); the default gait takes 6
   GaitOptions o;
