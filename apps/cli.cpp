@@ -496,7 +496,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   std::vector<std::string> warnings = std::move(edge_warnings);
   // a fit that ran out of iterations: its last iterate is what the inverse dynamics gets (before the
   // fit's grid, GaitOptions::fit_grid_per_knot, the default gait at 16, 20 and 28 samples a cycle:
-  // base residuals of 227-393 N; now converged from 4 samples a cycle on)
+  // base residuals of 227-393 N; with it converged at every count measured, 13-62 samples a cycle)
   if (kin.fit.applied && !kin.fit.converged)
     warnings.push_back("the motion fit did not converge in " + std::to_string(kin.fit.iterations) +
                        " iterations: the motion is its last iterate, and the moments may be far off");
