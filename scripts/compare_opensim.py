@@ -50,6 +50,9 @@ def main():
     ap.add_argument("--offset", type=float, default=0.0, help="added to hexo's time (s)")
     ap.add_argument("--from", dest="t0", type=float, default=-math.inf)
     ap.add_argument("--to", dest="t1", type=float, default=math.inf)
+    ap.add_argument("--hip-residual", action="store_true",
+                    help="also: in each side's single support (id.csv's support column), the stance hip's difference to "
+                         "OpenSim against OpenSim's pelvis tilt residual there (docs/validation.md)")
     a = ap.parse_args()
     header, rows = read_sto(a.opensim_sto)
     col = {h: i for i, h in enumerate(header)}
@@ -73,6 +76,26 @@ def main():
             r = sab / math.sqrt(saa * sbb)
             rms = math.sqrt(sum((x - y) ** 2 for x, y in zip(h, o)) / n)
             print(f"{joint + '_' + side:<8}{r:6.3f}  {rms:6.3f}")
+    if a.hip_residual:
+        if "pelvis_tilt_moment" not in col:
+            sys.exit("compare_opensim: --hip-residual needs OpenSim's pelvis_tilt_moment column")
+        # What a kinematics-only run cannot see: OpenSim's pelvis residual is the part of the plates'
+        # wrench the motion does not explain; in single support the stance hip carries the upper
+        # body, so hexo's stance hip (balanced, no residual) should differ from OpenSim's by about
+        # minus that residual.
+        print("single support: stance hip, hexo - OpenSim (mean, RMS), OpenSim's pelvis tilt residual (mean), RMS of the "
+              "difference plus the residual (N m/kg)")
+        for side, name in (("r", "right"), ("l", "left")):
+            ss = [i for i in keep if data[i]["support"] == name]
+            if not ss:
+                continue
+            d = [float(data[i][f"human_hip_{side}_torque_Nm"]) / a.mass_hexo -
+                 interp(t[i], ts, [r[col[f"hip_flexion_{side}_moment"]] for r in rows]) / a.mass_osim for i in ss]
+            res = [interp(t[i], ts, [r[col["pelvis_tilt_moment"]] for r in rows]) / a.mass_osim for i in ss]
+            n = len(ss)
+            rms = lambda v: math.sqrt(sum(x * x for x in v) / n)
+            print(f"hip_{side} ({n} samples): {sum(d) / n:+.3f}, {rms(d):.3f}; residual {sum(res) / n:+.3f}; "
+                  f"difference plus residual {rms([x + y for x, y in zip(d, res)]):.3f}")
 
 
 if __name__ == "__main__":
