@@ -129,4 +129,26 @@ for fit_side, test_side in (("right", "left"), ("left", "right")):
           f"{max(rms0.values()):.3f} -> {max(rms1.values()):.3f})",
           min(r1.values()) > min(r0.values()) and max(rms1.values()) < max(rms0.values()))
 
+# 3. what the scaled model's kinematics-only hips miss in single support is OpenSim's own pelvis
+# residual (docs/validation.md, "The hips in single support"): the stance hip's difference to
+# OpenSim's, with that residual added, is far smaller than without it. Measured 2026-12-25 (the
+# plates' events as times, EV in docs/validation.md): RMS 0.238 -> 0.103 and 0.304 -> 0.053 N m/kg
+# at the right hip, 0.125 -> 0.040 at the left.
+for cycle_side in ("right", "left"):
+    out = os.path.join(work, f"{cycle_side}_scaled", "id.csv")
+    if not os.path.isfile(out):
+        continue
+    with open(out) as f:
+        res = list(csv.DictReader(f))
+    t0, t1 = cycles[cycle_side]
+    for s, stance in (("r", "right"), ("l", "left")):
+        rows = [x for x in res if t0 <= float(x["time_s"]) <= t1 and x["support"] == stance]
+        tt = [float(x["time_s"]) for x in rows]
+        d = np.array([float(x[f"human_hip_{s}_torque_Nm"]) for x in rows]) / mass - np.array(
+            [cmp.interp(v, ots, [q[ocol[f"hip_flexion_{s}_moment"]] for q in orows]) for v in tt]) / mass
+        resid = np.array([cmp.interp(v, ots, [q[ocol["pelvis_tilt_moment"]] for q in orows]) for v in tt]) / mass
+        a, b = float(np.sqrt(np.mean(d * d))), float(np.sqrt(np.mean((d + resid) ** 2)))
+        check(f"{cycle_side} cycle, {stance} single support ({len(rows)} samples): hip_{s} off OpenSim's by RMS {a:.3f} N m/kg, "
+              f"{b:.3f} with OpenSim's pelvis residual added", len(rows) >= 10 and b < 0.6 * a)
+
 check.finish()
