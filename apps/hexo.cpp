@@ -44,7 +44,7 @@ std::string aboveOrBelow(double h) {
   return mm < 0 ? fmt(-mm) + " m below" : fmt(mm) + " m above";
 }
 
-std::string motionFitLine(const MotionFitReport& f) {
+std::string motionFitLine(const MotionFitReport& f, size_t samples) {
   if (!f.applied) return "  motion not fitted to the model: " + f.message + "\n";
   double worst = 0;
   int wc = 0;
@@ -52,8 +52,10 @@ std::string motionFitLine(const MotionFitReport& f) {
     if (f.max_change[static_cast<size_t>(c)] > worst) worst = f.max_change[static_cast<size_t>(c)], wc = c;
   std::ostringstream os;
   os.precision(3);
-  os << "  motion fitted to the model (" << f.iterations << " iterations" << (f.converged ? "" : ", NOT converged")
-     << "): angles changed by up to " << worst * kRad2Deg << " deg (" << kAngleNames[static_cast<size_t>(wc)]
+  os << "  motion fitted to the model (" << f.iterations << " iterations" << (f.converged ? "" : ", NOT converged");
+  // a coarse recording's fit on its splines between the samples (GaitOptions::fit_grid_per_knot)
+  if (f.points > static_cast<int>(samples)) os << "; on " << f.points << " points: the " << samples << " samples and the splines between them";
+  os << "): angles changed by up to " << worst * kRad2Deg << " deg (" << kAngleNames[static_cast<size_t>(wc)]
      << "); loaded feet within " << f.max_stance_height * 1000 << " mm of the ground, slide " << f.max_slide * 1000 << " mm";
   if (std::isfinite(f.min_swing_clearance)) os << "; swinging feet at least " << f.min_swing_clearance * 1000 << " mm above it in mid-swing";
   os << "\n";
@@ -184,7 +186,7 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
             << (p.input_cutoff > 0 ? "  recording low-passed at " + fmt(p.input_cutoff) + " Hz (zero-lag Butterworth, --input-cutoff " + o.input_cutoff +
                                          (o.input_cutoff == "auto" ? ": OpenSim's inverse dynamics default; 0 for none" : "") + ")\n"
                                    : "")
-            << motionFitLine(p.kin.fit);
+            << motionFitLine(p.kin.fit, p.kin.t.size());
   {
     const json& ev = summary["events"];
     std::cout << "  gait events from " << ev["from"].get<std::string>() << ":";

@@ -77,6 +77,7 @@ json motionFit(const MotionFitReport& f) {
   return {{"applied", true},
           {"iterations", f.iterations},
           {"converged", f.converged},
+          {"points", f.points},
           {"angle_change", change},
           {"base_change_m", {{"rms", f.rms_base_change}, {"max", f.max_base_change}}},
           {"max_loaded_foot_height_mm", f.max_stance_height * 1000},

@@ -868,6 +868,7 @@ class Fit {
       }
     }
     res.report.iterations = it;
+    res.report.points = n_;
     res.report.threads = two_threads_ ? 2 : 1;
     res.report.converged = converged;
     res.report.cost = f;

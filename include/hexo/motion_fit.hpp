@@ -101,6 +101,8 @@ struct MotionFitReport {
   bool applied = false;
   int iterations = 0;
   bool converged = false;
+  int points = 0;                 // the times the fit's rows were made at: the samples, or for a coarse recording a grid that holds
+                                  // them and its splines between them (GaitOptions::fit_grid_per_knot)
   int threads = 1;                // 2: its second halves were offered to the process's side thread (MotionFitOptions::threads,
                                   // when it could use them; a busy side thread leaves them to the fit's own), else 1
   double cost = 0;                // the fit's final cost (its squared residuals' sum, dimensionless)
