@@ -593,38 +593,46 @@ namespace {
 /// coarser recording: src/motion_fit.cpp). With fewer than about two samples a knot interval the
 /// rows no longer hold the corrections: on the default gait at 16, 20 and 28 samples a cycle the fit
 /// did not converge in 60 iterations and left base residuals of 227-393 N (docs/motion_fit.md,
-/// "Coarse samples"). Such a recording is fitted on its own splines at m - 1 more times in each
-/// sample interval, m the least that brings the spacing to a knot interval / per_knot; sample k is
-/// grid point m k, at its time to the bit. The contacts there: from the gait's events when it has
-/// them (as times, Gait::event_times, or as phases), else each grid point has its nearest sample's
-/// (a flag changes somewhere between two samples: the grid point halfway takes the later one's).
+/// "Coarse samples"). So a sample interval wider than a knot interval / per_knot is cut into the
+/// fewest equal parts that are not, at points on the recording's own splines; every sample is a
+/// grid point at its time to the bit, and an interval no wider stays as it is (a recording with one
+/// gap is refined in the gap alone). The contacts at the new points: from the gait's events when it
+/// has them (as times, Gait::event_times, or as phases), else each point has its nearest sample's
+/// (a flag changes somewhere between two samples: the point halfway takes the later one's).
 /// Measured on the cycle-normalised recording at 2 % steps (docs/motion_fit.md, "Coarse samples"),
 /// the events at the grid's points moved the moments by several per cent, so they are taken from
 /// the given times where there are some. The correction is a function of time, applied at the
 /// samples as ever.
 struct FitGrid {
-  int m = 1;
+  bool refined = false;
   std::vector<double> t;
   std::vector<std::array<bool, 2>> contact;
+  std::vector<int> sample;  // (refined) each point's sample, or -1 between samples
 };
 FitGrid fitGrid(const Gait& gait, const std::vector<std::array<bool, 2>>& contact, double knot_spacing, int per_knot) {
   FitGrid g;
-  const size_t n = gait.t.size();
-  double widest = gait.periodic ? gait.t.front() + gait.period - gait.t.back() : 0.0;
-  for (size_t k = 1; k < n; ++k) widest = std::max(widest, gait.t[k] - gait.t[k - 1]);
-  if (per_knot > 0) g.m = std::max(1, static_cast<int>(std::ceil(widest * per_knot / knot_spacing - 1e-9)));
-  if (g.m == 1) {
+  const size_t n = gait.t.size(), intervals = gait.periodic ? n : n - 1;
+  // the parts of interval k (from sample k to the next, a periodic gait's last to the first a period on)
+  auto end = [&](size_t k) { return k + 1 < n ? gait.t[k + 1] : gait.t.front() + gait.period; };
+  auto parts = [&](size_t k) {
+    return per_knot > 0 ? std::max<size_t>(1, static_cast<size_t>(std::ceil((end(k) - gait.t[k]) * per_knot / knot_spacing - 1e-9))) : 1;
+  };
+  for (size_t k = 0; k < intervals && !g.refined; ++k) g.refined = parts(k) > 1;
+  if (!g.refined) {
     g.t = gait.t, g.contact = contact;
     return g;
   }
-  const size_t m = static_cast<size_t>(g.m), intervals = gait.periodic ? n : n - 1;
-  g.t.reserve(intervals * m + 1);
+  std::vector<std::pair<size_t, size_t>> between;  // (interval, part) of each point; part 0: the sample
   for (size_t k = 0; k < intervals; ++k) {
-    const double a = gait.t[k], b = k + 1 < n ? gait.t[k + 1] : gait.t.front() + gait.period;
-    g.t.push_back(a);
-    for (size_t i = 1; i < m; ++i) g.t.push_back(a + (b - a) * static_cast<double>(i) / static_cast<double>(m));
+    const size_t m = parts(k);
+    const double a = gait.t[k], b = end(k);
+    for (size_t i = 0; i < m; ++i) {
+      g.t.push_back(i == 0 ? a : a + (b - a) * static_cast<double>(i) / static_cast<double>(m));
+      g.sample.push_back(i == 0 ? static_cast<int>(k) : -1);
+      between.push_back({k, i});
+    }
   }
-  if (!gait.periodic) g.t.push_back(gait.t.back());
+  if (!gait.periodic) g.t.push_back(gait.t.back()), g.sample.push_back(static_cast<int>(n - 1)), between.push_back({n - 1, 0});
   if (!gait.event_times.empty()) {
     g.contact = contactsFromEventTimes(g.t, gait.event_times, gait.periodic ? gait.period : 0);
   } else if (gait.has_events && gait.contact.empty()) {
@@ -634,8 +642,9 @@ FitGrid fitGrid(const Gait& gait, const std::vector<std::array<bool, 2>>& contac
   } else {
     g.contact.resize(g.t.size());
     for (size_t j = 0; j < g.t.size(); ++j) {
-      const size_t k = j / m, i = j % m, next = k + 1 < n ? k + 1 : 0;
-      g.contact[j] = 2 * i < m ? contact[k] : contact[next];
+      const auto [k, i] = between[j];
+      const size_t next = k + 1 < n ? k + 1 : 0;
+      g.contact[j] = i == 0 || 2 * i < parts(k) ? contact[k] : contact[next];
     }
   }
   return g;
@@ -745,11 +754,12 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     // samples, or for a recording coarser than the fit's rows need, its splines between them as well
     const FitGrid grid = fitGrid(gait, contact, opt.fit.knot_spacing, opt.fit_grid_per_knot);
     MotionFitInput in{grid.t, out.period, {}, {}, {}, gait.has_base, grid.contact};
-    if (grid.m == 1)
+    if (!grid.refined)
       in.recorded = [&src](int k, double* qk, double* qdk, double* qddk) { src.recorded(static_cast<size_t>(k), qk, qdk, qddk); };
     else
       in.recorded = [&src, &grid](int j, double* qk, double* qdk, double* qddk) {
-        if (j % grid.m == 0) src.recorded(static_cast<size_t>(j / grid.m), qk, qdk, qddk);  // a sample: its knot's numbers
+        const int k = grid.sample[static_cast<size_t>(j)];
+        if (k >= 0) src.recorded(static_cast<size_t>(k), qk, qdk, qddk);  // a sample: its knot's numbers
         else src.recordedAt(grid.t[static_cast<size_t>(j)], qk, qdk, qddk);
       };
     in.recorded_concurrent = true;  // KinematicsSource::recorded is const and keeps no state

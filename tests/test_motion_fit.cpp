@@ -258,6 +258,34 @@ TEST_CASE("the fit's grid between coarse samples takes given events at their tim
   CHECK(c.q_h != a.q_h);
 }
 
+TEST_CASE("a recording with a gap is fitted between its samples in the gap alone", "[fit]") {
+  // The default cycle as a plain recording of 1000 samples, 48 of them (59 ms, in right single
+  // support) taken out: the gap's interval (60.5 ms) is cut into four parts of at most 20 ms, and
+  // every other interval (1.2 ms) stays as it is, so the fit's rows elsewhere are those of the
+  // recording without the gap. (Cut by the widest interval, every interval would have been cut in
+  // four, and the whole recording fitted on 3.3 ms points.)
+  const System& sys = shipped();
+  const Gait one = defaultGait(1000);
+  const GaitKinematics k1 = gaitKinematics(sys, one);
+  Gait g;
+  g.name = "the default cycle with a gap";
+  std::vector<int> kept;
+  for (int k = 0; k < 1000; ++k)
+    if (k < 300 || k >= 348) kept.push_back(k);
+  const auto n = static_cast<Eigen::Index>(kept.size());
+  g.angles.resize(n, kNumAngles);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto k = static_cast<size_t>(kept[static_cast<size_t>(i)]);
+    g.t.push_back(one.t[k]);
+    g.angles.row(i) = one.angles.row(static_cast<Eigen::Index>(k));
+    g.contact.push_back(k1.support[k].contact);
+  }
+  REQUIRE(g.t[300] - g.t[299] > 0.060);
+  const GaitKinematics kin = gaitKinematics(sys, g);
+  CHECK(kin.fit.converged);
+  CHECK(kin.fit.points == static_cast<int>(n) + 3);
+}
+
 TEST_CASE("a fit that runs out of iterations says so: its report is not converged", "[fit]") {
   // what hexo id warns of (apps/cli.cpp: "the motion fit did not converge"); the default gait takes 6
   GaitOptions o;
