@@ -114,7 +114,7 @@ contains "warns that the detected events could not be checked" one_cycle.txt \
 "$hexo" id --samples 20 --no-figures --out coarse > coarse.txt; check "a coarse default gait runs to the end" 0 $?
 contains "its fit converges, and says it ran between the samples too" coarse.txt \
     "iterations; on 80 points: the 20 samples and the splines between them): angles changed"
-contains "summary.json gives the fit's points" coarse/summary.json '"points": 80' 
+contains "summary.json gives the fit's points" coarse/summary.json '"points": 80'
 ! grep -q "NOT converged\|did not converge" coarse.txt; check "no warning of a fit that did not converge" 0 $?
 python3 - coarse/summary.json <<'PY'; check "its base residual within OpenSim's guidance (20 N, 75 N m)" 0 $?
 import json, sys

@@ -132,10 +132,11 @@ for fit_side, test_side in (("right", "left"), ("left", "right")):
 # 3. what the scaled model's kinematics-only hips miss in single support is OpenSim's own pelvis
 # residual (docs/validation.md, "The hips in single support"): the stance hip's difference to
 # OpenSim's, with that residual added, is far smaller than without it. Measured 2026-12-25 (the
-# plates' events as times, EV in docs/validation.md): RMS 0.238 -> 0.103 and 0.304 -> 0.053 N m/kg
+# plates' events as above): RMS 0.238 -> 0.103 and 0.304 -> 0.053 N m/kg
 # at the right hip, 0.125 -> 0.040 at the left.
 for cycle_side in ("right", "left"):
     out = os.path.join(work, f"{cycle_side}_scaled", "id.csv")
+    check(f"{cycle_side} cycle: the scaled model's run is there ({out})", os.path.isfile(out))
     if not os.path.isfile(out):
         continue
     with open(out) as f:
