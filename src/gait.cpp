@@ -752,15 +752,15 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   if (mode != FitMode::Off) {
     // the unfitted motion evaluated sample by sample, not tabulated, on the fit's grid (fitGrid): the
     // samples, or for a recording coarser than the fit's rows need, its splines between them as well
-    const FitGrid grid = fitGrid(gait, contact, opt.fit.knot_spacing, opt.fit_grid_per_knot);
-    MotionFitInput in{grid.t, out.period, {}, {}, {}, gait.has_base, grid.contact};
+    FitGrid grid = fitGrid(gait, contact, opt.fit.knot_spacing, opt.fit_grid_per_knot);
+    MotionFitInput in{std::move(grid.t), out.period, {}, {}, {}, gait.has_base, std::move(grid.contact)};
     if (!grid.refined)
       in.recorded = [&src](int k, double* qk, double* qdk, double* qddk) { src.recorded(static_cast<size_t>(k), qk, qdk, qddk); };
     else
-      in.recorded = [&src, &grid](int j, double* qk, double* qdk, double* qddk) {
-        const int k = grid.sample[static_cast<size_t>(j)];
+      in.recorded = [&src, &sample = grid.sample, &t = in.t](int j, double* qk, double* qdk, double* qddk) {
+        const int k = sample[static_cast<size_t>(j)];
         if (k >= 0) src.recorded(static_cast<size_t>(k), qk, qdk, qddk);  // a sample: its knot's numbers
-        else src.recordedAt(grid.t[static_cast<size_t>(j)], qk, qdk, qddk);
+        else src.recordedAt(t[static_cast<size_t>(j)], qk, qdk, qddk);
       };
     in.recorded_concurrent = true;  // KinematicsSource::recorded is const and keeps no state
     MotionFitOptions fo = opt.fit;

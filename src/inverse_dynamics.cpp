@@ -333,11 +333,8 @@ void InverseDynamics::wearerAlone(const SupportState& support, const Vec3<double
   std::array<FootReaction, 2>& grf = grf_alone_;
   grf = {};
   if (measured_h) {
-    for (int side = 0; side < 2; ++side)
-      if ((*measured_h)[static_cast<size_t>(side)].loaded)
-        addWorldForceAfterPass<double>(sys_.human, wh_, sys_.human_seg.foot(side), (*measured_h)[static_cast<size_t>(side)].F,
-                                       Vec2<double>((*measured_h)[static_cast<size_t>(side)].cop_x, 0.0),
-                                       (*measured_h)[static_cast<size_t>(side)].free_moment);
+    grf = *measured_h;
+    applyReactions(sys_.human, sys_.human_seg, wh_, grf);
   } else {
     distribute(sys_.human, sys_.human_seg, wh_, support, grf, std::isnan(opt_.pivot_height_alone) ? opt_.pivot_height : opt_.pivot_height_alone,
                torso_com_shift_);
@@ -467,7 +464,7 @@ void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const
   } else {
     distribute(sys_.exo, sys_.exo_seg, we_, support, out.grf_e, opt_.pivot_height_exo, Vec2<double>::Zero(), &asked_[1], !bound);
   }
-  if (bound && solved) bindExoFeet(measured_h ? *measured_h : grf_alone_);
+  if (bound && solved) bindExoFeet(grf_alone_);  // the measured reactions, when there are some (wearerAlone)
   if (solved) solveStraps(out);
   else if (mode == ExoMode::Transparent && opt_.exo_load == ExoLoad::Wearer) applyBelt(out, Vec3<double>::Zero());
   // the wearer: what the ground must carry, then its reactions
@@ -476,10 +473,7 @@ void InverseDynamics::computeAt(const Eigen::Ref<const VecX<double>>& q_h, const
   if (measured_h) {
     out.grf_h = *measured_h;
     asked_[0] = {};
-    for (int side = 0; side < 2; ++side)
-      if (out.grf_h[side].loaded)
-        addWorldForceAfterPass<double>(sys_.human, wh_, sys_.human_seg.foot(side), out.grf_h[side].F, Vec2<double>(out.grf_h[side].cop_x, 0.0),
-                              out.grf_h[side].free_moment);
+    applyReactions(sys_.human, sys_.human_seg, wh_, out.grf_h);
   } else {
     distribute(sys_.human, sys_.human_seg, wh_, support, out.grf_h, opt_.pivot_height, torso_com_shift_, &asked_[0]);
   }

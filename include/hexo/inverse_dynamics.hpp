@@ -206,7 +206,7 @@ class InverseDynamics {
   std::vector<Vec2<double>> strap_point_;
   long sample_ = -1;  // the gait sample compute(kin, k) is at (IdOptions::assist_torque's row); -1: none
   std::array<std::array<FootReaction, 2>, 2> asked_{};  // askedReactions()
-  std::array<FootReaction, 2> grf_alone_{};  // the wearer's reactions without the exo (wearerAlone), clipped
+  std::array<FootReaction, 2> grf_alone_{};  // the wearer's reactions without the exo (wearerAlone): clipped, or the measured ones
 };
 
 /// Ren et al. (2008) trailing-foot share of the vertical and anterior force at fraction u in [0, 1].
