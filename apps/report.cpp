@@ -471,7 +471,10 @@ std::string verifyCsv(const System& sys, const VerifyResult& r) {
   std::vector<size_t> output_frame;  // index of each output time among the reference's frames
   for (size_t f = 0; f < r.reference.frames.size(); ++f)
     if (r.reference.frames[f].is_output) output_frame.push_back(f);
-  const int n = static_cast<int>(r.t.size());
+  // a partial result (a reference that stopped, at IDA's --max-steps say): the rows it reached
+  const int n = static_cast<int>(std::min({r.t.size(), output_frame.size(), static_cast<size_t>(r.tau_ne_h.rows()),
+                                           static_cast<size_t>(r.tau_dae_h.rows()), static_cast<size_t>(r.support_moment.rows()),
+                                           static_cast<size_t>(r.support_force.rows()), static_cast<size_t>(r.ref_q_h.rows())}));
   for (int k = 0; k < n; ++k) {
     const bool sim = k < r.sim_q_h.rows();
     os << fmt(r.t[static_cast<size_t>(k)]);
@@ -679,8 +682,8 @@ json verifyParameters(const CommonOptions& o, const VerifyCli& v, const Prepared
 
 /// With given torques: how far the placement on the contact model moved each model, and each foot's
 /// ground force in the reference against the torques' (summary keys placement_change_max and
-/// ground_reference_vs_torques).
-void addPlacement(const VerifyResult& r, json& summary) {
+/// ground_reference_vs_torques; both of the reference, so null when it did not end).
+void addPlacement(const VerifyResult& r, bool reference_done, json& summary) {
   json placement, ground;
   for (int s = 0; s < 2; ++s) {
     const char* who = s == 0 ? "human" : "exo";
@@ -693,7 +696,7 @@ void addPlacement(const VerifyResult& r, json& summary) {
                                                   {"rms_N", r.ground_diff_rms[static_cast<size_t>(s)][static_cast<size_t>(side)]}};
   }
   summary["placement_change_max"] = placement;
-  summary["ground_reference_vs_torques"] = ground;
+  summary["ground_reference_vs_torques"] = reference_done ? ground : json(nullptr);
   json rms;
   for (int s = 0; s < 2; ++s) {
     const auto& d = r.torque_diff_rms[static_cast<size_t>(s)];
@@ -701,7 +704,7 @@ void addPlacement(const VerifyResult& r, json& summary) {
                                      {"stance_leg", d[VerifyResult::kStanceLeg]},
                                      {"swing_leg", d[VerifyResult::kSwingLeg]}};
   }
-  summary["replayed_vs_needed_torque_rms_Nm"] = rms;
+  summary["replayed_vs_needed_torque_rms_Nm"] = reference_done ? rms : json(nullptr);
 }
 
 /// What the console and summary.json warn of: a reference hanging on its support, a support that
@@ -768,7 +771,7 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
                   {"wall_time_s", wall},
                   {"parameters", verifyParameters(o, v, p, vo)}};
   if (partial && reference_done) summary["residual_support"]["replay_change"] = nullptr;
-  if (r.given_torques) addPlacement(r, summary);
+  if (r.given_torques) addPlacement(r, reference_done, summary);
   if (const std::string key = nonFiniteKey(summary); !key.empty() && !partial) {
     reason = "summary value '" + key + "' is not finite";
     for (const char* k : {"angle_error_deg", "max_abs_angle_error_deg", "within_paper_bands"}) summary[k] = nullptr;

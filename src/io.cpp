@@ -217,6 +217,9 @@ bool isLeftover(const std::string& name) {
 
 bool OutputDir::isResultFile(const std::string& name) {
   if (name == "id.csv" || name == "summary.json" || name == "verify.csv" || name == "index.html") return true;
+  // the OpenSim files of --sto (hexo id's and hexo verify's)
+  for (const char* sto : {"id_moments.sto", "id_motion.mot", "id_grf.mot", "id_grf_exo.mot", "verify_reference.mot", "verify_replay.mot"})
+    if (name == sto) return true;
   // the pictures (docs/pictures.md)
   for (const char* ext : {".png", ".svg", ".gif"}) {
     const std::string e(ext);

@@ -533,6 +533,13 @@ awk -F, 'NR == 61 && $3 == "" { ok = 1 } END { exit !ok }' failed/verify.csv; ch
 contains "says the reference ran out of steps" err.txt "more than 20 steps before the next output"
 contains "summary: the reference failed" failed_ref/summary.json '"message": "IDA failed (IDA_TOO_MUCH_WORK): more than 20 steps'
 contains "summary: the replay was not run" failed_ref/summary.json '"message": "not run: the reference failed"'
+# the same with hexo id's torques (the default): its reference (the motion placed on the contact
+# model) stops at once; exit 3 with the rows it reached, and nothing of it reads as a result
+"$hexo" verify --samples 60 --max-steps 10 --no-figures --out failed_id > /dev/null 2> err.txt; check "failed reference, hexo id's torques" 3 $?
+contains "says the reference failed" failed_id/summary.json '"reason": "the reference failed at t = '
+awk -F, 'NR > 1 { n++ } END { exit !(n >= 1 && n < 60) }' failed_id/verify.csv; check "verify.csv holds the rows the reference reached" 0 $?
+python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); sys.exit(not (s["partial"] and s["ground_reference_vs_torques"] is None and s["replayed_vs_needed_torque_rms_Nm"] is None))' failed_id/summary.json
+check "the reference's comparisons null when it did not end" 0 $?
 # a failed run reports no number that reads as a result: the errors, the bands, and (the reference
 # failed) the torque check and the support are null, with partial and the reason
 python3 - failed/summary.json failed_ref/summary.json <<'PY'
@@ -569,6 +576,10 @@ contains "names it" err.txt "already holds results ("
 contains "says how to replace them" err.txt "pass --force to replace them"
 "$hexo" id --samples 100 --out verify --force > /dev/null; check "hexo id --force into a verify folder" 0 $?
 [ "$(ls -A verify | sort | tr '\n' ' ')" = "id.csv summary.json " ]; check "it holds only that run's files ($(ls -A verify | tr '\n' ' '))" 0 $?
+# the OpenSim files of --sto too: an earlier run's go when a run without --sto replaces it
+"$hexo" id --samples 100 --no-figures --sto --out stale_sto > /dev/null; check "hexo id --sto" 0 $?
+"$hexo" id --samples 100 --no-figures --out stale_sto --force > /dev/null; check "hexo id --force over a --sto run" 0 $?
+[ "$(ls -A stale_sto | sort | tr '\n' ' ')" = "id.csv summary.json " ]; check "the earlier run's .sto and .mot files are gone ($(ls -A stale_sto | tr '\n' ' '))" 0 $?
 # a second run into a folder in use: refused, naming the process (the first: IDA steps of 10 us, for
 # many seconds; ended by SIGTERM, which leaves neither the folder it created nor its lock)
 "$hexo" verify --torques reference --fit none --samples 250 --max-step 1e-5 --out busy > /dev/null 2>&1 &

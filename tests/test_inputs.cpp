@@ -211,6 +211,9 @@ TEST_CASE("a results folder holds one run's files, is protected, locked, and cle
   CHECK(OutputDir::isResultFile("id_left_12.csv"));
   CHECK_FALSE(OutputDir::isResultFile("id_left_.csv"));
   CHECK_FALSE(OutputDir::isResultFile("notes.txt"));
+  for (const char* f : {"id_moments.sto", "id_motion.mot", "id_grf.mot", "id_grf_exo.mot", "verify_reference.mot", "verify_replay.mot"})
+    CHECK(OutputDir::isResultFile(f));
+  CHECK_FALSE(OutputDir::isResultFile("subject01_walk_IK.mot"));  // a user's recording beside the results stays
 }
 
 TEST_CASE("a column map reads a recording with its own names, signs and units", "[inputs][mapping]") {
