@@ -492,6 +492,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   // --assist-profile: the file read and checked before the motion fit, its torques at the samples after it
   const std::optional<AssistProfile> profile = o.assist_profile.empty() ? std::nullopt : std::optional(readAssistProfile(o.assist_profile));
   GaitKinematics kin = gaitKinematics(sys, gait, go);
+  if (!o.grf.empty()) checkMeasuredCop(sys, kin, grf, o.grf);  // swapped plates, positions in mm: exit 2, not absurd torques
   if (profile) id.assist_torque = assistProfileTorques(o, *profile, sys, kin);
   std::vector<std::string> warnings = std::move(edge_warnings);
   // a fit that ran out of iterations: its last iterate is what the inverse dynamics gets (before the

@@ -37,6 +37,14 @@ void checkForcePlateTable(const CsvTable& g, int time_col, const int (&col)[2][5
   for (int side = 0; side < 2; ++side) {
     checkColumn(g, col[side][0], kMaxPlateForce, "N", "a ground force");
     checkColumn(g, col[side][1], kMaxPlateForce, "N", "a ground force");
+    // the vertical force: the ground pushes; below a plate's zero drift it would pull the foot down
+    const size_t c = static_cast<size_t>(col[side][1]);
+    for (size_t r = 0; r < g.rows.size(); ++r)
+      if (g.rows[r][c] < kMinPlateVerticalForce)
+        throw InputError(g.source + ": row " + std::to_string(r + 1) + " (t = " + fmt(g.rows[r][static_cast<size_t>(time_col)]) +
+                         " s), column '" + g.header[c] + "': " + fmt(g.rows[r][c]) + " N; expected a vertical ground force >= " +
+                         fmt(kMinPlateVerticalForce) + " N (the ground pushes a foot up, it cannot pull it down; is the axis "
+                         "or the sign of the plate's vertical force flipped?)");
     checkColumn(g, col[side][2], kMaxPlatePoint, "m", "a centre of pressure");
     checkColumn(g, col[side][3], kMaxPlatePoint, "m", "a centre of pressure");
     checkColumn(g, col[side][4], kMaxPlateMoment, "N m", "a ground torque");

@@ -708,6 +708,44 @@ MeasuredReactions grfFromStorage(const StorageTable& g, const std::vector<double
   return out;
 }
 
+CopOffSole measureCopOffSole(const System& sys, const GaitKinematics& kin, const MeasuredReactions& grf) {
+  if (grf.size() != kin.t.size())
+    throw InputError("measured reactions: " + std::to_string(grf.size()) + " samples for a motion of " + std::to_string(kin.t.size()));
+  CopOffSole worst;
+  // a plate's centre of pressure is its moment over its vertical force, as uncertain as that force is
+  // small: checked where the foot carries a tenth of the body's weight or more
+  const double min_load = kCopCheckMinLoad * sys.human.totalMass() * sys.human.gravity().norm();
+  Workspace<double> ws(sys.human);
+  std::array<VecX<double>, 6> rows;
+  for (int j = 0; j < 6; ++j) rows[static_cast<size_t>(j)] = VecX<double>::Zero(j < 3 ? sys.human.nq() : sys.exo.nq());
+  Vec3<double> lumbar;
+  for (size_t k = 0; k < kin.t.size(); ++k) {
+    if (!grf[k][0].loaded && !grf[k][1].loaded) continue;
+    kin.sample(k, rows, lumbar);
+    bodyPoses<double>(sys.human, ws, rows[0]);
+    for (int side = 0; side < 2; ++side) {
+      const FootReaction& f = grf[k][static_cast<size_t>(side)];
+      if (!f.loaded || f.F.y() < min_load) continue;
+      const auto [lo, hi] = soleRange(sys.human, sys.human_seg, ws, side);
+      const double d = std::max({0.0, lo - f.cop_x, f.cop_x - hi});
+      if (d > worst.distance) worst = {d, k, side, f.cop_x, lo, hi};
+    }
+  }
+  return worst;
+}
+
+void checkMeasuredCop(const System& sys, const GaitKinematics& kin, const MeasuredReactions& grf, const std::string& source) {
+  const CopOffSole c = measureCopOffSole(sys, kin, grf);
+  if (!(c.distance > kMaxCopOffSole)) return;
+  auto mm = [](double x) { return fmt(std::round(x * 1e3) / 1e3); };
+  throw InputError(source + ": column '" + std::string(c.side ? "1_" : "") + "ground_force_px', t = " + fmt(kin.t[c.sample]) +
+                   " s: the " + (c.side ? "left" : "right") + " foot's centre of pressure is at x = " + mm(c.cop_x) +
+                   " m (on the ground line), " + mm(c.distance) + " m off that foot's sole (heel to toe x = " + mm(c.sole_lo) + " .. " +
+                   mm(c.sole_hi) + " m along the motion); expected under the loaded foot, within " + fmt(kMaxCopOffSole) +
+                   " m of its sole. Are the plates' feet swapped (the right foot's columns have no prefix, the left's '1_'), the "
+                   "positions in mm, or the plates and the motion in different frames?");
+}
+
 std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold) {
   std::vector<std::array<bool, 2>> c(r.size());
   for (size_t k = 0; k < r.size(); ++k)

@@ -409,6 +409,35 @@ if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
 else
   no_data "a failed motion fit"
 fi
+# force plates that cannot be the motion's: exit 2 naming the file, the column and the time, not
+# torques of several N m/kg with exit 0 (the plates' feet swapped, positions in mm, a vertical force
+# with its sign flipped), each made here from the trial's own file
+if [ -f "$trial/ExperimentalData/subject01_walk_grf.mot" ]; then
+  python3 - "$trial/ExperimentalData/subject01_walk_grf.mot" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines()
+e = [k for k, l in enumerate(lines) if l.strip() == "endheader"][0]
+head, hdr, rows = lines[:e + 1], lines[e + 1].split(), [l.split() for l in lines[e + 2:] if l.strip()]
+def write(name, hdr2, rows2):
+    open(name, "w").write("\n".join(head + ["\t".join(hdr2)] + ["\t".join(r) for r in rows2]) + "\n")
+write("grf_swapped.mot", [h[2:] if h.startswith("1_") else "1_" + h if h.startswith("ground") else h for h in hdr], rows)
+write("grf_mm.mot", hdr, [[str(float(v) * 1000) if "_p" in hdr[j] else v for j, v in enumerate(r)] for r in rows])
+write("grf_pulls.mot", hdr, [[str(-abs(float(v))) if hdr[j] == "ground_force_vy" and 590 <= k <= 640 else v for j, v in enumerate(r)]
+                             for k, r in enumerate(rows)])
+PY
+  for bad in swapped mm; do
+    "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --grf grf_$bad.mot --no-figures \
+        --out grf_$bad > /dev/null 2> err.txt; check "force plates ($bad): exit 2" 2 $?
+    contains "names the file, the column and the time" err.txt "grf_$bad.mot: column '\(1_\)\?ground_force_px', t = "
+    contains "says how far off the foot" err.txt "m off that foot's sole .*expected under the loaded foot, within 0.15 m"
+    [ ! -e grf_$bad ]; check "nothing written ($bad)" 0 $?
+  done
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --grf grf_pulls.mot --no-figures \
+      --out grf_pulls > /dev/null 2> err.txt; check "a vertical plate force pulling the foot down: exit 2" 2 $?
+  contains "names the row, the time, the column and the value" err.txt "grf_pulls.mot: row 591 (t = 0.9833 s), column 'ground_force_vy': -604.4137957 N; expected a vertical ground force >= -50 N"
+else
+  no_data "force plates that cannot be the motion's"
+fi
 # --compare draws OpenSim's moments into the wearer's torque plot of the right cycle above (pictures)
 if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \

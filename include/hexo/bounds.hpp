@@ -38,6 +38,7 @@ inline constexpr double kMaxBaseY = 100;            // m, |base_y_m|, |pelvis_ty
 inline constexpr double kMaxPlateForce = 1e5;     // N, |ground_force_v*| (10 t)
 inline constexpr double kMaxPlatePoint = 1e3;     // m, |ground_force_p*|
 inline constexpr double kMaxPlateMoment = 1e5;    // N m, |ground_torque_*|
+inline constexpr double kMinPlateVerticalForce = -50;  // N, ground_force_vy: a plate's zero drift is a few N (the shared trial's: >= 0)
 
 // --- results (the last check before anything is written) ---
 inline constexpr double kMaxResultTorque = 1e6;  // N m, a joint torque, residual or support moment
@@ -53,7 +54,8 @@ void checkTimeColumn(const CsvTable& t, int col);
 
 /// A force-plate table (OpenSim _grf.mot): time strictly increasing (checkTimeColumn) and, in the
 /// columns col[side][i] (ground_force_vx, _vy, _px, _py, ground_torque_z; side 0 right, 1 left, "1_"),
-/// forces within kMaxPlateForce, points within kMaxPlatePoint, moments within kMaxPlateMoment.
+/// forces within kMaxPlateForce (the vertical one at least kMinPlateVerticalForce), points within
+/// kMaxPlatePoint, moments within kMaxPlateMoment.
 void checkForcePlateTable(const CsvTable& g, int time_col, const int (&col)[2][5]);
 
 /// Throws InputError naming the gait, the row and the value unless its times are within

@@ -261,6 +261,30 @@ MeasuredReactions readGrfMot(const std::string& path, const std::vector<double>&
 /// The same, from a table already read (`g.source` names it in messages).
 MeasuredReactions grfFromStorage(const StorageTable& g, const std::vector<double>& t, double unloaded_below = 20.0);
 
+/// How far a measured centre of pressure may lie outside its loaded foot's sole (heel to toe contact
+/// point along the motion) before the reactions are taken for a mistake in the file (measureCopOffSole).
+/// On the shared OpenSim trial, the subject's own model along its recorded motion, where a foot carries
+/// kCopCheckMinLoad or more: at most 0.072 m (ahead of the toe point near toe-off, where the subject's
+/// toes reach past the model's; 0.089 m at any load); with Table 2's longer feet 0.005 m. Plates
+/// swapped between the feet put it 0.56 m off, one plate's positions shifted by 0.5 m 0.48 m, positions
+/// in mm hundreds of metres.
+inline constexpr double kMaxCopOffSole = 0.15;  // m
+inline constexpr double kCopCheckMinLoad = 0.1;  // body weights: the samples checked carry at least this
+
+/// The largest distance of a loaded foot's measured centre of pressure outside its sole (the x range of
+/// the foot's contact points at that sample's pose): where, which foot, and by how much (m; 0 inside).
+struct CopOffSole {
+  double distance = 0;
+  size_t sample = 0;
+  int side = 0;
+  double cop_x = 0, sole_lo = 0, sole_hi = 0;
+};
+CopOffSole measureCopOffSole(const System& sys, const GaitKinematics& kin, const MeasuredReactions& grf);
+
+/// Throws InputError naming `source` (the force-plate file), the foot's column, the time, the centre
+/// of pressure and the sole's range when measureCopOffSole finds one beyond kMaxCopOffSole.
+void checkMeasuredCop(const System& sys, const GaitKinematics& kin, const MeasuredReactions& grf, const std::string& source);
+
 /// Foot contacts from measured reactions: loaded when the vertical force exceeds `threshold` N.
 std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold = 20.0);
 
