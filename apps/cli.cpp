@@ -585,11 +585,29 @@ std::string fitFailure(const System& sys, const GaitKinematics& kin, const IdSam
          fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet; a noisy recording needs its low-pass "
          "(--input-cutoff), a recording the model does not fit --fit none";
 }
+
+/// Any route (unfitted, or with measured reactions): a base residual beyond kMaxResidualWeights body
+/// weights is no walk's. Measured here: the shared trial unfiltered at 60 Hz with its force plates,
+/// the noisiest legitimate run, leaves 926 N (1.3 body weights); a hip axis turned the other way
+/// (axis 0 0 -1) 2019 N with the plates and 3750 N without. Empty if it did not.
+std::string residualFailure(const System& sys, const GaitKinematics& kin, const IdSample& s, bool measured) {
+  constexpr double kMaxResidualWeights = 2.0;
+  const double weight = sys.human.totalMass() * sys.human.gravity().norm(), force = std::hypot(s.residual_h[0], s.residual_h[1]);
+  if (force <= kMaxResidualWeights * weight) return {};
+  return "the wearer's base residual is " + fmt(std::round(force)) + " N, more than " + fmt(kMaxResidualWeights) + " times the wearer's weight (" +
+         fmt(std::round(weight)) + " N): " +
+         (measured ? "the force plates, the motion and the model do not agree (the model's joint axes and segments, --pelvis-to-hip, the "
+                     "plates' frame)"
+                   : std::string("the motion ") + (kin.fit.applied ? "" : "(not fitted) ") +
+                         "is not one the feet can carry (the model's joint axes and segments against the recording; an unfiltered "
+                         "recording needs --input-cutoff)");
+}
 }  // namespace
 
-std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s) {
-  std::string bad = badValue(sys, kin, k, s);
-  return bad.empty() ? fitFailure(sys, kin, s) : bad;
+std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s, bool measured) {
+  if (std::string bad = badValue(sys, kin, k, s); !bad.empty()) return bad;
+  if (std::string fit = fitFailure(sys, kin, s); !fit.empty()) return fit;
+  return residualFailure(sys, kin, s, measured);
 }
 
 }  // namespace hexo::cli

@@ -121,9 +121,10 @@ inline constexpr double kStanceFootSlide = 0.3;
 double groundSpeed(const Prepared& p);
 /// The last check of a sample of hexo id's results before it is written or returned (docs/design.md,
 /// "Errors"): a non-finite or absurd value (a torque or moment beyond bounds::kMaxResultTorque, a force
-/// beyond bounds::kMaxResultForce), or a fitted motion whose wearer needs more than their weight from
-/// the base residual, as a reason naming the column and value; empty if the sample is a result.
-std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s);
+/// beyond bounds::kMaxResultForce), a fitted motion whose wearer needs more than their weight from
+/// the base residual, or any motion (`measured`: with force plates) that needs more than twice it, as a
+/// reason naming the column and value; empty if the sample is a result.
+std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s, bool measured);
 /// --input-cutoff resolved for a gait: its number, or for "auto" OpenSim's 6 Hz when the gait is a
 /// recording sampled above 15 Hz (the cut-off at most 0.4 of the rate), else 0 (no filter).
 double inputCutoff(const CommonOptions& o, const Gait& gait);

@@ -112,9 +112,9 @@ int idPass(const CommonOptions& o, Prepared& p, const IdRows& sel, OutputDir& ou
       r.acc.kin = &block, r.acc.kin_first = k, i = 0;
     }
     id.compute(block, i, s, p.grf.empty() ? nullptr : &p.grf[k]);
-    if (const std::string bad = resultProblem(p.sys, block, i, s); !bad.empty()) {
+    if (const std::string bad = resultProblem(p.sys, block, i, s, !p.grf.empty()); !bad.empty()) {
       // nothing that reads as a result: the rows before the bad sample, a summary that says why
-      const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(p.kin.t[k]) + " s): " + bad;
+      const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(std::round(p.kin.t[k] * 1e6) / 1e6) + " s): " + bad;
       json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
                       {"written_time_range_s", nullptr}};
       if (k > rows.first) summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[std::min(rows.last, k - 1)]};

@@ -137,7 +137,7 @@ py::tuple inverseDynamicsPy(const PySystem& s, const Gait& gait, const std::vect
     const cli::IdRows rows = cli::idRows(o, p);
     const IdResult r = inverseDynamics(p.sys, p.kin, p.id, p.grf.empty() ? nullptr : &p.grf);
     for (size_t k = 0; k < r.samples.size(); ++k)  // the command line's last check, over every sample
-      if (const std::string bad = cli::resultProblem(p.sys, p.kin, k, r.samples[k]); !bad.empty())
+      if (const std::string bad = cli::resultProblem(p.sys, p.kin, k, r.samples[k], !p.grf.empty()); !bad.empty())
         throw ComputationError("hexo.inverse_dynamics(): the inverse dynamics gave an absurd result at sample " + std::to_string(k + 1) +
                                " (t = " + fmt(p.kin.t[k]) + " s): " + bad);
     table = idTable(p.sys, p.kin, r, rows.rows.first, rows.rows.last);

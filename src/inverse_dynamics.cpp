@@ -743,7 +743,8 @@ void checkMeasuredCop(const System& sys, const GaitKinematics& kin, const Measur
                    " m (on the ground line), " + mm(c.distance) + " m off that foot's sole (heel to toe x = " + mm(c.sole_lo) + " .. " +
                    mm(c.sole_hi) + " m along the motion); expected under the loaded foot, within " + fmt(kMaxCopOffSole) +
                    " m of its sole. Are the plates' feet swapped (the right foot's columns have no prefix, the left's '1_'), the "
-                   "positions in mm, or the plates and the motion in different frames?");
+                   "positions in mm, the plates and the motion in different frames, or the model's joints not the recording's (an "
+                   "axis turned the other way)?");
 }
 
 std::vector<std::array<bool, 2>> contactsFromReactions(const MeasuredReactions& r, double threshold) {

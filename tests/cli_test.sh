@@ -596,6 +596,13 @@ contains "names the sample, the value and the bound" err.txt "human_hip_r_torque
 contains "summary: partial" spiky/summary.json '"partial": true'
 contains "summary: the reason" spiky/summary.json '"reason": "sample 1 (t = 0 s): human_hip_r_torque_Nm'
 if grep -q torque_range spiky/summary.json; then echo "FAIL: an absurd run's summary has torque ranges"; fails=$((fails + 1)); else echo "ok: no torque range in it"; fi
+# a motion no feet carry, unfitted: the wearer's right hip axis turned the other way (axis 0 0 -1, a
+# model that loads) mirrors that hip's motion, and the base residual passes twice the body weight
+awk '/name="H_hip_r"/ { hip = 1 } hip && /<axis/ { sub(/0 0 1/, "0 0 -1"); hip = 0 } { print }' "$models/human_exo.urdf" > hip_turned.urdf
+grep -q 'xyz="0 0 -1"' hip_turned.urdf; check "the turned hip's model made" 0 $?
+"$hexo" id --model hip_turned.urdf --fit none --no-figures --out hip_turned > /dev/null 2> err.txt; check "a residual beyond twice the weight: exit 3" 3 $?
+contains "says how large and why" err.txt "the wearer's base residual is [0-9]* N, more than 2 times the wearer's weight (692 N): the motion (not fitted) is not one the feet can carry"
+contains "summary: partial" hip_turned/summary.json '"partial": true'
 if grep -q "1e+300\|1e300" good/summary.json; then echo "FAIL: a sentinel value in summary.json"; fails=$((fails + 1)); else echo "ok: no sentinel value in summary.json"; fi
 
 # Outputs: a run's folder holds exactly that run's files, each protected without --force
