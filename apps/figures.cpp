@@ -6,6 +6,7 @@
 #include <hexo/plot.hpp>
 #include <hexo/render.hpp>
 #include <hexo/rnea.hpp>
+#include <hexo/tables.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -46,7 +47,7 @@ void shadeSupport(Axes& ax, const std::vector<double>& t, const std::vector<Supp
     ax.span(t[k0], t[std::min(k, last)], "double support");
   }
 }
-std::string supportName(const SupportState& s) {
+std::string supportPhrase(const SupportState& s) {
   if (s.doubleSupport()) return "double support";
   if (s.contact[0]) return "right single support";
   if (s.contact[1]) return "left single support";
@@ -180,7 +181,7 @@ MomentTable readMomentTable(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
   CsvTable table;
   if (ext == ".sto" || ext == ".mot") table = readStorage(path);
-  else table = readCsv(path);
+  else table = readIdCsv(path);  // a CSV: hexo's id.csv (its text column `support` left out) or any table of numbers
   MomentTable m;
   m.source = path;
   int tc = table.column("time");
@@ -229,7 +230,7 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
           p.grf[static_cast<size_t>(2 * m + side)] = {f.F, f.cop_x, f.loaded};
           p.contact[static_cast<size_t>(2 * m + side)] = kin.support[k].contact[static_cast<size_t>(side)];
         }
-      p.caption = supportName(kin.support[k]);
+      p.caption = supportPhrase(kin.support[k]);
       return p;
     };
     const double T = one_cycle ? t[b] - t[a] + (kin.period > 0 && b + 1 == n ? t[1] - t[0] : 0.0) : 0.0;
@@ -410,7 +411,7 @@ std::vector<Picture> verifyFigures(const std::filesystem::path& dir, const Syste
       p.grf = frameReactions(sys, fr);
       for (size_t f = 0; f < 4; ++f) p.contact[f] = p.grf[f].loaded;
       if (k < m) p.ghost_h = r.sim_q_h.row(i).transpose(), p.ghost_e = r.sim_q_e.row(i).transpose();
-      p.caption = supportName(support[k]);
+      p.caption = supportPhrase(support[k]);
       return p;
     };
     const double T = kin.period > 0 ? kin.period : t.back() - t.front();

@@ -24,6 +24,13 @@ std::string torsoMotion(const Prepared& p, bool id) {
   return "the recorded lumbar angle turns the model's torso about its lumbar joint";
 }
 
+/// What summary.json's "ground_reactions" says of the split of the base load (--split) without force plates.
+std::string splitName(const std::string& split) {
+  if (split == "lever") return "split of the base load between the feet by the lever rule (the default)";
+  if (split == "linear") return "split of the base load between the feet linearly in time over double support";
+  return "split of the base load (Ren et al. 2008)";
+}
+
 json parameters(const CommonOptions& o, const Prepared& p, bool id) {
   json straps = json::array();
   for (const Strap& s : p.sys.straps)
@@ -58,7 +65,7 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
           {"straps_in_inverse_dynamics", !o.no_straps},
           {"straps", straps},
           {"contact_height_m", o.contact_height},
-          {"ground_reactions", o.grf.empty() ? json("split of the base load (Ren et al. 2008)") : json(o.grf)},
+          {"ground_reactions", o.grf.empty() ? json(splitName(o.split)) : json(o.grf)},
           {"input_cutoff", o.input_cutoff},
           {"input_cutoff_Hz", p.input_cutoff},
           {"column_map", o.columns},

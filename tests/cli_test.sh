@@ -691,6 +691,11 @@ printf 'time,foo\n0,1\n1,2\n' > nomoments.csv
 contains "names the expected columns" err.txt "hip_flexion_r_moment"
 [ ! -e cmp_bad ]; check "no output folder on a bad --compare" 0 $?
 "$hexo" id --compare nomoments.csv --no-figures --out cmp_bad 2> err.txt; check "--compare with --no-figures" 2 $?
+# one hexo run drawn under another: id.csv itself (its text column `support` left out), here the
+# default run with the exo's straps under the run without them
+"$hexo" id --samples 100 --no-figures --out cmp_base > /dev/null
+"$hexo" id --samples 100 --no-straps --compare cmp_base/id.csv --out cmp_idcsv > /dev/null 2> err.txt; check "--compare with hexo's own id.csv" 0 $?
+contains "summary names it" cmp_idcsv/summary.json '"compare": "cmp_base/id.csv"'
 
 # hexo model: a subject's model from stature and body mass (Winter 2009), loaded by hexo id
 "$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf > model.txt; check "hexo model --height --mass" 0 $?
