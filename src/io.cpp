@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include <charconv>
@@ -129,11 +130,22 @@ StorageTable parseStorage(const std::string& text, const std::string& path) {
   std::string line;
   int lineno = 0;
   bool header_done = false;
+  long n_rows = -1;  // the header's nRows (or the older format's datarows), when it has one
+  int n_rows_line = 0;
   while (std::getline(in, line)) {
     ++lineno;
     const std::string s = trim(line);
     if (!header_done) {
       if (s.rfind("inDegrees", 0) == 0) t.in_degrees = s.find("yes") != std::string::npos;
+      for (const char* key : {"nRows=", "datarows "})
+        if (s.rfind(key, 0) == 0) {
+          const std::string v = trim(s.substr(std::strlen(key)));
+          char* end = nullptr;
+          const long n = std::strtol(v.c_str(), &end, 10);
+          if (v.empty() || *end != '\0' || n < 0)
+            throw InputError(path + ": line " + std::to_string(lineno) + ": '" + s + "'; expected a count of rows");
+          n_rows = n, n_rows_line = lineno;
+        }
       if (s == "endheader") header_done = true;
       continue;
     }
@@ -150,6 +162,10 @@ StorageTable parseStorage(const std::string& text, const std::string& path) {
   }
   if (!header_done) throw InputError(path + ": no 'endheader' line: not an OpenSim .mot/.sto file");
   if (t.header.empty()) throw InputError(path + ": no column names after 'endheader'");
+  // a file cut short at a line's end reads as a shorter recording: its header says otherwise
+  if (n_rows >= 0 && static_cast<size_t>(n_rows) != t.rows.size())
+    throw InputError(path + ": line " + std::to_string(n_rows_line) + " of the header gives " + std::to_string(n_rows) + " rows, but the file has " +
+                     std::to_string(t.rows.size()) + " data rows: the file is cut short, or its header is wrong");
   return t;
 }
 

@@ -321,7 +321,9 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     contains "says verify takes one cycle" err.txt "hexo verify verifies one cycle"
     contains "no output folder then" <(ls -d verify_each 2>/dev/null || echo absent) "absent"
   fi
-  head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > short_grf.mot
+  # the force file cut short at a line's end, its header's nRows made to match (so it is a shorter file)
+  head -n 700 "$trial/ExperimentalData/subject01_walk_grf.mot" > cut_grf.mot
+  sed 's/^nRows=1501/nRows=693/' cut_grf.mot > short_grf.mot
   # gait events given as times (here the force plates' 20 N events), instead of detecting them
   "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 \
       --events right_strike=0.6183,1.8533 --events right_off=1.41 --events left_strike=1.2467,2.46 --events left_off=0.7883,2.0183 \
@@ -356,6 +358,12 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --grf short_grf.mot --out short 2> err.txt; check "force file shorter than the motion" 2 $?
   contains "no output folder then either" <(ls -d short 2>/dev/null || echo absent) "absent"
   contains "says what the force file covers" err.txt "but the motion needs"
+  # without that, its header's row count says it was cut short
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --grf cut_grf.mot --out short 2> err.txt; check "a force file cut short" 2 $?
+  contains "names the header's count and the rows read" err.txt "cut_grf.mot: line 3 of the header gives 1501 rows, but the file has 693 data rows: the file is cut short"
+  head -n 60 "$trial/IK/subject01_walk_IK.mot" > cut_ik.mot
+  "$hexo" id --gait cut_ik.mot --pelvis-to-hip -0.0724 -0.0677 --out short 2> err.txt; check "a motion file cut short" 2 $?
+  contains "names it" err.txt "cut_ik.mot: line .* of the header gives 151 rows, but the file has 49 data rows"
   # two force-plate rows swapped in the middle (first and last in place): refused, naming the rows
   awk '/endheader/ { h = NR } h && NR == h + 302 { held = $0; next } { print } h && NR == h + 303 { print held }' \
       "$trial/ExperimentalData/subject01_walk_grf.mot" > swapped_grf.mot
