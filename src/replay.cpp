@@ -1,6 +1,7 @@
 // Replaying the inverse dynamics' torques on the DAE (include/hexo/verify.hpp, docs/verifier.md).
 #include "dae_states.hpp"
 
+#include <hexo/bounds.hpp>
 #include <hexo/errors.hpp>
 #include <hexo/io.hpp>
 #include <hexo/verify.hpp>
@@ -246,7 +247,14 @@ ReplayTorques replayTorques(const CsvTable& table, const std::vector<double>& t)
     const std::vector<double>& x = table.rows[row];
     for (int s = 0; s < 2; ++s) {
       const auto su = static_cast<size_t>(s);
-      for (int j = 0; j < 6; ++j) r.tau[su](k, j) = x[ctau[su][static_cast<size_t>(j)]];
+      for (int j = 0; j < 6; ++j) {
+        // hexo id's own bound on what it writes (bounds::kMaxResultTorque): beyond it no torque of a joint
+        const size_t c = ctau[su][static_cast<size_t>(j)];
+        if (!(std::abs(x[c]) <= bounds::kMaxResultTorque))
+          throw InputError(table.source + ": row at t = " + fmt(tk) + " s, column '" + table.header[c] + "': " + fmt(x[c]) +
+                           " N m; expected a joint torque within +-" + fmt(bounds::kMaxResultTorque) + " N m");
+        r.tau[su](k, j) = x[c];
+      }
       for (int side = 0; side < 2; ++side)
         if (x[cground[su][static_cast<size_t>(3 * side + 1)]] > 0)
           for (int c = 0; c < 3; ++c) r.ground[su](k, 3 * side + c) = x[cground[su][static_cast<size_t>(3 * side + c)]];

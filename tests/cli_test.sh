@@ -176,6 +176,12 @@ PY
 [ $? = 0 ] || fails=$((fails + 1))
 "$hexo" verify --samples 60 --no-figures --torques id_for_verify/id.csv --out verify_file60 2> err.txt; check "an id.csv of other samples" 2 $?
 contains "names the file and the time" err.txt "id_for_verify/id.csv: no row at time"
+# a torque beyond what hexo id ever writes (1e30 N m in one cell): an input error, not a simulation
+# that runs for seconds and fails
+awk -F, 'BEGIN { OFS = "," } NR == 1 { for (i = 1; i <= NF; i++) if ($i == "human_hip_r_torque_Nm") c = i } NR == 10 { $c = "1e30" } { print }' \
+    id_for_verify/id.csv > huge_torque.csv
+"$hexo" verify --samples 100 --no-figures --torques huge_torque.csv --out verify_huge 2> err.txt; check "an id.csv with a torque of 1e30 N m" 2 $?
+contains "names the file, the time, the column and the bound" err.txt "huge_torque.csv: row at t = .* s, column 'human_hip_r_torque_Nm': 1e+30 N m; expected a joint torque within +-1e+06 N m"
 
 "$hexo" verify --torques reference --fit none --replay exo --samples 60 --out verify > verify.txt; check "verify (exo replay) within the bands" 0 $?
 contains "summary says within the bands" verify/summary.json '"within_paper_bands": true'
