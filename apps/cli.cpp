@@ -342,20 +342,7 @@ Gait readGaitOf(const CommonOptions& o) {
                        "from its pelvis_tx and pelvis_ty");
   }
   Gait gait = o.gait.empty() ? defaultGait(o.samples) : readGait(o.gait, o.pelvis_to_hip.empty() ? nullptr : &hip_offset, map);
-  if (!o.gait.empty()) bounds::checkGait(gait);
-  // the low-pass runs at the recording's mean sampling rate (gaitKinematics); its cut-off must be
-  // below half of it
-  const double cutoff = o.input_cutoff == "auto" ? 0.0 : std::stod(o.input_cutoff);  // a number (the option's check)
-  if (o.gait.empty() && cutoff > 0)
-    throw InputError("--input-cutoff filters a recorded --gait; the default gait is a smooth series, never filtered");
-  if (cutoff > 0 && !gait.periodic && gait.t.size() >= 2) {
-    const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
-    auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
-    if (!(cutoff < fs / 2))
-      throw InputError("--input-cutoff " + fmt(cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
-                       std::to_string(gait.t.size()) + " samples over " + r3(gait.t.back() - gait.t.front()) +
-                       " s); expected a cut-off below half of it, " + r3(fs / 2) + " Hz");
-  }
+  // (its bounds and the low-pass's cut-off: checkRecording, in prepareRun, for a gait from a file or from arrays alike)
   if (gait.pelvis_translation && o.pelvis_to_hip.empty() && !o.ignore_pelvis_path)
     throw InputError(o.gait + ": the recording has the pelvis's path (pelvis_tx, pelvis_ty), but where the model's hip axis sits in "
                      "the pelvis frame is not known to the model or the command line: give --pelvis-to-hip X Y (m; OpenSim's subject01: -0.0724 "
@@ -403,8 +390,31 @@ double inputCutoff(const CommonOptions& o, const Gait& gait) {
   return kOpenSimCutoff <= 0.4 * fs ? kOpenSimCutoff : 0.0;
 }
 
+namespace {
+/// A recording's bounds (bounds::checkGait) and the low-pass's cut-off against its sampling rate: for a
+/// gait read from a file and one made from arrays (the Python package) alike. The periodic default gait
+/// is a smooth series, never filtered.
+void checkRecording(const CommonOptions& o, const Gait& gait) {
+  if (!gait.periodic) bounds::checkGait(gait);
+  // the low-pass runs at the recording's mean sampling rate (gaitKinematics); its cut-off must be
+  // below half of it
+  const double cutoff = o.input_cutoff == "auto" ? 0.0 : std::stod(o.input_cutoff);  // a number (the option's check)
+  if (gait.periodic && cutoff > 0)
+    throw InputError("--input-cutoff filters a recorded --gait; the default gait is a smooth series, never filtered");
+  if (cutoff > 0 && gait.t.size() >= 2) {
+    const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
+    auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
+    if (!(cutoff < fs / 2))
+      throw InputError("--input-cutoff " + fmt(cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
+                       std::to_string(gait.t.size()) + " samples over " + r3(gait.t.back() - gait.t.front()) +
+                       " s); expected a cut-off below half of it, " + r3(fs / 2) + " Hz");
+  }
+}
+}  // namespace
+
 Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics,
                     std::shared_ptr<SharedFit> shared_fit) {
+  checkRecording(o, gait);
   if (o.strap_k >= 0 || o.strap_c >= 0) {
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
@@ -509,7 +519,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     if (warnings.size() > before) warnings.back() += "; give --pivot-height to choose";
   }
   // what the recording lacks, or says of where it was made
-  if (!o.gait.empty() && !gait.has_base && !gait.pelvis_translation)
+  if (!gait.periodic && !gait.has_base && !gait.pelvis_translation)  // a recording (a file or arrays), not the default gait
     warnings.push_back(gait.name + " has no pelvis translation (pelvis_tx and pelvis_ty, or base_x_m and base_y_m): the body's path was " +
                        (kin.fit.applied ? "fitted to the feet (docs/motion_fit.md)" : "rebuilt from the feet rolling on the ground") +
                        ", and the moments are less certain than with a recorded path (on the shared OpenSim trial their correlation with "

@@ -213,6 +213,25 @@ def test_bad_arrays_raise_value_errors():
         hexo.default_gait(samples=5)
 
 
+def test_arrays_and_the_default_gait_are_checked_as_the_command_line_checks_files():
+    """The bounds of a recording and the low-pass's cut-off hold for a gait from arrays too, and the
+    default gait is never filtered (the command line refuses --input-cutoff there)."""
+    S = hexo.load_system()
+    ref = hexo.default_gait(100)
+    t, a = ref.time_s, np.degrees(ref.angles_rad)
+    with pytest.raises(hexo.InputError, match="time 2e\\+06 s is beyond"):
+        hexo.inverse_dynamics(S, hexo.gait_from_arrays(t + 2e6, a))
+    with pytest.raises(hexo.InputError, match="expected samples at least 1e-05 s apart"):
+        hexo.inverse_dynamics(S, hexo.gait_from_arrays(t * 1e-5, a))
+    with pytest.raises(hexo.InputError, match="the default gait is a smooth series, never filtered"):
+        hexo.inverse_dynamics(S, ref, input_cutoff=6)
+    with pytest.raises(hexo.InputError, match="is sampled at .* Hz .* expected a cut-off below half of it"):
+        hexo.inverse_dynamics(S, hexo.gait_from_arrays(t, a), input_cutoff=1000)
+    # a gait from arrays without a base path is warned of as a file without pelvis translation is
+    r = hexo.inverse_dynamics(S, hexo.gait_from_arrays(t, a), fit="none")
+    assert any("has no pelvis translation" in w for w in r.summary["warnings"]), r.summary["warnings"]
+
+
 UNITS = ("_s", "_deg", "_Nm", "_N", "_m", "_mm")
 
 
