@@ -518,6 +518,23 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     id = resolvePivotHeights(sys, kin, id, &warnings);
     if (warnings.size() > before) warnings.back() += "; give --pivot-height to choose";
   }
+  // no foot on the ground (a flight, by the events or the plates): walking has none, and the base
+  // residual then carries the whole body; the longest such stretch, warned of
+  {
+    size_t best = 0, best_first = 0;
+    for (size_t k = 0, run = 0; k < kin.support.size(); ++k) {
+      const bool none = !kin.support[k].contact[0] && !kin.support[k].contact[1];
+      run = none ? run + 1 : 0;
+      if (run > best) best = run, best_first = k + 1 - run;
+    }
+    if (best > 1) {
+      auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
+      warnings.push_back("no foot is on the ground from " + r3(kin.t[best_first]) + " to " + r3(kin.t[best_first + best - 1]) + " s (" +
+                         std::to_string(best) + " samples" + (o.events.empty() ? "" : ", by the given --events") +
+                         "): walking has no flight, so the ground gives nothing there and the base residual carries the body; are the "
+                         "events right?");
+    }
+  }
   // what the recording lacks, or says of where it was made
   if (!gait.periodic && !gait.has_base && !gait.pelvis_translation)  // a recording (a file or arrays), not the default gait
     warnings.push_back(gait.name + " has no pelvis translation (pelvis_tx and pelvis_ty, or base_x_m and base_y_m): the body's path was " +

@@ -235,7 +235,7 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
       for (int side : {t, l}) grf[side].F.x() = fx[side] + rest * grf[side].F.y() / F.y();
     }
     if (std::abs(F.y()) <= Fy_min) grf[l].free_moment = M_O - x_roll[t] * grf[t].F.y() - x_roll[l] * grf[l].F.y();
-  } else {
+  } else if (s.contact[0] || s.contact[1]) {
     const int st = s.contact[0] ? 0 : 1;
     grf[st].F = F;
     grf[st].loaded = true;
@@ -246,7 +246,7 @@ void InverseDynamics::distribute(const Model& m, const Segments& seg, Workspace<
       grf[st].cop_x = x_roll[st];
       grf[st].free_moment = M_O - x_roll[st] * F.y();
     }
-  }
+  }  // no foot on the ground (a flight, by the events): no reaction, the whole load is the base residual
   if (asked) *asked = grf;
   if (!clip_and_apply) return;  // the caller clips (feasibleBound) and applies them
   if (opt_.feasible_grf)

@@ -452,6 +452,19 @@ PY
 else
   no_data "force plates that cannot be the motion's"
 fi
+# events that leave no foot on the ground for 0.43 s (the left toe-off long before the left heel
+# strike): no ground reaction there, all of it the base residual, and a warning
+if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --no-figures --cycle right \
+      --events right_strike=0.633,1.867 left_off=0.79,2.02 left_strike=1.25 right_off=0.70 --out flight > flight.txt 2>&1
+  check "events with a flight run" 0 $?
+  contains "warns of the flight" flight.txt "WARNING: no foot is on the ground from 0.8 to 1.233 s (27 samples, by the given --events)"
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["support"] == "none" { n++; if ($c["grf_human_l_Fy_N"] != 0 || $c["grf_human_r_Fy_N"] != 0) bad++ }
+           END { exit !(n == 27 && bad == 0) }' flight/id.csv
+  check "no ground reaction on a foot the events put in the air" 0 $?
+else
+  no_data "events with a flight"
+fi
 # --compare draws OpenSim's moments into the wearer's torque plot of the right cycle above (pictures)
 if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
