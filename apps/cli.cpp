@@ -285,6 +285,29 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
   cmd.id.exo_delay_given = id->count("--exo-delay") > 0;
   cmd.id.assist_scale_given = id->count("--assist-scale") > 0;
   cmd.id.exo_feet_given = id->count("--exo-feet") > 0;
+  // (the options sit in option groups, CLI11's nameless sub-apps of the subcommand)
+  auto collect = [](auto& self, const CLI::App* a, std::set<std::string>& given) -> void {
+    for (const CLI::Option* opt : a->get_options())
+      if (opt->count() > 0) given.insert(opt->get_name());
+    for (const CLI::App* g : a->get_subcommands([](const CLI::App*) { return true; })) self(self, g, given);
+  };
+  collect(collect, id, cmd.id.given);
+  collect(collect, ver, cmd.verify.given);
+  // options that would change nothing in the run they are given to are refused (as the verifier's are below)
+  auto refuse = [&err](const std::string& msg) {
+    err << msg << "\nRun with --help for more information.\n";
+    return 2;
+  };
+  for (const CommonOptions* o : {&cmd.id, &cmd.verify}) {
+    if (o->given.count("--frame-time") && o->no_figures) return refuse("--frame-time with --no-figures: the frame it places is not drawn");
+    if (o->given.count("--samples") && !o->gait.empty())
+      return refuse("--samples " + std::to_string(o->samples) + " with --gait: it samples the default gait; a recording keeps its own samples");
+  }
+  if (cmd.which == Command::Which::Id && cmd.id.no_straps)
+    for (const char* name : {"--strap-stiffness", "--strap-damping"})
+      if (cmd.id.given.count(name))
+        return refuse(std::string(name) + " with --no-straps: hexo id then leaves the strap forces out, so the straps' " +
+                      (name[8] == 's' ? "stiffness" : "damping") + " changes nothing");
   if (cmd.which == Command::Which::Verify) {
     // each option acts in the verification it is given to, or is refused
     const std::string& torques = cmd.verify_only.torques;
@@ -349,6 +372,9 @@ Gait readGaitOf(const CommonOptions& o) {
                      "-0.0677), a model that carries it (<hexo:pelvis>: hexo model --subject with a subject file from an .osim), or "
                      "--ignore-pelvis-path to place the body from the angles and the feet alone");
   if (o.ignore_pelvis_path && !o.pelvis_to_hip.empty()) throw InputError("--ignore-pelvis-path and --pelvis-to-hip exclude each other");
+  if (o.ignore_pelvis_path && !gait.pelvis_translation)
+    throw InputError("--ignore-pelvis-path: " + gait.name + " has no pelvis path (pelvis_tx, pelvis_ty) to leave out" +
+                     (o.gait.empty() ? " (the default gait's body is placed by the motion fit)" : ""));
   return gait;
 }
 
@@ -463,6 +489,12 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     grf = readGrfMot(o.grf, gait.t);  // its time and values checked (hexo/bounds.hpp)
     gait.contact = contactsFromReactions(grf);
   }
+  // --contact-height finds the contacts from the feet's heights: a gait with events (given, from the
+  // plates, or the default gait's own) has them already
+  if (o.given.count("--contact-height") && (gait.has_events || !gait.contact.empty() || !o.events.empty()))
+    throw InputError("--contact-height " + fmt(o.contact_height) + " m: it finds the feet's contacts from their heights, and " + gait.name +
+                     " has its contacts from " + (!o.grf.empty() ? "the force plates (--grf)" : !o.events.empty() ? "--events" : "its own gait events") +
+                     ", so it would change nothing");
   std::vector<std::string> edge_warnings;  // the given events' ends (eventEdgeWarnings)
   if (!o.events.empty()) {
     if (!o.grf.empty()) throw InputError("--events and --grf both give the gait events; give one");

@@ -523,6 +523,12 @@ not in range 13 to 1000000|id --samples 5
 --split: bogus not in {ren,linear,lever}|id --split bogus
 --ds-horizontal: sideways not in {share,com,pivot}|id --ds-horizontal sideways
 --pivot-height needs --ds-horizontal pivot|id --ds-horizontal share --pivot-height 0.2
+--frame-time with --no-figures: the frame it places is not drawn|id --frame-time 0.5 --no-figures
+--samples 200 with --gait: it samples the default gait; a recording keeps its own samples|id --samples 200 --gait a_file
+--strap-stiffness with --no-straps: hexo id then leaves the strap forces out|id --no-straps --strap-stiffness 5000
+--strap-damping with --no-straps: hexo id then leaves the strap forces out|id --no-straps --strap-damping 5
+has its contacts from its own gait events, so it would change nothing|id --contact-height 0.05
+--ignore-pelvis-path: default (OpenSim subject01 right cycle, 6-harmonic Fourier fit, made symmetric) has no pelvis path|id --ignore-pelvis-path
 --pivot-height: value 9 is out of range|id --ds-horizontal pivot --pivot-height 9
 --cycle: up not in {all,right,left,each}|id --cycle up
 --pelvis-to-hip: At least 2 required but received 1|id --pelvis-to-hip 0.1
