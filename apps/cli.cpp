@@ -381,6 +381,10 @@ Gait readGaitOf(const CommonOptions& o) {
 Prepared prepare(const CommonOptions& o, bool store_kinematics) {
   std::string model_path = o.model.empty() ? defaultModelPath() : o.model;
   System sys = loadSystem(model_path);
+  for (const std::string& spec : o.columns)
+    if (spec.rfind("lumbar=", 0) == 0 && !sys.torso)
+      throw InputError("--column " + spec + ": the model (" + model_path + ") has no <hexo:torso>, so the lumbar angle would be read and "
+                       "not used; a model with the torso on its own joint uses it (docs/model.md)");
   if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty()))
     throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
   return prepareRun(o, std::move(sys), readGaitOf(withModelPelvis(o, sys)), std::move(model_path), store_kinematics);

@@ -153,6 +153,17 @@ AngleColumn mappedColumn(const CsvTable& t, const ColumnMap& m, int c, int heade
   return a;
 }
 
+/// --angle-unit gives the unit of columns mapped by --column; without any it would change nothing (a
+/// CSV's own columns name their unit, _deg or _rad, and a .mot's header says inDegrees).
+void checkUnitActs(const CsvTable& t, const ColumnMap& m) {
+  if (m.unit == ColumnMap::Unit::Auto) return;
+  for (const std::string& c : m.column)
+    if (!c.empty()) return;
+  throw InputError(t.source + ": --angle-unit " + (m.unit == ColumnMap::Unit::Deg ? "deg" : "rad") +
+                   " gives the unit of columns mapped by --column, and none is: this file's own columns say their unit (a CSV's "
+                   "_deg or _rad, a .mot's inDegrees), so it would change nothing");
+}
+
 int timeColumn(const CsvTable& t, const ColumnMap& m) {
   const std::string name = m.time.empty() ? "time" : m.time;
   const int ct = t.column(name);
@@ -200,6 +211,7 @@ Gait gaitFromCsv(const CsvTable& t, const ColumnMap& map) {
   Gait g;
   g.name = path;
   const int ct = timeColumn(t, map);
+  checkUnitActs(t, map);
   AngleColumn cols[kNumAngles + 1];
   for (int c = 0; c < kNumAngles; ++c) cols[c] = mappedColumn(t, map, c, -1, kAngleNames[static_cast<size_t>(c)]);
   cols[kLumbar] = mappedColumn(t, map, kLumbar, -1, "lumbar", true);
@@ -224,6 +236,7 @@ Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip, c
   const std::string& path = t.source;
   const char* names[kNumAngles] = {"pelvis_tilt", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
                                    "hip_flexion_l", "knee_angle_l", "ankle_angle_l"};
+  checkUnitActs(t, map);
   AngleColumn cols[kNumAngles + 1];
   for (int c = 0; c < kNumAngles; ++c) cols[c] = mappedColumn(t, map, c, t.in_degrees ? 1 : 0, names[c]);
   cols[kLumbar] = mappedColumn(t, map, kLumbar, t.in_degrees ? 1 : 0, "lumbar_extension", true);

@@ -498,6 +498,9 @@ awk -F, 'NR == 1 { print $0 ",base_x_m,base_y_m"; next } { print $0 "," (NR % 2 
 # Bad options and files, table-driven: each gives exit code 2, one message naming the option or the
 # file and element, the value and what was expected, and no output folder. Fields: message part | arguments.
 touch a_file
+# a gait CSV whose columns name their units (for --angle-unit, which then acts on nothing)
+printf 'time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg\n' > units.csv
+for k in 0 1 2 3 4 5; do echo "0.0$k,0,0,0,0,0,0,0" >> units.csv; done
 while IFS='|' read -r want args; do
   [ -z "$want" ] && continue
   rm -rf opt_out
@@ -524,6 +527,7 @@ not in range 13 to 1000000|id --samples 5
 --ds-horizontal: sideways not in {share,com,pivot}|id --ds-horizontal sideways
 --pivot-height needs --ds-horizontal pivot|id --ds-horizontal share --pivot-height 0.2
 --frame-time with --no-figures: the frame it places is not drawn|id --frame-time 0.5 --no-figures
+has no <hexo:torso>, so the lumbar angle would be read and not used|id --gait a_file --column lumbar=trunk
 --samples 200 with --gait: it samples the default gait; a recording keeps its own samples|id --samples 200 --gait a_file
 --strap-stiffness with --no-straps: hexo id then leaves the strap forces out|id --no-straps --strap-stiffness 5000
 --strap-damping with --no-straps: hexo id then leaves the strap forces out|id --no-straps --strap-damping 5
@@ -554,6 +558,7 @@ need a recorded --gait|verify --grf a_file
 missing column 'KneeR' (mapped to knee_r by --column)|id --gait gait.csv --column knee_r=KneeR
 --column, --angle-unit and --time-column need a recorded --gait|id --column hip_r=x
 --angle-unit: grad not in {auto,deg,rad}|id --angle-unit grad
+gives the unit of columns mapped by --column, and none is|id --gait units.csv --angle-unit rad
 --input-cutoff 500 Hz: gait.csv is sampled at 809.717 Hz (1000 samples over 1.234 s); expected a cut-off below half of it, 404.858 Hz|id --gait gait.csv --input-cutoff 500
 --input-cutoff filters a recorded --gait|id --input-cutoff 5
 --pelvis-to-hip: gait.csv is not an OpenSim motion file|id --gait gait.csv --pelvis-to-hip 0 0
