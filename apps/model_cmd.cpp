@@ -190,7 +190,9 @@ int runModel(const ModelCli& m, std::ostream& out) {
   TorsoShift shift;
   const std::string urdf = modelUrdf(m, &shift);
   // what the file holds, as loaded back (the loader's checks included)
-  const System sys = loadSystemFromString(urdf, m.out);
+  // (named by its input: a subject file's segments, or the stature and mass, make what fails there)
+  const std::string made_from = m.subject.empty() ? "the model of --height and --mass" : "the model made from " + m.subject;
+  const System sys = loadSystemFromString(urdf, made_from);
   if (fs::is_directory(m.out)) throw InputError("--out " + m.out + " is a directory; expected the URDF file to write");
   if (fs::exists(m.out) && !m.force) throw InputError("--out " + m.out + " exists; give --force to replace it");
   {

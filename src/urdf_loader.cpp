@@ -51,6 +51,9 @@ void restOffsets(System& s) {
   }
 }
 
+/// The shortest thigh or shank a model may have (m): a joint origin left at its parent's is a mistake.
+constexpr double kMinSegmentLength = 0.05;
+
 /// A position read from the model (an origin, a centre of mass, a contact point): finite and
 /// within bounds::kMaxLength of its frame's origin in every coordinate.
 void checkPosition(const urdf::Vector3& p, const Ctx& ctx, const std::string& element, const std::string& what) {
@@ -266,8 +269,45 @@ BuiltModel buildModel(const urdf::ModelInterface& urdf, const TiXmlElement* sys,
     const int child = (i == 3 || i == 6) ? -1 : i + 1;
     if (child > 0) bodies[static_cast<size_t>(i)].length = bodies[static_cast<size_t>(child)].X_parent_joint.p.norm();
   }
+  // a thigh or a shank of no length is a joint origin left at its parent's (a knee at the hip, an
+  // ankle at the knee): the leg folds onto a point
+  for (int i : {1, 2, 4, 5}) {
+    const Body& child = bodies[static_cast<size_t>(i + 1)];
+    if (!(bodies[static_cast<size_t>(i)].length >= kMinSegmentLength))
+      ctx.fail("joint '" + child.joint_name + "'", "origin " + num(child.X_parent_joint.p.x()) + " " + num(child.X_parent_joint.p.y()) +
+                                                    " is " + num(bodies[static_cast<size_t>(i)].length) + " m from the joint of link '" +
+                                                    bodies[static_cast<size_t>(i)].name + "'; expected a segment of at least " +
+                                                    num(kMinSegmentLength) + " m");
+  }
   BuiltModel out{Model(std::move(bodies), sys_name), {}};
   out.seg = Segments{0, 1, 2, 3, 4, 5, 6};
+  // each foot's contact points in the standing pose (every coordinate 0): below its ankle, one behind
+  // it and one ahead of it (a heel and a toe); a sphere above the ankle or a sole all ahead of it is
+  // not a foot the ground can hold
+  Workspace<double> ws(out.model);
+  const VecX<double> z = VecX<double>::Zero(out.model.nv());
+  forwardKinematics<double>(out.model, ws, z, z, z);
+  // and the leg hangs down: knee below the hip, ankle below the knee
+  for (int i : {1, 2, 4, 5}) {
+    const double up = ws.X_W[static_cast<size_t>(i + 1)].p.y() - ws.X_W[static_cast<size_t>(i)].p.y();
+    if (!(up < 0))
+      ctx.fail("joint '" + out.model.body(i + 1).joint_name + "'",
+               "sits " + num(up) + " m above the joint of link '" + names[i] + "' standing; expected a leg that hangs down from the hip");
+  }
+  for (int foot : {3, 6}) {
+    const Vec2<double> ankle = ws.X_W[static_cast<size_t>(foot)].p;
+    bool behind = false, ahead = false;
+    for (const ContactPoint& c : out.model.body(foot).contacts) {
+      const Vec2<double> p = pointPosition(ws, foot, c.p_B);
+      if (!(p.y() < ankle.y()))
+        ctx.fail("link '" + names[foot] + "' <collision name=\"" + c.name + "\">",
+                 "the contact point is " + num(p.y() - ankle.y()) + " m above the ankle standing; expected below it (a point of the sole)");
+      behind = behind || p.x() < ankle.x(), ahead = ahead || p.x() > ankle.x();
+    }
+    if (!behind || !ahead)
+      ctx.fail("link '" + names[foot] + "'", std::string("its contact points are all ") + (behind ? "behind" : "ahead of") +
+                                               " the ankle standing; expected a heel behind it and a toe ahead of it");
+  }
   return out;
 }
 
@@ -371,6 +411,11 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
     s.exo_body = sys.exo.find(xl);
     if (s.human_body < 0) ctx.fail(el, std::string("human_link=\"") + hl + "\" is not a segment of the human system");
     if (s.exo_body < 0) ctx.fail(el, std::string("exo_link=\"") + xl + "\" is not a segment of the exo system");
+    // a strap joins a leg of the wearer to the exo's leg on the same side (segments 1-3 right, 4-6 left)
+    auto side = [](int b) { return b == 0 ? -1 : (b <= 3 ? 0 : 1); };
+    if (side(s.human_body) >= 0 && side(s.exo_body) >= 0 && side(s.human_body) != side(s.exo_body))
+      ctx.fail(el, std::string("joins the wearer's ") + (side(s.human_body) == 0 ? "right" : "left") + " leg ('" + hl + "') to the exo's " +
+                       (side(s.exo_body) == 0 ? "right" : "left") + " leg ('" + xl + "'); expected a strap between the legs of one side");
     s.stiffness = parseNonNegative(e, "stiffness", ctx, el, true, 0, bounds::kMaxStrapStiffness, "N/m");
     s.damping = parseNonNegative(e, "damping", ctx, el, false, 0, bounds::kMaxStrapDamping, "N s/m");
     s.p_H = e->Attribute("human_point") ? parsePoint(e->Attribute("human_point"), ctx, el, "human_point")

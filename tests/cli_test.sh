@@ -492,6 +492,13 @@ sed '0,/<mass value="9.8"\/>/s//<mass value="1e300"\/>/' "$model" > m_mass.urdf
 sed '0,/<origin xyz="0 -0.3605 0" rpy="0 0 0"\/>/s//<origin xyz="0 -1e300 0" rpy="0 0 0"\/>/' "$model" > m_origin.urdf
 sed '0,/stiffness="3000"/s//stiffness="1e300"/' "$model" > m_stiff.urdf
 python3 -c "print('<robot name=\"x\">' + '<a>' * 50000 + '</a>' * 50000 + '</robot>')" > m_deep.urdf
+# models that load in URDF terms but are no legs: a knee at the hip (a thigh of no length), a heel
+# sphere 0.5 m above the ankle, a heel ahead of the ankle (the sole all in front of it), a strap from
+# the left shank to the exo's right thigh
+sed '0,/<origin xyz="0 -0.3605 0" rpy="0 0 0"\/>/s//<origin xyz="0 0 0" rpy="0 0 0"\/>/' "$model" > m_zero_thigh.urdf
+sed '0,/<origin xyz="-0.05 -0.065 0"\/>/s//<origin xyz="-0.05 0.5 0"\/>/' "$model" > m_heel_up.urdf
+sed '0,/<origin xyz="-0.05 -0.065 0"\/>/s//<origin xyz="0.3 -0.065 0"\/>/' "$model" > m_heel_ahead.urdf
+sed '0,/human_link="H_shank_l" exo_link="E_shank_l"/s//human_link="H_shank_l" exo_link="E_thigh_r"/' "$model" > m_strap_cross.urdf
 sed '1s/$/,hip_r_deg/; 2,$s/$/,0/' gait.csv > dup.csv
 awk -F, 'NR == 1 { print $0 ",base_x_m,base_y_m"; next } { print $0 "," (NR % 2 ? "1e300" : "0") ",0.9" }' gait.csv > base_absurd.csv
 
@@ -571,6 +578,10 @@ m_mass.urdf: link 'H_thigh_r' <inertial>: mass 1e+300 kg; expected a segment's m
 m_origin.urdf: joint 'H_knee_r': origin xyz="0 -1e+300 0" has a coordinate beyond +-10 m|id --model m_origin.urdf
 m_stiff.urdf: <hexo:strap name="strap_shank_l">: stiffness="1e300" N/m; expected at most 1e+07 N/m|id --model m_stiff.urdf
 m_deep.urdf: line 1: XML elements nested more than 64 deep|verify --model m_deep.urdf
+m_zero_thigh.urdf: joint 'H_knee_r': origin 0 0 is 0 m from the joint of link 'H_thigh_r'; expected a segment of at least 0.05 m|id --model m_zero_thigh.urdf
+m_heel_up.urdf: link 'H_foot_r' <collision name="H_heel_r">: the contact point is 0.5 m above the ankle standing; expected below it|id --model m_heel_up.urdf
+m_heel_ahead.urdf: link 'H_foot_r': its contact points are all ahead of the ankle standing; expected a heel behind it and a toe ahead of it|id --model m_heel_ahead.urdf
+m_strap_cross.urdf: <hexo:strap name="strap_shank_l">: joins the wearer's left leg ('H_shank_l') to the exo's right leg ('E_thigh_r')|id --model m_strap_cross.urdf
 dup.csv: line 1: columns 3 and 9 are both named 'hip_r_deg'|id --gait dup.csv
 base_absurd.csv: sample 2: base path x 1e+300 m (base_x_m, or pelvis_tx with --pelvis-to-hip) is beyond +-1e+05 m|id --gait base_absurd.csv
 TABLE
@@ -776,6 +787,12 @@ if [ -n "$models" ] && [ -f "$models/subject01.json" ]; then
   printf '{"upper_body": {"mass": 40}}' > bad_subject.json
   "$hexo" model --subject bad_subject.json --out bad_subject.urdf 2> err.txt; check "hexo model: an incomplete subject file" 2 $?
   contains "names the file, the segment and the entry" err.txt "bad_subject.json: segment 'upper_body' needs 'com'"
+  # a subject file whose knee sits above the hip (the thigh's knee entry with its sign turned): refused,
+  # naming the subject file (the model made from it), not the URDF it would write
+  python3 -c 'import json, sys; s = json.load(open(sys.argv[1])); s["thigh"]["knee"][1] *= -1; json.dump(s, open("knee_up.json", "w"))' "$models/subject01.json"
+  "$hexo" model --subject knee_up.json --out knee_up.urdf 2> err.txt; check "hexo model: a knee above the hip" 2 $?
+  contains "names the subject file and the joint" err.txt "the model made from knee_up.json: joint 'H_knee_r': sits 0.4541 m above the joint of link 'H_thigh_r' standing"
+  [ ! -e knee_up.urdf ]; check "nothing written for it" 0 $?
   # the residual reduction's torso: its options act only together and with a subject file
   "$hexo" model --height 1.8 --mass 70 --residuals-gait gait.csv --residuals-grf gait.csv --out rra.urdf 2> err.txt
   check "hexo model --residuals-gait without --subject" 2 $?
