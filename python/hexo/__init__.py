@@ -22,7 +22,14 @@ __all__ = ["InputError", "ComputationError", "System", "Gait", "IdResult", "load
            "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
 
 _COMMON_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",
-                   "no_straps", "contact_height", "fit", "grf", "input_cutoff", "cycle")
+                   "no_straps", "contact_height", "fit", "grf", "events", "input_cutoff", "cycle")
+#: the options that are switches (True or False)
+_FLAGS = ("no_straps", "solver_check", "id_no_straps", "ignore_pelvis_path")
+#: the options whose values are text (choices, paths)
+_TEXT_OPTIONS = ("split", "ds_horizontal", "load_share", "fit", "cycle", "exo_mode", "exo_load", "exo_feet", "replay", "replay_support",
+                 "torques", "grf", "assist_profile", "wrong_mass_link", "angle_unit", "time_column", "events")
+#: options given as KEY=VALUE lists (``assist="hip=0.3,knee=0.2"``), which also take a dict ({"hip": 0.3, "knee": 0.2})
+_KEY_VALUE_OPTIONS = ("assist", "exo_link_mass", "strap_position")
 #: keyword arguments of inverse_dynamics(): the options of ``hexo id`` that act on a model and gait already loaded
 #: (with the exo modes and design parameters, docs/design_studies.md: exo_mode="passive", assist="hip=0.3,knee=0.2", exo_feet="own",
 #: exo_mass_scale, exo_hip_offset=(x, y) and exo_knee_offset=(x, y) in mm, assist_profile="profile.csv", assist_scale,
@@ -40,12 +47,28 @@ _FILE_OPTIONS = ("no_figures", "frame_time", "compare", "out", "force", "sto")
 _PACKAGED_MODEL = os.path.join(os.path.dirname(__file__), "models", "human_exo.urdf")
 
 
-def _number(v: Any) -> str:
-    if isinstance(v, (bool, np.bool_)):
-        raise InputError(f"expected a number, got {v!r}")
+def _number(v: Any, name: str = "") -> str:
+    what = f"{name}: " if name else ""
+    if isinstance(v, (bool, np.bool_)) or isinstance(v, (str, bytes)):
+        raise InputError(f"{what}expected a number, got {v!r}")
     if isinstance(v, (int, np.integer)):
         return str(int(v))
-    return repr(float(v))  # shortest text that reads back as the same double
+    try:
+        return repr(float(v))  # shortest text that reads back as the same double
+    except (TypeError, ValueError):
+        raise InputError(f"{what}expected a number, got {v!r}") from None
+
+
+def _events(value: Any) -> list[str]:
+    """``events`` as ``--events`` specs: {"right_strike": [0.62, 1.85], "left_off": "13.77%", ...} or
+    ["right_strike=0.62,1.85", ...] or one such string."""
+    if isinstance(value, Mapping):
+        specs = []
+        for name, times in value.items():
+            items = [times] if isinstance(times, (str, int, float, np.number)) else list(times)
+            specs.append(f"{name}=" + ",".join(t if isinstance(t, str) else _number(t, f"events {name}") for t in items))
+        return specs
+    return [value] if isinstance(value, str) else [str(v) for v in value]
 
 
 def _args(options: Mapping[str, Any], allowed: Iterable[str], function: str) -> list[str]:
@@ -62,20 +85,32 @@ def _args(options: Mapping[str, Any], allowed: Iterable[str], function: str) -> 
         flag = "--" + key.replace("_", "-")
         if value is None:
             continue  # the command line's default
-        if key == "columns":  # {"knee_r": "-kneeFlexR"} or ["knee_r=-kneeFlexR"]
-            specs = [f"{a}={c}" for a, c in value.items()] if isinstance(value, Mapping) else list(value)
+        if key == "columns":  # {"knee_r": "-kneeFlexR"} or ["knee_r=-kneeFlexR"] or one "knee_r=-kneeFlexR"
+            specs = [f"{a}={c}" for a, c in value.items()] if isinstance(value, Mapping) else [value] if isinstance(value, str) else list(value)
             for spec in specs:
                 args += ["--column", str(spec)]
-        elif isinstance(value, (bool, np.bool_)):
+        elif key == "events":
+            for spec in _events(value):
+                args += ["--events", spec]
+        elif key in _FLAGS:
+            if not isinstance(value, (bool, np.bool_)):
+                raise InputError(f"{function}(): {key}={value!r}; expected True or False")
             if value:
                 args.append(flag)
+        elif key in _KEY_VALUE_OPTIONS and isinstance(value, Mapping):
+            args += [flag, ",".join(f"{k}={_number(v, f'{key} {k}')}" for k, v in value.items())]
+        elif isinstance(value, (str, os.PathLike)) and not os.fspath(value):
+            raise InputError(f"{function}(): {key} is empty; expected {'a path' if key in ('grf', 'assist_profile', 'torques') else 'a value'}")
+        elif isinstance(value, (bool, np.bool_)):  # not a switch (those are above)
+            raise InputError(f"{function}(): {key}={value!r}; expected a text value" if key in _TEXT_OPTIONS + _KEY_VALUE_OPTIONS
+                             else f"{key}: expected a number, got {value!r}")
         elif isinstance(value, (str, os.PathLike)):
             args += [flag, os.fspath(value)]
         elif np.ndim(value) == 1:
             args.append(flag)
-            args += [_number(v) for v in value]
+            args += [_number(v, key) for v in value]
         else:
-            args += [flag, _number(value)]
+            args += [flag, _number(value, key)]
     return args
 
 
@@ -93,14 +128,19 @@ def load_system(path: str | os.PathLike | None = None, *, height: float | None =
         if path is not None:
             raise InputError("load_system(): give a path, or height and mass, or subject; not both")
         return _subject_model(height, mass, subject, "", False, residuals, residuals_cycle)[0]
+    if path is not None and not os.fspath(path):
+        raise InputError("load_system(): path is empty; expected a URDF file (None: the shipped model)")
     if path is None:
         path = _PACKAGED_MODEL if not os.environ.get("HEXO_MODEL_DIR") and os.path.exists(_PACKAGED_MODEL) else ""
     return _core.load_system(["--model", os.fspath(path)] if path else [])
 
 
 def _subject_model(height, mass, subject, out, force, residuals=None, residuals_cycle="all"):
-    h = float("nan") if height is None else float(_number(height))
-    m = float("nan") if mass is None else float(_number(mass))
+    h = float("nan") if height is None else float(_number(height, "height"))
+    m = float("nan") if mass is None else float(_number(mass, "mass"))
+    for name, v, unit in (("height", h, "m"), ("mass", m, "kg")):
+        if (name == "height" and height is not None or name == "mass" and mass is not None) and not np.isfinite(v):
+            raise InputError(f"{name}: {v} {unit}; expected a finite number")
     if subject is not None and (height is not None or mass is not None):
         raise InputError("--subject gives the whole wearer; give it without --height and --mass")
     if residuals is not None and (not isinstance(residuals, (tuple, list)) or len(residuals) != 2):
@@ -143,7 +183,9 @@ def read_gait(path: str | os.PathLike, pelvis_to_hip=None, columns=None, angle_u
 
 def default_gait(samples: int = 1000) -> Gait:
     """The shipped default gait (one cycle of OpenSim's subject01), ``samples`` per cycle."""
-    return _core.read_gait(["--samples", _number(samples)])
+    if isinstance(samples, (float, np.floating)) and float(samples).is_integer():
+        samples = int(samples)  # 1e3, 100.0: a count written as a float
+    return _core.read_gait(["--samples", _number(samples, "samples")])
 
 
 def gait_from_arrays(time, angles, unit: str = "deg", lumbar=None, base=None, name: str = "arrays") -> Gait:

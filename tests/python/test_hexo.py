@@ -92,6 +92,48 @@ def test_shared_trial_equals_cli(hexo_cli, trial, models, tmp_path):
     assert result["grf_human_r_Fy_N"][0] > 20
 
 
+def test_events_as_on_the_command_line(hexo_cli, trial, models, tmp_path):
+    """The gait events given from Python (a dict of times, or --events specs) are the command line's --events."""
+    ik = trial / "IK" / "subject01_walk_IK.mot"
+    model = models / "subject01_exo.urdf"
+    specs = ["right_strike=0.6183,1.8533", "right_off=0.165,1.41", "left_strike=1.2467,2.46", "left_off=0.7883,2.0183"]
+    cli_args = [a for spec in specs for a in ("--events", spec)]
+    rc, err = run_cli(hexo_cli, tmp_path / "cli", "--model", model, "--gait", ik, "--cycle", "right", *cli_args)
+    assert rc == 0, err
+    system = hexo.load_system(model)
+    gait = hexo.read_gait(ik, system=system)
+    events = {"right_strike": [0.6183, 1.8533], "right_off": [0.165, 1.41], "left_strike": [1.2467, 2.46], "left_off": [0.7883, 2.0183]}
+    by_dict = hexo.inverse_dynamics(system, gait, events=events, cycle="right")
+    assert_equals_csv(by_dict, tmp_path / "cli")
+    by_specs = hexo.inverse_dynamics(system, gait, events=specs, cycle="right")
+    assert np.array_equal(by_specs["human_hip_r_torque_Nm"], by_dict["human_hip_r_torque_Nm"])
+    with pytest.raises(hexo.InputError, match="events"):
+        hexo.inverse_dynamics(system, gait, events={"right_strike": ["soon"]})
+
+
+def test_values_of_the_wrong_kind_name_their_option():
+    S = hexo.load_system()
+    g = hexo.default_gait(100.0)  # a count written as a float
+    assert len(g.time_s) == 100
+    assert len(hexo.default_gait(1e2).time_s) == 100
+    with pytest.raises(hexo.InputError, match="samples: expected a number, got '100'"):
+        hexo.default_gait("100")
+    with pytest.raises(hexo.InputError, match="exo_delay: expected a number, got True"):
+        hexo.inverse_dynamics(S, g, exo_delay=True)
+    with pytest.raises(hexo.InputError, match="no_straps=1; expected True or False"):
+        hexo.inverse_dynamics(S, g, no_straps=1)
+    with pytest.raises(hexo.InputError, match="grf is empty; expected a path"):
+        hexo.inverse_dynamics(S, g, grf="")
+    with pytest.raises(hexo.InputError, match="path is empty"):
+        hexo.load_system("")
+    with pytest.raises(hexo.InputError, match="mass: nan kg; expected a finite number"):
+        hexo.load_system(height=1.8, mass=float("nan"))
+    # KEY=VALUE options take a dict as well
+    a = hexo.inverse_dynamics(S, g, exo_mode="assist", assist={"hip": 0.3, "knee": 0.2})
+    b = hexo.inverse_dynamics(S, g, exo_mode="assist", assist="hip=0.3,knee=0.2")
+    assert np.array_equal(a["exo_hip_r_torque_Nm"], b["exo_hip_r_torque_Nm"])
+
+
 def test_a_result_that_is_not_one_raises_as_the_cli_exits_3(hexo_cli, trial, tmp_path):
     # the raw 60 Hz trial fitted without its low-pass: the wearer needs more than their weight from the
     # base residual (the command line's exit 3, tests/cli_test.sh)
