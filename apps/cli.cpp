@@ -421,6 +421,9 @@ double inputCutoff(const CommonOptions& o, const Gait& gait) {
 }
 
 namespace {
+/// Below this range (rad) of every leg joint a recording is warned of as not walking (5 deg).
+constexpr double kMinWalkingJointRange = 5.0 * std::numbers::pi / 180.0;
+
 /// A recording's bounds (bounds::checkGait) and the low-pass's cut-off against its sampling rate: for a
 /// gait read from a file and one made from arrays (the Python package) alike. The periodic default gait
 /// is a smooth series, never filtered.
@@ -570,6 +573,16 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
                          "): walking has no flight, so the ground gives nothing there and the base residual carries the body; are the "
                          "events right?");
     }
+  }
+  // a recording whose legs hardly move: walking's hips and knees move through 40-60 deg, so angles
+  // that span a few degrees are most likely radians read as degrees
+  if (!gait.periodic && gait.angles.rows() > 1) {
+    double widest = 0;
+    for (int c = 1; c < kNumAngles; ++c) widest = std::max(widest, gait.angles.col(c).maxCoeff() - gait.angles.col(c).minCoeff());
+    if (widest < kMinWalkingJointRange)
+      warnings.push_back(gait.name + ": its hip, knee and ankle angles span at most " + fmt(std::round(widest * kRad2Deg * 100) / 100) +
+                         " deg, where walking's hips and knees move through 40-60 deg: are they radians in a file that says degrees "
+                         "(inDegrees=yes, a _deg column, --angle-unit deg)?");
   }
   // what the recording lacks, or says of where it was made
   if (!gait.periodic && !gait.has_base && !gait.pelvis_translation)  // a recording (a file or arrays), not the default gait

@@ -71,7 +71,10 @@ std::string readInputFile(const std::string& path, const std::string& what, std:
   if (!in) throw InputError(path + ": cannot open the " + what + " (not readable)");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return ss.str();
+  std::string text = ss.str();
+  // a UTF-8 byte order mark (what spreadsheet programs put before a CSV's first column name) is no text
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);
+  return text;
 }
 
 namespace {

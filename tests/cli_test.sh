@@ -465,6 +465,23 @@ if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
 else
   no_data "events with a flight"
 fi
+# a motion file in radians whose header says degrees: the legs hardly move, and that is warned of
+if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
+  python3 - "$trial/IK/subject01_walk_IK.mot" <<'PY'
+import math, sys
+lines = open(sys.argv[1]).read().splitlines()
+e = [k for k, l in enumerate(lines) if l.strip() == "endheader"][0]
+hdr = lines[e + 1].split()
+rows = [[v if h in ("time", "pelvis_tx", "pelvis_ty", "pelvis_tz") else repr(math.radians(float(v))) for h, v in zip(hdr, l.split())]
+        for l in lines[e + 2:] if l.strip()]
+open("radians_as_degrees.mot", "w").write("\n".join(lines[:e + 2] + ["\t".join(r) for r in rows]) + "\n")
+PY
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait radians_as_degrees.mot --no-figures --out rad_deg > rad_deg.txt 2>&1
+  rc=$?; [ "$rc" = 0 ] || [ "$rc" = 3 ]; check "radians read as degrees: runs or fails as a result (exit $rc), never silently" 0 $?
+  contains "warns that the angles hardly move" rad_deg.txt "its hip, knee and ankle angles span at most 1.* deg, where walking's hips and knees move through 40-60 deg: are they radians"
+else
+  no_data "radians read as degrees"
+fi
 # --compare draws OpenSim's moments into the wearer's torque plot of the right cycle above (pictures)
 if [ -n "$data" ] && [ -f "$data/opensim_gait10dof_subject01_walk/ID/Results/subject01_walk_ID.sto" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \

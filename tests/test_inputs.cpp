@@ -109,6 +109,24 @@ TEST_CASE("bad gait files are rejected with a message naming the problem", "[inp
   CHECK_THROWS_WITH(readGait(fs::temp_directory_path().string()), Catch::Contains("not a regular file"));
 }
 
+TEST_CASE("a gait CSV saved with a byte order mark reads as the same file without it", "[inputs]") {
+  const Gait ref = defaultGait(20);
+  std::ostringstream os;
+  os.precision(17);
+  os << "time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg\n";
+  for (size_t k = 0; k < ref.t.size(); ++k) {
+    os << ref.t[k];
+    for (int c = 0; c < kNumAngles; ++c) os << "," << ref.angles(static_cast<Eigen::Index>(k), c) * (180.0 / std::numbers::pi);
+    os << "\n";
+  }
+  const fs::path plain = writeTemp("plain.csv", os.str()), bom = writeTemp("bom.csv", "\xEF\xBB\xBF" + os.str());
+  const Gait a = readGait(plain.string()), b = readGait(bom.string());
+  REQUIRE(b.t.size() == a.t.size());
+  CHECK(b.t == a.t);
+  CHECK((b.angles - a.angles).cwiseAbs().maxCoeff() == 0.0);
+  fs::remove(plain), fs::remove(bom);
+}
+
 TEST_CASE("force-plate files that do not fit the motion are rejected", "[inputs][errors]") {
   const std::string cols =
       "time\tground_force_vx\tground_force_vy\tground_force_px\tground_force_py\tground_torque_z\t"
