@@ -320,7 +320,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
       }
     for (const CLI::Option* opt : reference_only)
       if (torques != "reference" && opt->count() > 0) {
-        err << opt->get_name() << ": it acts on the verifier's own Newton-Euler torques (--torques reference); with --torques " << torques
+        err << opt->get_name() << ": it acts in the verification of the verifier's own Newton-Euler torques (--torques reference); with --torques " << torques
             << " it would change nothing\nRun with --help for more information.\n";
         return 2;
       }

@@ -157,8 +157,9 @@ void checkSweep(const Sweep& s) {
         if (q.name == option) throw InputError("--vary " + p.name + " and --vary " + option + ": give the items of --" + option + " one way");
     for (const std::string& a : s.fixed)
       if (a == "--" + option)
-        throw InputError("--vary " + p.name + " and --" + option + " after '--': give one (" +
-                         (option == p.name ? "" : "the other items of --" + option + " as --vary " + option + ".KEY=VALUE") + ")");
+        throw InputError("--vary " + p.name + " and --" + option + " after '--': give one" +
+                         (option == p.name ? std::string(": the values to sweep in --vary, or a fixed value after '--'")
+                                           : " (the other items of --" + option + " as --vary " + option + ".KEY=VALUE)"));
   }
   // every value of each parameter, with the others at their first values
   std::vector<std::string> first;

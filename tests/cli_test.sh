@@ -589,7 +589,7 @@ gives the unit of columns mapped by --column, and none is|id --gait units.csv --
 --cycle left: default (OpenSim subject01 right cycle, 6-harmonic Fourier fit, made symmetric): cycle selection: the gait is periodic|verify --cycle left
 --strap-stiffness: value 1e8 is out of range; expected a finite number in [0, 1e+07]|verify --strap-stiffness 1e8
 --split: it acts on the inverse dynamics whose torques hexo verify replays with --torques id; with --torques reference it would change nothing|verify --torques reference --split linear
---wrong-mass-link: it acts on the verifier's own Newton-Euler torques (--torques reference); with --torques id it would change nothing|verify --wrong-mass-link H_thigh_r
+--wrong-mass-link: it acts in the verification of the verifier's own Newton-Euler torques (--torques reference); with --torques id it would change nothing|verify --wrong-mass-link H_thigh_r
 --torques: nosuch.csv is neither id, reference nor a readable file|verify --torques nosuch.csv
 m_mass.urdf: link 'H_thigh_r' <inertial>: mass 1e+300 kg; expected a segment's mass, 0.001 to 1000 kg|id --model m_mass.urdf
 m_origin.urdf: joint 'H_knee_r': origin xyz="0 -1e+300 0" has a coordinate beyond +-10 m|id --model m_origin.urdf
