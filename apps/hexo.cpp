@@ -114,7 +114,7 @@ int idPass(const CommonOptions& o, Prepared& p, const IdRows& sel, OutputDir& ou
     id.compute(block, i, s, p.grf.empty() ? nullptr : &p.grf[k]);
     if (const std::string bad = resultProblem(p.sys, block, i, s, !p.grf.empty()); !bad.empty()) {
       // nothing that reads as a result: the rows before the bad sample, a summary that says why
-      const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmt(std::round(p.kin.t[k] * 1e6) / 1e6) + " s): " + bad;
+      const std::string reason = "sample " + std::to_string(k + 1) + " (t = " + fmtTime(p.kin.t[k]) + " s): " + bad;
       json summary = {{"command", "id"}, {"partial", true}, {"reason", reason}, {"parameters", parameters(o, p, true)},
                       {"written_time_range_s", nullptr}};
       if (k > rows.first) summary["written_time_range_s"] = {p.kin.t[rows.first], p.kin.t[std::min(rows.last, k - 1)]};
@@ -171,7 +171,7 @@ void printIdReport(const CommonOptions& o, const Prepared& p, const IdRows& sel,
   const SampleRange rows = sel.rows;
   const std::filesystem::path dir(o.out);
   std::cout << "hexo id: " << p.kin.t.size() << " samples of " << p.gait.name << "\n"
-            << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmt(p.kin.t[rows.first]) + " to " + fmt(p.kin.t[rows.last]) + " s\n");
+            << (o.cycle == "all" || o.cycle == "each" ? "" : "  " + o.cycle + " cycle: " + fmtTime(p.kin.t[rows.first]) + " to " + fmtTime(p.kin.t[rows.last]) + " s\n");
   for (const CycleOut& c : sel.cycles)
     std::cout << "  " << c.side << " cycle " << c.index << ": " << fmt(p.kin.t[c.rows.first]) << " to " << fmt(p.kin.t[c.rows.last])
               << " s -> " << c.file() << "\n";

@@ -736,7 +736,7 @@ std::vector<std::string> verifyWarnings(const VerifyResult& r, bool same_support
                                           "the torques alone make the body walk"));
   }
   if (!partial && !std::isnan(r.first_outside_bands_s))
-    warnings.push_back("the replay left the paper's bands at t = " + fmt(r.first_outside_bands_s) + " s");
+    warnings.push_back("the replay left the paper's bands at t = " + fmtTime(r.first_outside_bands_s) + " s");
   if (partial) warnings.push_back(reason + "; the results up to then are kept, marked partial");
   return warnings;
 }
@@ -750,8 +750,8 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
   const bool same_support = vo.replay_support == ReplaySupport::Same && !r.given_torques;
   // a failed run reports no number that reads as a result: what the replay (or, when the reference
   // failed, the reference) would have given is null, and "reason" says why
-  std::string reason = r.ok() ? "" : (r.reference.ok ? "the replay failed at t = " + fmt(r.replay.failed_at) + " s: " + r.replay.message
-                                                     : "the reference failed at t = " + fmt(r.reference.failed_at) + " s: " + r.reference.message);
+  std::string reason = r.ok() ? "" : (r.reference.ok ? "the replay failed at t = " + fmtTime(r.replay.failed_at) + " s: " + r.replay.message
+                                                     : "the reference failed at t = " + fmtTime(r.reference.failed_at) + " s: " + r.reference.message);
   if (reason.empty()) reason = nonFiniteVerify(r);
   const bool partial = !reason.empty();
   const bool reference_done = r.reference.ok && reason.rfind("the reference", 0) != 0;

@@ -492,7 +492,7 @@ std::vector<std::string> verifyCase(const Sweep& s, size_t k, const CommonOption
   const VerifyResult& r = run.result;
   if (!r.ok()) {
     const SimResult& bad = r.reference.ok ? r.replay : r.reference;
-    failure = std::string("the verification's ") + (r.reference.ok ? "replay" : "reference") + " failed at t = " + fmt(bad.failed_at) + " s: " + bad.message;
+    failure = std::string("the verification's ") + (r.reference.ok ? "replay" : "reference") + " failed at t = " + fmtTime(bad.failed_at) + " s: " + bad.message;
     return {};
   }
   std::vector<std::string> out;
@@ -576,7 +576,7 @@ std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
       bool finite = smp.belt.allFinite() && smp.residual_h.allFinite() && smp.residual_e.allFinite();
       for (size_t j = 0; j < 6; ++j) finite = finite && std::isfinite(smp.tau_h[j]) && std::isfinite(smp.tau_e[j]) && std::isfinite(smp.tau_h_alone[j]);
       for (const StrapReaction& r : smp.straps) finite = finite && r.F_E.allFinite();
-      if (!finite) throw std::runtime_error("sample " + std::to_string(i + 1) + " (t = " + fmt(p.kin.t[i]) + " s): a result is not finite");
+      if (!finite) throw std::runtime_error("sample " + std::to_string(i + 1) + " (t = " + fmtTime(p.kin.t[i]) + " s): a result is not finite");
       acc.add(i, smp, sel);
       if (i >= sel.rows.first && i <= sel.rows.last)
         for (size_t j = 0; j < strap_max.size(); ++j) strap_max[j] = std::max(strap_max[j], smp.straps[j].F_E.norm());

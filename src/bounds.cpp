@@ -41,7 +41,7 @@ void checkForcePlateTable(const CsvTable& g, int time_col, const int (&col)[2][5
     const size_t c = static_cast<size_t>(col[side][1]);
     for (size_t r = 0; r < g.rows.size(); ++r)
       if (g.rows[r][c] < kMinPlateVerticalForce)
-        throw InputError(g.source + ": row " + std::to_string(r + 1) + " (t = " + fmt(g.rows[r][static_cast<size_t>(time_col)]) +
+        throw InputError(g.source + ": row " + std::to_string(r + 1) + " (t = " + fmtTime(g.rows[r][static_cast<size_t>(time_col)]) +
                          " s), column '" + g.header[c] + "': " + fmt(g.rows[r][c]) + " N; expected a vertical ground force >= " +
                          fmt(kMinPlateVerticalForce) + " N (the ground pushes a foot up, it cannot pull it down; is the axis "
                          "or the sign of the plate's vertical force flipped?)");

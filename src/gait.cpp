@@ -906,7 +906,7 @@ void parseEventSpec(const std::string& spec, double t0, double span, EventTimes&
       throw InputError("--events '" + spec + "': '" + rest.substr(pos, comma - pos) + "' is not a time (s) or a percentage (P%)");
     const double tv = percent ? t0 + v / 100 * span : v;
     if (tv < t0 - 1e-9 || tv > t0 + span + 1e-9)
-      throw InputError("--events '" + spec + "': " + fmt(tv) + " s is outside the recording (" + fmt(t0) + " to " + fmt(t0 + span) + " s)");
+      throw InputError("--events '" + spec + "': " + fmtTime(tv) + " s is outside the recording (" + fmtTime(t0) + " to " + fmtTime(t0 + span) + " s)");
     out.times[static_cast<size_t>(which)].push_back(tv);
     pos = comma + 1;
   }

@@ -687,7 +687,7 @@ MeasuredReactions grfFromStorage(const StorageTable& g, const std::vector<double
   size_t r = 0;
   for (size_t k = 0; k < t.size(); ++k) {
     if (t[k] < time(0) - 1e-9 || t[k] > time(m - 1) + 1e-9)
-      throw InputError(path + ": covers " + fmt(time(0)) + " to " + fmt(time(m - 1)) + " s, but the motion needs " + fmt(t[k]) + " s");
+      throw InputError(path + ": covers " + fmtTime(time(0)) + " to " + fmtTime(time(m - 1)) + " s, but the motion needs " + fmtTime(t[k]) + " s");
     while (r + 2 < m && time(r + 1) <= t[k]) ++r;
     const double span = time(r + 1) - time(r);
     const double u = span > 0 ? std::clamp((t[k] - time(r)) / span, 0.0, 1.0) : 0.0;
@@ -738,7 +738,7 @@ void checkMeasuredCop(const System& sys, const GaitKinematics& kin, const Measur
   const CopOffSole c = measureCopOffSole(sys, kin, grf);
   if (!(c.distance > kMaxCopOffSole)) return;
   auto mm = [](double x) { return fmt(std::round(x * 1e3) / 1e3); };
-  throw InputError(source + ": column '" + std::string(c.side ? "1_" : "") + "ground_force_px', t = " + fmt(kin.t[c.sample]) +
+  throw InputError(source + ": column '" + std::string(c.side ? "1_" : "") + "ground_force_px', t = " + fmtTime(kin.t[c.sample]) +
                    " s: the " + (c.side ? "left" : "right") + " foot's centre of pressure is at x = " + mm(c.cop_x) +
                    " m (on the ground line), " + mm(c.distance) + " m off that foot's sole (heel to toe x = " + mm(c.sole_lo) + " .. " +
                    mm(c.sole_hi) + " m along the motion); expected under the loaded foot, within " + fmt(kMaxCopOffSole) +

@@ -391,6 +391,8 @@ std::string fmt(double x) {
   return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
 }
 
+std::string fmtTime(double t) { return std::isfinite(t) ? fmt(std::round(t * 1e9) / 1e9 + 0.0) : fmt(t); }
+
 std::string fmtFixed(double x, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, x);

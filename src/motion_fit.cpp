@@ -788,7 +788,7 @@ class Fit {
     nz_ = next;
     for (int k = 0; k < n_; ++k)
       if (!in.contact[static_cast<size_t>(k)][0] && !in.contact[static_cast<size_t>(k)][1])
-        throw InputError("motion fit: no foot is loaded at t = " + fmt(in.t[static_cast<size_t>(k)]) + " s (walking has one on the ground)");
+        throw InputError("motion fit: no foot is loaded at t = " + fmtTime(in.t[static_cast<size_t>(k)]) + " s (walking has one on the ground)");
     // the control points each other unknown's rows touch (Normal::reach): the speed and a belt all
     // of them; an anchor its stance's samples' (all of them for a periodic gait, whose stances may
     // run over the cycle's end)

@@ -242,7 +242,7 @@ ReplayTorques replayTorques(const CsvTable& table, const std::vector<double>& t)
     const double tk = t[static_cast<size_t>(k)];
     while (row < table.rows.size() && table.rows[row][ct] < tk - 1e-6) ++row;
     if (row == table.rows.size() || std::abs(table.rows[row][ct] - tk) > 1e-6)
-      throw InputError(table.source + ": no row at time " + fmt(tk) + " s (the motion's sample " + std::to_string(k + 1) +
+      throw InputError(table.source + ": no row at time " + fmtTime(tk) + " s (the motion's sample " + std::to_string(k + 1) +
                        "); the torques must come from hexo id on the same gait, --samples and --cycle");
     const std::vector<double>& x = table.rows[row];
     for (int s = 0; s < 2; ++s) {
@@ -251,7 +251,7 @@ ReplayTorques replayTorques(const CsvTable& table, const std::vector<double>& t)
         // hexo id's own bound on what it writes (bounds::kMaxResultTorque): beyond it no torque of a joint
         const size_t c = ctau[su][static_cast<size_t>(j)];
         if (!(std::abs(x[c]) <= bounds::kMaxResultTorque))
-          throw InputError(table.source + ": row at t = " + fmt(tk) + " s, column '" + table.header[c] + "': " + fmt(x[c]) +
+          throw InputError(table.source + ": row at t = " + fmtTime(tk) + " s, column '" + table.header[c] + "': " + fmt(x[c]) +
                            " N m; expected a joint torque within +-" + fmt(bounds::kMaxResultTorque) + " N m");
         r.tau[su](k, j) = x[c];
       }

@@ -90,5 +90,7 @@ class OutputDir {
 std::string fmt(double x);
 /// A number with `decimals` decimals, for reading ("0.868", not "0.868028").
 std::string fmtFixed(double x, int decimals);
+/// A time (s) for a message: rounded to the nanosecond, then as fmt (0.8348600000000002 -> "0.83486").
+std::string fmtTime(double t);
 
 }  // namespace hexo
