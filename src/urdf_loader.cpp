@@ -138,6 +138,37 @@ double parseNonNegative(const TiXmlElement* e, const char* attr, const Ctx& ctx,
 /// processing instructions and declarations are skipped; quoted attribute values may hold '>'.
 /// Fails (InputError) beyond bounds::kMaxXmlDepth or bounds::kMaxXmlElements; malformed text is
 /// left to the parser.
+/// The URDF attributes that hold numbers (a mass, an inertia, an origin, an axis, a sphere's radius,
+/// a joint's limits): every space-separated token a whole number text. urdfdom reads "9.8kg" as 0
+/// (and then the message said "mass 0 kg"); here the message quotes what the file says.
+void checkNumericAttributes(const TiXmlElement* robot, const Ctx& ctx) {
+  static const std::map<std::string, std::vector<const char*>> numeric = {
+      {"mass", {"value"}}, {"inertia", {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}}, {"origin", {"xyz", "rpy"}},
+      {"axis", {"xyz"}},   {"sphere", {"radius"}},                                  {"limit", {"lower", "upper", "effort", "velocity"}}};
+  auto walk = [&](auto& self, const TiXmlElement* e, const std::string& where) -> void {
+    for (const TiXmlElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      const std::string tag = c->Value();
+      const char* name = c->Attribute("name");
+      const std::string here = (tag == "link" || tag == "joint") && name ? tag + " '" + name + "'" : where;
+      if (const auto it = numeric.find(tag); it != numeric.end())
+        for (const char* attr : it->second) {
+          const char* v = c->Attribute(attr);
+          if (!v) continue;
+          std::istringstream in(v);
+          for (std::string tok; in >> tok;) {
+            char* end = nullptr;
+            std::strtod(tok.c_str(), &end);
+            if (tok.empty() || *end != '\0')
+              ctx.fail(here + " <" + tag + ">", std::string(attr) + "=\"" + v + "\": '" + tok + "' is not a number" +
+                                                  (tag == "mass" ? " (in kg, without a unit)" : tag == "origin" ? " (in m and rad, without units)" : ""));
+          }
+        }
+      self(self, c, here);
+    }
+  };
+  walk(walk, robot, "<robot>");
+}
+
 void checkXmlShape(const std::string& xml, const Ctx& ctx) {
   size_t depth = 0, elements = 0;
   const size_t n = xml.size();
@@ -369,6 +400,7 @@ System loadSystemFromString(const std::string& xml, const std::string& source) {
       state[at] = 2;
     }
   }
+  checkNumericAttributes(robot, ctx);  // urdfdom reads "9.8kg" as 0 and says nothing
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   if (!urdf)

@@ -516,6 +516,7 @@ sed '0,/<origin xyz="0 -0.3605 0" rpy="0 0 0"\/>/s//<origin xyz="0 0 0" rpy="0 0
 sed '0,/<origin xyz="-0.05 -0.065 0"\/>/s//<origin xyz="-0.05 0.5 0"\/>/' "$model" > m_heel_up.urdf
 sed '0,/<origin xyz="-0.05 -0.065 0"\/>/s//<origin xyz="0.3 -0.065 0"\/>/' "$model" > m_heel_ahead.urdf
 sed '0,/human_link="H_shank_l" exo_link="E_shank_l"/s//human_link="H_shank_l" exo_link="E_thigh_r"/' "$model" > m_strap_cross.urdf
+sed '0,/<mass value="9.8"\/>/s//<mass value="9.8kg"\/>/' "$model" > m_mass_unit.urdf
 sed '1s/$/,hip_r_deg/; 2,$s/$/,0/' gait.csv > dup.csv
 awk -F, 'NR == 1 { print $0 ",base_x_m,base_y_m"; next } { print $0 "," (NR % 2 ? "1e300" : "0") ",0.9" }' gait.csv > base_absurd.csv
 
@@ -599,6 +600,7 @@ m_zero_thigh.urdf: joint 'H_knee_r': origin 0 0 is 0 m from the joint of link 'H
 m_heel_up.urdf: link 'H_foot_r' <collision name="H_heel_r">: the contact point is 0.5 m above the ankle standing; expected below it|id --model m_heel_up.urdf
 m_heel_ahead.urdf: link 'H_foot_r': its contact points are all ahead of the ankle standing; expected a heel behind it and a toe ahead of it|id --model m_heel_ahead.urdf
 m_strap_cross.urdf: <hexo:strap name="strap_shank_l">: joins the wearer's left leg ('H_shank_l') to the exo's right leg ('E_thigh_r')|id --model m_strap_cross.urdf
+m_mass_unit.urdf: link 'H_thigh_r' <mass>: value="9.8kg": '9.8kg' is not a number (in kg, without a unit)|id --model m_mass_unit.urdf
 dup.csv: line 1: columns 3 and 9 are both named 'hip_r_deg'|id --gait dup.csv
 base_absurd.csv: sample 2: base path x 1e+300 m (base_x_m, or pelvis_tx with --pelvis-to-hip) is beyond +-1e+05 m|id --gait base_absurd.csv
 TABLE
