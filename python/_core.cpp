@@ -179,30 +179,40 @@ PYBIND11_MODULE(_core, m) {
   // a result that is not one (non-finite, absurd, a failed motion fit): a RuntimeError with the reason
   py::register_exception<ComputationError>(m, "ComputationError", PyExc_RuntimeError);
 
+  // a gait's arrays as NumPy copies that cannot be written: a write into a copy would change nothing, silently
+  auto readOnly = [](const auto& matrix) {
+    py::array a = py::cast(matrix);
+    a.attr("setflags")(py::arg("write") = false);
+    return a;
+  };
   py::class_<PySystem>(m, "System", "A human and exoskeleton model (hexo.load_system)")
-      .def_property_readonly("path", [](const PySystem& s) { return s.path; }, "the URDF it was loaded from")
-      .def_property_readonly("human_mass_kg", [](const PySystem& s) { return s.sys.human.totalMass(); })
-      .def_property_readonly("exo_mass_kg", [](const PySystem& s) { return s.sys.exo.totalMass(); })
+      .def_property_readonly("path", [](const PySystem& s) { return s.path; },
+                             "the URDF it was loaded from, or the hexo model command that made it (height and mass, a subject file)")
+      .def_property_readonly("human_mass_kg", [](const PySystem& s) { return s.sys.human.totalMass(); }, "the wearer's mass (kg)")
+      .def_property_readonly("exo_mass_kg", [](const PySystem& s) { return s.sys.exo.totalMass(); }, "the exoskeleton's mass (kg)")
       .def_property_readonly("straps", [](const PySystem& s) {
         std::vector<std::string> n;
         for (const Strap& st : s.sys.straps) n.push_back(st.name);
         return n;
       }, "strap names")
-      .def_property_readonly("has_torso", [](const PySystem& s) { return s.sys.torso.has_value(); })
+      .def_property_readonly("has_torso", [](const PySystem& s) { return s.sys.torso.has_value(); },
+                             "whether the wearer's torso sits on its own lumbar joint inside the upper body (<hexo:torso>)")
       .def("__repr__", [](const PySystem& s) { return "<hexo.System " + s.path + ">"; });
 
   py::class_<Gait>(m, "Gait", "Sampled joint angles of the wearer (hexo.read_gait, hexo.default_gait, hexo.gait_from_arrays)")
-      .def_property_readonly("name", [](const Gait& g) { return g.name; })
-      .def_property_readonly("time_s", [](const Gait& g) { return Eigen::Map<const Eigen::VectorXd>(g.t.data(), static_cast<Eigen::Index>(g.t.size())).eval(); })
-      .def_property_readonly("angles_rad", [](const Gait& g) { return g.angles; },
-                             "(n, 7) radians: pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l (OpenSim's signs)")
-      .def_property_readonly("lumbar_rad", [](const Gait& g) {
-        return Eigen::Map<const Eigen::VectorXd>(g.lumbar.data(), static_cast<Eigen::Index>(g.lumbar.size())).eval();
-      }, "(n,) or (0,): the torso's angle to the pelvis when recorded")
-      .def_property_readonly("base_m", [](const Gait& g) { return g.has_base ? g.base : Eigen::MatrixXd(0, 2); },
-                             "(n, 2) the measured hip-axis path, or (0, 2)")
-      .def_property_readonly("periodic", [](const Gait& g) { return g.periodic; })
-      .def_property_readonly("period_s", [](const Gait& g) { return g.period; })
+      .def_property_readonly("name", [](const Gait& g) { return g.name; }, "the recording's name (its file, or the arrays' name)")
+      .def_property_readonly("time_s", [readOnly](const Gait& g) {
+        return readOnly(Eigen::Map<const Eigen::VectorXd>(g.t.data(), static_cast<Eigen::Index>(g.t.size())).eval());
+      }, "(n,) the samples' times (s); read-only")
+      .def_property_readonly("angles_rad", [readOnly](const Gait& g) { return readOnly(g.angles); },
+                             "(n, 7) radians: pitch, hip_r, knee_r, ankle_r, hip_l, knee_l, ankle_l (OpenSim's signs); read-only")
+      .def_property_readonly("lumbar_rad", [readOnly](const Gait& g) {
+        return readOnly(Eigen::Map<const Eigen::VectorXd>(g.lumbar.data(), static_cast<Eigen::Index>(g.lumbar.size())).eval());
+      }, "(n,) or (0,): the torso's angle to the pelvis when recorded; read-only")
+      .def_property_readonly("base_m", [readOnly](const Gait& g) { return readOnly(g.has_base ? g.base : Eigen::MatrixXd(0, 2)); },
+                             "(n, 2) the measured hip-axis path, or (0, 2); read-only")
+      .def_property_readonly("periodic", [](const Gait& g) { return g.periodic; }, "whether the gait is one periodic cycle (the default gait)")
+      .def_property_readonly("period_s", [](const Gait& g) { return g.period; }, "a periodic gait's cycle time (s); 0 for a recording")
       .def("__len__", [](const Gait& g) { return g.t.size(); })
       .def("__repr__", [](const Gait& g) { return "<hexo.Gait " + g.name + ", " + std::to_string(g.t.size()) + " samples>"; });
 

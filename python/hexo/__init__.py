@@ -18,7 +18,16 @@ import numpy as np
 from ._core import ComputationError, Gait, InputError, System, angle_names
 from . import _core
 
-__all__ = ["InputError", "ComputationError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
+try:  # the installed distribution's version (pyproject.toml)
+    from importlib.metadata import PackageNotFoundError, version as _version
+
+    __version__ = _version("hexo")
+except PackageNotFoundError:  # run from a source tree without installing
+    __version__ = "unknown"
+InputError.__doc__ = "Bad input (a file, an element, a column, an option): the command line's exit code 2, with its message."
+ComputationError.__doc__ = "A result that is not one (non-finite, absurd, a failed motion fit): the command line's exit code 3."
+
+__all__ = ["__version__", "InputError", "ComputationError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
            "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
 
 _COMMON_OPTIONS = ("exo_delay", "strap_stiffness", "strap_damping", "split", "ds_horizontal", "pivot_height", "load_share",

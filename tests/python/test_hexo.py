@@ -111,6 +111,16 @@ def test_events_as_on_the_command_line(hexo_cli, trial, models, tmp_path):
         hexo.inverse_dynamics(system, gait, events={"right_strike": ["soon"]})
 
 
+def test_a_gait_s_arrays_are_read_only_and_the_package_says_its_version():
+    g = hexo.default_gait(50)
+    for a in (g.time_s, g.angles_rad, g.lumbar_rad, g.base_m):
+        assert not a.flags.writeable
+        with pytest.raises(ValueError):
+            a[...] = 0  # a copy: a write would change nothing, so it is refused
+    assert hexo.__version__ not in ("", "unknown")
+    assert hexo.InputError.__doc__ and hexo.ComputationError.__doc__
+
+
 def test_values_of_the_wrong_kind_name_their_option():
     S = hexo.load_system()
     g = hexo.default_gait(100.0)  # a count written as a float
