@@ -577,6 +577,10 @@ std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
       for (size_t j = 0; j < 6; ++j) finite = finite && std::isfinite(smp.tau_h[j]) && std::isfinite(smp.tau_e[j]) && std::isfinite(smp.tau_h_alone[j]);
       for (const StrapReaction& r : smp.straps) finite = finite && r.F_E.allFinite();
       if (!finite) throw std::runtime_error("sample " + std::to_string(i + 1) + " (t = " + fmtTime(p.kin.t[i]) + " s): a result is not finite");
+      // hexo id's last check of a sample (absurd values, a motion the feet do not carry): such a case
+      // is failed with hexo id's reason, not a row of results
+      if (const std::string bad = resultProblem(p.sys, p.kin, i, smp, !p.grf.empty()); !bad.empty())
+        throw std::runtime_error("sample " + std::to_string(i + 1) + " (t = " + fmtTime(p.kin.t[i]) + " s): " + bad);
       acc.add(i, smp, sel);
       if (i >= sel.rows.first && i <= sel.rows.last)
         for (size_t j = 0; j < strap_max.size(); ++j) strap_max[j] = std::max(strap_max[j], smp.straps[j].F_E.norm());

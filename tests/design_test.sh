@@ -311,6 +311,18 @@ import csv, sys
 ok = r['status'] == 'failed' and 'the verification' in r['error'] and 'fell through the floor' in r['error']
 ok = ok and float(r['human_hip_r_peak_torque_Nm']) > 10 and r['verify_human_hip_max_error_deg'] == '' and r['verify_within_guidance'] == ''
 sys.exit(0 if ok else 1)"
+# a case that hexo id ends with exit 3 (straps of 1e5 N/m with the 10 ms delay: a base residual beyond
+# the weight) is a failed case with hexo id's reason, not a row of results
+"$hexo" sweep --out absurd.csv --vary strap-stiffness=3000,100000 -- --samples 250 > /dev/null 2>&1
+check "a sweep with a case hexo id refuses (exit 1)" 1 $?
+"$hexo" id --samples 250 --strap-stiffness 100000 --no-figures --out absurd_id > /dev/null 2> absurd_id.txt
+check "hexo id refuses that case (exit 3)" 3 $?
+pycheck "its row is failed with hexo id's reason, the other ok" "
+import csv, sys
+a, b = list(csv.DictReader(open('absurd.csv')))
+reason = open('absurd_id.txt').read()
+ok = a['status'] == 'ok' and b['status'] == 'failed' and \"more than the wearer's weight\" in b['error'] and \"more than the wearer's weight\" in reason
+sys.exit(0 if ok else 1)"
 "$hexo" sweep --out bad.csv --vary contact-mu=0.5 $fixed 2> err.txt; check "a contact parameter without --verify" 2 $?
 contains "says it needs --verify" err.txt "add --verify"
 "$hexo" sweep --out bad.csv --verify --vary contact-exponent=5 $fixed 2> err.txt; check "a contact parameter out of range" 2 $?
