@@ -4,12 +4,69 @@
 #include <hexo/io.hpp>
 #include <hexo/signal.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 namespace hexo {
 
 namespace {
+/// A shape-preserving piecewise cubic through the rows (x strictly increasing), PCHIP: Fritsch &
+/// Carlson 1980, "Monotone piecewise cubic interpolation", SIAM J Numer Anal 17:238-246, with the
+/// derivatives of Fritsch & Butland 1984 (a weighted harmonic mean of the neighbouring slopes, 0 where
+/// they differ in sign) as in MATLAB's pchip (Moler, Numerical Computing with MATLAB, ch. 3). On each
+/// interval it stays between its two rows' values: a profile of steps and plateaus stays a profile of
+/// steps and plateaus. A cubic spline through such rows overshot by orders of magnitude (rows of 0
+/// and 50 N m a thousandth of a per cent apart gave 625 kN m between them, a trapezoid with 1 %
+/// ramps −147 to 414 N m). With `period` > 0 the rows repeat every period, closed from the last back
+/// to the first.
+class Pchip {
+ public:
+  Pchip(std::vector<double> x, std::vector<double> y, double period) : x_(std::move(x)), y_(std::move(y)), period_(period) {
+    if (period_ > 0) {  // one more interval, from the last row to the first a period on
+      x_.push_back(x_.front() + period_);
+      y_.push_back(y_.front());
+    }
+    const size_t m = x_.size() - 1;  // intervals
+    std::vector<double> h(m), delta(m);
+    for (size_t i = 0; i < m; ++i) h[i] = x_[i + 1] - x_[i], delta[i] = (y_[i + 1] - y_[i]) / h[i];
+    auto inner = [&](size_t a, size_t b) {  // the derivative at the row between intervals a and b
+      if (delta[a] * delta[b] <= 0) return 0.0;
+      const double w1 = 2 * h[b] + h[a], w2 = h[b] + 2 * h[a];
+      return (w1 + w2) / (w1 / delta[a] + w2 / delta[b]);
+    };
+    d_.assign(x_.size(), 0.0);
+    for (size_t i = 1; i < m; ++i) d_[i] = inner(i - 1, i);
+    if (period_ > 0) {
+      d_[0] = d_[m] = m > 1 ? inner(m - 1, 0) : 0.0;
+    } else {
+      // the ends: a three-point one-sided estimate, kept the sign of its interval and at most 3 times its slope
+      auto end = [](double h0, double h1, double d0, double d1) {
+        double d = ((2 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+        if (d * d0 <= 0) d = 0;
+        else if (d0 * d1 <= 0 && std::abs(d) > 3 * std::abs(d0)) d = 3 * d0;
+        return d;
+      };
+      d_[0] = m > 1 ? end(h[0], h[1], delta[0], delta[1]) : delta[0];
+      d_[m] = m > 1 ? end(h[m - 1], h[m - 2], delta[m - 1], delta[m - 2]) : delta[0];
+    }
+  }
+  /// The value at x (within the rows' span; a periodic profile's x on [x_0, x_0 + period)).
+  double value(double x) const {
+    const size_t m = x_.size() - 1;
+    size_t i = static_cast<size_t>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin());
+    i = i == 0 ? 0 : std::min(i - 1, m - 1);
+    const double h = x_[i + 1] - x_[i], u = (x - x_[i]) / h;
+    // cubic Hermite on [x_i, x_i+1]
+    const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u), h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+    return h00 * y_[i] + h10 * h * d_[i] + h01 * y_[i + 1] + h11 * h * d_[i + 1];
+  }
+
+ private:
+  std::vector<double> x_, y_, d_;
+  double period_;
+};
+
 /// The line numbers of a CSV text's data rows (parseCsv's rule: blank and '#' lines skipped, the
 /// first other line is the header), for messages that name the line.
 std::vector<int> dataLines(const std::string& text) {
@@ -60,7 +117,7 @@ AssistProfile parseAssistProfile(const std::string& text, const std::string& sou
   }
   if (t.header.size() < 2) throw InputError(source + ": no torque column; " + kFormat);
   if (t.rows.size() < 4)
-    throw InputError(source + ": " + std::to_string(t.rows.size()) + " rows; expected at least 4 (a cubic spline runs between them)");
+    throw InputError(source + ": " + std::to_string(t.rows.size()) + " rows; expected at least 4 (a piecewise cubic runs between them)");
   auto where = [&](size_t r) { return source + ": line " + std::to_string(r < line.size() ? line[r] : 0); };
   for (size_t r = 0; r < t.rows.size(); ++r) {
     const double x = t.rows[r][0];
@@ -92,7 +149,7 @@ AssistProfile parseAssistProfile(const std::string& text, const std::string& sou
     p.x.pop_back();
     for (std::vector<double>& v : p.torque)
       if (!v.empty()) v.pop_back();
-    if (p.x.size() < 3) throw InputError(source + ": fewer than 4 distinct points of the cycle (a cubic spline runs between them)");
+    if (p.x.size() < 3) throw InputError(source + ": fewer than 4 distinct points of the cycle (a piecewise cubic runs between them)");
   }
   return p;
 }
@@ -103,9 +160,8 @@ std::vector<std::array<double, 4>> assistTorques(const AssistProfile& p, const s
   std::vector<std::array<double, 4>> out(t.size(), std::array<double, 4>{0, 0, 0, 0});
   for (size_t j = 0; j < 4; ++j) {
     if (p.torque[j].empty()) continue;
-    const std::string what = p.source + ": " + kAssistJoints[j];
-    // cycle_percent: periodic over 100 %, closed from the last row back to the first; time_s: not-a-knot
-    const CubicSpline s = sampledSpline(p.x, p.torque[j], p.cycle_percent ? 100.0 : 0.0, what);
+    // cycle_percent: periodic over 100 %, closed from the last row back to the first; time_s: its rows' span
+    const Pchip s(p.x, p.torque[j], p.cycle_percent ? 100.0 : 0.0);
     const double unit = (p.per_kg[j] ? wearer_mass : 1.0) * scale;
     for (size_t k = 0; k < t.size(); ++k) {
       double x = t[k];

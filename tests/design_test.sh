@@ -319,7 +319,8 @@ check "a sweep with a case hexo id refuses (exit 1)" 1 $?
 check "hexo id refuses that case (exit 3)" 3 $?
 pycheck "its row is failed with hexo id's reason, the other ok" "
 import csv, sys
-a, b = list(csv.DictReader(open('absurd.csv')))
+rows = {r['strap-stiffness']: r for r in csv.DictReader(open('absurd.csv'))}  # in the order the cases ended
+a, b = rows['3000'], rows['100000']
 reason = open('absurd_id.txt').read()
 ok = a['status'] == 'ok' and b['status'] == 'failed' and \"more than the wearer's weight\" in b['error'] and \"more than the wearer's weight\" in reason
 sys.exit(0 if ok else 1)"

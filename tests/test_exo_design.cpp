@@ -65,9 +65,12 @@ TEST_CASE("assist profile: a constant profile gives its torque at every sample, 
   }
 }
 
-TEST_CASE("assist profile: a periodic profile is splined over the cycle and closed from its last row back to its first", "[id][assist_profile]") {
+TEST_CASE("assist profile: a periodic profile is interpolated over the cycle and closed from its last row back to its first", "[id][assist_profile]") {
   // tau(u) = 20 + 15 sin(2 pi u / 100) on 40 rows from 0 to 97.5 %; between the rows and across the
-  // closing interval the spline follows it to its interpolation error (h^4 |f''''| / 384 ~ 1e-4 N m)
+  // closing interval the shape-preserving cubic (PCHIP) follows it to its interpolation error. PCHIP is
+  // third order (its derivatives are harmonic means of the neighbouring slopes): with h = 2.5 % that is
+  // about 15 (2 pi h / 100)^3 / 16 = 3.6e-3 N m (measured 3.7e-3 at 33.3 %); a cubic spline's 1e-4 is
+  // lost, which is the price of never overshooting (the next test)
   std::vector<std::vector<double>> rows;
   for (int i = 0; i < 40; ++i) rows.push_back({2.5 * i, 20 + 15 * std::sin(2 * std::numbers::pi * 2.5 * i / 100)});
   const AssistProfile p = parseAssistProfile(table("cycle_percent,hip_l_Nm", rows), "sin.csv");
@@ -77,12 +80,36 @@ TEST_CASE("assist profile: a periodic profile is splined over the cycle and clos
   const auto tau = assistTorques(p, t, t0, T, 70.0);
   for (size_t k = 0; k < t.size(); ++k) {
     const double u = 100 * (t[k] - t0) / T;
-    CHECK(tau[k][2] == Approx(20 + 15 * std::sin(2 * std::numbers::pi * u / 100)).margin(2e-4));
+    CHECK(tau[k][2] == Approx(20 + 15 * std::sin(2 * std::numbers::pi * u / 100)).margin(5e-3));
   }
   // a closing row at 100 % equal to the first is the same profile
   rows.push_back({100, rows.front()[1]});
   const auto tau100 = assistTorques(parseAssistProfile(table("cycle_percent,hip_l_Nm", rows), "sin.csv"), t, t0, T, 70.0);
   for (size_t k = 0; k < t.size(); ++k) CHECK(tau100[k][2] == Approx(tau[k][2]).margin(1e-12));
+}
+
+TEST_CASE("assist profile: between two rows the torque stays between their values (steps and plateaus do not overshoot)", "[id][assist_profile]") {
+  // a step of 50 N m a thousandth of a per cent wide, and a trapezoid with 1 % ramps: a cubic spline
+  // through these rows reached 625 kN m and -147 .. 414 N m
+  const std::vector<std::vector<std::vector<double>>> profiles = {
+      {{0, 0}, {10, 0}, {10.001, 50}, {60, 50}, {60.001, 0}},
+      {{0, 0}, {9, 0}, {10, 30}, {60, 30}, {61, 0}, {99, 0}}};
+  for (const auto& rows : profiles) {
+    const AssistProfile p = parseAssistProfile(table("cycle_percent,hip_r_Nm", rows), "steps.csv");
+    std::vector<double> t;
+    for (int i = 0; i < 20000; ++i) t.push_back(i / 20000.0);  // one cycle of 1 s, every 0.005 %
+    const auto tau = assistTorques(p, t, 0.0, 1.0, 70.0);
+    for (size_t k = 0; k < t.size(); ++k) {
+      // the rows on either side of u (the last row's interval closes back to the first row at 100 %)
+      const double u = 100 * t[k];
+      size_t i = 0;
+      while (i + 1 < rows.size() && rows[i + 1][0] <= u) ++i;
+      const double a = rows[i][1], b = i + 1 < rows.size() ? rows[i + 1][1] : rows.front()[1];
+      CHECK(tau[k][0] >= std::min(a, b) - 1e-9);
+      CHECK(tau[k][0] <= std::max(a, b) + 1e-9);
+    }
+    for (const auto& r : rows) CHECK(assistTorques(p, {r[0] / 100}, 0.0, 1.0, 70.0)[0][0] == Approx(r[1]).margin(1e-9));  // through the rows
+  }
 }
 
 TEST_CASE("assist profile: bad files are refused with the file, the line, the column and the value", "[id][assist_profile]") {

@@ -9,7 +9,8 @@
 //     suffix: `_Nm` (N m) or `_Nm_per_kg` (N m per kg of the wearer's mass); a joint left out gets no
 //     torque. Signs as the torques of id.csv (OpenSim's: hip + flexor, knee + extensor).
 // At least 4 rows, the first column strictly increasing; each torque within +-1000 N m or +-10 N m/kg.
-// Between the rows a cubic spline (periodic over the cycle for cycle_percent, not-a-knot for time_s).
+// Between the rows a shape-preserving piecewise cubic (PCHIP, Fritsch & Carlson 1980; periodic over the cycle for
+// cycle_percent): between two rows the torque stays between their values.
 #pragma once
 
 #include <array>
