@@ -392,6 +392,7 @@ Prepared prepare(const CommonOptions& o, bool store_kinematics) {
 
 std::array<double, 2> parseAssist(const std::string& spec) {
   std::array<double, 2> share{0, 0};
+  std::array<bool, 2> seen{false, false};
   std::istringstream in(spec);
   std::string item;
   const std::string expect = "; expected hip=SHARE,knee=SHARE with each share a number in [-1, 2]";
@@ -404,6 +405,8 @@ std::array<double, 2> parseAssist(const std::string& spec) {
     const double v = std::strtod(val.c_str(), &end);
     if (val.empty() || end != val.c_str() + val.size() || !std::isfinite(v) || v < -1 || v > 2)
       throw InputError("--assist '" + spec + "': " + key + " share '" + val + "'" + expect);
+    if (seen[key == "hip" ? 0 : 1]) throw InputError("--assist '" + spec + "': " + key + " given twice" + expect);
+    seen[key == "hip" ? 0 : 1] = true;
     share[key == "hip" ? 0 : 1] = v;
   }
   return share;
@@ -650,16 +653,27 @@ std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, con
 /// The motion fit failed where the fitted motion needs more than the wearer's weight from the
 /// residual at sample k: the feet no longer carry the body, so the torques are not a result (a raw
 /// 60 Hz recording fitted unfiltered left 14.7 kN with the hip changed by 76 deg). Empty if it did not.
+/// When the straps pull a quarter of the wearer's weight or more at the sample (stiff straps stretched
+/// by the exo's delay: 1e5 N/m left a residual of 705 N), what the failure's message says of them first.
+std::string strapCause(const System& sys, const IdSample& s, double weight) {
+  double strap = 0;
+  for (const StrapReaction& r : s.straps) strap = std::max(strap, r.F_E.norm());
+  if (strap < 0.25 * weight) return {};
+  return "; the straps pull with up to " + fmt(std::round(strap)) + " N here (" + fmt(sys.straps.empty() ? 0.0 : sys.straps.front().stiffness) +
+         " N/m, stretched by the exo's delay behind the wearer): stiffer straps need a smaller --exo-delay";
+}
+
 std::string fitFailure(const System& sys, const GaitKinematics& kin, const IdSample& s) {
   if (!kin.fit.applied) return {};
   const double weight = sys.human.totalMass() * sys.human.gravity().norm(), force = std::hypot(s.residual_h[0], s.residual_h[1]);
   if (force <= weight) return {};
   double worst = 0;
   for (double c : kin.fit.max_change) worst = std::max(worst, c);
+  const std::string straps = strapCause(sys, s, weight);
   return "the wearer's base residual is " + fmt(std::round(force)) + " N, more than the wearer's weight (" + fmt(std::round(weight)) +
          " N): the fitted motion (" + (kin.fit.converged ? "converged" : "NOT converged") + ", angles changed by up to " +
-         fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet; a noisy recording needs its low-pass "
-         "(--input-cutoff), a recording the model does not fit --fit none";
+         fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet" +
+         (straps.empty() ? "; a noisy recording needs its low-pass (--input-cutoff), a recording the model does not fit --fit none" : straps);
 }
 
 /// Any route (unfitted, or with measured reactions): a base residual beyond kMaxResidualWeights body
@@ -676,7 +690,8 @@ std::string residualFailure(const System& sys, const GaitKinematics& kin, const 
                      "plates' frame)"
                    : std::string("the motion ") + (kin.fit.applied ? "" : "(not fitted) ") +
                          "is not one the feet can carry (the model's joint axes and segments against the recording; an unfiltered "
-                         "recording needs --input-cutoff)");
+                         "recording needs --input-cutoff)") +
+         strapCause(sys, s, weight);
 }
 }  // namespace
 

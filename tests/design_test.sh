@@ -317,6 +317,7 @@ sys.exit(0 if ok else 1)"
 check "a sweep with a case hexo id refuses (exit 1)" 1 $?
 "$hexo" id --samples 250 --strap-stiffness 100000 --no-figures --out absurd_id > /dev/null 2> absurd_id.txt
 check "hexo id refuses that case (exit 3)" 3 $?
+contains "and says the straps are the cause" absurd_id.txt "the straps pull with up to [0-9]* N here (1e+05 N/m, stretched by the exo's delay behind the wearer): stiffer straps need a smaller --exo-delay"
 pycheck "its row is failed with hexo id's reason, the other ok" "
 import csv, sys
 rows = {r['strap-stiffness']: r for r in csv.DictReader(open('absurd.csv'))}  # in the order the cases ended
