@@ -94,10 +94,10 @@ json motionFit(const MotionFitReport& f) {
           {"belt_speed_m_per_s", f.belt_speed}};
 }
 
-json TorqueRange::toJson(double human_mass, double exo_mass) const {
+json TorqueRange::toJson(double wearer_mass) const {
   json peaks;
   for (size_t w = 0; w < 2; ++w) {
-    const double mass = w == 0 ? human_mass : exo_mass;
+    const double mass = wearer_mass;
     for (size_t j = 0; j < 6; ++j)
       peaks[w == 0 ? "human" : "exo"][kJointNames[j]] = {
           {"min_Nm", lo[w][j]}, {"max_Nm", hi[w][j]}, {"min_Nm_per_kg", lo[w][j] / mass}, {"max_Nm_per_kg", hi[w][j] / mass}};
@@ -326,7 +326,7 @@ void EnergeticsAcc::add(const GaitKinematics& kin, size_t k, const IdSample& s) 
   max_belt = std::max(max_belt, s.belt.head<2>().norm());
 }
 
-json EnergeticsAcc::toJson(double human_mass, double exo_mass, double period) const {
+json EnergeticsAcc::toJson(double wearer_mass, double period) const {
   EnergeticsAccumulator acc[3] = {human, exo, alone};
   if (period > 0)
     for (EnergeticsAccumulator& a : acc) a.closeCycle(period);
@@ -350,9 +350,9 @@ json EnergeticsAcc::toJson(double human_mass, double exo_mass, double period) co
   }
   return {{"samples", human.samples()},
           {"cycle_closed", period > 0},
-          {"human", table(h, human_mass)},
-          {"exo", table(e, exo_mass)},
-          {"human_without_exo", table(a, human_mass)},
+          {"human", table(h, wearer_mass)},
+          {"exo", table(e, wearer_mass)},
+          {"human_without_exo", table(a, wearer_mass)},
           {"human_change_vs_without_exo", change},
           {"max_belt_force_N", max_belt}};
 }
@@ -392,7 +392,7 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
                   {"motion_fit", motionFit(p.kin.fit)},
                   {"cycle", o.cycle},
                   {"written_time_range_s", {p.kin.t[rows.first], p.kin.t[rows.last]}},
-                  {"torque_range", acc.range.toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())},
+                  {"torque_range", acc.range.toJson(p.sys.human.totalMass())},
                   {"max_strap_force_N", acc.range.max_strap},
                   {"max_base_residual_N", acc.max_residual_force},
                   {"max_base_residual_Nm", acc.max_residual_moment},
@@ -416,9 +416,9 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
                          " N m/kg at every joint; Winter 2009): " + over + "; check the recording, the model and the events there");
   }
   // per joint: torque, power and work over the written rows (a periodic gait written whole: its cycle closed)
-  const double hm = p.sys.human.totalMass(), em = p.sys.exo.totalMass();
+  const double hm = p.sys.human.totalMass();
   const bool whole_cycle = p.kin.period > 0 && rows.first == 0 && rows.last + 1 == p.kin.t.size();
-  summary["energetics"] = acc.kin ? acc.energy.toJson(hm, em, whole_cycle ? p.kin.period : 0.0) : json(nullptr);
+  summary["energetics"] = acc.kin ? acc.energy.toJson(hm, whole_cycle ? p.kin.period : 0.0) : json(nullptr);
   summary["events"] = eventsCheck(o, p, warnings);
   summary["warnings"] = warnings;
   if (o.cycle == "each") {
@@ -426,8 +426,8 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
     for (size_t c = 0; c < cycles.size(); ++c)
       list.push_back({{"side", cycles[c].side}, {"index", cycles[c].index}, {"file", cycles[c].file()},
                       {"time_range_s", {p.kin.t[cycles[c].rows.first], p.kin.t[cycles[c].rows.last]}},
-                      {"torque_range", acc.cycle_range[c].toJson(p.sys.human.totalMass(), p.sys.exo.totalMass())},
-                      {"energetics", acc.kin ? acc.cycle_energy[c].toJson(hm, em, 0.0) : json(nullptr)}});
+                      {"torque_range", acc.cycle_range[c].toJson(p.sys.human.totalMass())},
+                      {"energetics", acc.kin ? acc.cycle_energy[c].toJson(hm, 0.0) : json(nullptr)}});
     summary["cycles"] = list;
   }
   summary["parameters"]["compare"] = o.compare.empty() ? json(nullptr) : json(o.compare);

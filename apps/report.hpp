@@ -55,8 +55,9 @@ struct TorqueRange {
     for (const StrapReaction& sr : s.straps) max_strap = std::max(max_strap, sr.F_E.norm());
     any = true;
   }
-  /// summary.json's torque_range: the ranges, also per kg of each model's mass.
-  nlohmann::json toJson(double human_mass, double exo_mass) const;
+  /// summary.json's torque_range: the ranges, also per kg of the wearer's mass (the exo's too: an exo's
+  /// torques are given per kg of its user's body mass, as its torque plot draws them, docs/pictures.md).
+  nlohmann::json toJson(double wearer_mass) const;
 };
 
 /// The ground reactions and base residuals of the samples added (hexo id adds those it writes)
@@ -107,8 +108,9 @@ struct EnergeticsAcc {
   EnergeticsAccumulator human, exo, alone;
   double max_belt = 0;  // N
   void add(const GaitKinematics& kin, size_t k, const IdSample& s);
-  /// summary.json's energetics; `period` > 0 closes a periodic gait's cycle (EnergeticsAccumulator::closeCycle).
-  nlohmann::json toJson(double human_mass, double exo_mass, double period) const;
+  /// summary.json's energetics, the work also per kg of the wearer's mass (the exo's too); `period` > 0
+  /// closes a periodic gait's cycle (EnergeticsAccumulator::closeCycle).
+  nlohmann::json toJson(double wearer_mass, double period) const;
 };
 
 /// The console table of summary.json's energetics (nothing for null).

@@ -586,7 +586,7 @@ std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
         for (size_t j = 0; j < strap_max.size(); ++j) strap_max[j] = std::max(strap_max[j], smp.straps[j].F_E.norm());
     }
     const bool whole = p.kin.period > 0 && sel.rows.first == 0 && sel.rows.last + 1 == p.kin.t.size();
-    const json en = acc.energy.toJson(p.sys.human.totalMass(), p.sys.exo.totalMass(), whole ? p.kin.period : 0.0);
+    const json en = acc.energy.toJson(p.sys.human.totalMass(), whole ? p.kin.period : 0.0);
     for (const char* who : {"human", "exo"})
       for (const char* j : kJointNames)
         for (const char* q : {"peak_torque_Nm", "rms_torque_Nm", "peak_power_W", "positive_work_J", "negative_work_J"})
