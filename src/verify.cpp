@@ -141,10 +141,20 @@ void compareReplay(const System& sys, VerifyResult& R) {
   for (int k = 0; k < ns; ++k) {
     const SimFrame& f = R.replay.frames[static_cast<size_t>(k)];
     VecX<double> q, qd, qdd;
+    // the angles as continuous tracks: fromBodyStates gives each in (-pi, pi], and a replay that falls
+    // turned a joint past 180 deg into a jump of 360 (errors of 238 deg that were wrap-arounds). Each
+    // angle is taken within half a turn of its value at the sample before (of the reference's at the first).
+    auto unwrap = [&](Eigen::MatrixXd& sim, const Eigen::MatrixXd& ref) {
+      for (int c = kPitch; c < kNumCoords; ++c) {
+        const double near = k > 0 ? sim(k - 1, c) : (k < ref.rows() ? ref(k, c) : q[c]);
+        q[c] = near + std::remainder(q[c] - near, 2 * std::numbers::pi);
+      }
+      sim.row(k) = q.transpose();
+    };
     fromBodyStates(sys.human, &f.bodies[0], q, qd, qdd);
-    R.sim_q_h.row(k) = q.transpose();
+    unwrap(R.sim_q_h, R.ref_q_h);
     fromBodyStates(sys.exo, &f.bodies[kBodiesPerModel], q, qd, qdd);
-    R.sim_q_e.row(k) = q.transpose();
+    unwrap(R.sim_q_e, R.ref_q_e);
     for (int s = 0; s < 2; ++s)
       for (int j = 0; j < 4; ++j) {
         const int c = kVerifiedCoords[static_cast<size_t>(j)];

@@ -161,6 +161,18 @@ contains "summary: the guidance's numbers" verify_id/summary.json '"peak_moment_
 contains "summary: the placement" verify_id/summary.json '"placement_change_max"'
 contains "summary: each foot's ground force against the torques'" verify_id/summary.json '"ground_reference_vs_torques"'
 contains "summary warns" verify_id/summary.json "exceeds OpenSim's guidance"
+# the replay's angles are continuous tracks even where it falls (each within half a turn of the row
+# before: a joint turned past 180 deg was a jump of 360 deg, and its error a wrap-around)
+python3 - verify_id/verify.csv <<'PY'
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["human_knee_r_sim_deg"] != ""]
+cols = [c for c in rows[0] if c.endswith("_sim_deg")]
+jump = max(abs(float(b[c]) - float(a[c])) for a, b in zip(rows, rows[1:]) for c in cols)
+err_ok = all(abs(float(r[c[:-8] + "_sim_deg"]) - float(r[c[:-8] + "_ref_deg"]) - float(r[c[:-8] + "_err_deg"])) < 1e-6 for r in rows for c in cols)
+print(("ok" if jump < 180 and err_ok else "FAIL") + f": the replay's angles have no jump of a turn (largest step {jump:.1f} deg) and err = sim - ref")
+sys.exit(0 if jump < 180 and err_ok else 1)
+PY
+[ $? = 0 ] || fails=$((fails + 1))
 # the same torques through an id.csv: the same placement and the same torque differences
 "$hexo" id --samples 100 --no-figures --out id_for_verify > /dev/null
 "$hexo" verify --samples 100 --no-figures --torques id_for_verify/id.csv --out verify_file > /dev/null; check "verify --torques id.csv runs to the end (exit 1 as above)" 1 $?
