@@ -124,13 +124,25 @@ std::string joinRow(const std::vector<std::string>& f) {
   return r + "\n";
 }
 
-constexpr size_t kLeadColumns = 6;  // case, cases, status, error, wall_time_s, id_options
+constexpr size_t kLeadColumns = 7;  // case, cases, status, error, wall_time_s, id_options, grid
 
 /// The fixed hexo id options of a sweep as its rows record them (id_options).
 std::string joinedOptions(const Sweep& s) {
   std::string j;
   for (const std::string& a : s.fixed) j += (j.empty() ? "" : " ") + a;
   return j;
+}
+
+/// The sweep's whole grid as its rows record it (grid): every parameter with all its values, so that
+/// --resume and hexo sweep merge refuse the rows of another grid of as many cases (a row's own values
+/// say only which case it is).
+std::string joinedGrid(const Sweep& s) {
+  std::string g;
+  for (const SweepParam& p : s.params) {
+    g += (g.empty() ? "" : " ") + p.name + "=";
+    for (size_t i = 0; i < p.values.size(); ++i) g += (i ? ";" : "") + p.values[i];
+  }
+  return g;
 }
 
 /// Checks a sweep's options before any case runs: every case's hexo id options parse (a bad value names
@@ -242,6 +254,9 @@ std::vector<bool> casesDone(const std::filesystem::path& path, const std::string
     if (f[5] != joinedOptions(s))
       throw InputError("--resume: " + path.string() + ": case " + f[0] + " ran with the hexo id options '" + f[5] + "', this sweep's are '" +
                        joinedOptions(s) + "': another sweep");
+    if (f[6] != joinedGrid(s))
+      throw InputError("--resume: " + path.string() + ": case " + f[0] + " is of the grid '" + f[6] + "', this sweep's is '" + joinedGrid(s) +
+                       "': another sweep");
     const std::vector<std::string> v = s.values(c);
     for (size_t i = 0; i < v.size(); ++i)
       if (f[kLeadColumns + i] != v[i])
@@ -330,7 +345,7 @@ int runMerge(const std::string& out_path, const std::vector<std::string>& inputs
   std::string header;
   std::map<size_t, std::string> rows;
   size_t total = 0;
-  std::string options, options_from;  // the hexo id options every row must share
+  std::string options, grid, options_from;  // the hexo id options and the grid every row must share
   for (const std::string& path : inputs) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError("hexo sweep merge: cannot read " + path);
@@ -351,10 +366,13 @@ int runMerge(const std::string& out_path, const std::vector<std::string>& inputs
         throw InputError("hexo sweep merge: " + path + ": line " + std::to_string(n) + " is not a sweep row");
       if (total && static_cast<size_t>(c) != total) throw InputError("hexo sweep merge: " + path + ": line " + std::to_string(n) + " counts another number of cases");
       total = static_cast<size_t>(c);
-      if (options.empty()) options = f[5], options_from = path;
+      if (options_from.empty()) options = f[5], grid = f[6], options_from = path;
       if (f[5] != options)
         throw InputError("hexo sweep merge: " + path + ": case " + f[0] + " ran with the hexo id options '" + f[5] + "', " + options_from +
                          "'s with '" + options + "': not one sweep");
+      if (f[6] != grid)
+        throw InputError("hexo sweep merge: " + path + ": case " + f[0] + " is of the grid '" + f[6] + "', " + options_from + "'s of '" + grid +
+                         "': not one sweep");
       auto without_time = [](std::vector<std::string> v) { v[4].clear(); return v; };
       const auto [it, fresh] = rows.emplace(static_cast<size_t>(k), line + "\n");
       if (!fresh && without_time(csvFields(it->second.substr(0, it->second.size() - 1))) != without_time(f))
@@ -460,7 +478,7 @@ void runSweepCases(const Sweep& s, const std::vector<size_t>& cases, unsigned th
 }
 
 std::string sweepHeader(const Sweep& s) {
-  std::vector<std::string> h{"case", "cases", "status", "error", "wall_time_s", "id_options"};
+  std::vector<std::string> h{"case", "cases", "status", "error", "wall_time_s", "id_options", "grid"};
   for (const SweepParam& p : s.params) h.push_back(p.name);
   for (const std::string& c : resultColumns(strapNames(s), s.verify)) h.push_back(c);
   return joinRow(h);
@@ -544,7 +562,7 @@ std::shared_ptr<SharedFit> SweepFits::of(const Sweep& s, size_t k) {
 
 std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::string> f{std::to_string(k), std::to_string(s.cases()), "ok", "", "", joinedOptions(s)};
+  std::vector<std::string> f{std::to_string(k), std::to_string(s.cases()), "ok", "", "", joinedOptions(s), joinedGrid(s)};
   for (const std::string& v : s.values(k)) f.push_back(v);
   std::vector<std::string> results;
   try {

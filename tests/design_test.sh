@@ -183,6 +183,16 @@ contains "names the options" err.txt "ran with the hexo id options '--samples 60
 "$hexo" sweep --out s2b.csv $sw --shard 2/2 -- --samples 61 --fit none > /dev/null 2>&1
 "$hexo" sweep merge --out mixed.csv s1.csv s2b.csv 2> err.txt > /dev/null; check "merging shards run with other hexo id options" 2 $?
 contains "says they are not one sweep" err.txt "not one sweep"
+# shards of two grids of as many cases (shard 2/2 of strap stiffnesses 2000, 4000, 6000 beside shard 1/2 of
+# 1000, 3000, 5000), and a resume with a grid that differs only in a case not yet run: refused by the grid
+"$hexo" sweep --out g1.csv --shard 1/2 --vary strap-stiffness=1000:5000:3 -- --samples 60 --fit none > /dev/null 2>&1
+"$hexo" sweep --out g2.csv --shard 2/2 --vary strap-stiffness=2000:6000:3 -- --samples 60 --fit none > /dev/null 2>&1
+"$hexo" sweep merge --out gm.csv g1.csv g2.csv 2> err.txt > /dev/null; check "merging shards of two grids" 2 $?
+contains "names both grids" err.txt "is of the grid 'strap-stiffness=2000;4000;6000', g1.csv's of 'strap-stiffness=1000;3000;5000': not one sweep"
+"$hexo" sweep --out g3.csv --vary strap-stiffness=1000,3000 -- --samples 60 --fit none > /dev/null 2>&1
+"$hexo" sweep --out g3.csv --resume --vary strap-stiffness=1000,3000,5000 -- --samples 60 --fit none 2> err.txt > /dev/null
+check "--resume with a grid that adds a case" 2 $?
+contains "names the grids" err.txt "is of the grid 'strap-stiffness=1000;3000', this sweep's is 'strap-stiffness=1000;3000;5000': another sweep"
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1,-5 $fixed 2> err.txt; check "a bad value in --vary" 2 $?
 contains "names the --vary" err.txt "vary strap-stiffness=-5"
 [ ! -e bad.csv ]; check "no file on bad input" 0 $?
