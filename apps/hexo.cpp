@@ -26,6 +26,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <map>
 #include <numbers>
@@ -432,14 +433,14 @@ int runVerify(const CommonOptions& o, const VerifyCli& v) {
   if (!r.t.empty()) out.write("verify.csv", verifyCsv(p.sys, r));
   if (o.sto && !r.t.empty()) {
     // --sto: both motions as OpenSim motion files (the hip axis's path as pelvis_tx/ty: no pelvis-to-hip offset)
-    auto motion = [&](const Eigen::MatrixXd& qh, const Eigen::MatrixXd& qe) {
+    auto motion = [&](const Eigen::MatrixXd& qh, const Eigen::MatrixXd& qe, const std::string& title) {
       GaitKinematics k;
       k.t.assign(r.t.begin(), r.t.begin() + qh.rows());
       k.q_h = qh, k.q_e = qe;
-      return idMotionMot(k);
+      return idMotionMot(k, Vec2<double>::Zero(), 0, SIZE_MAX, title);
     };
-    out.write("verify_reference.mot", motion(r.ref_q_h, r.ref_q_e));
-    if (r.sim_q_h.rows() > 0) out.write("verify_replay.mot", motion(r.sim_q_h, r.sim_q_e));
+    out.write("verify_reference.mot", motion(r.ref_q_h, r.ref_q_e, "hexo verify reference motion"));
+    if (r.sim_q_h.rows() > 0) out.write("verify_replay.mot", motion(r.sim_q_h, r.sim_q_e, "hexo verify replay motion"));
   }
   out.write("summary.json", summary.dump(2) + "\n");
   out.commit();  // the results are in place (and the folder still held) if a picture fails

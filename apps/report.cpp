@@ -659,7 +659,7 @@ json idaRun(const SimResult& s) {
   return json{{"ok", s.ok}, {"steps", s.stats.steps}, {"residual_evals", s.stats.residual_evals},
               {"jacobian_evals", s.stats.jacobian_evals}, {"nonlinear_iters", s.stats.nonlinear_iters},
               {"error_test_fails", s.stats.error_test_fails}, {"wall_time_s", s.stats.wall_time_s},
-              {"failed_at_s", s.ok ? json(nullptr) : json(s.failed_at)}, {"message", s.message}};
+              {"failed_at_s", s.ok || s.message.rfind("not run", 0) == 0 ? json(nullptr) : json(s.failed_at)}, {"message", s.message}};
 }
 
 /// Every parameter of the run: the inverse dynamics' and gait's (parameters()), the verification's

@@ -51,7 +51,7 @@ std::string idMomentsSto(const IdResult& r, size_t first, size_t last) {
   return storageText("Inverse Dynamics Generalized Forces", cols, v, false);
 }
 
-std::string idMotionMot(const GaitKinematics& kin, const Vec2<double>& pelvis_to_hip, size_t first, size_t last) {
+std::string idMotionMot(const GaitKinematics& kin, const Vec2<double>& pelvis_to_hip, size_t first, size_t last, const std::string& title) {
   const bool lumbar = kin.lumbar.rows() > 0;
   std::vector<std::string> cols{"time", "pelvis_tilt", "pelvis_tx", "pelvis_ty"};
   for (const char* j : kOsimJoints) cols.emplace_back(j);
@@ -74,7 +74,7 @@ std::string idMotionMot(const GaitKinematics& kin, const Vec2<double>& pelvis_to
     if (lumbar) v(row, c++) = kin.lumbar(k, 0) * kRad2Deg;
     for (int j = 0; j < 6; ++j) v(row, c++) = kin.q_e(k, kHipR + j) * kRad2Deg;
   }
-  return storageText("hexo id motion", cols, v, true);
+  return storageText(title, cols, v, true);
 }
 
 std::string idGrfMot(const IdResult& r, bool exo, size_t first, size_t last) {

@@ -523,7 +523,8 @@ System System::withExoDesign(double mass_scale, const Vec2<double>& hip_offset, 
     throw InputError("exo mass scale " + num(mass_scale) + "; expected a finite factor in (0, 10]");
   for (const Vec2<double>* d : {&hip_offset, &knee_offset})
     if (!(std::isfinite(d->x()) && std::isfinite(d->y()) && d->norm() <= 0.1))
-      throw InputError("exo joint-axis offset (" + num(d->x() * 1000) + ", " + num(d->y() * 1000) + ") mm; expected at most 100 mm");
+      throw InputError("exo joint-axis offset (" + num(d->x() * 1000) + ", " + num(d->y() * 1000) + ") mm, " + num(d->norm() * 1000) +
+                       " mm from the wearer's axis; expected an offset of at most 100 mm in length");
   // the standing pose's frames: a world offset d seen from body k's frame is R_W,k^T d
   Workspace<double> ws(exo);
   const VecX<double> z = VecX<double>::Zero(exo.nv());

@@ -29,9 +29,9 @@ std::string idMomentsSto(const IdResult& r, size_t first = 0, size_t last = SIZE
 /// R(pelvis_tilt) pelvis_to_hip, which is the pelvis origin when pelvis_to_hip is the model's, and
 /// the hip axis itself when it is zero), hip_flexion_r, knee_angle_r, ankle_angle_r and the _l
 /// ones, lumbar_extension when the gait records it; then the exo's six joint angles with an
-/// `exo_` prefix. readGaitMot with the same pelvis_to_hip reads it back.
+/// `exo_` prefix. readGaitMot with the same pelvis_to_hip reads it back. `title` is the file's first line.
 std::string idMotionMot(const GaitKinematics& kin, const Vec2<double>& pelvis_to_hip = Vec2<double>::Zero(), size_t first = 0,
-                        size_t last = SIZE_MAX);
+                        size_t last = SIZE_MAX, const std::string& title = "hexo id motion");
 
 /// The ground reactions on the feet of the wearer (`exo` false) or of the exo, in the layout of an
 /// OpenSim `_grf.mot`: ground_force_vx/vy/vz (N), ground_force_px/py/pz (m, the centre of pressure
