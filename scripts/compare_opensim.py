@@ -2,12 +2,16 @@
 """Compares the wearer's joint moments of a `hexo id` run with an OpenSim inverse-dynamics table.
 
     python3 scripts/compare_opensim.py ID_CSV OPENSIM_ID_STO --mass-hexo M --mass-osim M
-        [--offset S] [--from T0 --to T1]
+        [--offset S] [--from T0 --to T1] [--hip-residual] [--work IK_MOT]
 
 Per joint (hip, knee, ankle; right and left) it prints the correlation r and the RMS difference of
 the moments per kg of each body (hexo's signs are OpenSim's). `--offset` is added to hexo's time
 before looking OpenSim's moment up (the default gait starts at subject01's right heel strike,
 0.6183 s); `--from`/`--to` limit the comparison to that time range of OpenSim's clock.
+`--work IK_MOT` (OpenSim's inverse kinematics, the angles its moments were computed on) also prints
+each joint's positive and negative work per kg, P = moment x angular velocity (central differences of
+the angles), integrated by the trapezoidal rule over the compared samples: hexo's from id.csv's
+torques and angles, OpenSim's from its moments and IK angles at the same times.
 Standard library only.
 """
 import argparse
@@ -53,6 +57,8 @@ def main():
     ap.add_argument("--hip-residual", action="store_true",
                     help="also: in each side's single support (id.csv's support column), the stance hip's difference to "
                          "OpenSim against OpenSim's pelvis tilt residual there (docs/validation.md)")
+    ap.add_argument("--work", metavar="IK_MOT",
+                    help="also: each joint's positive and negative work per kg, hexo's against OpenSim's with these angles")
     a = ap.parse_args()
     header, rows = read_sto(a.opensim_sto)
     col = {h: i for i, h in enumerate(header)}
@@ -76,6 +82,43 @@ def main():
             r = sab / math.sqrt(saa * sbb)
             rms = math.sqrt(sum((x - y) ** 2 for x, y in zip(h, o)) / n)
             print(f"{joint + '_' + side:<8}{r:6.3f}  {rms:6.3f}")
+    if a.work:
+        ik_header, ik_rows = read_sto(a.work)
+        ik_col = {h: i for i, h in enumerate(ik_header)}
+        ik_t = [r[0] for r in ik_rows]
+        tk = [t[i] for i in keep]
+
+        def work(power):  # trapezoidal, each interval split at a sign change of the power
+            pos = neg = 0.0
+            for k in range(len(tk) - 1):
+                p0, p1, dt = power[k], power[k + 1], tk[k + 1] - tk[k]
+                if p0 * p1 >= 0:
+                    area = 0.5 * (p0 + p1) * dt
+                    if area > 0:
+                        pos += area
+                    else:
+                        neg += area
+                else:
+                    z = dt * p0 / (p0 - p1)
+                    a0, a1 = 0.5 * p0 * z, 0.5 * p1 * (dt - z)
+                    pos += max(a0, 0) + max(a1, 0)
+                    neg += min(a0, 0) + min(a1, 0)
+            return pos, neg
+
+        def rate(angle):  # rad/s at the compared samples, central differences
+            n = len(tk)
+            return [(angle[min(k + 1, n - 1)] - angle[max(k - 1, 0)]) / (tk[min(k + 1, n - 1)] - tk[max(k - 1, 0)]) for k in range(n)]
+
+        print("joint     positive work, negative work (J/kg): hexo | OpenSim")
+        for joint, osim in (("hip", "hip_flexion"), ("knee", "knee_angle"), ("ankle", "ankle_angle")):
+            for side in "rl":
+                q = [math.radians(float(data[i][f"human_{joint}_{side}_deg"])) for i in keep]
+                tau = [float(data[i][f"human_{joint}_{side}_torque_Nm"]) / a.mass_hexo for i in keep]
+                qo = [math.radians(interp(x, ik_t, [r[ik_col[f"{osim}_{side}"]] for r in ik_rows])) for x in tk]
+                mo = [interp(x, ts, [r[col[f"{osim}_{side}_moment"]] for r in rows]) / a.mass_osim for x in tk]
+                hp, hn = work([m * w for m, w in zip(tau, rate(q))])
+                op, on = work([m * w for m, w in zip(mo, rate(qo))])
+                print(f"{joint + '_' + side:<8}{hp:+.3f} {hn:+.3f} | {op:+.3f} {on:+.3f}")
     if a.hip_residual:
         if "pelvis_tilt_moment" not in col:
             sys.exit("compare_opensim: --hip-residual needs OpenSim's pelvis_tilt_moment column")

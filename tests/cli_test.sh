@@ -477,6 +477,28 @@ if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
 else
   no_data "events with a flight"
 fi
+# compare_opensim.py --work: each joint's work from id.csv's torques and angles (central differences)
+# against summary.json's energetics (hexo's own, from the motion's rates), on the default run without
+# the straps (the wearer's torques then those without the exo); OpenSim's from its moments and angles
+if [ -f "$trial/ID/Results/subject01_walk_ID.sto" ]; then
+  "$hexo" id --no-straps --no-figures --out work_ns > /dev/null; check "the default run without straps" 0 $?
+  python3 "$(dirname "$0")/../scripts/compare_opensim.py" work_ns/id.csv "$trial/ID/Results/subject01_walk_ID.sto" --mass-hexo 70.5 \
+      --mass-osim 72.6 --offset 0.6183 --work "$trial/IK/subject01_walk_IK.mot" > work.txt; check "compare_opensim.py --work" 0 $?
+  python3 - work.txt work_ns/summary.json <<'PY'
+import json, sys
+e = json.load(open(sys.argv[2]))["energetics"]["human"]
+lines = [l.split() for l in open(sys.argv[1]) if l[:4] in ("hip_", "knee", "ankl")]
+work = {l[0]: (float(l[1]), float(l[2])) for l in lines if "|" in l}
+ok = len(work) == 6 and all(abs(work[j][0] * 70.5 - e[j]["positive_work_J"]) < 0.02 * e[j]["positive_work_J"] + 0.05 and
+                            abs(work[j][1] * 70.5 - e[j]["negative_work_J"]) < 0.02 * abs(e[j]["negative_work_J"]) + 0.05 for j in work)
+print(("ok" if ok else "FAIL") + ": --work's hexo columns are summary.json's energetics (within 2 %): " +
+      ", ".join(f"{j} {work[j][0] * 70.5:.2f}/{e[j]['positive_work_J']:.2f} J" for j in sorted(work)))
+sys.exit(0 if ok else 1)
+PY
+  [ $? = 0 ] || fails=$((fails + 1))
+else
+  no_data "compare_opensim.py --work"
+fi
 # a motion file in radians whose header says degrees: the legs hardly move, and that is warned of
 if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   python3 - "$trial/IK/subject01_walk_IK.mot" <<'PY'
