@@ -577,6 +577,14 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
                          "events right?");
     }
   }
+  // the exo's mass in the kinematic mode: its motion is prescribed and its motors carry it, so the wearer
+  // feels the exo only through the straps' stretch (the delay); measured: --exo-mass-scale 2 moves the
+  // wearer's torques by 0.0 N m and the exo's hip by up to 12.7 N m
+  if (exo_mode == ExoMode::Kinematic && (o.exo_mass_scale != 1.0 || !o.exo_link_mass.empty()))
+    warnings.push_back(std::string(o.exo_mass_scale != 1.0 ? "--exo-mass-scale" : "--exo-link-mass") +
+                       " in the kinematic mode changes the exo's torques, not the wearer's: the exo's motion is prescribed and its "
+                       "motors carry its own mass, and the wearer feels it only through the straps' stretch; --exo-mode passive or "
+                       "assist puts the exo's load on the wearer");
   // a recording whose legs hardly move: walking's hips and knees move through 40-60 deg, so angles
   // that span a few degrees are most likely radians read as degrees
   if (!gait.periodic && gait.angles.rows() > 1) {

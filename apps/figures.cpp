@@ -248,7 +248,9 @@ std::vector<Picture> idFigures(const std::filesystem::path& dir, const System& s
   // straps
   {
     Figure fig("Strap forces", 2, 1, 960, 620);
-    fig.note = "each strap's spring-damper force on the exo (the wearer gets the opposite); shaded: double support";
+    fig.note = std::string(r.options.exo_mode == ExoMode::Kinematic ? "each strap's spring-damper force on the exo"
+                                                                     : "each strap's force on the exo, solved from the exo's torques (its stretch: force / stiffness)") +
+               " (the wearer gets the opposite); shaded: double support";
     const plot::Color pal[4] = {colors::purple, colors::green, colors::red, colors::human};
     Axes& f = fig.at(0, 0);
     Axes& s = fig.at(1, 0);

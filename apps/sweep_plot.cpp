@@ -101,6 +101,8 @@ int sweepPlotMain(int argc, const char* const* argv, std::ostream& out, std::ost
   app.add_option("--x", x, "The swept parameter on the horizontal axis (its values numbers)")->required();
   app.add_option("--y", ys, "Result columns, one plot each (e.g. human_hip_r_positive_work_J)")->required()->delimiter(',');
   app.add_option("--out", out_path, "The picture: .png or .svg")->required();
+  bool force = false;
+  app.add_flag("--force", force, "Replace the picture --out if it exists");
   std::vector<std::string> args;
   for (int i = argc - 1; i >= 3; --i) args.push_back(argv[i]);
   try {
@@ -114,6 +116,7 @@ int sweepPlotMain(int argc, const char* const* argv, std::ostream& out, std::ost
   try {
     const std::string ext = std::filesystem::path(out_path).extension().string();
     if (ext != ".png" && ext != ".svg") throw InputError("--out " + out_path + ": expected a .png or .svg file");
+    if (std::filesystem::exists(out_path) && !force) throw InputError("--out " + out_path + " exists: --force to replace it");
     plotSweep(csv, x, ys, out_path, out);
     return 0;
   } catch (const InputError& e) {

@@ -95,7 +95,8 @@ v = d['parameters']['virtual_pivot']
 sys.exit(0 if v['exo_m_above_com'] is None and v['human_m_above_com'] != 0.2 and not any('pivot' in w for w in d['warnings']) else 1)"
 
 # ---- design parameters ----
-"$hexo" id $id --exo-mass-scale 2 --exo-knee-offset 20 0 --out design > /dev/null; check "exo mass scale and knee offset" 0 $?
+"$hexo" id $id --exo-mass-scale 2 --exo-knee-offset 20 0 --out design > design.txt; check "exo mass scale and knee offset" 0 $?
+contains "warns that the kinematic mode's wearer does not feel the exo's mass" design.txt "WARNING: --exo-mass-scale in the kinematic mode changes the exo's torques, not the wearer's"
 pycheck "summary.json records the design" "
 import json, sys
 d = json.load(open('design/summary.json'))['parameters']['exo_design']
@@ -215,6 +216,9 @@ contains "names it" err.txt "speed-scale: value '0.1'"
 check "hexo sweep plot" 0 $?
 [ "$(head -c 8 plot.png | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ]; check "writes a PNG" 0 $?
 contains "leaves out the case that did not run" plot.txt "5 cases, 2 lines"
+"$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y human_hip_r_positive_work_J --out plot.png 2> err.txt; check "sweep plot onto an existing picture" 2 $?
+contains "names --force" err.txt "plot.png exists: --force to replace it"
+"$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y human_hip_r_positive_work_J --out plot.png --force > /dev/null; check "sweep plot --force" 0 $?
 "$hexo" sweep plot whole_sorted.csv --x strap-stiffness --y nothing_J --out plot2.png 2> err.txt; check "an unknown result column" 2 $?
 contains "names it and the columns there are" err.txt "--y nothing_J: not a result column"
 "$hexo" sweep plot whole_sorted.csv --x exo-mode --y human_hip_r_positive_work_J --out plot2.png 2> err.txt; check "a parameter that is not a number" 2 $?
