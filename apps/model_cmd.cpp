@@ -217,6 +217,11 @@ int runModel(const ModelCli& m, std::ostream& out) {
       << "  thigh " << fmt(len(sg.shank_r)) << " m, shank " << fmt(len(sg.foot_r)) << " m, ankle " << fmt(sole)
       << " m above the sole: hip axis " << fmt(len(sg.shank_r) + len(sg.foot_r) + sole) << " m above the ground standing\n"
       << "  exo " << fmt(sys.exo.totalMass()) << " kg on the wearer's segment lengths; " << sys.straps.size() << " straps\n";
+  // the exo keeps the adult device's masses (docs/model.md): on a light wearer it is a large share
+  if (sys.exo.totalMass() > 0.25 * h.totalMass())
+    out << "  WARNING: the exo's " << fmt(sys.exo.totalMass()) << " kg is " << fmt(std::round(100 * sys.exo.totalMass() / h.totalMass()))
+        << " % of the wearer's " << fmt(h.totalMass()) << " kg: its masses are an adult device's; hexo id --exo-mass-scale or --exo-link-mass "
+        << "sizes them\n";
   if (!m.residuals_gait.empty())
     out << "  torso's centre of mass moved " << fmt(std::round(shift.shift * 1e4) / 10) << " mm forward along the torso (the residual reduction's step, "
         << m.residuals_cycle << " of " << m.residuals_gait << ", " << shift.samples << " samples): the base's residual pitch moment with the "

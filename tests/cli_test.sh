@@ -820,7 +820,10 @@ PY
 [ $? = 0 ] || fails=$((fails + 1))
 "$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf 2> err.txt; check "hexo model does not replace a file without --force" 2 $?
 contains "names --force" err.txt "give --force"
-"$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf --force > /dev/null; check "hexo model --force" 0 $?
+"$hexo" model --height 1.8034 --mass 72.6 --out winter.urdf --force > winter.txt; check "hexo model --force" 0 $?
+if grep -q "WARNING" winter.txt; then echo "FAIL: an adult's model is warned of"; fails=$((fails + 1)); else echo "ok: no warning for an adult's model"; fi
+"$hexo" model --height 1.0 --mass 25 --out child.urdf > child.txt; check "hexo model of a 25 kg child" 0 $?
+contains "warns that the adult exo is half the child's mass" child.txt "WARNING: the exo's 12 kg is 48 % of the wearer's 25 kg"
 "$hexo" model --height 3.1 --mass 72.6 --out tall.urdf 2> err.txt; check "hexo model: a stature beyond a human's" 2 $?
 contains "names the option, the value and the range" err.txt "\-\-height 3.1: expected a stature in m within \[1, 2.5\]"
 "$hexo" model --height 1.8 --mass 12 --out light.urdf 2> err.txt; check "hexo model: a body mass below a human's" 2 $?
