@@ -277,6 +277,19 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     return app.exit(e, out, err);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e, out, err);
+  } catch (const CLI::ExtrasError& e) {
+    // an option of hexo id's exo modes and design given to hexo verify: say where it belongs
+    if (argc > 1 && std::string(argv[1]) == "verify")
+      for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (id->get_option_no_throw(a) && !ver->get_option_no_throw(a)) {
+          err << a << ": an option of hexo id (the exo's modes and design, docs/design_studies.md), not of hexo verify, which replays "
+                      "the paper's route (--exo-mode kinematic) on the model as it is\nRun with --help for more information.\n";
+          return 2;
+        }
+      }
+    app.exit(e, out, err);
+    return 2;
   } catch (const CLI::ParseError& e) {
     app.exit(e, out, err);
     return 2;

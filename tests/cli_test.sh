@@ -586,6 +586,7 @@ not in range 13 to 1000000|id --samples 5
 --ds-horizontal: sideways not in {share,com,pivot}|id --ds-horizontal sideways
 --pivot-height needs --ds-horizontal pivot|id --ds-horizontal share --pivot-height 0.2
 --frame-time with --no-figures: the frame it places is not drawn|id --frame-time 0.5 --no-figures
+--exo-mode: an option of hexo id (the exo's modes and design, docs/design_studies.md), not of hexo verify|verify --exo-mode passive
 --assist 'hip=0.3,hip=0.5': hip given twice|id --exo-mode assist --assist hip=0.3,hip=0.5
 has no <hexo:torso>, so the lumbar angle would be read and not used|id --gait a_file --column lumbar=trunk
 --samples 200 with --gait: it samples the default gait; a recording keeps its own samples|id --samples 200 --gait a_file
