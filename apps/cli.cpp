@@ -316,7 +316,7 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
     if (o->given.count("--samples") && !o->gait.empty())
       return refuse("--samples " + std::to_string(o->samples) + " with --gait: it samples the default gait; a recording keeps its own samples");
   }
-  if (cmd.which == Command::Which::Id && cmd.id.no_straps)
+  if (cmd.which == Command::Which::Id && cmd.id.no_straps && !cmd.id.verified)  // (a verified sweep's forward model has the straps)
     for (const char* name : {"--strap-stiffness", "--strap-damping"})
       if (cmd.id.given.count(name))
         return refuse(std::string(name) + " with --no-straps: hexo id then leaves the strap forces out, so the straps' " +
@@ -507,6 +507,13 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
       throw InputError("--exo-mode " + o.exo_mode + ": strap '" + st.name + "' has stiffness " + fmt(st.stiffness) +
                        " N/m; its stretch is force / stiffness, so give --strap-stiffness > 0");
   if (!o.grf.empty() && gait.periodic) throw InputError("--grf needs a recorded --gait, not the periodic default gait");
+  // the plates' centres of pressure lie in the recording's frame, where its pelvis path places the body;
+  // placed anew from the angles and the feet, the body walks elsewhere (on the shared treadmill trial its
+  // feet were 1.7-2.3 m from the plates' centres of pressure)
+  if (!o.grf.empty() && gait.pelvis_translation && !gait.has_base)
+    throw InputError("--grf with the pelvis path left out (--ignore-pelvis-path): the plates' centres of pressure lie in the recording's "
+                     "frame, where its pelvis path places the body; without it the body is placed anew from the angles and the feet, away "
+                     "from the plates. Keep the path, or give the events with --events instead of --grf");
   MeasuredReactions grf;
   if (!o.grf.empty()) {
     grf = readGrfMot(o.grf, gait.t);  // its time and values checked (hexo/bounds.hpp)
@@ -584,10 +591,14 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     }
     if (best > 1) {
       auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
-      warnings.push_back("no foot is on the ground from " + r3(kin.t[best_first]) + " to " + r3(kin.t[best_first + best - 1]) + " s (" +
-                         std::to_string(best) + " samples" + (o.events.empty() ? "" : ", by the given --events") +
-                         "): walking has no flight, so the ground gives nothing there and the base residual carries the body; are the "
-                         "events right?");
+      const std::string span = r3(kin.t[best_first]) + " to " + r3(kin.t[best_first + best - 1]) + " s (" + std::to_string(best) + " samples";
+      warnings.push_back(!o.grf.empty()
+                             ? "no foot is on the force plates from " + span +
+                                   "): the plates did not see those steps, so the base residual carries the body there and those rows "
+                                   "are no result (the events with --events instead of --grf split the ground reactions from the motion)"
+                             : "no foot is on the ground from " + span + (o.events.empty() ? "" : ", by the given --events") +
+                                   "): walking has no flight, so the ground gives nothing there and the base residual carries the body; "
+                                   "are the events right?");
     }
   }
   // the exo's mass in the kinematic mode: its motion is prescribed and its motors carry it, so the wearer
@@ -679,7 +690,9 @@ std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, con
 std::string strapCause(const System& sys, const IdSample& s, double weight) {
   double strap = 0;
   for (const StrapReaction& r : s.straps) strap = std::max(strap, r.F_E.norm());
-  if (strap < 0.25 * weight) return {};
+  // the straps are the cause when they pull a quarter of the weight and half the residual or more (the
+  // unfiltered trial's default straps pulled 183 N beside a residual of more than the weight: not they)
+  if (strap < 0.25 * weight || strap < 0.5 * std::hypot(s.residual_h[0], s.residual_h[1])) return {};
   return "; the straps pull with up to " + fmt(std::round(strap)) + " N here (" + fmt(sys.straps.empty() ? 0.0 : sys.straps.front().stiffness) +
          " N/m, stretched by the exo's delay behind the wearer): stiffer straps need a smaller --exo-delay";
 }

@@ -59,6 +59,7 @@ struct CommonOptions {
   std::string exo_feet = "bound";      // --exo-feet bound|own
   bool exo_feet_given = false;         // --exo-feet was on the command line
   std::set<std::string> given;         // every option on the command line ("--samples", ...), for the refusals of options that cannot act
+  bool verified = false;               // set before parsing by hexo sweep --verify: the case is verified too, where the straps act in the forward model
   double exo_mass_scale = 1.0;         // --exo-mass-scale
   std::vector<double> exo_hip_offset, exo_knee_offset;  // --exo-hip-offset, --exo-knee-offset (mm, x forward, y up)
   bool exo_delay_given = false;        // --exo-delay was on the command line

@@ -110,6 +110,7 @@ std::vector<std::string> resultColumns(const std::vector<std::string>& straps, b
 
 std::vector<std::string> strapNames(const Sweep& s) {
   Command cmd;
+  cmd.id.verified = s.verify;
   if (std::string e = parseSubcommandOptions("id", s.fixed, cmd); !e.empty()) throw InputError("hexo sweep, the hexo id options after '--': " + e);
   const System sys = loadSystem(cmd.id.model.empty() ? defaultModelPath() : cmd.id.model);
   std::vector<std::string> n;
@@ -197,6 +198,7 @@ void checkSweep(const Sweep& s) {
       std::vector<std::string> values = first;
       values[i] = v;
       Command cmd;
+      cmd.id.verified = s.verify;
       if (std::string e = parseSubcommandOptions("id", s.idArgsOf(values, nullptr), cmd); !e.empty())
         throw InputError("--vary " + name + "=" + v + ": " + e);
       if (s.verify && cmd.id.exo_mode != "kinematic")
@@ -205,6 +207,7 @@ void checkSweep(const Sweep& s) {
                          cmd.id.exo_mode + " solves have no element there");
     }
   Command cmd;
+  cmd.id.verified = s.verify;
   if (std::string e = parseSubcommandOptions("id", s.fixed, cmd); !e.empty()) throw InputError("hexo sweep, the hexo id options after '--': " + e);
   if (cmd.id.cycle == "each") throw InputError("--cycle each: a sweep reports one range of rows per case; give right, left or all");
   if (s.verify && cmd.id.exo_mode != "kinematic")
@@ -239,8 +242,15 @@ std::vector<bool> casesDone(const std::filesystem::path& path, const std::string
     text = ss.str();
   }
   if (text.empty()) return done;
-  if (text.rfind(header, 0) != 0)
+  if (text.rfind(header, 0) != 0) {
+    // a file of a build before the grid column (the same sweep, one column fewer)
+    std::string older = header;
+    if (const size_t g = older.find(",grid,"); g != std::string::npos) older.erase(g, 5);
+    if (text.rfind(older, 0) == 0)
+      throw InputError("--resume: " + path.string() + " was written by an older hexo, without the grid column that --resume checks; "
+                       "resume it with the build that wrote it, or run the sweep again (--force)");
     throw InputError("--resume: " + path.string() + " holds another sweep (its header differs from this one's: other parameters or model)");
+  }
   size_t keep = text.size();
   if (text.back() != '\n') keep = text.rfind('\n') + 1;  // an interrupted write: the cut line goes
   size_t pos = header.size();
@@ -569,6 +579,7 @@ std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
     double speed = 1;
     const std::vector<std::string> args = s.idArgs(k, &speed);
     Command cmd;
+    cmd.id.verified = s.verify;
     if (std::string e = parseSubcommandOptions("id", args, cmd); !e.empty()) throw InputError(e);
     cmd.id.threads = 1;  // the sweep's own threads (--threads) run its cases side by side
     const CommonOptions& o = cmd.id;
@@ -579,7 +590,7 @@ std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
       return loadSystem(model_path);
     }();
     if (o.gait.empty() && (!o.pelvis_to_hip.empty() || !o.grf.empty())) throw InputError("--pelvis-to-hip and --grf need a recorded --gait");
-    Gait gait = readGaitOf(o);
+    Gait gait = readGaitOf(withModelPelvis(o, sys));  // a model's <hexo:pelvis> as hexo id takes it
     // gait speed by time scaling: the same angles, their times divided by the scale
     for (double& t : gait.t) t /= speed;
     gait.period /= speed;

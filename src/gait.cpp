@@ -155,8 +155,8 @@ AngleColumn mappedColumn(const CsvTable& t, const ColumnMap& m, int c, int heade
 
 /// --angle-unit gives the unit of columns mapped by --column; without any it would change nothing (a
 /// CSV's own columns name their unit, _deg or _rad, and a .mot's header says inDegrees).
-void checkUnitActs(const CsvTable& t, const ColumnMap& m) {
-  if (m.unit == ColumnMap::Unit::Auto) return;
+void checkUnitActs(const CsvTable& t, const ColumnMap& m, bool unit_unknown = false) {
+  if (m.unit == ColumnMap::Unit::Auto || unit_unknown) return;
   for (const std::string& c : m.column)
     if (!c.empty()) return;
   throw InputError(t.source + ": --angle-unit " + (m.unit == ColumnMap::Unit::Deg ? "deg" : "rad") +
@@ -236,10 +236,14 @@ Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip, c
   const std::string& path = t.source;
   const char* names[kNumAngles] = {"pelvis_tilt", "hip_flexion_r", "knee_angle_r", "ankle_angle_r",
                                    "hip_flexion_l", "knee_angle_l", "ankle_angle_l"};
-  checkUnitActs(t, map);
+  // a file without an inDegrees line (an older SIMM/OpenSim header) is in radians, OpenSim's default,
+  // unless --angle-unit says otherwise: then every column is in that unit
+  const bool unit_unknown = !t.in_degrees_given;
+  checkUnitActs(t, map, unit_unknown);
+  const int header_deg = unit_unknown && map.unit != ColumnMap::Unit::Auto ? (map.unit == ColumnMap::Unit::Deg ? 1 : 0) : (t.in_degrees ? 1 : 0);
   AngleColumn cols[kNumAngles + 1];
-  for (int c = 0; c < kNumAngles; ++c) cols[c] = mappedColumn(t, map, c, t.in_degrees ? 1 : 0, names[c]);
-  cols[kLumbar] = mappedColumn(t, map, kLumbar, t.in_degrees ? 1 : 0, "lumbar_extension", true);
+  for (int c = 0; c < kNumAngles; ++c) cols[c] = mappedColumn(t, map, c, header_deg, names[c]);
+  cols[kLumbar] = mappedColumn(t, map, kLumbar, header_deg, "lumbar_extension", true);
   const int ct = timeColumn(t, map);
   Gait g;
   g.name = path;
@@ -249,7 +253,11 @@ Gait gaitFromStorage(const StorageTable& t, const Vec2<double>* pelvis_to_hip, c
     ctx = t.column("pelvis_tx"), cty = t.column("pelvis_ty");
     if (ctx < 0 || cty < 0) throw InputError(path + ": a measured base path needs columns 'pelvis_tx' and 'pelvis_ty'");
   }
-  fillAngles(t, ct, cols, "inDegrees", g);
+  fillAngles(t, ct, cols,
+             unit_unknown && map.unit == ColumnMap::Unit::Auto
+                 ? "the unit (the file has no inDegrees line, so radians, OpenSim's default; --angle-unit deg if it holds degrees)"
+                 : "inDegrees",
+             g);
   if (pelvis_to_hip) {
     const int n = static_cast<int>(t.rows.size());
     g.has_base = true;

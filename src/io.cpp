@@ -139,7 +139,7 @@ StorageTable parseStorage(const std::string& text, const std::string& path) {
     ++lineno;
     const std::string s = trim(line);
     if (!header_done) {
-      if (s.rfind("inDegrees", 0) == 0) t.in_degrees = s.find("yes") != std::string::npos;
+      if (s.rfind("inDegrees", 0) == 0) t.in_degrees = s.find("yes") != std::string::npos, t.in_degrees_given = true;
       for (const char* key : {"nRows=", "datarows "})
         if (s.rfind(key, 0) == 0) {
           const std::string v = trim(s.substr(std::strlen(key)));

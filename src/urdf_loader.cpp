@@ -333,11 +333,11 @@ BuiltModel buildModel(const urdf::ModelInterface& urdf, const TiXmlElement* sys,
       if (!(p.y() < ankle.y()))
         ctx.fail("link '" + names[foot] + "' <collision name=\"" + c.name + "\">",
                  "the contact point is " + num(p.y() - ankle.y()) + " m above the ankle standing; expected below it (a point of the sole)");
-      behind = behind || p.x() < ankle.x(), ahead = ahead || p.x() > ankle.x();
+      behind = behind || p.x() <= ankle.x(), ahead = ahead || p.x() > ankle.x();  // (a heel right below the ankle is one)
     }
     if (!behind || !ahead)
-      ctx.fail("link '" + names[foot] + "'", std::string("its contact points are all ") + (behind ? "behind" : "ahead of") +
-                                               " the ankle standing; expected a heel behind it and a toe ahead of it");
+      ctx.fail("link '" + names[foot] + "'", std::string("its contact points are all ") + (behind ? "behind (or below)" : "ahead of") +
+                                               " the ankle standing; expected a heel behind it (or below it) and a toe ahead of it");
   }
   return out;
 }

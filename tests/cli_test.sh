@@ -499,6 +499,26 @@ PY
 else
   no_data "compare_opensim.py --work"
 fi
+# an older SIMM/OpenSim header (datarows, no inDegrees line) over the trial's degrees: radians by
+# OpenSim's default, so refused naming --angle-unit; with --angle-unit deg the same run as the .mot's own
+if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
+  awk 'BEGIN { print "Coordinates"; print "datacolumns 11"; print "datarows 151"; print "range 0 2.5" } /endheader/ { h = 1 } h { print }' \
+      "$trial/IK/subject01_walk_IK.mot" > old_header.mot
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait old_header.mot --no-figures --out old_header 2> err.txt
+  check "an older header's degrees without --angle-unit" 2 $?
+  contains "says the file has no inDegrees line and names --angle-unit" err.txt "the file has no inDegrees line, so radians, OpenSim's default; --angle-unit deg if it holds degrees"
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait old_header.mot --angle-unit deg --no-figures --out old_header > /dev/null
+  check "an older header with --angle-unit deg" 0 $?
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --no-figures --out new_header > /dev/null
+  cmp -s old_header/id.csv new_header/id.csv; check "it gives the .mot's own run (the same file)" 0 $?
+  # the pelvis path left out while the plates' centres of pressure lie in its frame: refused
+  "$hexo" id --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --ignore-pelvis-path \
+      --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --out no_path_grf 2> err.txt
+  check "--ignore-pelvis-path with --grf" 2 $?
+  contains "says why" err.txt "--grf with the pelvis path left out (--ignore-pelvis-path): the plates' centres of pressure lie in the recording's frame"
+else
+  no_data "an older header"
+fi
 # a motion file in radians whose header says degrees: the legs hardly move, and that is warned of
 if [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   python3 - "$trial/IK/subject01_walk_IK.mot" <<'PY'
@@ -634,7 +654,7 @@ m_stiff.urdf: <hexo:strap name="strap_shank_l">: stiffness="1e300" N/m; expected
 m_deep.urdf: line 1: XML elements nested more than 64 deep|verify --model m_deep.urdf
 m_zero_thigh.urdf: joint 'H_knee_r': origin 0 0 is 0 m from the joint of link 'H_thigh_r'; expected a segment of at least 0.05 m|id --model m_zero_thigh.urdf
 m_heel_up.urdf: link 'H_foot_r' <collision name="H_heel_r">: the contact point is 0.5 m above the ankle standing; expected below it|id --model m_heel_up.urdf
-m_heel_ahead.urdf: link 'H_foot_r': its contact points are all ahead of the ankle standing; expected a heel behind it and a toe ahead of it|id --model m_heel_ahead.urdf
+m_heel_ahead.urdf: link 'H_foot_r': its contact points are all ahead of the ankle standing; expected a heel behind it (or below it) and a toe ahead of it|id --model m_heel_ahead.urdf
 m_strap_cross.urdf: <hexo:strap name="strap_shank_l">: joins the wearer's left leg ('H_shank_l') to the exo's right leg ('E_thigh_r')|id --model m_strap_cross.urdf
 m_mass_unit.urdf: link 'H_thigh_r' <mass>: value="9.8kg": '9.8kg' is not a number (in kg, without a unit)|id --model m_mass_unit.urdf
 dup.csv: line 1: columns 3 and 9 are both named 'hip_r_deg'|id --gait dup.csv

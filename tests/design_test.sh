@@ -339,6 +339,11 @@ a, b = rows['3000'], rows['100000']
 reason = open('absurd_id.txt').read()
 ok = a['status'] == 'ok' and b['status'] == 'failed' and \"more than the wearer's weight\" in b['error'] and \"more than the wearer's weight\" in reason
 sys.exit(0 if ok else 1)"
+# in a verifying sweep the straps' stiffness acts in the forward model even with --no-straps (which
+# leaves them out of the inverse dynamics alone), so it is not refused there as it is for hexo id
+"$hexo" sweep --out nostraps_verify.csv --verify --vary strap-stiffness=1000,3000 -- --no-straps --samples 60 --fit none > /dev/null 2>&1
+rc=$?; [ "$rc" = 0 ] || [ "$rc" = 1 ]; check "a verifying sweep of strap stiffness with --no-straps runs (exit $rc)" 0 $?
+"$hexo" id --no-straps --strap-stiffness 1000 --samples 60 --out nostraps_id 2> err.txt; check "hexo id refuses it" 2 $?
 "$hexo" sweep --out bad.csv --vary contact-mu=0.5 $fixed 2> err.txt; check "a contact parameter without --verify" 2 $?
 contains "says it needs --verify" err.txt "add --verify"
 "$hexo" sweep --out bad.csv --verify --vary contact-exponent=5 $fixed 2> err.txt; check "a contact parameter out of range" 2 $?

@@ -31,6 +31,7 @@ CsvTable parseCsv(const std::string& text, const std::string& source);
 /// Throws InputError naming the file, the line and the column on bad input.
 struct StorageTable : CsvTable {
   bool in_degrees = false;
+  bool in_degrees_given = false;  // the header has an inDegrees line (without one, OpenSim's default: radians)
 };
 StorageTable readStorage(const std::string& path);
 StorageTable parseStorage(const std::string& text, const std::string& source);
