@@ -682,56 +682,48 @@ std::string badValue(const System& sys, const GaitKinematics& kin, size_t k, con
 }
 
 
-/// The motion fit failed where the fitted motion needs more than the wearer's weight from the
-/// residual at sample k: the feet no longer carry the body, so the torques are not a result (a raw
-/// 60 Hz recording fitted unfiltered left 14.7 kN with the hip changed by 76 deg). Empty if it did not.
-/// When the straps pull a quarter of the wearer's weight or more at the sample (stiff straps stretched
-/// by the exo's delay: 1e5 N/m left a residual of 705 N), what the failure's message says of them first.
-std::string strapCause(const System& sys, const IdSample& s, double weight) {
-  double strap = 0;
-  for (const StrapReaction& r : s.straps) strap = std::max(strap, r.F_E.norm());
-  // the straps are the cause when they pull a quarter of the weight and half the residual or more (the
-  // unfiltered trial's default straps pulled 183 N beside a residual of more than the weight: not they)
-  if (strap < 0.25 * weight || strap < 0.5 * std::hypot(s.residual_h[0], s.residual_h[1])) return {};
-  return "; the straps pull with up to " + fmt(std::round(strap)) + " N here (" + fmt(sys.straps.empty() ? 0.0 : sys.straps.front().stiffness) +
-         " N/m, stretched by the exo's delay behind the wearer): stiffer straps need a smaller --exo-delay";
-}
-
-std::string fitFailure(const System& sys, const GaitKinematics& kin, const IdSample& s) {
-  if (!kin.fit.applied) return {};
-  const double weight = sys.human.totalMass() * sys.human.gravity().norm(), force = std::hypot(s.residual_h[0], s.residual_h[1]);
-  if (force <= weight) return {};
-  double worst = 0;
-  for (double c : kin.fit.max_change) worst = std::max(worst, c);
-  const std::string straps = strapCause(sys, s, weight);
-  return "the wearer's base residual is " + fmt(std::round(force)) + " N, more than the wearer's weight (" + fmt(std::round(weight)) +
-         " N): the fitted motion (" + (kin.fit.converged ? "converged" : "NOT converged") + ", angles changed by up to " +
-         fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet" +
-         (straps.empty() ? "; a noisy recording needs its low-pass (--input-cutoff), a recording the model does not fit --fit none" : straps);
-}
-
-/// Any route (unfitted, or with measured reactions): a base residual beyond kMaxResidualWeights body
-/// weights is no walk's. Measured here: the shared trial unfiltered at 60 Hz with its force plates,
-/// the noisiest legitimate run, leaves 926 N (1.3 body weights); a hip axis turned the other way
-/// (axis 0 0 -1) 2019 N with the plates and 3750 N without. Empty if it did not.
+/// A sample whose base residual means the feet do not carry the body: beyond the wearer's weight for a
+/// fitted motion (the fit failed: a raw 60 Hz recording fitted unfiltered left 14.7 kN with the hip
+/// changed by 76 deg), beyond kMaxResidualWeights weights on an unfitted route (recorded motion, with
+/// or without measured reactions: the shared trial unfiltered at 60 Hz with its force plates, the noisiest
+/// legitimate run, leaves 926 N, 1.3 body weights; a hip axis turned the other way, axis 0 0 -1, 2019 N
+/// with the plates and 3750 N without). When the straps pull a quarter of the weight and half the
+/// residual or more (stiff straps stretched by the exo's delay: 1e5 N/m left 705 N), the message says
+/// so; the unfiltered trial's default straps, 183 N beside a residual beyond the weight, are not the
+/// cause. Empty if the feet carry the body.
 std::string residualFailure(const System& sys, const GaitKinematics& kin, const IdSample& s, bool measured) {
   constexpr double kMaxResidualWeights = 2.0;
   const double weight = sys.human.totalMass() * sys.human.gravity().norm(), force = std::hypot(s.residual_h[0], s.residual_h[1]);
-  if (force <= kMaxResidualWeights * weight) return {};
-  return "the wearer's base residual is " + fmt(std::round(force)) + " N, more than " + fmt(kMaxResidualWeights) + " times the wearer's weight (" +
-         fmt(std::round(weight)) + " N): " +
+  const bool fitted = kin.fit.applied;  // (with measured reactions too: the fit failed)
+  if (force <= (fitted ? 1.0 : kMaxResidualWeights) * weight) return {};
+  double strap = 0;
+  for (const StrapReaction& r : s.straps) strap = std::max(strap, r.F_E.norm());
+  const std::string straps = strap < 0.25 * weight || strap < 0.5 * force
+                                 ? ""
+                                 : "; the straps pull with up to " + fmt(std::round(strap)) + " N here (" +
+                                       fmt(sys.straps.empty() ? 0.0 : sys.straps.front().stiffness) +
+                                       " N/m, stretched by the exo's delay behind the wearer): stiffer straps need a smaller --exo-delay";
+  const std::string head = "the wearer's base residual is " + fmt(std::round(force)) + " N, more than " +
+                           (fitted ? std::string("the wearer's weight (") : fmt(kMaxResidualWeights) + " times the wearer's weight (") +
+                           fmt(std::round(weight)) + " N): ";
+  if (fitted) {
+    double worst = 0;
+    for (double c : kin.fit.max_change) worst = std::max(worst, c);
+    return head + "the fitted motion (" + (kin.fit.converged ? "converged" : "NOT converged") + ", angles changed by up to " +
+           fmt(std::round(worst * kRad2Deg * 10) / 10) + " deg) is not carried by the feet" +
+           (straps.empty() ? "; a noisy recording needs its low-pass (--input-cutoff), a recording the model does not fit --fit none" : straps);
+  }
+  return head +
          (measured ? "the force plates, the motion and the model do not agree (the model's joint axes and segments, --pelvis-to-hip, the "
                      "plates' frame)"
-                   : std::string("the motion ") + (kin.fit.applied ? "" : "(not fitted) ") +
-                         "is not one the feet can carry (the model's joint axes and segments against the recording; an unfiltered "
-                         "recording needs --input-cutoff)") +
-         strapCause(sys, s, weight);
+                   : "the motion (not fitted) is not one the feet can carry (the model's joint axes and segments against the recording; "
+                     "an unfiltered recording needs --input-cutoff)") +
+         straps;
 }
 }  // namespace
 
 std::string resultProblem(const System& sys, const GaitKinematics& kin, size_t k, const IdSample& s, bool measured) {
   if (std::string bad = badValue(sys, kin, k, s); !bad.empty()) return bad;
-  if (std::string fit = fitFailure(sys, kin, s); !fit.empty()) return fit;
   return residualFailure(sys, kin, s, measured);
 }
 
