@@ -18,6 +18,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -30,10 +31,20 @@ using namespace hexo;
 
 namespace {
 
-/// A model with the path it was loaded from.
+/// The layout of hexo's pickles (System, Gait): a pickle of another layout is refused, not misread.
+constexpr int kPickleVersion = 1;
+void checkPickle(const py::tuple& t, size_t size, const char* what) {
+  if (t.size() != size || t[0].cast<int>() != kPickleVersion)
+    throw InputError(std::string("a pickled hexo.") + what + " of another hexo version (layout " +
+                     (t.size() ? py::str(t[0]).cast<std::string>() : std::string("?")) + "; this one reads layout " +
+                     std::to_string(kPickleVersion) + ")");
+}
+
+/// A model with the path it was loaded from and its URDF text (what a pickle of it carries).
 struct PySystem {
   System sys;
   std::string path;
+  std::string urdf;
 };
 
 /// The command line's picture and output options act on files the Python API does not write: refused
@@ -75,7 +86,7 @@ py::tuple subjectModelPy(double height, double mass, const std::string& subject,
       cli::runModel(m, os);
       text = os.str();
     }
-    sys = PySystem{loadSystemFromString(urdf, path), path};
+    sys = PySystem{loadSystemFromString(urdf, path), path, urdf};
   }
   return py::make_tuple(std::move(sys), text);
 }
@@ -84,7 +95,9 @@ PySystem loadSystemPy(const std::vector<std::string>& args) {
   const cli::CommonOptions o = idOptions(args);
   const std::string path = o.model.empty() ? defaultModelPath() : o.model;
   py::gil_scoped_release nogil;
-  return PySystem{loadSystem(path), path};
+  std::string urdf = readInputFile(path, "model file", 64u << 20);  // loadSystem's own limit
+  System sys = loadSystemFromString(urdf, path);
+  return PySystem{std::move(sys), path, std::move(urdf)};
 }
 
 Gait readGaitPy(const std::vector<std::string>& args) {
@@ -197,7 +210,16 @@ PYBIND11_MODULE(_core, m) {
       }, "strap names")
       .def_property_readonly("has_torso", [](const PySystem& s) { return s.sys.torso.has_value(); },
                              "whether the wearer's torso sits on its own lumbar joint inside the upper body (<hexo:torso>)")
-      .def("__repr__", [](const PySystem& s) { return "<hexo.System " + s.path + ">"; });
+      .def("__repr__", [](const PySystem& s) { return "<hexo.System " + s.path + ">"; })
+      // a pickle carries the URDF text, loaded again (and checked again) on unpickling: a System goes to
+      // another process (multiprocessing) without the file it came from
+      .def(py::pickle([](const PySystem& s) { return py::make_tuple(kPickleVersion, s.path, py::bytes(s.urdf)); },
+                      [](const py::tuple& t) {
+                        checkPickle(t, 3, "System");
+                        std::string path = t[1].cast<std::string>(), urdf = t[2].cast<std::string>();
+                        System sys = loadSystemFromString(urdf, path);
+                        return PySystem{std::move(sys), std::move(path), std::move(urdf)};
+                      }));
 
   py::class_<Gait>(m, "Gait", "Sampled joint angles of the wearer (hexo.read_gait, hexo.default_gait, hexo.gait_from_arrays)")
       .def_property_readonly("name", [](const Gait& g) { return g.name; }, "the recording's name (its file, or the arrays' name)")
@@ -214,7 +236,38 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("periodic", [](const Gait& g) { return g.periodic; }, "whether the gait is one periodic cycle (the default gait)")
       .def_property_readonly("period_s", [](const Gait& g) { return g.period; }, "a periodic gait's cycle time (s); 0 for a recording")
       .def("__len__", [](const Gait& g) { return g.t.size(); })
-      .def("__repr__", [](const Gait& g) { return "<hexo.Gait " + g.name + ", " + std::to_string(g.t.size()) + " samples>"; });
+      .def("__repr__", [](const Gait& g) { return "<hexo.Gait " + g.name + ", " + std::to_string(g.t.size()) + " samples>"; })
+      // every field, so that an unpickled gait gives the same results (its events and contacts included)
+      .def(py::pickle(
+          [](const Gait& g) {
+            const GaitEvents& e = g.events;
+            return py::make_tuple(kPickleVersion, g.name, g.t, g.angles, g.lumbar, g.periodic, g.period, g.has_events,
+                                  py::make_tuple(e.hs_r, e.to_r, e.hs_l, e.to_l), g.contact, g.event_times.times,
+                                  g.pelvis_translation, g.has_base, g.base);
+          },
+          [](const py::tuple& t) {
+            checkPickle(t, 14, "Gait");
+            Gait g;
+            g.name = t[1].cast<std::string>();
+            g.t = t[2].cast<std::vector<double>>();
+            g.angles = t[3].cast<Eigen::MatrixXd>();
+            g.lumbar = t[4].cast<std::vector<double>>();
+            g.periodic = t[5].cast<bool>();
+            g.period = t[6].cast<double>();
+            g.has_events = t[7].cast<bool>();
+            const auto e = t[8].cast<std::array<double, 4>>();
+            g.events = GaitEvents{e[0], e[1], e[2], e[3]};
+            g.contact = t[9].cast<std::vector<std::array<bool, 2>>>();
+            g.event_times.times = t[10].cast<std::array<std::vector<double>, 4>>();
+            g.pelvis_translation = t[11].cast<bool>();
+            g.has_base = t[12].cast<bool>();
+            g.base = t[13].cast<Eigen::MatrixXd>();
+            const auto n = static_cast<Eigen::Index>(g.t.size());
+            if (g.angles.rows() != n || g.angles.cols() != kNumAngles || (!g.lumbar.empty() && g.lumbar.size() != g.t.size()) ||
+                (!g.contact.empty() && g.contact.size() != g.t.size()) || (g.has_base && (g.base.rows() != n || g.base.cols() != 2)))
+              throw InputError("a pickled hexo.Gait whose arrays do not match its " + std::to_string(n) + " samples");
+            return g;
+          }));
 
   m.attr("angle_names") = std::vector<std::string>(kAngleNames.begin(), kAngleNames.end());
   m.def("load_system", &loadSystemPy, py::arg("args"));

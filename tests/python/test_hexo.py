@@ -326,6 +326,50 @@ def test_objects_describe_themselves():
     assert len(g) == 100 and g.angles_rad.shape == (100, 7) and g.periodic and g.period_s == pytest.approx(1.235)
 
 
+def _hip_peak(system, gait):
+    """A worker of another process (test_models_and_gaits_pickle): the wearer's right hip's peak torque."""
+    return float(np.abs(hexo.inverse_dynamics(system, gait)["human_hip_r_torque_Nm"]).max())
+
+
+def test_models_and_gaits_pickle(tmp_path):
+    """A System and a Gait survive pickle (multiprocessing sends its arguments so): the copies give the
+    same numbers, bit for bit, a model's copy without the file it was loaded from, and in another
+    process too."""
+    import concurrent.futures
+    import multiprocessing
+    import pickle
+    import shutil
+
+    urdf = tmp_path / "model.urdf"
+    shutil.copy(hexo.load_system().path, urdf)
+    system = hexo.load_system(urdf)
+    t = np.linspace(0, 1.2, 121)
+    recorded = hexo.gait_from_arrays(t, np.degrees(hexo.default_gait(121).angles_rad), lumbar=np.full(121, -5.0),
+                                     base=np.column_stack([1.1 * t, 0.9 + 0.01 * np.sin(10 * t)]), name="arrays")
+    cases = [(system, hexo.default_gait(200), {}), (hexo.load_system(height=1.62, mass=58), recorded, {"input_cutoff": 0}),
+             (system, recorded, {"events": {"right_strike": 0.1, "right_off": 0.85, "left_strike": 0.7, "left_off": 0.25}})]
+    copies = pickle.loads(pickle.dumps(cases))
+    urdf.unlink()  # the copy carries the model's text, not its path
+    for (s, g, options), (s2, g2, options2) in zip(cases, copies):
+        assert (s2.path, s2.human_mass_kg, s2.exo_mass_kg, s2.straps) == (s.path, s.human_mass_kg, s.exo_mass_kg, s.straps)
+        assert (g2.name, len(g2), g2.periodic, g2.period_s) == (g.name, len(g), g.periodic, g.period_s)
+        for a in ("time_s", "angles_rad", "lumbar_rad", "base_m"):
+            assert np.array_equal(getattr(g2, a), getattr(g, a)), a
+        a, b = hexo.inverse_dynamics(s, g, **options), hexo.inverse_dynamics(s2, g2, **options2)
+        assert list(a) == list(b)
+        for name in a:
+            assert np.array_equal(a[name], b[name]), name
+    system, gait, _ = cases[0]
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        assert pool.submit(_hip_peak, system, gait).result(timeout=120) == _hip_peak(system, gait)
+    # a pickle of another layout is refused, not misread
+    state = gait.__getstate__()
+    with pytest.raises(hexo.InputError, match="another hexo version"):
+        hexo.Gait.__new__(hexo.Gait).__setstate__((2,) + tuple(state[1:]))
+    with pytest.raises(hexo.InputError, match="do not match"):
+        hexo.Gait.__new__(hexo.Gait).__setstate__(state[:2] + (state[2][:-1],) + tuple(state[3:]))
+
+
 def test_the_gil_is_released_during_the_computation():
     """A Python thread keeps running while another thread's inverse dynamics runs in C++: with the
     GIL held, its ticks would stop for the whole C++ part (summary's wall_time_s, about 0.5 s here)."""
