@@ -461,9 +461,7 @@ void checkRecording(const CommonOptions& o, const Gait& gait) {
 }
 }  // namespace
 
-Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics,
-                    std::shared_ptr<SharedFit> shared_fit) {
-  checkRecording(o, gait);
+System designedSystem(const CommonOptions& o, System sys) {
   if (o.strap_k >= 0 || o.strap_c >= 0) {
     const double k = o.strap_k >= 0 ? o.strap_k : (sys.straps.empty() ? 0 : sys.straps[0].stiffness);
     sys = sys.withStraps(k, o.strap_c);
@@ -474,6 +472,10 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   }
   if (!o.exo_link_mass.empty()) sys = withExoLinkMasses(sys, o.exo_link_mass);
   if (!o.strap_position.empty()) sys = withStrapPositions(sys, o.strap_position);
+  return sys;
+}
+
+ExoSettings checkedExoSettings(const CommonOptions& o, const System& sys) {
   const ExoMode exo_mode = o.exo_mode == "transparent" ? ExoMode::Transparent
                            : o.exo_mode == "passive"   ? ExoMode::Passive
                            : o.exo_mode == "assist"    ? ExoMode::Assist
@@ -506,6 +508,16 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     if ((exo_mode == ExoMode::Passive || exo_mode == ExoMode::Assist) && !(st.stiffness > 0))
       throw InputError("--exo-mode " + o.exo_mode + ": strap '" + st.name + "' has stiffness " + fmt(st.stiffness) +
                        " N/m; its stretch is force / stiffness, so give --strap-stiffness > 0");
+  return {exo_mode, assist};
+}
+
+Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string model_path, bool store_kinematics,
+                    std::shared_ptr<SharedFit> shared_fit) {
+  checkRecording(o, gait);
+  sys = designedSystem(o, std::move(sys));
+  const ExoSettings exo = checkedExoSettings(o, sys);
+  const ExoMode exo_mode = exo.mode;
+  const std::array<double, 2> assist = exo.assist;
   if (!o.grf.empty() && gait.periodic) throw InputError("--grf needs a recorded --gait, not the periodic default gait");
   // the plates' centres of pressure lie in the recording's frame, where its pelvis path places the body;
   // placed anew from the angles and the feet, the body walks elsewhere (on the shared treadmill trial its

@@ -140,6 +140,17 @@ Gait readGaitOf(const CommonOptions& o);
 /// `o` with the model's own pelvis-to-hip offset (<hexo:pelvis>) when the command line gives none and
 /// the recording is an OpenSim motion file whose path is used; otherwise `o` unchanged.
 CommonOptions withModelPelvis(const CommonOptions& o, const System& sys);
+/// The model as the options make it: the straps' stiffness and damping, the exo's mass scale, axis
+/// offsets, link masses and strap positions (throws InputError naming the option and the value).
+System designedSystem(const CommonOptions& o, System sys);
+/// The exo's mode and assist shares of the options, checked against each other and the model
+/// (`sys` as designedSystem made it): an option that needs another mode, or does nothing in this one,
+/// throws InputError. No file is read.
+struct ExoSettings {
+  ExoMode mode = ExoMode::Kinematic;
+  std::array<double, 2> assist{0, 0};  // hip, knee shares (--exo-mode assist)
+};
+ExoSettings checkedExoSettings(const CommonOptions& o, const System& sys);
 /// prepare()'s steps after reading: the strap options, measured ground reactions (--grf), the gait's
 /// kinematics, the inverse-dynamics options; on a model and a gait already read (throws InputError).
 /// `shared_fit`: the motion fit shared with other runs whose fits have the same inputs (GaitOptions::shared_fit).

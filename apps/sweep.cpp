@@ -3,6 +3,7 @@
 #include "cli.hpp"
 #include "report.hpp"
 
+#include <hexo/assist_profile.hpp>
 #include <hexo/errors.hpp>
 #include <hexo/io.hpp>
 
@@ -146,6 +147,17 @@ std::string joinedGrid(const Sweep& s) {
   return g;
 }
 
+/// The model-dependent and exo-mode checks of a case's options (designedSystem, checkedExoSettings,
+/// the --assist-profile file), as prepareRun makes them, on the case's model (loaded once into `models`).
+/// Throws InputError.
+void checkCaseDesign(const CommonOptions& o, std::map<std::string, System>& models) {
+  const std::string path = o.model.empty() ? defaultModelPath() : o.model;
+  auto it = models.find(path);
+  if (it == models.end()) it = models.emplace(path, loadSystem(path)).first;
+  checkedExoSettings(o, designedSystem(o, it->second));
+  if (!o.assist_profile.empty()) readAssistProfile(o.assist_profile);
+}
+
 /// Checks a sweep's options before any case runs: every case's hexo id options parse (a bad value names
 /// its --vary), and none is one that does nothing in a sweep. Throws InputError.
 void checkSweep(const Sweep& s) {
@@ -174,6 +186,7 @@ void checkSweep(const Sweep& s) {
                          (option == p.name ? std::string(": the values to sweep in --vary, or a fixed value after '--'")
                                            : " (the other items of --" + option + " as --vary " + option + ".KEY=VALUE)"));
   }
+  std::map<std::string, System> models;  // each model the cases use, loaded once for checkCaseDesign
   // every value of each parameter, with the others at their first values
   std::vector<std::string> first;
   for (const SweepParam& p : s.params) first.push_back(p.values.front());
@@ -206,6 +219,35 @@ void checkSweep(const Sweep& s) {
                          "straps are springs stretched by the two models' motions and it has no belt, so the strap forces that exo mode " +
                          cmd.id.exo_mode + " solves have no element there");
     }
+  // what the values do to the model and the exo's mode, case by case (a strap beyond its segment, an exo
+  // link of 100 kg, an assist share of 5, a profile file that is none, a solved exo mode on straps of
+  // stiffness 0): a value whose every case fails so is refused now, not as failed cases after the others
+  // ran; a combination that fails while each of its values works in another case is a row of bad input
+  {
+    std::vector<std::vector<std::string>> why(s.params.size());  // per value: empty once one case takes it
+    for (size_t i = 0; i < s.params.size(); ++i) why[i].assign(s.params[i].values.size(), "");
+    std::vector<std::vector<bool>> taken(s.params.size());
+    for (size_t i = 0; i < s.params.size(); ++i) taken[i].assign(s.params[i].values.size(), false);
+    for (size_t k = 0; k < s.cases(); ++k) {
+      Command cmd;
+      cmd.id.verified = s.verify;
+      std::string failure = parseSubcommandOptions("id", s.idArgs(k, nullptr), cmd);
+      if (failure.empty()) try {
+          checkCaseDesign(cmd.id, models);
+        } catch (const InputError& e) {
+          failure = e.what();
+        }
+      // the case's value of each parameter, by index (the last parameter varies fastest, as Sweep::values)
+      for (size_t i = s.params.size(), rest = k; i-- > 0; rest /= s.params[i].values.size()) {
+        const size_t vi = rest % s.params[i].values.size();
+        if (failure.empty()) taken[i][vi] = true;
+        else if (why[i][vi].empty()) why[i][vi] = failure;
+      }
+    }
+    for (size_t i = 0; i < s.params.size(); ++i)
+      for (size_t vi = 0; vi < s.params[i].values.size(); ++vi)
+        if (!taken[i][vi]) throw InputError("--vary " + s.params[i].name + "=" + s.params[i].values[vi] + ": " + why[i][vi]);
+  }
   Command cmd;
   cmd.id.verified = s.verify;
   if (std::string e = parseSubcommandOptions("id", s.fixed, cmd); !e.empty()) throw InputError("hexo sweep, the hexo id options after '--': " + e);

@@ -197,6 +197,18 @@ contains "names the grids" err.txt "is of the grid 'strap-stiffness=1000;3000', 
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1,-5 $fixed 2> err.txt; check "a bad value in --vary" 2 $?
 contains "names the --vary" err.txt "vary strap-stiffness=-5"
 [ ! -e bad.csv ]; check "no file on bad input" 0 $?
+# a value that no case can take (its model check fails whatever the other parameters are) is refused
+# before any case runs; a combination that fails while its values work elsewhere stays a row (above)
+"$hexo" sweep --out bad.csv --vary strap-position.shank_r=120,900 $fixed 2> err.txt; check "a strap position beyond its segment" 2 $?
+contains "names the value and the segment's range" err.txt "vary strap-position.shank_r=900: --strap-position 'shank_r=900': shank_r = 900 mm; expected 30 to"
+"$hexo" sweep --out bad.csv --vary exo-link-mass.thigh=1,100 --vary exo-mode=kinematic,passive $fixed 2> err.txt; check "an exo link of 100 kg in every case" 2 $?
+contains "names the value and the bound" err.txt "vary exo-link-mass.thigh=100: --exo-link-mass 'thigh=100': thigh = 100 kg; expected 0.01 to 50 kg"
+printf 'x\n' > not_a_profile.csv
+"$hexo" sweep --out bad.csv --vary assist-profile=not_a_profile.csv $fixed --exo-mode assist 2> err.txt; check "an assist profile that is none" 2 $?
+contains "names the file and the column" err.txt "vary assist-profile=not_a_profile.csv: not_a_profile.csv: column 1 is 'x'"
+"$hexo" sweep --out bad.csv --vary exo-mode=kinematic,passive $fixed --strap-stiffness 0 2> err.txt; check "a solved mode on straps of stiffness 0 in every case" 2 $?
+contains "names the mode and the strap" err.txt "vary exo-mode=passive: --exo-mode passive: strap"
+[ ! -e bad.csv ]; check "no file on a value no case takes" 0 $?
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 -- --out x 2> err.txt; check "an option that does nothing in a sweep" 2 $?
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 --shard 3/2 $fixed 2> err.txt; check "a bad shard" 2 $?
 contains "names --shard" err.txt "shard '3/2'"
