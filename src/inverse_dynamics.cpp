@@ -564,6 +564,36 @@ IdOptions withPivotHeights(IdOptions opt, Estimate&& estimate, std::vector<std::
   return opt;
 }
 
+/// The wearer's gait without the exo's load on it: the straps and the belt carry nothing.
+IdOptions wearerAlone(IdOptions opt) {
+  opt.exo_mode = ExoMode::Transparent, opt.exo_load = ExoLoad::Feet, opt.assist_hip = opt.assist_knee = 0;
+  opt.assist_torque.clear();
+  return opt;
+}
+
+/// `opt` (its wearer's height estimated from a gait whose straps carry load) with the wearer's pivot point
+/// at the one of its own gait when the estimate is no walk's and that one is (resolvePivotHeights).
+IdOptions withWalkingPivot(const System& sys, const GaitKinematics& kin, IdOptions opt, std::vector<std::string>* warnings) {
+  const double h = opt.pivot_height;
+  if ((h >= kMinWalkingPivotHeight && h <= kMaxWalkingPivotHeight) || opt.exo_mode == ExoMode::Transparent || !opt.straps) return opt;
+  double own = std::numeric_limits<double>::quiet_NaN();
+  try {
+    own = virtualPivotHeights(sys, kin, wearerAlone(opt))[0];
+  } catch (const InputError&) {
+    return opt;  // too few leaning samples without the straps' load: the estimate stays, and hexo id warns of it
+  }
+  if (!(own >= kMinWalkingPivotHeight && own <= kMaxWalkingPivotHeight)) return opt;
+  opt.pivot_height = own;
+  if (warnings) {
+    auto cm = [](double x) { return fmt(std::round(x * 1000) / 1000); };
+    warnings->push_back("the wearer's virtual pivot point, estimated from single support with the straps' forces, is " + cm(std::abs(h)) +
+                        " m " + (h < 0 ? "below" : "above") + " its centre of mass, which no walk's is (" + fmt(kMinWalkingPivotHeight) + " to " +
+                        fmt(kMaxWalkingPivotHeight) + " m above): the straps pull hard against the wearer's weight. Double support's "
+                        "forces aim at the pivot point of the wearer's own gait instead, " + cm(own) + " m above (give --pivot-height to choose)");
+  }
+  return opt;
+}
+
 bool pivotToEstimate(const IdOptions& opt) {
   return opt.horizontal == HorizontalSplit::TowardPivot && (std::isnan(opt.pivot_height) || std::isnan(opt.pivot_height_exo));
 }
@@ -612,7 +642,9 @@ IdResult inverseDynamics(const System& sys, const GaitKinematics& kin, const IdO
     PivotSums sums;
     for (int k = 0; k < n; ++k)
       if (single(k)) sums.add(each[static_cast<size_t>(k)]);
-    r.options = withPivotHeights(opt, [&] { return sums.heights(opt); }, &r.warnings);
+    bool placed = false;
+    r.options = withPivotHeights(opt, [&] { return sums.heights(opt); }, &r.warnings, &placed);
+    if (placed && std::isnan(opt.pivot_height)) r.options = withWalkingPivot(sys, kin, r.options, &r.warnings);
     samples(r.options, [&](int k) { return !single(k); }, nothing);
   }
   for (const IdSample& s : r.samples)
@@ -648,14 +680,12 @@ IdOptions resolvePivotHeights(const System& sys, const GaitKinematics& kin, IdOp
   const IdOptions given = opt;
   opt = withPivotHeights(opt, [&] { return virtualPivotHeights(sys, kin, given); }, warnings, &placed);
   if (!placed) return opt;
+  if (estimated) opt = withWalkingPivot(sys, kin, opt, warnings);
   // the wearer without the exo (IdSample::tau_h_alone) aims at its own pivot point: the one of the same gait with
   // straps and belt that carry nothing
   if (estimated && std::isnan(opt.pivot_height_alone) && (opt.wearer_alone || opt.exo_mode == ExoMode::Assist)) {
-    IdOptions alone = opt;
-    alone.exo_mode = ExoMode::Transparent, alone.exo_load = ExoLoad::Feet, alone.assist_hip = alone.assist_knee = 0;
-    alone.assist_torque.clear();
     try {
-      opt.pivot_height_alone = virtualPivotHeights(sys, kin, alone)[0];
+      opt.pivot_height_alone = virtualPivotHeights(sys, kin, wearerAlone(opt))[0];
     } catch (const InputError&) {
       // too few leaning samples without the straps' load: the wearer alone aims where the coupled run does
     }

@@ -10,6 +10,8 @@
 #include <hexo/inverse_dynamics.hpp>
 #include <hexo/rnea.hpp>
 #include <hexo/rnea_batch.hpp>
+#include <hexo/subject_model.hpp>
+#include <hexo/system.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -674,4 +676,63 @@ TEST_CASE("cycle selection: every complete cycle of a recording, none from a foo
   for (auto& s : k3.support) s.contact[0] = true;
   CHECK(gaitCycles(k3, 0).empty());
   CHECK_THROWS_WITH(gaitCycle(k3, 0), Catch::Contains("no complete right gait cycle"));
+}
+
+TEST_CASE("a light wearer's pivot point: where the straps' forces tilt the estimate below the centre of mass, double support aims at the wearer's own gait's", "[id][support]") {
+  // A 1.40 m, 40 kg wearer (hexo model --height 1.40 --mass 40) in the exo sized to fit, on the default
+  // gait: the straps' forces, large against this weight, tilt single support's reaction lines so that
+  // the estimate lands below the centre of mass (measured at 1000 samples: 0.725 m below), where no
+  // walk's pivot point is (Maus et al. 2010: 0.1-0.3 m above). Aimed there, double support's horizontal
+  // forces exceed friction and the knees pass adult norms (measured: knee -1.26..1.41 N m/kg, friction
+  // clipped in 474 of 1280 loaded foot samples). The wearer's own gait (straps and belt carrying nothing)
+  // places it 0.27 m above; hexo aims there instead and says so.
+  const System sys = loadSystemFromString(humanExoUrdf(winterSegments(1.40, 40), "test"), "light.urdf");
+  const GaitKinematics kin = gaitKinematics(sys, defaultGait());  // hexo id's 1000 samples
+  const double tilted = virtualPivotHeights(sys, kin, IdOptions{})[0];
+  IdOptions transparent;
+  transparent.exo_mode = ExoMode::Transparent;
+  const double own = virtualPivotHeights(sys, kin, transparent)[0];
+  CHECK(tilted < 0);
+  CHECK(own > 0.1);  // the literature's range (0.1-0.3 m), a margin above it
+  CHECK(own < 0.4);
+  std::vector<std::string> warnings;
+  const IdOptions resolved = resolvePivotHeights(sys, kin, IdOptions{}, &warnings);
+  CHECK(resolved.pivot_height == own);
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Catch::Contains("below its centre of mass") && Catch::Contains("pivot point of the wearer's own gait"));
+  // the library's one pass (single support first) gives the same
+  const IdResult one_pass = inverseDynamics(sys, kin, IdOptions{});
+  CHECK(one_pass.options.pivot_height == own);
+  CHECK(one_pass.warnings == warnings);
+  // against adult walking (Winter 2009: knee about -0.9..0.5 N m/kg) and the friction cone, with the
+  // tilted estimate for contrast
+  IdOptions at_tilted;
+  at_tilted.pivot_height = tilted;
+  at_tilted.pivot_height_exo = resolved.pivot_height_exo;
+  struct Outcome {
+    double knee_peak_per_kg = 0;
+    int friction_clipped = 0;
+  };
+  auto outcome = [&](const IdOptions& o) {
+    Outcome out;
+    for (const IdSample& smp : inverseDynamics(sys, kin, o).samples) {
+      for (size_t j : {size_t(1), size_t(4)}) out.knee_peak_per_kg = std::max(out.knee_peak_per_kg, std::abs(smp.tau_h[j]) / sys.human.totalMass());
+      for (int side = 0; side < 2; ++side) out.friction_clipped += smp.grf_h[side].friction_clipped;
+    }
+    return out;
+  };
+  const Outcome now = outcome(resolved), before = outcome(at_tilted);
+  INFO("knee peak " << now.knee_peak_per_kg << " N m/kg (tilted: " << before.knee_peak_per_kg << "), friction clipped in " << now.friction_clipped
+                    << " samples (tilted: " << before.friction_clipped << ")");
+  CHECK(now.knee_peak_per_kg < 0.9);
+  // friction clipped in under 5 % of the gait's 1280 loaded foot samples (measured: 44), against 37 % (474)
+  // aimed at the tilted point
+  CHECK(now.friction_clipped < 64);
+  CHECK(before.knee_peak_per_kg > 1.0);
+  CHECK(before.friction_clipped > 256);
+  // the default wearer's estimate (0.605 m above) is a walk's: kept as estimated
+  const GaitKinematics kin_default = gaitKinematics(shipped(), defaultGait(400));
+  std::vector<std::string> none;
+  CHECK(resolvePivotHeights(shipped(), kin_default, IdOptions{}, &none).pivot_height == virtualPivotHeights(shipped(), kin_default, IdOptions{})[0]);
+  CHECK(none.empty());
 }

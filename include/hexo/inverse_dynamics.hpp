@@ -249,7 +249,12 @@ std::array<double, 2> virtualPivotHeights(const System& sys, const GaitKinematic
 /// without the exo (the same gait with straps and belt that carry nothing; where that has too few leaning
 /// samples, the coupled run's). A gait with too little single support to place them gets
 /// kLiteraturePivotHeight, and a warning in `warnings` (when given). Heights already set are kept; without
-/// HorizontalSplit::TowardPivot nothing changes.
+/// HorizontalSplit::TowardPivot nothing changes. Where the straps carry load (any exo mode but
+/// Transparent, straps on) and the wearer's estimate falls outside kMinWalkingPivotHeight ..
+/// kMaxWalkingPivotHeight, the wearer's forces aim at the pivot point of its own gait instead (the same
+/// gait with straps and belt that carry nothing), with a warning, when that one lies inside: strap
+/// forces large against a light wearer's weight (a 40 kg wearer in the shipped exo: 0.73 m below the
+/// centre of mass) tilt the single-support reaction lines the estimate reads.
 IdOptions resolvePivotHeights(const System& sys, const GaitKinematics& kin, IdOptions opt, std::vector<std::string>* warnings = nullptr);
 
 /// Reads an OpenSim ground-reaction file (`_grf.mot`: ground_force_v{x,y}, ground_force_p{x,y},

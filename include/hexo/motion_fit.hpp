@@ -52,6 +52,10 @@ inline constexpr int kMaxFitKnots = 1250;
 /// 2010 report 0.1-0.3 m in walking), m: the motion fit's rows aim there, and an InverseDynamics built
 /// without a gait (include/hexo/inverse_dynamics.hpp).
 inline constexpr double kLiteraturePivotHeight = 0.2;
+/// The heights above the centre of mass a walking wearer's pivot point can have, with a wide margin
+/// around the literature's 0.1-0.3 m (m): an estimate outside them is not a walk's (inverse_dynamics.hpp,
+/// resolvePivotHeights).
+inline constexpr double kMinWalkingPivotHeight = 0, kMaxWalkingPivotHeight = 1;
 
 struct MotionFitOptions {
   /// Auto: Full for a gait without a recorded base path, Off for one with it (measured: on the shared
