@@ -102,7 +102,7 @@ void addCommon(const OptionGroups& g, CommonOptions& o) {
   input->add_option("--cycle", o.cycle,
                     "One gait cycle of a recording, from a heel strike of that foot to its next (right, left: the first such "
                     "cycle), all samples (all), or every complete cycle of both feet (each: hexo id writes one more file per "
-                    "cycle); hexo verify verifies one cycle (right or left)")
+                    "cycle); hexo verify verifies all the samples or one cycle (right, left), not each")
       ->check(CLI::IsMember({"all", "right", "left", "each"}))
       ->capture_default_str();
   input->add_option("--input-cutoff", o.input_cutoff,
@@ -654,7 +654,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
 }
 
 void checkVerifyInput(const CommonOptions& o, const VerifyCli& v, const Prepared& p) {
-  if (o.cycle == "each") throw InputError("--cycle each: hexo verify verifies one cycle; give --cycle right or --cycle left");
+  if (o.cycle == "each") throw InputError("--cycle each: hexo verify verifies one range of samples; give --cycle right, left or all");
   if (!v.wrong_mass_link.empty() && p.sys.human.find(v.wrong_mass_link) < 0 && p.sys.exo.find(v.wrong_mass_link) < 0)
     throw InputError("--wrong-mass-link: the model has no link named '" + v.wrong_mass_link + "'");
 }

@@ -398,7 +398,7 @@ json idSummary(const CommonOptions& o, const Prepared& p, const IdAccumulators& 
                   {"max_base_residual_Nm", acc.max_residual_moment},
                   {"wall_time_s", wall_time_s}};
   std::vector<std::string> warnings = p.warnings;
-  if (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) && !(p.id.pivot_height >= 0 && p.id.pivot_height <= 1))
+  if (p.id.horizontal == HorizontalSplit::TowardPivot && std::isnan(o.pivot_height) && !(p.id.pivot_height >= kMinWalkingPivotHeight && p.id.pivot_height <= kMaxWalkingPivotHeight))
     warnings.push_back("the pivot point estimated from this gait's single support is not within 1 m above the centre of mass (the "
                        "real trial's: 0.28 m); its double-support forces may be far off: check the recording or give --pivot-height");
   summary["physical_checks"] = acc.checks.report(p, warnings);

@@ -336,7 +336,7 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
     check "no cycle file of the earlier run left" 0 $?
     "$hexo" verify --torques reference --fit none --model "$models/subject01_exo.urdf" --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --cycle each --out verify_each 2> err.txt
     check "verify --cycle each" 2 $?
-    contains "says verify takes one cycle" err.txt "hexo verify verifies one cycle"
+    contains "says verify takes one cycle" err.txt "hexo verify verifies one range of samples; give --cycle right, left or all"
     contains "no output folder then" <(ls -d verify_each 2>/dev/null || echo absent) "absent"
   fi
   # the force file cut short at a line's end, its header's nRows made to match (so it is a shorter file)

@@ -418,7 +418,7 @@ def test_verify_bad_options_raise_the_cli_message(hexo_cli, tmp_path):
     with pytest.raises(ValueError) as e:
         hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), replay="everyone")
     assert str(e.value) == p.stderr.splitlines()[0]
-    with pytest.raises(ValueError, match="--cycle each: hexo verify verifies one cycle"):
+    with pytest.raises(ValueError, match="--cycle each: hexo verify verifies one range of samples"):
         hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), cycle="each")
 
 
