@@ -432,7 +432,7 @@ double inputCutoff(const CommonOptions& o, const Gait& gait) {
   // residual of 916 N unfiltered and 0 N (370 N m) at 6 Hz; fitted unfiltered (--fit full) the fit
   // changed the hip by 76 deg and left 14.7 kN (docs/validation.md, docs/design.md "Errors")
   constexpr double kOpenSimCutoff = 6.0;  // Hz, OpenSim's inverse dynamics tool's low-pass
-  const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
+  const double fs = filterRate(gait.t);  // the low-pass's rate (a recording with frames missing: its median step's)
   return kOpenSimCutoff <= 0.4 * fs ? kOpenSimCutoff : 0.0;
 }
 
@@ -445,13 +445,13 @@ constexpr double kMinWalkingJointRange = 5.0 * std::numbers::pi / 180.0;
 /// is a smooth series, never filtered.
 void checkRecording(const CommonOptions& o, const Gait& gait) {
   if (!gait.periodic) bounds::checkGait(gait);
-  // the low-pass runs at the recording's mean sampling rate (gaitKinematics); its cut-off must be
-  // below half of it
+  // the low-pass runs at the recording's sampling rate (gaitKinematics; with frames missing, on a uniform
+  // grid at its median step, lowpassFiltFiltAt); its cut-off must be below half of it
   const double cutoff = o.input_cutoff == "auto" ? 0.0 : std::stod(o.input_cutoff);  // a number (the option's check)
   if (gait.periodic && cutoff > 0)
     throw InputError("--input-cutoff filters a recorded --gait; the default gait is a smooth series, never filtered");
   if (cutoff > 0 && gait.t.size() >= 2) {
-    const double fs = static_cast<double>(gait.t.size() - 1) / (gait.t.back() - gait.t.front());
+    const double fs = filterRate(gait.t);
     auto r3 = [](double x) { return fmt(std::round(x * 1000) / 1000); };
     if (!(cutoff < fs / 2))
       throw InputError("--input-cutoff " + fmt(cutoff) + " Hz: " + gait.name + " is sampled at " + r3(fs) + " Hz (" +
@@ -579,6 +579,25 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   if (!o.grf.empty()) checkMeasuredCop(sys, kin, grf, o.grf);  // swapped plates, positions in mm: exit 2, not absurd torques
   if (profile) id.assist_torque = assistProfileTorques(o, *profile, sys, kin);
   std::vector<std::string> warnings = std::move(edge_warnings);
+  // frames missing from a recording (steps of one and a half times its median step or more): the low-pass
+  // ran on a uniform grid across them (lowpassFiltFiltAt), and the motion there is the splines'
+  if (!gait.periodic && gait.t.size() >= 3 && !uniformlySampled(gait.t)) {
+    const double h = medianStep(gait.t);
+    size_t gaps = 0, widest = 0;
+    for (size_t k = 0; k + 1 < gait.t.size(); ++k)
+      if (gait.t[k + 1] - gait.t[k] >= 1.5 * h) {
+        if (gaps++ == 0 || gait.t[k + 1] - gait.t[k] > gait.t[widest + 1] - gait.t[widest]) widest = k;
+      }
+    if (gaps) {
+      auto ms = [](double x) { return fmt(std::round(x * 1e4) / 10) + " ms"; };
+      const double d = gait.t[widest + 1] - gait.t[widest];
+      warnings.push_back(gait.name + ": " + std::to_string(gaps) + " step(s) of frames missing, the widest from " + fmtTime(gait.t[widest]) +
+                         " to " + fmtTime(gait.t[widest + 1]) + " s (" + ms(d) + " where its step is " + ms(h) + ", about " +
+                         std::to_string(static_cast<long>(std::llround(d / h)) - 1) + " frame(s))" +
+                         (go.input_cutoff > 0 ? "; the low-pass ran on a uniform grid at that step" : "") +
+                         ": across a gap the motion is the splines', not recorded");
+    }
+  }
   // a fit that ran out of iterations: its last iterate is what the inverse dynamics gets (before the
   // fit's grid, GaitOptions::fit_grid_per_knot, the default gait at 16, 20 and 28 samples a cycle:
   // base residuals of 227-393 N; with it converged at every count measured, 13-62 samples a cycle)

@@ -596,9 +596,9 @@ void smoothBasePath(const Gait& gait, const RawBasePath& raw, const GaitOptions&
     src.base = KinematicsSource::Base::Harmonics;
     return;
   }
-  const double fs = (n - 1) / (gait.t.back() - gait.t.front());
-  const std::vector<double> fx = lowpassFiltFilt(raw.x, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
-  const std::vector<double> fy = lowpassFiltFilt(raw.y, fs, std::min(opt.base_cutoff, 0.45 * fs), 4);
+  const double fs = filterRate(gait.t);  // lowpassFiltFiltAt's
+  const std::vector<double> fx = lowpassFiltFiltAt(gait.t, raw.x, std::min(opt.base_cutoff, 0.45 * fs), 4);
+  const std::vector<double> fy = lowpassFiltFiltAt(gait.t, raw.y, std::min(opt.base_cutoff, 0.45 * fs), 4);
   src.path = {CubicSpline(gait.t, fx, CubicSpline::End::NotAKnot, gait.name + " base x"),
               CubicSpline(gait.t, fy, CubicSpline::End::NotAKnot, gait.name + " base y")};
   src.base = KinematicsSource::Base::Smoothed;
@@ -692,8 +692,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   //    with the first sample one period later.
   if (opt.input_cutoff < 0 || !std::isfinite(opt.input_cutoff)) throw InputError("input low-pass cut-off must be >= 0 Hz");
   const bool filter = opt.input_cutoff > 0 && !gait.periodic;
-  const double fs = (n - 1) / (gait.t.back() - gait.t.front());
-  auto prepared = [&](std::vector<double> y) { return filter ? lowpassFiltFilt(y, fs, opt.input_cutoff, opt.input_order, n / 2) : y; };
+  auto prepared = [&](std::vector<double> y) { return filter ? lowpassFiltFiltAt(gait.t, y, opt.input_cutoff, opt.input_order, n / 2) : y; };
   std::vector<std::vector<double>> channels;
   std::vector<std::string> names;
   for (int c = 0; c < kNumAngles; ++c) {

@@ -482,3 +482,60 @@ Fourier6 Fourier6::fit(const std::vector<double>& y) {
 }
 
 }  // namespace hexo
+
+namespace hexo {
+
+double medianStep(const std::vector<double>& t) {
+  if (t.size() < 2) throw InputError("medianStep: at least two samples expected");
+  std::vector<double> d(t.size() - 1);
+  for (size_t k = 0; k + 1 < t.size(); ++k) d[k] = t[k + 1] - t[k];
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+bool uniformlySampled(const std::vector<double>& t, size_t* widest) {
+  if (t.size() < 3) return true;
+  const double h = medianStep(t);
+  bool uniform = true;
+  double wide = 0;
+  for (size_t k = 0; k + 1 < t.size(); ++k) {
+    const double d = t[k + 1] - t[k];
+    if (std::abs(d - h) > 0.01 * h) uniform = false;
+    if (d > wide) {
+      wide = d;
+      if (widest) *widest = k;
+    }
+  }
+  return uniform;
+}
+
+std::vector<double> lowpassFiltFiltAt(const std::vector<double>& t, const std::vector<double>& x, double fc, int order, int pad) {
+  const size_t n = t.size();
+  if (x.size() != n) throw InputError("low-pass filter: " + std::to_string(x.size()) + " values for " + std::to_string(n) + " times");
+  if (n < 2) return x;
+  const double span = t.back() - t.front();
+  if (uniformlySampled(t)) return lowpassFiltFilt(x, (static_cast<double>(n) - 1) / span, fc, order, pad);
+  // the uniform grid: as many steps of about the median step as fit the span
+  const double h = medianStep(t);
+  const size_t m = static_cast<size_t>(std::llround(span / h)) + 1;
+  std::vector<double> grid(m), on_grid(m);
+  const CubicSpline through(t, x, CubicSpline::End::NotAKnot, "low-pass filter's samples");
+  for (size_t i = 0; i < m; ++i) {
+    grid[i] = i + 1 == m ? t.back() : t.front() + span * static_cast<double>(i) / static_cast<double>(m - 1);
+    on_grid[i] = through.value(grid[i]);
+  }
+  // the padding: the same span of time on the grid
+  const int grid_pad = pad < 0 ? -1 : static_cast<int>(std::llround(pad * static_cast<double>(m - 1) / static_cast<double>(n - 1)));
+  const CubicSpline back(grid, lowpassFiltFilt(on_grid, (static_cast<double>(m) - 1) / span, fc, order, grid_pad), CubicSpline::End::NotAKnot,
+                         "low-pass filter's grid");
+  std::vector<double> y(n);
+  for (size_t k = 0; k < n; ++k) y[k] = back.value(t[k]);
+  return y;
+}
+
+double filterRate(const std::vector<double>& t) {
+  if (t.size() < 2) throw InputError("filterRate: at least two samples expected");
+  return uniformlySampled(t) ? (static_cast<double>(t.size()) - 1) / (t.back() - t.front()) : 1 / medianStep(t);
+}
+
+}  // namespace hexo

@@ -382,6 +382,25 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   head -n 60 "$trial/IK/subject01_walk_IK.mot" > cut_ik.mot
   "$hexo" id --gait cut_ik.mot --pelvis-to-hip -0.0724 -0.0677 --out short 2> err.txt; check "a motion file cut short" 2 $?
   contains "names it" err.txt "cut_ik.mot: line .* of the header gives 151 rows, but the file has 49 data rows"
+  # frames missing (rows 61, 62 and 91 of the 60 Hz motion dropped, its header's count made to match): the
+  # low-pass runs on a uniform grid across the gaps, and the torques stay the full recording's (measured:
+  # within 0.60 N m; filtered as if uniformly sampled, as before, 211 N m at the first gap), with a warning
+  awk '/endheader/ { h = NR } h && NR > h + 1 && (NR - h - 1 == 61 || NR - h - 1 == 62 || NR - h - 1 == 91) { next } { print }' \
+      "$trial/IK/subject01_walk_IK.mot" | sed 's/^nRows=151/nRows=148/' > dropped_ik.mot
+  for g in "$trial/IK/subject01_walk_IK.mot" dropped_ik.mot; do
+    "$hexo" id --gait "$g" --pelvis-to-hip -0.0724 -0.0677 --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --no-straps --no-figures \
+        --out "frames_$(basename "$g" .mot)" > "frames_$(basename "$g" .mot).txt" 2>&1
+    check "the trial with and without frames missing ($(basename "$g"))" 0 $?
+  done
+  contains "warns of the frames missing" frames_dropped_ik.txt "dropped_ik.mot: 2 step(s) of frames missing, the widest from 0.98333333 to 1.03333333 s (50 ms where its step is 16.7 ms, about 2 frame(s)); the low-pass ran on a uniform grid"
+  python3 - frames_subject01_walk_IK/id.csv frames_dropped_ik/id.csv <<'PY'
+import csv, sys
+full = {round(float(r["time_s"]), 6): r for r in csv.DictReader(open(sys.argv[1]))}
+worst = max(abs(float(r[c]) - float(full[round(float(r["time_s"]), 6)][c]))
+            for r in csv.DictReader(open(sys.argv[2])) for c in r if c.startswith("human_") and c.endswith("_torque_Nm"))
+sys.exit(0 if worst < 2 else 1)
+PY
+  check "the torques with frames missing are the full recording's (within 2 N m)" 0 $?
   # two force-plate rows swapped in the middle (first and last in place): refused, naming the rows
   awk '/endheader/ { h = NR } h && NR == h + 302 { held = $0; next } { print } h && NR == h + 303 { print held }' \
       "$trial/ExperimentalData/subject01_walk_grf.mot" > swapped_grf.mot

@@ -224,6 +224,49 @@ TEST_CASE("zero-lag Butterworth: passes slow signals without lag, removes fast o
   }
 }
 
+TEST_CASE("zero-lag Butterworth on samples with frames missing: filtered on a uniform grid, as the full recording is", "[signal][filter]") {
+  // 200 Hz of a walking-like signal (1 Hz and 3 Hz, under the 6 Hz cut-off), then frames dropped: 3 at
+  // 0.75 s and 4 at 1.30 s, as a capture system drops them (noise above the cut-off would add what no
+  // filter can know: what the dropped frames held of it)
+  const double fs = 200, fc = 6;
+  auto signal = [](double t) { return std::sin(2 * kPi * t) + 0.3 * std::sin(2 * kPi * 3 * t + 1); };
+  std::vector<double> t_full, x_full, t, x;
+  for (int k = 0; k < 400; ++k) {
+    const double tk = k / fs;
+    t_full.push_back(tk), x_full.push_back(signal(tk));
+    if ((k >= 150 && k < 153) || (k >= 260 && k < 264)) continue;
+    t.push_back(tk), x.push_back(signal(tk));
+  }
+  // uniform samples: lowpassFiltFilt's own numbers, to the bit
+  CHECK(uniformlySampled(t_full));
+  CHECK(lowpassFiltFiltAt(t_full, x_full, fc, 3, 200) == lowpassFiltFilt(x_full, fs, fc, 3, 200));
+  size_t widest = 0;
+  CHECK_FALSE(uniformlySampled(t, &widest));
+  CHECK(t[widest] == Approx(259 / fs));  // the 4-frame gap
+  CHECK(medianStep(t) == Approx(1 / fs).epsilon(1e-12));
+  CHECK(filterRate(t) == Approx(fs).epsilon(1e-9));
+  const std::vector<double> full = lowpassFiltFilt(x_full, fs, fc, 3, 200);
+  const std::vector<double> gaps = lowpassFiltFiltAt(t, x, fc, 3, 200 * 393 / 399);
+  // the samples filtered as if uniform (the rate from their count over the span, as before): the gaps'
+  // jumps read as fast changes
+  const std::vector<double> naive = lowpassFiltFilt(x, (static_cast<double>(t.size()) - 1) / (t.back() - t.front()), fc, 3, 200);
+  double off = 0, off_naive = 0, off_signal = 0;
+  for (size_t i = 0, k = 0; i < t.size(); ++i) {
+    while (t_full[k] < t[i] - 1e-12) ++k;
+    if (t[i] < 0.25 || t[i] > 1.75) continue;  // away from the ends' padding
+    off = std::max(off, std::abs(gaps[i] - full[k]));
+    off_naive = std::max(off_naive, std::abs(naive[i] - full[k]));
+    off_signal = std::max(off_signal, std::abs(gaps[i] - signal(t[i])));
+  }
+  INFO("largest difference from the full recording's filter: " << off << " (filtered as uniform: " << off_naive << "), from the signal: " << off_signal);
+  // a cubic spline across 20 ms of a signal of 1 and 3 Hz misses it by about h^4 |x''''| / 384 < 1e-6
+  CHECK(off < 1e-4);
+  CHECK(off_naive > 0.03);  // as if uniform: the samples after a gap shifted by up to 7 steps, 35 ms
+  // the signal itself: the 3 Hz part attenuated by |H(3 Hz)|^2 = 1 / (1 + (3/6)^6) = 0.985 (forward and
+  // backward), 0.3 * 0.015 = 0.0046
+  CHECK(off_signal < 6e-3);
+}
+
 TEST_CASE("default gait: samples follow the published Fourier table, left = right half a cycle later", "[gait]") {
   const Gait g = defaultGait(100);
   REQUIRE(g.angles.rows() == 100);
