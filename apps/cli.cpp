@@ -331,6 +331,12 @@ int parseCommandLine(int argc, const char* const* argv, Command& cmd, std::ostre
             << " it would change nothing\nRun with --help for more information.\n";
         return 2;
       }
+    // --no-straps leaves the straps out of hexo id's torques; the forward model keeps them
+    if (!own_id && cmd.verify.no_straps)
+      return refuse(torques == "reference"
+                        ? "--no-straps with --torques reference: it would leave the straps out of the verifier's own Newton-Euler torques while "
+                          "its forward model keeps them, which is the deliberate error --id-no-straps (give that to see the check fail)"
+                        : "--no-straps with --torques " + torques + ": the file's torques are replayed as they are, so it would change nothing");
     for (const CLI::Option* opt : reference_only)
       if (torques != "reference" && opt->count() > 0) {
         err << opt->get_name() << ": it acts in the verification of the verifier's own Newton-Euler torques (--torques reference); with --torques " << torques

@@ -676,6 +676,7 @@ json verifyParameters(const CommonOptions& o, const VerifyCli& v, const Prepared
   params["torques"] = v.torques;
   params["replay_support"] = v.replay_support;
   params["torque_scale"] = v.torque_scale;
+  params["id_no_straps"] = v.id_no_straps;  // a deliberate error, as torque_scale and wrong_mass_*
   params["wrong_mass_link"] = v.wrong_mass_link;
   params["wrong_mass_factor"] = v.wrong_mass_factor;
   const ContactParams& c = vo.contact;

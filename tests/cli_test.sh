@@ -248,6 +248,11 @@ contains "a wrong exo mass in the exo replay: the support warns" verify_exo_mass
 contains "summary: the support corrected the replay" verify_exo_mass/summary.json '"support_corrected_the_replay": true'
 "$hexo" verify --torques reference --fit none --samples 60 --replay-support recorded --out verify_recorded > /dev/null; check "full replay with the support recorded (open loop): outside the bands" 1 $?
 contains "summary: recorded, no change given" verify_recorded/summary.json '"replay_change": null'
+# the straps left out of the Newton-Euler torques on purpose: the check fails, and the summary says it was asked to
+"$hexo" verify --torques reference --fit none --samples 60 --replay exo --id-no-straps --no-figures --out verify_no_straps > /dev/null
+check "the straps left out of the torques on purpose: outside the bands" 1 $?
+contains "summary: the deliberate error recorded" verify_no_straps/summary.json '"id_no_straps": true'
+contains "and a run without it records none" verify_recorded/summary.json '"id_no_straps": false'
 
 fi
 
@@ -667,6 +672,7 @@ gives the unit of columns mapped by --column, and none is|id --gait units.csv --
 --split: it acts on the inverse dynamics whose torques hexo verify replays with --torques id; with --torques reference it would change nothing|verify --torques reference --split linear
 --wrong-mass-link: it acts in the verification of the verifier's own Newton-Euler torques (--torques reference); with --torques id it would change nothing|verify --wrong-mass-link H_thigh_r
 --torques: nosuch.csv is neither id, reference nor a readable file|verify --torques nosuch.csv
+--no-straps with --torques reference: it would leave the straps out of the verifier's own Newton-Euler torques while its forward model keeps them, which is the deliberate error --id-no-straps|verify --torques reference --no-straps
 m_mass.urdf: link 'H_thigh_r' <inertial>: mass 1e+300 kg; expected a segment's mass, 0.001 to 1000 kg|id --model m_mass.urdf
 m_origin.urdf: joint 'H_knee_r': origin xyz="0 -1e+300 0" has a coordinate beyond +-10 m|id --model m_origin.urdf
 m_stiff.urdf: <hexo:strap name="strap_shank_l">: stiffness="1e300" N/m; expected at most 1e+07 N/m|id --model m_stiff.urdf
