@@ -252,6 +252,24 @@ void checkSweep(const Sweep& s) {
   cmd.id.verified = s.verify;
   if (std::string e = parseSubcommandOptions("id", s.fixed, cmd); !e.empty()) throw InputError("hexo sweep, the hexo id options after '--': " + e);
   if (cmd.id.cycle == "each") throw InputError("--cycle each: a sweep reports one range of rows per case; give right, left or all");
+  // speed-scale divides the gait's times: what is measured or given on the recording's own clock would
+  // no longer be at its motion (the plates' forces, events in seconds)
+  for (const SweepParam& p : s.params)
+    if (p.name == "speed-scale") {
+      if (!cmd.id.grf.empty())
+        throw InputError("--vary speed-scale with --grf: the gait's times are divided by the scale, and the force plates' measured forces "
+                         "cannot be re-timed to another speed; give the events with --events (in % of the recording) instead");
+      for (const std::string& spec : cmd.id.events) {
+        const std::string times = spec.substr(spec.find('=') + 1);
+        for (size_t a = 0; a <= times.size();) {
+          const size_t b = std::min(times.find(',', a), times.size());
+          if (b > a && times[b - 1] != '%')
+            throw InputError("--vary speed-scale with --events " + spec + ": the gait's times are divided by the scale, so an event in "
+                             "seconds of the recording's clock would fall elsewhere in the motion; give the events in % of the recording");
+          a = b + 1;
+        }
+      }
+    }
   if (s.verify && cmd.id.exo_mode != "kinematic")
     throw InputError("--exo-mode " + cmd.id.exo_mode + " with --verify: the forward verification replays the paper's route (kinematic) only; "
                      "its straps are springs and it has no belt");

@@ -209,6 +209,15 @@ contains "names the file and the column" err.txt "vary assist-profile=not_a_prof
 "$hexo" sweep --out bad.csv --vary exo-mode=kinematic,passive $fixed --strap-stiffness 0 2> err.txt; check "a solved mode on straps of stiffness 0 in every case" 2 $?
 contains "names the mode and the strap" err.txt "vary exo-mode=passive: --exo-mode passive: strap"
 [ ! -e bad.csv ]; check "no file on a value no case takes" 0 $?
+# the speed scale divides the gait's times: the plates' forces and events in seconds of the recording's
+# clock cannot follow, and are refused (events in % can)
+printf 'time,pitch_deg,hip_r_deg,knee_r_deg,ankle_r_deg,hip_l_deg,knee_l_deg,ankle_l_deg\n' > rec.csv
+for k in $(seq 0 119); do awk -v k=$k 'BEGIN { t = k / 100; printf "%.2f,0,%.4f,%.4f,0,%.4f,%.4f,0\n", t, 20 * sin(5 * t), -30 * (1 + sin(5 * t)), -20 * sin(5 * t), -30 * (1 - sin(5 * t)) }' >> rec.csv; done
+"$hexo" sweep --out bad.csv --vary speed-scale=1,1.2 -- --gait rec.csv --grf rec.csv 2> err.txt; check "the speed scale with force plates" 2 $?
+contains "says the plates cannot be re-timed" err.txt "vary speed-scale with --grf: the gait's times are divided by the scale"
+"$hexo" sweep --out bad.csv --vary speed-scale=1,1.2 -- --gait rec.csv --events right_strike=0.1 --events left_off=40% 2> err.txt; check "the speed scale with events in seconds" 2 $?
+contains "names the event" err.txt "vary speed-scale with --events right_strike=0.1: the gait's times are divided by the scale"
+[ ! -e bad.csv ]; check "no file then either" 0 $?
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 -- --out x 2> err.txt; check "an option that does nothing in a sweep" 2 $?
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 --shard 3/2 $fixed 2> err.txt; check "a bad shard" 2 $?
 contains "names --shard" err.txt "shard '3/2'"
