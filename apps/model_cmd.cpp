@@ -222,6 +222,15 @@ int runModel(const ModelCli& m, std::ostream& out) {
     out << "  WARNING: the exo's " << fmt(sys.exo.totalMass()) << " kg is " << fmt(std::round(100 * sys.exo.totalMass() / h.totalMass()))
         << " % of the wearer's " << fmt(h.totalMass()) << " kg: its masses are an adult device's; hexo id --exo-mass-scale or --exo-link-mass "
         << "sizes them\n";
+  // Winter's fractions are of adults of ordinary build: far from it (WHO's severe thinness below 16 kg/m^2,
+  // its class III obesity from 40) a segment's share of the mass is not the table's
+  if (!std::isnan(m.height) && !std::isnan(m.mass)) {
+    const double bmi = m.mass / (m.height * m.height);
+    if (bmi < 16 || bmi > 40)
+      out << "  WARNING: --height " << fmt(m.height) << " m and --mass " << fmt(m.mass) << " kg give a body mass index of " << fmt(std::round(bmi * 10) / 10)
+          << " kg/m^2, outside 16 to 40 (WHO's severe thinness and class III obesity): Winter's (2009) shares of mass per segment are "
+             "of adults of ordinary build and will not be this subject's\n";
+  }
   if (!m.residuals_gait.empty())
     out << "  torso's centre of mass moved " << fmt(std::round(shift.shift * 1e4) / 10) << " mm forward along the torso (the residual reduction's step, "
         << m.residuals_cycle << " of " << m.residuals_gait << ", " << shift.samples << " samples): the base's residual pitch moment with the "

@@ -870,6 +870,11 @@ contains "names --force" err.txt "give --force"
 if grep -q "WARNING" winter.txt; then echo "FAIL: an adult's model is warned of"; fails=$((fails + 1)); else echo "ok: no warning for an adult's model"; fi
 "$hexo" model --height 1.0 --mass 25 --out child.urdf > child.txt; check "hexo model of a 25 kg child" 0 $?
 contains "warns that the adult exo is half the child's mass" child.txt "WARNING: the exo's 12 kg is 48 % of the wearer's 25 kg"
+if grep -q "body mass index" child.txt; then echo "FAIL: a child's build (25 kg/m^2) is warned of"; fails=$((fails + 1)); else echo "ok: a child's build is no odd one"; fi
+"$hexo" model --height 1.0 --mass 300 --out heavy.urdf > heavy.txt; check "hexo model at 300 kg/m^2 writes the model" 0 $?
+contains "warns of a build the table is not of" heavy.txt "WARNING: --height 1 m and --mass 300 kg give a body mass index of 300 kg/m^2, outside 16 to 40"
+"$hexo" model --height 2.5 --mass 25 --out thin.urdf > thin.txt; check "hexo model at 4 kg/m^2 writes the model" 0 $?
+contains "and of the other end" thin.txt "body mass index of 4 kg/m^2"
 "$hexo" model --height 3.1 --mass 72.6 --out tall.urdf 2> err.txt; check "hexo model: a stature beyond a human's" 2 $?
 contains "names the option, the value and the range" err.txt "\-\-height 3.1: expected a stature in m within \[1, 2.5\]"
 "$hexo" model --height 1.8 --mass 12 --out light.urdf 2> err.txt; check "hexo model: a body mass below a human's" 2 $?
