@@ -131,7 +131,9 @@ void addCommon(const OptionGroups& g, CommonOptions& o) {
                     "left_strike or left_off and T in s of the recording's time (or P% of the recording); repeat per event kind. "
                     "Before a foot's first event it is loaded if that event is a toe-off, after its last if that is a strike");
   input->add_option("--contact-height", o.contact_height,
-                    "A foot is loaded when its lowest point is this close to the ground (m; gaits without events)")
+                    "A foot is loaded when its lowest point is this close to the ground (m; gaits without events). Given, the events are "
+                    "the feet's heights'; without it, where those are no walking's (segments that do not fit the angles), they come from "
+                    "the feet's positions relative to the hip (Zeni et al. 2008)")
       ->check(finiteIn(0.0, 0.2))
       ->capture_default_str();
   output->add_flag("--no-figures", o.no_figures, "Write no pictures and no index.html (plots, renders, animation)");
@@ -557,6 +559,7 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   GaitOptions go;
   go.exo_delay = exo_mode == ExoMode::Kinematic ? o.exo_delay : 0.0;
   go.contact_height = o.contact_height;
+  go.positions_fallback = !o.given.count("--contact-height");  // asked for the heights' threshold: the heights' events
   go.input_cutoff = inputCutoff(o, gait);
   go.stored = store_kinematics;
   go.shared_fit = std::move(shared_fit);

@@ -201,8 +201,13 @@ std::vector<std::string> implausiblePhases(const GaitKinematics& kin, std::vecto
 /// ground; detected events outside 5-25 %, or not two, or with a phase walking cannot have, get a
 /// warning, and so do detected events in a recording too short to hold a complete cycle to check.
 json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::string>& warnings) {
-  const std::string source = !o.grf.empty() ? "the force plates (20 N)" : !o.events.empty() ? "--events" : p.gait.has_events ? "the gait's own"
-                                                                                                                           : "the feet's heights (detected)";
+  const bool by_positions = p.kin.events_detected_by == GaitKinematics::Detection::FootPositions;
+  const std::string source = !o.grf.empty()      ? "the force plates (20 N)"
+                             : !o.events.empty() ? "--events"
+                             : p.gait.has_events ? "the gait's own"
+                             : by_positions      ? "the feet's positions relative to the hip (detected, Zeni et al. 2008; the feet's heights gave no walking)"
+                                                 : "the feet's heights (detected)";
+  const std::string found_from = by_positions ? "the feet's positions" : "the feet's heights";
   std::vector<SampleRange> cycles;
   if (p.kin.period > 0) {
     cycles.push_back({0, p.kin.t.size() - 1});
@@ -253,11 +258,11 @@ json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::str
     std::string why;
     for (size_t i = 0; i < wrong.size() && i < 2; ++i) why += (why.empty() ? ": " : "; ") + wrong[i];
     if (wrong.size() > 2) why += "; and " + std::to_string(wrong.size() - 2) + " more";
-    warnings.push_back("the gait events found from the feet's heights are implausible" + why +
+    warnings.push_back("the gait events found from " + found_from + " are implausible" + why +
                        " (walking has two double supports of 5-25 % per cycle, each handing the support from one foot to the other; see "
                        "summary.json, events): give them with --events");
   } else if (detected && cycles.empty()) {
-    warnings.push_back("the gait events found from the feet's heights could not be checked: the recording holds no complete cycle of the "
+    warnings.push_back("the gait events found from " + found_from + " could not be checked: the recording holds no complete cycle of the "
                        "right foot, from one heel strike to the next (walking has two double supports of 5-25 % of it; see summary.json, "
                        "events): give them with --events if they are known");
   }

@@ -502,6 +502,136 @@ std::vector<std::array<bool, 2>> contactsFromHeights(const System& sys, const st
   return c;
 }
 
+/// Gait events from the feet's forward positions relative to the hip axis, for a recording without a
+/// pelvis path (Zeni, Richards & Higginson 2008, "Two simple methods for determining gait events during
+/// treadmill and overground walking using kinematic data", Gait Posture 27:710-714): a heel strike where
+/// the heel is furthest ahead of the hip axis, a toe-off where the toe is furthest behind it. It needs
+/// neither the ground nor the body's path, so segments that do not fit the recorded angles (the feet's
+/// heights then wrong by centimetres) leave it as good as the angles. The heel and toe are the foot's
+/// rearmost and foremost contact points. Per sample [right, left] contact flags; empty when a foot has no
+/// strike or no toe-off, or its events do not alternate.
+std::vector<std::array<bool, 2>> contactsFromFootPositions(const System& sys, const std::vector<double>& t, const KinematicsSource& src) {
+  const size_t n = t.size();
+  if (n < 5) return {};
+  Workspace<double> ws(sys.human);
+  VecX<double> q(kNumCoords);
+  double qd[kNumCoords], qdd[kNumCoords];
+  std::array<std::vector<double>, 2> heel, toe;  // forward of the hip axis (m), per sample
+  std::array<std::array<size_t, 2>, 2> ends{};   // per side: index of the rearmost and the foremost contact point
+  for (int side = 0; side < 2; ++side) {
+    const Body& b = sys.human.body(sys.human_seg.foot(side));
+    for (size_t j = 0; j < b.contacts.size(); ++j) {
+      if (b.contacts[j].p_B.x() < b.contacts[ends[side][0]].p_B.x()) ends[side][0] = j;
+      if (b.contacts[j].p_B.x() > b.contacts[ends[side][1]].p_B.x()) ends[side][1] = j;
+    }
+    heel[side].resize(n), toe[side].resize(n);
+  }
+  for (size_t k = 0; k < n; ++k) {
+    src.recorded(k, q.data(), qd, qdd);
+    bodyPoses<double>(sys.human, ws, q);
+    for (int side = 0; side < 2; ++side) {
+      const int foot = sys.human_seg.foot(side);
+      const Body& b = sys.human.body(foot);
+      heel[side][k] = pointPosition(ws, foot, b.contacts[ends[side][0]].p_B).x() - q[kBaseX];
+      toe[side][k] = pointPosition(ws, foot, b.contacts[ends[side][1]].p_B).x() - q[kBaseX];
+    }
+  }
+  // the extrema: each the largest within 0.25 s either side (a stride of walking takes 0.8-1.5 s) and
+  // standing out of that stretch by a fifth of the signal's range, not at the recording's ends
+  constexpr double kHalfWindow = 0.25, kProminence = 0.2;
+  auto peaks = [&](const std::vector<double>& y) {
+    std::vector<size_t> at;
+    const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+    const double range = *hi - *lo;
+    for (size_t k = 1; k + 1 < n; ++k) {
+      if (!(y[k] > y[k - 1] && y[k] >= y[k + 1])) continue;
+      bool top = true;
+      double low = y[k];
+      for (size_t i = k; i-- > 0 && t[k] - t[i] <= kHalfWindow;) top = top && y[i] <= y[k], low = std::min(low, y[i]);
+      for (size_t i = k + 1; i < n && t[i] - t[k] <= kHalfWindow; ++i) top = top && y[i] <= y[k], low = std::min(low, y[i]);
+      if (top && y[k] - low > kProminence * range) at.push_back(k);
+    }
+    return at;
+  };
+  std::vector<std::array<bool, 2>> c(n);
+  for (int side = 0; side < 2; ++side) {
+    std::vector<double> behind(n);
+    for (size_t k = 0; k < n; ++k) behind[k] = -toe[side][k];
+    std::vector<std::pair<size_t, bool>> ev;  // sample, heel strike (true) or toe-off
+    for (size_t k : peaks(heel[side])) ev.emplace_back(k, true);
+    for (size_t k : peaks(behind)) ev.emplace_back(k, false);
+    std::sort(ev.begin(), ev.end());
+    const bool strikes = std::any_of(ev.begin(), ev.end(), [](const auto& e) { return e.second; });
+    const bool offs = std::any_of(ev.begin(), ev.end(), [](const auto& e) { return !e.second; });
+    if (!strikes || !offs) return {};
+    for (size_t i = 1; i < ev.size(); ++i)
+      if (ev[i].second == ev[i - 1].second) return {};
+    // loaded from a strike to the next toe-off; before the first event as that event says
+    bool loaded = !ev.front().second;
+    for (size_t k = 0, e = 0; k < n; ++k) {
+      while (e < ev.size() && ev[e].first <= k) loaded = ev[e++].second;
+      c[k][static_cast<size_t>(side)] = loaded;
+    }
+  }
+  return c;
+}
+
+/// Whether contact flags [right, left] per sample are walking's, by the rules hexo id's events check
+/// reports on (apps/report.cpp, eventsCheck): never neither foot on the ground, every double support
+/// handing the support from one foot to the other, no hand-over without one, no double support of
+/// more than 0.5 s, and in each complete cycle of the right foot (a strike to the next) two double
+/// supports of 5-25 % of it.
+bool walkingContacts(const std::vector<double>& t, const std::vector<std::array<bool, 2>>& c) {
+  struct Phase {
+    int kind;  // 0 right alone, 1 left alone, 2 both, 3 neither
+    size_t first, last;
+  };
+  std::vector<Phase> ph;
+  for (size_t k = 0; k < c.size(); ++k) {
+    const int kind = c[k][0] && c[k][1] ? 2 : c[k][0] ? 0 : c[k][1] ? 1 : 3;
+    if (ph.empty() || ph.back().kind != kind) ph.push_back({kind, k, k});
+    else ph.back().last = k;
+  }
+  for (size_t i = 0; i < ph.size(); ++i) {
+    if (ph[i].kind == 3) return false;
+    // a double support of more than half a second (walking's take 0.1-0.3 s) is standing, or no contact found
+    if (ph[i].kind == 2 && t[ph[i].last] - t[ph[i].first] > 0.5) return false;
+    if (i == 0 || i + 1 == ph.size()) continue;
+    const int before = ph[i - 1].kind, after = ph[i + 1].kind;
+    if (ph[i].kind == 2 && before == after) return false;   // a double support that hands nothing over
+    if (ph[i].kind < 2 && after < 2 && after != ph[i].kind) return false;  // a hand-over without one
+  }
+  std::vector<size_t> strikes;
+  for (size_t k = 1; k < c.size(); ++k)
+    if (c[k][0] && !c[k - 1][0]) strikes.push_back(k);
+  for (size_t i = 1; i < strikes.size(); ++i) {
+    const double T = t[strikes[i]] - t[strikes[i - 1]];
+    int count = 0;
+    bool ok = true;
+    for (const Phase& f : ph)
+      if (f.kind == 2 && f.first >= strikes[i - 1] && f.first < strikes[i]) {
+        const double d = (f.last + 1 < t.size() ? t[f.last + 1] : t[f.last]) - t[f.first];
+        ++count, ok = ok && d >= 0.05 * T && d <= 0.25 * T;
+      }
+    if (count != 2 || !ok) return false;
+  }
+  return true;
+}
+
+/// The contacts of a recording without events: from the feet's heights, or where those are not
+/// walking's (walkingContacts; segments that do not fit the recorded angles put the feet centimetres
+/// off) and the feet's positions relative to the hip give walking's, from those (out.events_detected_by).
+std::vector<std::array<bool, 2>> detectedContacts(const System& sys, const std::vector<double>& t, const KinematicsSource& src,
+                                                  const GaitOptions& opt, GaitKinematics& out) {
+  std::vector<std::array<bool, 2>> c = contactsFromHeights(sys, t, src, opt.contact_height, opt.min_contact_time);
+  out.events_detected_by = GaitKinematics::Detection::Heights;
+  if (!opt.positions_fallback || walkingContacts(t, c)) return c;
+  std::vector<std::array<bool, 2>> z = contactsFromFootPositions(sys, t, src);
+  if (z.empty() || !walkingContacts(t, z)) return c;
+  out.events_detected_by = GaitKinematics::Detection::FootPositions;
+  return z;
+}
+
 struct RawBasePath {
   std::vector<double> x, y;  // per sample (a periodic gait: one more, the next cycle's start)
 };
@@ -732,9 +862,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
     src.path = sampledSplines(gait.t, std::move(xy), out.period, {gait.name + " base_x", gait.name + " base_y"});
     src.base = KinematicsSource::Base::Recorded;
     out.speed = meanSpeed();
-    contact = !gait.contact.empty() ? gait.contact
-              : gait.has_events   ? contactsFromEvents(gait)
-                                  : contactsFromHeights(sys, gait.t, src, opt.contact_height, opt.min_contact_time);
+    contact = !gait.contact.empty() ? gait.contact : gait.has_events ? contactsFromEvents(gait) : detectedContacts(sys, gait.t, src, opt, out);
     out.support = supportStates(gait.t, contact, out.period);
   } else {
     if (!gait.contact.empty()) {
@@ -743,7 +871,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
       contact = contactsFromEvents(gait);
     } else {
       smoothBasePath(gait, rollingBasePath(sys, gait, src, nullptr, opt.rolling_blend, opt.threads), opt, src, out);
-      contact = contactsFromHeights(sys, gait.t, src, opt.contact_height, opt.min_contact_time);
+      contact = detectedContacts(sys, gait.t, src, opt, out);
     }
     out.support = supportStates(gait.t, contact, out.period);
     smoothBasePath(gait, rollingBasePath(sys, gait, src, &out.support, opt.rolling_blend, opt.threads), opt, src, out);
@@ -875,6 +1003,7 @@ GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& ro
   out.speed = kin.speed;
   out.period = rows.size() == kin.t.size() ? kin.period : 0;
   out.fit = kin.fit;
+  out.events_detected_by = kin.events_detected_by;
   return out;
 }
 

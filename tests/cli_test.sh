@@ -357,11 +357,40 @@ if [ -n "$data" ] && [ -f "$trial/IK/subject01_walk_IK.mot" ]; then
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --events right_strike=9 --out events_bad 2> err.txt
   check "an event outside the recording" 2 $?
   contains "names the event and the recording's span" err.txt "--events 'right_strike=9': 9 s is outside the recording (0 to 2.5 s)"
-  # detected events that walking cannot have are warned of (Table 2's legs on the subject's angles)
-  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --out events_odd > events_odd.txt
+  # detected events that walking cannot have are warned of: Table 2's legs on the subject's angles put the
+  # feet centimetres off, and their heights (asked for by --contact-height) give no walking
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --contact-height 0.01 --out events_odd > events_odd.txt
   contains "warns of implausible detected events" events_odd.txt "WARNING: the gait events found from the feet's heights are implausible"
   # and of the moments they give, which no adult needs to walk (the peak per kg, where it is)
   contains "warns of moments beyond adult walking's" events_odd.txt "WARNING: the wearer's moments pass what adults need to walk (below about 2 N m/kg at every joint; Winter 2009): hip_r "
+  # without --contact-height the events come then from the feet's positions relative to the hip (Zeni et al.
+  # 2008), which need neither the ground nor fitting segments: within two 60 Hz samples (35 ms) of the force
+  # plates' (measured: 30 ms at most), and moments an adult's (hip_r 1.29 N m/kg where the heights' gave 4.4)
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --input-cutoff 6 --no-figures --out events_zeni > events_zeni.txt
+  check "the trial on Table 2's legs, events detected" 0 $?
+  contains "says where its events come from" events_zeni.txt "gait events from the feet's positions relative to the hip (detected, Zeni et al. 2008; the feet's heights gave no walking)"
+  if grep -q "are implausible\|pass what adults need" events_zeni.txt; then echo "FAIL: the feet's positions' events warned of"; fails=$((fails + 1)); else echo "ok: no implausible events, no moments beyond an adult's"; fi
+  python3 - events_zeni/id.csv <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+t = [float(r["time_s"]) for r in rows]
+code = [int(float(r["support_code"])) for r in rows]  # 1 right, 2 left, 3 double
+on = [[c in (1, 3) for c in code], [c in (2, 3) for c in code]]
+found = {"right_strike": [], "right_off": [], "left_strike": [], "left_off": []}
+for side, name in ((0, "right"), (1, "left")):
+    for k in range(1, len(t)):
+        if on[side][k] != on[side][k - 1]:
+            found[name + ("_strike" if on[side][k] else "_off")].append(t[k])
+plates = {"right_strike": [0.6183, 1.8533], "right_off": [0.165, 1.41], "left_strike": [1.2467, 2.46], "left_off": [0.7883, 2.0183]}
+worst = 0
+for name, times in plates.items():
+    for tp in times:
+        if 0.1 < tp < t[-1] - 0.1:  # away from the recording's ends
+            worst = max(worst, min(abs(tp - tf) for tf in found[name]) if found[name] else 1)
+print(f"  the feet's positions' events: at most {worst * 1000:.0f} ms from the plates'")
+sys.exit(0 if worst <= 0.035 else 1)
+PY
+  check "the feet's positions' events within 35 ms of the force plates'" 0 $?
   # a pelvis path without the hip axis's place in the pelvis frame: an input error, not kilonewton-metres
   "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --out no_offset 2> err.txt; check "pelvis path without --pelvis-to-hip" 2 $?
   contains "names the option" err.txt "give --pelvis-to-hip X Y"

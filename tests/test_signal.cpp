@@ -2,6 +2,8 @@
 #include <hexo/gait.hpp>
 #include <hexo/signal.hpp>
 
+#include "shipped.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -321,4 +323,44 @@ TEST_CASE("Fourier series: the harmonic recurrence matches direct sines and cosi
     CHECK(f.a[h] == Approx(k.a[h]).margin(1e-11));
     CHECK(f.b[h] == Approx(k.b[h]).margin(1e-11));
   }
+}
+
+TEST_CASE("gait events of a recording whose segments do not fit its angles: from the feet's positions relative to the hip", "[gait][events]") {
+  // The default gait (subject01's angles on Table 2's legs) as a plain recording of two cycles, no events,
+  // no path: the feet's heights, centimetres off on these segments, give no walking, so the events come
+  // from the feet's positions relative to the hip (Zeni et al. 2008). The oracle: the force plates' events
+  // of the cycle the gait was made from (20 N; DefaultGaitSeries: left toe-off 14 %, left strike 50 %,
+  // right toe-off 64 % of T = 1.235 s; right strikes at 0 and 100 %).
+  const Gait one = defaultGait(500);
+  Gait g;
+  g.name = "two cycles";
+  const double T = one.period;
+  const auto n = static_cast<Eigen::Index>(one.t.size());
+  g.angles.resize(2 * n, kNumAngles);
+  for (Eigen::Index k = 0; k < 2 * n; ++k) {
+    g.t.push_back(T * static_cast<double>(k) / static_cast<double>(n));
+    g.angles.row(k) = one.angles.row(k % n);
+  }
+  GaitOptions opt;
+  opt.fit.mode = MotionFitOptions::Mode::Off;  // the events come before the fit
+  const GaitKinematics kin = gaitKinematics(test::shipped(), g, opt);
+  CHECK(kin.events_detected_by == GaitKinematics::Detection::FootPositions);
+  const std::array<std::pair<double, int>, 4> truth{{{0.0, 0}, {0.64, 1}, {0.50, 2}, {0.14, 3}}};  // strike r, off r, strike l, off l
+  double worst = 0;
+  int compared = 0;
+  for (int side = 0; side < 2; ++side)
+    for (size_t k = 1; k < kin.t.size(); ++k) {
+      const bool now = kin.support[k].contact[static_cast<size_t>(side)], before = kin.support[k - 1].contact[static_cast<size_t>(side)];
+      if (now == before) continue;
+      const int kind = 2 * side + (now ? 0 : 1);
+      for (const auto& [fraction, which] : truth)
+        if (which == kind) {
+          double d = 1e9;
+          for (int c = 0; c <= 2; ++c) d = std::min(d, std::abs(kin.t[k] - (c + fraction) * T));
+          worst = std::max(worst, d), ++compared;
+        }
+    }
+  INFO("largest difference from the plates' events: " << worst * 1000 << " ms over " << compared << " events");
+  CHECK(compared >= 6);
+  CHECK(worst <= 0.035);  // two 60 Hz samples, as for the subject's own model by the heights (test_opensim.cpp)
 }

@@ -141,6 +141,8 @@ Gait readGait(const std::string& path, const Vec2<double>* pelvis_to_hip = nullp
 struct GaitOptions {
   double exo_delay = 0.010;         // s: the exo's joint angles are the human's this long ago
   double contact_height = 0.010;    // m: a foot is loaded when its lowest point is this close to the ground (detected events)
+  bool positions_fallback = true;   // detected events: from the feet's positions relative to the hip where the heights' are
+                                    // not walking's (src/gait.cpp, detectedContacts); false: the heights' only (--contact-height given)
   double min_contact_time = 0.050;  // s: shorter detected contacts are a swing foot passing close to the ground, dropped
   double base_cutoff = 6.0;         // Hz: low-pass of the reconstructed base path (non-periodic gaits)
   double rolling_blend = 0.005;     // m: height scale of the smooth hand-over between contact points
@@ -173,6 +175,11 @@ struct GaitKinematics {
   double speed = 0;                         // m/s, mean forward speed of the base
   double period = 0;                        // s, 0 if not periodic
   MotionFitReport fit;                      // what fitting the motion to the model changed (fit.applied false: not fitted)
+  // how the contacts of a recording without events were found: not (events, plates), from the feet's
+  // heights, or from the feet's positions relative to the hip (Zeni et al. 2008) where the heights'
+  // were not walking's (src/gait.cpp, detectedContacts)
+  enum class Detection { None, Heights, FootPositions };
+  Detection events_detected_by = Detection::None;
   /// Set by gaitKinematics with GaitOptions::stored false: the tables of coordinates above are then
   /// empty and every sample is evaluated, when it is asked for, from what it is computed from (a
   /// few numbers per sample instead of 54; docs/performance.md, "Memory"). sample() and rows() give
