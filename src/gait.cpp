@@ -813,6 +813,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   GaitKinematics out;
   out.t = gait.t;
   out.period = gait.periodic ? gait.period : 0;
+  out.events_given = !gait.event_times.empty();
   // what every sample's coordinates are computed from (KinematicsSource): tabulated at the end, or kept
   auto source = std::make_shared<KinematicsSource>();
   KinematicsSource& src = *source;
@@ -946,7 +947,9 @@ std::vector<size_t> heelStrikes(const GaitKinematics& kin, int side) {
   size_t lift = 0;  // first sample of the current swing
   for (size_t k = 1; k < kin.support.size(); ++k) {
     if (!kin.support[k].contact[s] && kin.support[k - 1].contact[s]) lift = k;
-    if (kin.support[k].contact[s] && !kin.support[k - 1].contact[s] && kin.t[k - 1] - kin.t[lift] >= kMinSwing - 1e-9) strikes.push_back(k);
+    // a strike given with --events is one however little of its swing the recording holds
+    if (kin.support[k].contact[s] && !kin.support[k - 1].contact[s] && (kin.events_given || kin.t[k - 1] - kin.t[lift] >= kMinSwing - 1e-9))
+      strikes.push_back(k);
   }
   return strikes;
 }
@@ -1004,6 +1007,7 @@ GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& ro
   out.period = rows.size() == kin.t.size() ? kin.period : 0;
   out.fit = kin.fit;
   out.events_detected_by = kin.events_detected_by;
+  out.events_given = kin.events_given;
   return out;
 }
 
@@ -1041,9 +1045,12 @@ void parseEventSpec(const std::string& spec, double t0, double span, EventTimes&
     if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v))
       throw InputError("--events '" + spec + "': '" + rest.substr(pos, comma - pos) + "' is not a time (s) or a percentage (P%)");
     const double tv = percent ? t0 + v / 100 * span : v;
-    if (tv < t0 - 1e-9 || tv > t0 + span + 1e-9)
+    // a time rounded to a tenth of a millisecond (0.6333 for a recording that starts at 0.63333333 s) is
+    // still at its end: within half a millisecond outside it, taken there
+    constexpr double kEndTolerance = 5e-4;  // s
+    if (tv < t0 - kEndTolerance || tv > t0 + span + kEndTolerance)
       throw InputError("--events '" + spec + "': " + fmtTime(tv) + " s is outside the recording (" + fmtTime(t0) + " to " + fmtTime(t0 + span) + " s)");
-    out.times[static_cast<size_t>(which)].push_back(tv);
+    out.times[static_cast<size_t>(which)].push_back(std::clamp(tv, t0, t0 + span));
     pos = comma + 1;
   }
 }

@@ -435,6 +435,20 @@ worst = max(abs(float(r[c]) - float(full[round(float(r["time_s"]), 6)][c]))
 sys.exit(0 if worst < 2 else 1)
 PY
   check "the torques with frames missing are the full recording's (within 2 N m)" 0 $?
+  # a recording trimmed to start 68 ms before a heel strike: a strike given with --events is one however
+  # little of its swing the recording holds (the detected ones need 0.1 s of it); and a time rounded to a
+  # tenth of a millisecond off the recording's start is taken at it
+  awk '/endheader/ { h = NR } !h || NR <= h + 1 { print; next } $1 >= 0.5499 && $1 <= 1.9001 { print }' "$trial/IK/subject01_walk_IK.mot" \
+      | sed 's/^nRows=151/nRows=82/' > trimmed_ik.mot
+  trimmed_events="--events right_off=1.41 --events left_strike=1.2467 --events left_off=0.7883"
+  "$hexo" id --gait trimmed_ik.mot --pelvis-to-hip -0.0724 -0.0677 --events right_strike=0.6183,1.8533 $trimmed_events --cycle right \
+      --no-figures --out trimmed > trimmed.txt 2>&1; check "a trimmed recording's given cycle" 0 $?
+  contains "the cycle between the given strikes" trimmed.txt "right cycle: 0.63333333 to 1.86666667 s"
+  "$hexo" id --gait trimmed_ik.mot --pelvis-to-hip -0.0724 -0.0677 --events right_strike=0.5497,1.8533 $trimmed_events --no-figures \
+      --out trimmed_start > /dev/null 2>&1; check "an event 0.3 ms before the recording's start" 0 $?
+  "$hexo" id --gait trimmed_ik.mot --pelvis-to-hip -0.0724 -0.0677 --events right_strike=0.549,1.8533 $trimmed_events --no-figures \
+      --out trimmed_before 2> err.txt; check "an event 1 ms before it" 2 $?
+  contains "names it" err.txt "0.549 s is outside the recording (0.55 to 1.9 s)"
   # two force-plate rows swapped in the middle (first and last in place): refused, naming the rows
   awk '/endheader/ { h = NR } h && NR == h + 302 { held = $0; next } { print } h && NR == h + 303 { print held }' \
       "$trial/ExperimentalData/subject01_walk_grf.mot" > swapped_grf.mot
