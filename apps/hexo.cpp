@@ -307,7 +307,7 @@ void printReference(const VerifyResult& r, const VerifyReport& report) {
               support["human"]["pitch_moment_max_abs_Nm"].get<double>(), support["human"]["base_force_max_N"].get<double>(),
               support["exo"]["pitch_moment_max_abs_Nm"].get<double>(), support["exo"]["base_force_max_N"].get<double>());
   std::printf("  the ground carries %.0f %% of the weight on average over the reference\n", 100 * report.ground_share);
-  if (report.ground_share < 0.5)
+  if (report.ground_share < kMinWalkingGroundShare)
     std::printf("  WARNING: the residual support carries most of the weight: the model does not fit this motion (for a\n"
                 "  recording: segments shorter than the subject's), so the reference is not walking and the replay\n"
                 "  below says little about walking\n");
@@ -388,15 +388,17 @@ int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyR
   printReplay(v, vo, r, partial, default_gait);
   printSolver(run);
   if (partial) std::printf("    (not reported: the run did not end; %s)\n", report.reason.c_str());
-  std::printf("  within the paper's bands: %s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"), wall,
-              dir.string().c_str());
+  const bool walking = !report.reference_done || report.ground_share >= kMinWalkingGroundShare;
+  std::printf("  within the paper's bands: %s%s; wall time %.2f s; wrote %s\n", partial ? "not known" : (r.within_paper_bands ? "yes" : "NO"),
+              walking ? "" : ", but the reference is not walking (its support holds it up): no verification of walking", wall, dir.string().c_str());
   if (figures) std::printf("  pictures and index.html in %.2f s\n", pictures_s);
   if (partial) {
     std::cerr << "hexo: simulation failed at t = " << (r.reference.ok ? r.replay.failed_at : r.reference.failed_at)
               << " s: " << (r.reference.ok ? r.replay.message : r.reference.message) << " (results up to then kept, marked partial)\n";
     return 3;
   }
-  return r.within_paper_bands ? 0 : 1;
+  // a reference the support holds up is not walking: its replay verifies nothing of walking
+  return r.within_paper_bands && report.ground_share >= kMinWalkingGroundShare ? 0 : 1;
 }
 
 

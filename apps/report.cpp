@@ -725,9 +725,9 @@ void addPlacement(const VerifyResult& r, bool reference_done, json& summary) {
 std::vector<std::string> verifyWarnings(const VerifyResult& r, bool same_support, bool reference_done, bool partial, double ground_share,
                                         const std::string& reason) {
   std::vector<std::string> warnings;
-  if (reference_done && ground_share < 0.5)
+  if (reference_done && ground_share < kMinWalkingGroundShare)
     warnings.push_back("the residual support carries most of the weight: the model does not fit this motion, so the reference is "
-                       "not walking and the replay says little about walking");
+                       "not walking and the replay says little about walking (exit code 1 whatever the bands say)");
   if (same_support && r.replay.ok && !partial && r.support_corrected)
     warnings.push_back("the residual support departed by more than " + fmt(100 * kSupportCorrectedFraction) +
                        " % of its peak: it corrected the replay, so the torques alone do not reproduce the motion");
@@ -778,6 +778,7 @@ VerifyReport verifyReport(const CommonOptions& o, const VerifyCli& v, const Prep
                   {"ne_base_residual_max", reference_done ? json(r.ne_base_residual_max) : json(nullptr)},
                   {"residual_support", reference_done ? residualSupport(r, same_support) : json(nullptr)},
                   {"ground_share_of_weight", reference_done ? json(ground_share) : json(nullptr)},
+                  {"reference_walking", reference_done ? json(ground_share >= kMinWalkingGroundShare) : json(nullptr)},
                   {"reference", idaRun(r.reference)},
                   {"replay", idaRun(r.replay)},
                   {"solver_check", run.solver_check},

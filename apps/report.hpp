@@ -160,6 +160,10 @@ struct VerifyRun {
 };
 VerifyRun runVerification(const VerifyCli& v, const Prepared& p, const VerifyOptions& vo, std::ostream* progress = nullptr);
 /// summary.json of `hexo verify` (without the pictures) and what the command line reports from it.
+/// Below this share of the weight carried by the ground (on average over the reference) the residual
+/// support holds the body up: the reference is not walking, and a replay of it, within the bands or
+/// not, is no verification of walking (hexo verify: exit 1, summary.json reference_walking false).
+inline constexpr double kMinWalkingGroundShare = 0.5;
 struct VerifyReport {
   nlohmann::json summary;
   std::string reason;           // why the run is partial, or empty

@@ -435,6 +435,15 @@ worst = max(abs(float(r[c]) - float(full[round(float(r["time_s"]), 6)][c]))
 sys.exit(0 if worst < 2 else 1)
 PY
   check "the torques with frames missing are the full recording's (within 2 N m)" 0 $?
+  # a model too short for the recording (1.40 m legs on the 1.80 m subject's path): its support holds the
+  # reference up, the ground carries 2 % of the weight, and however small the replay's errors this is no
+  # verification of walking: exit 1
+  "$hexo" model --height 1.40 --mass 40 --out short_legs.urdf > /dev/null
+  "$hexo" verify --model short_legs.urdf --gait "$trial/IK/subject01_walk_IK.mot" --grf "$trial/ExperimentalData/subject01_walk_grf.mot" \
+      --pelvis-to-hip -0.0724 -0.0677 --cycle right --torques reference --fit none --no-figures --out hanging > hanging.txt 2>&1
+  check "a reference hanging on its support" 1 $?
+  contains "says it is not walking" hanging.txt "but the reference is not walking (its support holds it up)"
+  contains "summary: not walking" hanging/summary.json '"reference_walking": false'
   # a recording trimmed to start 68 ms before a heel strike: a strike given with --events is one however
   # little of its swing the recording holds (the detected ones need 0.1 s of it); and a time rounded to a
   # tenth of a millisecond off the recording's start is taken at it
