@@ -814,6 +814,7 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   out.t = gait.t;
   out.period = gait.periodic ? gait.period : 0;
   out.events_given = !gait.event_times.empty();
+  out.event_times = gait.event_times;
   // what every sample's coordinates are computed from (KinematicsSource): tabulated at the end, or kept
   auto source = std::make_shared<KinematicsSource>();
   KinematicsSource& src = *source;
@@ -944,12 +945,21 @@ std::vector<size_t> heelStrikes(const GaitKinematics& kin, int side) {
   if (kin.period > 0) throw InputError("cycle selection: the gait is periodic, already one full cycle");
   const auto s = static_cast<size_t>(side);
   std::vector<size_t> strikes;
+  if (kin.events_given) {
+    // a strike given with --events is one at its sample (the first at or after it), however little of its
+    // swing the recording holds, the recording's first sample too
+    for (double ts : kin.event_times.times[side == 0 ? 0 : 2]) {
+      const auto it = std::lower_bound(kin.t.begin(), kin.t.end(), ts - 1e-9);
+      if (it != kin.t.end()) strikes.push_back(static_cast<size_t>(it - kin.t.begin()));
+    }
+    std::sort(strikes.begin(), strikes.end());
+    strikes.erase(std::unique(strikes.begin(), strikes.end()), strikes.end());
+    return strikes;
+  }
   size_t lift = 0;  // first sample of the current swing
   for (size_t k = 1; k < kin.support.size(); ++k) {
     if (!kin.support[k].contact[s] && kin.support[k - 1].contact[s]) lift = k;
-    // a strike given with --events is one however little of its swing the recording holds
-    if (kin.support[k].contact[s] && !kin.support[k - 1].contact[s] && (kin.events_given || kin.t[k - 1] - kin.t[lift] >= kMinSwing - 1e-9))
-      strikes.push_back(k);
+    if (kin.support[k].contact[s] && !kin.support[k - 1].contact[s] && kin.t[k - 1] - kin.t[lift] >= kMinSwing - 1e-9) strikes.push_back(k);
   }
   return strikes;
 }
@@ -1008,6 +1018,7 @@ GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& ro
   out.fit = kin.fit;
   out.events_detected_by = kin.events_detected_by;
   out.events_given = kin.events_given;
+  out.event_times = kin.event_times;
   return out;
 }
 

@@ -458,6 +458,12 @@ PY
   "$hexo" id --gait trimmed_ik.mot --pelvis-to-hip -0.0724 -0.0677 --events right_strike=0.549,1.8533 $trimmed_events --no-figures \
       --out trimmed_before 2> err.txt; check "an event 1 ms before it" 2 $?
   contains "names it" err.txt "0.549 s is outside the recording (0.55 to 1.9 s)"
+  # one cycle exactly, its strikes on the first and the last sample: given, they are its cycle
+  awk '/endheader/ { h = NR } !h || NR <= h + 1 { print; next } $1 >= 0.6333 && $1 <= 1.8667 { print }' "$trial/IK/subject01_walk_IK.mot" \
+      | sed 's/^nRows=151/nRows=75/' > one_cycle_ik.mot
+  "$hexo" id --gait one_cycle_ik.mot --pelvis-to-hip -0.0724 -0.0677 --events right_strike=0%,100% $trimmed_events --cycle right \
+      --no-figures --out one_cycle > one_cycle.txt 2>&1; check "a cycle whose given strikes are the recording's ends" 0 $?
+  contains "the whole recording is the cycle" one_cycle.txt "right cycle: 0.63333333 to 1.86666667 s"
   # two force-plate rows swapped in the middle (first and last in place): refused, naming the rows
   awk '/endheader/ { h = NR } h && NR == h + 302 { held = $0; next } { print } h && NR == h + 303 { print held }' \
       "$trial/ExperimentalData/subject01_walk_grf.mot" > swapped_grf.mot

@@ -9,6 +9,7 @@ with the reason. See docs/python.md.
 """
 from __future__ import annotations
 
+import copyreg
 import json
 import os
 from typing import Any, Iterable, Mapping
@@ -25,6 +26,20 @@ try:  # the installed distribution's version (pyproject.toml)
 except PackageNotFoundError:  # run from a source tree without installing
     __version__ = "unknown"
 InputError.__doc__ = "Bad input (a file, an element, a column, an option): the command line's exit code 2, with its message."
+
+
+def _from_state(cls, state):
+    """A System or Gait from its pickled state (the extension's __setstate__ checks it)."""
+    obj = cls.__new__(cls)
+    obj.__setstate__(state)
+    return obj
+
+
+# pickles of every protocol: the extension's own pickling needs protocol 2 or more (0 and 1 ended the
+# interpreter), so both classes reduce to their state through a plain function
+for _cls in (System, Gait):
+    copyreg.pickle(_cls, lambda obj, _c=_cls: (_from_state, (_c, obj.__getstate__())))
+del _cls
 ComputationError.__doc__ = "A result that is not one (non-finite, absurd, a failed motion fit): the command line's exit code 3."
 
 __all__ = ["__version__", "InputError", "ComputationError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
@@ -264,8 +279,14 @@ class VerifyResult(dict):
 
     @property
     def within_paper_bands(self) -> bool:
-        """Every hip and knee error of wearer and exo within the paper's bands (the CLI's exit code 0)."""
+        """Every hip and knee error of wearer and exo within the paper's bands (``summary["within_paper_bands"]``)."""
         return bool(self.summary["within_paper_bands"]) and not self.summary["partial"]
+
+    @property
+    def passed(self) -> bool:
+        """The CLI's exit code 0: within the paper's bands, and of a reference that walks (the ground carries
+        at least half the weight; ``summary["reference_walking"]``), and the run ended."""
+        return self.within_paper_bands and bool(self.summary.get("reference_walking"))
 
     def to_pandas(self):
         """The same table as a pandas DataFrame (needs pandas)."""

@@ -362,6 +362,10 @@ def test_models_and_gaits_pickle(tmp_path):
     system, gait, _ = cases[0]
     with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         assert pool.submit(_hip_peak, system, gait).result(timeout=120) == _hip_peak(system, gait)
+    # every protocol (the extension's own pickling needs 2 or more; 0 and 1 ended the interpreter)
+    for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
+        s2, g2 = pickle.loads(pickle.dumps((system, gait), protocol=protocol))
+        assert s2.path == system.path and np.array_equal(g2.angles_rad, gait.angles_rad), protocol
     # a pickle of another layout is refused, not misread
     state = gait.__getstate__()
     with pytest.raises(hexo.InputError, match="another hexo version"):
@@ -396,7 +400,7 @@ def test_verify_equals_cli(hexo_cli, tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     result = hexo.verify(hexo.load_system(), hexo.default_gait(samples=100), replay="exo", torques="reference", fit="none")
-    assert result.within_paper_bands
+    assert result.within_paper_bands and result.passed  # as the CLI's exit code 0
     header, rows = read_id_csv(out / "verify.csv")
     assert list(result) == header and len(rows) == len(result["time_s"]) >= 100
     for c, name in enumerate(header):
