@@ -493,6 +493,12 @@ double medianStep(const std::vector<double>& t) {
   return d[d.size() / 2];
 }
 
+/// How far a step may be from the median step for samples to count as uniformly spaced: the shared
+/// trial's times, written to 8 decimals, are within 6e-7 of it; times rounded to 4 decimals (0.0167,
+/// 0.0333, ...) are 0.3 % off, enough for their filtered moments to move by 9 N m when filtered as if
+/// uniform (0.34 N m on the grid)
+constexpr double kUniformStep = 1e-5;
+
 bool uniformlySampled(const std::vector<double>& t, size_t* widest) {
   if (t.size() < 3) return true;
   const double h = medianStep(t);
@@ -500,7 +506,7 @@ bool uniformlySampled(const std::vector<double>& t, size_t* widest) {
   double wide = 0;
   for (size_t k = 0; k + 1 < t.size(); ++k) {
     const double d = t[k + 1] - t[k];
-    if (std::abs(d - h) > 0.01 * h) uniform = false;
+    if (std::abs(d - h) > kUniformStep * h) uniform = false;
     if (d > wide) {
       wide = d;
       if (widest) *widest = k;

@@ -435,6 +435,20 @@ worst = max(abs(float(r[c]) - float(full[round(float(r["time_s"]), 6)][c]))
 sys.exit(0 if worst < 2 else 1)
 PY
   check "the torques with frames missing are the full recording's (within 2 N m)" 0 $?
+  # the times rounded to 4 decimals (steps of 0.0166 and 0.0167 s): taken as the non-uniform samples they
+  # are, the torques stay the recording's (measured: within 0.14 N m; filtered as if uniform, 8.5 N m)
+  awk 'BEGIN { OFS = "\t" } h { $1 = sprintf("%.4f", $1) } /^time/ { h = 1 } { print }' "$trial/IK/subject01_walk_IK.mot" > rounded_ik.mot
+  "$hexo" id --gait rounded_ik.mot --pelvis-to-hip -0.0724 -0.0677 --grf "$trial/ExperimentalData/subject01_walk_grf.mot" --no-straps \
+      --no-figures --out frames_rounded > frames_rounded.txt 2>&1; check "the trial with its times rounded to 4 decimals" 0 $?
+  if grep -q "frames missing" frames_rounded.txt; then echo "FAIL: rounded times warned of as frames missing"; fails=$((fails + 1)); else echo "ok: rounded times are no frames missing"; fi
+  python3 - frames_subject01_walk_IK/id.csv frames_rounded/id.csv <<'PY'
+import csv, sys
+full = list(csv.DictReader(open(sys.argv[1])))
+rounded = list(csv.DictReader(open(sys.argv[2])))
+worst = max(abs(float(a[c]) - float(b[c])) for a, b in zip(full, rounded) for c in a if c.startswith("human_") and c.endswith("_torque_Nm"))
+sys.exit(0 if len(full) == len(rounded) and worst < 0.5 else 1)
+PY
+  check "the torques with rounded times are the recording's (within 0.5 N m)" 0 $?
   # a model too short for the recording (1.40 m legs on the 1.80 m subject's path): its support holds the
   # reference up, the ground carries 2 % of the weight, and however small the replay's errors this is no
   # verification of walking: exit 1

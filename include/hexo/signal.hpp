@@ -106,14 +106,14 @@ QuinticSpline sampledQuintic(std::vector<double> t, std::vector<double> y, doubl
 std::vector<double> lowpassFiltFilt(const std::vector<double>& x, double fs, double fc, int order, int pad = -1);
 
 /// The same for samples at times `t` (strictly increasing). Uniformly spaced samples (every step within
-/// 1 % of the median step) are filtered as they are, at fs = (n - 1) / (t_{n-1} - t_0). Others (dropped
+/// 1e-5 of the median step) are filtered as they are, at fs = (n - 1) / (t_{n-1} - t_0). Others (dropped
 /// frames, a clock that jitters) are first taken onto a uniform grid at the median step by a not-a-knot
 /// cubic spline, filtered there, and the filtered signal is splined back to `t`: a recursive filter run
 /// across a gap as if it were one step would read the gap's jump as a fast change. `pad` is in samples
 /// of `t` (on the grid: the same span of time). Throws InputError as lowpassFiltFilt.
 std::vector<double> lowpassFiltFiltAt(const std::vector<double>& t, const std::vector<double>& x, double fc, int order, int pad = -1);
 /// Whether samples at times `t` are uniformly spaced as lowpassFiltFiltAt takes them (every step within
-/// 1 % of the median step); otherwise `widest` (when given) gets the index k of the widest step t[k] to t[k+1].
+/// 1e-5 of the median step); otherwise `widest` (when given) gets the index k of the widest step t[k] to t[k+1].
 bool uniformlySampled(const std::vector<double>& t, size_t* widest = nullptr);
 /// The median step of samples at times `t` (s; at least two samples).
 double medianStep(const std::vector<double>& t);
