@@ -225,9 +225,9 @@ int runModel(const ModelCli& m, std::ostream& out) {
   // Winter's fractions are of adults of ordinary build: far from it (WHO's severe thinness below 16 kg/m^2,
   // its class III obesity from 40) a segment's share of the mass is not the table's
   if (!std::isnan(m.height) && !std::isnan(m.mass)) {
-    const double bmi = m.mass / (m.height * m.height);
+    const double bmi = std::round(m.mass / (m.height * m.height) * 10) / 10;  // as printed
     if (bmi < 16 || bmi > 40)
-      out << "  WARNING: --height " << fmt(m.height) << " m and --mass " << fmt(m.mass) << " kg give a body mass index of " << fmt(std::round(bmi * 10) / 10)
+      out << "  WARNING: --height " << fmt(m.height) << " m and --mass " << fmt(m.mass) << " kg give a body mass index of " << fmt(bmi)
           << " kg/m^2, outside 16 to 40 (WHO's severe thinness and class III obesity): Winter's (2009) shares of mass per segment are "
              "of adults of ordinary build and will not be this subject's\n";
   }

@@ -43,7 +43,11 @@ json parameters(const CommonOptions& o, const Prepared& p, bool id) {
     pivot = {{"human_m_above_com", p.id.pivot_height},
              {"human_without_exo_m_above_com", std::isnan(p.id.pivot_height_alone) ? p.id.pivot_height : p.id.pivot_height_alone},
              {"exo_m_above_com", p.id.exo_mode != ExoMode::Kinematic && p.id.exo_load == ExoLoad::Wearer ? json(nullptr) : json(p.id.pivot_height_exo)},
-             {"from", std::isnan(o.pivot_height) ? "the gait's single support (virtualPivotHeights)" : "--pivot-height"}};
+             {"from", !std::isnan(o.pivot_height)                  ? "--pivot-height"
+                      : std::isnan(p.id.pivot_height_with_straps) ? "the gait's single support (virtualPivotHeights)"
+                                                                   : "the wearer's own gait's single support, the straps' forces left out: the "
+                                                                     "estimate with them is no walk's (resolvePivotHeights)"},
+             {"human_with_straps_m_above_com", std::isnan(p.id.pivot_height_with_straps) ? json(nullptr) : json(p.id.pivot_height_with_straps)}};
   return {{"model", p.model_path},
           {"gait", p.gait.name},
           {"samples", p.kin.t.size()},

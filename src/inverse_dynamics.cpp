@@ -584,12 +584,13 @@ IdOptions withWalkingPivot(const System& sys, const GaitKinematics& kin, IdOptio
   }
   if (!(own >= kMinWalkingPivotHeight && own <= kMaxWalkingPivotHeight)) return opt;
   opt.pivot_height = own;
+  opt.pivot_height_with_straps = h;
   if (warnings) {
     auto cm = [](double x) { return fmt(std::round(x * 1000) / 1000); };
     warnings->push_back("the wearer's virtual pivot point, estimated from single support with the straps' forces, is " + cm(std::abs(h)) +
                         " m " + (h < 0 ? "below" : "above") + " its centre of mass, which no walk's is (" + fmt(kMinWalkingPivotHeight) + " to " +
                         fmt(kMaxWalkingPivotHeight) + " m above): the straps pull hard against the wearer's weight. Double support's "
-                        "forces aim at the pivot point of the wearer's own gait instead, " + cm(own) + " m above (give --pivot-height to choose)");
+                        "forces aim at the pivot point of the wearer's own gait instead, " + cm(own) + " m above");
   }
   return opt;
 }

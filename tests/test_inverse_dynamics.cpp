@@ -698,6 +698,7 @@ TEST_CASE("a light wearer's pivot point: where the straps' forces tilt the estim
   std::vector<std::string> warnings;
   const IdOptions resolved = resolvePivotHeights(sys, kin, IdOptions{}, &warnings);
   CHECK(resolved.pivot_height == own);
+  CHECK(resolved.pivot_height_with_straps == tilted);  // kept for summary.json
   REQUIRE(warnings.size() == 1);
   CHECK_THAT(warnings[0], Catch::Contains("below its centre of mass") && Catch::Contains("pivot point of the wearer's own gait"));
   // the library's one pass (single support first) gives the same
@@ -733,6 +734,8 @@ TEST_CASE("a light wearer's pivot point: where the straps' forces tilt the estim
   // the default wearer's estimate (0.605 m above) is a walk's: kept as estimated
   const GaitKinematics kin_default = gaitKinematics(shipped(), defaultGait(400));
   std::vector<std::string> none;
-  CHECK(resolvePivotHeights(shipped(), kin_default, IdOptions{}, &none).pivot_height == virtualPivotHeights(shipped(), kin_default, IdOptions{})[0]);
+  const IdOptions kept = resolvePivotHeights(shipped(), kin_default, IdOptions{}, &none);
+  CHECK(kept.pivot_height == virtualPivotHeights(shipped(), kin_default, IdOptions{})[0]);
+  CHECK(std::isnan(kept.pivot_height_with_straps));
   CHECK(none.empty());
 }

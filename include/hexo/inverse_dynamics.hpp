@@ -103,6 +103,9 @@ struct IdOptions {
   bool wearer_alone = false;   // also compute the wearer's torques without the exo (IdSample::tau_h_alone); Assist always does
   // m above the wearer's centre of mass, the pivot point of the wearer without the exo (TowardPivot); NaN: pivot_height
   double pivot_height_alone = std::numeric_limits<double>::quiet_NaN();
+  // the wearer's estimate with the straps' forces when it was no walk's and pivot_height is its own gait's
+  // instead (resolvePivotHeights); NaN otherwise
+  double pivot_height_with_straps = std::numeric_limits<double>::quiet_NaN();
   // inverseDynamics over a gait: its samples' two halves on this many threads (1 or 2; the same bits
   // either way; the second half goes to the process's side thread when it is free, docs/performance.md,
   // "One side thread"). A single InverseDynamics::compute uses none.
