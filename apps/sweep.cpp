@@ -259,6 +259,15 @@ void checkSweep(const Sweep& s) {
       if (!cmd.id.grf.empty())
         throw InputError("--vary speed-scale with --grf: the gait's times are divided by the scale, and the force plates' measured forces "
                          "cannot be re-timed to another speed; give the events with --events (in % of the recording) instead");
+      // an assist profile over the recording's time (time_s), fixed or varied
+      std::vector<std::string> profiles;
+      if (!cmd.id.assist_profile.empty()) profiles.push_back(cmd.id.assist_profile);
+      for (const SweepParam& q : s.params)
+        if (q.name == "assist-profile") profiles.insert(profiles.end(), q.values.begin(), q.values.end());
+      for (const std::string& f : profiles)
+        if (!readAssistProfile(f).cycle_percent)
+          throw InputError("--vary speed-scale with --assist-profile " + f + ": its torques are given over the recording's time (time_s), "
+                           "which the scale divides, so they would fall at other phases of the gait; give them over cycle_percent");
       for (const std::string& spec : cmd.id.events) {
         const std::string times = spec.substr(spec.find('=') + 1);
         for (size_t a = 0; a <= times.size();) {

@@ -217,6 +217,10 @@ for k in $(seq 0 119); do awk -v k=$k 'BEGIN { t = k / 100; printf "%.2f,0,%.4f,
 contains "says the plates cannot be re-timed" err.txt "vary speed-scale with --grf: the gait's times are divided by the scale"
 "$hexo" sweep --out bad.csv --vary speed-scale=1,1.2 -- --gait rec.csv --events right_strike=0.1 --events left_off=40% 2> err.txt; check "the speed scale with events in seconds" 2 $?
 contains "names the event" err.txt "vary speed-scale with --events right_strike=0.1: the gait's times are divided by the scale"
+printf 'time_s,hip_r_Nm,knee_r_Nm,hip_l_Nm,knee_l_Nm\n0,10,-5,10,-5\n0.5,10,-5,10,-5\n1.0,10,-5,10,-5\n1.3,10,-5,10,-5\n' > timed.csv
+"$hexo" sweep --out bad.csv --vary speed-scale=1,1.2 -- --samples 60 --exo-mode assist --assist-profile timed.csv 2> err.txt
+check "the speed scale with an assist profile over time" 2 $?
+contains "names the profile" err.txt "vary speed-scale with --assist-profile timed.csv: its torques are given over the recording's time (time_s)"
 [ ! -e bad.csv ]; check "no file then either" 0 $?
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 -- --out x 2> err.txt; check "an option that does nothing in a sweep" 2 $?
 "$hexo" sweep --out bad.csv --vary strap-stiffness=1 --shard 3/2 $fixed 2> err.txt; check "a bad shard" 2 $?
