@@ -600,9 +600,9 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
     if (gaps) {
       auto ms = [](double x) { return fmt(std::round(x * 1e4) / 10) + " ms"; };
       const double d = gait.t[widest + 1] - gait.t[widest];
-      warnings.push_back(gait.name + ": " + std::to_string(gaps) + " step(s) of frames missing, the widest from " + fmtTime(gait.t[widest]) +
-                         " to " + fmtTime(gait.t[widest + 1]) + " s (" + ms(d) + " where its step is " + ms(h) + ", about " +
-                         std::to_string(static_cast<long>(std::llround(d / h)) - 1) + " frame(s))" +
+      warnings.push_back(gait.name + ": " + std::to_string(gaps) + " step(s) of frames missing (or of a clock that jitters: 1.5 times its " +
+                         "median step or more), the widest from " + fmtTime(gait.t[widest]) + " to " + fmtTime(gait.t[widest + 1]) + " s (" + ms(d) +
+                         " where its step is " + ms(h) + ", about " + std::to_string(static_cast<long>(std::llround(d / h)) - 1) + " frame(s))" +
                          (go.input_cutoff > 0 ? "; the low-pass ran on a uniform grid at that step" : "") +
                          ": across a gap the motion is the splines', not recorded");
     }

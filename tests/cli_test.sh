@@ -426,7 +426,7 @@ PY
         --out "frames_$(basename "$g" .mot)" > "frames_$(basename "$g" .mot).txt" 2>&1
     check "the trial with and without frames missing ($(basename "$g"))" 0 $?
   done
-  contains "warns of the frames missing" frames_dropped_ik.txt "dropped_ik.mot: 2 step(s) of frames missing, the widest from 0.98333333 to 1.03333333 s (50 ms where its step is 16.7 ms, about 2 frame(s)); the low-pass ran on a uniform grid"
+  contains "warns of the frames missing" frames_dropped_ik.txt "dropped_ik.mot: 2 step(s) of frames missing (or of a clock that jitters: 1.5 times its median step or more), the widest from 0.98333333 to 1.03333333 s (50 ms where its step is 16.7 ms, about 2 frame(s)); the low-pass ran on a uniform grid"
   python3 - frames_subject01_walk_IK/id.csv frames_dropped_ik/id.csv <<'PY'
 import csv, sys
 full = {round(float(r["time_s"]), 6): r for r in csv.DictReader(open(sys.argv[1]))}
