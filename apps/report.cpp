@@ -233,8 +233,14 @@ json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::str
   }
   json list = json::array();
   bool odd = false;
+  // a cycle walking cannot have, whoever found its events: a stride of walking takes 0.8-2 s (slow
+  // walking's a little more); under 0.4 s or over 4 s the events are not a stride's
+  std::string odd_length;
   for (const SampleRange& c : cycles) {
     const double T = p.kin.period > 0 ? p.kin.period : p.kin.t[c.last] - p.kin.t[c.first];
+    if ((T < 0.4 || T > 4) && odd_length.empty())
+      odd_length = "the " + source + " give a right cycle of " + fmt(std::round(T * 1000) / 1000) + " s from " + fmtTime(p.kin.t[c.first]) +
+                   " s, which no stride of walking takes (0.8-2 s): check the events";
     const double dt = p.kin.period > 0 ? p.kin.period / static_cast<double>(p.kin.t.size()) : 0;
     std::vector<double> ds;
     double run = 0;
@@ -270,6 +276,7 @@ json eventsCheck(const CommonOptions& o, const Prepared& p, std::vector<std::str
                        "right foot, from one heel strike to the next (walking has two double supports of 5-25 % of it; see summary.json, "
                        "events): give them with --events if they are known");
   }
+  if (!odd_length.empty()) warnings.push_back(odd_length);
   return {{"from", source}, {"cycles", list}, {"support_phases", phase_list}, {"implausible", wrong}};
 }
 

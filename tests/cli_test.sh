@@ -472,6 +472,11 @@ PY
   "$hexo" id --gait trimmed_ik.mot --pelvis-to-hip -0.0724 -0.0677 --events right_strike=0.549,1.8533 $trimmed_events --no-figures \
       --out trimmed_before 2> err.txt; check "an event 1 ms before it" 2 $?
   contains "names it" err.txt "0.549 s is outside the recording (0.55 to 1.9 s)"
+  # given events that make a cycle no stride takes (a strike 32 ms after another): warned of
+  "$hexo" id --gait "$trial/IK/subject01_walk_IK.mot" --pelvis-to-hip -0.0724 -0.0677 --events right_strike=0.6183,0.65,1.8533 \
+      --events right_off=0.165,0.64,1.41 --events left_strike=1.2467 --events left_off=0.7883 --no-figures --out short_cycle > short_cycle.txt 2>&1
+  check "events of a 17 ms cycle run" 0 $?
+  contains "and are warned of" short_cycle.txt "WARNING: the --events give a right cycle of 0.017 s from 0.63333333 s, which no stride of walking takes"
   # one cycle exactly, its strikes on the first and the last sample: given, they are its cycle
   awk '/endheader/ { h = NR } !h || NR <= h + 1 { print; next } $1 >= 0.6333 && $1 <= 1.8667 { print }' "$trial/IK/subject01_walk_IK.mot" \
       | sed 's/^nRows=151/nRows=75/' > one_cycle_ik.mot
