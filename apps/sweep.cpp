@@ -104,7 +104,11 @@ std::vector<std::string> resultColumns(const std::vector<std::string>& straps, b
   for (const char* j : kJointNames)
     for (const char* q : {"peak_torque_change_Nm", "positive_work_change_J"}) c.push_back(std::string("human_") + j + "_" + q);
   for (const std::string& s : straps) c.push_back((s.rfind("strap", 0) == 0 ? s : "strap_" + s) + "_max_force_N");
-  c.insert(c.end(), {"max_belt_force_N", "human_max_residual_N", "exo_max_residual_N", "exo_mass_kg", "mean_speed_m_per_s"});
+  c.insert(c.end(), {"max_belt_force_N", "human_max_residual_N", "exo_max_residual_N", "exo_mass_kg", "mean_speed_m_per_s",
+                     // where the wearer's double-support forces aim (the virtual pivot point; empty with another split),
+                     // and how many warnings the case's input gave (hexo id prints them: a pivot point switched to the
+                     // wearer's own gait's, frames missing, events implausible ...)
+                     "human_pivot_m_above_com", "input_warnings"});
   if (verify) c.insert(c.end(), std::begin(kVerifyColumns), std::end(kVerifyColumns));
   return c;
 }
@@ -697,6 +701,8 @@ std::string runSweepCase(const Sweep& s, size_t k, SweepFits* fits) {
     results.push_back(fmt(acc.checks.fmax[1]));
     results.push_back(fmt(p.sys.exo.totalMass()));
     results.push_back(fmt(p.kin.speed));
+    results.push_back(p.id.horizontal == HorizontalSplit::TowardPivot ? fmt(p.id.pivot_height) : "");
+    results.push_back(std::to_string(p.warnings.size()));
     if (s.verify) {
       // hexo verify's default verification of the case (its torques: hexo id's on the same input and options)
       std::string failure;

@@ -217,6 +217,19 @@ for k in $(seq 0 119); do awk -v k=$k 'BEGIN { t = k / 100; printf "%.2f,0,%.4f,
 contains "says the plates cannot be re-timed" err.txt "vary speed-scale with --grf: the gait's times are divided by the scale"
 "$hexo" sweep --out bad.csv --vary speed-scale=1,1.2 -- --gait rec.csv --events right_strike=0.1 --events left_off=40% 2> err.txt; check "the speed scale with events in seconds" 2 $?
 contains "names the event" err.txt "vary speed-scale with --events right_strike=0.1: the gait's times are divided by the scale"
+# each row says where the wearer's double-support forces aim and how many warnings its input gave: at
+# 5000 N/m the straps tilt the pivot point's estimate below the centre of mass and it is the wearer's own
+# gait's (one warning), at 3000 N/m the estimate (none), each as hexo id's summary.json has it
+"$hexo" sweep --out pivot.csv --vary strap-stiffness=3000,5000 -- --samples 120 > /dev/null 2>&1; check "a sweep over the straps' stiffness" 0 $?
+"$hexo" id --samples 120 --strap-stiffness 5000 --no-figures --out stiff5000 > /dev/null 2>&1; check "its 5000 N/m case by hexo id" 0 $?
+pycheck "the pivot point and the warnings in the rows" "
+import csv, json, sys
+r = {x['strap-stiffness']: x for x in csv.DictReader(open('pivot.csv'))}
+s = json.load(open('stiff5000/summary.json'))
+ok = r['3000']['input_warnings'] == '0' and float(r['3000']['human_pivot_m_above_com']) > 0.5
+ok = ok and r['5000']['input_warnings'] == '1' and float(r['5000']['human_pivot_m_above_com']) == s['parameters']['virtual_pivot']['human_m_above_com']
+ok = ok and s['parameters']['virtual_pivot']['human_with_straps_m_above_com'] < 0
+sys.exit(0 if ok else 1)"
 printf 'time_s,hip_r_Nm,knee_r_Nm,hip_l_Nm,knee_l_Nm\n0,10,-5,10,-5\n0.5,10,-5,10,-5\n1.0,10,-5,10,-5\n1.3,10,-5,10,-5\n' > timed.csv
 "$hexo" sweep --out bad.csv --vary speed-scale=1,1.2 -- --samples 60 --exo-mode assist --assist-profile timed.csv 2> err.txt
 check "the speed scale with an assist profile over time" 2 $?
