@@ -590,13 +590,10 @@ Prepared prepareRun(const CommonOptions& o, System sys, Gait gait, std::string m
   std::vector<std::string> warnings = std::move(edge_warnings);
   // frames missing from a recording (steps of one and a half times its median step or more): the low-pass
   // ran on a uniform grid across them (lowpassFiltFiltAt), and the motion there is the splines'
-  if (!gait.periodic && gait.t.size() >= 3 && !uniformlySampled(gait.t)) {
+  if (size_t widest = 0; !gait.periodic && gait.t.size() >= 3 && !uniformlySampled(gait.t, &widest)) {
     const double h = medianStep(gait.t);
-    size_t gaps = 0, widest = 0;
-    for (size_t k = 0; k + 1 < gait.t.size(); ++k)
-      if (gait.t[k + 1] - gait.t[k] >= 1.5 * h) {
-        if (gaps++ == 0 || gait.t[k + 1] - gait.t[k] > gait.t[widest + 1] - gait.t[widest]) widest = k;
-      }
+    size_t gaps = 0;
+    for (size_t k = 0; k + 1 < gait.t.size(); ++k) gaps += gait.t[k + 1] - gait.t[k] >= 1.5 * h;
     if (gaps) {
       auto ms = [](double x) { return fmt(std::round(x * 1e4) / 10) + " ms"; };
       const double d = gait.t[widest + 1] - gait.t[widest];

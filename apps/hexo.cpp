@@ -398,7 +398,7 @@ int printVerification(const VerifyCli& v, const VerifyOptions& vo, const VerifyR
     return 3;
   }
   // a reference the support holds up is not walking: its replay verifies nothing of walking
-  return r.within_paper_bands && report.ground_share >= kMinWalkingGroundShare ? 0 : 1;
+  return r.within_paper_bands && walking ? 0 : 1;
 }
 
 

@@ -813,7 +813,6 @@ GaitKinematics gaitKinematics(const System& sys, const Gait& gait, const GaitOpt
   GaitKinematics out;
   out.t = gait.t;
   out.period = gait.periodic ? gait.period : 0;
-  out.events_given = !gait.event_times.empty();
   out.event_times = gait.event_times;
   // what every sample's coordinates are computed from (KinematicsSource): tabulated at the end, or kept
   auto source = std::make_shared<KinematicsSource>();
@@ -945,7 +944,7 @@ std::vector<size_t> heelStrikes(const GaitKinematics& kin, int side) {
   if (kin.period > 0) throw InputError("cycle selection: the gait is periodic, already one full cycle");
   const auto s = static_cast<size_t>(side);
   std::vector<size_t> strikes;
-  if (kin.events_given) {
+  if (!kin.event_times.empty()) {
     // a strike given with --events is one at its sample (the first at or after it), however little of its
     // swing the recording holds, the recording's first sample too
     for (double ts : kin.event_times.times[side == 0 ? 0 : 2]) {
@@ -1017,7 +1016,6 @@ GaitKinematics pickRows(const GaitKinematics& kin, const std::vector<size_t>& ro
   out.period = rows.size() == kin.t.size() ? kin.period : 0;
   out.fit = kin.fit;
   out.events_detected_by = kin.events_detected_by;
-  out.events_given = kin.events_given;
   out.event_times = kin.event_times;
   return out;
 }

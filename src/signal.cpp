@@ -481,10 +481,6 @@ Fourier6 Fourier6::fit(const std::vector<double>& y) {
   return f;
 }
 
-}  // namespace hexo
-
-namespace hexo {
-
 double medianStep(const std::vector<double>& t) {
   if (t.size() < 2) throw InputError("medianStep: at least two samples expected");
   std::vector<double> d(t.size() - 1);
@@ -495,8 +491,8 @@ double medianStep(const std::vector<double>& t) {
 
 /// How far a step may be from the median step for samples to count as uniformly spaced: the shared
 /// trial's times, written to 8 decimals, are within 6e-7 of it; times rounded to 4 decimals (0.0167,
-/// 0.0333, ...) are 0.3 % off, enough for their filtered moments to move by 9 N m when filtered as if
-/// uniform (0.34 N m on the grid)
+/// 0.0333, ...) are 0.3 % off, enough for their moments to move by 8.5 N m when filtered as if uniform
+/// (0.14 N m on the grid; the CLI test)
 constexpr double kUniformStep = 1e-5;
 
 bool uniformlySampled(const std::vector<double>& t, size_t* widest) {

@@ -180,8 +180,9 @@ struct GaitKinematics {
   // were not walking's (src/gait.cpp, detectedContacts)
   enum class Detection { None, Heights, FootPositions };
   Detection events_detected_by = Detection::None;
-  bool events_given = false;  // the contacts are the events given as times (Gait::event_times, hexo id --events)
-  EventTimes event_times;     // those events (with events_given): a given strike starts a cycle at its sample, the first one too
+  // the events given as times (Gait::event_times, hexo id --events), which the contacts then are; empty
+  // otherwise: a given strike starts a cycle at its sample, the first one too
+  EventTimes event_times;
   /// Set by gaitKinematics with GaitOptions::stored false: the tables of coordinates above are then
   /// empty and every sample is evaluated, when it is asked for, from what it is computed from (a
   /// few numbers per sample instead of 54; docs/performance.md, "Memory"). sample() and rows() give

@@ -26,6 +26,7 @@ try:  # the installed distribution's version (pyproject.toml)
 except PackageNotFoundError:  # run from a source tree without installing
     __version__ = "unknown"
 InputError.__doc__ = "Bad input (a file, an element, a column, an option): the command line's exit code 2, with its message."
+ComputationError.__doc__ = "A result that is not one (non-finite, absurd, a failed motion fit): the command line's exit code 3."
 
 
 def _from_state(cls, state):
@@ -40,7 +41,6 @@ def _from_state(cls, state):
 for _cls in (System, Gait):
     copyreg.pickle(_cls, lambda obj, _c=_cls: (_from_state, (_c, obj.__getstate__())))
 del _cls
-ComputationError.__doc__ = "A result that is not one (non-finite, absurd, a failed motion fit): the command line's exit code 3."
 
 __all__ = ["__version__", "InputError", "ComputationError", "System", "Gait", "IdResult", "load_system", "write_model", "read_gait", "default_gait", "gait_from_arrays",
            "inverse_dynamics", "verify", "VerifyResult", "angle_names", "ID_OPTIONS", "VERIFY_OPTIONS", "GAIT_OPTIONS"]
